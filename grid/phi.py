@@ -1,0 +1,143 @@
+"""The SRAH risk cost phi (Eq. 1 of the paper): a penalty on free cells by blocked-neighbour count."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import numba
+import numpy as np
+
+__all__ = ["phi", "risk_table", "update_phi", "PAPER_THRESHOLDS", "PAPER_VALUES"]
+
+#: A(s) >= 3 -> 2.0 (bottleneck), A(s) = 2 -> 0.8 (moderate risk), else 0 (open corridor).
+PAPER_THRESHOLDS: tuple[int, ...] = (2, 3)
+PAPER_VALUES: tuple[float, ...] = (0.8, 2.0)
+
+
+def risk_table(
+    thresholds: Sequence[int] = PAPER_THRESHOLDS, values: Sequence[float] = PAPER_VALUES
+) -> np.ndarray:
+    """Return phi as a function of the blocked-neighbour count A, a float array of length 9.
+
+    ``table[a]`` is ``values[i]`` for the largest ``i`` with ``thresholds[i] <= a``, 0 below
+    the first threshold.
+
+    Raises
+    ------
+    ValueError
+        If the lengths differ, thresholds are not strictly increasing in [0, 8], or a value
+        is negative.
+
+    Examples
+    --------
+    >>> risk_table().tolist()
+    [0.0, 0.0, 0.8, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0]
+    """
+    if len(thresholds) != len(values):
+        raise ValueError(
+            f"phi thresholds and values differ in length ({len(thresholds)} vs {len(values)})"
+        )
+    if any(b <= a for a, b in zip(thresholds, thresholds[1:])):
+        raise ValueError(f"phi thresholds must be strictly increasing, got {list(thresholds)}")
+    if any(not 0 <= t <= 8 for t in thresholds):
+        raise ValueError(f"phi thresholds must lie in [0, 8], got {list(thresholds)}")
+    if any(v < 0 for v in values):
+        raise ValueError(f"phi values must be >= 0, got {list(values)}")
+    table = np.zeros(9)
+    for t, v in zip(thresholds, values):
+        table[t:] = v
+    return table
+
+
+def _blocked_neighbour_count(blocked: np.ndarray, outside_blocked: bool) -> np.ndarray:
+    padded = np.pad(blocked, 1, constant_values=outside_blocked).astype(np.int8)
+    h, w = blocked.shape
+    count = np.zeros((h, w), dtype=np.int8)
+    for dr in (0, 1, 2):
+        for dc in (0, 1, 2):
+            if dr != 1 or dc != 1:
+                count += padded[dr : dr + h, dc : dc + w]
+    return count
+
+
+def phi(
+    blocked: np.ndarray,
+    *,
+    table: np.ndarray | None = None,
+    outside_blocked: bool = False,
+) -> np.ndarray:
+    """Return phi for every cell of a map, 0 on blocked cells.
+
+    Parameters
+    ----------
+    blocked : (H, W) bool array
+        True where the cell is blocked.
+    table : float array of length 9, optional
+        phi by blocked-neighbour count, from :func:`risk_table`; the paper's by default.
+    outside_blocked : bool
+        Whether cells outside the map count as blocked neighbours (the paper: no).
+
+    Returns
+    -------
+    (H, W) float64 array
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> b = np.zeros((3, 3), bool); b[0, :] = True
+    >>> phi(b)[1].tolist()
+    [0.8, 2.0, 0.8]
+    """
+    blocked = np.asarray(blocked, dtype=bool)
+    if blocked.ndim != 2:
+        raise ValueError(f"blocked must be a 2-D array, got shape {blocked.shape}")
+    table = risk_table() if table is None else np.asarray(table, dtype=np.float64)
+    out = table[_blocked_neighbour_count(blocked, outside_blocked)]
+    out[blocked] = 0.0
+    return out
+
+
+@numba.njit(cache=True)
+def _update_kernel(phi_arr, blocked, rows, cols, table, outside_blocked):
+    h, w = blocked.shape
+    for k in range(rows.shape[0]):
+        for r in range(max(rows[k] - 1, 0), min(rows[k] + 2, h)):
+            for c in range(max(cols[k] - 1, 0), min(cols[k] + 2, w)):
+                if blocked[r, c]:
+                    phi_arr[r, c] = 0.0
+                    continue
+                a = 0
+                for dr in (-1, 0, 1):
+                    for dc in (-1, 0, 1):
+                        if dr == 0 and dc == 0:
+                            continue
+                        rr = r + dr
+                        cc = c + dc
+                        if 0 <= rr < h and 0 <= cc < w:
+                            a += blocked[rr, cc]
+                        elif outside_blocked:
+                            a += 1
+                phi_arr[r, c] = table[a]
+
+
+def update_phi(
+    phi_arr: np.ndarray,
+    blocked: np.ndarray,
+    cells: Iterable[tuple[int, int]],
+    *,
+    table: np.ndarray | None = None,
+    outside_blocked: bool = False,
+) -> np.ndarray:
+    """Update ``phi_arr`` in place after ``cells`` changed state (blocked or freed).
+
+    Only the 3 x 3 neighbourhood of each changed cell is recomputed, which is exactly the set
+    of cells whose phi can change; the result equals ``phi(blocked)``. Returns ``phi_arr``.
+    """
+    rc = np.asarray(list(cells), dtype=np.int64).reshape(-1, 2)
+    if rc.shape[0]:
+        table = risk_table() if table is None else np.asarray(table, dtype=np.float64)
+        _update_kernel(
+            phi_arr, np.asarray(blocked, dtype=np.bool_), rc[:, 0].copy(), rc[:, 1].copy(),
+            table, bool(outside_blocked),
+        )
+    return phi_arr

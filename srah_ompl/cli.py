@@ -1,0 +1,157 @@
+"""The `srah` command: run scenarios, reproduce the paper, render reports."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path as FilePath
+
+from srah_ompl.progress import Progress
+from srah_ompl.scenario import ScenarioError, load_scenario
+from srah_ompl.store import ResultStore
+
+__all__ = ["main"]
+
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A mistake in the command line or an input file: reported in one line, exit code 2."""
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="srah", description="Risk-aware path planning: the SRAH paper reproduced and extended.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = sub.add_parser("run", help="run a scenario file and print a summary table")
+    run.add_argument("scenario", help="a scenario .toml file, or a bundled scenario's name")
+    run.add_argument("--out", default=None, help="results folder (default: results/<scenario name>)")
+    run.add_argument("--trials", type=_positive_int, help="override the scenario's trial count")
+    run.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
+    run.add_argument("--force", action="store_true", help="recompute results already stored")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+    rep = sub.add_parser("reproduce", help="run every paper scenario and write REPRODUCTION.md")
+    rep.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
+    rep.add_argument("--quick", action="store_true", help="few trials: a smoke test, not evidence")
+    rep.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
+    rep.add_argument("--force", action="store_true", help="recompute results already stored")
+    rep.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    report = sub.add_parser("report", help="render REPRODUCTION.md again from a results folder")
+    report.add_argument("dir", help="a folder holding results.sqlite")
+    return parser
+
+
+def _progress_callback(label: str, quiet: bool):
+    state: dict = {}
+
+    def update(n: int, total: int) -> None:
+        if "bar" not in state:
+            state["bar"] = Progress(total, label, enabled=False if quiet else None)
+        state["bar"].update(n)
+
+    def close() -> None:
+        if "bar" in state:
+            state["bar"].close()
+
+    return update, close
+
+
+def _run_one(scenario, out_dir: FilePath, args, quiet: bool) -> None:
+    from srah_ompl.runner import run_scenario
+
+    update, close = _progress_callback(scenario.name, quiet)
+    with ResultStore(out_dir / "results.sqlite") as store:
+        try:
+            run_scenario(scenario, store, workers=args.workers, force=args.force,
+                         on_progress=update)
+        finally:
+            close()
+
+
+def _cmd_run(args) -> int:
+    from srah_ompl.summary import summarise_scenario
+    from srah_ompl.tables import format_params, planner_table
+
+    scenario = load_scenario(args.scenario)
+    if args.trials:
+        scenario = scenario.with_trials(args.trials)
+    out_dir = FilePath(args.out or os.path.join("results", scenario.name))
+    _run_one(scenario, out_dir, args, args.quiet or args.json)
+    with ResultStore(out_dir / "results.sqlite") as store:
+        summaries = summarise_scenario(store, scenario.name, trials=scenario.trials)
+    if args.json:
+        doc = summaries if scenario.sweep_keys else summaries[0]
+        print(json.dumps(doc, indent=2))
+        return 0
+    for s in summaries:
+        print(f"\n{scenario.name}: {format_params(s['params'])}")
+        print(planner_table(s))
+        for p in s["paired"]:
+            print(f"  {p['a']} vs {p['b']}: only {p['a']} {p['a_only']}, only {p['b']} "
+                  f"{p['b_only']}, exact McNemar p = {p['p_value']:.3g}")
+    print(f"\nresults: {out_dir / 'results.sqlite'}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from srah_ompl.paper import PAPER_SCENARIOS, QUICK_TRIALS
+    from srah_ompl.report import write_report
+
+    out_dir = FilePath(args.out)
+    for name in PAPER_SCENARIOS:
+        scenario = load_scenario(name)
+        if args.quick:
+            scenario = scenario.with_trials(min(scenario.trials, QUICK_TRIALS[name]))
+        _run_one(scenario, out_dir, args, args.quiet)
+    with ResultStore(out_dir / "results.sqlite") as store:
+        store.set_meta("quick", "1" if args.quick else "0")
+    path = write_report(out_dir, quick=args.quick)
+    print(f"wrote {path}")
+    return 0
+
+
+def _cmd_report(args) -> int:
+    from srah_ompl.report import write_report
+
+    db = FilePath(args.dir) / "results.sqlite"
+    if not db.is_file():
+        raise UsageError(f"{args.dir}: no results.sqlite in this folder")
+    with ResultStore(db) as store:
+        quick = store.get_meta("quick") == "1"
+    print(f"wrote {write_report(args.dir, quick=quick)}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the `srah` command; returns the exit code."""
+    args = _parser().parse_args(argv)
+    handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report}[args.command]
+    try:
+        return handler(args)
+    except (ScenarioError, UsageError) as exc:
+        print(f"srah: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("srah: interrupted; finished trials are saved, run the same command again to "
+              "resume", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

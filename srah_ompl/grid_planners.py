@@ -1,0 +1,129 @@
+"""The grid planners of the paper behind the trial engine's planner interface."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+import grid
+from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
+from srah_ompl.planner import MapView, Path, Planner
+
+__all__ = ["GridPlanner", "GRID_PLANNERS", "GridPlannerSpec"]
+
+Cell = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class GridPlannerSpec:
+    """A registered grid planner: its algorithm and default parameters."""
+
+    algorithm: str  # one of "bfs", "astar", "dijkstra", "greedy", "greedy-walk"
+    weight: float = 1.0
+    risk: bool = False
+    replans: bool = True
+    doc: str = ""
+
+
+GRID_PLANNERS: dict[str, GridPlannerSpec] = {
+    "bfs": GridPlannerSpec("bfs", doc="breadth-first shortest path, replans"),
+    "astar": GridPlannerSpec("astar", doc="A*, unit cost, w = 1, replans"),
+    "astar-risk": GridPlannerSpec(
+        "astar", risk=True, doc="A*, cost 1 + phi, w = 1 (the optimal risk-cost path), replans"
+    ),
+    "srah": GridPlannerSpec(
+        "astar", weight=1.2, risk=True, doc="SRAH: weighted A*, cost 1 + phi, w = 1.2, replans"
+    ),
+    "dijkstra": GridPlannerSpec("dijkstra", doc="Dijkstra, unit cost, replans"),
+    "greedy": GridPlannerSpec(
+        "greedy", replans=False, doc="greedy best-first search planned once, no replan"
+    ),
+    "greedy-walk": GridPlannerSpec(
+        "greedy-walk", replans=False,
+        doc="walk to the free unvisited 4-neighbour nearest the goal, no replan",
+    ),
+}
+
+
+@dataclass
+class GridPlanner(Planner):
+    """A grid planner with per-entry parameters; keeps phi up to date incrementally.
+
+    phi is computed in full at the first plan of a trial and updated from the map's change
+    log at each replan; both happen inside :meth:`plan`, so they count as planning time.
+    """
+
+    name: str
+    label: str = ""
+    weight: float | None = None
+    connectivity: int = 4
+    replans: bool | None = None  # type: ignore[assignment]
+    risk: bool | None = None
+    phi_thresholds: tuple[int, ...] = PAPER_THRESHOLDS
+    phi_values: tuple[float, ...] = PAPER_VALUES
+    outside_blocked: bool = False
+    _phi: np.ndarray | None = field(default=None, init=False, repr=False)
+    _cursor: int = field(default=0, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.name not in GRID_PLANNERS:
+            raise ValueError(f"unknown grid planner {self.name!r}")
+        spec = GRID_PLANNERS[self.name]
+        self.label = self.label or self.name
+        self.weight = spec.weight if self.weight is None else float(self.weight)
+        self.replans = spec.replans if self.replans is None else bool(self.replans)
+        self.risk = spec.risk if self.risk is None else bool(self.risk)
+        if self.connectivity not in (4, 8):
+            raise ValueError(f"connectivity must be 4 or 8, got {self.connectivity}")
+        self._table = grid.risk_table(self.phi_thresholds, self.phi_values)
+        self._algorithm = spec.algorithm
+
+    def reset(self, blocked: np.ndarray, seed: int) -> None:
+        self._phi = None
+        self._cursor = 0
+
+    def _current_phi(self, view: MapView) -> np.ndarray:
+        if self._phi is None:
+            self._phi = grid.phi(view.blocked, table=self._table, outside_blocked=self.outside_blocked)
+        else:
+            grid.update_phi(
+                self._phi, view.blocked, view.changes_since(self._cursor),
+                table=self._table, outside_blocked=self.outside_blocked,
+            )
+        self._cursor = len(view.changes)
+        return self._phi
+
+    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> Path | None:
+        cell = (int(math.floor(start[1])), int(math.floor(start[0])))
+        blocked = view.blocked
+        if blocked[goal]:  # a dynamic obstacle on a non-exempt goal: no path, not an error
+            return None
+        if self._algorithm == "bfs":
+            result = grid.bfs(blocked, cell, goal, connectivity=self.connectivity)
+        elif self._algorithm == "astar":
+            phi = self._current_phi(view) if self.risk else None
+            result = grid.astar(
+                blocked, cell, goal, weight=self.weight, phi=phi, connectivity=self.connectivity
+            )
+        elif self._algorithm == "dijkstra":
+            phi = self._current_phi(view) if self.risk else None
+            result = grid.dijkstra(blocked, cell, goal, phi=phi, connectivity=self.connectivity)
+        elif self._algorithm == "greedy":
+            result = grid.greedy_best_first(blocked, cell, goal, connectivity=self.connectivity)
+        else:
+            result = grid.greedy_walk(blocked, cell, goal)
+        if result.cells is None:
+            return None
+        return Path(cells=result.cells, cost=result.cost, expanded=result.expanded)
+
+    def describe(self) -> dict[str, Any]:
+        """The parameters that define this planner, for result records."""
+        return {
+            "name": self.name, "weight": self.weight, "connectivity": self.connectivity,
+            "replans": self.replans, "risk": self.risk,
+            "phi_thresholds": list(self.phi_thresholds), "phi_values": list(self.phi_values),
+            "outside_blocked": self.outside_blocked,
+        }

@@ -1,0 +1,25 @@
+"""The paper's reported figures (Durrani and Durrani, SRAH, April 2026), for comparison."""
+
+from __future__ import annotations
+
+__all__ = ["TABLE1", "TABLE1_SETUP", "PAPER_SCENARIOS", "QUICK_TRIALS"]
+
+#: Table 1: 200 trials, N = 15, rho = 0.20, p_dyn = 0.06, T_max = 300. Success in %, steps
+#: mean +- std over successful trials, planning time in ms (mean +- std), mean replans.
+TABLE1: dict[str, dict[str, float]] = {
+    "bfs": {"success": 56.5, "steps_mean": 31.9, "steps_std": 5.3, "time_mean": 0.84,
+            "time_std": 0.70, "replans": 1.66},
+    "greedy": {"success": 4.0, "steps_mean": 30.3, "steps_std": 1.9, "time_mean": 0.17,
+               "time_std": 0.54, "replans": 0.00},
+    "srah": {"success": 62.0, "steps_mean": 32.3, "steps_std": 6.2, "time_mean": 2.61,
+             "time_std": 2.06, "replans": 1.80},
+}
+TABLE1_NAMES = {"bfs": "BFS + Replan", "greedy": "Greedy (no replan)", "srah": "SRAH (ours)"}
+TABLE1_SETUP = "200 trials, N = 15, rho = 0.20, p_dyn = 0.06, T_max = 300"
+
+#: The scenarios `srah reproduce` runs, in report order.
+PAPER_SCENARIOS = ("paper-table1", "paper-table1-2000", "paper-density", "sensitivity")
+
+#: Trial counts of `srah reproduce --quick` (a smoke test, not evidence).
+QUICK_TRIALS = {"paper-table1": 40, "paper-table1-2000": 100, "paper-density": 16,
+                "sensitivity": 20}

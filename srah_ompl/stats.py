@@ -1,0 +1,437 @@
+"""Small-sample statistics for comparing planners: binomial intervals, paired tests, bootstrap."""
+
+from __future__ import annotations
+
+import math
+import operator
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+__all__ = [
+    "wilson_interval",
+    "mcnemar_exact",
+    "paired_counts",
+    "bootstrap_mean_ci",
+    "mean_std",
+]
+
+# Acklam's rational approximation to the standard normal quantile (relative error < 1.2e-9),
+# refined afterwards by one Halley step.
+_ACKLAM_A = (
+    -3.969683028665376e01,
+    2.209460984245205e02,
+    -2.759285104469687e02,
+    1.383577518672690e02,
+    -3.066479806614716e01,
+    2.506628277459239e00,
+)
+_ACKLAM_B = (
+    -5.447609879822406e01,
+    1.615858368580409e02,
+    -1.556989798598866e02,
+    6.680131188771972e01,
+    -1.328068155288572e01,
+)
+_ACKLAM_C = (
+    -7.784894002430293e-03,
+    -3.223964580411365e-01,
+    -2.400758277161838e00,
+    -2.549732539343734e00,
+    4.374664141464968e00,
+    2.938163982698783e00,
+)
+_ACKLAM_D = (
+    7.784695709041462e-03,
+    3.224671290700398e-01,
+    2.445134137142996e00,
+    3.754408661907416e00,
+)
+_ACKLAM_P_LOW = 0.02425
+_SQRT_2PI = math.sqrt(2.0 * math.pi)
+
+# Above this many discordant pairs math.comb on n-bit integers gets slow (about 0.4 s at
+# n = 200 000), so the McNemar tail is summed in floating point relative to its largest term.
+_MCNEMAR_EXACT_LIMIT = 50_000
+
+# Upper bound on bootstrap index-matrix elements held at once (8 MB of int64).
+_BOOTSTRAP_CHUNK_ELEMENTS = 1_000_000
+
+
+def _poly(coefficients: Sequence[float], x: float) -> float:
+    result = 0.0
+    for c in coefficients:
+        result = result * x + c
+    return result
+
+
+def _lower_normal_quantile(p: float) -> float:
+    """Return the standard normal quantile for ``0 < p <= 0.5``."""
+    if p < _ACKLAM_P_LOW:
+        q = math.sqrt(-2.0 * math.log(p))
+        x = _poly(_ACKLAM_C, q) / (_poly(_ACKLAM_D, q) * q + 1.0)
+    else:
+        q = p - 0.5
+        r = q * q
+        x = _poly(_ACKLAM_A, r) * q / (_poly(_ACKLAM_B, r) * r + 1.0)
+    # exp(x*x/2) overflows for p below ~1e-308; the unrefined value is then still good to 1e-9.
+    if x * x < 1400.0:
+        # The lower-tail CDF through erfc keeps full relative precision for tiny p.
+        err = 0.5 * math.erfc(-x / math.sqrt(2.0)) - p
+        u = err * _SQRT_2PI * math.exp(0.5 * x * x)
+        x -= u / (1.0 + 0.5 * x * u)
+    return x
+
+
+def _normal_quantile(p: float) -> float:
+    """Return the quantile of the standard normal distribution at probability ``p``.
+
+    Parameters
+    ----------
+    p : float
+        Probability, strictly between 0 and 1.
+
+    Returns
+    -------
+    float
+        ``x`` with ``Phi(x) == p``, accurate to about 1e-15 relative.
+
+    Examples
+    --------
+    >>> abs(_normal_quantile(0.975) - 1.959963984540054) < 1e-15
+    True
+    >>> _normal_quantile(0.5)
+    0.0
+    """
+    if not 0.0 < p < 1.0:
+        raise ValueError(f"p must lie strictly between 0 and 1, got {p!r}")
+    if p > 0.5:
+        # 1 - p is exact here (Sterbenz), so the reflection costs no precision.
+        return -_lower_normal_quantile(1.0 - p)
+    return _lower_normal_quantile(p)
+
+
+def _as_count(value: object, name: str) -> int:
+    try:
+        return operator.index(value)  # type: ignore[arg-type]
+    except TypeError:
+        raise TypeError(f"{name} must be an integer, got {value!r}") from None
+
+
+def _check_confidence(confidence: float) -> float:
+    confidence = float(confidence)
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must lie strictly between 0 and 1, got {confidence!r}")
+    return confidence
+
+
+def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Return the two-sided Wilson score interval for a binomial success probability.
+
+    Parameters
+    ----------
+    successes : int
+        Number of successes, ``0 <= successes <= n``.
+    n : int
+        Number of trials, ``n >= 0``.
+    confidence : float, optional
+        Confidence level, strictly between 0 and 1 (default 0.95).
+
+    Returns
+    -------
+    tuple of float
+        ``(low, high)`` within ``[0, 1]``; ``low`` is exactly 0 when ``successes == 0`` and
+        ``high`` is exactly 1 when ``successes == n``. With no trials the interval is
+        ``(0.0, 1.0)``.
+
+    Raises
+    ------
+    TypeError
+        If ``successes`` or ``n`` is not an integer.
+    ValueError
+        If ``n < 0``, ``successes`` lies outside ``[0, n]`` or ``confidence`` outside (0, 1).
+
+    Examples
+    --------
+    >>> low, high = wilson_interval(8, 10)
+    >>> round(low, 4), round(high, 4)
+    (0.4902, 0.9433)
+    >>> wilson_interval(0, 0)
+    (0.0, 1.0)
+    >>> wilson_interval(0, 20, confidence=0.9)[0]
+    0.0
+    """
+    successes = _as_count(successes, "successes")
+    n = _as_count(n, "n")
+    confidence = _check_confidence(confidence)
+    if n < 0:
+        raise ValueError(f"n must be non-negative, got {n}")
+    if not 0 <= successes <= n:
+        raise ValueError(f"successes must lie in [0, n] = [0, {n}], got {successes}")
+    if n == 0:
+        return 0.0, 1.0
+
+    # Passing the tail mass directly avoids forming 1 - alpha/2 near 1.
+    z = -_normal_quantile(0.5 * (1.0 - confidence))
+    z2 = z * z
+    p = successes / n
+    denom = 2.0 * (n + z2)
+    center = (2.0 * successes + z2) / denom
+    half = z / denom * math.sqrt(4.0 * n * p * (1.0 - p) + z2)
+    low = 0.0 if successes == 0 else max(0.0, center - half)
+    high = 1.0 if successes == n else min(1.0, center + half)
+    return low, high
+
+
+def _binomial_half_lower_tail_exact(m: int, n: int) -> float:
+    """Return ``P(X <= m)`` for ``X ~ Binomial(n, 1/2)`` and ``m <= n / 2``, correctly rounded."""
+    # Integer terms C(n, i), summed downward from the largest; C(n, i - 1) = C(n, i) * i /
+    # (n - i + 1) divides exactly. Terms below 2**-64 of the running sum fall geometrically,
+    # so the dropped remainder is far below one ulp of the result.
+    term = math.comb(n, m)
+    total = term
+    for i in range(m, 0, -1):
+        term = term * i // (n - i + 1)
+        total += term
+        if term.bit_length() + 64 < total.bit_length():
+            break
+    return total / (1 << n)
+
+
+def _binomial_half_lower_tail_float(m: int, n: int) -> float:
+    """Return ``P(X <= m)`` for ``X ~ Binomial(n, 1/2)`` and ``m <= n / 2`` in float arithmetic."""
+    # Terms grow with i up to m, so sum downward from the largest one: term(i-1)/term(i) is
+    # i / (n - i + 1) < 1 and the series can stop once terms no longer change the sum.
+    ratio_sum = 1.0
+    ratio = 1.0
+    for i in range(m, 0, -1):
+        ratio *= i / (n - i + 1)
+        ratio_sum += ratio
+        if ratio < 1e-17 * ratio_sum:
+            break
+    log_peak = (
+        math.lgamma(n + 1) - math.lgamma(m + 1) - math.lgamma(n - m + 1) - n * math.log(2.0)
+    )
+    return math.exp(log_peak + math.log(ratio_sum))
+
+
+def mcnemar_exact(a_only: int, b_only: int) -> float:
+    """Return the two-sided exact McNemar p-value for paired binary outcomes.
+
+    Under the null hypothesis each discordant pair favours either method with probability
+    1/2, so the p-value is ``min(1, 2 * P(X <= min(a_only, b_only)))`` with
+    ``X ~ Binomial(a_only + b_only, 1/2)``.
+
+    Parameters
+    ----------
+    a_only : int
+        Pairs where only method A succeeded, ``>= 0``.
+    b_only : int
+        Pairs where only method B succeeded, ``>= 0``.
+
+    Returns
+    -------
+    float
+        The p-value in ``[0, 1]``; 1.0 when there are no discordant pairs. Exact (correctly
+        rounded) up to 50 000 discordant pairs, relative error around 1e-9 beyond.
+
+    Raises
+    ------
+    TypeError
+        If either count is not an integer.
+    ValueError
+        If either count is negative.
+
+    Examples
+    --------
+    >>> mcnemar_exact(0, 0)
+    1.0
+    >>> mcnemar_exact(1, 9)
+    0.021484375
+    >>> mcnemar_exact(9, 1) == mcnemar_exact(1, 9)
+    True
+    """
+    a_only = _as_count(a_only, "a_only")
+    b_only = _as_count(b_only, "b_only")
+    if a_only < 0:
+        raise ValueError(f"a_only must be non-negative, got {a_only}")
+    if b_only < 0:
+        raise ValueError(f"b_only must be non-negative, got {b_only}")
+    n = a_only + b_only
+    m = min(a_only, b_only)
+    if 2 * m == n:
+        # Covers n == 0 and ties, where the doubled tail is at least 1.
+        return 1.0
+    if n <= _MCNEMAR_EXACT_LIMIT:
+        tail = _binomial_half_lower_tail_exact(m, n)
+    else:
+        tail = _binomial_half_lower_tail_float(m, n)
+    return min(1.0, 2.0 * tail)
+
+
+def _as_flag_vector(values: Sequence[bool], name: str) -> np.ndarray:
+    array = np.asarray(values)
+    if array.ndim != 1:
+        raise ValueError(f"{name} must be one-dimensional, got shape {array.shape}")
+    return array.astype(bool)
+
+
+def paired_counts(a: Sequence[bool], b: Sequence[bool]) -> dict[str, int]:
+    """Tabulate paired success flags of two methods run on the same trials.
+
+    Parameters
+    ----------
+    a : sequence of bool
+        Success flag of method A per trial.
+    b : sequence of bool
+        Success flag of method B on the same trials, in the same order.
+
+    Returns
+    -------
+    dict
+        ``{"both": ..., "a_only": ..., "b_only": ..., "neither": ...}`` as ints summing to
+        ``len(a)``.
+
+    Raises
+    ------
+    ValueError
+        If ``a`` and ``b`` differ in length or are not one-dimensional.
+
+    Examples
+    --------
+    >>> paired_counts([True, True, False, False], [True, False, True, False])
+    {'both': 1, 'a_only': 1, 'b_only': 1, 'neither': 1}
+    >>> c = paired_counts([True] * 5 + [False], [True] * 2 + [False] * 4)
+    >>> mcnemar_exact(c["a_only"], c["b_only"])
+    0.25
+    """
+    flags_a = _as_flag_vector(a, "a")
+    flags_b = _as_flag_vector(b, "b")
+    if flags_a.shape != flags_b.shape:
+        raise ValueError(
+            f"a and b must have equal lengths, got {flags_a.shape[0]} and {flags_b.shape[0]}"
+        )
+    both = int(np.count_nonzero(flags_a & flags_b))
+    a_only = int(np.count_nonzero(flags_a & ~flags_b))
+    b_only = int(np.count_nonzero(~flags_a & flags_b))
+    neither = int(flags_a.shape[0]) - both - a_only - b_only
+    return {"both": both, "a_only": a_only, "b_only": b_only, "neither": neither}
+
+
+def _as_finite_vector(values: ArrayLike) -> np.ndarray:
+    array = np.asarray(values, dtype=float)
+    if array.ndim != 1:
+        raise ValueError(f"values must be one-dimensional, got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError("values must be finite (no NaN or infinity)")
+    return array
+
+
+def bootstrap_mean_ci(
+    values: ArrayLike,
+    *,
+    confidence: float = 0.95,
+    resamples: int = 2000,
+    seed: int | None = 0,
+) -> tuple[float, float]:
+    """Return a percentile bootstrap confidence interval for the mean.
+
+    Resamples of ``len(values)`` draws with replacement are generated in chunks, so memory
+    stays bounded for large inputs. The result depends only on the data, ``confidence``,
+    ``resamples`` and ``seed``.
+
+    Parameters
+    ----------
+    values : array_like
+        One-dimensional finite sample.
+    confidence : float, optional
+        Confidence level, strictly between 0 and 1 (default 0.95).
+    resamples : int, optional
+        Number of bootstrap resamples, ``>= 1`` (default 2000).
+    seed : int or None, optional
+        Seed for ``numpy.random.default_rng``; None draws fresh entropy (default 0).
+
+    Returns
+    -------
+    tuple of float
+        ``(low, high)``, the ``(1 - confidence) / 2`` and ``(1 + confidence) / 2`` quantiles
+        of the resampled means; ``(nan, nan)`` for an empty sample and ``(v, v)`` for a
+        single value ``v``.
+
+    Raises
+    ------
+    TypeError
+        If ``resamples`` is not an integer.
+    ValueError
+        If ``values`` is not one-dimensional or not finite, ``confidence`` lies outside
+        (0, 1) or ``resamples < 1``.
+
+    Examples
+    --------
+    >>> low, high = bootstrap_mean_ci([1.0, 2.0, 3.0, 4.0, 5.0], seed=1)
+    >>> bool(low < 3.0 < high)
+    True
+    >>> bootstrap_mean_ci([1.0, 2.0, 3.0], seed=7) == bootstrap_mean_ci([1.0, 2.0, 3.0], seed=7)
+    True
+    >>> bootstrap_mean_ci([4.5])
+    (4.5, 4.5)
+    """
+    sample = _as_finite_vector(values)
+    confidence = _check_confidence(confidence)
+    resamples = _as_count(resamples, "resamples")
+    if resamples < 1:
+        raise ValueError(f"resamples must be at least 1, got {resamples}")
+    n = sample.shape[0]
+    if n == 0:
+        return math.nan, math.nan
+    if n == 1:
+        v = float(sample[0])
+        return v, v
+
+    rng = np.random.default_rng(seed)
+    means = np.empty(resamples)
+    rows_per_chunk = max(1, _BOOTSTRAP_CHUNK_ELEMENTS // n)
+    for start in range(0, resamples, rows_per_chunk):
+        stop = min(resamples, start + rows_per_chunk)
+        indices = rng.integers(0, n, size=(stop - start, n))
+        means[start:stop] = sample[indices].mean(axis=1)
+    alpha = 1.0 - confidence
+    low, high = np.quantile(means, [0.5 * alpha, 1.0 - 0.5 * alpha])
+    return float(low), float(high)
+
+
+def mean_std(values: ArrayLike) -> tuple[float, float]:
+    """Return the mean and the sample standard deviation (``ddof=1``).
+
+    Parameters
+    ----------
+    values : array_like
+        One-dimensional finite sample.
+
+    Returns
+    -------
+    tuple of float
+        ``(mean, std)``; ``std`` is 0.0 for a single value and both are nan when empty.
+
+    Raises
+    ------
+    ValueError
+        If ``values`` is not one-dimensional or not finite.
+
+    Examples
+    --------
+    >>> mean_std([2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0])
+    (5.0, 2.138089935299395)
+    >>> mean_std([3.0])
+    (3.0, 0.0)
+    >>> mean_std([])
+    (nan, nan)
+    """
+    sample = _as_finite_vector(values)
+    if sample.shape[0] == 0:
+        return math.nan, math.nan
+    mean = float(np.mean(sample))
+    if sample.shape[0] == 1:
+        return mean, 0.0
+    return mean, float(np.std(sample, ddof=1))

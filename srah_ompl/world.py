@@ -1,0 +1,87 @@
+"""Worlds: a static occupancy map with a start and a goal cell, and the paper's random maps."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["World", "random_world", "cell_centre", "cell_of"]
+
+Cell = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class World:
+    """A static map ``blocked[row, col]`` (row 0 at the bottom) with start and goal cells."""
+
+    blocked: np.ndarray
+    start: Cell
+    goal: Cell
+
+    def __post_init__(self) -> None:
+        h, w = self.blocked.shape
+        for name, (r, c) in (("start", self.start), ("goal", self.goal)):
+            if not (0 <= r < h and 0 <= c < w):
+                raise ValueError(f"{name} cell {(r, c)} is outside the {h}x{w} map")
+            if self.blocked[r, c]:
+                raise ValueError(f"{name} cell {(r, c)} is blocked")
+
+
+def cell_centre(cell: Cell) -> tuple[float, float]:
+    """The (x, y) centre of cell (row, col)."""
+    return (cell[1] + 0.5, cell[0] + 0.5)
+
+
+def cell_of(point: tuple[float, float], shape: tuple[int, int]) -> Cell:
+    """The cell (floor(y), floor(x)) holding a point; the top and right edges of the map
+    belong to the last row and column."""
+    h, w = shape
+    return (min(int(np.floor(point[1])), h - 1), min(int(np.floor(point[0])), w - 1))
+
+
+def random_world(
+    size: int,
+    density: float,
+    seed: int,
+    *,
+    obstacles: str = "bernoulli",
+    start: Cell | None = None,
+    goal: Cell | None = None,
+) -> World:
+    """The paper's random world: an N x N map with static obstacles drawn from ``seed``.
+
+    ``obstacles="bernoulli"`` (default) blocks each cell independently with probability
+    ``density`` (the paper's "placed uniformly at random with density rho"), drawn as
+    ``np.random.default_rng(seed).random((N, N)) < density``; ``"exact"`` blocks exactly
+    ``round(density * (N * N - 2))`` cells chosen uniformly among the cells other than start
+    and goal. Start (default (0, 0)) and goal (default (N-1, N-1)) are then made free.
+
+    Examples
+    --------
+    >>> w = random_world(15, 0.2, seed=7)
+    >>> w.blocked.shape, w.start, w.goal
+    ((15, 15), (0, 0), (14, 14))
+    """
+    if size < 2:
+        raise ValueError(f"size must be >= 2, got {size}")
+    if not 0.0 <= density < 1.0:
+        raise ValueError(f"density must be in [0, 1), got {density}")
+    start = (0, 0) if start is None else tuple(start)
+    goal = (size - 1, size - 1) if goal is None else tuple(goal)
+    rng = np.random.default_rng(seed)
+    if obstacles == "bernoulli":
+        blocked = rng.random((size, size)) < density
+    elif obstacles == "exact":
+        blocked = np.zeros((size, size), dtype=bool)
+        others = np.array(
+            [r * size + c for r in range(size) for c in range(size) if (r, c) not in (start, goal)]
+        )
+        k = int(round(density * others.size))
+        blocked.flat[rng.choice(others, size=k, replace=False)] = True
+    else:
+        raise ValueError(f"obstacles must be 'bernoulli' or 'exact', got {obstacles!r}")
+    for r, c in (start, goal):
+        if 0 <= r < size and 0 <= c < size:
+            blocked[r, c] = False
+    return World(blocked=blocked, start=start, goal=goal)

@@ -1,0 +1,104 @@
+"""The `srah` command: summaries, JSON output, reports and usage errors."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from srah_ompl.cli import main
+
+PLANNER_KEYS = {"n", "successes", "success_rate", "ci_low", "ci_high", "steps_mean",
+                "steps_std", "plan_time_ms_mean", "plan_time_ms_std", "replans_mean", "failures"}
+
+SMALL = """
+name = "cli-small"
+trials = 30
+[world]
+size = 10
+density = 0.2
+[dynamics]
+p_dyn = {p_dyn}
+[[planners]]
+name = "bfs"
+[[planners]]
+name = "srah"
+label = "srah-w2"
+weight = 2.0
+"""
+
+
+def write(tmp_path, text, name="s.toml"):
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return str(path)
+
+
+def srah(*args, timeout=120):
+    return subprocess.run([sys.executable, "-m", "srah_ompl", *args], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def test_run_json_has_the_documented_keys_and_counts(tmp_path, capsys):
+    path = write(tmp_path, SMALL.format(p_dyn=0.06))
+    assert main(["run", path, "--out", str(tmp_path / "o"), "--json", "--workers", "1"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["scenario"] == "cli-small" and doc["params"] == {}
+    assert set(doc["planners"]) == {"bfs", "srah-w2"}
+    for s in doc["planners"].values():
+        assert PLANNER_KEYS <= set(s)
+        assert s["n"] == 30 and s["successes"] == round(s["success_rate"] * 30)
+        assert s["ci_low"] <= s["success_rate"] <= s["ci_high"]
+        assert sum(s["failures"].values()) == 30 - s["successes"]
+    (pair,) = doc["paired"]
+    assert (pair["a"], pair["b"]) == ("bfs", "srah-w2") and 0 <= pair["p_value"] <= 1
+
+
+def test_trials_override_and_sweep_give_a_json_list(tmp_path, capsys):
+    path = write(tmp_path, SMALL.format(p_dyn="[0.0, 0.1]"))
+    assert main(["run", path, "--out", str(tmp_path / "o"), "--json", "--trials", "7",
+                 "--workers", "1"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert [d["params"] for d in doc] == [{"p_dyn": 0.0}, {"p_dyn": 0.1}]
+    assert all(s["n"] == 7 for d in doc for s in d["planners"].values())
+
+
+def test_run_prints_a_table_per_planner(tmp_path, capsys):
+    path = write(tmp_path, SMALL.format(p_dyn=0.06))
+    assert main(["run", path, "--out", str(tmp_path / "o"), "--quiet", "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "success % [95% CI]" in out and "srah-w2" in out and "McNemar" in out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["run", "missing.toml"], "missing.toml: no such scenario file"),
+    (["run", "paper-table1", "--trials", "0"], "expected a positive integer"),
+    (["run", "paper-table1", "--workers", "x"], "expected a positive integer"),
+    (["report", "nowhere"], "nowhere: no results.sqlite"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_usage_errors_exit_2_without_traceback(args, message):
+    r = srah(*args)
+    assert r.returncode == 2
+    assert message in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_bad_scenario_value_exits_2_naming_file_and_key(tmp_path):
+    path = write(tmp_path, SMALL.format(p_dyn=2.0))
+    r = srah("run", path, "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "s.toml: [dynamics] p_dyn must be in [0, 1], got 2.0" in r.stderr
+
+
+def test_reproduce_quick_writes_a_report_that_says_it_is_quick(tmp_path, capsys):
+    out = tmp_path / "rep"
+    assert main(["reproduce", "--quick", "--out", str(out), "--quiet", "--workers", "2"]) == 0
+    text = (out / "REPRODUCTION.md").read_text(encoding="utf-8")
+    assert "Quick run" in text and "## Table 1" in text and "## Claims" in text
+    assert "## Density ablation" in text and "## Sensitivity" in text
+    for verdict in ("**reproduced**", "**cannot hold**"):
+        assert verdict in text
+    (out / "REPRODUCTION.md").unlink()
+    assert main(["report", str(out)]) == 0
+    assert "Quick run" in (out / "REPRODUCTION.md").read_text(encoding="utf-8")

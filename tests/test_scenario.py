@@ -1,0 +1,79 @@
+"""Scenario files: validation with clear errors, sweeps, the bundled paper scenarios."""
+
+import pytest
+
+from conftest import small_scenario
+from srah_ompl.scenario import ScenarioError, bundled_scenarios, load_scenario, parse_scenario
+
+
+def test_bundled_paper_scenarios_parse_with_the_papers_settings():
+    names = set(bundled_scenarios())
+    assert {"paper-table1", "paper-density", "sensitivity", "paper-table1-2000"} <= names
+    t1 = load_scenario("paper-table1")
+    point = t1.points[0]
+    assert (t1.trials, point.world.size, point.world.density, point.dynamics.p_dyn,
+            point.t_max) == (200, 15, 0.2, 0.06, 300)
+    assert [p["label"] for p in t1.planners] == ["bfs", "srah", "greedy", "greedy-walk"]
+    assert load_scenario("paper-table1-2000").trials == 2000
+    density = load_scenario("paper-density")
+    assert [(p.params["density"], p.params["p_dyn"]) for p in density.points][:2] == [(0.1, 0.0), (0.1, 0.06)]
+    assert len(density.points) == 10 and density.trials == 80
+    assert len(load_scenario("sensitivity").points) == 16
+
+
+def test_a_list_makes_a_sweep_over_the_cartesian_product():
+    s = small_scenario(world={"size": [8, 10], "density": 0.1}, dynamics={"p_dyn": [0.0, 0.1, 0.2]})
+    assert s.sweep_keys == ("size", "p_dyn")
+    assert [tuple(p.params.values()) for p in s.points] == [
+        (8, 0.0), (8, 0.1), (8, 0.2), (10, 0.0), (10, 0.1), (10, 0.2)]
+    assert s.points[3].world.goal == (9, 9)
+
+
+def test_start_and_goal_pairs_are_values_not_sweeps():
+    s = small_scenario(world={"size": 10, "start": [0, 1], "goal": [[9, 9], [8, 8]]})
+    assert [p.world.goal for p in s.points] == [(9, 9), (8, 8)]
+    assert s.points[0].world.start == (0, 1)
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"dynamics": {"p_dny": 0.1}}, "unknown key 'p_dny' in [dynamics]; did you mean 'p_dyn'?"),
+    ({"trails": 5}, "did you mean 'trials'?"),
+    ({"world": {"densty": 0.1}}, "did you mean 'density'?"),
+    ({"dynamics": {"p_dyn": 1.5}}, "p_dyn must be in [0, 1], got 1.5"),
+    ({"world": {"density": 1.0}}, "density must be in [0, 1), got 1.0"),
+    ({"world": {"size": 1}}, "size must be an integer >= 2, got 1"),
+    ({"world": {"size": 10, "goal": [10, 3]}}, "goal [10, 3] is outside the 10x10 map"),
+    ({"world": {"size": 10, "start": [1, 1], "goal": [1, 1]}}, "start and goal are the same cell"),
+    ({"dynamics": {"neighbourhood": 6}}, "neighbourhood must be 4 or 8"),
+    ({"dynamics": {"timing": "during"}}, "timing must be 'before' or 'after'"),
+    ({"trials": 0}, "trials must be an integer >= 1"),
+    ({"planners": []}, "planners must be a non-empty array"),
+    ({"planners": [{"name": "sarh"}]}, "unknown planner name 'sarh'; did you mean 'srah'?"),
+    ({"planners": [{"name": "srah", "wieght": 2}]}, "did you mean 'weight'?"),
+    ({"planners": [{"name": "srah", "weight": -1}]}, "weight must be a number >= 0"),
+    ({"planners": [{"name": "bfs"}, {"name": "bfs"}]}, "label 'bfs' is used twice"),
+    ({"planners": [{"name": "srah", "phi_thresholds": [3, 2], "phi_values": [1, 2]}]},
+     "strictly increasing"),
+])
+def test_bad_scenarios_name_the_file_the_key_and_the_reason(overrides, message):
+    with pytest.raises(ScenarioError) as err:
+        small_scenario(**overrides)
+    assert message in str(err.value)
+    assert str(err.value).startswith("small.toml: ")
+
+
+def test_start_blocked_is_impossible_because_endpoints_are_cleared():
+    s = small_scenario(world={"size": 6, "density": 0.9, "start": [2, 2], "goal": [5, 0]})
+    from srah_ompl.runner import _world_for
+
+    world = _world_for(s.points[0], 1)
+    assert not world.blocked[2, 2] and not world.blocked[5, 0]
+
+
+def test_invalid_toml_and_missing_files_are_scenario_errors(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("trials = [", encoding="utf-8")
+    with pytest.raises(ScenarioError, match="bad.toml: not valid TOML"):
+        load_scenario(str(bad))
+    with pytest.raises(ScenarioError, match="no such scenario file; did you mean 'paper-table1'"):
+        load_scenario("paper-tabel1")

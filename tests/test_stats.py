@@ -1,0 +1,331 @@
+"""Tests for srah_ompl.stats, checked against scipy as an independent oracle."""
+
+from __future__ import annotations
+
+import doctest
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.special import ndtri
+from scipy.stats import binomtest
+
+from srah_ompl import stats
+from srah_ompl.stats import (
+    bootstrap_mean_ci,
+    mcnemar_exact,
+    mean_std,
+    paired_counts,
+    wilson_interval,
+)
+
+CONFIDENCES = [0.5, 0.8, 0.9, 0.95, 0.99, 0.999]
+
+
+def test_doctests_run() -> None:
+    result = doctest.testmod(stats)
+    assert result.attempted > 0
+    assert result.failed == 0
+
+
+# --- normal quantile -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "p",
+    [1e-300, 1e-100, 1e-20, 1e-10, 1e-5, 0.001, 0.02425, 0.025, 0.1, 0.3, 0.5, 0.7, 0.975,
+     0.97575, 0.999, 1 - 1e-10, 1 - 1e-16],
+)
+def test_normal_quantile_matches_scipy(p: float) -> None:
+    assert stats._normal_quantile(p) == pytest.approx(ndtri(p), rel=1e-12, abs=1e-14)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(min_value=1e-300, max_value=1.0, exclude_max=True))
+def test_normal_quantile_matches_scipy_everywhere(p: float) -> None:
+    assert stats._normal_quantile(p) == pytest.approx(ndtri(p), rel=1e-12, abs=1e-14)
+
+
+@pytest.mark.parametrize("p", [0.0, 1.0, -0.1, 1.5, math.nan])
+def test_normal_quantile_rejects_out_of_range(p: float) -> None:
+    with pytest.raises(ValueError, match="p must"):
+        stats._normal_quantile(p)
+
+
+# --- Wilson interval -------------------------------------------------------------------
+
+
+@st.composite
+def counts(draw: st.DrawFn, max_n: int = 1_000_000) -> tuple[int, int]:
+    n = draw(st.integers(min_value=1, max_value=max_n))
+    k = draw(st.integers(min_value=0, max_value=n))
+    return k, n
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    counts(),
+    st.one_of(st.sampled_from(CONFIDENCES), st.floats(min_value=0.01, max_value=0.9999)),
+)
+def test_wilson_matches_scipy(kn: tuple[int, int], confidence: float) -> None:
+    k, n = kn
+    ref = binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+    low, high = wilson_interval(k, n, confidence)
+    assert low == pytest.approx(ref.low, abs=1e-9)
+    assert high == pytest.approx(ref.high, abs=1e-9)
+
+
+@pytest.mark.parametrize("confidence", CONFIDENCES)
+@pytest.mark.parametrize("k,n", [(0, 1), (1, 1), (0, 10), (10, 10), (3, 7), (50, 100), (1, 5000)])
+def test_wilson_matches_scipy_fixed_cases(k: int, n: int, confidence: float) -> None:
+    ref = binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+    low, high = wilson_interval(k, n, confidence)
+    assert low == pytest.approx(ref.low, abs=1e-9)
+    assert high == pytest.approx(ref.high, abs=1e-9)
+
+
+@settings(max_examples=200, deadline=None)
+@given(counts(max_n=10_000), st.sampled_from(CONFIDENCES))
+def test_wilson_properties(kn: tuple[int, int], confidence: float) -> None:
+    k, n = kn
+    low, high = wilson_interval(k, n, confidence)
+    assert 0.0 <= low <= k / n <= high <= 1.0
+    mirror_low, mirror_high = wilson_interval(n - k, n, confidence)
+    assert low == pytest.approx(1.0 - mirror_high, abs=1e-12)
+    assert high == pytest.approx(1.0 - mirror_low, abs=1e-12)
+    wider_low, wider_high = wilson_interval(k, n, 0.5 + 0.5 * confidence)
+    assert wider_low <= low + 1e-15 and high <= wider_high + 1e-15
+
+
+def test_wilson_edges() -> None:
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+    assert wilson_interval(0, 0, confidence=0.5) == (0.0, 1.0)
+    assert wilson_interval(0, 25)[0] == 0.0
+    assert wilson_interval(25, 25)[1] == 1.0
+    assert wilson_interval(np.int64(3), np.int64(9)) == wilson_interval(3, 9)
+
+
+@pytest.mark.parametrize(
+    "args,name",
+    [
+        ((-1, 10), "successes"),
+        ((11, 10), "successes"),
+        ((1, 0), "successes"),
+        ((0, -1), "n"),
+        ((1, 10, 0.0), "confidence"),
+        ((1, 10, 1.0), "confidence"),
+        ((1, 10, 1.5), "confidence"),
+        ((1, 10, math.nan), "confidence"),
+    ],
+)
+def test_wilson_rejects_invalid(args: tuple, name: str) -> None:
+    with pytest.raises(ValueError, match=rf"^{name}\b"):
+        wilson_interval(*args)
+
+
+def test_wilson_rejects_non_integer_counts() -> None:
+    with pytest.raises(TypeError, match="successes"):
+        wilson_interval(2.5, 10)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="^n "):
+        wilson_interval(2, 10.0)  # type: ignore[arg-type]
+
+
+# --- McNemar ---------------------------------------------------------------------------
+
+
+def _scipy_mcnemar(a_only: int, b_only: int) -> float:
+    n = a_only + b_only
+    if n == 0:
+        return 1.0
+    return binomtest(min(a_only, b_only), n, 0.5).pvalue
+
+
+def test_mcnemar_small_grid_matches_scipy() -> None:
+    for a_only in range(41):
+        for b_only in range(41):
+            expected = _scipy_mcnemar(a_only, b_only)
+            assert math.isclose(mcnemar_exact(a_only, b_only), expected, rel_tol=1e-9)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(min_value=0, max_value=3000), st.integers(min_value=0, max_value=3000))
+def test_mcnemar_matches_scipy(a_only: int, b_only: int) -> None:
+    p = mcnemar_exact(a_only, b_only)
+    assert math.isclose(p, _scipy_mcnemar(a_only, b_only), rel_tol=1e-9)
+    assert p == mcnemar_exact(b_only, a_only)
+    assert 0.0 <= p <= 1.0
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(min_value=1000, max_value=3000), st.integers(min_value=-80, max_value=80))
+def test_mcnemar_near_balance_matches_scipy(n: int, offset: int) -> None:
+    # Balanced tables give p-values of order one, where the plain grid above rarely lands.
+    a_only = n // 2 + offset
+    b_only = n - a_only
+    assert math.isclose(mcnemar_exact(a_only, b_only), _scipy_mcnemar(a_only, b_only),
+                        rel_tol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "a_only,b_only,rel",
+    [
+        (24_800, 25_200, 1e-12),  # largest tables use exact integer arithmetic
+        (24_990, 25_010, 1e-12),
+        (30_000, 30_250, 1e-8),  # beyond the exact limit: floating-point summation
+        (99_800, 100_200, 1e-8),
+        (99_999, 100_001, 1e-8),
+    ],
+)
+def test_mcnemar_large_tables(a_only: int, b_only: int, rel: float) -> None:
+    assert math.isclose(mcnemar_exact(a_only, b_only), _scipy_mcnemar(a_only, b_only),
+                        rel_tol=rel)
+
+
+def test_mcnemar_known_values() -> None:
+    assert mcnemar_exact(0, 0) == 1.0
+    assert mcnemar_exact(7, 7) == 1.0
+    assert mcnemar_exact(0, 1) == 1.0
+    assert mcnemar_exact(0, 10) == 2.0 / 1024
+    assert mcnemar_exact(1, 9) == 22.0 / 1024
+    assert mcnemar_exact(np.int64(2), np.int64(8)) == mcnemar_exact(2, 8)
+
+
+@pytest.mark.parametrize("args,name", [((-1, 3), "a_only"), ((3, -1), "b_only")])
+def test_mcnemar_rejects_negative(args: tuple[int, int], name: str) -> None:
+    with pytest.raises(ValueError, match=rf"^{name}\b"):
+        mcnemar_exact(*args)
+
+
+def test_mcnemar_rejects_non_integer() -> None:
+    with pytest.raises(TypeError, match="b_only"):
+        mcnemar_exact(1, 2.0)  # type: ignore[arg-type]
+
+
+# --- paired counts ---------------------------------------------------------------------
+
+
+@given(st.lists(st.tuples(st.booleans(), st.booleans()), max_size=60))
+def test_paired_counts_tabulates(pairs: list[tuple[bool, bool]]) -> None:
+    a = [x for x, _ in pairs]
+    b = [y for _, y in pairs]
+    result = paired_counts(a, b)
+    assert list(result) == ["both", "a_only", "b_only", "neither"]
+    assert result["both"] == sum(x and y for x, y in pairs)
+    assert result["a_only"] == sum(x and not y for x, y in pairs)
+    assert result["b_only"] == sum(y and not x for x, y in pairs)
+    assert result["neither"] == sum(not x and not y for x, y in pairs)
+    assert all(type(v) is int for v in result.values())
+    assert paired_counts(np.array(a, dtype=bool), np.array(b, dtype=bool)) == result
+
+
+def test_paired_counts_rejects_unequal_lengths() -> None:
+    with pytest.raises(ValueError, match=r"\ba and b\b"):
+        paired_counts([True, False], [True])
+
+
+def test_paired_counts_rejects_nested_input() -> None:
+    with pytest.raises(ValueError, match=r"^b\b"):
+        paired_counts([True, False], [[True], [False]])  # type: ignore[list-item]
+
+
+# --- bootstrap -------------------------------------------------------------------------
+
+
+def test_bootstrap_is_deterministic_per_seed() -> None:
+    values = np.random.default_rng(123).normal(size=300)
+    first = bootstrap_mean_ci(values, seed=5)
+    assert bootstrap_mean_ci(values, seed=5) == first
+    assert bootstrap_mean_ci(list(values), seed=5) == first
+    assert bootstrap_mean_ci(values, seed=6) != first
+
+
+@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("kind", ["normal", "exponential", "bernoulli"])
+def test_bootstrap_contains_the_mean(seed: int, kind: str) -> None:
+    rng = np.random.default_rng(1000 + seed)
+    values = {
+        "normal": lambda: rng.normal(2.0, 3.0, size=80),
+        "exponential": lambda: rng.exponential(1.5, size=80),
+        "bernoulli": lambda: (rng.random(80) < 0.3).astype(float),
+    }[kind]()
+    low, high = bootstrap_mean_ci(values, seed=seed)
+    assert values.min() <= low < values.mean() < high <= values.max()
+
+
+def test_bootstrap_width_shrinks_like_inverse_sqrt_n() -> None:
+    rng = np.random.default_rng(7)
+    low_s, high_s = bootstrap_mean_ci(rng.normal(size=100), seed=1)
+    low_l, high_l = bootstrap_mean_ci(rng.normal(size=10_000), seed=1)
+    ratio = (high_s - low_s) / (high_l - low_l)
+    assert 5.0 <= ratio <= 20.0
+
+
+def test_bootstrap_width_grows_with_confidence() -> None:
+    values = np.random.default_rng(8).normal(size=200)
+    widths = [np.subtract(*bootstrap_mean_ci(values, confidence=c, seed=2)[::-1])
+              for c in (0.5, 0.9, 0.99)]
+    assert widths[0] < widths[1] < widths[2]
+
+
+def test_bootstrap_coverage_is_near_nominal() -> None:
+    rng = np.random.default_rng(2024)
+    true_mean = 3.0
+    covered = 0
+    trials = 200
+    for trial in range(trials):
+        sample = rng.normal(true_mean, 2.0, size=50)
+        low, high = bootstrap_mean_ci(sample, confidence=0.95, seed=trial)
+        covered += low <= true_mean <= high
+    assert 0.85 <= covered / trials <= 0.99
+
+
+def test_bootstrap_edges() -> None:
+    low, high = bootstrap_mean_ci([])
+    assert math.isnan(low) and math.isnan(high)
+    assert bootstrap_mean_ci([2.5]) == (2.5, 2.5)
+    assert bootstrap_mean_ci(np.array([4.0])) == (4.0, 4.0)
+    low, high = bootstrap_mean_ci([1.25] * 40)
+    assert low == pytest.approx(1.25) and high == pytest.approx(1.25)
+    low, high = bootstrap_mean_ci([0.0, 1.0], resamples=1)
+    assert low == high
+
+
+@pytest.mark.parametrize(
+    "values,kwargs,name",
+    [
+        ([1.0, 2.0], {"confidence": 0.0}, "confidence"),
+        ([1.0, 2.0], {"confidence": 1.0}, "confidence"),
+        ([1.0, 2.0], {"resamples": 0}, "resamples"),
+        ([[1.0, 2.0], [3.0, 4.0]], {}, "values"),
+        ([1.0, math.nan], {}, "values"),
+        ([1.0, math.inf], {}, "values"),
+    ],
+)
+def test_bootstrap_rejects_invalid(values: list, kwargs: dict, name: str) -> None:
+    with pytest.raises(ValueError, match=rf"^{name}\b"):
+        bootstrap_mean_ci(values, **kwargs)
+
+
+# --- mean and standard deviation -------------------------------------------------------
+
+
+@given(st.lists(st.floats(min_value=-1e6, max_value=1e6), min_size=2, max_size=50))
+def test_mean_std_matches_numpy(values: list[float]) -> None:
+    mean, std = mean_std(values)
+    assert mean == pytest.approx(np.mean(values), rel=1e-12, abs=1e-9)
+    assert std == pytest.approx(np.std(values, ddof=1), rel=1e-12, abs=1e-9)
+
+
+def test_mean_std_edges() -> None:
+    assert mean_std([3.5]) == (3.5, 0.0)
+    mean, std = mean_std([])
+    assert math.isnan(mean) and math.isnan(std)
+    assert all(type(v) is float for v in mean_std(np.arange(5)))
+
+
+@pytest.mark.parametrize("values", [[[1.0], [2.0]], [1.0, math.nan]])
+def test_mean_std_rejects_invalid(values: list) -> None:
+    with pytest.raises(ValueError, match=r"^values\b"):
+        mean_std(values)
