@@ -121,7 +121,10 @@ def best_first(blocked, sr, sc, gr, gc, phi, g_weight, h_weight, diagonal, fbuf,
         u = hn[0]
         n_heap -= 1
         if n_heap > 0:
-            # Sift the last entry down from the root.
+            # Refill the root with the last entry: move the hole down to a leaf along the
+            # smaller children (chosen without branching), then sift the entry up from
+            # there. It usually belongs near the bottom, so this compares less than the
+            # textbook sift-down.
             xf = hf[n_heap]
             xh = hh[n_heap]
             xi = hi[n_heap]
@@ -132,15 +135,27 @@ def best_first(blocked, sr, sc, gr, gc, phi, g_weight, h_weight, diagonal, fbuf,
                 if c >= n_heap:
                     break
                 d = c + 1
-                if d < n_heap and _less(hf[d], hh[d], hi[d], hf[c], hh[c], hi[c]):
-                    c = d
-                if not _less(hf[c], hh[c], hi[c], xf, xh, xi):
-                    break
+                if d < n_heap:
+                    fc = hf[c]
+                    fd = hf[d]
+                    hc = hh[c]
+                    hd = hh[d]
+                    right = (fd < fc) | ((fd == fc) & ((hd < hc) | ((hd == hc) & (hi[d] < hi[c]))))
+                    c += np.int64(right)
                 hf[i] = hf[c]
                 hh[i] = hh[c]
                 hi[i] = hi[c]
                 hn[i] = hn[c]
                 i = c
+            while i > 0:
+                up = (i - 1) >> 1
+                if not _less(xf, xh, xi, hf[up], hh[up], hi[up]):
+                    break
+                hf[i] = hf[up]
+                hh[i] = hh[up]
+                hi[i] = hi[up]
+                hn[i] = hn[up]
+                i = up
             hf[i] = xf
             hh[i] = xh
             hi[i] = xi

@@ -49,15 +49,42 @@ def risk_table(
     return table
 
 
-def _blocked_neighbour_count(blocked: np.ndarray, outside_blocked: bool) -> np.ndarray:
-    padded = np.pad(blocked, 1, constant_values=outside_blocked).astype(np.int8)
+@numba.njit(cache=True)
+def _region_kernel(phi_arr, blocked, r0, r1, c0, c1, table, outside_blocked):
+    """phi on rows [r0, r1) and columns [c0, c1), clipped to the map."""
     h, w = blocked.shape
-    count = np.zeros((h, w), dtype=np.int8)
-    for dr in (0, 1, 2):
-        for dc in (0, 1, 2):
-            if dr != 1 or dc != 1:
-                count += padded[dr : dr + h, dc : dc + w]
-    return count
+    for r in range(max(r0, 0), min(r1, h)):
+        for c in range(max(c0, 0), min(c1, w)):
+            if blocked[r, c]:
+                phi_arr[r, c] = 0.0
+                continue
+            a = 0
+            for dr in (-1, 0, 1):
+                for dc in (-1, 0, 1):
+                    if dr == 0 and dc == 0:
+                        continue
+                    rr = r + dr
+                    cc = c + dc
+                    if 0 <= rr < h and 0 <= cc < w:
+                        a += blocked[rr, cc]
+                    elif outside_blocked:
+                        a += 1
+            phi_arr[r, c] = table[a]
+
+
+@numba.njit(cache=True)
+def _update_kernel(phi_arr, blocked, rows, cols, table, outside_blocked):
+    for k in range(rows.shape[0]):
+        _region_kernel(phi_arr, blocked, rows[k] - 1, rows[k] + 2, cols[k] - 1, cols[k] + 2,
+                       table, outside_blocked)
+
+
+_PAPER_TABLE = risk_table()
+_PAPER_TABLE.setflags(write=False)
+
+
+def _table(table: np.ndarray | None) -> np.ndarray:
+    return _PAPER_TABLE if table is None else np.asarray(table, dtype=np.float64)
 
 
 def phi(
@@ -88,36 +115,13 @@ def phi(
     >>> phi(b)[1].tolist()
     [0.8, 2.0, 0.8]
     """
-    blocked = np.asarray(blocked, dtype=bool)
+    blocked = np.ascontiguousarray(blocked, dtype=np.bool_)
     if blocked.ndim != 2:
         raise ValueError(f"blocked must be a 2-D array, got shape {blocked.shape}")
-    table = risk_table() if table is None else np.asarray(table, dtype=np.float64)
-    out = table[_blocked_neighbour_count(blocked, outside_blocked)]
-    out[blocked] = 0.0
-    return out
-
-
-@numba.njit(cache=True)
-def _update_kernel(phi_arr, blocked, rows, cols, table, outside_blocked):
     h, w = blocked.shape
-    for k in range(rows.shape[0]):
-        for r in range(max(rows[k] - 1, 0), min(rows[k] + 2, h)):
-            for c in range(max(cols[k] - 1, 0), min(cols[k] + 2, w)):
-                if blocked[r, c]:
-                    phi_arr[r, c] = 0.0
-                    continue
-                a = 0
-                for dr in (-1, 0, 1):
-                    for dc in (-1, 0, 1):
-                        if dr == 0 and dc == 0:
-                            continue
-                        rr = r + dr
-                        cc = c + dc
-                        if 0 <= rr < h and 0 <= cc < w:
-                            a += blocked[rr, cc]
-                        elif outside_blocked:
-                            a += 1
-                phi_arr[r, c] = table[a]
+    out = np.empty((h, w), dtype=np.float64)
+    _region_kernel(out, blocked, 0, h, 0, w, _table(table), bool(outside_blocked))
+    return out
 
 
 def update_phi(
@@ -135,9 +139,8 @@ def update_phi(
     """
     rc = np.asarray(list(cells), dtype=np.int64).reshape(-1, 2)
     if rc.shape[0]:
-        table = risk_table() if table is None else np.asarray(table, dtype=np.float64)
         _update_kernel(
             phi_arr, np.asarray(blocked, dtype=np.bool_), rc[:, 0].copy(), rc[:, 1].copy(),
-            table, bool(outside_blocked),
+            _table(table), bool(outside_blocked),
         )
     return phi_arr

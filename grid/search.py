@@ -153,6 +153,9 @@ def _map(blocked: np.ndarray) -> np.ndarray:
         blocked = np.asarray(blocked, dtype=np.bool_)
     if blocked.ndim != 2:
         raise ValueError(f"blocked must be a 2-D array, got shape {blocked.shape}")
+    # One memory layout keeps the kernels to one compiled version each.
+    if not blocked.flags.c_contiguous:
+        blocked = np.ascontiguousarray(blocked)
     return blocked
 
 
@@ -186,6 +189,8 @@ def _phi(phi: np.ndarray | None, blocked: np.ndarray) -> np.ndarray:
         phi = np.asarray(phi, dtype=np.float64)
     if phi.shape != blocked.shape:
         raise ValueError(f"phi has shape {phi.shape}, the map {blocked.shape}")
+    if not phi.flags.c_contiguous:
+        phi = np.ascontiguousarray(phi)
     return phi
 
 

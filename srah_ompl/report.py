@@ -124,6 +124,14 @@ def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str
                             f"succeeded in {pair['a_only']}, only BFS in {pair['b_only']}; "
                             f"exact McNemar p = {pair['p_value']:.3g}",
             })
+            mean, (lo, hi) = _paired_diff_ci(store, main_name, "success", "srah", "bfs")
+            if mean is not None:
+                out.append({
+                    "claim": "SRAH's gain over BFS is 5.5 percentage points",
+                    "verdict": REPRODUCED if lo <= 0.055 <= hi else NOT_REPRODUCED,
+                    "evidence": f"paired gain {100 * mean:+.1f} pp [{100 * lo:+.1f}, "
+                                f"{100 * hi:+.1f}] (bootstrap 95% over trials)",
+                })
             mean, (lo, hi) = _paired_diff_ci(store, main_name, "replans", "srah", "bfs")
             if mean is not None:
                 up = lo > 0

@@ -178,11 +178,12 @@ def test_eight_connected_astar_matches_brute_force_octile_dijkstra(problem, with
 def test_every_planner_returns_a_legal_path_whose_cost_is_its_move_sum(problem, connectivity):
     blocked, start, goal = problem
     risk = phi(blocked)
+    conn = {"connectivity": connectivity}
     plans = {
-        "bfs": (bfs(blocked, start, goal, connectivity=connectivity), None),
-        "astar": (astar(blocked, start, goal, weight=2.0, phi=risk, connectivity=connectivity), risk),
-        "dijkstra": (dijkstra(blocked, start, goal, connectivity=connectivity), None),
-        "greedy": (greedy_best_first(blocked, start, goal, connectivity=connectivity), None),
+        "bfs": (bfs(blocked, start, goal, **conn), None),
+        "astar": (astar(blocked, start, goal, weight=2.0, phi=risk, **conn), risk),
+        "dijkstra": (dijkstra(blocked, start, goal, **conn), None),
+        "greedy": (greedy_best_first(blocked, start, goal, **conn), None),
     }
     if connectivity == 4:
         plans["walk"] = (greedy_walk(blocked, start, goal), None)
@@ -366,9 +367,15 @@ def test_phi_of_the_wrong_shape_or_with_negative_values_is_rejected():
         greedy_walk(blocked, (0, 0), (2, 2), max_steps=-1)
 
 
-def test_maps_given_as_lists_or_ints_are_accepted():
+def test_maps_given_as_lists_ints_or_strided_views_are_accepted():
     plan = astar([[0, 0, 0], [1, 1, 0], [0, 0, 0]], (0, 0), (2, 0), phi=np.zeros((3, 3), int))
     assert plan.cost == 6.0
+    blocked = np.zeros((6, 6), bool)
+    blocked[2, :5] = True
+    risk = phi(blocked)
+    view = astar(blocked[::-1].T, (0, 0), (0, 5), phi=risk[::-1].T)
+    copy = astar(blocked[::-1].T.copy(), (0, 0), (0, 5), phi=risk[::-1].T.copy())
+    assert np.array_equal(view.cells, copy.cells) and view.cost == copy.cost
 
 
 def test_repeated_calls_return_identical_paths():
