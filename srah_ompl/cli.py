@@ -52,6 +52,19 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--force", action="store_true", help="recompute results already stored")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
 
+    pl = sub.add_parser("plan", help="plan once on a map and print cost, length, risk and time")
+    src = pl.add_mutually_exclusive_group(required=True)
+    src.add_argument("--map", help="a map file (Moving AI .map)")
+    src.add_argument("--random", metavar="N,RHO,SEED", help="the paper's random N x N map")
+    pl.add_argument("--start", required=True, metavar="X,Y", help="start cell: x = column, y = row (row 0 at the bottom)")
+    pl.add_argument("--goal", required=True, metavar="X,Y", help="goal cell: x = column, y = row")
+    pl.add_argument("--planner", default="srah", help="planner name (default: srah)")
+    pl.add_argument("--objective", choices=("risk", "length"), help="objective J to report (and, for OMPL planners, to optimise)")
+    pl.add_argument("--budget", metavar="N|Ts", help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
+    pl.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")
+    pl.add_argument("--json", action="store_true", help="print path, cost, length, risk, plan_time_ms as JSON")
+    pl.add_argument("--plot", metavar="OUT.png", help="draw the map, phi and the path")
+
     report = sub.add_parser("report", help="render REPRODUCTION.md again from a results folder")
     report.add_argument("dir", help="a folder holding results.sqlite")
     return parser
@@ -138,10 +151,84 @@ def _cmd_report(args) -> int:
     return 0
 
 
+def _pair(text: str, what: str) -> tuple[int, int]:
+    try:
+        x, y = (int(v) for v in text.split(","))
+    except ValueError:
+        raise UsageError(f"{what} must be X,Y (two integers), got {text!r}") from None
+    return x, y
+
+
+def _world_from_args(args):
+    from srah_ompl.world import World, random_world
+
+    if args.random:
+        try:
+            n, rho, seed = args.random.split(",")
+            base = random_world(int(n), float(rho), int(seed))
+        except ValueError as exc:
+            raise UsageError(f"--random must be N,RHO,SEED (e.g. 15,0.2,7): {exc}") from None
+        blocked = base.blocked
+    else:
+        from srah_ompl.maps import MapError, load_map
+
+        try:
+            blocked = load_map(args.map)
+        except MapError as exc:
+            raise UsageError(str(exc)) from None
+    (sx, sy), (gx, gy) = _pair(args.start, "--start"), _pair(args.goal, "--goal")
+    blocked = blocked.copy()
+    if args.random:  # the paper's maps keep their endpoints free
+        for r, c in ((sy, sx), (gy, gx)):
+            if 0 <= r < blocked.shape[0] and 0 <= c < blocked.shape[1]:
+                blocked[r, c] = False
+    try:
+        return World(blocked, (sy, sx), (gy, gx))
+    except ValueError as exc:
+        raise UsageError(f"--start/--goal: {exc} (cells are given as x = column, y = row)") from None
+
+
+def _parse_budget(text: str | None):
+    if text is None:
+        return None
+    try:
+        if text.endswith("s"):
+            return {"seconds": float(text[:-1])}
+        return {"iterations": int(text)}
+    except ValueError:
+        raise UsageError(f"--budget must be an iteration count (2000) or seconds (0.5s), got {text!r}") from None
+
+
+def _cmd_plan(args) -> int:
+    from srah_ompl.api import plan
+
+    world = _world_from_args(args)
+    try:
+        result = plan(world, planner=args.planner, objective=args.objective,
+                      budget=_parse_budget(args.budget), seed=args.seed)
+    except ValueError as exc:
+        raise UsageError(f"--planner {args.planner}: {exc}") from None
+    if args.plot:
+        from srah_ompl.plot import plot_plan
+
+        plot_plan(world, result, args.plot, title=f"{args.planner} ({result.objective})")
+    if args.json:
+        doc = result.to_json()
+        print(json.dumps({k: doc[k] for k in ("path", "cost", "length", "risk", "plan_time_ms")}))
+    elif result.path is None:
+        print(f"{args.planner}: no path ({result.plan_time_ms:.3f} ms)")
+    else:
+        print(f"{args.planner}: cost J ({result.objective}) {result.cost:.4f}, length "
+              f"{result.length:.4f}, risk {result.risk:.4f}, {len(result.path)} points, "
+              f"{result.plan_time_ms:.3f} ms")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
     args = _parser().parse_args(argv)
-    handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report}[args.command]
+    handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
+               "plan": _cmd_plan}[args.command]
     try:
         return handler(args)
     except (ScenarioError, UsageError) as exc:

@@ -12,7 +12,7 @@ import grid
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 from srah_ompl.planner import MapView, Path, Planner
 
-__all__ = ["GridPlanner", "GRID_PLANNERS", "GridPlannerSpec"]
+__all__ = ["GridPlanner", "GRID_PLANNERS", "GridPlannerSpec", "warm_up"]
 
 Cell = tuple[int, int]
 
@@ -127,3 +127,12 @@ class GridPlanner(Planner):
             "phi_thresholds": list(self.phi_thresholds), "phi_values": list(self.phi_values),
             "outside_blocked": self.outside_blocked,
         }
+
+
+def warm_up() -> None:
+    """Load (or compile) every search kernel once, so that no plan's time includes it."""
+    blocked = np.zeros((2, 2), dtype=bool)
+    view = MapView(blocked=blocked)
+    for name in GRID_PLANNERS:
+        for connectivity in (4, 8) if name != "greedy-walk" else (4,):
+            GridPlanner(name, connectivity=connectivity).plan(view, (0.5, 0.5), (1, 1))

@@ -4,9 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import settings
 from scipy.ndimage import label
 
 from srah_ompl.scenario import parse_scenario
+
+# The same examples on every run and machine: a failure is reproducible, CI never flakes.
+settings.register_profile("deterministic", derandomize=True, deadline=None)
+settings.load_profile("deterministic")
 
 
 def path_exists(blocked: np.ndarray, start, goal) -> bool:

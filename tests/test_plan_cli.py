@@ -1,0 +1,93 @@
+"""`plan()` and `srah plan`: one call for any planner, measured in continuous space."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import grid
+from srah_ompl.api import plan
+from srah_ompl.maps import MapError, load_movingai_map
+from srah_ompl.world import random_world
+
+SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "maps" / "movingai"
+
+
+def srah(*args):
+    return subprocess.run([sys.executable, "-m", "srah_ompl", *args], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_grid_plan_is_cell_centres_with_cost_length_and_risk():
+    world = random_world(15, 0.2, 7)
+    r = plan(world, planner="srah")
+    g = grid.astar(world.blocked, world.start, world.goal, weight=1.2, phi=grid.phi(world.blocked))
+    assert np.array_equal(r.path, g.cells[:, ::-1] + 0.5)
+    assert r.length == pytest.approx(len(g.cells) - 1)
+    # along cell centres each move is half in either cell: J = grid cost + (phi_start - phi_goal) / 2
+    phi = grid.phi(world.blocked)
+    assert r.cost == pytest.approx(g.cost + (phi[world.start] - phi[world.goal]) / 2, abs=1e-9)
+    assert r.cost == pytest.approx(r.length + r.risk)
+
+
+def test_unsolvable_plan_is_a_value():
+    blocked = np.zeros((3, 3), bool)
+    blocked[1, :] = True
+    from srah_ompl.world import World
+
+    r = plan(World(blocked, (0, 0), (2, 2)), planner="bfs")
+    assert r.path is None and r.cost == float("inf")
+
+
+def test_srah_plan_json_keys_and_determinism():
+    args = ("plan", "--random", "15,0.2,7", "--start", "0,0", "--goal", "14,14",
+            "--planner", "srah", "--json")
+    a, b = srah(*args), srah(*args)
+    assert a.returncode == 0, a.stderr
+    da, db = json.loads(a.stdout), json.loads(b.stdout)
+    assert set(da) == {"path", "cost", "length", "risk", "plan_time_ms"}
+    assert da["path"] == db["path"] and da["cost"] == db["cost"]
+    assert da["path"][0] == [0.5, 0.5] and da["path"][-1] == [14.5, 14.5]
+
+
+def test_srah_plan_plot_writes_a_png(tmp_path):
+    out = tmp_path / "p.png"
+    r = srah("plan", "--random", "12,0.2,3", "--start", "0,0", "--goal", "11,11", "--plot", str(out))
+    assert r.returncode == 0, r.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--random", "15,0.2", "--start", "0,0", "--goal", "1,1"), "--random must be N,RHO,SEED"),
+    (("--random", "15,0.2,1", "--start", "0,0", "--goal", "15,1"), "outside the 15x15 map"),
+    (("--random", "15,0.2,1", "--start", "a,b", "--goal", "1,1"), "--start must be X,Y"),
+    (("--random", "15,0.2,1", "--start", "0,0", "--goal", "1,1", "--planner", "sarh"),
+     "did you mean 'srah'"),
+    (("--map", "nowhere.map", "--start", "0,0", "--goal", "1,1"), "nowhere.map: cannot read"),
+    (("--start", "0,0", "--goal", "1,1"), "one of the arguments --map --random is required"),
+])
+def test_srah_plan_usage_errors_exit_2(args, message):
+    r = srah("plan", *args)
+    assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_movingai_map_rows_are_flipped_once(tmp_path):
+    f = tmp_path / "t.map"
+    f.write_bytes(b"type octile\r\nheight 2\r\nwidth 3\r\nmap\r\n@..\r\n.T.\r\n")
+    blocked = load_movingai_map(f)
+    assert blocked.tolist() == [[False, True, False], [True, False, False]]
+    f.write_text("type octile\nheight 3\nwidth 3\nmap\n...\n...\n")
+    with pytest.raises(MapError, match="3 map rows announced, 2 found"):
+        load_movingai_map(f)
+    f.write_text("type octile\nheight 1\nwidth 3\nmap\n.x.\n")
+    with pytest.raises(MapError, match=r"t.map:5: unknown terrain character 'x'"):
+        load_movingai_map(f)
+
+
+@pytest.mark.skipif(not SHARED.is_dir(), reason="shared Moving AI maps not available")
+def test_berlin_map_loads_with_its_header_size():
+    blocked = load_movingai_map(SHARED / "Berlin_1_256.map")
+    assert blocked.shape == (256, 256) and 0.1 < blocked.mean() < 0.5
