@@ -153,7 +153,7 @@ def test_mcnemar_small_grid_matches_scipy() -> None:
 @given(st.integers(min_value=0, max_value=3000), st.integers(min_value=0, max_value=3000))
 def test_mcnemar_matches_scipy(a_only: int, b_only: int) -> None:
     p = mcnemar_exact(a_only, b_only)
-    assert math.isclose(p, _scipy_mcnemar(a_only, b_only), rel_tol=1e-9, abs_tol=1e-300)
+    assert math.isclose(p, _scipy_mcnemar(a_only, b_only), rel_tol=1e-9, abs_tol=1e-250)  # scipy underflows to 0 there
     assert p == mcnemar_exact(b_only, a_only)
     assert 0.0 <= p <= 1.0
 
