@@ -12,7 +12,10 @@ import grid
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 from srah_ompl.planner import MapView, Path, Planner
 
-__all__ = ["GridPlanner", "GRID_PLANNERS", "GridPlannerSpec", "warm_up"]
+__all__ = ["GridPlanner", "GRID_PLANNERS", "GridPlannerSpec", "RISK_MODELS", "warm_up"]
+
+#: Risk models of a move's cost: length x (1 + risk(target)).
+RISK_MODELS = ("none", "phi")
 
 Cell = tuple[int, int]
 
@@ -23,7 +26,7 @@ class GridPlannerSpec:
 
     algorithm: str  # one of "bfs", "astar", "dijkstra", "greedy", "greedy-walk"
     weight: float = 1.0
-    risk: bool = False
+    risk: str = "none"  # the risk model of the move cost: "none" (cost = length) or "phi"
     replans: bool = True
     doc: str = ""
 
@@ -32,10 +35,10 @@ GRID_PLANNERS: dict[str, GridPlannerSpec] = {
     "bfs": GridPlannerSpec("bfs", doc="breadth-first shortest path, replans"),
     "astar": GridPlannerSpec("astar", doc="A*, unit cost, w = 1, replans"),
     "astar-risk": GridPlannerSpec(
-        "astar", risk=True, doc="A*, cost 1 + phi, w = 1 (the optimal risk-cost path), replans"
+        "astar", risk="phi", doc="A*, cost 1 + phi, w = 1 (the optimal risk-cost path), replans"
     ),
     "srah": GridPlannerSpec(
-        "astar", weight=1.2, risk=True, doc="SRAH: weighted A*, cost 1 + phi, w = 1.2, replans"
+        "astar", weight=1.2, risk="phi", doc="SRAH: weighted A*, cost 1 + phi, w = 1.2, replans"
     ),
     "dijkstra": GridPlannerSpec("dijkstra", doc="Dijkstra, unit cost, replans"),
     "greedy": GridPlannerSpec(
@@ -61,7 +64,7 @@ class GridPlanner(Planner):
     weight: float | None = None
     connectivity: int = 4
     replans: bool | None = None  # type: ignore[assignment]
-    risk: bool | None = None
+    risk: str | None = None
     phi_thresholds: tuple[int, ...] = PAPER_THRESHOLDS
     phi_values: tuple[float, ...] = PAPER_VALUES
     outside_blocked: bool = False
@@ -75,7 +78,9 @@ class GridPlanner(Planner):
         self.label = self.label or self.name
         self.weight = spec.weight if self.weight is None else float(self.weight)
         self.replans = spec.replans if self.replans is None else bool(self.replans)
-        self.risk = spec.risk if self.risk is None else bool(self.risk)
+        self.risk = spec.risk if self.risk is None else self.risk
+        if self.risk not in RISK_MODELS:
+            raise ValueError(f"risk must be one of {', '.join(RISK_MODELS)}, got {self.risk!r}")
         if self.connectivity not in (4, 8):
             raise ValueError(f"connectivity must be 4 or 8, got {self.connectivity}")
         self._table = grid.risk_table(self.phi_thresholds, self.phi_values)
@@ -104,12 +109,12 @@ class GridPlanner(Planner):
         if self._algorithm == "bfs":
             result = grid.bfs(blocked, cell, goal, connectivity=self.connectivity)
         elif self._algorithm == "astar":
-            phi = self._current_phi(view) if self.risk else None
+            phi = self._current_phi(view) if self.risk != "none" else None
             result = grid.astar(
                 blocked, cell, goal, weight=self.weight, phi=phi, connectivity=self.connectivity
             )
         elif self._algorithm == "dijkstra":
-            phi = self._current_phi(view) if self.risk else None
+            phi = self._current_phi(view) if self.risk != "none" else None
             result = grid.dijkstra(blocked, cell, goal, phi=phi, connectivity=self.connectivity)
         elif self._algorithm == "greedy":
             result = grid.greedy_best_first(blocked, cell, goal, connectivity=self.connectivity)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import difflib
 from typing import Any
 
-from srah_ompl.grid_planners import GRID_PLANNERS, GridPlanner
+from srah_ompl.grid_planners import GRID_PLANNERS, RISK_MODELS, GridPlanner
 from srah_ompl.planner import Planner
 
 __all__ = ["PLANNER_KEYS", "planner_names", "validate_planner_entry", "make_planner"]
@@ -49,7 +49,9 @@ def validate_planner_entry(entry: dict[str, Any]) -> dict[str, Any]:
         raise ValueError(f"weight must be a number >= 0, got {out['weight']!r}")
     if "connectivity" in out and out["connectivity"] not in (4, 8):
         raise ValueError(f"connectivity must be 4 or 8, got {out['connectivity']!r}")
-    for key in ("replans", "risk", "outside_blocked"):
+    if "risk" in out and out["risk"] not in RISK_MODELS:
+        raise ValueError(f"risk must be one of {', '.join(map(repr, RISK_MODELS))}, got {out['risk']!r}")
+    for key in ("replans", "outside_blocked"):
         if key in out and not isinstance(out[key], bool):
             raise ValueError(f"{key} must be true or false, got {out[key]!r}")
     thresholds = out.get("phi_thresholds", [2, 3])
