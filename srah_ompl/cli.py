@@ -65,6 +65,11 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--json", action="store_true", help="print path, cost, length, risk, plan_time_ms as JSON")
     pl.add_argument("--plot", metavar="OUT.png", help="draw the map, phi and the path")
 
+    exp = sub.add_parser("export-ompl", help="write results as OMPL benchmark logs (Planner Arena)")
+    exp.add_argument("dir", help="a folder holding results.sqlite")
+    exp.add_argument("out", metavar="OUT.log", help="the log file (one per sweep point when several)")
+    exp.add_argument("--scenario", help="only this scenario of the database")
+
     report = sub.add_parser("report", help="render REPRODUCTION.md again from a results folder")
     report.add_argument("dir", help="a folder holding results.sqlite")
     return parser
@@ -224,11 +229,25 @@ def _cmd_plan(args) -> int:
     return 0
 
 
+def _cmd_export_ompl(args) -> int:
+    from srah_ompl.ompl_log import export_ompl
+
+    try:
+        paths = export_ompl(args.dir, args.out, scenario=args.scenario)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    for path in paths:
+        print(f"wrote {path}")
+    print("turn them into a Planner Arena database with: ompl_benchmark_statistics "
+          + " ".join(str(p) for p in paths) + " -d benchmark.db")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
     args = _parser().parse_args(argv)
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
-               "plan": _cmd_plan}[args.command]
+               "plan": _cmd_plan, "export-ompl": _cmd_export_ompl}[args.command]
     try:
         return handler(args)
     except (ScenarioError, UsageError) as exc:

@@ -162,6 +162,12 @@ class ResultStore:
             "SELECT label FROM planners WHERE scenario=? AND point=? ORDER BY rowid",
             (scenario, point))]
 
+    def planner_specs(self, scenario: str, point: int) -> dict[str, dict[str, Any]]:
+        """The planner entry of every label of a point, in the scenario's order."""
+        return {lb: json.loads(spec) for lb, spec in self._db.execute(
+            "SELECT label, spec FROM planners WHERE scenario=? AND point=? ORDER BY rowid",
+            (scenario, point))}
+
     def trials(self, scenario: str, point: int | None = None, label: str | None = None,
                *, with_paths: bool = False) -> Iterator[dict[str, Any]]:
         """Trial rows as dicts, ordered by point, label order and trial index."""
