@@ -22,9 +22,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import grid
+from srah_ompl.clearance import CLEARANCE_CAP, segment_clearance
 from srah_ompl.dynamics import Dynamics, spawn_events
 from srah_ompl.motion import make_cursor
 from srah_ompl.planner import MapView, Path, Planner
+from srah_ompl.raster import segment_cost
 from srah_ompl.world import World, cell_centre, cell_of
 
 __all__ = ["TrialResult", "run_trial", "FAILURE_REASONS"]
@@ -37,7 +39,13 @@ FAILURE_REASONS = ("no_path_start", "no_path_replan", "blocked", "timeout")
 
 @dataclass
 class TrialResult:
-    """What one planner did in one trial (DESIGN.md's per-trial record)."""
+    """What one planner did in one trial (DESIGN.md's per-trial record).
+
+    ``risk_exposure`` sums phi over the cells occupied at t = 0..steps; ``risk_integral`` is
+    the integral of phi along the executed path (exact over the raster, phi as it was when
+    each step was taken); ``min_clearance`` the smallest distance from the executed path to a
+    cell blocked at that time, capped at CLEARANCE_CAP.
+    """
 
     success: bool
     failure: str | None
@@ -48,6 +56,8 @@ class TrialResult:
     plans: int
     expanded: int
     risk_exposure: float
+    risk_integral: float = 0.0
+    min_clearance: float = CLEARANCE_CAP
     path: list[list[float]] = field(default_factory=list)
     events: list[list[int]] = field(default_factory=list)
     replan_steps: list[int] = field(default_factory=list)
@@ -101,6 +111,7 @@ def run_trial(
     pos = cell_centre(world.start)
     cell = world.start
     out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]), path=[list(pos)])
+    out.min_clearance = segment_clearance(blocked, pos, pos)
     path, ms = _timed_plan(planner, view, pos, goal)
     out.plan_time_ms += ms
     out.plans += 1
@@ -127,10 +138,14 @@ def run_trial(
                 return out
             out.expanded += path.expanded
             cursor = make_cursor(path, pos)
-        pos, moved = cursor.advance()
+        stretch = cursor.advance()
+        pos = stretch[-1]
         cell = cell_of(pos, blocked.shape)
         out.steps += 1
-        out.distance += moved
+        for p, q in zip(stretch, stretch[1:]):
+            out.distance += math.hypot(q[0] - p[0], q[1] - p[1])
+            out.risk_integral += segment_cost(phi, p, q)
+            out.min_clearance = min(out.min_clearance, segment_clearance(blocked, p, q))
         out.path.append([round(pos[0], 9), round(pos[1], 9)])
         out.risk_exposure += float(phi[cell])
         if dynamics.timing == "after" and cell != goal:

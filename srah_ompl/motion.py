@@ -27,12 +27,12 @@ class CellCursor:
             return False
         return bool(blocked[self._cells[self._i + 1]])
 
-    def advance(self) -> tuple[tuple[float, float], float]:
-        """Make the next move; return the new position (cell centre) and the distance moved."""
+    def advance(self) -> list[tuple[float, float]]:
+        """Make the next move; return the points it passes, from the old to the new centre."""
         r0, c0 = self._cells[self._i]
         self._i = min(self._i + 1, len(self._cells) - 1)
         r1, c1 = self._cells[self._i]
-        return (c1 + 0.5, r1 + 0.5), math.hypot(r1 - r0, c1 - c0)
+        return [(c0 + 0.5, r0 + 0.5), (c1 + 0.5, r1 + 0.5)]
 
 
 class PolylineCursor:
@@ -67,11 +67,11 @@ class PolylineCursor:
         pts, _ = self._stretch()
         return any(not self._segment_valid(blocked, p, q) for p, q in zip(pts, pts[1:]) if p != q)
 
-    def advance(self) -> tuple[tuple[float, float], float]:
+    def advance(self) -> list[tuple[float, float]]:
+        """Cover the next stretch; return the points it passes, from the old position on."""
         pts, seg = self._stretch()
         self._seg, self._pos = seg, pts[-1]
-        moved = sum(math.hypot(q[0] - p[0], q[1] - p[1]) for p, q in zip(pts, pts[1:]))
-        return self._pos, moved
+        return pts
 
 
 def make_cursor(path: Path, pos: tuple[float, float]):

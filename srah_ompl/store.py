@@ -45,6 +45,8 @@ CREATE TABLE IF NOT EXISTS trials (
     plans    INTEGER,              -- plan calls: 1 + replans, unless the trial ended early
     expanded INTEGER,              -- search nodes expanded, summed over plans
     risk_exposure REAL,            -- sum of phi over the cells occupied at t = 0..steps
+    risk_integral REAL,            -- integral of phi along the executed path
+    min_clearance REAL,            -- least distance from the path to a blocked cell (cap 5)
     path     TEXT,                 -- JSON list of [x, y] positions at t = 0..steps
     events   TEXT,                 -- JSON list of [t, row, col]: dynamic obstacles that appeared
     replan_steps TEXT,             -- JSON list of the steps at which the agent replanned
@@ -54,7 +56,8 @@ CREATE TABLE IF NOT EXISTS trials (
 
 TRIAL_COLUMNS = (
     "scenario", "point", "label", "planner", "trial", "seed", "success", "failure", "steps",
-    "distance", "plan_time_ms", "replans", "plans", "expanded", "risk_exposure", "path",
+    "distance", "plan_time_ms", "replans", "plans", "expanded", "risk_exposure",
+    "risk_integral", "min_clearance", "path",
     "events", "replan_steps",
 )
 _JSON_COLUMNS = ("path", "events", "replan_steps")

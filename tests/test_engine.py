@@ -121,3 +121,13 @@ def test_risk_exposure_sums_phi_of_occupied_cells():
     r = run_trial(world, Dynamics(p_dyn=0.0), planner("bfs"), 0)
     phi = grid.phi(blocked)
     assert r.risk_exposure == pytest.approx(sum(phi[1, c] for c in range(6)))
+
+
+def test_risk_integral_of_a_grid_walk_is_half_of_each_end_cell_per_move():
+    world = random_world(15, 0.2, 4)
+    r = run_trial(world, Dynamics(p_dyn=0.0), planner("srah"), 4)
+    phi = grid.phi(world.blocked)
+    cells = [(int(y - 0.5), int(x - 0.5)) for x, y in r.path]
+    expected = sum(0.5 * (phi[a] + phi[b]) for a, b in zip(cells, cells[1:]))
+    assert r.success and r.risk_integral == pytest.approx(expected, abs=1e-9)
+    assert 0.5 <= r.min_clearance <= 5.0  # a path through cell centres keeps half a cell

@@ -1,0 +1,67 @@
+"""Clearance: the Euclidean distance from a segment to the nearest blocked cell."""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["segment_clearance", "CLEARANCE_CAP"]
+
+#: Clearance is searched within this many cells of the segment and capped there.
+CLEARANCE_CAP = 5.0
+
+
+@numba.njit(cache=True)
+def _point_segment(px, py, x0, y0, x1, y1):
+    dx, dy = x1 - x0, y1 - y0
+    d2 = dx * dx + dy * dy
+    t = 0.0 if d2 == 0.0 else min(1.0, max(0.0, ((px - x0) * dx + (py - y0) * dy) / d2))
+    ex, ey = x0 + t * dx - px, y0 + t * dy - py
+    return math.sqrt(ex * ex + ey * ey)
+
+
+@numba.njit(cache=True)
+def _point_box(px, py, bx, by):
+    ex = max(bx - px, 0.0, px - (bx + 1.0))
+    ey = max(by - py, 0.0, py - (by + 1.0))
+    return math.sqrt(ex * ex + ey * ey)
+
+
+@numba.njit(cache=True)
+def _clearance(blocked, x0, y0, x1, y1, cap):
+    h, w = blocked.shape
+    c_lo = max(int(math.floor(min(x0, x1) - cap)), 0)
+    c_hi = min(int(math.floor(max(x0, x1) + cap)), w - 1)
+    r_lo = max(int(math.floor(min(y0, y1) - cap)), 0)
+    r_hi = min(int(math.floor(max(y0, y1) + cap)), h - 1)
+    best = cap
+    for r in range(r_lo, r_hi + 1):
+        for c in range(c_lo, c_hi + 1):
+            if not blocked[r, c]:
+                continue
+            # segment and square disjoint: the minimum is at a segment end or a square corner
+            bx, by = float(c), float(r)
+            d = min(_point_box(x0, y0, bx, by), _point_box(x1, y1, bx, by))
+            for k in range(4):
+                cx, cy = bx + (k & 1), by + (k >> 1)
+                d = min(d, _point_segment(cx, cy, x0, y0, x1, y1))
+            best = min(best, d)
+    return best
+
+
+def segment_clearance(blocked: np.ndarray, p: tuple[float, float], q: tuple[float, float],
+                      cap: float = CLEARANCE_CAP) -> float:
+    """Distance from segment p -> q to the nearest blocked cell (unit squares), at most ``cap``.
+
+    Exact for a segment that does not cross a blocked cell, as every valid motion does.
+
+    Examples
+    --------
+    >>> b = np.zeros((3, 3), bool); b[1, 2] = True
+    >>> segment_clearance(b, (0.5, 0.5), (0.5, 2.5))
+    1.5
+    """
+    return float(_clearance(np.asarray(blocked, dtype=np.bool_), float(p[0]), float(p[1]),
+                            float(q[0]), float(q[1]), float(cap)))
