@@ -1,0 +1,590 @@
+"""Exact geometry of straight segments over a unit-cell occupancy raster.
+
+Conventions (those of the whole project):
+
+* A map is ``blocked[row, col]`` of shape (H, W); cell (r, c) is the half-open unit square
+  x in [c, c+1), y in [r, r+1). A point (x, y) of the map [0, W] x [0, H] lies in cell
+  (floor(y), floor(x)), except that points on the top or right map boundary (x == W or
+  y == H) belong to the last column or row.
+* The cells *traversed* by a segment p -> q are the cells that contain at least one point of
+  the closed segment under that convention. With each comes the length of the part of the
+  segment inside it; these lengths sum to |pq|. Some cells hold a single point of the segment
+  and have length 0: the cell of an endpoint that lies on the cell's lower/left edge while the
+  segment leaves it at once (p = (1, 0.5) heading left: p is in cell (0, 1), the rest in
+  (0, 0)), and the cell owning a grid vertex that the segment crosses diagonally downward to
+  the right or upward to the left ((0.5, 1.5) -> (1.5, 0.5) passes through (1, 1), which
+  belongs to cell (1, 1)).
+* A segment along a grid line lies in the cells above / to the right of the line, because the
+  points of the line x = k belong to column k (and of y = k to row k); on the map's top/right
+  boundary, in the last row/column.
+
+Validity of a motion (:func:`motion_valid`): the motion p -> q is invalid if an endpoint lies
+outside [0, W] x [0, H], if any traversed cell is blocked (zero-length ones included), or if
+the closed segment contains a grid vertex (i, j) with 0 < i < W, 0 < j < H whose two
+diagonally adjacent cells (j-1, i) and (j, i-1) are both blocked: the segment would squeeze
+through the shared corner of two blocked cells. (The other diagonal pair at that vertex
+contains the cell (j, i), which owns the vertex point, so it is already caught by the cell
+rule.) A state that sits exactly on such a pinch vertex is valid when its cell is free, but
+every motion from it is invalid.
+
+Cost of a motion (:func:`motion_cost`): the sum over traversed cells of cost(cell) x length
+inside the cell, the exact integral of a piecewise-constant cost field along the segment.
+
+The cell walk is the Amanatides-Woo traversal: the numbers of vertical and horizontal grid
+lines crossed are known exactly from the endpoints' floors, and at each step the nearer line
+crossing is taken. When the two crossing parameters are within 1e-12 of each other the order
+(or the tie, i.e. a vertex) is decided in exact rational arithmetic on the float inputs, so the
+set of traversed cells and vertices is exact for every pair of float endpoints; lengths are
+float products of exact-order breakpoints.
+
+The fast functions take the map as a flat row-major Python list (``flat[r * W + c]``), which
+is much faster to index from Python than a numpy array; :func:`flatten` builds one. The
+array-based helpers (:func:`segment_valid`, :func:`segment_cost`, :func:`path_valid`,
+:func:`path_cost`) are for callers outside the planning loop.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numba
+import numpy as np
+
+__all__ = [
+    "cell_of",
+    "flatten",
+    "traverse",
+    "segment_vertices",
+    "motion_valid",
+    "motion_cost",
+    "motion_valid_compiled",
+    "motion_cost_compiled",
+    "segment_valid",
+    "segment_cost",
+    "path_valid",
+    "path_cost",
+    "path_length",
+    "cost_grid",
+]
+
+#: Crossing parameters closer than this are ordered exactly (rational arithmetic).
+_TIE_EPS = 1e-12
+
+
+def cell_of(x: float, y: float, width: int, height: int) -> tuple[int, int]:
+    """The cell (row, col) that holds the point (x, y) of [0, W] x [0, H].
+
+    Points on the top/right boundary belong to the last row/column. The point must lie in
+    the map (not checked).
+    """
+    c = int(x)
+    r = int(y)
+    if c >= width:
+        c = width - 1
+    if r >= height:
+        r = height - 1
+    return r, c
+
+
+def flatten(grid: np.ndarray) -> list:
+    """A 2-D array as a flat row-major Python list of Python scalars."""
+    return np.asarray(grid).ravel().tolist()
+
+
+def cost_grid(phi_arr: np.ndarray, risk_weight: float = 1.0) -> np.ndarray:
+    """The cost field 1 + risk_weight * phi of every cell."""
+    return 1.0 + float(risk_weight) * np.asarray(phi_arr, dtype=np.float64)
+
+
+def _exact_order(xb: int, yb: int, x0: float, y0: float, x1: float, y1: float) -> int:
+    """Sign of t_x - t_y, where t_x / t_y are the parameters at which p -> q meets the lines
+    x = xb and y = yb, computed exactly on the (rational) float inputs."""
+    fx0 = Fraction(x0)
+    fy0 = Fraction(y0)
+    ddx = Fraction(x1) - fx0
+    ddy = Fraction(y1) - fy0
+    v = (xb - fx0) * ddy - (yb - fy0) * ddx
+    if (ddx > 0) != (ddy > 0):
+        v = -v
+    return (v > 0) - (v < 0)
+
+
+def _interior_start(x0: float, c0: int, d: float, n: int) -> int:
+    """Column (or row) of the points just after p along the segment."""
+    if d < 0.0 and x0 == c0:
+        return c0 - 1
+    if c0 >= n:
+        return n - 1
+    return c0
+
+
+def _walk(x0: float, y0: float, x1: float, y1: float, width: int, height: int):
+    """Yield the traversal of p -> q in order.
+
+    Items are ("cell", r, c, t_from, t_to) for every traversed cell (t the segment
+    parameter; t_from == t_to for a zero-length cell) and ("vertex", i, j) for every grid
+    vertex (x = i, y = j) contained in the closed segment. Both endpoints must lie in the map.
+    """
+    pr0, pc0 = cell_of(x0, y0, width, height)
+    pr1, pc1 = cell_of(x1, y1, width, height)
+    if x0 == int(x0) and y0 == int(y0):
+        yield ("vertex", int(x0), int(y0))
+    dx = x1 - x0
+    dy = y1 - y0
+    cx = _interior_start(x0, int(x0), dx, width)
+    cy = _interior_start(y0, int(y0), dy, height)
+    if dx == 0.0 and dy == 0.0:
+        yield ("cell", pr0, pc0, 0.0, 1.0)
+        return
+    if (pr0, pc0) != (cy, cx):
+        yield ("cell", pr0, pc0, 0.0, 0.0)
+    if dx > 0.0:
+        sx = 1
+        nx = (int(x1) - 1 if x1 == int(x1) else int(x1)) - cx
+        xb = cx + 1
+    elif dx < 0.0:
+        sx = -1
+        nx = cx - int(x1)
+        xb = cx
+    else:
+        sx = nx = xb = 0
+    if dy > 0.0:
+        sy = 1
+        ny = (int(y1) - 1 if y1 == int(y1) else int(y1)) - cy
+        yb = cy + 1
+    elif dy < 0.0:
+        sy = -1
+        ny = cy - int(y1)
+        yb = cy
+    else:
+        sy = ny = yb = 0
+    t_prev = 0.0
+    tx = (xb - x0) / dx if nx else 2.0
+    ty = (yb - y0) / dy if ny else 2.0
+    while nx or ny:
+        if nx and ny:
+            diff = tx - ty
+            if -_TIE_EPS < diff < _TIE_EPS:
+                order = _exact_order(xb, yb, x0, y0, x1, y1)
+            else:
+                order = -1 if diff < 0 else 1
+        else:
+            order = -1 if nx else 1
+        if order == 0:
+            t = min(tx, ty)
+            t = t if t > t_prev else t_prev
+            yield ("cell", cy, cx, t_prev, t)
+            yield ("vertex", xb, yb)
+            if (yb, xb) != (cy, cx) and (yb, xb) != (cy + sy, cx + sx):
+                yield ("cell", yb, xb, t, t)
+            cx += sx
+            cy += sy
+            xb += sx
+            yb += sy
+            nx -= 1
+            ny -= 1
+        elif order < 0:
+            t = tx if tx > t_prev else t_prev
+            if ny and t > ty:
+                t = ty if ty > t_prev else t_prev
+            yield ("cell", cy, cx, t_prev, t)
+            cx += sx
+            xb += sx
+            nx -= 1
+        else:
+            t = ty if ty > t_prev else t_prev
+            if nx and t > tx:
+                t = tx if tx > t_prev else t_prev
+            yield ("cell", cy, cx, t_prev, t)
+            cy += sy
+            yb += sy
+            ny -= 1
+        t_prev = t
+        tx = (xb - x0) / dx if nx else 2.0
+        ty = (yb - y0) / dy if ny else 2.0
+    yield ("cell", cy, cx, t_prev, 1.0)
+    if (pr1, pc1) != (cy, cx):
+        yield ("cell", pr1, pc1, 1.0, 1.0)
+    if x1 == int(x1) and y1 == int(y1):
+        yield ("vertex", int(x1), int(y1))
+
+
+def _in_map(x0, y0, x1, y1, width, height) -> bool:
+    return 0.0 <= x0 <= width and 0.0 <= y0 <= height and 0.0 <= x1 <= width and 0.0 <= y1 <= height
+
+
+def traverse(
+    p: tuple[float, float], q: tuple[float, float], shape: tuple[int, int]
+) -> list[tuple[int, int, float]]:
+    """The cells that the closed segment p -> q traverses, in order, with lengths.
+
+    Returns a list of (row, col, length); zero-length cells (see the module docs) are
+    included, and the lengths sum to |pq| up to rounding.
+
+    Raises
+    ------
+    ValueError
+        If an endpoint lies outside the map [0, W] x [0, H] of ``shape`` = (H, W).
+
+    Examples
+    --------
+    >>> traverse((0.5, 0.5), (2.5, 0.5), (1, 3))
+    [(0, 0, 0.5), (0, 1, 1.0), (0, 2, 0.5)]
+    """
+    height, width = int(shape[0]), int(shape[1])
+    x0, y0 = float(p[0]), float(p[1])
+    x1, y1 = float(q[0]), float(q[1])
+    if not _in_map(x0, y0, x1, y1, width, height):
+        raise ValueError(f"segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]")
+    length = math.hypot(x1 - x0, y1 - y0)
+    return [
+        (item[1], item[2], (item[4] - item[3]) * length)
+        for item in _walk(x0, y0, x1, y1, width, height)
+        if item[0] == "cell"
+    ]
+
+
+def segment_vertices(
+    p: tuple[float, float], q: tuple[float, float], shape: tuple[int, int]
+) -> list[tuple[int, int]]:
+    """The grid vertices (x, y), both integers, that the closed segment p -> q contains."""
+    height, width = int(shape[0]), int(shape[1])
+    x0, y0 = float(p[0]), float(p[1])
+    x1, y1 = float(q[0]), float(q[1])
+    if not _in_map(x0, y0, x1, y1, width, height):
+        raise ValueError(f"segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]")
+    out: list[tuple[int, int]] = []
+    if x0 == x1 and x0 == int(x0) or y0 == y1 and y0 == int(y0):
+        # Axis-parallel segment on a grid line: every integer coordinate along it.
+        if x0 == x1 and x0 == int(x0):
+            lo, hi = sorted((y0, y1))
+            out = [(int(x0), j) for j in range(math.ceil(lo), math.floor(hi) + 1)]
+            if y1 < y0:
+                out.reverse()
+        else:
+            lo, hi = sorted((x0, x1))
+            out = [(i, int(y0)) for i in range(math.ceil(lo), math.floor(hi) + 1)]
+            if x1 < x0:
+                out.reverse()
+        return out
+    for item in _walk(x0, y0, x1, y1, width, height):
+        if item[0] == "vertex" and (item[1], item[2]) not in out:
+            out.append((item[1], item[2]))
+    return out
+
+
+def _valid_code(x0, y0, x1, y1, blocked, width, height):
+    """Motion validity without exact arithmetic: 1 valid, 0 invalid, 2 undecided.
+
+    2 means two grid-line crossings are too close to order in floats (the segment passes
+    through or within rounding of a grid vertex); the caller then decides exactly. Written
+    in the subset of Python that numba compiles, so the same code runs interpreted on flat
+    lists and compiled on numpy arrays.
+    """
+    if not (0.0 <= x0 <= width and 0.0 <= y0 <= height and 0.0 <= x1 <= width and 0.0 <= y1 <= height):
+        return 0
+    c0 = int(x0)
+    r0 = int(y0)
+    c1 = int(x1)
+    r1 = int(y1)
+    pc0 = c0 if c0 < width else width - 1
+    pr0 = r0 if r0 < height else height - 1
+    pc1 = c1 if c1 < width else width - 1
+    pr1 = r1 if r1 < height else height - 1
+    if blocked[pr0 * width + pc0] or blocked[pr1 * width + pc1]:
+        return 0
+    if x0 == c0 and y0 == r0 and 0 < c0 < width and 0 < r0 < height:
+        if blocked[(r0 - 1) * width + c0] and blocked[r0 * width + c0 - 1]:
+            return 0
+    if x1 == c1 and y1 == r1 and 0 < c1 < width and 0 < r1 < height:
+        if blocked[(r1 - 1) * width + c1] and blocked[r1 * width + c1 - 1]:
+            return 0
+    if pc0 == pc1 and pr0 == pr1:
+        return 1  # a cell is convex: the whole segment lies in it
+    dx = x1 - x0
+    dy = y1 - y0
+    if dx > 0.0:
+        cx = pc0
+        nx = (c1 - 1 if x1 == c1 else c1) - cx
+        xb = cx + 1
+        sx = 1
+    elif dx < 0.0:
+        cx = c0 - 1 if x0 == c0 else pc0
+        nx = cx - c1
+        xb = cx
+        sx = -1
+    else:
+        cx = pc0
+        nx = 0
+        xb = 0
+        sx = 0
+    if dy > 0.0:
+        cy = pr0
+        ny = (r1 - 1 if y1 == r1 else r1) - cy
+        yb = cy + 1
+        sy = 1
+    elif dy < 0.0:
+        cy = r0 - 1 if y0 == r0 else pr0
+        ny = cy - r1
+        yb = cy
+        sy = -1
+    else:
+        cy = pr0
+        ny = 0
+        yb = 0
+        sy = 0
+    k = cy * width + cx
+    if blocked[k]:
+        return 0
+    sk = sy * width
+    if nx and ny:
+        tx = (xb - x0) / dx
+        ty = (yb - y0) / dy
+        while True:
+            diff = tx - ty
+            if diff <= -1e-12:
+                k += sx
+                nx -= 1
+                if blocked[k]:
+                    return 0
+                if not nx:
+                    break
+                xb += sx
+                tx = (xb - x0) / dx
+            elif diff >= 1e-12:
+                k += sk
+                ny -= 1
+                if blocked[k]:
+                    return 0
+                if not ny:
+                    break
+                yb += sy
+                ty = (yb - y0) / dy
+            else:
+                return 2
+    for _ in range(nx):
+        k += sx
+        if blocked[k]:
+            return 0
+    for _ in range(ny):
+        k += sk
+        if blocked[k]:
+            return 0
+    return 1
+
+
+def _valid_exact(x0, y0, x1, y1, blocked, width, height) -> bool:
+    """Motion validity by the exact walk (:func:`_walk`) on a flat raster."""
+    for item in _walk(x0, y0, x1, y1, width, height):
+        if item[0] == "cell":
+            if blocked[item[1] * width + item[2]]:
+                return False
+        else:
+            i, j = item[1], item[2]
+            if 0 < i < width and 0 < j < height and blocked[(j - 1) * width + i] and blocked[j * width + i - 1]:
+                return False
+    return True
+
+
+def motion_valid(
+    x0: float, y0: float, x1: float, y1: float, blocked, width: int, height: int
+) -> bool:
+    """Whether the motion (x0, y0) -> (x1, y1) is collision-free (rules in the module docs).
+
+    ``blocked`` is the map flat in row-major order (``blocked[r * width + c]`` truthy when
+    cell (r, c) is blocked), a Python list or a numpy array. Interpreted Python; see
+    :func:`motion_valid_compiled` for the compiled twin that the planners use.
+    """
+    code = _valid_code(x0, y0, x1, y1, blocked, width, height)
+    if code == 2:
+        return _valid_exact(x0, y0, x1, y1, blocked, width, height)
+    return code == 1
+
+
+def motion_cost(
+    x0: float, y0: float, x1: float, y1: float, cost: list, width: int, height: int
+) -> float:
+    """The exact integral of the cell cost field along (x0, y0) -> (x1, y1).
+
+    ``cost`` is the cost of every cell as a flat row-major list. Both endpoints must lie in
+    the map (not checked; this is the hot path of the risk objective). Blocked cells count
+    with whatever cost the field gives them; validity is :func:`motion_valid`'s business.
+    """
+    dx = x1 - x0
+    dy = y1 - y0
+    length = math.hypot(dx, dy)
+    c0 = int(x0)
+    r0 = int(y0)
+    c1 = int(x1)
+    r1 = int(y1)
+    pc0 = c0 if c0 < width else width - 1
+    pr0 = r0 if r0 < height else height - 1
+    pc1 = c1 if c1 < width else width - 1
+    pr1 = r1 if r1 < height else height - 1
+    if pc0 == pc1 and pr0 == pr1:
+        return cost[pr0 * width + pc0] * length
+    if dx > 0.0:
+        cx = pc0
+        nx = (c1 - 1 if x1 == c1 else c1) - cx
+        xb = cx + 1
+        sx = 1
+    elif dx < 0.0:
+        cx = c0 - 1 if x0 == c0 else pc0
+        nx = cx - c1
+        xb = cx
+        sx = -1
+    else:
+        cx = pc0
+        nx = 0
+        xb = sx = 0
+    if dy > 0.0:
+        cy = pr0
+        ny = (r1 - 1 if y1 == r1 else r1) - cy
+        yb = cy + 1
+        sy = 1
+    elif dy < 0.0:
+        cy = r0 - 1 if y0 == r0 else pr0
+        ny = cy - r1
+        yb = cy
+        sy = -1
+    else:
+        cy = pr0
+        ny = 0
+        yb = sy = 0
+    k = cy * width + cx
+    if not ny:
+        if not nx:
+            return cost[k] * length
+        # Horizontal run: breakpoints at the vertical lines.
+        acc = 0.0
+        t_prev = 0.0
+        for _ in range(nx):
+            t = (xb - x0) / dx
+            acc += cost[k] * (t - t_prev)
+            t_prev = t
+            xb += sx
+            k += sx
+        return (acc + cost[k] * (1.0 - t_prev)) * length
+    if not nx:
+        acc = 0.0
+        t_prev = 0.0
+        sk = sy * width
+        for _ in range(ny):
+            t = (yb - y0) / dy
+            acc += cost[k] * (t - t_prev)
+            t_prev = t
+            yb += sy
+            k += sk
+        return (acc + cost[k] * (1.0 - t_prev)) * length
+    sk = sy * width
+    acc = 0.0
+    t_prev = 0.0
+    tx = (xb - x0) / dx
+    ty = (yb - y0) / dy
+    while nx and ny:
+        if tx <= ty:
+            acc += cost[k] * (tx - t_prev)
+            t_prev = tx
+            k += sx
+            xb += sx
+            nx -= 1
+            if nx:
+                tx = (xb - x0) / dx
+        else:
+            acc += cost[k] * (ty - t_prev)
+            t_prev = ty
+            k += sk
+            yb += sy
+            ny -= 1
+            if ny:
+                ty = (yb - y0) / dy
+    while nx:
+        acc += cost[k] * (tx - t_prev)
+        t_prev = tx
+        k += sx
+        xb += sx
+        nx -= 1
+        if nx:
+            tx = (xb - x0) / dx
+    while ny:
+        acc += cost[k] * (ty - t_prev)
+        t_prev = ty
+        k += sk
+        yb += sy
+        ny -= 1
+        if ny:
+            ty = (yb - y0) / dy
+    return (acc + cost[k] * (1.0 - t_prev)) * length
+
+
+def segment_valid(blocked: np.ndarray, p: tuple[float, float], q: tuple[float, float]) -> bool:
+    """Whether the motion p -> q is valid on the (H, W) bool array ``blocked``.
+
+    Same rules as :func:`motion_valid`, reading the array directly (for callers outside the
+    planning loop, such as the trial engine checking the agent's next step).
+    """
+    height, width = blocked.shape
+    x0, y0 = float(p[0]), float(p[1])
+    x1, y1 = float(q[0]), float(q[1])
+    if not _in_map(x0, y0, x1, y1, width, height):
+        return False
+    for item in _walk(x0, y0, x1, y1, width, height):
+        if item[0] == "cell":
+            if blocked[item[1], item[2]]:
+                return False
+        else:
+            i, j = item[1], item[2]
+            if 0 < i < width and 0 < j < height and blocked[j - 1, i] and blocked[j, i - 1]:
+                return False
+    return True
+
+
+def segment_cost(cost: np.ndarray, p: tuple[float, float], q: tuple[float, float]) -> float:
+    """The integral of the (H, W) cell cost field ``cost`` along p -> q."""
+    height, width = cost.shape
+    return sum(float(cost[r, c]) * ln for r, c, ln in traverse(p, q, (height, width)))
+
+
+def path_valid(blocked: np.ndarray, points: np.ndarray) -> bool:
+    """Whether every segment of the polyline ``points`` ((k, 2) of (x, y)) is valid."""
+    pts = [(float(x), float(y)) for x, y in np.asarray(points, dtype=np.float64)]
+    if len(pts) == 1:
+        return segment_valid(blocked, pts[0], pts[0])
+    return all(segment_valid(blocked, a, b) for a, b in zip(pts, pts[1:]))
+
+
+def path_cost(cost: np.ndarray, points: np.ndarray) -> float:
+    """The integral of the cell cost field along the polyline ``points``."""
+    pts = [(float(x), float(y)) for x, y in np.asarray(points, dtype=np.float64)]
+    return sum(segment_cost(cost, a, b) for a, b in zip(pts, pts[1:]))
+
+
+def path_length(points: np.ndarray) -> float:
+    """The Euclidean length of the polyline ``points``."""
+    pts = np.asarray(points, dtype=np.float64)
+    if len(pts) < 2:
+        return 0.0
+    return float(np.sum(np.hypot(*(pts[1:] - pts[:-1]).T)))
+
+
+# --------------------------------------------------------------------------------------------
+# Compiled twins of the hot paths (the same source, compiled by numba for numpy arrays).
+# Called from OMPL's callbacks, numba's dispatch (~0.25 us) beats the interpreted walk
+# (~0.8 us for three cells, ~0.15 us per further cell).
+# --------------------------------------------------------------------------------------------
+
+_valid_code_compiled = numba.njit(cache=True, nogil=True)(_valid_code)
+
+#: :func:`motion_cost` compiled; ``cost`` must be a flat float64 numpy array.
+motion_cost_compiled = numba.njit(cache=True, nogil=True)(motion_cost)
+
+
+def motion_valid_compiled(
+    x0: float, y0: float, x1: float, y1: float, blocked: np.ndarray, width: int, height: int
+) -> bool:
+    """:func:`motion_valid` compiled; ``blocked`` must be a flat uint8 (or bool) numpy array."""
+    code = _valid_code_compiled(x0, y0, x1, y1, blocked, width, height)
+    if code == 2:
+        return _valid_exact(x0, y0, x1, y1, blocked, width, height)
+    return code == 1
