@@ -1,63 +1,722 @@
-"""Map files: the Moving AI grid format (``.map``)."""
+"""Map files: Moving AI grid benchmarks (``.map``, ``.scen``) and ROS map_server maps (``.yaml``).
+
+Every loader returns maps in the project's convention, ``blocked[row, col]`` of shape
+(H, W) with row 0 at the *bottom*. Both file families store the top row first, so the rows
+are flipped exactly once, here: :func:`movingai_to_cell` is the one conversion of Moving AI
+coordinates, and :func:`load_ros_map` flips the image once.
+
+Moving AI (N. Sturtevant, "Benchmarks for Grid-Based Pathfinding", IEEE TCIAIG 2012)
+    A ``.map`` file is ``type octile``, ``height H``, ``width W``, ``map``, then H rows of W
+    terrain characters, the first row being y = 0 (the top). '.', 'G' and 'S' (swamp) are
+    passable; '@', 'O', 'T' (trees) and 'W' (water) are not. Any other character is an
+    error. A ``.scen`` file (version 1) has one problem per line: bucket, map, width, height,
+    start x, start y, goal x, goal y and the optimal length for 8-connected moves without
+    corner cutting, separated by tabs.
+
+ROS map_server
+    A YAML file names a greyscale image and gives ``resolution`` (metres per pixel),
+    ``origin`` [x, y, yaw] (the pose of the bottom-left pixel's outer corner), ``negate``,
+    ``occupied_thresh``, ``free_thresh`` and optionally ``mode`` (trinary, scale or raw).
+    A pixel of brightness ``shade`` in [0, 1] (the mean of its colour channels) has
+    occupancy ``p = 1 - shade`` (``shade`` when negated). It is occupied when
+    ``p > occupied_thresh``, free when ``p < free_thresh`` and unknown otherwise, as in the
+    ROS 1 map_server and nav2's ``map_io.cpp``. The modes give the values of a
+    ``nav_msgs/OccupancyGrid``: trinary 100 / 0 / -1; scale the same but in-between pixels
+    get ``rint(100 (p - free) / (occupied - free))`` and pixels that are not fully opaque
+    are unknown; raw the pixel value ``round(255 shade)`` itself when it lies in [0, 100],
+    else unknown. (In trinary mode an image's alpha channel is averaged in with the
+    colours, as nav2 does.) A cell is blocked when its value is at least
+    ``lethal_threshold`` (100, like the lethal threshold of nav2's static costmap layer) or
+    when it is unknown, unless ``unknown_free``.
+
+Images are PGM (P5 binary and P2 ASCII, read here) or anything ``matplotlib.image.imread``
+reads (PNG). The YAML is read by a small parser for the subset map files use: one
+``key: value`` per line, ``#`` comments, quoted or bare strings, numbers, booleans and
+flat lists in ``[ ]``.
+
+Every problem with an input file raises :class:`MapError` (a ValueError) whose message names
+the file, and the line where there is one.
+
+Examples
+--------
+>>> movingai_to_cell(3, 0, height=5)  # x = 3 on the top row of a 5-row map
+(4, 3)
+>>> cell_to_movingai((4, 3), height=5)
+(3, 0)
+"""
 
 from __future__ import annotations
 
+import math
+import re
+from dataclasses import dataclass
 from pathlib import Path as FilePath
 
 import numpy as np
 
-__all__ = ["MapError", "load_movingai_map", "load_map", "PASSABLE"]
+__all__ = [
+    "MapError",
+    "PASSABLE",
+    "BLOCKED_TERRAIN",
+    "ScenProblem",
+    "OccupancyMap",
+    "load_map",
+    "load_movingai_map",
+    "load_scen",
+    "load_ros_map",
+    "read_pgm",
+    "parse_map_yaml",
+    "movingai_to_cell",
+    "cell_to_movingai",
+]
+
+Cell = tuple[int, int]
 
 #: Moving AI terrain: '.', 'G' passable, 'S' swamp (passable); '@', 'O', 'T', 'W' blocked.
 PASSABLE = frozenset(".GS")
-_BLOCKED = frozenset("@OTW")
+BLOCKED_TERRAIN = frozenset("@OTW")
+_TERRAIN = PASSABLE | BLOCKED_TERRAIN
+
+#: Values of a ``nav_msgs/OccupancyGrid`` cell.
+OCC_FREE, OCC_OCCUPIED, OCC_UNKNOWN = 0, 100, -1
+MODES = ("trinary", "scale", "raw")
 
 
 class MapError(ValueError):
-    """A malformed map file; the message names the file and the line."""
+    """A malformed or unreadable map file; the message names the file (and the line)."""
+
+
+# --------------------------------------------------------------------------- Moving AI
+
+
+def movingai_to_cell(x: int, y: int, height: int) -> Cell:
+    """The (row, col) cell of Moving AI coordinates (x = column, y = row from the top).
+
+    This is the single place where the top-left origin of Moving AI files becomes the
+    bottom-left origin of ``blocked[row, col]``: ``row = height - 1 - y``, ``col = x``.
+
+    Examples
+    --------
+    >>> movingai_to_cell(0, 0, height=256)
+    (255, 0)
+    """
+    return (int(height) - 1 - int(y), int(x))
+
+
+def cell_to_movingai(cell: Cell, height: int) -> tuple[int, int]:
+    """The Moving AI (x, y) of cell (row, col), the inverse of :func:`movingai_to_cell`.
+
+    Examples
+    --------
+    >>> cell_to_movingai((255, 0), height=256)
+    (0, 0)
+    """
+    r, c = cell
+    return (int(c), int(height) - 1 - int(r))
+
+
+def _read_lines(path: FilePath) -> list[str]:
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise MapError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    try:
+        text = data.decode("ascii")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise MapError(f"{path}:{line}: not an ASCII text file") from None
+    # splitlines() also splits on form feeds and the like; only LF and CRLF end lines here.
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    return [line[:-1] if line.endswith("\r") else line for line in lines]
 
 
 def load_movingai_map(path: str | FilePath) -> np.ndarray:
     """Read a Moving AI ``.map`` file as ``blocked[row, col]`` with row 0 at the bottom.
 
-    The file's first text row is the top of the map (its y = 0), so rows are flipped once,
-    here. LF and CRLF line endings are accepted.
+    Parameters
+    ----------
+    path : str or Path
+        The ``.map`` file; LF or CRLF line endings.
+
+    Returns
+    -------
+    (H, W) bool array
+        True on '@', 'O', 'T' and 'W'; False on '.', 'G' and 'S'.
+
+    Raises
+    ------
+    MapError
+        On a wrong header (``type``, ``height``, ``width``, ``map``), a missing or short
+        row, a row longer than the width, an unknown terrain character or extra text after
+        the last row; the message names the file and line.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> f = os.path.join(tempfile.mkdtemp(), "t.map")
+    >>> _ = open(f, "w").write("type octile\\nheight 2\\nwidth 3\\nmap\\n@..\\n.S.\\n")
+    >>> load_movingai_map(f).astype(int).tolist()  # the file's last row is row 0
+    [[0, 0, 0], [1, 0, 0]]
     """
     path = FilePath(path)
-    try:
-        lines = path.read_text(encoding="ascii").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MapError(f"{path}: cannot read: {exc}") from None
-    header = {}
-    expected = ("type", "height", "width")
-    for i, key in enumerate(expected):
-        parts = lines[i].split() if i < len(lines) else []
+    lines = _read_lines(path)
+    header: dict[str, str] = {}
+    for i, key in enumerate(("type", "height", "width")):
+        got = lines[i] if i < len(lines) else None
+        parts = got.split() if got is not None else []
         if len(parts) != 2 or parts[0] != key:
-            raise MapError(f"{path}:{i + 1}: expected '{key} ...', got {lines[i] if i < len(lines) else 'end of file'!r}")
+            shown = "the end of the file" if got is None else repr(got)
+            raise MapError(f"{path}:{i + 1}: expected '{key} <value>', got {shown}")
         header[key] = parts[1]
+    if header["type"] != "octile":
+        raise MapError(f"{path}:1: map type must be 'octile', got {header['type']!r}")
+    size = {}
+    for i, key in ((1, "height"), (2, "width")):
+        try:
+            size[key] = int(header[key])
+        except ValueError:
+            size[key] = -1
+        if size[key] < 1:
+            raise MapError(f"{path}:{i + 1}: {key} must be a positive integer, got {header[key]!r}")
+    h, w = size["height"], size["width"]
     if len(lines) < 4 or lines[3].strip() != "map":
-        raise MapError(f"{path}:4: expected 'map'")
-    try:
-        h, w = int(header["height"]), int(header["width"])
-    except ValueError:
-        raise MapError(f"{path}: height and width must be integers") from None
-    rows = lines[4:4 + h]
+        got = repr(lines[3]) if len(lines) > 3 else "the end of the file"
+        raise MapError(f"{path}:4: expected 'map', got {got}")
+    rows = lines[4 : 4 + h]
     if len(rows) < h:
-        raise MapError(f"{path}: {h} map rows announced, {len(rows)} found (truncated file?)")
+        raise MapError(
+            f"{path}:{4 + len(rows) + 1}: {h} map rows announced, {len(rows)} found (truncated file?)"
+        )
     blocked = np.zeros((h, w), dtype=bool)
     for i, row in enumerate(rows):
         if len(row) != w:
             raise MapError(f"{path}:{i + 5}: row has {len(row)} characters, width is {w}")
-        bad = set(row) - PASSABLE - _BLOCKED
+        bad = set(row) - _TERRAIN
         if bad:
-            raise MapError(f"{path}:{i + 5}: unknown terrain character {sorted(bad)[0]!r}")
-        blocked[h - 1 - i] = [ch not in PASSABLE for ch in row]
+            ch = min(bad, key=row.index)
+            raise MapError(
+                f"{path}:{i + 5}: unknown terrain character {ch!r} at column {row.index(ch)}"
+            )
+        blocked[h - 1 - i] = [ch in BLOCKED_TERRAIN for ch in row]
+    for j, extra in enumerate(lines[4 + h :]):
+        if extra.strip():
+            raise MapError(f"{path}:{5 + h + j}: text after the {h} map rows: {extra[:40]!r}")
     return blocked
 
 
-def load_map(path: str | FilePath) -> np.ndarray:
-    """Read a map file by its extension (``.map``: Moving AI)."""
+@dataclass(frozen=True)
+class ScenProblem:
+    """One problem of a Moving AI ``.scen`` file, in the project's (row, col) cells.
+
+    Attributes
+    ----------
+    bucket : int
+        The file's difficulty bucket.
+    map_name : str
+        The map as the file names it (may carry a directory, e.g. ``maps/dao/arena.map``).
+    width, height : int
+        The map size the file states.
+    start, goal : (row, col)
+        Converted with :func:`movingai_to_cell` (row 0 at the bottom).
+    optimal : float
+        The optimal length (8-connected, octile, no corner cutting).
+    decimals : int
+        Digits after the decimal point with which the file prints ``optimal``; the optimum
+        is known to within half a unit of the last digit.
+    line : int
+        The line of the file (1-based), for messages.
+    """
+
+    bucket: int
+    map_name: str
+    width: int
+    height: int
+    start: Cell
+    goal: Cell
+    optimal: float
+    decimals: int
+    line: int
+
+    @property
+    def tolerance(self) -> float:
+        """Half a unit in the last printed digit of ``optimal`` (plus float slack)."""
+        return 0.5 * 10.0 ** (-self.decimals) + 1e-9
+
+
+def load_scen(path: str | FilePath) -> list[ScenProblem]:
+    """Read a Moving AI ``.scen`` file (version 1) into a list of :class:`ScenProblem`.
+
+    Lines are split on tabs (a map name may hold spaces) or, when a line has no tab, on
+    whitespace. Blank lines are skipped. A problem whose start equals its goal is kept
+    (optimal length 0).
+
+    Raises
+    ------
+    MapError
+        When the first line is not ``version 1`` (or ``version 1.0``), a line has not 9
+        fields, a number does not parse, a coordinate lies outside the stated size or the
+        optimal length is negative; the message names the file and line.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> f = os.path.join(tempfile.mkdtemp(), "t.scen")
+    >>> _ = open(f, "w").write("version 1\\n0\\tt.map\\t4\\t3\\t0\\t0\\t3\\t2\\t3.82843\\n")
+    >>> p = load_scen(f)[0]
+    >>> p.start, p.goal, p.optimal, p.decimals
+    ((2, 0), (0, 3), 3.82843, 5)
+    """
     path = FilePath(path)
-    if path.suffix == ".map":
+    lines = _read_lines(path)
+    first = lines[0].split() if lines else []
+    if len(first) != 2 or first[0] != "version":
+        got = repr(lines[0]) if lines else "an empty file"
+        raise MapError(f"{path}:1: expected 'version 1', got {got}")
+    if first[1] not in ("1", "1.0"):
+        raise MapError(f"{path}:1: unsupported .scen version {first[1]!r} (only version 1 is read)")
+    problems = []
+    for i, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        fields = line.split("\t") if "\t" in line else line.split()
+        fields = [f.strip() for f in fields]
+        if len(fields) != 9:
+            raise MapError(
+                f"{path}:{i}: expected 9 fields (bucket, map, width, height, start x, start y, "
+                f"goal x, goal y, optimal length), got {len(fields)} (truncated line?)"
+            )
+        names = ("bucket", "width", "height", "start x", "start y", "goal x", "goal y")
+        ints = []
+        for name, text in zip(names, [fields[0]] + fields[2:8]):
+            try:
+                ints.append(int(text))
+            except ValueError:
+                raise MapError(f"{path}:{i}: {name} must be an integer, got {text!r}") from None
+        bucket, width, height, sx, sy, gx, gy = ints
+        try:
+            optimal = float(fields[8])
+        except ValueError:
+            raise MapError(f"{path}:{i}: optimal length must be a number, got {fields[8]!r}") from None
+        if not (optimal >= 0.0 and math.isfinite(optimal)):
+            raise MapError(f"{path}:{i}: optimal length must be finite and >= 0, got {fields[8]!r}")
+        if width < 1 or height < 1:
+            raise MapError(f"{path}:{i}: width and height must be positive, got {width} x {height}")
+        for what, x, y in (("start", sx, sy), ("goal", gx, gy)):
+            if not (0 <= x < width and 0 <= y < height):
+                raise MapError(
+                    f"{path}:{i}: {what} ({x}, {y}) lies outside the {width} x {height} map"
+                )
+        mantissa = fields[8].lower().split("e")[0]
+        decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
+        problems.append(ScenProblem(
+            bucket, fields[1], width, height, movingai_to_cell(sx, sy, height),
+            movingai_to_cell(gx, gy, height), optimal, decimals, i,
+        ))
+    return problems
+
+
+# --------------------------------------------------------------------------- ROS YAML
+
+_NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+_BOOLS = {"true": True, "false": False, "yes": True, "no": False, "on": True, "off": False}
+
+
+def _scalar(text: str):
+    text = text.strip()
+    if len(text) >= 2 and text[0] == text[-1] and text[0] in "\"'":
+        return text[1:-1]
+    if _NUMBER.match(text):
+        return int(text) if re.fullmatch(r"[+-]?\d+", text) else float(text)
+    if text.lower() in _BOOLS:
+        return _BOOLS[text.lower()]
+    return text
+
+
+def _strip_comment(line: str) -> str:
+    quote = None
+    for i, ch in enumerate(line):
+        if quote:
+            if ch == quote:
+                quote = None
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "#" and (i == 0 or line[i - 1].isspace()):
+            return line[:i]
+    return line
+
+
+def parse_map_yaml(path: str | FilePath) -> dict[str, tuple[object, int]]:
+    """Parse the YAML subset of map files: ``{key: (value, line)}``.
+
+    Values are str, int, float, bool or a list of scalars (``[a, b, c]``).
+
+    Raises
+    ------
+    MapError
+        On a line that is not ``key: value``, a repeated key, nested or unterminated lists;
+        the message names the file and line.
+    """
+    path = FilePath(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MapError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
+    out: dict[str, tuple[object, int]] = {}
+    for i, raw in enumerate(text.splitlines(), start=1):
+        line = _strip_comment(raw).rstrip()
+        if not line.strip() or line.strip() in ("---", "..."):
+            continue
+        if line[0].isspace():
+            raise MapError(f"{path}:{i}: nested YAML is not supported here: {raw.strip()!r}")
+        key, sep, value = line.partition(":")
+        key = key.strip()
+        if not sep or not key or not re.fullmatch(r"[A-Za-z_][\w.-]*", key):
+            raise MapError(f"{path}:{i}: expected 'key: value', got {raw.strip()!r}")
+        if key in out:
+            raise MapError(f"{path}:{i}: key {key!r} appears twice (first on line {out[key][1]})")
+        value = value.strip()
+        if value.startswith("["):
+            if not value.endswith("]"):
+                raise MapError(f"{path}:{i}: key {key!r}: list is not closed with ']'")
+            inner = value[1:-1]
+            if "[" in inner or "]" in inner:
+                raise MapError(f"{path}:{i}: key {key!r}: nested lists are not supported")
+            items = [s for s in inner.split(",")]
+            if inner.strip() == "":
+                parsed: object = []
+            elif any(not s.strip() for s in items):
+                raise MapError(f"{path}:{i}: key {key!r}: empty item in list {value!r}")
+            else:
+                parsed = [_scalar(s) for s in items]
+        elif value.startswith(("{", "|", ">", "&", "*", "!")):
+            raise MapError(f"{path}:{i}: key {key!r}: this YAML form is not supported: {value!r}")
+        else:
+            parsed = _scalar(value)
+        out[key] = (parsed, i)
+    return out
+
+
+# --------------------------------------------------------------------------- images
+
+
+def read_pgm(path: str | FilePath) -> tuple[np.ndarray, int]:
+    """Read a PGM image (P5 binary or P2 ASCII): ``(pixels, maxval)``, top row first.
+
+    ``pixels`` is an (H, W) uint16 array of values in [0, maxval]; 16-bit P5 files are
+    big-endian, as the format (netpbm) defines.
+
+    Raises
+    ------
+    MapError
+        On a wrong magic number, a malformed header, a maxval outside [1, 65535], too few
+        pixels or a value above maxval.
+    """
+    path = FilePath(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise MapError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    magic = data[:2]
+    if magic not in (b"P5", b"P2"):
+        raise MapError(f"{path}: not a PGM image (magic {magic!r}, expected b'P5' or b'P2')")
+    # Header: magic, width, height, maxval, separated by whitespace, '#' comments to EOL.
+    tokens: list[int] = []
+    pos = 2
+    n = len(data)
+    while len(tokens) < 3:
+        while pos < n and (chr(data[pos]).isspace() or data[pos] == ord("#")):
+            if data[pos] == ord("#"):
+                while pos < n and data[pos] not in (10, 13):
+                    pos += 1
+            else:
+                pos += 1
+        start = pos
+        while pos < n and not chr(data[pos]).isspace() and data[pos] != ord("#"):
+            pos += 1
+        word = data[start:pos]
+        if not word:
+            raise MapError(f"{path}: truncated PGM header")
+        if not word.isdigit():
+            raise MapError(f"{path}: bad PGM header field {word[:20]!r}")
+        tokens.append(int(word))
+    w, h, maxval = tokens
+    if w < 1 or h < 1:
+        raise MapError(f"{path}: PGM size {w} x {h} is empty")
+    if not 1 <= maxval <= 65535:
+        raise MapError(f"{path}: PGM maxval must be in [1, 65535], got {maxval}")
+    count = w * h
+    if magic == b"P5":
+        pos += 1  # exactly one whitespace character ends the header
+        width = 1 if maxval < 256 else 2
+        body = data[pos : pos + count * width]
+        if len(body) < count * width:
+            raise MapError(
+                f"{path}: PGM data truncated: {count} pixels of {width} byte(s) announced, "
+                f"{len(body) // width} found"
+            )
+        pixels = np.frombuffer(body, dtype=np.uint8 if width == 1 else ">u2").astype(np.uint16)
+    else:
+        words = data[pos:].split()
+        if len(words) < count:
+            raise MapError(f"{path}: PGM data truncated: {count} pixels announced, {len(words)} found")
+        try:
+            pixels = np.array([int(v) for v in words[:count]], dtype=np.int64)
+        except ValueError:
+            raise MapError(f"{path}: PGM (P2) pixel values must be integers") from None
+        pixels = pixels.astype(np.uint16)
+    if pixels.max(initial=0) > maxval:
+        raise MapError(f"{path}: PGM pixel value {int(pixels.max())} exceeds maxval {maxval}")
+    return pixels.reshape(h, w), maxval
+
+
+def _image_channels(path: FilePath) -> np.ndarray:
+    """The image as an (H, W, C) float array in [0, 1], top row first; C is 1 to 4."""
+    if path.suffix.lower() in (".pgm", ".pnm"):
+        pixels, maxval = read_pgm(path)
+        return (pixels.astype(np.float64) / maxval)[:, :, None]
+    import matplotlib.image
+
+    try:
+        img = np.asarray(matplotlib.image.imread(path))
+    except Exception as exc:  # matplotlib/Pillow raise many kinds for a bad file
+        raise MapError(f"{path}: cannot read the image: {exc}") from None
+    if img.dtype.kind in "ui":
+        img = img.astype(np.float64) / np.iinfo(img.dtype).max
+    img = img.astype(np.float64)
+    if img.ndim == 2:
+        img = img[:, :, None]
+    if img.ndim != 3 or img.shape[2] not in (1, 2, 3, 4) or img.size == 0:
+        raise MapError(f"{path}: unsupported image layout {img.shape}")
+    return img
+
+
+# --------------------------------------------------------------------------- ROS maps
+
+
+@dataclass(frozen=True, eq=False)
+class OccupancyMap:
+    """A ROS map_server map: the grid, its occupancy values and its placement in metres.
+
+    Attributes
+    ----------
+    blocked : (H, W) bool array
+        The planning grid, row 0 at the bottom (the image's last row).
+    occupancy : (H, W) int8 array
+        ``nav_msgs/OccupancyGrid`` values: 0 free, 100 occupied, -1 unknown, in between for
+        scale and raw modes; same orientation as ``blocked``.
+    resolution : float
+        Metres per cell.
+    origin : (x, y, yaw)
+        The world pose of the outer bottom-left corner of cell (0, 0).
+    mode, negate, occupied_thresh, free_thresh
+        As read from the YAML file.
+    image : Path
+        The image file.
+    """
+
+    blocked: np.ndarray
+    occupancy: np.ndarray
+    resolution: float
+    origin: tuple[float, float, float]
+    mode: str
+    negate: bool
+    occupied_thresh: float
+    free_thresh: float
+    image: FilePath
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.blocked.shape
+
+    def cell_to_world(self, row, col):
+        """The world (x, y) in metres of the centre of cell (row, col).
+
+        The cell's centre in the map frame is ((col + 0.5) res, (row + 0.5) res); it is
+        rotated by the origin's yaw and shifted by the origin. Works elementwise on arrays.
+
+        Examples
+        --------
+        >>> m = OccupancyMap(np.zeros((2, 2), bool), np.zeros((2, 2), np.int8), 0.5,
+        ...                  (1.0, 2.0, 0.0), "trinary", False, 0.65, 0.196, FilePath("x"))
+        >>> m.cell_to_world(1, 0)
+        (1.25, 2.75)
+        >>> m.world_to_cell(1.25, 2.75)
+        (1, 0)
+        """
+        u = (np.asarray(col, dtype=np.float64) + 0.5) * self.resolution
+        v = (np.asarray(row, dtype=np.float64) + 0.5) * self.resolution
+        ox, oy, yaw = self.origin
+        cy, sy = math.cos(yaw), math.sin(yaw)
+        x = ox + cy * u - sy * v
+        y = oy + sy * u + cy * v
+        if x.ndim == 0:
+            return float(x), float(y)
+        return x, y
+
+    def world_to_cell(self, x, y):
+        """The (row, col) of the cell holding world point (x, y) (metres); elementwise.
+
+        The inverse of :meth:`cell_to_world` for every point of a cell (floor of the map-frame
+        coordinates over the resolution). The result may lie outside the map; see
+        :meth:`contains`.
+        """
+        ox, oy, yaw = self.origin
+        dx = np.asarray(x, dtype=np.float64) - ox
+        dy = np.asarray(y, dtype=np.float64) - oy
+        cy, sy = math.cos(yaw), math.sin(yaw)
+        u = cy * dx + sy * dy
+        v = -sy * dx + cy * dy
+        col = np.floor(u / self.resolution).astype(np.int64)
+        row = np.floor(v / self.resolution).astype(np.int64)
+        if row.ndim == 0:
+            return int(row), int(col)
+        return row, col
+
+    def contains(self, row, col) -> bool:
+        """Whether (row, col) is a cell of the map."""
+        h, w = self.blocked.shape
+        return bool(0 <= row < h and 0 <= col < w)
+
+
+def _get(doc, path: FilePath, key: str, kinds, what: str, default=None, required=True):
+    if key not in doc:
+        if required:
+            raise MapError(f"{path}: missing key {key!r} ({what})")
+        return default, 0
+    value, line = doc[key]
+    if isinstance(value, bool) and bool not in kinds:
+        ok = False
+    else:
+        ok = isinstance(value, kinds)
+    if not ok:
+        raise MapError(f"{path}:{line}: key {key!r} must be {what}, got {value!r}")
+    return value, line
+
+
+def load_ros_map(
+    path: str | FilePath, *, unknown_free: bool = False, lethal_threshold: int = OCC_OCCUPIED
+) -> OccupancyMap:
+    """Read a ROS map_server map: the YAML file and the image it names.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.yaml`` file; a relative ``image`` is taken relative to its folder.
+    unknown_free : bool
+        Treat unknown cells as free (default: blocked).
+    lethal_threshold : int
+        Occupancy values at or above this are blocked (default 100).
+
+    Returns
+    -------
+    OccupancyMap
+
+    Raises
+    ------
+    MapError
+        On a missing or ill-typed key (named), thresholds outside 0 <= free_thresh <
+        occupied_thresh <= 1, a resolution that is not positive, an origin that is not
+        three numbers, an unknown mode, or an unreadable or missing image.
+    """
+    path = FilePath(path)
+    doc = parse_map_yaml(path)
+    num = (int, float)
+    image_name, image_line = _get(doc, path, "image", (str,), "the image file name")
+    if not image_name:
+        raise MapError(f"{path}:{image_line}: key 'image' is empty")
+    resolution, line = _get(doc, path, "resolution", num, "a number (metres per pixel)")
+    if not (resolution > 0 and math.isfinite(resolution)):
+        raise MapError(f"{path}:{line}: key 'resolution' must be > 0, got {resolution!r}")
+    origin, line = _get(doc, path, "origin", (list,), "a list [x, y, yaw]")
+    if len(origin) != 3 or not all(isinstance(v, num) and not isinstance(v, bool) for v in origin):
+        raise MapError(f"{path}:{line}: key 'origin' must be three numbers [x, y, yaw], got {origin!r}")
+    negate, line = _get(doc, path, "negate", (int, bool), "0 or 1")
+    if negate not in (0, 1):
+        raise MapError(f"{path}:{line}: key 'negate' must be 0 or 1, got {negate!r}")
+    occ_t, occ_line = _get(doc, path, "occupied_thresh", num, "a number in [0, 1]")
+    free_t, free_line = _get(doc, path, "free_thresh", num, "a number in [0, 1]")
+    if not 0.0 <= occ_t <= 1.0:
+        raise MapError(f"{path}:{occ_line}: key 'occupied_thresh' must lie in [0, 1], got {occ_t!r}")
+    if not 0.0 <= free_t <= 1.0:
+        raise MapError(f"{path}:{free_line}: key 'free_thresh' must lie in [0, 1], got {free_t!r}")
+    if not free_t < occ_t:
+        raise MapError(
+            f"{path}:{free_line}: key 'free_thresh' ({free_t}) must be below 'occupied_thresh' ({occ_t})"
+        )
+    mode, line = _get(doc, path, "mode", (str,), "trinary, scale or raw", "trinary", required=False)
+    mode = mode.lower()
+    if mode not in MODES:
+        raise MapError(f"{path}:{line}: key 'mode' must be one of {', '.join(MODES)}, got {mode!r}")
+
+    image = FilePath(image_name)
+    if not image.is_absolute():
+        image = path.parent / image
+    if not image.is_file():
+        raise MapError(f"{path}:{image_line}: key 'image': image file {str(image)!r} not found")
+    img = _image_channels(image)
+    occupancy = _occupancy(img, mode, bool(negate), float(occ_t), float(free_t))
+    occupancy = np.ascontiguousarray(occupancy[::-1])  # image top row -> map top row
+    unknown = occupancy == OCC_UNKNOWN
+    blocked = occupancy >= lethal_threshold
+    if not unknown_free:
+        blocked |= unknown
+    return OccupancyMap(
+        np.ascontiguousarray(blocked), occupancy, float(resolution),
+        (float(origin[0]), float(origin[1]), float(origin[2])), mode, bool(negate),
+        float(occ_t), float(free_t), image,
+    )
+
+
+def _occupancy(img: np.ndarray, mode: str, negate: bool, occ_t: float, free_t: float) -> np.ndarray:
+    channels = img.shape[2]
+    has_alpha = channels in (2, 4)
+    colour = img[:, :, : channels - 1] if has_alpha else img
+    alpha = img[:, :, -1] if has_alpha else None
+    if mode == "trinary" and has_alpha:
+        shade = img.mean(axis=2)  # nav2 averages alpha in with the colours in trinary mode
+    else:
+        shade = colour.mean(axis=2)
+    occ = shade if negate else 1.0 - shade
+    out = np.full(shade.shape, OCC_UNKNOWN, dtype=np.int8)
+    if mode == "raw":
+        value = np.round(shade * 255.0)
+        ok = (value >= 0) & (value <= 100)
+        out[ok] = value[ok].astype(np.int8)
+        return out
+    occupied = occ > occ_t
+    free = occ < free_t
+    out[occupied] = OCC_OCCUPIED
+    out[free] = OCC_FREE
+    if mode == "scale":
+        between = ~occupied & ~free
+        out[between] = np.rint((occ[between] - free_t) / (occ_t - free_t) * 100.0).astype(np.int8)
+        if alpha is not None:
+            out[alpha < 1.0] = OCC_UNKNOWN
+    return out
+
+
+# --------------------------------------------------------------------------- dispatch
+
+
+def load_map(path: str | FilePath, *, unknown_free: bool = False) -> np.ndarray:
+    """Read a map file as ``blocked[row, col]`` (row 0 at the bottom), by its extension.
+
+    ``.map``: Moving AI (:func:`load_movingai_map`); ``.yaml`` / ``.yml``: ROS map_server
+    (:func:`load_ros_map`, with ``unknown_free``).
+
+    Raises
+    ------
+    MapError
+        For another extension, or any problem with the file.
+    """
+    path = FilePath(path)
+    suffix = path.suffix.lower()
+    if suffix == ".map":
         return load_movingai_map(path)
-    raise MapError(f"{path}: unknown map format {path.suffix!r} (expected a Moving AI .map)")
+    if suffix in (".yaml", ".yml"):
+        return load_ros_map(path, unknown_free=unknown_free).blocked
+    raise MapError(
+        f"{path}: unknown map format {path.suffix!r} (expected a Moving AI .map or a ROS .yaml)"
+    )

@@ -8,43 +8,37 @@ from typing import Any
 from srah_ompl.grid_planners import GRID_PLANNERS, RISK_MODELS, GridPlanner
 from srah_ompl.planner import Planner
 
-__all__ = ["PLANNER_KEYS", "planner_names", "validate_planner_entry", "make_planner"]
+__all__ = ["PLANNER_KEYS", "planner_names", "validate_planner_entry", "make_planner",
+           "is_continuous"]
 
 _GRID_KEYS = ("weight", "connectivity", "replans", "risk", "phi_thresholds", "phi_values",
               "outside_blocked")
-PLANNER_KEYS: tuple[str, ...] = ("name", "label") + _GRID_KEYS
+_OMPL_KEYS = ("objective", "budget", "risk_weight", "simplify", "goal_threshold",
+              "robot_radius", "inflation_factor", "reuse_roadmap", "planner_params")
+PLANNER_KEYS: tuple[str, ...] = ("name", "label") + _GRID_KEYS + _OMPL_KEYS
+
+
+def _ompl_names() -> tuple[str, ...]:
+    from srah_ompl.ompl_planners import PLANNERS
+
+    return PLANNERS
 
 
 def planner_names() -> list[str]:
     """Every planner name a scenario or the command line may use."""
-    return list(GRID_PLANNERS)
+    return list(GRID_PLANNERS) + list(_ompl_names())
+
+
+def is_continuous(name: str) -> bool:
+    """Whether the named planner plans in continuous space (OMPL)."""
+    return name in _ompl_names()
 
 
 def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def validate_planner_entry(entry: dict[str, Any]) -> dict[str, Any]:
-    """Check a planner entry ({"name": ..., params}) and return it with its label filled in.
-
-    Raises ValueError naming the key and what is wrong with it.
-    """
-    name = entry.get("name")
-    if name is None:
-        raise ValueError(f"a planner entry needs a name, one of {', '.join(planner_names())}")
-    if name not in GRID_PLANNERS:
-        near = difflib.get_close_matches(str(name), planner_names(), n=1, cutoff=0.4)
-        hint = f"; did you mean {near[0]!r}?" if near else f"; known: {', '.join(planner_names())}"
-        raise ValueError(f"unknown planner name {name!r}{hint}")
-    for key in entry:
-        if key not in PLANNER_KEYS:
-            near = difflib.get_close_matches(key, PLANNER_KEYS, n=1, cutoff=0.5)
-            hint = f"; did you mean {near[0]!r}?" if near else ""
-            raise ValueError(f"unknown key {key!r} for planner {name!r}{hint}")
-    out = dict(entry)
-    label = out.setdefault("label", name)
-    if not isinstance(label, str) or not label:
-        raise ValueError(f"label must be a non-empty string, got {label!r}")
+def _check_grid(out: dict[str, Any]) -> None:
     if "weight" in out and (not _is_number(out["weight"]) or out["weight"] < 0):
         raise ValueError(f"weight must be a number >= 0, got {out['weight']!r}")
     if "connectivity" in out and out["connectivity"] not in (4, 8):
@@ -63,12 +57,69 @@ def validate_planner_entry(entry: dict[str, Any]) -> dict[str, Any]:
     from grid import risk_table
 
     risk_table(thresholds, values)  # raises ValueError with the reason
+
+
+def _check_ompl(out: dict[str, Any]) -> None:
+    from srah_ompl.ompl_planners import Budget
+
+    if out.setdefault("objective", "risk") not in ("risk", "length"):
+        raise ValueError(f"objective must be 'risk' or 'length', got {out['objective']!r}")
+    if "budget" in out:
+        Budget.parse(out["budget"])  # raises ValueError with the reason
+    for key in ("risk_weight", "goal_threshold", "robot_radius"):
+        if key in out and (not _is_number(out[key]) or out[key] < 0):
+            raise ValueError(f"{key} must be a number >= 0, got {out[key]!r}")
+    if "goal_threshold" in out and out["goal_threshold"] >= 0.5:
+        raise ValueError(f"goal_threshold must be < 0.5, got {out['goal_threshold']!r}")
+    if "inflation_factor" in out and (not isinstance(out["inflation_factor"], int)
+                                      or isinstance(out["inflation_factor"], bool)
+                                      or out["inflation_factor"] < 1):
+        raise ValueError(f"inflation_factor must be an integer >= 1, got {out['inflation_factor']!r}")
+    for key in ("simplify", "reuse_roadmap"):
+        if key in out and not isinstance(out[key], bool):
+            raise ValueError(f"{key} must be true or false, got {out[key]!r}")
+    if "planner_params" in out and not isinstance(out["planner_params"], dict):
+        raise ValueError("planner_params must be a table of OMPL setter names to values")
+
+
+def validate_planner_entry(entry: dict[str, Any]) -> dict[str, Any]:
+    """Check a planner entry ({"name": ..., params}) and return it with its label filled in.
+
+    Grid planners take the grid keys, OMPL planners the continuous ones; the default label
+    is the name for grid planners and ``<name>-<objective>`` for OMPL planners. Raises
+    ValueError naming the key and what is wrong with it.
+    """
+    name = entry.get("name")
+    names = planner_names()
+    if name is None:
+        raise ValueError(f"a planner entry needs a name, one of {', '.join(names)}")
+    if name not in names:
+        near = difflib.get_close_matches(str(name), names, n=1, cutoff=0.4)
+        hint = f"; did you mean {near[0]!r}?" if near else f"; known: {', '.join(names)}"
+        raise ValueError(f"unknown planner name {name!r}{hint}")
+    continuous = is_continuous(name)
+    valid = ("name", "label") + (_OMPL_KEYS if continuous else _GRID_KEYS)
+    for key in entry:
+        if key not in valid:
+            near = difflib.get_close_matches(key, valid, n=1, cutoff=0.5)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            kind = "an OMPL" if continuous else "a grid"
+            raise ValueError(f"unknown key {key!r} for {kind} planner {name!r}{hint}")
+    out = dict(entry)
+    (_check_ompl if continuous else _check_grid)(out)
+    label = out.setdefault("label", f"{name}-{out['objective']}" if continuous else name)
+    if not isinstance(label, str) or not label:
+        raise ValueError(f"label must be a non-empty string, got {label!r}")
     return out
 
 
 def make_planner(entry: dict[str, Any]) -> Planner:
     """Build a planner from a validated entry."""
     params = {k: v for k, v in entry.items() if k != "name"}
+    if is_continuous(entry["name"]):
+        from srah_ompl.ompl_planners import OmplPlanner
+
+        return OmplPlanner(entry["name"], **params)
     for key in ("phi_thresholds", "phi_values"):
         if key in params:
             params[key] = tuple(params[key])

@@ -588,3 +588,15 @@ def motion_valid_compiled(
     if code == 2:
         return _valid_exact(x0, y0, x1, y1, blocked, width, height)
     return code == 1
+
+
+def _direct_entry(dispatcher, raster_type):
+    """The compiled function for (4 x float64, raster_type[::1], int64, int64), called
+    without numba's type dispatch (about 0.15 us less per call). Arguments are converted
+    to exactly those types: the raster MUST be a C-contiguous 1-D array of that dtype."""
+    return dispatcher.compile((numba.float64,) * 4 + (raster_type[::1], numba.int64, numba.int64))
+
+
+#: Hot-path entries used by the OMPL callbacks: a flat C-contiguous uint8 / float64 array.
+valid_code_entry = _direct_entry(_valid_code_compiled, numba.uint8)
+motion_cost_entry = _direct_entry(motion_cost_compiled, numba.float64)

@@ -240,6 +240,38 @@ def _point_table(points: list[dict[str, Any]], keys: list[str]) -> str:
     return "\n".join(lines)
 
 
+def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[str]:
+    from srah_ompl.summary import path_quality
+    from srah_ompl.tables import planner_table
+
+    parts = []
+    if s["params"]:
+        parts += [f"*{format_params(s['params'])}*", ""]
+    parts += [planner_table(s, markdown=True), ""]
+    if "srah" in s["planners"]:
+        rows = [_pair(s, lb, "srah") for lb in s["planners"] if lb != "srah"]
+        parts += ["Paired against grid `srah` on the same trials (exact McNemar):", "",
+                  "| planner | only it | only srah | p |", "|---|---|---|---|"]
+        parts += [f"| `{p['a']}` | {p['a_only']} | {p['b_only']} | {p['p_value']:.3g} |"
+                  for p in rows if p]
+        parts.append("")
+    point = next(p for p, params, _ in store.points(name) if params == s["params"])
+    quality = path_quality(store, name, point)
+    if quality:
+        parts += ["Path quality against the grid optimum `astar-risk` on the trials both "
+                  "solved (J = integral of 1 + phi; risk = integral of phi; bootstrap 95%):", "",
+                  "| planner | n | J / J(astar-risk) | length / length(astar-risk) | risk | risk of astar-risk | mean clearance |",
+                  "|---|---|---|---|---|---|---|"]
+        for lb, q in quality.items():
+            parts.append(
+                f"| `{lb}` | {q['n']} | {q['cost_ratio']:.3f} [{q['cost_ratio_ci'][0]:.3f}, "
+                f"{q['cost_ratio_ci'][1]:.3f}] | {q['length_ratio']:.3f} [{q['length_ratio_ci'][0]:.3f}, "
+                f"{q['length_ratio_ci'][1]:.3f}] | {q['risk']:.2f} | {q['reference_risk']:.2f} | "
+                f"{q['clearance']:.2f} |")
+        parts.append("")
+    return parts
+
+
 def render_report(store: ResultStore, *, quick: bool = False, trials_note: str = "") -> str:
     """The Markdown text of REPRODUCTION.md from a results database."""
     names = store.scenario_names()
@@ -288,11 +320,9 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
                   _point_table(summaries["sensitivity"], keys)]
     extra = [n for n in names if n not in ("paper-table1", "paper-table1-2000", "paper-density", "sensitivity")]
     for name in extra:
-        from srah_ompl.tables import planner_table
-
-        parts += ["", f"## Scenario `{name}`", ""]
+        parts += ["", f"## Scenario `{name}`", "", store.scenario_info(name)["description"], ""]
         for s in summaries[name]:
-            parts += [f"*{format_params(s['params'])}*", "", planner_table(s, markdown=True), ""]
+            parts += _scenario_section(store, name, s)
     parts += ["", "## Figures", "",
               "This version does not draw figures yet; this section is where the paper's five "
               "figures will stand beside ours.", ""]

@@ -41,7 +41,12 @@ def summarise_planner(rows: list[dict[str, Any]]) -> dict[str, Any]:
         a, b = bootstrap_mean_ci(values)
         out[f"{key}_ci"] = [_clean(a), _clean(b)]
     out["plan_time_ms_median"] = _clean(float(np.median(times))) if n else None
-    out["risk_exposure_mean"] = _clean(float(np.mean([r["risk_exposure"] for r in rows]))) if n else None
+    for key in ("risk_exposure", "distance", "risk_integral", "min_clearance"):
+        vals = [r[key] for r in wins if r.get(key) is not None]
+        out[f"{key}_mean"] = _clean(float(np.mean(vals))) if vals else None
+    # J = integral of (1 + phi) ds along the executed path, over successful trials
+    out["cost_mean"] = (None if out["distance_mean"] is None or out["risk_integral_mean"] is None
+                        else out["distance_mean"] + out["risk_integral_mean"])
     return out
 
 
@@ -82,3 +87,38 @@ def summarise_scenario(store: ResultStore, scenario: str,
     """Summaries of every point of a stored scenario, in sweep order."""
     return [summarise_point(store, scenario, p, params, trials)
             for p, params, _ in store.points(scenario)]
+
+
+def path_quality(store: ResultStore, scenario: str, point: int = 0,
+                 reference: str = "astar-risk") -> dict[str, dict[str, Any]]:
+    """Each planner's executed path against ``reference`` on the trials both solved.
+
+    Per label: ``n`` (trials both solved), ``cost_ratio`` (J / J of the reference, J the
+    integral of 1 + phi along the path) and ``length_ratio`` as mean with bootstrap 95%
+    interval, and the mean risk integral of both. Meant for static scenarios, where the
+    executed path is the planned one.
+    """
+    rows: dict[str, dict[int, dict[str, Any]]] = {}
+    for row in store.trials(scenario, point):
+        if row["success"]:
+            rows.setdefault(row["label"], {})[row["trial"]] = row
+    ref = rows.get(reference, {})
+    out = {}
+    for label in store.labels(scenario, point):
+        mine = rows.get(label, {})
+        common = sorted(set(mine) & set(ref))
+        if not common:
+            continue
+        cost = [(mine[t]["distance"] + mine[t]["risk_integral"]) /
+                (ref[t]["distance"] + ref[t]["risk_integral"]) for t in common]
+        length = [mine[t]["distance"] / ref[t]["distance"] for t in common]
+        out[label] = {
+            "n": len(common),
+            "cost_ratio": float(np.mean(cost)), "cost_ratio_ci": list(bootstrap_mean_ci(cost)),
+            "length_ratio": float(np.mean(length)),
+            "length_ratio_ci": list(bootstrap_mean_ci(length)),
+            "risk": float(np.mean([mine[t]["risk_integral"] for t in common])),
+            "reference_risk": float(np.mean([ref[t]["risk_integral"] for t in common])),
+            "clearance": float(np.mean([mine[t]["min_clearance"] for t in common])),
+        }
+    return out

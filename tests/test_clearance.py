@@ -1,6 +1,7 @@
 """Clearance equals shapely's exact distance from the segment to the blocked squares."""
 
 import numpy as np
+import pytest
 import shapely
 from hypothesis import given, strategies as st
 
@@ -9,6 +10,7 @@ from srah_ompl.clearance import CLEARANCE_CAP, segment_clearance
 coord = st.floats(min_value=0.0, max_value=8.0, allow_nan=False)
 
 
+@pytest.mark.filterwarnings("ignore:divide by zero")  # shapely on near-degenerate segments
 @given(st.integers(0, 10_000), coord, coord, coord, coord)
 def test_clearance_equals_shapely_distance_to_blocked_cells(seed, x0, y0, x1, y1):
     blocked = np.random.default_rng(seed).random((8, 8)) < 0.1

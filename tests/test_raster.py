@@ -149,7 +149,8 @@ SETTINGS = settings(max_examples=400, deadline=None, suppress_health_check=[Heal
 def test_traverse_matches_oracle(case):
     blocked, p, q = case
     h, w = blocked.shape
-    cells, _ = oracle(p, q, w, h)
+    cells, vertices = oracle(p, q, w, h)
+    assert sorted(raster.segment_vertices(p, q, (h, w))) == sorted(vertices)
     got = raster.traverse(p, q, (h, w))
     assert [(r, c) for r, c, _ in got] == list(dict.fromkeys((r, c) for r, c, _ in got))  # no repeats
     assert {(r, c) for r, c, _ in got} == set(cells)

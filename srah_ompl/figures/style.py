@@ -1,0 +1,139 @@
+"""One look for every figure: the Okabe-Ito palette, a fixed colour per planner, saving.
+
+The palette is Okabe and Ito's eight colours ("Color Universal Design", 2008), which stay
+distinguishable under the common forms of colour-vision deficiency. Each planner label has
+one colour in every figure: the labels the project ships have fixed colours
+(:data:`PLANNER_COLOURS`); any other label gets one of the remaining palette colours, chosen
+by a stable hash of the label, so it too is the same in every figure and on every run.
+
+Orange is kept for risk (cells with phi > 0, as in the paper's Fig. 4) and black for the
+paper's reported values, so neither is a fixed planner colour.
+"""
+
+from __future__ import annotations
+
+import functools
+import zlib
+from collections.abc import Iterable
+from pathlib import Path as FilePath
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+__all__ = [
+    "OKABE_ITO", "PLANNER_COLOURS", "RISK_COLOUR", "PAPER_COLOUR", "STATIC_GREY",
+    "planner_colour", "new_figure", "styled", "save_figure", "DPI", "bottom_legend",
+]
+
+#: Okabe-Ito, in their published order.
+OKABE_ITO: dict[str, str] = {
+    "black": "#000000",
+    "orange": "#E69F00",
+    "sky blue": "#56B4E9",
+    "bluish green": "#009E73",
+    "yellow": "#F0E442",
+    "blue": "#0072B2",
+    "vermillion": "#D55E00",
+    "reddish purple": "#CC79A7",
+}
+
+#: Fixed planner colours (grid planners of the paper and the two continuous RRT* readings).
+PLANNER_COLOURS: dict[str, str] = {
+    "bfs": OKABE_ITO["blue"],
+    "srah": OKABE_ITO["bluish green"],
+    "greedy": OKABE_ITO["reddish purple"],
+    "greedy-walk": OKABE_ITO["vermillion"],
+    "rrtstar-risk": OKABE_ITO["sky blue"],
+    "rrtstar-length": OKABE_ITO["yellow"],
+}
+
+RISK_COLOUR = OKABE_ITO["orange"]
+PAPER_COLOUR = OKABE_ITO["black"]
+#: Static obstacles: a neutral grey, outside the palette on purpose.
+STATIC_GREY = "#5a5a5a"
+
+#: Palette colours left for labels without a fixed colour (risk and paper colours excluded,
+#: then the fixed planner colours, so unknown labels are told apart from known ones first).
+_SPARE = [c for c in OKABE_ITO.values() if c not in (RISK_COLOUR, PAPER_COLOUR)
+          and c not in PLANNER_COLOURS.values()]
+_FALLBACK = _SPARE + [OKABE_ITO["orange"], OKABE_ITO["black"]] + list(PLANNER_COLOURS.values())
+
+DPI = 150
+
+_RC = {
+    "font.size": 9,
+    "axes.titlesize": 9.5,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "svg.hashsalt": "srah",  # stable ids in the SVG output
+    "svg.fonttype": "none",
+}
+
+
+def planner_colour(label: str) -> str:
+    """The colour of a planner label: fixed for known labels, a stable choice otherwise.
+
+    Examples
+    --------
+    >>> planner_colour("srah")
+    '#009E73'
+    >>> planner_colour("my-planner") == planner_colour("my-planner")
+    True
+    """
+    if label in PLANNER_COLOURS:
+        return PLANNER_COLOURS[label]
+    return _FALLBACK[zlib.crc32(label.encode("utf-8")) % len(_FALLBACK)]
+
+
+def styled(func):
+    """Run a figure function under the project's rcParams (fonts are fixed at artist creation)."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        with matplotlib.rc_context(_RC):
+            return func(*args, **kwargs)
+
+    return wrapper
+
+
+def new_figure(width: float = 6.4, height: float = 4.0, **subplot_kw) -> tuple[Figure, object]:
+    """A Figure on the Agg canvas (no pyplot, no global state) and its axes.
+
+    ``subplot_kw`` goes to :meth:`Figure.subplots` (``nrows``, ``ncols``, ``sharey``...).
+    """
+    with matplotlib.rc_context(_RC):
+        fig = Figure(figsize=(width, height), layout="constrained")
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(**subplot_kw)
+    return fig, axes
+
+
+def bottom_legend(fig: Figure, handles, labels=None, ncol: int | None = None) -> None:
+    """A legend below the axes, outside the plotting area, so it never covers data."""
+    if labels is None:
+        labels = [h.get_label() for h in handles]
+    fig.legend(handles, labels, loc="outside lower center", ncol=ncol or min(len(handles), 4),
+               frameon=False, fontsize=_RC["legend.fontsize"])
+
+
+def save_figure(fig: Figure, out_dir: str | FilePath, stem: str,
+                formats: Iterable[str] = ("png", "svg")) -> list[FilePath]:
+    """Save ``fig`` as ``out_dir/stem.png`` (150 dpi) and ``out_dir/stem.svg``; return paths."""
+    out_dir = FilePath(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    with matplotlib.rc_context(_RC):
+        for fmt in formats:
+            path = out_dir / f"{stem}.{fmt}"
+            fig.savefig(path, dpi=DPI, format=fmt,
+                        metadata={"Date": None} if fmt == "svg" else None)
+            paths.append(path)
+    return paths

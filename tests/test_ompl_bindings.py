@@ -1,0 +1,235 @@
+"""One test per behaviour of OMPL 2.0.1's Python bindings that the project relies on.
+
+If an OMPL upgrade changes one of these, the test that fails names the workaround in
+srah_ompl that should be revisited.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path as FsPath
+
+import pytest
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+ROOT = FsPath(__file__).resolve().parents[1]
+
+ou.setLogLevel(ou.LOG_NONE)
+
+
+def _space_info(checker=None):
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(checker or (lambda s: True))
+    si.setup()
+    return si
+
+
+def _state(si, x, y):
+    s = si.allocState()
+    s[0] = x
+    s[1] = y
+    return s
+
+
+class _Counting(ob.OptimizationObjective):
+    def __init__(self, si):
+        super().__init__(si)
+        self.calls = 0
+
+    def motionCost(self, s1, s2):  # noqa: N802
+        self.calls += 1
+        return ob.Cost(2.0 * ((s1[0] - s2[0]) ** 2 + (s1[1] - s2[1]) ** 2) ** 0.5)
+
+    def stateCost(self, s):  # noqa: N802
+        return ob.Cost(2.0)
+
+
+def _iterations(n):
+    count = [0]
+
+    def fn():
+        count[0] += 1
+        return count[0] > n
+
+    return fn, count
+
+
+def _solve_rrtstar(si, objective, iterations, seed):
+    ou.RNG.setSeed(seed)
+    planner = og.RRTstar(si)
+    pdef = ob.ProblemDefinition(si)
+    pdef.setStartAndGoalStates(_state(si, 1.0, 1.0), _state(si, 9.0, 9.0))
+    pdef.setOptimizationObjective(objective)
+    planner.setProblemDefinition(pdef)
+    planner.setup()
+    fn, count = _iterations(iterations)
+    planner.solve(ob.PlannerTerminationCondition(fn))
+    assert pdef.hasExactSolution()
+    path = pdef.getSolutionPath()
+    return [(s[0], s[1]) for s in path.getStates()], count[0], path
+
+
+def test_state_cost_override_ignored_on_state_cost_integral_objective():
+    """Why RiskObjective subclasses OptimizationObjective and integrates itself."""
+    si = _space_info()
+    called = []
+
+    class Five(ob.StateCostIntegralObjective):
+        def stateCost(self, s):  # noqa: N802
+            called.append(1)
+            return ob.Cost(5.0)
+
+    obj = Five(si, True)
+    cost = obj.motionCost(_state(si, 1.0, 1.0), _state(si, 2.0, 1.0)).value()
+    assert cost == pytest.approx(1.0)
+    assert not called
+
+
+def test_optimization_objective_subclass_used_by_rrtstar():
+    si = _space_info()
+    obj = _Counting(si)
+    points, _, path = _solve_rrtstar(si, obj, 300, seed=3)
+    assert obj.calls > 300
+    length = sum(((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5 for a, b in zip(points, points[1:]))
+    assert path.cost(obj).value() == pytest.approx(2.0 * length)
+
+
+def test_override_bound_on_the_instance_is_used():
+    """RiskObjective and the motion validator bind their hot methods per instance."""
+    si = _space_info()
+
+    class Obj(ob.OptimizationObjective):
+        def __init__(self, si):
+            super().__init__(si)
+            self.motionCost = lambda s1, s2: ob.Cost(7.0)
+
+        def motionCost(self, s1, s2):  # noqa: N802
+            return ob.Cost(1.0)
+
+        def stateCost(self, s):  # noqa: N802
+            return ob.Cost(1.0)
+
+    obj = Obj(si)
+    path = og.PathGeometric(si, _state(si, 1.0, 1.0), _state(si, 2.0, 1.0))
+    assert path.cost(obj).value() == pytest.approx(7.0)  # called from C++
+
+
+def test_seeding_repeats_runs():
+    si = _space_info()
+    a = _solve_rrtstar(si, ob.PathLengthOptimizationObjective(si), 200, seed=1)[0]
+    b = _solve_rrtstar(si, ob.PathLengthOptimizationObjective(si), 200, seed=2)[0]
+    c = _solve_rrtstar(si, ob.PathLengthOptimizationObjective(si), 200, seed=1)[0]
+    assert a == c
+    assert a != b
+
+
+def test_termination_condition_from_python_counts_iterations():
+    si = _space_info()
+    ou.RNG.setSeed(5)
+    planner = og.RRTstar(si)
+    pdef = ob.ProblemDefinition(si)
+    pdef.setStartAndGoalStates(_state(si, 1.0, 1.0), _state(si, 9.0, 9.0))
+    planner.setProblemDefinition(pdef)
+    planner.setup()
+    fn, count = _iterations(123)
+    planner.solve(ob.PlannerTerminationCondition(fn))
+    assert count[0] == 124
+    assert planner.numIterations() == 123
+
+
+def test_motion_validator_subclass_replaces_state_sampling():
+    validity_calls = []
+    si = _space_info(lambda s: validity_calls.append(1) or True)
+
+    class Counting(ob.MotionValidator):
+        def __init__(self, si):
+            super().__init__(si)
+            self.calls = 0
+
+        def checkMotion(self, s1, s2):  # noqa: N802
+            self.calls += 1
+            return True
+
+    mv = Counting(si)
+    si.setMotionValidator(mv)
+    si.setup()
+    _solve_rrtstar(si, ob.PathLengthOptimizationObjective(si), 200, seed=2)
+    assert mv.calls >= 200
+    # Only sampled states are checked, never states interpolated along motions.
+    assert len(validity_calls) <= 2 * 200 + 10
+
+
+def test_cost_to_go_heuristic_cannot_be_set_from_python():
+    """Why informed planners get no heuristic with the risk objective."""
+    si = _space_info()
+    obj = _Counting(si)
+    with pytest.raises(TypeError):
+        obj.setCostToGoHeuristic(lambda s, g: ob.Cost(0.0))
+
+
+def _run(code: str, timeout: float) -> subprocess.CompletedProcess:
+    env = {"PYTHONPATH": str(ROOT)}
+    import os
+
+    env = {**os.environ, **env}
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                          text=True, timeout=timeout, env=env)
+
+
+_PRM_SETUP = """
+    from ompl import base as ob, geometric as og, util as ou
+    ou.setLogLevel(ou.LOG_NONE)
+    space = ob.RealVectorStateSpace(2); space.setBounds(0.0, 10.0)
+    si = ob.SpaceInformation(space); si.setStateValidityChecker(lambda s: True); si.setup()
+    class Obj(ob.OptimizationObjective):
+        def motionCost(self, a, b):
+            return ob.Cost(((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5)
+        def stateCost(self, s):
+            return ob.Cost(1.0)
+    def st(x, y):
+        s = si.allocState(); s[0] = x; s[1] = y; return s
+    ou.RNG.setSeed(4)
+    prm = og.PRMstar(si)
+    pdef = ob.ProblemDefinition(si)
+    pdef.setStartAndGoalStates(st(1.0, 1.0), st(9.0, 9.0))
+    pdef.setOptimizationObjective(Obj(si))
+    prm.setProblemDefinition(pdef); prm.setup()
+"""
+
+
+def test_grow_roadmap_and_planner_data_with_python_objective():
+    code = _PRM_SETUP + """
+    n = [0]
+    def fn():
+        n[0] += 1
+        return n[0] > 400
+    prm.growRoadmapPtc(ob.PlannerTerminationCondition(fn))
+    prm.growRoadmap(0.05)
+    pd = ob.PlannerData(si); prm.getPlannerData(pd)
+    v = pd.getVertex(0).getState()
+    print(prm.milestoneCount(), pd.numVertices(), pd.numEdges(), len(pd.getEdges(0)), v[0] >= 0)
+    """
+    out = _run(code, timeout=60)
+    assert out.returncode == 0, out.stderr
+    milestones, vertices, edges, first, ok = out.stdout.split()
+    assert int(milestones) >= 200 and int(vertices) == int(milestones)
+    assert int(edges) > 0 and int(first) > 0 and ok == "True"
+
+
+def test_prm_solve_with_python_objective_still_deadlocks():
+    """Why srah_ompl.roadmap never calls PRMstar.solve(); if this fails, it no longer hangs."""
+    code = _PRM_SETUP + """
+    prm.solve(0.2)
+    print("returned")
+    """
+    try:
+        out = _run(code, timeout=5)
+    except subprocess.TimeoutExpired:
+        return  # the known deadlock (the child is killed by subprocess.run)
+    pytest.fail(f"PRMstar.solve() returned (rc={out.returncode}): the deadlock is gone")

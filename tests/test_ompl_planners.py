@@ -1,0 +1,243 @@
+"""OMPL planners behind the Planner interface: valid paths, exact costs, determinism, PRM*."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path as FsPath
+
+import numpy as np
+import pytest
+
+from grid.phi import phi
+from srah_ompl import raster
+from srah_ompl.inflation import inflate
+from srah_ompl.objective import RiskField
+from srah_ompl.ompl_planners import PLANNERS, Budget, OmplPlanner, derive_seed, plan_points
+from srah_ompl.ompl_space import RasterSpace
+from srah_ompl.planner import MapView
+from srah_ompl.roadmap import Roadmap
+
+ROOT = FsPath(__file__).resolve().parents[1]
+
+#: Small budgets: the tests check correctness, not quality.
+BUDGETS = {"rrtstar": 400, "informed_rrtstar": 400, "bitstar": 600, "fmt": 600, "prmstar": 600,
+           "rrtconnect": 400}
+
+
+def paper_map(seed, n=12, rho=0.2):
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((n, n)) < rho
+    blocked[0, 0] = blocked[n - 1, n - 1] = False
+    return blocked
+
+
+def _check_path(path, blocked, start, goal_cell, objective, weight=1.0):
+    pts = path.points
+    assert pts.shape[1] == 2 and len(pts) >= 2
+    assert tuple(pts[0]) == tuple(start)
+    assert tuple(pts[-1]) == (goal_cell[1] + 0.5, goal_cell[0] + 0.5)
+    assert raster.path_valid(blocked, pts)  # the exact validator, on the array itself
+    length = raster.path_length(pts)
+    assert path.cost >= length * (1 - 1e-12)
+    if objective == "risk":
+        expected = raster.path_cost(raster.cost_grid(phi(blocked), weight), pts)
+    else:
+        expected = length
+    assert path.cost == pytest.approx(expected, rel=1e-9)
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+@pytest.mark.parametrize("objective", ["risk", "length"])
+def test_paths_are_valid_and_costed_exactly(name, objective):
+    solved = 0
+    for seed in (1, 2):
+        blocked = paper_map(seed)
+        planner = OmplPlanner(name, objective, budget=BUDGETS[name])
+        assert planner.label == f"{name}-{objective}"
+        planner.reset(blocked, seed)
+        path = planner.plan(MapView(blocked=blocked.copy()), (0.5, 0.5), (11, 11))
+        if path is not None:
+            solved += 1
+            _check_path(path, blocked, (0.5, 0.5), (11, 11), objective)
+    assert solved >= 1
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_same_seed_and_iterations_give_the_same_path(name):
+    blocked = paper_map(5)
+    paths = []
+    for _ in range(2):
+        planner = OmplPlanner(name, "risk", budget=BUDGETS[name])
+        planner.reset(blocked, 42)
+        path = planner.plan(MapView(blocked=blocked.copy()), (0.5, 0.5), (11, 11))
+        paths.append(None if path is None else path.points)
+    assert paths[0] is not None
+    np.testing.assert_array_equal(paths[0], paths[1])
+
+
+def test_replan_sees_new_obstacles():
+    blocked = np.zeros((10, 10), bool)
+    view = MapView(blocked=blocked.copy())
+    planner = OmplPlanner("rrtstar", "length", budget=600)
+    planner.reset(view.blocked, 3)
+    first = planner.plan(view, (0.5, 0.5), (9, 9))
+    assert first is not None
+    # Wall off the middle except a gap in the top-left corner, reported through the log.
+    for c in range(0, 9):
+        view.blocked[5, c] = True
+        view.changes.append((5, c))
+    second = planner.plan(view, (0.5, 0.5), (9, 9))
+    assert second is not None
+    _check_path(second, view.blocked, (0.5, 0.5), (9, 9), "length")
+    assert raster.path_length(second.points) > raster.path_length(first.points)
+
+
+def test_start_in_goal_cell_and_blocked_start():
+    blocked = np.zeros((4, 4), bool)
+    planner = OmplPlanner("rrtstar", "risk", budget=50)
+    planner.reset(blocked, 0)
+    path = planner.plan(MapView(blocked=blocked.copy()), (3.2, 3.9), (3, 3))
+    assert path is not None and len(path.points) == 2
+    blocked[0, 0] = True
+    planner.reset(blocked, 0)
+    assert planner.plan(MapView(blocked=blocked.copy()), (0.5, 0.5), (3, 3)) is None
+
+
+def test_unreachable_goal_returns_none():
+    blocked = np.zeros((6, 6), bool)
+    blocked[3, :] = True
+    for name in ("rrtstar", "bitstar", "fmt", "prmstar", "rrtconnect"):
+        planner = OmplPlanner(name, "risk", budget=200)
+        planner.reset(blocked, 0)
+        assert planner.plan(MapView(blocked=blocked.copy()), (0.5, 0.5), (5, 5)) is None
+
+
+def _risk_band_map():
+    """A checkerboard block in the middle of the map: hugging it is short but risky."""
+    blocked = np.zeros((14, 14), bool)
+    for r in range(4, 10):
+        for c in range(4, 10):
+            blocked[r, c] = (r + c) % 2 == 0
+    return blocked
+
+
+def test_risk_paths_are_less_risky_than_length_paths():
+    blocked = _risk_band_map()
+    field = RiskField(blocked)
+    risk, length = [], []
+    for seed in (1, 2, 3):
+        for objective, out in (("risk", risk), ("length", length)):
+            planner = OmplPlanner("rrtstar", objective, budget=1500)
+            planner.reset(blocked, seed)
+            path = planner.plan(MapView(blocked=blocked.copy()), (0.5, 0.5), (13, 13))
+            assert path is not None
+            out.append((field.path_risk(path.points), raster.path_length(path.points)))
+    assert np.mean([r for r, _ in risk]) < np.mean([r for r, _ in length])
+    assert np.mean([ln for _, ln in length]) <= np.mean([ln for _, ln in risk])
+
+
+def test_roadmap_reuse_without_changes_equals_rebuild():
+    blocked = paper_map(7)
+    view = MapView(blocked=blocked.copy())
+    reuse = OmplPlanner("prmstar", "risk", budget=800, reuse_roadmap=True)
+    reuse.reset(blocked, 9)
+    a = reuse.plan(view, (0.5, 0.5), (11, 11))
+    b = reuse.plan(view, (0.5, 0.5), (11, 11))
+    rebuild = OmplPlanner("prmstar", "risk", budget=800, reuse_roadmap=False)
+    rebuild.reset(blocked, 9)
+    c = rebuild.plan(MapView(blocked=blocked.copy()), (0.5, 0.5), (11, 11))
+    assert a is not None
+    np.testing.assert_array_equal(a.points, b.points)
+    np.testing.assert_array_equal(a.points, c.points)
+    assert a.cost == b.cost == c.cost
+
+
+def test_roadmap_drops_edges_through_new_obstacles():
+    blocked = paper_map(8)
+    space, field = RasterSpace(blocked), RiskField(blocked)
+    roadmap = Roadmap(space, field, "risk", derive_seed(1))
+    out = roadmap.plan((0.5, 0.5), (11.5, 11.5), Budget("iterations", 800))
+    assert out.points is not None
+    # Block an interior cell of the found path and update everything.
+    live = blocked.copy()
+    mid = out.points[len(out.points) // 2]
+    cell = raster.cell_of(mid[0], mid[1], 12, 12)
+    if cell in ((0, 0), (11, 11)):
+        pytest.skip("path midpoint in an end cell")
+    live[cell] = True
+    space.apply_changes(live, [cell])
+    field.apply_changes(live, [cell])
+    checked = roadmap.apply_changes([cell])
+    assert checked > 0
+    a, b = roadmap.xy[roadmap.edges[:, 0]], roadmap.xy[roadmap.edges[:, 1]]
+    for e in range(len(roadmap.edges)):  # every kept edge is valid on the new map
+        assert roadmap.edge_ok[e] == raster.segment_valid(live, tuple(a[e]), tuple(b[e]))
+    again = roadmap.plan((0.5, 0.5), (11.5, 11.5), Budget("iterations", 800))
+    if again.points is not None:
+        assert raster.path_valid(live, again.points)
+
+
+def test_prmstar_with_risk_objective_completes_under_a_timeout():
+    code = textwrap.dedent("""
+        import numpy as np
+        from srah_ompl.ompl_planners import OmplPlanner
+        from srah_ompl.planner import MapView
+        rng = np.random.default_rng(0)
+        b = rng.random((15, 15)) < 0.2; b[0, 0] = b[14, 14] = False
+        p = OmplPlanner("prmstar", "risk", budget=2000)
+        p.reset(b, 1)
+        for _ in range(3):
+            path = p.plan(MapView(blocked=b.copy()), (0.5, 0.5), (14, 14))
+        print("done", path is not None)
+    """)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, env=env)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split()[0] == "done"
+
+
+def test_plan_points_api():
+    blocked = paper_map(3)
+    pts, cost, ms = plan_points(blocked, (0.5, 0.5), (11.5, 11.5), planner="rrtstar",
+                                objective="risk", budget=400, seed=4)
+    assert pts is not None and ms > 0
+    assert cost == pytest.approx(raster.path_cost(raster.cost_grid(phi(blocked)), pts))
+    pts2, cost2, _ = plan_points(blocked, (0.5, 0.5), (11.5, 11.5), planner="rrtstar",
+                                 objective="risk", budget=400, seed=4)
+    np.testing.assert_array_equal(pts, pts2)
+    pts3, cost3, _ = plan_points(blocked, (0.5, 0.5), (11.5, 11.5), planner="rrtstar",
+                                 objective="risk", budget=400, seed=4, simplify=True)
+    assert pts3 is not None and raster.path_valid(blocked, pts3) and cost3 <= cost + 1e-9
+    none, inf, _ = plan_points(np.ones((3, 3), bool), (0.5, 0.5), (2.5, 2.5), budget=50)
+    assert none is None and math.isinf(inf)
+
+
+def test_budget_and_seed_helpers():
+    assert Budget.parse(300) == Budget("iterations", 300)
+    assert Budget.parse(0.5) == Budget("seconds", 0.5)
+    assert Budget.parse("2000it") == Budget("iterations", 2000)
+    assert Budget.parse("1.5s") == Budget("seconds", 1.5)
+    for bad in ("fast", -1, 0, True):
+        with pytest.raises(ValueError):
+            Budget.parse(bad)
+    seeds = {derive_seed(s, i) for s in range(20) for i in range(20)}
+    assert len(seeds) == 400 and all(1 <= s < 2**31 for s in seeds)
+    with pytest.raises(ValueError):
+        OmplPlanner("aitstar")
+    with pytest.raises(ValueError):
+        OmplPlanner("rrtstar", objective="clearance")
+
+
+def test_seconds_budget_and_robot_radius():
+    blocked = paper_map(2)
+    planner = OmplPlanner("rrtstar", "risk", budget="0.2s", robot_radius=0.2, inflation_factor=2)
+    planner.reset(blocked, 1)
+    path = planner.plan(MapView(blocked=blocked.copy()), (0.5, 0.5), (11, 11))
+    if path is not None:
+        fine, k = inflate(blocked, 0.2, 2)
+        assert raster.path_valid(fine, path.points * k)
