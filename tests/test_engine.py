@@ -131,3 +131,47 @@ def test_risk_integral_of_a_grid_walk_is_half_of_each_end_cell_per_move():
     expected = sum(0.5 * (phi[a] + phi[b]) for a, b in zip(cells, cells[1:]))
     assert r.success and r.risk_integral == pytest.approx(expected, abs=1e-9)
     assert 0.5 <= r.min_clearance <= 5.0  # a path through cell centres keeps half a cell
+
+
+class Polyline(Planner):
+    """A continuous planner that returns fixed waypoints and never replans."""
+
+    name = label = "polyline"
+    replans = False
+
+    def __init__(self, points):
+        self.points = np.asarray(points, dtype=float)
+
+    def plan(self, view, start, goal):
+        return Path(points=self.points)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000))
+def test_continuous_and_grid_agents_in_the_same_cell_see_the_same_events(seed):
+    world = random_world(15, 0.2, seed)
+    dyn = Dynamics(p_dyn=0.15)
+    cells = grid.bfs(world.blocked, world.start, world.goal).cells
+    if cells is None:
+        return
+    on_grid = run_trial(world, dyn, Replay(cells), seed)
+    continuous = run_trial(world, dyn, Polyline(cells[:, ::-1] + 0.5), seed)
+    # one unit of arc per step along cell centres: the same cell at the same time
+    assert continuous.path == on_grid.path
+    assert continuous.events == on_grid.events
+    assert (continuous.success, continuous.failure, continuous.steps) == \
+        (on_grid.success, on_grid.failure, on_grid.steps)
+    assert continuous.risk_integral == pytest.approx(on_grid.risk_integral)
+
+
+def test_continuous_agent_moves_one_unit_of_arc_per_step_and_less_on_the_last():
+    world = World(np.zeros((1, 5), bool), (0, 0), (0, 4))
+    r = run_trial(world, Dynamics(p_dyn=0.0), Polyline([(0.5, 0.5), (2.5, 0.5), (4.0, 0.5)]), 0)
+    assert r.success and r.steps == 4 and r.distance == pytest.approx(3.5)
+    assert r.path == [[0.5, 0.5], [1.5, 0.5], [2.5, 0.5], [3.5, 0.5], [4.0, 0.5]]
+
+
+def test_a_trial_succeeds_as_soon_as_the_agent_enters_the_goal_cell():
+    world = World(np.zeros((3, 5), bool), (0, 0), (2, 4))
+    r = run_trial(world, Dynamics(p_dyn=0.0), Polyline([(0.5, 0.5), (4.5, 2.5)]), 0)
+    assert r.success and r.steps == 4 and r.distance == pytest.approx(4.0)
