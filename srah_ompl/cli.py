@@ -41,6 +41,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="results folder (default: results/<scenario name>)")
     run.add_argument("--trials", type=_positive_int, help="override the scenario's trial count")
     run.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
+    run.add_argument("--budget", metavar="N|Ts",
+                     help="budget of every OMPL planner: iterations (2000) or seconds (0.5s)")
     run.add_argument("--force", action="store_true", help="recompute results already stored")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -48,6 +50,8 @@ def _parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("reproduce", help="run every paper scenario and write REPRODUCTION.md")
     rep.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     rep.add_argument("--quick", action="store_true", help="few trials: a smoke test, not evidence")
+    rep.add_argument("--continuous", action="store_true",
+                     help="also run the continuous-vs-grid and continuous-static scenarios")
     rep.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
     rep.add_argument("--force", action="store_true", help="recompute results already stored")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -102,6 +106,23 @@ def _run_one(scenario, out_dir: FilePath, args, quiet: bool) -> None:
             close()
 
 
+def _with_budget(scenario, budget: str):
+    """The scenario with every OMPL planner's budget replaced."""
+    from dataclasses import replace
+
+    from srah_ompl.planners import is_continuous, validate_planner_entry
+
+    planners = []
+    for entry in scenario.planners:
+        if is_continuous(entry["name"]):
+            try:
+                entry = validate_planner_entry({**entry, "budget": budget})
+            except ValueError as exc:
+                raise UsageError(f"--budget: {exc}") from None
+        planners.append(entry)
+    return replace(scenario, planners=planners)
+
+
 def _cmd_run(args) -> int:
     from srah_ompl.summary import summarise_scenario
     from srah_ompl.tables import format_params, planner_table
@@ -109,6 +130,8 @@ def _cmd_run(args) -> int:
     scenario = load_scenario(args.scenario)
     if args.trials:
         scenario = scenario.with_trials(args.trials)
+    if args.budget:
+        scenario = _with_budget(scenario, args.budget)
     out_dir = FilePath(args.out or os.path.join("results", scenario.name))
     _run_one(scenario, out_dir, args, args.quiet or args.json)
     with ResultStore(out_dir / "results.sqlite") as store:
@@ -128,11 +151,12 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from srah_ompl.paper import PAPER_SCENARIOS, QUICK_TRIALS
+    from srah_ompl.paper import CONTINUOUS_SCENARIOS, PAPER_SCENARIOS, QUICK_TRIALS
     from srah_ompl.report import write_report
 
     out_dir = FilePath(args.out)
-    for name in PAPER_SCENARIOS:
+    names = PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
+    for name in names:
         scenario = load_scenario(name)
         if args.quick:
             scenario = scenario.with_trials(min(scenario.trials, QUICK_TRIALS[name]))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["TABLE1", "TABLE1_SETUP", "PAPER_SCENARIOS", "QUICK_TRIALS"]
+__all__ = ["TABLE1", "TABLE1_SETUP", "PAPER_SCENARIOS", "CONTINUOUS_SCENARIOS", "QUICK_TRIALS"]
 
 #: Table 1: 200 trials, N = 15, rho = 0.20, p_dyn = 0.06, T_max = 300. Success in %, steps
 #: mean +- std over successful trials, planning time in ms (mean +- std), mean replans.
@@ -20,6 +20,9 @@ TABLE1_SETUP = "200 trials, N = 15, rho = 0.20, p_dyn = 0.06, T_max = 300"
 #: The scenarios `srah reproduce` runs, in report order.
 PAPER_SCENARIOS = ("paper-table1", "paper-table1-2000", "paper-density", "sensitivity")
 
+#: Run too by `srah reproduce --continuous`: the paper's setting carried into OMPL.
+CONTINUOUS_SCENARIOS = ("continuous-vs-grid", "continuous-static")
+
 #: Trial counts of `srah reproduce --quick` (a smoke test, not evidence).
 QUICK_TRIALS = {"paper-table1": 40, "paper-table1-2000": 100, "paper-density": 16,
-                "sensitivity": 20}
+                "sensitivity": 20, "continuous-vs-grid": 4, "continuous-static": 4}

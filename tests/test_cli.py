@@ -102,3 +102,18 @@ def test_reproduce_quick_writes_a_report_that_says_it_is_quick(tmp_path, capsys)
     (out / "REPRODUCTION.md").unlink()
     assert main(["report", str(out)]) == 0
     assert "Quick run" in (out / "REPRODUCTION.md").read_text(encoding="utf-8")
+
+
+def test_budget_on_the_command_line_sets_every_ompl_planner(tmp_path, capsys):
+    out = tmp_path / "c"
+    assert main(["run", "continuous-vs-grid", "--trials", "2", "--budget", "300", "--out",
+                 str(out), "--json", "--workers", "1"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert {"srah", "rrtstar-risk", "rrtstar-length", "prmstar-risk", "fmt-risk"} <= set(doc["planners"])
+    from srah_ompl.store import ResultStore
+
+    with ResultStore(out / "results.sqlite") as store:
+        specs = store.planner_specs("continuous-vs-grid", 0)
+    assert {s["budget"] for lb, s in specs.items() if lb not in ("bfs", "srah")} == {"300"}
+    assert main(["run", "continuous-vs-grid", "--budget", "lots", "--out", str(out)]) == 2
+    assert "--budget: not a budget: 'lots'" in capsys.readouterr().err
