@@ -26,7 +26,7 @@ import numpy as np
 from ompl import base as ob
 
 from grid.phi import phi, risk_table, update_phi
-from srah_ompl.raster import cell_of, flatten, motion_cost, motion_cost_compiled, motion_cost_entry
+from srah_ompl.raster import cell_of, flatten, motion_cost, motion_cost_compiled, motion_cost_entry, motion_costs
 
 __all__ = ["RiskField", "RiskObjective", "length_objective", "make_objective", "OBJECTIVES"]
 
@@ -97,6 +97,10 @@ class RiskField:
         """The exact integral of the cost density along p -> q."""
         return float(motion_cost_compiled(float(p[0]), float(p[1]), float(q[0]), float(q[1]),
                                           self.cost, self.width, self.height))
+
+    def segment_costs(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The integral along every motion a[i] -> b[i] ((n, 2) arrays), vectorised."""
+        return motion_costs(a, b, self.cost, self.width, self.height)
 
     def path_cost(self, points: np.ndarray) -> float:
         """The exact integral of the cost density along the polyline ``points``."""

@@ -33,6 +33,13 @@ Budget (:class:`Budget`): either ``iterations`` or ``seconds``.
 
 Every budget is also capped by a wall-clock guard (``hang_guard_s``) so that no call can hang.
 
+RRT* and Informed RRT* rewire by the RRT* radius here (``setKNearest(False)``), not by OMPL's
+default k-nearest rule, whose k = 2^(d+1) e (1 + 1/d) log n is about 36 log n neighbours in
+the plane: every neighbour costs a Python ``motionCost`` callback, so an iteration is about
+ten times slower, and at equal planning time the radius rule reaches lower risk costs
+(``rewiring="knearest"`` restores OMPL's default). Other planners keep OMPL's defaults
+(BIT*: 100 samples per batch, k-nearest; FMT*: k-nearest).
+
 Seeding: before each planner is constructed, ``ou.RNG.setSeed`` is called with a seed
 derived from the trial's seed and the index of the plan within the trial
 (:func:`derive_seed`), which makes the run repeat exactly.
@@ -64,7 +71,9 @@ from srah_ompl.raster import path_length
 __all__ = [
     "PLANNERS",
     "Budget",
+    "PlanOutcome",
     "OmplPlanner",
+    "solve_once",
     "plan_points",
     "derive_seed",
     "DEFAULT_BUDGETS",
@@ -120,11 +129,13 @@ class Budget:
         return f"{int(self.value)}it" if self.kind == "iterations" else f"{self.value:g}s"
 
 
-#: Default iteration budgets: at these, >= 95% of 15 x 15 paper maps (rho = 0.2) are solved
-#: at the first try (benchmarks/bench_ompl.py measures the ladder).
+#: Default iteration budgets. They sit above the smallest budget at which >= 95% of 15 x 15
+#: paper maps (rho = 0.2) are solved at the first try with the risk objective, as measured
+#: by benchmarks/bench_ompl.py (RRT* and Informed RRT* 500, BIT* 1000, FMT* 250 samples,
+#: PRM* 250, RRT-Connect 500), leaving the optimising planners room to improve the cost.
 DEFAULT_BUDGETS: dict[str, int] = {
-    "rrtstar": 2000,
-    "informed_rrtstar": 2000,
+    "rrtstar": 5000,
+    "informed_rrtstar": 5000,
     "bitstar": 2000,
     "fmt": 1000,
     "prmstar": 2000,
@@ -169,7 +180,10 @@ def _state_xy(state) -> tuple[float, float]:
 
 
 @dataclass
-class _Outcome:
+class PlanOutcome:
+    """One query's result: waypoints (or None), exact cost (inf without a path), iterations
+    used (termination-condition evaluations; PRM*: roadmap vertices)."""
+
     points: np.ndarray | None
     cost: float
     iterations: int
@@ -202,17 +216,17 @@ def solve_once(
     goal_threshold: float = 0.0,
     hang_guard_s: float = 60.0,
     planner_params: dict | None = None,
-) -> _Outcome:
+) -> PlanOutcome:
     """One OMPL query on ``space`` (not PRM*: see :mod:`srah_ompl.roadmap`)."""
     if name not in _CONSTRUCTORS:
         raise ValueError(f"unknown OMPL planner {name!r}; known: {', '.join(_CONSTRUCTORS)}")
     start_xy = (float(start_xy[0]), float(start_xy[1]))
     goal_xy = (float(goal_xy[0]), float(goal_xy[1]))
     if not (space.point_valid(*start_xy) and space.point_valid(*goal_xy)):
-        return _Outcome(None, math.inf, 0)
+        return PlanOutcome(None, math.inf, 0)
     if space.segment_valid(start_xy, goal_xy) and _same_cell(start_xy, goal_xy, space):
         pts = np.array([start_xy, goal_xy])
-        return _Outcome(pts, _path_cost(pts, objective, field), 0)
+        return PlanOutcome(pts, _path_cost(pts, objective, field), 0)
     ou.RNG.setSeed(int(seed))
     planner = _CONSTRUCTORS[name](space.si)
     for key, value in (planner_params or {}).items():
@@ -233,17 +247,17 @@ def solve_once(
     term = termination(budget, hang_guard_s, counted=(name != "fmt"))
     planner.solve(term.ptc())
     if not pdef.hasExactSolution():
-        return _Outcome(None, math.inf, term.calls)
+        return PlanOutcome(None, math.inf, term.calls)
     path = pdef.getSolutionPath()
     if simplify:
         path = _simplified(space, pdef, obj, path, objective, field)
     points = _finish([_state_xy(st) for st in path.getStates()], goal_xy, space)
     if points is None or points[0] != start_xy:
-        return _Outcome(None, math.inf, term.calls)
+        return PlanOutcome(None, math.inf, term.calls)
     pts = np.array(points, dtype=np.float64)
     if not space.path_valid(pts):
-        return _Outcome(None, math.inf, term.calls)
-    return _Outcome(pts, _path_cost(pts, objective, field), term.calls)
+        return PlanOutcome(None, math.inf, term.calls)
+    return PlanOutcome(pts, _path_cost(pts, objective, field), term.calls)
 
 
 def _same_cell(a, b, space: RasterSpace) -> bool:
@@ -295,8 +309,16 @@ class OmplPlanner(Planner):
         every plan (False).
     hang_guard_s : float
         Wall-clock cap on every plan, whatever the budget.
+    rewiring : "radius" or "knearest"
+        RRT* and Informed RRT* only: rewire to the neighbours within the shrinking RRT*
+        radius (``setKNearest(False)``, the default here) or to the k nearest (OMPL's
+        default, k = 2^(d+1) e (1 + 1/d) log n, about 36 log n in the plane). Every neighbour
+        costs one Python ``motionCost`` callback, so the k-nearest rule makes an iteration
+        about ten times slower with the risk objective; at equal planning time the radius
+        rule reaches lower costs.
     planner_params : dict, optional
-        Setter name -> value applied to the OMPL planner (e.g. ``{"setRange": 2.0}``).
+        Setter name -> value applied to the OMPL planner (e.g. ``{"setRange": 2.0}``);
+        applied after ``rewiring``.
     """
 
     replans = True
@@ -315,6 +337,7 @@ class OmplPlanner(Planner):
         inflation_factor: int = 1,
         reuse_roadmap: bool = True,
         hang_guard_s: float = 60.0,
+        rewiring: str = "radius",
         planner_params: dict | None = None,
     ) -> None:
         if name not in PLANNERS:
@@ -336,7 +359,11 @@ class OmplPlanner(Planner):
         self.inflation_factor = int(inflation_factor)
         self.reuse_roadmap = bool(reuse_roadmap)
         self.hang_guard_s = float(hang_guard_s)
-        self.planner_params = dict(planner_params or {})
+        if rewiring not in ("radius", "knearest"):
+            raise ValueError(f"rewiring must be 'radius' or 'knearest', got {rewiring!r}")
+        self.rewiring = rewiring
+        self.planner_params = _rewiring_params(name, rewiring)
+        self.planner_params.update(planner_params or {})
         self.log_level = ou.LOG_NONE
         self.last_iterations = 0
         self._space: RasterSpace | None = None
@@ -393,6 +420,12 @@ class OmplPlanner(Planner):
         return Path(points=out.points, cost=float(out.cost), expanded=int(out.iterations))
 
 
+def _rewiring_params(name: str, rewiring: str) -> dict:
+    if name in ("rrtstar", "informed_rrtstar"):
+        return {"setKNearest": rewiring == "knearest"}
+    return {}
+
+
 def plan_points(
     blocked: np.ndarray,
     start_xy: tuple[float, float],
@@ -426,6 +459,6 @@ def plan_points(
         out = Roadmap(space, field, objective, seed0).plan(start_xy, goal_xy, b)
     else:
         out = solve_once(space, field, planner, objective, b, seed0, start_xy, goal_xy,
-                         simplify=simplify)
+                         simplify=simplify, planner_params=_rewiring_params(planner, "radius"))
     ms = (time.perf_counter() - t0) * 1e3
     return out.points, float(out.cost), ms

@@ -28,7 +28,7 @@ import numpy as np
 from ompl import base as ob
 
 from srah_ompl.inflation import inflate, update_inflation
-from srah_ompl.raster import _valid_exact, motion_valid_compiled, valid_code_entry
+from srah_ompl.raster import _valid_exact, motion_valid_compiled, motions_valid, valid_code_entry
 
 __all__ = ["RasterSpace", "RasterMotionValidator", "ScaledRasterMotionValidator"]
 
@@ -200,6 +200,12 @@ class RasterSpace:
         k = self.scale
         return motion_valid_compiled(float(p[0]) * k, float(p[1]) * k, float(q[0]) * k,
                                      float(q[1]) * k, self.flat, self._fw, self._fh)
+
+    def segments_valid(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Validity of every motion a[i] -> b[i] ((n, 2) arrays of (x, y)), vectorised."""
+        k = self.scale
+        return motions_valid(np.asarray(a, dtype=np.float64) * k, np.asarray(b, dtype=np.float64) * k,
+                             self.flat, self._fw, self._fh)
 
     def path_valid(self, points: np.ndarray) -> bool:
         """Whether the polyline ``points`` ((k, 2) of (x, y)) is valid, states and motions."""

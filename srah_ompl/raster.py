@@ -35,12 +35,20 @@ lines crossed are known exactly from the endpoints' floors, and at each step the
 crossing is taken. When the two crossing parameters are within 1e-12 of each other the order
 (or the tie, i.e. a vertex) is decided in exact rational arithmetic on the float inputs, so the
 set of traversed cells and vertices is exact for every pair of float endpoints; lengths are
-float products of exact-order breakpoints.
+float products of exact-order breakpoints. :func:`motion_cost` needs no exact ordering: two
+crossings misordered within 1e-12 change the integral by less than 1e-12 x length x the
+spread of the costs.
 
-The fast functions take the map as a flat row-major Python list (``flat[r * W + c]``), which
-is much faster to index from Python than a numpy array; :func:`flatten` builds one. The
-array-based helpers (:func:`segment_valid`, :func:`segment_cost`, :func:`path_valid`,
-:func:`path_cost`) are for callers outside the planning loop.
+The fast functions take the map flat in row-major order (``flat[r * W + c]``).
+:func:`motion_valid` and :func:`motion_cost` are plain Python (a flat Python list is the
+fastest structure to index from interpreted code; :func:`flatten` builds one) and are the
+readable reference. :func:`motion_valid_compiled` and :func:`motion_cost_compiled` are the
+very same source compiled by numba, over flat numpy arrays; the OMPL callbacks use them
+(through :data:`valid_code_entry` / :data:`motion_cost_entry`, which skip numba's type
+dispatch). Measured on a three-cell segment called from Python: about 1.0 / 1.4 million
+calls per second interpreted against 2.5 / 3.0 million compiled, and the gap grows with the
+number of cells. The array-based helpers (:func:`segment_valid`, :func:`segment_cost`,
+:func:`path_valid`, :func:`path_cost`) are for callers outside the planning loop.
 """
 
 from __future__ import annotations
@@ -60,6 +68,10 @@ __all__ = [
     "motion_cost",
     "motion_valid_compiled",
     "motion_cost_compiled",
+    "valid_code_entry",
+    "motion_cost_entry",
+    "motion_costs",
+    "motions_valid",
     "segment_valid",
     "segment_cost",
     "path_valid",
@@ -402,9 +414,7 @@ def motion_valid(
     return code == 1
 
 
-def motion_cost(
-    x0: float, y0: float, x1: float, y1: float, cost: list, width: int, height: int
-) -> float:
+def motion_cost(x0: float, y0: float, x1: float, y1: float, cost, width: int, height: int) -> float:
     """The exact integral of the cell cost field along (x0, y0) -> (x1, y1).
 
     ``cost`` is the cost of every cell as a flat row-major list. Both endpoints must lie in
@@ -600,3 +610,38 @@ def _direct_entry(dispatcher, raster_type):
 #: Hot-path entries used by the OMPL callbacks: a flat C-contiguous uint8 / float64 array.
 valid_code_entry = _direct_entry(_valid_code_compiled, numba.uint8)
 motion_cost_entry = _direct_entry(motion_cost_compiled, numba.float64)
+
+
+@numba.njit(cache=True, nogil=True)
+def _batch_costs(a, b, cost, width, height):
+    out = np.empty(a.shape[0])
+    for i in range(a.shape[0]):
+        out[i] = motion_cost_compiled(a[i, 0], a[i, 1], b[i, 0], b[i, 1], cost, width, height)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _batch_codes(a, b, blocked, width, height):
+    out = np.empty(a.shape[0], dtype=np.int8)
+    for i in range(a.shape[0]):
+        out[i] = _valid_code_compiled(a[i, 0], a[i, 1], b[i, 0], b[i, 1], blocked, width, height)
+    return out
+
+
+def motion_costs(a: np.ndarray, b: np.ndarray, cost: np.ndarray, width: int, height: int) -> np.ndarray:
+    """:func:`motion_cost` of every motion a[i] -> b[i] ((n, 2) arrays), compiled."""
+    a = np.ascontiguousarray(a, dtype=np.float64).reshape(-1, 2)
+    b = np.ascontiguousarray(b, dtype=np.float64).reshape(-1, 2)
+    return _batch_costs(a, b, np.ascontiguousarray(cost, dtype=np.float64).ravel(), int(width), int(height))
+
+
+def motions_valid(a: np.ndarray, b: np.ndarray, blocked: np.ndarray, width: int, height: int) -> np.ndarray:
+    """:func:`motion_valid` of every motion a[i] -> b[i] ((n, 2) arrays), compiled."""
+    a = np.ascontiguousarray(a, dtype=np.float64).reshape(-1, 2)
+    b = np.ascontiguousarray(b, dtype=np.float64).reshape(-1, 2)
+    flat = np.ascontiguousarray(blocked, dtype=np.uint8).ravel()
+    codes = _batch_codes(a, b, flat, int(width), int(height))
+    out = codes == 1
+    for i in np.nonzero(codes == 2)[0]:
+        out[i] = _valid_exact(a[i, 0], a[i, 1], b[i, 0], b[i, 1], flat, width, height)
+    return out

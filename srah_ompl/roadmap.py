@@ -36,9 +36,9 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from srah_ompl.objective import RiskField, length_objective
-from srah_ompl.ompl_planners import Budget, _Outcome, _path_cost, termination
+from srah_ompl.ompl_planners import Budget, PlanOutcome, _path_cost, termination
 from srah_ompl.ompl_space import RasterSpace
-from srah_ompl.raster import motion_cost_compiled, motion_valid_compiled
+from srah_ompl.raster import motion_cost_compiled
 
 __all__ = ["Roadmap"]
 
@@ -110,10 +110,9 @@ class Roadmap:
         a, b = xy[self.edges[:, 0]], xy[self.edges[:, 1]]
         self._bbox = np.column_stack([np.minimum(a[:, 0], b[:, 0]), np.maximum(a[:, 0], b[:, 0]),
                                       np.minimum(a[:, 1], b[:, 1]), np.maximum(a[:, 1], b[:, 1])])
-        m = len(self.edges)
-        self.edge_cost = np.array([self._cost(a[e], b[e]) for e in range(m)])
+        self.edge_cost = self._costs(a, b)
         # Edges were validated by OMPL, but possibly on an older map: check them all again.
-        self.edge_ok = np.array([self._valid(a[e], b[e]) for e in range(m)], dtype=bool)
+        self.edge_ok = self.space.segments_valid(a, b)
         adj: list[list[tuple[int, int]]] = [[] for _ in range(n)]
         for e, (i, j) in enumerate(pairs):
             adj[i].append((j, e))
@@ -122,6 +121,11 @@ class Roadmap:
 
     def _valid(self, p, q) -> bool:
         return self.space.segment_valid((float(p[0]), float(p[1])), (float(q[0]), float(q[1])))
+
+    def _costs(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        if self.objective == "risk":
+            return self.field.segment_costs(a, b)
+        return np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])
 
     def _cost(self, p, q) -> float:
         x0, y0, x1, y1 = float(p[0]), float(p[1]), float(q[0]), float(q[1])
@@ -159,9 +163,8 @@ class Roadmap:
             touched |= (x1 >= c - pad) & (x0 <= c + 1 + pad) & (y1 >= r - pad) & (y0 <= r + 1 + pad)
         idx = np.nonzero(touched)[0]
         a, b = self.xy[self.edges[idx, 0]], self.xy[self.edges[idx, 1]]
-        for n, e in enumerate(idx):
-            self.edge_ok[e] = self._valid(a[n], b[n])
-            self.edge_cost[e] = self._cost(a[n], b[n])
+        self.edge_ok[idx] = self.space.segments_valid(a, b)
+        self.edge_cost[idx] = self._costs(a, b)
         return len(idx)
 
     # -- queries -----------------------------------------------------------------------------
@@ -231,7 +234,7 @@ class Roadmap:
         pts = [s] + [(float(self.xy[v, 0]), float(self.xy[v, 1])) for v in chain[1:-1]] + [g]
         return np.array(pts), float(dist[G])
 
-    def plan(self, start_xy, goal_xy, budget: Budget) -> _Outcome:
+    def plan(self, start_xy, goal_xy, budget: Budget) -> PlanOutcome:
         """Grow the roadmap if it is new (or the query fails once), then query it."""
         grown = 0
         if self._planner is None:
@@ -242,5 +245,5 @@ class Roadmap:
             self.grow(budget)
             pts, _ = self.query(start_xy, goal_xy)
         if pts is None or not self.space.path_valid(pts):
-            return _Outcome(None, math.inf, self.vertex_count)
-        return _Outcome(pts, _path_cost(pts, self.objective, self.field), self.vertex_count)
+            return PlanOutcome(None, math.inf, self.vertex_count)
+        return PlanOutcome(pts, _path_cost(pts, self.objective, self.field), self.vertex_count)

@@ -6,6 +6,7 @@ srah_ompl that should be revisited.
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import textwrap
@@ -174,10 +175,8 @@ def test_cost_to_go_heuristic_cannot_be_set_from_python():
 
 
 def _run(code: str, timeout: float) -> subprocess.CompletedProcess:
-    env = {"PYTHONPATH": str(ROOT)}
-    import os
-
-    env = {**os.environ, **env}
+    """Run ``code`` in a fresh interpreter (killed after ``timeout`` seconds)."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
                           text=True, timeout=timeout, env=env)
 

@@ -320,3 +320,20 @@ def test_inflation_is_conservative(blocked, radius, factor):
             ddy = np.maximum(np.maximum(rows - y, y - (rows + 1)), 0)
             if np.hypot(ddx, ddy).min() <= radius:
                 assert fine[min(int(y * k), h * k - 1), min(int(x * k), w * k - 1)]
+
+
+def test_batch_functions_equal_the_scalar_ones():
+    rng = np.random.default_rng(3)
+    blocked = rng.random((6, 7)) < 0.3
+    cost = raster.cost_grid(phi(blocked), 1.0)
+    a = np.vstack([rng.random((300, 2)) * [7, 6], rng.integers(0, 7, (100, 2)).astype(float)])
+    b = np.vstack([rng.random((300, 2)) * [7, 6], rng.integers(0, 7, (100, 2)).astype(float)])
+    a[:, 1] = np.minimum(a[:, 1], 6.0)
+    b[:, 1] = np.minimum(b[:, 1], 6.0)
+    valid = raster.motions_valid(a, b, blocked, 7, 6)
+    costs = raster.motion_costs(a, b, cost, 7, 6)
+    flat, cflat = raster.flatten(blocked), raster.flatten(cost)
+    for i in range(len(a)):
+        assert valid[i] == raster.motion_valid(*a[i], *b[i], flat, 7, 6)
+        assert costs[i] == pytest.approx(raster.motion_cost(*a[i], *b[i], cflat, 7, 6), rel=1e-12)
+    assert raster.motions_valid(a[:0], b[:0], blocked, 7, 6).shape == (0,)
