@@ -59,7 +59,7 @@ def plan(
     *,
     planner: str = "srah",
     objective: str | None = None,
-    budget: dict[str, Any] | None = None,
+    budget: int | float | str | None = None,
     seed: int = 0,
     risk_weight: float = 1.0,
     **params: Any,
@@ -68,7 +68,8 @@ def plan(
 
     Grid planners return the centres of their cells; continuous (OMPL) planners start at the
     start cell's centre and end at the goal cell's centre. The same seed and iteration
-    budget give the same path. ``objective`` defaults to the planner's own ("risk" for
+    budget give the same path. ``budget`` (OMPL planners): an iteration count (int or "2000")
+    or seconds (float or "0.5s"). ``objective`` defaults to the planner's own ("risk" for
     srah and astar-risk, "length" for the other grid planners, "risk" for OMPL planners).
 
     Examples

@@ -217,24 +217,13 @@ def _world_from_args(args):
         raise UsageError(f"--start/--goal: {exc} (cells are given as x = column, y = row)") from None
 
 
-def _parse_budget(text: str | None):
-    if text is None:
-        return None
-    try:
-        if text.endswith("s"):
-            return {"seconds": float(text[:-1])}
-        return {"iterations": int(text)}
-    except ValueError:
-        raise UsageError(f"--budget must be an iteration count (2000) or seconds (0.5s), got {text!r}") from None
-
-
 def _cmd_plan(args) -> int:
     from srah_ompl.api import plan
 
     world = _world_from_args(args)
     try:
         result = plan(world, planner=args.planner, objective=args.objective,
-                      budget=_parse_budget(args.budget), seed=args.seed)
+                      budget=args.budget, seed=args.seed)
     except ValueError as exc:
         raise UsageError(f"--planner {args.planner}: {exc}") from None
     if args.plot:

@@ -91,3 +91,27 @@ def test_movingai_map_rows_are_flipped_once(tmp_path):
 def test_berlin_map_loads_with_its_header_size():
     blocked = load_movingai_map(SHARED / "Berlin_1_256.map")
     assert blocked.shape == (256, 256) and 0.1 < blocked.mean() < 0.5
+
+
+def test_srah_plan_with_ompl_same_seed_and_budget_gives_the_same_path():
+    args = ("plan", "--random", "15,0.2,7", "--start", "0,0", "--goal", "14,14",
+            "--planner", "rrtstar", "--budget", "600", "--seed", "3", "--json")
+    a, b = srah(*args), srah(*args)
+    assert a.returncode == 0, a.stderr
+    assert "leaked" not in a.stderr and a.stderr == ""
+    da, db = json.loads(a.stdout), json.loads(b.stdout)
+    assert da["path"] == db["path"] and da["cost"] == db["cost"]
+    assert da["path"][0] == [0.5, 0.5] and da["path"][-1] == [14.5, 14.5]
+    assert da["cost"] >= da["length"] > np.hypot(14, 14) - 1e-9
+
+
+def test_plan_compares_grid_and_continuous_in_one_call():
+    world = random_world(15, 0.2, 7)
+    grid_plan = plan(world, planner="astar-risk")
+    cont = plan(world, planner="rrtstar", objective="risk", budget=800, seed=1)
+    assert cont.path is not None and grid_plan.path is not None
+    from srah_ompl.raster import path_valid
+
+    assert path_valid(world.blocked, cont.path)
+    assert cont.cost == pytest.approx(cont.length + cont.risk)
+    assert cont.length < grid_plan.length  # free directions beat 4-connected moves
