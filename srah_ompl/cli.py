@@ -74,6 +74,19 @@ def _parser() -> argparse.ArgumentParser:
     exp.add_argument("out", metavar="OUT.log", help="the log file (one per sweep point when several)")
     exp.add_argument("--scenario", help="only this scenario of the database")
 
+    fig = sub.add_parser("figures", help="draw the figures of DIR/results.sqlite into DIR/figures/")
+    fig.add_argument("dir", help="a folder holding results.sqlite")
+    fig.add_argument("--no-gif", action="store_true", help="skip the animated trial replay")
+
+    show = sub.add_parser("show-trial", help="replay one stored trial as frames (and a GIF)")
+    show.add_argument("dir", help="a folder holding results.sqlite")
+    show.add_argument("--planner", required=True, metavar="LABEL", help="the planner's label")
+    show.add_argument("--trial", type=int, required=True, metavar="I", help="trial index")
+    show.add_argument("--gif", metavar="OUT.gif", help="also write an animated GIF")
+    show.add_argument("--scenario", help="scenario name (default: the first holding the trial)")
+    show.add_argument("--point", type=int, default=0, help="sweep point (default 0)")
+    show.add_argument("--out", metavar="OUT.png", help="frames image (default: DIR/figures/trial-...png)")
+
     report = sub.add_parser("report", help="render REPRODUCTION.md again from a results folder")
     report.add_argument("dir", help="a folder holding results.sqlite")
     return parser
@@ -163,6 +176,9 @@ def _cmd_reproduce(args) -> int:
         _run_one(scenario, out_dir, args, args.quiet)
     with ResultStore(out_dir / "results.sqlite") as store:
         store.set_meta("quick", "1" if args.quick else "0")
+    from srah_ompl.figures.commands import figures_command
+
+    figures_command(out_dir)
     path = write_report(out_dir, quick=args.quick)
     print(f"wrote {path}")
     return 0
@@ -256,11 +272,36 @@ def _cmd_export_ompl(args) -> int:
     return 0
 
 
+def _cmd_figures(args) -> int:
+    from srah_ompl.figures.commands import figures_command
+
+    try:
+        paths = figures_command(args.dir, gif=not args.no_gif)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    print(f"wrote {len(paths)} files to {FilePath(args.dir) / 'figures'}")
+    return 0
+
+
+def _cmd_show_trial(args) -> int:
+    from srah_ompl.figures.commands import show_trial_command
+
+    try:
+        paths = show_trial_command(args.dir, args.planner, args.trial, gif=args.gif,
+                                   scenario=args.scenario, out=args.out, point=args.point)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    for path in paths:
+        print(f"wrote {path}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
     args = _parser().parse_args(argv)
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
-               "plan": _cmd_plan, "export-ompl": _cmd_export_ompl}[args.command]
+               "plan": _cmd_plan, "export-ompl": _cmd_export_ompl, "figures": _cmd_figures,
+               "show-trial": _cmd_show_trial}[args.command]
     try:
         return handler(args)
     except (ScenarioError, UsageError) as exc:

@@ -272,7 +272,8 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
     return parts
 
 
-def render_report(store: ResultStore, *, quick: bool = False, trials_note: str = "") -> str:
+def render_report(store: ResultStore, *, quick: bool = False, trials_note: str = "",
+                  out_dir: str | FilePath | None = None) -> str:
     """The Markdown text of REPRODUCTION.md from a results database."""
     names = store.scenario_names()
     summaries = {name: summarise_scenario(store, name) for name in names}
@@ -323,17 +324,22 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
         parts += ["", f"## Scenario `{name}`", "", store.scenario_info(name)["description"], ""]
         for s in summaries[name]:
             parts += _scenario_section(store, name, s)
-    parts += ["", "## Figures", "",
-              "This version does not draw figures yet; this section is where the paper's five "
-              "figures will stand beside ours.", ""]
-    return "\n".join(parts)
+    figs = sorted((FilePath(out_dir) / "figures").glob("fig*.*")) if out_dir else []
+    parts += ["", "## Figures", ""]
+    if figs:
+        from srah_ompl.figures import figures_markdown
+
+        parts.append(figures_markdown(figs, relative_to=out_dir))
+    else:
+        parts.append("No figures in this folder yet: `srah figures DIR` draws them.")
+    return "\n".join(parts) + "\n"
 
 
 def write_report(out_dir: str | FilePath, *, quick: bool = False, trials_note: str = "") -> FilePath:
     """Render DIR/REPRODUCTION.md from DIR/results.sqlite; return its path."""
     out_dir = FilePath(out_dir)
     with ResultStore(out_dir / "results.sqlite") as store:
-        text = render_report(store, quick=quick, trials_note=trials_note)
+        text = render_report(store, quick=quick, trials_note=trials_note, out_dir=out_dir)
     path = out_dir / "REPRODUCTION.md"
     path.write_text(text, encoding="utf-8")
     return path

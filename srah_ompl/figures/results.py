@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from matplotlib import patheffects
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
@@ -35,11 +36,14 @@ def _errorbar(ax, x, y, lo, hi, gid: str, horizontal: bool = False, **kw):
     LineCollection gets ``gid`` (segments [[x, lo], [x, hi]] or [[lo, y], [hi, y]])."""
     opts = dict(fmt="none", ecolor="black", elinewidth=1.1, capsize=3, zorder=3)
     opts.update(kw)
+    halo = [patheffects.Stroke(linewidth=2.8, foreground="white"), patheffects.Normal()]
     if horizontal:
         cont = ax.errorbar([x], [y], xerr=[[x - lo], [hi - x]], **opts)
     else:
         cont = ax.errorbar([x], [y], yerr=[[y - lo], [hi - y]], **opts)
     cont.lines[2][0].set_gid(gid)
+    for art in (*cont.lines[1], *cont.lines[2]):
+        art.set_path_effects(halo)  # visible on bars of any colour
     return cont
 
 
@@ -115,7 +119,8 @@ def steps_figure(store: ResultStore, scenario: str | None = None,
 
     gids: ``steps-points:{label}`` (PathCollection; y offsets are the steps),
     ``steps-violin:{label}`` (PolyCollection, drawn when >= 2 distinct values),
-    ``steps-median:{label}`` (Line2D), ``steps-paper:{label}`` (Line2D, paper's mean).
+    ``steps-median:{label}`` (Line2D), ``steps-mean:{label}`` (Line2D, our mean),
+    ``steps-paper:{label}`` (Line2D, paper's mean).
     """
     scenario = scenario or main_scenario(store)
     if scenario is None or not has_trials(store, scenario, 0):
@@ -148,10 +153,15 @@ def steps_figure(store: ResultStore, scenario: str | None = None,
         med = float(np.median(steps))
         (line,) = ax.plot([i - 0.22, i + 0.22], [med, med], color="black", lw=2, zorder=4)
         line.set_gid(f"steps-median:{label}")
+        sd = float(np.std(steps, ddof=1)) if len(steps) > 1 else 0.0
+        cont = ax.errorbar([i + 0.33], [float(np.mean(steps))], yerr=[[sd], [sd]], fmt="D",
+                           color=colour, mec="black", ms=5, capsize=3, lw=1, ecolor="black",
+                           zorder=4)
+        cont.lines[0].set_gid(f"steps-mean:{label}")
         key = PAPER_KEY.get(label)
         if key is not None:
             m, sd = TABLE1[key]["steps_mean"], TABLE1[key]["steps_std"]
-            cont = ax.errorbar([i + 0.42], [m], yerr=[[sd], [sd]], fmt="D", color=PAPER_COLOUR,
+            cont = ax.errorbar([i + 0.45], [m], yerr=[[sd], [sd]], fmt="D", color=PAPER_COLOUR,
                                mfc="white", ms=5, capsize=3, lw=1, zorder=4)
             cont.lines[0].set_gid(f"steps-paper:{label}")
     s = spec(store, scenario, 0)["world"]
@@ -160,18 +170,24 @@ def steps_figure(store: ResultStore, scenario: str | None = None,
     goal = s.get("goal") or [size - 1, size - 1]
     shortest = abs(goal[0] - start[0]) + abs(goal[1] - start[1])
     ax.axhline(shortest, color="#999999", lw=0.8, ls=":", zorder=1)
-    ax.text(len(labels) - 0.5, shortest, f"fewest possible: {shortest}", ha="right", va="bottom",
-            fontsize=7, color="#555555")
+    ax.annotate(f"fewest possible: {shortest}", (0, shortest), xycoords=("axes fraction", "data"),
+                xytext=(2, -9), textcoords="offset points", fontsize=7, color="#555555")
     ax.set_xticks(range(len(labels)), ticks)
-    ax.set_xlim(-0.6, len(labels) - 0.4)
+    ax.set_xlim(-0.6, len(labels) - 0.35)
     ax.set_ylabel("steps to reach the goal (time steps)")
-    ax.set_title(f"Steps to completion, successful trials only; {scenario}: {setup_text(store, scenario)}\n"
-                 "violins: kernel density; dots: trials; bar: median")
+    ax.set_title(f"Steps to completion, successful trials only: {scenario}\n"
+                 f"{setup_text(store, scenario)}\n"
+                 "violins: kernel density; dots: trials (jittered)")
     handles = [Line2D([], [], color="black", lw=2, label="median (ours)"),
+               Line2D([], [], marker="D", color="#888888", mec="black", ls="none",
+                      label="mean \u00b1 s.d. (ours)"),
                Line2D([], [], marker="D", color=PAPER_COLOUR, mfc="white", ls="none",
-                      label="paper: mean \u00b1 s.d. (n = 200 trials)")]
+                      label="paper: mean \u00b1 s.d. (successes of 200 trials)")]
     bottom_legend(fig, handles)
     return fig
+
+
+_PAPER_NAMES = {"bfs": "BFS", "srah": "SRAH", "greedy": "Greedy"}
 
 
 # -- 3. overhead ---------------------------------------------------------------------------
@@ -183,7 +199,8 @@ def overhead_figure(store: ResultStore, scenario: str | None = None,
 
     gids: ``overhead-ours:{label}`` (Line2D at (replans mean, plan ms mean)),
     ``overhead-xerr:{label}``, ``overhead-yerr:{label}`` (intervals),
-    ``overhead-paper:{label}`` (Line2D at the paper's (replans, ms)).
+    ``overhead-paper:{key}`` (Line2D at the paper's (replans, ms); key bfs, srah or greedy,
+    the latter shared by both greedy readings).
     """
     scenario = scenario or main_scenario(store)
     if scenario is None or not has_trials(store, scenario, 0):
@@ -192,25 +209,35 @@ def overhead_figure(store: ResultStore, scenario: str | None = None,
     labels = [lb for lb in (labels or summ) if lb in summ]
     fig, ax = new_figure(6.4, 4.4)
     ns = sorted({summ[lb]["n"] for lb in labels})
+    xy = {lb: (summ[lb]["replans_mean"], summ[lb]["plan_time_ms_mean"]) for lb in labels}
     for label in labels:
         s = summ[label]
         colour = planner_colour(label)
-        x, y = s["replans_mean"], s["plan_time_ms_mean"]
+        x, y = xy[label]
         (xlo, xhi), (ylo, yhi) = s["replans_ci"], s["plan_time_ms_ci"]
         _errorbar(ax, x, y, xlo, xhi, f"overhead-xerr:{label}", horizontal=True, ecolor=colour)
         _errorbar(ax, x, y, ylo, yhi, f"overhead-yerr:{label}", ecolor=colour)
         (pt,) = ax.plot([x], [y], "o", color=colour, mec="black", mew=0.6, ms=7, zorder=4)
         pt.set_gid(f"overhead-ours:{label}")
-        ax.annotate(label, (x, y), xytext=(6, -10), textcoords="offset points", fontsize=7.5,
-                    color="black")
-        key = PAPER_KEY.get(label)
-        if key is not None:
-            px, py = TABLE1[key]["replans"], TABLE1[key]["time_mean"]
-            (pp,) = ax.plot([px], [py], "D", mfc="white", mec=colour, mew=1.6, ms=7, zorder=4)
-            pp.set_gid(f"overhead-paper:{label}")
-            ax.plot([px, x], [py, y], ls=":", color=colour, lw=0.9, zorder=2)
-            ax.annotate(f"paper {TABLE1[key]['time_mean']:.2f} ms", (px, py), xytext=(6, 4),
-                        textcoords="offset points", fontsize=7, color="#444444")
+        # a point just below a close neighbour takes its label underneath, otherwise above
+        below = any(abs(x2 - x) < 0.15 and y < y2 < 1.6 * y for lb2, (x2, y2) in xy.items()
+                    if lb2 != label)
+        ax.annotate(label, (x, y), xytext=(8, -11 if below else 3), textcoords="offset points",
+                    fontsize=7.5, color="black")
+    by_key: dict[str, list[str]] = {}
+    for label in labels:
+        if label in PAPER_KEY:
+            by_key.setdefault(PAPER_KEY[label], []).append(label)
+    for key, mine in by_key.items():
+        px, py = TABLE1[key]["replans"], TABLE1[key]["time_mean"]
+        edge = planner_colour(mine[0]) if len(mine) == 1 else PAPER_COLOUR
+        (pp,) = ax.plot([px], [py], "D", mfc="white", mec=edge, mew=1.6, ms=7, zorder=4)
+        pp.set_gid(f"overhead-paper:{key}")
+        for label in mine:
+            ax.plot([px, xy[label][0]], [py, xy[label][1]], ls=":", color=planner_colour(label),
+                    lw=0.9, zorder=2)
+        ax.annotate(f"paper, {_PAPER_NAMES[key]}: {py:.2f} ms", (px, py), xytext=(8, 3),
+                    textcoords="offset points", fontsize=7, color="#444444")
     ax.set_yscale("log")
     ax.set_xlim(left=-0.1)
     ax.set_xlabel("replans per trial (mean)")
@@ -244,7 +271,7 @@ def paired_figure(store: ResultStore, scenarios: Sequence[str] = TABLE1_SCENARIO
             pairs[s] = p
     if not pairs:
         raise ValueError(f"no scenario among {', '.join(scenarios)} has trials of both {a!r} and {b!r}")
-    fig, axes = new_figure(6.4, 1.2 + 1.5 * len(pairs), nrows=len(pairs), squeeze=False)
+    fig, axes = new_figure(6.4, 1.0 + 1.9 * len(pairs), nrows=len(pairs), squeeze=False)
     cats = [("both", f"both succeed", "#9a9a9a"), ("a_only", f"only {a} succeeds", planner_colour(a)),
             ("b_only", f"only {b} succeeds", planner_colour(b)), ("neither", "neither succeeds", "#dddddd")]
     for ax, (s, p) in zip(axes[:, 0], pairs.items()):
@@ -257,8 +284,8 @@ def paired_figure(store: ResultStore, scenarios: Sequence[str] = TABLE1_SCENARIO
         ax.invert_yaxis()
         ax.set_xlim(0, p["n"] * 1.18)
         ax.set_xlabel("trials (same map and events for both planners)")
-        ax.set_title(f"{s}: n = {p['n']} paired trials; discordant {p['a_only']} vs {p['b_only']}, "
-                     f"exact McNemar p = {p['p_value']:.3g}")
+        ax.set_title(f"{s}: n = {p['n']} paired trials\ndiscordant pairs {p['a_only']} vs "
+                     f"{p['b_only']}, exact McNemar p = {p['p_value']:.3g}")
     fig.suptitle(f"{a} vs {b}, trial by trial; {setup_text(store, runs[0], point)}", fontsize=9.5)
     return fig
 
@@ -344,8 +371,8 @@ def comparison_figure(store: ResultStore, scenario: str | None = None, point: in
     ns = sorted({len(by_label[lb]) for lb in labels})
     params = {p: a for p, a, _ in store.points(scenario)}.get(point, {})
     where = f"{scenario}" + (f" {params}" if params else "")
-    fig.suptitle(f"Planners compared on {where}: {setup_text(store, scenario, point)}; "
-                 f"n = {'/'.join(map(str, ns))} trials each\n"
+    fig.suptitle(f"Planners compared on {where}, n = {'/'.join(map(str, ns))} trials each\n"
+                 f"{setup_text(store, scenario, point)}\n"
                  "success: 95% Wilson intervals; means: 95% bootstrap intervals (2,000 resamples)",
                  fontsize=9)
     handles = [Patch(facecolor="#bbbbbb", edgecolor="#333333", label="grid planner")]

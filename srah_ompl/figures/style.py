@@ -6,8 +6,9 @@ one colour in every figure: the labels the project ships have fixed colours
 (:data:`PLANNER_COLOURS`); any other label gets one of the remaining palette colours, chosen
 by a stable hash of the label, so it too is the same in every figure and on every run.
 
-Orange is kept for risk (cells with phi > 0, as in the paper's Fig. 4) and black for the
-paper's reported values, so neither is a fixed planner colour.
+Orange shows risk on maps (cells with phi > 0, as in the paper's Fig. 4) and black marks
+the paper's reported values; the two planners that also use them (Informed RRT*, BIT*) are
+never drawn on a map nor beside the paper's values.
 """
 
 from __future__ import annotations
@@ -41,7 +42,9 @@ OKABE_ITO: dict[str, str] = {
     "reddish purple": "#CC79A7",
 }
 
-#: Fixed planner colours (grid planners of the paper and the two continuous RRT* readings).
+#: Fixed planner colours. The grid planners of the paper and the continuous planners of
+#: ``continuous-vs-grid`` each get distinct colours; the two sets share colours only where
+#: they are not run together (greedy readings vs FMT* and PRM*).
 PLANNER_COLOURS: dict[str, str] = {
     "bfs": OKABE_ITO["blue"],
     "srah": OKABE_ITO["bluish green"],
@@ -49,6 +52,10 @@ PLANNER_COLOURS: dict[str, str] = {
     "greedy-walk": OKABE_ITO["vermillion"],
     "rrtstar-risk": OKABE_ITO["sky blue"],
     "rrtstar-length": OKABE_ITO["yellow"],
+    "informed_rrtstar-risk": OKABE_ITO["orange"],
+    "bitstar-risk": OKABE_ITO["black"],
+    "fmt-risk": OKABE_ITO["reddish purple"],
+    "prmstar-risk": OKABE_ITO["vermillion"],
 }
 
 RISK_COLOUR = OKABE_ITO["orange"]
@@ -56,11 +63,11 @@ PAPER_COLOUR = OKABE_ITO["black"]
 #: Static obstacles: a neutral grey, outside the palette on purpose.
 STATIC_GREY = "#5a5a5a"
 
-#: Palette colours left for labels without a fixed colour (risk and paper colours excluded,
-#: then the fixed planner colours, so unknown labels are told apart from known ones first).
-_SPARE = [c for c in OKABE_ITO.values() if c not in (RISK_COLOUR, PAPER_COLOUR)
-          and c not in PLANNER_COLOURS.values()]
-_FALLBACK = _SPARE + [OKABE_ITO["orange"], OKABE_ITO["black"]] + list(PLANNER_COLOURS.values())
+#: Colours for labels without a fixed one: those of the palette no grid planner uses first
+#: (so an unknown label is told apart from the paper's planners), then the rest.
+_GRID_USED = {PLANNER_COLOURS[k] for k in ("bfs", "srah", "greedy", "greedy-walk")}
+_FALLBACK = ([c for c in OKABE_ITO.values() if c not in _GRID_USED]
+             + [c for c in OKABE_ITO.values() if c in _GRID_USED])
 
 DPI = 150
 
