@@ -117,3 +117,19 @@ def test_budget_on_the_command_line_sets_every_ompl_planner(tmp_path, capsys):
     assert {s["budget"] for lb, s in specs.items() if lb not in ("bfs", "srah")} == {"300"}
     assert main(["run", "continuous-vs-grid", "--budget", "lots", "--out", str(out)]) == 2
     assert "--budget: not a budget: 'lots'" in capsys.readouterr().err
+
+
+def test_figures_and_show_trial_commands(tmp_path, capsys):
+    path = write(tmp_path, SMALL.format(p_dyn=0.1))
+    out = tmp_path / "o"
+    assert main(["run", path, "--out", str(out), "--quiet", "--workers", "1"]) == 0
+    assert main(["figures", str(out), "--no-gif"]) == 0
+    assert (out / "figures" / "fig7-planners-cli-small.png").is_file()
+    gif = tmp_path / "t.gif"
+    assert main(["show-trial", str(out), "--planner", "srah-w2", "--trial", "3", "--gif", str(gif)]) == 0
+    assert gif.read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+    capsys.readouterr()
+    assert main(["show-trial", str(out), "--planner", "nope", "--trial", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "nope" in err and "srah-w2" in err
+    assert main(["figures", str(tmp_path / "empty")]) == 2
