@@ -27,6 +27,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from grid import astar, dijkstra, phi, update_phi  # noqa: E402
+from srah_ompl.maps import MapError, load_movingai_map  # noqa: E402
 
 SRAH_WEIGHT = 1.2
 DEFAULT_MAP = "../shared/data/maps/movingai/Berlin_1_256.map"
@@ -40,28 +41,6 @@ def paper_maps(count: int = 200, side: int = 15, density: float = 0.2) -> list[n
         blocked[0, 0] = blocked[side - 1, side - 1] = False
         maps.append(blocked)
     return maps
-
-
-def load_movingai(path: Path) -> np.ndarray:
-    """Read a Moving AI ``.map`` file as ``blocked[row, col]`` with row 0 at the bottom.
-
-    '.', 'G' and 'S' are passable, every other character is blocked.
-    """
-    lines = path.read_text().splitlines()
-    header = {}
-    for line in lines[:3]:
-        key, _, value = line.strip().partition(" ")
-        header[key] = value.strip()
-    if lines[3].strip() != "map" or not {"type", "height", "width"} <= header.keys():
-        raise ValueError(f"{path}: not a Moving AI map (header {lines[:4]!r})")
-    height, width = int(header["height"]), int(header["width"])
-    rows = [line.rstrip() for line in lines[4 : 4 + height]]
-    if len(rows) != height or any(len(row) != width for row in rows):
-        raise ValueError(f"{path}: expected {height} rows of width {width}")
-    chars = np.array([list(row) for row in rows])
-    blocked = ~np.isin(chars, [".", "G", "S"])
-    # The file lists the top row first; flip it so row 0 is the bottom, kept contiguous.
-    return np.ascontiguousarray(blocked[::-1])
 
 
 def largest_component(blocked: np.ndarray) -> np.ndarray:
@@ -231,7 +210,11 @@ def main(argv: list[str] | None = None) -> int:
     rows += bench_large_map("random 256x256 rho0.2", random_map, args.repeat)
     skipped = None
     if args.map.is_file():
-        rows += bench_large_map(args.map.stem, load_movingai(args.map), args.repeat)
+        try:
+            blocked = load_movingai_map(args.map)
+        except MapError as exc:
+            parser.error(str(exc))
+        rows += bench_large_map(args.map.stem, blocked, args.repeat)
     else:
         skipped = f"map {args.map} not found, skipped"
 

@@ -16,7 +16,8 @@ __all__ = ["PlanResult", "plan", "GRID_OBJECTIVE"]
 
 #: The objective a grid planner optimises, for reporting a path's cost J.
 GRID_OBJECTIVE = {"bfs": "length", "astar": "length", "dijkstra": "length", "greedy": "length",
-                  "greedy-walk": "length", "astar-risk": "risk", "srah": "risk"}
+                  "greedy-walk": "length", "astar-risk": "risk", "srah": "risk",
+                  "dstar-lite": "length", "dstar-lite-srah": "risk"}
 
 
 @dataclass(frozen=True)

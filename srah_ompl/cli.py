@@ -58,10 +58,12 @@ def _parser() -> argparse.ArgumentParser:
 
     pl = sub.add_parser("plan", help="plan once on a map and print cost, length, risk and time")
     src = pl.add_mutually_exclusive_group(required=True)
-    src.add_argument("--map", help="a map file (Moving AI .map)")
+    src.add_argument("--map", help="a map file: Moving AI .map or ROS map_server .yaml")
     src.add_argument("--random", metavar="N,RHO,SEED", help="the paper's random N x N map")
-    pl.add_argument("--start", required=True, metavar="X,Y", help="start cell: x = column, y = row (row 0 at the bottom)")
-    pl.add_argument("--goal", required=True, metavar="X,Y", help="goal cell: x = column, y = row")
+    pl.add_argument("--start", metavar="X,Y", help="start cell: x = column, y = row (row 0 at the bottom)")
+    pl.add_argument("--goal", metavar="X,Y", help="goal cell: x = column, y = row")
+    pl.add_argument("--random-endpoints", action="store_true",
+                    help="draw start and goal from --seed as two connected free cells")
     pl.add_argument("--planner", default="srah", help="planner name (default: srah)")
     pl.add_argument("--objective", choices=("risk", "length"), help="objective J to report (and, for OMPL planners, to optimise)")
     pl.add_argument("--budget", metavar="N|Ts", help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
@@ -86,6 +88,10 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("--scenario", help="scenario name (default: the first holding the trial)")
     show.add_argument("--point", type=int, default=0, help="sweep point (default 0)")
     show.add_argument("--out", metavar="OUT.png", help="frames image (default: DIR/figures/trial-...png)")
+
+    from srah_ompl.scen_runner import add_scen_arguments
+
+    add_scen_arguments(sub.add_parser("scen", help="run the problems of a Moving AI .scen file"))
 
     report = sub.add_parser("report", help="render REPRODUCTION.md again from a results folder")
     report.add_argument("dir", help="a folder holding results.sqlite")
@@ -221,6 +227,18 @@ def _world_from_args(args):
             blocked = load_map(args.map)
         except MapError as exc:
             raise UsageError(str(exc)) from None
+    if args.random_endpoints:
+        if args.start or args.goal:
+            raise UsageError("--random-endpoints draws start and goal; give neither --start nor --goal")
+        from srah_ompl.map_world import random_endpoints
+
+        try:
+            start, goal = random_endpoints(blocked, args.seed)
+        except ValueError as exc:
+            raise UsageError(f"--random-endpoints: {exc}") from None
+        return World(blocked.copy(), start, goal)
+    if not (args.start and args.goal):
+        raise UsageError("give --start X,Y and --goal X,Y, or --random-endpoints")
     (sx, sy), (gx, gy) = _pair(args.start, "--start"), _pair(args.goal, "--goal")
     blocked = blocked.copy()
     if args.random:  # the paper's maps keep their endpoints free
@@ -296,12 +314,18 @@ def _cmd_show_trial(args) -> int:
     return 0
 
 
+def _cmd_scen(args) -> int:
+    from srah_ompl.scen_runner import run_scen_args
+
+    return run_scen_args(args)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
     args = _parser().parse_args(argv)
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
                "plan": _cmd_plan, "export-ompl": _cmd_export_ompl, "figures": _cmd_figures,
-               "show-trial": _cmd_show_trial}[args.command]
+               "show-trial": _cmd_show_trial, "scen": _cmd_scen}[args.command]
     try:
         return handler(args)
     except (ScenarioError, UsageError) as exc:

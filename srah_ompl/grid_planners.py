@@ -4,18 +4,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 import grid
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 from srah_ompl.planner import MapView, Path, Planner
+from srah_ompl.risk_models import RISK_MODEL_NAMES, RiskModel
 
 __all__ = ["GridPlanner", "GRID_PLANNERS", "GridPlannerSpec", "RISK_MODELS", "warm_up"]
 
-#: Risk models of a move's cost: length x (1 + risk(target)).
-RISK_MODELS = ("none", "phi")
+#: Risk models of a move's cost: length x (1 + risk(target)). "phi" is the paper's
+#: blocked-neighbour count, "inflation" the cost of ROS 2 Nav2's inflation layer scaled to
+#: phi's range (:mod:`grid.inflation_cost`).
+RISK_MODELS = ("none",) + RISK_MODEL_NAMES
 
 Cell = tuple[int, int]
 
@@ -53,10 +55,11 @@ GRID_PLANNERS: dict[str, GridPlannerSpec] = {
 
 @dataclass
 class GridPlanner(Planner):
-    """A grid planner with per-entry parameters; keeps phi up to date incrementally.
+    """A grid planner with per-entry parameters; keeps its risk up to date incrementally.
 
-    phi is computed in full at the first plan of a trial and updated from the map's change
-    log at each replan; both happen inside :meth:`plan`, so they count as planning time.
+    The risk (phi, or the inflation cost) is computed in full at the first plan of a trial
+    and updated from the map's change log at each replan; both happen inside :meth:`plan`,
+    so they count as planning time.
     """
 
     name: str
@@ -68,6 +71,9 @@ class GridPlanner(Planner):
     phi_thresholds: tuple[int, ...] = PAPER_THRESHOLDS
     phi_values: tuple[float, ...] = PAPER_VALUES
     outside_blocked: bool = False
+    inscribed_radius: float = 1.0
+    inflation_radius: float = 3.0
+    cost_scaling_factor: float = 1.0
     _phi: np.ndarray | None = field(default=None, init=False, repr=False)
     _cursor: int = field(default=0, init=False, repr=False)
 
@@ -83,7 +89,12 @@ class GridPlanner(Planner):
             raise ValueError(f"risk must be one of {', '.join(RISK_MODELS)}, got {self.risk!r}")
         if self.connectivity not in (4, 8):
             raise ValueError(f"connectivity must be 4 or 8, got {self.connectivity}")
-        self._table = grid.risk_table(self.phi_thresholds, self.phi_values)
+        self._field = None if self.risk == "none" else RiskModel(
+            self.risk, phi_thresholds=self.phi_thresholds, phi_values=self.phi_values,
+            outside_blocked=self.outside_blocked,
+            inflation={"inscribed_radius": self.inscribed_radius,
+                       "inflation_radius": self.inflation_radius,
+                       "cost_scaling_factor": self.cost_scaling_factor})
         self._algorithm = spec.algorithm
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
@@ -92,12 +103,9 @@ class GridPlanner(Planner):
 
     def _current_phi(self, view: MapView) -> np.ndarray:
         if self._phi is None:
-            self._phi = grid.phi(view.blocked, table=self._table, outside_blocked=self.outside_blocked)
+            self._phi = self._field.full(view.blocked)
         else:
-            grid.update_phi(
-                self._phi, view.blocked, view.changes_since(self._cursor),
-                table=self._table, outside_blocked=self.outside_blocked,
-            )
+            self._field.update(self._phi, view.blocked, view.changes_since(self._cursor))
         self._cursor = len(view.changes)
         return self._phi
 
@@ -123,15 +131,6 @@ class GridPlanner(Planner):
         if result.cells is None:
             return None
         return Path(cells=result.cells, cost=result.cost, expanded=result.expanded)
-
-    def describe(self) -> dict[str, Any]:
-        """The parameters that define this planner, for result records."""
-        return {
-            "name": self.name, "weight": self.weight, "connectivity": self.connectivity,
-            "replans": self.replans, "risk": self.risk,
-            "phi_thresholds": list(self.phi_thresholds), "phi_values": list(self.phi_values),
-            "outside_blocked": self.outside_blocked,
-        }
 
 
 def warm_up() -> None:

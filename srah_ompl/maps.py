@@ -240,9 +240,23 @@ class ScenProblem:
     line: int
 
     @property
+    def precision(self) -> float:
+        """Half a unit in the last digit the file gives for ``optimal``.
+
+        Files printed with ``%g`` drop trailing zeros ("13" for 13.0000), so at least six
+        significant digits are assumed.
+        """
+        if self.optimal <= 0:
+            return 0.5 * 10.0 ** (-self.decimals)
+        exponent = math.floor(math.log10(self.optimal))
+        significant = exponent + 1 + self.decimals
+        return 0.5 * 10.0 ** (exponent + 1 - max(significant, 6))
+
+    @property
     def tolerance(self) -> float:
-        """Half a unit in the last printed digit of ``optimal`` (plus float slack)."""
-        return 0.5 * 10.0 ** (-self.decimals) + 1e-9
+        """How far a correct optimal cost may lie from ``optimal``: 1e-3, or the file's
+        printed precision where that is coarser."""
+        return max(1e-3, self.precision)
 
 
 def load_scen(path: str | FilePath) -> list[ScenProblem]:

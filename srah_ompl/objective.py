@@ -44,6 +44,9 @@ class RiskField:
         lambda, the weight of phi in the cost density (>= 0).
     table, outside_blocked
         Passed to :func:`grid.phi.phi` (the paper's values by default).
+    model : risk_models.RiskModel, optional
+        Another risk model in place of the paper's phi (e.g. Nav2's inflation cost); its
+        values take phi's place in the cost density.
 
     Attributes
     ----------
@@ -60,6 +63,7 @@ class RiskField:
         *,
         table: np.ndarray | None = None,
         outside_blocked: bool = False,
+        model=None,
     ) -> None:
         if not risk_weight >= 0:
             raise ValueError(f"risk_weight must be >= 0, got {risk_weight!r}")
@@ -68,7 +72,9 @@ class RiskField:
         self.risk_weight = float(risk_weight)
         self.table = risk_table() if table is None else np.asarray(table, dtype=np.float64)
         self.outside_blocked = bool(outside_blocked)
-        self.phi = phi(self.blocked, table=self.table, outside_blocked=self.outside_blocked)
+        self.model = model
+        self.phi = (phi(self.blocked, table=self.table, outside_blocked=self.outside_blocked)
+                    if model is None else model.full(self.blocked))
         self.cost = (1.0 + self.risk_weight * self.phi).ravel()
 
     def apply_changes(self, blocked: np.ndarray, cells: Iterable[tuple[int, int]]) -> None:
@@ -78,12 +84,17 @@ class RiskField:
             return
         for r, c in cells:
             self.blocked[r, c] = bool(blocked[r, c])
-        update_phi(self.phi, self.blocked, cells, table=self.table,
-                   outside_blocked=self.outside_blocked)
+        if self.model is None:
+            update_phi(self.phi, self.blocked, cells, table=self.table,
+                       outside_blocked=self.outside_blocked)
+            reach = 1
+        else:
+            self.model.update(self.phi, self.blocked, cells)
+            reach = self.model.radius
         h, w, lam = self.height, self.width, self.risk_weight
         touched = {(rr, cc) for r, c in cells
-                   for rr in range(max(r - 1, 0), min(r + 2, h))
-                   for cc in range(max(c - 1, 0), min(c + 2, w))}
+                   for rr in range(max(r - reach, 0), min(r + reach + 1, h))
+                   for cc in range(max(c - reach, 0), min(c + reach + 1, w))}
         for rr, cc in touched:
             self.cost[rr * w + cc] = 1.0 + lam * float(self.phi[rr, cc])
 

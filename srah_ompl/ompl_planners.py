@@ -67,6 +67,7 @@ from srah_ompl.objective import OBJECTIVES, RiskField, make_objective
 from srah_ompl.ompl_space import RasterSpace
 from srah_ompl.planner import MapView, Path, Planner
 from srah_ompl.raster import path_length
+from srah_ompl.risk_models import RISK_MODEL_NAMES, RiskModel
 
 __all__ = [
     "PLANNERS",
@@ -319,6 +320,10 @@ class OmplPlanner(Planner):
     planner_params : dict, optional
         Setter name -> value applied to the OMPL planner (e.g. ``{"setRange": 2.0}``);
         applied after ``rewiring``.
+    risk : "phi" or "inflation"
+        The risk model in the cost density: the paper's phi (default) or Nav2's inflation
+        cost scaled to phi's range, with ``inscribed_radius``, ``inflation_radius`` and
+        ``cost_scaling_factor`` in cells (:mod:`grid.inflation_cost`).
     """
 
     replans = True
@@ -339,6 +344,10 @@ class OmplPlanner(Planner):
         hang_guard_s: float = 60.0,
         rewiring: str = "radius",
         planner_params: dict | None = None,
+        risk: str = "phi",
+        inscribed_radius: float = 1.0,
+        inflation_radius: float = 3.0,
+        cost_scaling_factor: float = 1.0,
     ) -> None:
         if name not in PLANNERS:
             raise ValueError(f"unknown OMPL planner {name!r}; known: {', '.join(PLANNERS)}")
@@ -364,6 +373,13 @@ class OmplPlanner(Planner):
         self.rewiring = rewiring
         self.planner_params = _rewiring_params(name, rewiring)
         self.planner_params.update(planner_params or {})
+        if risk not in RISK_MODEL_NAMES:
+            raise ValueError(f"risk must be one of {', '.join(RISK_MODEL_NAMES)}, got {risk!r}")
+        self.risk = risk
+        self._risk_model = None if risk == "phi" else RiskModel(
+            risk, inflation={"inscribed_radius": inscribed_radius,
+                             "inflation_radius": inflation_radius,
+                             "cost_scaling_factor": cost_scaling_factor})
         self.log_level = ou.LOG_NONE
         self.last_iterations = 0
         self._space: RasterSpace | None = None
@@ -378,7 +394,7 @@ class OmplPlanner(Planner):
     def reset(self, blocked: np.ndarray, seed: int) -> None:
         self._space = RasterSpace(blocked, robot_radius=self.robot_radius,
                                   inflation_factor=self.inflation_factor)
-        self._field = RiskField(blocked, self.risk_weight)
+        self._field = RiskField(blocked, self.risk_weight, model=self._risk_model)
         self._roadmap = None
         self._cursor = 0
         self._seed = int(seed)

@@ -5,17 +5,22 @@ from __future__ import annotations
 import difflib
 from typing import Any
 
+from srah_ompl.dstar_planner import DSTAR_PLANNERS, DStarLitePlanner
 from srah_ompl.grid_planners import GRID_PLANNERS, RISK_MODELS, GridPlanner
 from srah_ompl.planner import Planner
 
 __all__ = ["PLANNER_KEYS", "planner_names", "validate_planner_entry", "make_planner",
            "is_continuous"]
 
+_NAV2_KEYS = ("inscribed_radius", "inflation_radius", "cost_scaling_factor")
 _GRID_KEYS = ("weight", "connectivity", "replans", "risk", "phi_thresholds", "phi_values",
-              "outside_blocked")
+              "outside_blocked") + _NAV2_KEYS
+_DSTAR_KEYS = ("connectivity", "risk", "phi_thresholds", "phi_values", "outside_blocked") + _NAV2_KEYS
 _OMPL_KEYS = ("objective", "budget", "risk_weight", "simplify", "goal_threshold",
-              "robot_radius", "inflation_factor", "reuse_roadmap", "planner_params")
-PLANNER_KEYS: tuple[str, ...] = ("name", "label") + _GRID_KEYS + _OMPL_KEYS
+              "robot_radius", "inflation_factor", "reuse_roadmap", "planner_params",
+              "risk") + _NAV2_KEYS
+PLANNER_KEYS: tuple[str, ...] = tuple(dict.fromkeys(
+    ("name", "label") + _GRID_KEYS + _DSTAR_KEYS + _OMPL_KEYS))
 
 
 def _ompl_names() -> tuple[str, ...]:
@@ -26,7 +31,7 @@ def _ompl_names() -> tuple[str, ...]:
 
 def planner_names() -> list[str]:
     """Every planner name a scenario or the command line may use."""
-    return list(GRID_PLANNERS) + list(_ompl_names())
+    return list(GRID_PLANNERS) + list(DSTAR_PLANNERS) + list(_ompl_names())
 
 
 def is_continuous(name: str) -> bool:
@@ -38,13 +43,23 @@ def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _check_risk(out: dict[str, Any], models: tuple[str, ...]) -> None:
+    from grid.inflation_cost import InflationParams
+
+    if "risk" in out and out["risk"] not in models:
+        raise ValueError(f"risk must be one of {', '.join(map(repr, models))}, got {out['risk']!r}")
+    for key in _NAV2_KEYS:
+        if key in out and not _is_number(out[key]):
+            raise ValueError(f"{key} must be a number (cells), got {out[key]!r}")
+    InflationParams(**{k: float(out[k]) for k in _NAV2_KEYS if k in out})  # raises with the reason
+
+
 def _check_grid(out: dict[str, Any]) -> None:
     if "weight" in out and (not _is_number(out["weight"]) or out["weight"] < 0):
         raise ValueError(f"weight must be a number >= 0, got {out['weight']!r}")
     if "connectivity" in out and out["connectivity"] not in (4, 8):
         raise ValueError(f"connectivity must be 4 or 8, got {out['connectivity']!r}")
-    if "risk" in out and out["risk"] not in RISK_MODELS:
-        raise ValueError(f"risk must be one of {', '.join(map(repr, RISK_MODELS))}, got {out['risk']!r}")
+    _check_risk(out, RISK_MODELS)
     for key in ("replans", "outside_blocked"):
         if key in out and not isinstance(out[key], bool):
             raise ValueError(f"{key} must be true or false, got {out[key]!r}")
@@ -80,6 +95,7 @@ def _check_ompl(out: dict[str, Any]) -> None:
             raise ValueError(f"{key} must be true or false, got {out[key]!r}")
     if "planner_params" in out and not isinstance(out["planner_params"], dict):
         raise ValueError("planner_params must be a table of OMPL setter names to values")
+    _check_risk(out, RISK_MODELS[1:])
 
 
 def validate_planner_entry(entry: dict[str, Any]) -> dict[str, Any]:
@@ -98,12 +114,13 @@ def validate_planner_entry(entry: dict[str, Any]) -> dict[str, Any]:
         hint = f"; did you mean {near[0]!r}?" if near else f"; known: {', '.join(names)}"
         raise ValueError(f"unknown planner name {name!r}{hint}")
     continuous = is_continuous(name)
-    valid = ("name", "label") + (_OMPL_KEYS if continuous else _GRID_KEYS)
+    keys = _OMPL_KEYS if continuous else _DSTAR_KEYS if name in DSTAR_PLANNERS else _GRID_KEYS
+    valid = ("name", "label") + keys
     for key in entry:
         if key not in valid:
             near = difflib.get_close_matches(key, valid, n=1, cutoff=0.5)
             hint = f"; did you mean {near[0]!r}?" if near else ""
-            kind = "an OMPL" if continuous else "a grid"
+            kind = "an OMPL" if continuous else "a D* Lite" if name in DSTAR_PLANNERS else "a grid"
             raise ValueError(f"unknown key {key!r} for {kind} planner {name!r}{hint}")
     out = dict(entry)
     (_check_ompl if continuous else _check_grid)(out)
@@ -123,4 +140,6 @@ def make_planner(entry: dict[str, Any]) -> Planner:
     for key in ("phi_thresholds", "phi_values"):
         if key in params:
             params[key] = tuple(params[key])
+    if entry["name"] in DSTAR_PLANNERS:
+        return DStarLitePlanner(entry["name"], **params)
     return GridPlanner(entry["name"], **params)

@@ -23,6 +23,10 @@ CHUNK = 25
 
 def _world_for(point: ScenarioPoint, seed: int):
     w = point.world
+    if w.map is not None:
+        from srah_ompl.map_world import map_world
+
+        return map_world(w.map, seed, start=w.start, goal=w.goal, unknown_free=w.unknown_free)
     return random_world(w.size, w.density, seed, obstacles=w.obstacles, start=w.start, goal=w.goal)
 
 

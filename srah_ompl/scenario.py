@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import difflib
+import hashlib
 import itertools
 import json
+import os
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -26,13 +28,23 @@ class ScenarioError(ValueError):
 
 @dataclass(frozen=True)
 class WorldSpec:
-    """How each trial's world is drawn (the trial seed supplies the randomness)."""
+    """How each trial's world is drawn (the trial seed supplies the randomness).
+
+    Either a random N x N map (``size``, ``density``, ``obstacles``) or a map file
+    (``map``: its resolved path; ``map_digest``: the SHA-256 of its bytes, so that results
+    of a changed file are never mixed with old ones). ``endpoints = "random"`` draws start
+    and goal per trial from the seed as two connected free cells of the map.
+    """
 
     size: int = 15
     density: float = 0.2
     obstacles: str = "bernoulli"
     start: tuple[int, int] | None = None
     goal: tuple[int, int] | None = None
+    map: str | None = None
+    map_digest: str | None = None
+    endpoints: str = "fixed"
+    unknown_free: bool = False
 
 
 @dataclass(frozen=True)
@@ -47,10 +59,12 @@ class ScenarioPoint:
 
     def spec(self, seed: int) -> dict[str, Any]:
         """Everything a trial's outcome depends on apart from the planner and trial index."""
-        return {
-            "world": self.world.__dict__, "dynamics": self.dynamics.__dict__,
-            "t_max": self.t_max, "seed": seed,
-        }
+        world = dict(self.world.__dict__)
+        if world["map"] is None:
+            for key in ("map", "map_digest", "endpoints", "unknown_free"):
+                del world[key]
+        return {"world": world, "dynamics": self.dynamics.__dict__, "t_max": self.t_max,
+                "seed": seed}
 
 
 @dataclass(frozen=True)
@@ -72,7 +86,11 @@ class Scenario:
 
 
 _TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "world", "dynamics", "planners")
-_WORLD_KEYS = ("size", "density", "obstacles", "start", "goal")
+_WORLD_KEYS = ("size", "density", "obstacles", "start", "goal", "map", "endpoints",
+               "unknown_free")
+
+#: Folders searched for a relative ``world.map`` after the scenario file's own folder.
+MAP_PATH_ENV = "SRAH_MAP_PATH"
 _DYNAMICS_KEYS = ("p_dyn", "neighbourhood", "persistent", "goal_exempt", "timing")
 
 
@@ -98,7 +116,68 @@ def _cell(source: str, where: str, v: Any) -> tuple[int, int]:
     return (v[0], v[1])
 
 
+def resolve_map_path(source: str, name: str) -> FilePath:
+    """A map file named in a scenario: as given, relative to the scenario file's folder, or
+    relative to a folder of the SRAH_MAP_PATH environment variable (os.pathsep-separated)."""
+    path = FilePath(name).expanduser()
+    candidates = [path] if path.is_absolute() else [FilePath(source).parent / path] + [
+        FilePath(d) / path for d in os.environ.get(MAP_PATH_ENV, "").split(os.pathsep) if d]
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate.resolve()
+    where = ", ".join(str(c) for c in candidates)
+    raise ScenarioError(f"{source}: [world] map {name!r} not found (looked for {where}; "
+                        f"set {MAP_PATH_ENV} to the folder holding your maps)")
+
+
+def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
+    from srah_ompl.map_world import cached_map
+    from srah_ompl.maps import MapError
+
+    for key in ("size", "density", "obstacles"):
+        if key in values:
+            raise ScenarioError(f"{source}: [world] {key} does not apply to a map file; "
+                                "remove it or remove map")
+    if not isinstance(values["map"], str):
+        raise ScenarioError(f"{source}: [world] map must be a file path, got {values['map']!r}")
+    endpoints = values.get("endpoints", "fixed")
+    if endpoints not in ("fixed", "random"):
+        raise ScenarioError(f"{source}: [world] endpoints must be 'fixed' or 'random', got {endpoints!r}")
+    unknown_free = values.get("unknown_free", False)
+    if not isinstance(unknown_free, bool):
+        raise ScenarioError(f"{source}: [world] unknown_free must be true or false, got {unknown_free!r}")
+    path = resolve_map_path(source, values["map"])
+    try:
+        blocked = cached_map(path, unknown_free=unknown_free)
+    except MapError as exc:
+        raise ScenarioError(f"{source}: [world] map: {exc}") from None
+    h, w = blocked.shape
+    cells: dict[str, tuple[int, int] | None] = {"start": None, "goal": None}
+    for key in cells:
+        if key in values:
+            cell = _cell(source, f"[world] {key}", values[key])
+            if not (0 <= cell[0] < h and 0 <= cell[1] < w):
+                raise ScenarioError(f"{source}: [world] {key} {list(cell)} is outside the {h}x{w} map {path.name}")
+            if blocked[cell]:
+                raise ScenarioError(f"{source}: [world] {key} {list(cell)} is blocked on the map {path.name}")
+            cells[key] = cell
+        elif endpoints == "fixed":
+            raise ScenarioError(f"{source}: [world] {key} is needed with a map file, "
+                                "or set endpoints = \"random\"")
+    if endpoints == "random" and cells["start"] is not None and cells["goal"] is not None:
+        raise ScenarioError(f"{source}: [world] endpoints = \"random\" draws start and goal; "
+                            "give at most one of them")
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    return WorldSpec(w, 0.0, "file", cells["start"], cells["goal"], str(path), digest,
+                     endpoints, unknown_free)
+
+
 def _world(source: str, values: dict[str, Any]) -> WorldSpec:
+    if "map" in values:
+        return _map_world(source, values)
+    for key in ("endpoints", "unknown_free"):
+        if key in values:
+            raise ScenarioError(f"{source}: [world] {key} needs a map file (world.map)")
     size = values.get("size", 15)
     if not _is_int(size) or size < 2:
         raise ScenarioError(f"{source}: [world] size must be an integer >= 2, got {size!r}")

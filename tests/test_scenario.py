@@ -77,3 +77,68 @@ def test_invalid_toml_and_missing_files_are_scenario_errors(tmp_path):
         load_scenario(str(bad))
     with pytest.raises(ScenarioError, match="no such scenario file; did you mean 'paper-table1'"):
         load_scenario("paper-tabel1")
+
+
+MAPS = __import__("pathlib").Path(__file__).resolve().parents[2] / "shared" / "data" / "maps"
+
+
+def write_map(tmp_path, rows):
+    path = tmp_path / "m.map"
+    path.write_text(f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n" + "\n".join(rows) + "\n")
+    return path
+
+
+def test_a_map_file_world_with_fixed_and_random_endpoints(tmp_path):
+    write_map(tmp_path, ["....", ".@@.", "...."])
+    source = str(tmp_path / "s.toml")
+    fixed = parse_scenario({"world": {"map": "m.map", "start": [0, 0], "goal": [2, 3]},
+                            "planners": [{"name": "bfs"}]}, source)
+    from srah_ompl.runner import _world_for
+
+    w = _world_for(fixed.points[0], 5)
+    assert w.blocked.tolist() == [[False] * 4, [False, True, True, False], [False] * 4]
+    assert (w.start, w.goal) == ((0, 0), (2, 3))
+    rand = parse_scenario({"world": {"map": "m.map", "endpoints": "random"},
+                           "planners": [{"name": "bfs"}]}, source)
+    draws = {(_world_for(rand.points[0], s).start, _world_for(rand.points[0], s).goal) for s in range(20)}
+    assert len(draws) > 5 and all(a != b for a, b in draws)
+    assert _world_for(rand.points[0], 3).start == _world_for(rand.points[0], 3).start
+    assert len(fixed.points[0].spec(0)["world"]["map_digest"]) == 64
+
+
+@pytest.mark.parametrize("world, message", [
+    ({"map": "nowhere.map", "start": [0, 0], "goal": [1, 1]}, "map 'nowhere.map' not found"),
+    ({"map": "m.map", "start": [0, 0]}, "goal is needed with a map file"),
+    ({"map": "m.map", "start": [1, 1], "goal": [0, 0]}, "start [1, 1] is blocked on the map m.map"),
+    ({"map": "m.map", "start": [0, 0], "goal": [5, 0]}, "goal [5, 0] is outside the 3x4 map"),
+    ({"map": "m.map", "size": 4, "endpoints": "random"}, "size does not apply to a map file"),
+    ({"map": "m.map", "endpoints": "anywhere"}, "endpoints must be 'fixed' or 'random'"),
+    ({"endpoints": "random"}, "endpoints needs a map file"),
+])
+def test_bad_map_worlds_are_named(tmp_path, world, message):
+    write_map(tmp_path, ["....", ".@@.", "...."])
+    with pytest.raises(ScenarioError, match=__import__("re").escape(message)):
+        parse_scenario({"world": world, "planners": [{"name": "bfs"}]}, str(tmp_path / "s.toml"))
+
+
+def test_a_malformed_map_file_is_a_scenario_error(tmp_path):
+    (tmp_path / "m.map").write_text("type octile\nheight 2\nwidth 2\nmap\n..\n")
+    with pytest.raises(ScenarioError, match=r"s.toml: \[world\] map: .*m.map.*2 map rows announced, 1 found"):
+        parse_scenario({"world": {"map": "m.map", "endpoints": "random"},
+                        "planners": [{"name": "bfs"}]}, str(tmp_path / "s.toml"))
+
+
+@pytest.mark.skipif(not MAPS.is_dir(), reason="shared maps not available")
+@pytest.mark.parametrize("name", ["turtlebot3-world", "berlin"])
+def test_real_map_scenarios_run_with_the_map_path(name, monkeypatch, tmp_path):
+    monkeypatch.setenv("SRAH_MAP_PATH", str(MAPS))
+    from srah_ompl.runner import run_scenario
+    from srah_ompl.store import ResultStore
+
+    s = load_scenario(name).with_trials(2)
+    s = __import__("dataclasses").replace(s, planners=[p for p in s.planners if p["name"] != "rrtstar"])
+    with ResultStore(tmp_path / "results.sqlite") as store:
+        run_scenario(s, store, workers=1)
+        rows = list(store.trials(name))
+    assert len(rows) == 2 * len(s.planners)
+    assert all(r["failure"] != "no_path_start" for r in rows)  # endpoints are connected

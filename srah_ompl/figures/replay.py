@@ -109,8 +109,15 @@ def load_trial(store: ResultStore, scenario: str, label: str, trial: int,
                          f"trials: {min(idx)}..{max(idx)} ({len(idx)} trials)")
     spec = specs[point]
     w = spec["world"]
-    world = random_world(w["size"], w["density"], row["seed"], obstacles=w.get("obstacles", "bernoulli"),
-                         start=w.get("start"), goal=w.get("goal"))
+    if w.get("map"):
+        from srah_ompl.map_world import map_world
+
+        world = map_world(w["map"], row["seed"], start=w.get("start"), goal=w.get("goal"),
+                          unknown_free=w.get("unknown_free", False))
+    else:
+        world = random_world(w["size"], w["density"], row["seed"],
+                             obstacles=w.get("obstacles", "bernoulli"),
+                             start=w.get("start"), goal=w.get("goal"))
     return TrialReplay(scenario, point, label, row, spec, world.blocked, world.start, world.goal)
 
 
