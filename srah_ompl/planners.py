@@ -102,7 +102,8 @@ def validate_planner_entry(entry: dict[str, Any]) -> dict[str, Any]:
     """Check a planner entry ({"name": ..., params}) and return it with its label filled in.
 
     Grid planners take the grid keys, OMPL planners the continuous ones; the default label
-    is the name for grid planners and ``<name>-<objective>`` for OMPL planners. Raises
+    is the name for grid planners and ``<name>-<objective>`` for OMPL planners
+    (``<name>-risk-inflation`` under the inflation risk model). Raises
     ValueError naming the key and what is wrong with it.
     """
     name = entry.get("name")
@@ -124,7 +125,12 @@ def validate_planner_entry(entry: dict[str, Any]) -> dict[str, Any]:
             raise ValueError(f"unknown key {key!r} for {kind} planner {name!r}{hint}")
     out = dict(entry)
     (_check_ompl if continuous else _check_grid)(out)
-    label = out.setdefault("label", f"{name}-{out['objective']}" if continuous else name)
+    default = name
+    if continuous:
+        default = f"{name}-{out['objective']}"
+        if out.get("risk", "phi") != "phi" and out["objective"] == "risk":
+            default += f"-{out['risk']}"
+    label = out.setdefault("label", default)
     if not isinstance(label, str) or not label:
         raise ValueError(f"label must be a non-empty string, got {label!r}")
     return out
