@@ -30,10 +30,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grid.dstar_lite import DStarLite
-from grid.inflation_cost import InflationParams
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 from srah_ompl.planner import MapView, Path, Planner
-from srah_ompl.risk_models import RiskModel
+from srah_ompl.risk_models import RISK_MODEL_NAMES, make_risk_model
 
 __all__ = ["DStarLitePlanner", "DSTAR_PLANNERS"]
 
@@ -86,16 +85,14 @@ class DStarLitePlanner(Planner):
             raise ValueError(f"unknown D* Lite planner {self.name!r}")
         self.label = self.label or self.name
         self.risk = DSTAR_PLANNERS[self.name][0] if self.risk is None else self.risk
-        if self.risk not in ("none", "phi", "inflation"):
+        if self.risk not in ("none",) + RISK_MODEL_NAMES:
             raise ValueError(f"risk must be none, phi or inflation, got {self.risk!r}")
         if self.connectivity not in (4, 8):
             raise ValueError(f"connectivity must be 4 or 8, got {self.connectivity}")
-        self._field = None if self.risk == "none" else RiskModel(
+        self._field = make_risk_model(
             self.risk, phi_thresholds=self.phi_thresholds, phi_values=self.phi_values,
-            outside_blocked=self.outside_blocked,
-            inflation=InflationParams(self.inscribed_radius, self.inflation_radius,
-                                      self.cost_scaling_factor),
-        )
+            outside_blocked=self.outside_blocked, inscribed_radius=self.inscribed_radius,
+            inflation_radius=self.inflation_radius, cost_scaling_factor=self.cost_scaling_factor)
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
         self._search = None

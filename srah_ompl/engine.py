@@ -63,10 +63,16 @@ class TrialResult:
     replan_steps: list[int] = field(default_factory=list)
 
 
-def _timed_plan(planner: Planner, view: MapView, pos, goal: Cell) -> tuple[Path | None, float]:
+def _timed_plan(planner: Planner, view: MapView, pos, goal: Cell, out: TrialResult):
+    """Plan from ``pos``, counting the plan and its time in ``out``; a cursor, or None."""
     t0 = time.perf_counter()
     path = planner.plan(view, pos, goal)
-    return path, (time.perf_counter() - t0) * 1000.0
+    out.plan_time_ms += (time.perf_counter() - t0) * 1000.0
+    out.plans += 1
+    if path is None:
+        return None
+    out.expanded += path.expanded
+    return make_cursor(path, pos)
 
 
 def run_trial(
@@ -112,14 +118,10 @@ def run_trial(
     cell = world.start
     out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]), path=[list(pos)])
     out.min_clearance = segment_clearance(blocked, pos, pos)
-    path, ms = _timed_plan(planner, view, pos, goal)
-    out.plan_time_ms += ms
-    out.plans += 1
-    if path is None:
+    cursor = _timed_plan(planner, view, pos, goal, out)
+    if cursor is None:
         out.failure = "no_path_start"
         return out
-    out.expanded += path.expanded
-    cursor = make_cursor(path, pos)
     t = 0
     while cell != goal and out.steps < t_max:
         if dynamics.timing == "before":
@@ -130,14 +132,10 @@ def run_trial(
                 return out
             out.replans += 1
             out.replan_steps.append(out.steps)
-            path, ms = _timed_plan(planner, view, pos, goal)
-            out.plan_time_ms += ms
-            out.plans += 1
-            if path is None:
+            cursor = _timed_plan(planner, view, pos, goal, out)
+            if cursor is None:
                 out.failure = "no_path_replan"
                 return out
-            out.expanded += path.expanded
-            cursor = make_cursor(path, pos)
         stretch = cursor.advance()
         pos = stretch[-1]
         cell = cell_of(pos, blocked.shape)

@@ -10,7 +10,7 @@ import numpy as np
 import grid
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 from srah_ompl.planner import MapView, Path, Planner
-from srah_ompl.risk_models import RISK_MODEL_NAMES, RiskModel
+from srah_ompl.risk_models import RISK_MODEL_NAMES, make_risk_model
 
 __all__ = ["GridPlanner", "GRID_PLANNERS", "GridPlannerSpec", "RISK_MODELS", "warm_up"]
 
@@ -89,12 +89,10 @@ class GridPlanner(Planner):
             raise ValueError(f"risk must be one of {', '.join(RISK_MODELS)}, got {self.risk!r}")
         if self.connectivity not in (4, 8):
             raise ValueError(f"connectivity must be 4 or 8, got {self.connectivity}")
-        self._field = None if self.risk == "none" else RiskModel(
+        self._field = make_risk_model(
             self.risk, phi_thresholds=self.phi_thresholds, phi_values=self.phi_values,
-            outside_blocked=self.outside_blocked,
-            inflation={"inscribed_radius": self.inscribed_radius,
-                       "inflation_radius": self.inflation_radius,
-                       "cost_scaling_factor": self.cost_scaling_factor})
+            outside_blocked=self.outside_blocked, inscribed_radius=self.inscribed_radius,
+            inflation_radius=self.inflation_radius, cost_scaling_factor=self.cost_scaling_factor)
         self._algorithm = spec.algorithm
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:

@@ -25,8 +25,8 @@ from collections.abc import Iterable
 import numpy as np
 from ompl import base as ob
 
-from grid.phi import phi, risk_table, update_phi
 from srah_ompl.raster import cell_of, flatten, motion_cost, motion_cost_compiled, motion_cost_entry, motion_costs
+from srah_ompl.risk_models import RiskModel
 
 __all__ = ["RiskField", "RiskObjective", "length_objective", "make_objective", "OBJECTIVES"]
 
@@ -42,11 +42,9 @@ class RiskField:
         The map (copied).
     risk_weight : float
         lambda, the weight of phi in the cost density (>= 0).
-    table, outside_blocked
-        Passed to :func:`grid.phi.phi` (the paper's values by default).
     model : risk_models.RiskModel, optional
-        Another risk model in place of the paper's phi (e.g. Nav2's inflation cost); its
-        values take phi's place in the cost density.
+        The risk model whose values are "phi" here: the paper's phi by default, or e.g.
+        Nav2's inflation cost.
 
     Attributes
     ----------
@@ -61,20 +59,15 @@ class RiskField:
         blocked: np.ndarray,
         risk_weight: float = 1.0,
         *,
-        table: np.ndarray | None = None,
-        outside_blocked: bool = False,
-        model=None,
+        model: RiskModel | None = None,
     ) -> None:
         if not risk_weight >= 0:
             raise ValueError(f"risk_weight must be >= 0, got {risk_weight!r}")
         self.blocked = np.array(blocked, dtype=bool)
         self.height, self.width = self.blocked.shape
         self.risk_weight = float(risk_weight)
-        self.table = risk_table() if table is None else np.asarray(table, dtype=np.float64)
-        self.outside_blocked = bool(outside_blocked)
-        self.model = model
-        self.phi = (phi(self.blocked, table=self.table, outside_blocked=self.outside_blocked)
-                    if model is None else model.full(self.blocked))
+        self.model = model or RiskModel("phi")
+        self.phi = self.model.full(self.blocked)
         self.cost = (1.0 + self.risk_weight * self.phi).ravel()
 
     def apply_changes(self, blocked: np.ndarray, cells: Iterable[tuple[int, int]]) -> None:
@@ -84,13 +77,8 @@ class RiskField:
             return
         for r, c in cells:
             self.blocked[r, c] = bool(blocked[r, c])
-        if self.model is None:
-            update_phi(self.phi, self.blocked, cells, table=self.table,
-                       outside_blocked=self.outside_blocked)
-            reach = 1
-        else:
-            self.model.update(self.phi, self.blocked, cells)
-            reach = self.model.radius
+        self.model.update(self.phi, self.blocked, cells)
+        reach = self.model.radius
         h, w, lam = self.height, self.width, self.risk_weight
         touched = {(rr, cc) for r, c in cells
                    for rr in range(max(r - reach, 0), min(r + reach + 1, h))

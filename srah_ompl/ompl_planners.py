@@ -67,7 +67,7 @@ from srah_ompl.objective import OBJECTIVES, RiskField, make_objective
 from srah_ompl.ompl_space import RasterSpace
 from srah_ompl.planner import MapView, Path, Planner
 from srah_ompl.raster import path_length
-from srah_ompl.risk_models import RISK_MODEL_NAMES, RiskModel
+from srah_ompl.risk_models import RISK_MODEL_NAMES, make_risk_model
 
 __all__ = [
     "PLANNERS",
@@ -376,10 +376,9 @@ class OmplPlanner(Planner):
         if risk not in RISK_MODEL_NAMES:
             raise ValueError(f"risk must be one of {', '.join(RISK_MODEL_NAMES)}, got {risk!r}")
         self.risk = risk
-        self._risk_model = None if risk == "phi" else RiskModel(
-            risk, inflation={"inscribed_radius": inscribed_radius,
-                             "inflation_radius": inflation_radius,
-                             "cost_scaling_factor": cost_scaling_factor})
+        self._risk_model = make_risk_model(
+            risk, inscribed_radius=inscribed_radius, inflation_radius=inflation_radius,
+            cost_scaling_factor=cost_scaling_factor)
         self.log_level = ou.LOG_NONE
         self.last_iterations = 0
         self._space: RasterSpace | None = None

@@ -13,7 +13,7 @@ import numpy as np
 from srah_ompl.paper import TABLE1, TABLE1_NAMES, TABLE1_SETUP
 from srah_ompl.stats import bootstrap_mean_ci
 from srah_ompl.store import ResultStore
-from srah_ompl.summary import summarise_scenario
+from srah_ompl.summary import oriented_pair, summarise_scenario
 from srah_ompl.tables import format_params
 
 __all__ = ["write_report", "render_report", "claims", "machine_description"]
@@ -42,15 +42,6 @@ def _pct(x: float | None) -> str:
 
 def _ci(s: dict[str, Any]) -> str:
     return f"{_pct(s['success_rate'])} [{_pct(s['ci_low'])}, {_pct(s['ci_high'])}]"
-
-
-def _pair(summary: dict[str, Any], a: str, b: str) -> dict[str, Any] | None:
-    for p in summary["paired"]:
-        if (p["a"], p["b"]) == (a, b):
-            return p
-        if (p["a"], p["b"]) == (b, a):
-            return {**p, "a": a, "b": b, "a_only": p["b_only"], "b_only": p["a_only"]}
-    return None
 
 
 def _paired_diff_ci(store: ResultStore, scenario: str, key: str, a: str, b: str):
@@ -113,7 +104,7 @@ def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str
                 "evidence": f"`{label}`: {_ci(s)}% over {n} trials (95% Wilson); the paper's "
                             f"value is {'inside' if ok else 'outside'} the interval",
             })
-        pair = _pair(main, "srah", "bfs")
+        pair = oriented_pair(main, "srah", "bfs")
         if pair:
             gap = pl["srah"]["success_rate"] - pl["bfs"]["success_rate"]
             better = pair["a_only"] > pair["b_only"] and pair["p_value"] < ALPHA
@@ -178,7 +169,7 @@ def _density_claims(points: list[dict[str, Any]]) -> list[dict[str, str]]:
         gaps = {}
         for p in pts:
             d = p["params"].get("density")
-            pair = _pair(p, "srah", "bfs")
+            pair = oriented_pair(p, "srah", "bfs")
             if pair is None:
                 continue
             identical &= pair["a_only"] == 0 and pair["b_only"] == 0
@@ -230,7 +221,7 @@ def _point_table(points: list[dict[str, Any]], keys: list[str]) -> str:
     for p in points:
         cells = [str(p["params"].get(k, "-")) for k in keys]
         cells += [_ci(p["planners"][lb]) if lb in p["planners"] else "-" for lb in labels]
-        pair = _pair(p, "srah", "bfs")
+        pair = oriented_pair(p, "srah", "bfs")
         if pair:
             gap = p["planners"]["srah"]["success_rate"] - p["planners"]["bfs"]["success_rate"]
             cells += [f"{100 * gap:+.1f}", f"{pair['a_only']} / {pair['b_only']}", f"{pair['p_value']:.3g}"]
@@ -249,7 +240,7 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
         parts += [f"*{format_params(s['params'])}*", ""]
     parts += [planner_table(s, markdown=True), ""]
     if "srah" in s["planners"]:
-        rows = [_pair(s, lb, "srah") for lb in s["planners"] if lb != "srah"]
+        rows = [oriented_pair(s, lb, "srah") for lb in s["planners"] if lb != "srah"]
         parts += ["Paired against grid `srah` on the same trials (exact McNemar):", "",
                   "| planner | only it | only srah | p |", "|---|---|---|---|"]
         parts += [f"| `{p['a']}` | {p['a_only']} | {p['b_only']} | {p['p_value']:.3g} |"

@@ -27,7 +27,7 @@ import grid
 from grid.inflation_cost import InflationParams, inflation_phi, update_inflation_phi
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 
-__all__ = ["RiskModel", "RISK_MODEL_NAMES"]
+__all__ = ["RiskModel", "RISK_MODEL_NAMES", "make_risk_model"]
 
 #: "phi": the paper's blocked-neighbour count (Eq. 1); "inflation": Nav2's inflation cost.
 RISK_MODEL_NAMES = ("phi", "inflation")
@@ -84,3 +84,22 @@ class RiskModel:
             return grid.update_phi(risk, blocked, cells, table=self._table,
                                    outside_blocked=self._outside)
         return update_inflation_phi(risk, blocked, cells, self._inflation)
+
+
+def make_risk_model(
+    risk: str,
+    *,
+    phi_thresholds=PAPER_THRESHOLDS,
+    phi_values=PAPER_VALUES,
+    outside_blocked: bool = False,
+    inscribed_radius: float = 1.0,
+    inflation_radius: float = 3.0,
+    cost_scaling_factor: float = 1.0,
+) -> RiskModel | None:
+    """The risk model a planner entry names ("none" gives None), from its flat parameters."""
+    if risk == "none":
+        return None
+    return RiskModel(risk, phi_thresholds=phi_thresholds, phi_values=phi_values,
+                     outside_blocked=outside_blocked,
+                     inflation=InflationParams(inscribed_radius, inflation_radius,
+                                               cost_scaling_factor))

@@ -11,7 +11,8 @@ import numpy as np
 from srah_ompl.stats import bootstrap_mean_ci, mcnemar_exact, mean_std, paired_counts, wilson_interval
 from srah_ompl.store import ResultStore
 
-__all__ = ["summarise_planner", "summarise_point", "summarise_scenario"]
+__all__ = ["summarise_planner", "summarise_point", "summarise_scenario", "oriented_pair",
+           "path_quality"]
 
 
 def _clean(x: float) -> float | None:
@@ -62,6 +63,16 @@ def _paired(by_label: dict[str, list[dict[str, Any]]]) -> list[dict[str, Any]]:
                     "neither": counts["neither"],
                     "p_value": mcnemar_exact(counts["a_only"], counts["b_only"])})
     return out
+
+
+def oriented_pair(summary: dict[str, Any], a: str, b: str) -> dict[str, Any] | None:
+    """The paired comparison of ``a`` with ``b`` in a point summary, oriented a-then-b."""
+    for p in summary["paired"]:
+        if (p["a"], p["b"]) == (a, b):
+            return p
+        if (p["a"], p["b"]) == (b, a):
+            return {**p, "a": a, "b": b, "a_only": p["b_only"], "b_only": p["a_only"]}
+    return None
 
 
 def summarise_point(store: ResultStore, scenario: str, point: int,

@@ -9,7 +9,7 @@ from srah_ompl.summary import summarise_point
 
 __all__ = [
     "PAPER_KEY", "has_trials", "main_scenario", "point_labels", "rows_by_label", "summary",
-    "setup_text", "pair", "is_grid_planner",
+    "setup_text", "is_grid_planner",
 ]
 
 #: Which row of the paper's Table 1 a label is compared with (both greedy readings -> Greedy).
@@ -52,16 +52,6 @@ def summary(store: ResultStore, scenario: str, point: int = 0) -> dict[str, Any]
     """:func:`srah_ompl.summary.summarise_point` of one point."""
     params = {p: a for p, a, _ in store.points(scenario)}.get(point, {})
     return summarise_point(store, scenario, point, params)
-
-
-def pair(summ: dict[str, Any], a: str, b: str) -> dict[str, Any] | None:
-    """The paired comparison of ``a`` with ``b`` in a point summary, oriented a-then-b."""
-    for p in summ["paired"]:
-        if (p["a"], p["b"]) == (a, b):
-            return p
-        if (p["a"], p["b"]) == (b, a):
-            return {**p, "a": a, "b": b, "a_only": p["b_only"], "b_only": p["a_only"]}
-    return None
 
 
 def spec(store: ResultStore, scenario: str, point: int = 0) -> dict[str, Any]:

@@ -16,13 +16,14 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from srah_ompl.figures.data import (
-    PAPER_KEY, TABLE1_SCENARIOS, has_trials, is_grid_planner, main_scenario, pair,
+    PAPER_KEY, TABLE1_SCENARIOS, has_trials, is_grid_planner, main_scenario,
     rows_by_label, setup_text, spec, summary,
 )
 from srah_ompl.figures.style import (
     PAPER_COLOUR, bottom_legend, new_figure, planner_colour, styled,
 )
 from srah_ompl.paper import TABLE1
+from srah_ompl.summary import oriented_pair
 from srah_ompl.stats import bootstrap_mean_ci, wilson_interval
 from srah_ompl.store import ResultStore
 
@@ -266,7 +267,7 @@ def paired_figure(store: ResultStore, scenarios: Sequence[str] = TABLE1_SCENARIO
     runs = [s for s in scenarios if has_trials(store, s, point)]
     pairs = {}
     for s in runs:
-        p = pair(summary(store, s, point), a, b)
+        p = oriented_pair(summary(store, s, point), a, b)
         if p is not None:
             pairs[s] = p
     if not pairs:
