@@ -68,3 +68,13 @@ def test_results_of_different_settings_under_one_name_are_refused(tmp_path, scen
     with pytest.raises(ScenarioError, match="different settings.*--force"):
         run_scenario(changed, store, workers=1)
     assert run_scenario(changed, store, workers=1, force=True) == 12 * 3
+
+
+def test_continuous_scenario_is_identical_across_runs_and_worker_counts(tmp_path):
+    scenario = small_scenario(trials=4, planners=[
+        {"name": "srah"}, {"name": "rrtstar", "budget": 300}, {"name": "prmstar", "budget": 200}])
+    one = outcomes(run(tmp_path, "a", scenario, workers=1))
+    again = outcomes(run(tmp_path, "b", scenario, workers=1))
+    two = outcomes(run(tmp_path, "c", scenario, workers=2))
+    assert len(one) == 4 * 3 and one == again == two
+    assert any(r["label"] == "rrtstar-risk" and r["success"] for r in one)
