@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import time
@@ -23,6 +24,14 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+def _in_map_path(name: str) -> Path:
+    """``name`` in the first folder of SRAH_MAP_PATH that holds it (else as given)."""
+    for folder in os.environ.get("SRAH_MAP_PATH", "").split(os.pathsep):
+        if folder and (Path(folder) / name).exists():
+            return Path(folder) / name
+    return Path(name)
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
@@ -30,7 +39,8 @@ from grid import astar, dijkstra, phi, update_phi  # noqa: E402
 from srah_ompl.maps import MapError, load_movingai_map  # noqa: E402
 
 SRAH_WEIGHT = 1.2
-DEFAULT_MAP = "../shared/data/maps/movingai/Berlin_1_256.map"
+# The map is not shipped: it is looked up in the folders of SRAH_MAP_PATH, as scenarios do.
+DEFAULT_MAP = "movingai/Berlin_1_256.map"
 
 
 def paper_maps(count: int = 200, side: int = 15, density: float = 0.2) -> list[np.ndarray]:
@@ -197,8 +207,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--map",
         type=Path,
-        default=ROOT / DEFAULT_MAP,
-        help=f"Moving AI map to time (default: {DEFAULT_MAP} relative to the repository root)",
+        default=_in_map_path(DEFAULT_MAP),
+        help=f"Moving AI map to time (default: {DEFAULT_MAP} in a folder of SRAH_MAP_PATH)",
     )
     parser.add_argument("--json", action="store_true", help="print the results as JSON instead")
     args = parser.parse_args(argv)

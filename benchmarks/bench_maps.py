@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -38,6 +39,14 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+def _in_map_path(name: str) -> Path:
+    """``name`` in the first folder of SRAH_MAP_PATH that holds it (else as given)."""
+    for folder in os.environ.get("SRAH_MAP_PATH", "").split(os.pathsep):
+        if folder and (Path(folder) / name).exists():
+            return Path(folder) / name
+    return Path(name)
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
@@ -48,7 +57,8 @@ from srah_ompl.maps import load_movingai_map  # noqa: E402
 from srah_ompl.scen_runner import run_scen  # noqa: E402
 
 # The same data folder as benchmarks/bench_grid.py's default map.
-DEFAULT_MOVINGAI = "../shared/data/maps/movingai"
+# The maps are not shipped: they are looked up in the folders of SRAH_MAP_PATH, as scenarios do.
+DEFAULT_MOVINGAI = "movingai"
 
 
 def maze(side_cells: int, seed: int = 0) -> np.ndarray:
@@ -233,9 +243,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=15, help="timed calls per query figure")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument(
-        "--movingai", type=Path, default=ROOT / DEFAULT_MOVINGAI,
-        help=f"folder with Berlin_1_256.map/.scen (default: {DEFAULT_MOVINGAI} relative to "
-             "the repository root); its figures are skipped without it")
+        "--movingai", type=Path, default=_in_map_path(DEFAULT_MOVINGAI),
+        help=f"folder with Berlin_1_256.map/.scen (default: {DEFAULT_MOVINGAI} in a folder of "
+             "SRAH_MAP_PATH); its figures are skipped without it")
     args = parser.parse_args(argv)
     rows = bench_large(args.repeat)
     rows += bench_scen(args.movingai)
