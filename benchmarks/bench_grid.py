@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import sys
 import time
@@ -25,18 +24,18 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 
-
-def _in_map_path(name: str) -> Path:
-    """``name`` in the first folder of SRAH_MAP_PATH that holds it (else as given)."""
-    for folder in os.environ.get("SRAH_MAP_PATH", "").split(os.pathsep):
-        if folder and (Path(folder) / name).exists():
-            return Path(folder) / name
-    return Path(name)
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from grid import astar, dijkstra, phi, update_phi  # noqa: E402
 from srah_ompl.maps import MapError, load_movingai_map  # noqa: E402
+from srah_ompl.scenario import map_candidates  # noqa: E402
+
+
+def _in_map_path(name: str) -> Path:
+    """``name`` in the first folder of SRAH_MAP_PATH that holds it (else as given)."""
+    return next((p for p in map_candidates(name) if p.exists()), Path(name))
+
 
 SRAH_WEIGHT = 1.2
 # The map is not shipped: it is looked up in the folders of SRAH_MAP_PATH, as scenarios do.

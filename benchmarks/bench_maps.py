@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -40,13 +39,6 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 
-
-def _in_map_path(name: str) -> Path:
-    """``name`` in the first folder of SRAH_MAP_PATH that holds it (else as given)."""
-    for folder in os.environ.get("SRAH_MAP_PATH", "").split(os.pathsep):
-        if folder and (Path(folder) / name).exists():
-            return Path(folder) / name
-    return Path(name)
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
@@ -55,6 +47,13 @@ from grid.components import label_components  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
 from srah_ompl.maps import load_movingai_map  # noqa: E402
 from srah_ompl.scen_runner import run_scen  # noqa: E402
+from srah_ompl.scenario import map_candidates  # noqa: E402
+
+
+def _in_map_path(name: str) -> Path:
+    """``name`` in the first folder of SRAH_MAP_PATH that holds it (else as given)."""
+    return next((p for p in map_candidates(name) if p.exists()), Path(name))
+
 
 # The same data folder as benchmarks/bench_grid.py's default map.
 # The maps are not shipped: they are looked up in the folders of SRAH_MAP_PATH, as scenarios do.

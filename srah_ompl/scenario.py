@@ -116,12 +116,20 @@ def _cell(source: str, where: str, v: Any) -> tuple[int, int]:
     return (v[0], v[1])
 
 
-def resolve_map_path(source: str, name: str) -> FilePath:
-    """A map file named in a scenario: as given, relative to the scenario file's folder, or
-    relative to a folder of the SRAH_MAP_PATH environment variable (os.pathsep-separated)."""
+def map_candidates(name: str, first: FilePath | None = None) -> list[FilePath]:
+    """Where a relative map file ``name`` is looked for: in ``first`` (e.g. the scenario
+    file's folder), then in each folder of SRAH_MAP_PATH (os.pathsep-separated)."""
     path = FilePath(name).expanduser()
-    candidates = [path] if path.is_absolute() else [FilePath(source).parent / path] + [
-        FilePath(d) / path for d in os.environ.get(MAP_PATH_ENV, "").split(os.pathsep) if d]
+    if path.is_absolute():
+        return [path]
+    folders = ([first] if first is not None else []) + [
+        FilePath(d) for d in os.environ.get(MAP_PATH_ENV, "").split(os.pathsep) if d]
+    return [folder / path for folder in folders]
+
+
+def resolve_map_path(source: str, name: str) -> FilePath:
+    """A map file named in a scenario, found as :func:`map_candidates` says."""
+    candidates = map_candidates(name, FilePath(source).parent)
     for candidate in candidates:
         if candidate.is_file():
             return candidate.resolve()
