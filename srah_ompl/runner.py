@@ -4,21 +4,23 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import os
+import signal
 from collections.abc import Callable
 from dataclasses import asdict
 from typing import Any
 
 from srah_ompl.engine import run_trial
-from srah_ompl.planners import make_planner
+from srah_ompl.planners import is_continuous, make_planner
 from srah_ompl.scenario import Scenario, ScenarioError, ScenarioPoint, canonical
 from srah_ompl.store import ResultStore
 from srah_ompl.world import random_world
 
 __all__ = ["run_scenario", "run_chunk", "CHUNK"]
 
-#: Trials per task: large enough to amortise inter-process traffic, small enough to lose
-#: little on an interrupt.
+#: Trials per task (one planner each): large enough to amortise inter-process traffic,
+#: small enough to lose little on an interrupt. OMPL planners take far longer per trial.
 CHUNK = 25
+CHUNK_CONTINUOUS = 4
 
 
 def _world_for(point: ScenarioPoint, seed: int):
@@ -31,45 +33,57 @@ def _world_for(point: ScenarioPoint, seed: int):
 
 
 def run_chunk(
-    scenario: str, point: ScenarioPoint, entries: list[dict[str, Any]],
-    work: list[tuple[int, int, list[str]]],
+    scenario: str, point: ScenarioPoint, entry: dict[str, Any], work: list[tuple[int, int]],
 ) -> list[dict[str, Any]]:
-    """Run trials ``(trial, seed, labels)`` of one sweep point; return their result rows.
+    """Run one planner on trials ``(trial, seed)`` of one sweep point; return the rows.
 
     Every planner of a trial sees the same world and the same event field, so a row depends
     only on (point, planner entry, seed): the same whatever process runs it.
     """
-    planners = {e["label"]: (e, make_planner(e)) for e in entries}
+    planner = make_planner(entry)
     rows = []
-    for trial, seed, labels in work:
-        world = _world_for(point, seed)
-        for label in labels:
-            entry, planner = planners[label]
-            result = run_trial(world, point.dynamics, planner, seed, point.t_max)
-            rows.append({"scenario": scenario, "point": point.index, "label": label,
-                         "planner": entry["name"], "trial": trial, "seed": seed,
-                         **asdict(result)})
+    for trial, seed in work:
+        result = run_trial(_world_for(point, seed), point.dynamics, planner, seed, point.t_max)
+        rows.append({"scenario": scenario, "point": point.index, "label": entry["label"],
+                     "planner": entry["name"], "trial": trial, "seed": seed, **asdict(result)})
     return rows
 
 
-def _pending(scenario: Scenario, store: ResultStore) -> list[tuple[ScenarioPoint, list]]:
+def _pending(scenario: Scenario, store: ResultStore) -> list[tuple[ScenarioPoint, dict, list]]:
+    """Tasks (point, planner entry, [(trial, seed)]) for every trial not yet stored."""
     done = store.done(scenario.name)
-    labels = [e["label"] for e in scenario.planners]
     out = []
     for point in scenario.points:
-        work = []
-        for trial in range(scenario.trials):
-            todo = [lb for lb in labels if (point.index, lb, trial) not in done]
-            if todo:
-                work.append((trial, scenario.seed + trial, todo))
-        out.extend((point, work[i:i + CHUNK]) for i in range(0, len(work), CHUNK))
+        for entry in scenario.planners:
+            work = [(t, scenario.seed + t) for t in range(scenario.trials)
+                    if (point.index, entry["label"], t) not in done]
+            size = CHUNK_CONTINUOUS if is_continuous(entry["name"]) else CHUNK
+            out.extend((point, entry, work[i:i + size]) for i in range(0, len(work), size))
     return out
 
 
 def _warm_up(scenario: Scenario) -> None:
     """Compile the search kernels once in this process, before any worker is forked."""
-    point = scenario.points[0]
-    run_chunk(scenario.name, point, scenario.planners, [(0, scenario.seed, [e["label"] for e in scenario.planners])])
+    from dataclasses import replace
+
+    from srah_ompl.dynamics import Dynamics
+    from srah_ompl.scenario import WorldSpec
+
+    tiny = replace(scenario.points[0], world=WorldSpec(size=4, density=0.0),
+                   dynamics=Dynamics(p_dyn=0.5), t_max=8)
+    for entry in scenario.planners:
+        run_chunk(scenario.name, tiny, entry, [(0, 0)])
+
+
+def _ignore_interrupts() -> None:
+    """Worker initialiser: Ctrl-C goes to the main process, which stops the workers."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_workers(executor: cf.Executor) -> None:
+    # ProcessPoolExecutor has no public way to stop tasks that are running.
+    for process in list((getattr(executor, "_processes", None) or {}).values()):
+        process.terminate()
 
 
 def run_scenario(
@@ -103,7 +117,7 @@ def run_scenario(
             "rerun with --force to replace them, or use another --out"
         )
     tasks = _pending(scenario, store)
-    total = sum(len(labels) for _, work in tasks for _, _, labels in work)
+    total = sum(len(work) for _, _, work in tasks)
     if on_progress:
         on_progress(0, total)
     if not tasks:
@@ -112,19 +126,19 @@ def run_scenario(
     workers = workers or os.cpu_count() or 1
     own = executor is None and workers > 1
     if own:
-        executor = cf.ProcessPoolExecutor(max_workers=workers)
+        executor = cf.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_interrupts)
     added = 0
     try:
         if executor is None:
-            for point, work in tasks:
-                rows = run_chunk(scenario.name, point, scenario.planners, work)
+            for point, entry, work in tasks:
+                rows = run_chunk(scenario.name, point, entry, work)
                 store.add_trials(rows)
                 added += len(rows)
                 if on_progress:
                     on_progress(len(rows), total)
         else:
-            futures = [executor.submit(run_chunk, scenario.name, point, scenario.planners, work)
-                       for point, work in tasks]
+            futures = [executor.submit(run_chunk, scenario.name, point, entry, work)
+                       for point, entry, work in tasks]
             try:
                 for future in cf.as_completed(futures):
                     rows = future.result()
@@ -135,6 +149,8 @@ def run_scenario(
             except BaseException:
                 for f in futures:
                     f.cancel()
+                if own:
+                    _stop_workers(executor)
                 raise
     finally:
         if own:
