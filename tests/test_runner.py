@@ -78,3 +78,47 @@ def test_continuous_scenario_is_identical_across_runs_and_worker_counts(tmp_path
     two = outcomes(run(tmp_path, "c", scenario, workers=2))
     assert len(one) == 4 * 3 and one == again == two
     assert any(r["label"] == "rrtstar-risk" and r["success"] for r in one)
+
+
+KILLED_RUN = """
+import sys
+from conftest import small_scenario
+from srah_ompl.runner import run_scenario
+from srah_ompl.store import ResultStore
+
+def report(n, total):
+    if n:
+        print("stored", flush=True)  # a task's rows are committed
+
+with ResultStore(sys.argv[1]) as store:
+    run_scenario(small_scenario(trials=150), store, workers=1, on_progress=report)
+"""
+
+
+def test_a_run_killed_mid_way_resumes_to_the_same_results(tmp_path):
+    import os
+    import selectors
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    db = tmp_path / "k" / "results.sqlite"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(Path(__file__).parent), str(Path(__file__).parents[1]), os.environ.get("PYTHONPATH", "")])}
+    proc = subprocess.Popen([sys.executable, "-c", KILLED_RUN, str(db)], stdout=subprocess.PIPE,
+                            text=True, env=env)
+    try:
+        with selectors.DefaultSelector() as sel:
+            sel.register(proc.stdout, selectors.EVENT_READ)
+            assert sel.select(timeout=120), "the run stored nothing within the timeout"
+        assert proc.stdout.readline().strip() == "stored"
+    finally:
+        proc.send_signal(signal.SIGKILL)  # no chance to clean up
+        proc.wait(timeout=60)
+    store = ResultStore(db)
+    partial = len(outcomes(store))
+    scenario = small_scenario(trials=150)
+    assert 0 < partial < 150 * 3
+    assert run_scenario(scenario, store, workers=1) == 150 * 3 - partial
+    assert outcomes(store) == outcomes(run(tmp_path, "u", scenario, workers=1))
