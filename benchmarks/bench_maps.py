@@ -48,6 +48,7 @@ from grid.dstar_lite import DStarLite  # noqa: E402
 from srah_ompl.maps import load_movingai_map  # noqa: E402
 from srah_ompl.scen_runner import run_scen  # noqa: E402
 from srah_ompl.scenario import map_candidates  # noqa: E402
+from srah_ompl.world import maze  # noqa: E402
 
 
 def _in_map_path(name: str) -> Path:
@@ -58,32 +59,6 @@ def _in_map_path(name: str) -> Path:
 # The same data folder as benchmarks/bench_grid.py's default map.
 # The maps are not shipped: they are looked up in the folders of SRAH_MAP_PATH, as scenarios do.
 DEFAULT_MOVINGAI = "movingai"
-
-
-def maze(side_cells: int, seed: int = 0) -> np.ndarray:
-    """A perfect maze on a (2n+1)^2 grid by an iterative depth-first search."""
-    side = 2 * side_cells + 1
-    blocked = np.ones((side, side), bool)
-    rng = np.random.default_rng(seed)
-    seen = np.zeros((side_cells, side_cells), bool)
-    stack = [(0, 0)]
-    seen[0, 0] = True
-    blocked[1, 1] = False
-    moves = ((1, 0), (0, 1), (-1, 0), (0, -1))
-    while stack:
-        r, c = stack[-1]
-        options = [(r + dr, c + dc) for dr, dc in moves
-                   if 0 <= r + dr < side_cells and 0 <= c + dc < side_cells
-                   and not seen[r + dr, c + dc]]
-        if not options:
-            stack.pop()
-            continue
-        nr, nc = options[int(rng.integers(len(options)))]
-        seen[nr, nc] = True
-        blocked[2 * nr + 1, 2 * nc + 1] = False
-        blocked[r + nr + 1, c + nc + 1] = False
-        stack.append((nr, nc))
-    return blocked
 
 
 def maze_512() -> np.ndarray:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["World", "random_world", "cell_centre", "cell_of"]
+__all__ = ["World", "random_world", "maze", "cell_centre", "cell_of"]
 
 Cell = tuple[int, int]
 
@@ -85,3 +85,36 @@ def random_world(
         if 0 <= r < size and 0 <= c < size:
             blocked[r, c] = False
     return World(blocked=blocked, start=start, goal=goal)
+
+
+def maze(cells: int, seed: int = 0) -> np.ndarray:
+    """A perfect maze (a random spanning tree by iterative depth-first search) as
+    ``blocked`` on a (2 cells + 1)^2 grid: corridors one cell wide, no 2 x 2 free block, so
+    no diagonal move is possible without corner cutting.
+
+    Examples
+    --------
+    >>> b = maze(3, seed=1)
+    >>> b.shape, int((~b).sum())  # 9 rooms joined by 8 passages
+    ((7, 7), 17)
+    """
+    side = 2 * cells + 1
+    blocked = np.ones((side, side), bool)
+    rng = np.random.default_rng(seed)
+    seen = np.zeros((cells, cells), bool)
+    stack = [(0, 0)]
+    seen[0, 0] = True
+    blocked[1, 1] = False
+    while stack:
+        r, c = stack[-1]
+        options = [(r + dr, c + dc) for dr, dc in ((1, 0), (0, 1), (-1, 0), (0, -1))
+                   if 0 <= r + dr < cells and 0 <= c + dc < cells and not seen[r + dr, c + dc]]
+        if not options:
+            stack.pop()
+            continue
+        nr, nc = options[int(rng.integers(len(options)))]
+        seen[nr, nc] = True
+        blocked[2 * nr + 1, 2 * nc + 1] = False
+        blocked[r + nr + 1, c + nc + 1] = False
+        stack.append((nr, nc))
+    return blocked

@@ -18,6 +18,7 @@ from srah_ompl.maps import (
 )
 from srah_ompl.map_world import map_world, random_endpoints
 from srah_ompl.scen_runner import run_scen, scen_command
+from srah_ompl.world import maze
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "maps"
 MOVINGAI = SHARED / "movingai"
@@ -108,31 +109,6 @@ def test_scen_command_errors_exit_2(tmp_path, capsys):
 # ----------------------------------------------------------------- Moving AI, synthetic
 
 
-def _maze(n_cells: int, seed: int) -> np.ndarray:
-    """A perfect maze (random spanning tree) on a (2n+1)^2 grid: no 2x2 free block, so no
-    diagonal move is ever allowed without corner cutting."""
-    side = 2 * n_cells + 1
-    blocked = np.ones((side, side), bool)
-    rng = np.random.default_rng(seed)
-    seen = np.zeros((n_cells, n_cells), bool)
-    stack = [(0, 0)]
-    seen[0, 0] = True
-    blocked[1, 1] = False
-    while stack:
-        r, c = stack[-1]
-        nbrs = [(r + dr, c + dc) for dr, dc in ((1, 0), (0, 1), (-1, 0), (0, -1))
-                if 0 <= r + dr < n_cells and 0 <= c + dc < n_cells and not seen[r + dr, c + dc]]
-        if not nbrs:
-            stack.pop()
-            continue
-        nr, nc = nbrs[rng.integers(len(nbrs))]
-        seen[nr, nc] = True
-        blocked[2 * nr + 1, 2 * nc + 1] = False
-        blocked[r + nr + 1, c + nc + 1] = False
-        stack.append((nr, nc))
-    return blocked
-
-
 def _write_map(path: Path, blocked: np.ndarray, newline="\n") -> None:
     h, w = blocked.shape
     rows = ["".join("@" if b else "." for b in blocked[h - 1 - y]) for y in range(h)]
@@ -142,7 +118,7 @@ def _write_map(path: Path, blocked: np.ndarray, newline="\n") -> None:
 def test_four_connected_on_a_map_with_only_orthogonal_moves(tmp_path):
     import networkx as nx
 
-    blocked = _maze(8, seed=4)
+    blocked = maze(8, seed=4)
     h, w = blocked.shape
     _write_map(tmp_path / "maze.map", blocked, newline="\r\n")
     assert np.array_equal(load_movingai_map(tmp_path / "maze.map"), blocked)
@@ -473,7 +449,7 @@ def test_unreadable_png_is_a_map_error(tmp_path):
 
 @given(st.integers(0, 10_000))
 def test_random_endpoints_are_free_distinct_and_connected(seed):
-    blocked = _maze(4, seed=2)
+    blocked = maze(4, seed=2)
     blocked[1, 1:4] = True  # cut a piece off, so some cells are disconnected
     s, g = random_endpoints(blocked, seed)
     assert s != g and not blocked[s] and not blocked[g]
