@@ -2,7 +2,9 @@
 
 (a) RRT* iterations per second with the project's validity checker, exact motion validator
     and risk objective, against RRT* with OMPL's C++ path-length objective and C++ all-valid
-    checker, on the same 15 x 15 paper map, same process, same seed.
+    checker, on the same 15 x 15 paper map, same process, same seed; also with Python
+    objectives that do no work or only read the two states (the floor of the callback
+    overhead), and the number of motionCost callbacks per iteration.
 (b) motionCost and checkMotion calls per second on a three-cell segment as OMPL calls them
     (from C++: ``PathGeometric.cost`` and ``PathGeometric.check`` loop over a long path),
     and the raw kernels called from Python.
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import statistics
 import sys
@@ -106,14 +109,37 @@ def _rrtstar_rate(si, objective, iterations: int, seed: int, knearest: bool = Tr
     return iterations / dt, pdef.hasExactSolution()
 
 
-class _TrivialObjective(ob.OptimizationObjective):
-    """A Python objective that does no work: the floor of the callback overhead."""
+class _NoWorkObjective(ob.PathLengthOptimizationObjective):
+    """A Python objective that does no work (the same base class as RiskObjective): the
+    floor of the callback overhead."""
 
     def motionCost(self, s1, s2):  # noqa: N802
         return ob.Cost(1.0)
 
     def stateCost(self, s):  # noqa: N802
         return ob.Cost(1.0)
+
+
+class _ReadOnlyObjective(_NoWorkObjective):
+    """A Python objective that only reads the two states' coordinates."""
+
+    def motionCost(self, s1, s2):  # noqa: N802
+        s1[0], s1[1], s2[0], s2[1]
+        return ob.Cost(1.0)
+
+
+def _motion_cost_calls(space, field, iterations: int, seed: int, knearest: bool) -> float:
+    """motionCost callbacks per RRT* iteration (the risk objective, counted)."""
+    obj = RiskObjective(space.si, field)
+    fast, calls = obj.motionCost, [0]
+
+    def counted(s1, s2):
+        calls[0] += 1
+        return fast(s1, s2)
+
+    obj.motionCost = counted
+    _rrtstar_rate(space.si, obj, iterations, seed, knearest)
+    return calls[0] / iterations
 
 
 def bench_rrtstar(iterations: int = 2000, seed: int = 1, repeats: int = 7, knearest: bool = True) -> dict:
@@ -129,10 +155,12 @@ def bench_rrtstar(iterations: int = 2000, seed: int = 1, repeats: int = 7, knear
             lambda: _rrtstar_rate(space.si, RiskObjective(space.si, field), iterations, seed, knearest),
         "ours, C++ length objective":
             lambda: _rrtstar_rate(space.si, length_objective(space.si), iterations, seed, knearest),
+        "ours, Python objective doing no work":
+            lambda: _rrtstar_rate(space.si, _NoWorkObjective(space.si), iterations, seed, knearest),
+        "ours, Python objective only reading the states":
+            lambda: _rrtstar_rate(space.si, _ReadOnlyObjective(space.si), iterations, seed, knearest),
         "C++: all-valid checker + C++ length objective":
             lambda: _rrtstar_rate(si_cpp, length_objective(si_cpp), iterations, seed, knearest),
-        "C++ all-valid checker + trivial Python objective":
-            lambda: _rrtstar_rate(si_cpp, _TrivialObjective(si_cpp), iterations, seed, knearest),
     }
     for fn in runs.values():
         fn()  # warm-up (compilation, caches)
@@ -142,7 +170,11 @@ def bench_rrtstar(iterations: int = 2000, seed: int = 1, repeats: int = 7, knear
             rates[label].append(fn()[0])
     out = {label: statistics.median(r) for label, r in rates.items()}
     keys = list(runs)
-    out["ratio ours / C++"] = out[keys[0]] / out[keys[2]]
+    cpp = out[keys[4]]
+    out["ratio ours / C++"] = out[keys[0]] / cpp
+    out["ratio no-work Python objective / C++"] = out[keys[2]] / cpp
+    out["ratio reading-only Python objective / C++"] = out[keys[3]] / cpp
+    out["motionCost calls per iteration"] = _motion_cost_calls(space, field, iterations, seed, knearest)
     return out
 
 
@@ -171,6 +203,15 @@ def bench_callbacks(n: int = 200_000) -> dict:
         "checkMotion calls/s (from C++)": n / dt_check,
         "motionCost calls/s (from C++)": n / dt_cost,
     }
+    for label, objective in (("no-work objective", _NoWorkObjective(space.si)),
+                             ("reading-only objective", _ReadOnlyObjective(space.si)),
+                             ("risk objective", obj)):
+        best = math.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            path.cost(objective)
+            best = min(best, time.perf_counter() - t0)
+        out[f"motionCost ns per call (from C++), {label}"] = best / n * 1e9
     flat_list = blocked.ravel().tolist()
     flat_u8 = blocked.ravel().astype(np.uint8)
     cost_list = field.cost.tolist()
@@ -271,11 +312,11 @@ def main(argv=None) -> int:
         print(f"(a) RRT* iterations/s, {N} x {N} paper map, {args.iterations} iterations, same seed, {what}")
         results[key] = bench_rrtstar(args.iterations, knearest=knearest)
         for k, v in results[key].items():
-            print(f"  {k:58s} {v:12.3f}" if "ratio" in k else f"  {k:58s} {v:12,.0f}")
-    print("(b) calls/s on a three-cell segment")
+            print(f"  {k:66s} {v:12.3f}" if "ratio" in k or "per" in k else f"  {k:66s} {v:12,.0f}")
+    print("(b) callbacks on a three-cell segment")
     results["callbacks"] = bench_callbacks()
     for k, v in results["callbacks"].items():
-        print(f"  {k:58s} {v:12,.0f}")
+        print(f"  {k:66s} {v:12,.0f}")
     if not args.skip_ladder:
         planners = [p for p in args.planners.split(",") if p]
         print(f"(c) budget ladder {list(LADDER)}, {args.maps} solvable maps, objective {args.objective}")

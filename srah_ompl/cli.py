@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import sys
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path as FilePath
 
 from srah_ompl.progress import Progress
@@ -335,6 +336,11 @@ def main(argv: list[str] | None = None) -> int:
         print("srah: interrupted; finished trials are saved, run the same command again to "
               "resume", file=sys.stderr)
         return 130
+    except BrokenProcessPool:
+        print("srah: error: a worker process died (a crash in native code, such as an OMPL "
+              "planner); finished trials are saved. Run the same command again to resume, or "
+              "with --workers 1 to see where it crashes", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -2,16 +2,34 @@
 
 OMPL 2.0.1's Python bindings ignore a ``stateCost`` override on a subclass of
 ``ob.StateCostIntegralObjective`` (its ``motionCost`` keeps returning the plain length), so
-:class:`RiskObjective` subclasses ``ob.OptimizationObjective`` directly and computes the
-integral itself in ``motionCost``: phi is constant on each cell, so the integral along a
-segment is the sum over the cells the segment crosses of (1 + lambda * phi(cell)) x (length
-inside the cell), computed exactly by :func:`srah_ompl.raster.motion_cost`.
+:class:`RiskObjective` computes the integral itself in ``motionCost``: phi is constant on each
+cell, so the integral along a segment is the sum over the cells the segment crosses of
+(1 + lambda * phi(cell)) x (length inside the cell), computed exactly by
+:func:`srah_ompl.raster.motion_cost`.
 
-* ``stateCost(s)`` = 1 + lambda * phi at the state's cell (the trampoline requires both
-  ``stateCost`` and ``motionCost``).
+It subclasses ``ob.PathLengthOptimizationObjective`` and overrides its cost functions:
+
+* ``motionCost(s1, s2)``: the exact integral above.
+* ``stateCost(s)`` = 1 + lambda * phi at the state's cell.
 * ``motionCostHeuristic(s1, s2)`` = |s1 s2|, admissible because the cost density is >= 1.
-* No cost-to-go heuristic can be given from Python in 2.0.1 (``setCostToGoHeuristic`` rejects
-  Python callables), so informed samplers fall back to plain sampling with this objective.
+
+What it keeps from the path-length objective, all in C++, is sound for J for the same
+reason (J of a path >= its length):
+
+* the cost-to-go heuristic, the Euclidean distance to the goal region (``setCostToGoHeuristic``
+  rejects Python callables in 2.0.1, so this is the only way to give planners one);
+* the informed sampler of the path-length objective, which samples the ellipse
+  {x : |start x| + |x goal| <= c}: every path of cost <= c has length <= c, so it lies in
+  that ellipse;
+* the cost algebra (``combineCosts``, ``isCostBetterThan``, ...), which the binding of the
+  path-length objective does not route through Python: RRT* runs 6-10% faster than on a
+  subclass of ``ob.OptimizationObjective``, whose binding looks every one of those up on the
+  Python object.
+
+One thing is not sound for J: RRT*'s tree pruning bounds the cost-to-come of a state by
+``motionCost(start, state)``, a lower bound only when the straight line is the cheapest
+path. :mod:`srah_ompl.ompl_planners` turns pruning off for Informed RRT* under this
+objective (it keeps informed sampling).
 
 phi is :func:`grid.phi.phi` of the map, kept current on map changes by
 :func:`grid.phi.update_phi` in :class:`RiskField`. For comparison, :func:`length_objective`
@@ -117,8 +135,8 @@ class RiskField:
                          for a, b in zip(pts, pts[1:])))
 
 
-class RiskObjective(ob.OptimizationObjective):
-    """OMPL objective: the exact integral of 1 + lambda * phi along each motion.
+class RiskObjective(ob.PathLengthOptimizationObjective):
+    """OMPL objective: the exact integral of 1 + lambda * phi along each motion (module docs).
 
     Holds a reference to ``field.cost``, so updates through :meth:`RiskField.apply_changes`
     are seen at once. ``motionCost`` is also bound per instance as a closure over its data

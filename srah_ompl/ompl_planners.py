@@ -8,9 +8,10 @@
 name                          OMPL planner
 ============================  ===============================================================
 ``rrtstar``                   ``og.RRTstar``
-``informed_rrtstar``          ``og.InformedRRTstar`` (with the risk objective no cost-to-go
-                              heuristic can be given from Python in OMPL 2.0.1, so informed
-                              sampling has no effect and it behaves like RRT*)
+``informed_rrtstar``          ``og.InformedRRTstar``; with the risk objective it samples the
+                              path-length ellipse of the best cost so far (sound, as J >=
+                              length) but does not prune its tree (see
+                              :mod:`srah_ompl.objective`)
 ``bitstar``                   ``og.BITstar``
 ``fmt``                       ``og.FMT``
 ``prmstar``                   ``og.PRMstar`` roadmap + our own query (:mod:`srah_ompl.roadmap`),
@@ -38,7 +39,18 @@ default k-nearest rule, whose k = 2^(d+1) e (1 + 1/d) log n is about 36 log n ne
 the plane: every neighbour costs a Python ``motionCost`` callback, so an iteration is about
 ten times slower, and at equal planning time the radius rule reaches lower risk costs
 (``rewiring="knearest"`` restores OMPL's default). Other planners keep OMPL's defaults
-(BIT*: 100 samples per batch, k-nearest; FMT*: k-nearest).
+(BIT*: 100 samples per batch, k-nearest; FMT*: k-nearest), with two exceptions:
+
+* BIT* runs without graph pruning (``setPruning(False)``): with it, OMPL 2.0.1's BIT*
+  occasionally segfaults in ``BITstar::bestPathFromGoalToStart`` (ompl/ompl#1317; one
+  static 15 x 15 map at 3,000 iterations did here).
+* Informed RRT* under the risk objective runs without tree pruning (see
+  :mod:`srah_ompl.objective`). Its rewiring radius then stays that of the whole map while
+  its samples crowd into the informed ellipse, so short queries (replans near the goal)
+  make several times more ``motionCost`` calls per iteration than RRT*.
+
+``planner_params`` are applied after these settings, so ``{"setPruning": True}`` (BIT*) or
+``{"setTreePruning": True}`` (Informed RRT*) restores OMPL's behaviour.
 
 Seeding: before each planner is constructed, ``ou.RNG.setSeed`` is called with a seed
 derived from the trial's seed and the index of the plan within the trial
@@ -132,12 +144,12 @@ class Budget:
 
 #: Default iteration budgets. They sit above the smallest budget at which >= 95% of 15 x 15
 #: paper maps (rho = 0.2) are solved at the first try with the risk objective, as measured
-#: by benchmarks/bench_ompl.py (RRT* and Informed RRT* 500, BIT* 1000, FMT* 250 samples,
+#: by benchmarks/bench_ompl.py (RRT* 500, Informed RRT* 1000, BIT* 4000, FMT* 250 samples,
 #: PRM* 250, RRT-Connect 500), leaving the optimising planners room to improve the cost.
 DEFAULT_BUDGETS: dict[str, int] = {
     "rrtstar": 5000,
     "informed_rrtstar": 5000,
-    "bitstar": 2000,
+    "bitstar": 5000,
     "fmt": 1000,
     "prmstar": 2000,
     "rrtconnect": 2000,
@@ -229,12 +241,7 @@ def solve_once(
         pts = np.array([start_xy, goal_xy])
         return PlanOutcome(pts, _path_cost(pts, objective, field), 0)
     ou.RNG.setSeed(int(seed))
-    planner = _CONSTRUCTORS[name](space.si)
-    for key, value in (planner_params or {}).items():
-        getattr(planner, key)(value)
-    if name == "fmt" and budget.kind == "iterations":
-        planner.setNumSamples(int(budget.value))
-        planner.setExtendedFMT(False)  # else it keeps adding samples while unsolved
+    planner = new_planner(name, objective, space.si, budget, planner_params)
     pdef = ob.ProblemDefinition(space.si)
     s, g = space.make_state(*start_xy), space.make_state(*goal_xy)
     if goal_threshold > 0:
@@ -259,6 +266,25 @@ def solve_once(
     if not space.path_valid(pts):
         return PlanOutcome(None, math.inf, term.calls)
     return PlanOutcome(pts, _path_cost(pts, objective, field), term.calls)
+
+
+def new_planner(name: str, objective: str, si: ob.SpaceInformation, budget: Budget,
+                planner_params: dict | None = None) -> ob.Planner:
+    """OMPL planner ``name`` configured for ``objective`` and ``budget`` (not PRM*)."""
+    planner = _CONSTRUCTORS[name](si)
+    if name == "informed_rrtstar" and objective == "risk":
+        # Its pruning bounds the cost-to-come by motionCost(start, x): not a lower bound of J.
+        planner.setTreePruning(False)
+    if name == "bitstar":
+        # BIT*'s graph pruning can leave a dangling parent on the solution path: a segfault
+        # in BITstar::bestPathFromGoalToStart (ompl/ompl#1317), reproduced here.
+        planner.setPruning(False)
+    for key, value in (planner_params or {}).items():
+        getattr(planner, key)(value)
+    if name == "fmt" and budget.kind == "iterations":
+        planner.setNumSamples(int(budget.value))
+        planner.setExtendedFMT(False)  # else it keeps adding samples while unsolved
+    return planner
 
 
 def _same_cell(a, b, space: RasterSpace) -> bool:

@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import settings
@@ -12,6 +18,18 @@ from srah_ompl.scenario import parse_scenario
 # The same examples on every run and machine: a failure is reproducible, CI never flakes.
 settings.register_profile("deterministic", derandomize=True, deadline=None)
 settings.load_profile("deterministic")
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_isolated(code: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    """Run ``code`` in a fresh interpreter with the project importable, killed after
+    ``timeout`` seconds: a hang fails the test instead of stopping the run, and a crash
+    (a segfault) cannot take pytest down."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                          text=True, timeout=timeout, env=env)
 
 
 def path_exists(blocked: np.ndarray, start, goal) -> bool:

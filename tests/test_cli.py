@@ -6,6 +6,7 @@ import sys
 
 import pytest
 
+from conftest import run_isolated
 from srah_ompl.cli import main
 
 PLANNER_KEYS = {"n", "successes", "success_rate", "ci_low", "ci_high", "steps_mean",
@@ -140,3 +141,25 @@ def test_figures_and_show_trial_commands(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "nope" in err and "srah-w2" in err
     assert main(["figures", str(tmp_path / "empty")]) == 2
+
+
+def test_a_worker_that_dies_gives_a_message_not_a_traceback(tmp_path):
+    """A native crash in a worker (here: the worker kills itself) ends the run with a message
+    and exit code 1; running the command again completes the scenario."""
+    path = write(tmp_path, SMALL.format(p_dyn=0.06))
+    out_dir = tmp_path / "o"
+    out = run_isolated(f"""
+        import os, signal, sys
+        import srah_ompl.runner as runner
+        from srah_ompl.cli import main
+        real, main_pid = runner.run_chunk, os.getpid()
+        def run_chunk(name, point, entry, work):
+            if entry["label"] == "srah-w2" and os.getpid() != main_pid:
+                os.kill(os.getpid(), signal.SIGKILL)
+            return real(name, point, entry, work)
+        runner.run_chunk = run_chunk  # the forked workers inherit it
+        sys.exit(main(["run", {path!r}, "--out", {str(out_dir)!r}, "--workers", "2", "--quiet"]))
+    """)
+    assert out.returncode == 1, out.stderr
+    assert "a worker process died" in out.stderr and "Traceback" not in out.stderr
+    assert main(["run", path, "--out", str(out_dir), "--workers", "1", "--quiet"]) == 0

@@ -6,18 +6,14 @@ srah_ompl that should be revisited.
 
 from __future__ import annotations
 
-import os
 import subprocess
-import sys
-import textwrap
-from pathlib import Path as FsPath
 
 import pytest
 from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-ROOT = FsPath(__file__).resolve().parents[1]
+from conftest import run_isolated
 
 ou.setLogLevel(ou.LOG_NONE)
 
@@ -61,9 +57,12 @@ def _iterations(n):
     return fn, count
 
 
-def _solve_rrtstar(si, objective, iterations, seed):
+def _solve(si, objective, iterations, seed, planner_cls=og.RRTstar, configure=None):
+    """Solve (1, 1) -> (9, 9): (points, termination checks, path, planner)."""
     ou.RNG.setSeed(seed)
-    planner = og.RRTstar(si)
+    planner = planner_cls(si)
+    if configure:
+        configure(planner)
     pdef = ob.ProblemDefinition(si)
     pdef.setStartAndGoalStates(_state(si, 1.0, 1.0), _state(si, 9.0, 9.0))
     pdef.setOptimizationObjective(objective)
@@ -73,7 +72,7 @@ def _solve_rrtstar(si, objective, iterations, seed):
     planner.solve(ob.PlannerTerminationCondition(fn))
     assert pdef.hasExactSolution()
     path = pdef.getSolutionPath()
-    return [(s[0], s[1]) for s in path.getStates()], count[0], path
+    return [(s[0], s[1]) for s in path.getStates()], count[0], path, planner
 
 
 def test_state_cost_override_ignored_on_state_cost_integral_objective():
@@ -95,17 +94,18 @@ def test_state_cost_override_ignored_on_state_cost_integral_objective():
 def test_optimization_objective_subclass_used_by_rrtstar():
     si = _space_info()
     obj = _Counting(si)
-    points, _, path = _solve_rrtstar(si, obj, 300, seed=3)
+    points, _, path, _ = _solve(si, obj, 300, seed=3)
     assert obj.calls > 300
     length = sum(((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5 for a, b in zip(points, points[1:]))
     assert path.cost(obj).value() == pytest.approx(2.0 * length)
 
 
-def test_override_bound_on_the_instance_is_used():
+@pytest.mark.parametrize("base", [ob.OptimizationObjective, ob.PathLengthOptimizationObjective])
+def test_override_bound_on_the_instance_is_used(base):
     """RiskObjective and the motion validator bind their hot methods per instance."""
     si = _space_info()
 
-    class Obj(ob.OptimizationObjective):
+    class Obj(base):
         def __init__(self, si):
             super().__init__(si)
             self.motionCost = lambda s1, s2: ob.Cost(7.0)
@@ -121,11 +121,92 @@ def test_override_bound_on_the_instance_is_used():
     assert path.cost(obj).value() == pytest.approx(7.0)  # called from C++
 
 
+class _TwiceLength(ob.PathLengthOptimizationObjective):
+    """Twice the length on a subclass of the path-length objective, counting the overrides."""
+
+    def __init__(self, si, factor=2.0):
+        super().__init__(si)
+        self.factor = factor
+        self.calls = {"motionCost": 0, "motionCostHeuristic": 0}
+
+    def motionCost(self, s1, s2):  # noqa: N802
+        self.calls["motionCost"] += 1
+        return ob.Cost(self.factor * ((s1[0] - s2[0]) ** 2 + (s1[1] - s2[1]) ** 2) ** 0.5)
+
+    def stateCost(self, s):  # noqa: N802
+        return ob.Cost(self.factor)
+
+    def motionCostHeuristic(self, s1, s2):  # noqa: N802
+        self.calls["motionCostHeuristic"] += 1
+        return ob.Cost(((s1[0] - s2[0]) ** 2 + (s1[1] - s2[1]) ** 2) ** 0.5)
+
+
+def test_path_length_subclass_overrides_are_used_from_cpp():
+    """RiskObjective subclasses the path-length objective and replaces its cost functions."""
+    si = _space_info()
+    obj = _TwiceLength(si)
+    path = og.PathGeometric(si, _state(si, 1.0, 1.0), _state(si, 4.0, 5.0))
+    assert path.cost(obj).value() == pytest.approx(10.0)
+    points, _, path, _ = _solve(si, obj, 300, seed=3)
+    assert obj.calls["motionCost"] > 300
+    length = sum(((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5 for a, b in zip(points, points[1:]))
+    assert path.cost(obj).value() == pytest.approx(2.0 * length)
+    # BIT* asks for the heuristic: the Python override answers, not the C++ motionCost.
+    _solve(si, obj, 300, seed=5, planner_cls=og.BITstar)
+    assert obj.calls["motionCostHeuristic"] > 0
+
+
+def test_path_length_subclass_keeps_the_cpp_cost_to_go():
+    """The Euclidean cost-to-go that informed planners use comes with the base class."""
+    si = _space_info()
+    obj = _TwiceLength(si)
+    assert obj.hasCostToGoHeuristic()
+    goal = ob.GoalState(si)
+    goal.setState(_state(si, 9.0, 9.0))
+    goal.setThreshold(0.5)
+    assert obj.costToGo(_state(si, 1.0, 3.0), goal).value() == pytest.approx(10.0 - 0.5)
+    assert obj.costToGo(_state(si, 9.0, 9.2), goal).value() == 0.0
+    assert not _Counting(si).hasCostToGoHeuristic()
+
+
+def _outside_ellipse(planner, si, start, goal, c):
+    data = ob.PlannerData(si)
+    planner.getPlannerData(data)
+    out = 0
+    for i in range(data.numVertices()):
+        s = data.getVertex(i).getState()
+        x, y = s[0], s[1]
+        d = ((x - start[0]) ** 2 + (y - start[1]) ** 2) ** 0.5 + ((x - goal[0]) ** 2 + (y - goal[1]) ** 2) ** 0.5
+        out += d > c + 1e-9
+    return out / data.numVertices()
+
+
+def test_informed_rrtstar_samples_the_length_ellipse_of_a_subclass():
+    """With pruning off (as the risk objective needs), Informed RRT* still samples the
+    ellipse of the path-length informed sampler: few tree states lie outside it."""
+    si = _space_info()
+
+    def configure(planner):
+        planner.setKNearest(False)
+        if isinstance(planner, og.InformedRRTstar):
+            planner.setTreePruning(False)
+            assert planner.getInformedSampling()
+
+    fractions = {}
+    for cls in (og.RRTstar, og.InformedRRTstar):
+        obj = _TwiceLength(si, factor=1.0)
+        _, _, path, planner = _solve(si, obj, 3000, 11, cls, configure)
+        cost = path.cost(obj).value()
+        fractions[cls.__name__] = _outside_ellipse(planner, si, (1.0, 1.0), (9.0, 9.0), 1.05 * cost)
+    assert fractions["RRTstar"] > 0.5
+    assert fractions["InformedRRTstar"] < 0.5 * fractions["RRTstar"]
+
+
 def test_seeding_repeats_runs():
     si = _space_info()
-    a = _solve_rrtstar(si, ob.PathLengthOptimizationObjective(si), 200, seed=1)[0]
-    b = _solve_rrtstar(si, ob.PathLengthOptimizationObjective(si), 200, seed=2)[0]
-    c = _solve_rrtstar(si, ob.PathLengthOptimizationObjective(si), 200, seed=1)[0]
+    a = _solve(si, ob.PathLengthOptimizationObjective(si), 200, seed=1)[0]
+    b = _solve(si, ob.PathLengthOptimizationObjective(si), 200, seed=2)[0]
+    c = _solve(si, ob.PathLengthOptimizationObjective(si), 200, seed=1)[0]
     assert a == c
     assert a != b
 
@@ -160,25 +241,18 @@ def test_motion_validator_subclass_replaces_state_sampling():
     mv = Counting(si)
     si.setMotionValidator(mv)
     si.setup()
-    _solve_rrtstar(si, ob.PathLengthOptimizationObjective(si), 200, seed=2)
+    _solve(si, ob.PathLengthOptimizationObjective(si), 200, seed=2)
     assert mv.calls >= 200
     # Only sampled states are checked, never states interpolated along motions.
     assert len(validity_calls) <= 2 * 200 + 10
 
 
 def test_cost_to_go_heuristic_cannot_be_set_from_python():
-    """Why informed planners get no heuristic with the risk objective."""
+    """Why the risk objective keeps the C++ cost-to-go of the path-length objective."""
     si = _space_info()
     obj = _Counting(si)
     with pytest.raises(TypeError):
         obj.setCostToGoHeuristic(lambda s, g: ob.Cost(0.0))
-
-
-def _run(code: str, timeout: float) -> subprocess.CompletedProcess:
-    """Run ``code`` in a fresh interpreter (killed after ``timeout`` seconds)."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
-                          text=True, timeout=timeout, env=env)
 
 
 _PRM_SETUP = """
@@ -214,7 +288,7 @@ def test_grow_roadmap_and_planner_data_with_python_objective():
     v = pd.getVertex(0).getState()
     print(prm.milestoneCount(), pd.numVertices(), pd.numEdges(), len(pd.getEdges(0)), v[0] >= 0)
     """
-    out = _run(code, timeout=60)
+    out = run_isolated(code, timeout=60)
     assert out.returncode == 0, out.stderr
     milestones, vertices, edges, first, ok = out.stdout.split()
     assert int(milestones) >= 200 and int(vertices) == int(milestones)
@@ -228,7 +302,7 @@ def test_prm_solve_with_python_objective_still_deadlocks():
     print("returned")
     """
     try:
-        out = _run(code, timeout=5)
+        out = run_isolated(code, timeout=5)
     except subprocess.TimeoutExpired:
         return  # the known deadlock (the child is killed by subprocess.run)
     pytest.fail(f"PRMstar.solve() returned (rc={out.returncode}): the deadlock is gone")

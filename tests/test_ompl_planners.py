@@ -3,28 +3,23 @@
 from __future__ import annotations
 
 import math
-import os
-import subprocess
-import sys
-import textwrap
-from pathlib import Path as FsPath
 
 import numpy as np
 import pytest
+from ompl import base as ob
 
+from conftest import run_isolated
 from grid.phi import phi
 from srah_ompl import raster
 from srah_ompl.inflation import inflate
-from srah_ompl.objective import RiskField
-from srah_ompl.ompl_planners import PLANNERS, Budget, OmplPlanner, derive_seed, plan_points
+from srah_ompl.objective import RiskField, make_objective
+from srah_ompl.ompl_planners import PLANNERS, Budget, OmplPlanner, derive_seed, new_planner, plan_points
 from srah_ompl.ompl_space import RasterSpace
 from srah_ompl.planner import MapView
 from srah_ompl.roadmap import Roadmap
 
-ROOT = FsPath(__file__).resolve().parents[1]
-
 #: Small budgets: the tests check correctness, not quality.
-BUDGETS = {"rrtstar": 400, "informed_rrtstar": 400, "bitstar": 600, "fmt": 600, "prmstar": 600,
+BUDGETS = {"rrtstar": 400, "informed_rrtstar": 400, "bitstar": 1000, "fmt": 600, "prmstar": 600,
            "rrtconnect": 400}
 
 
@@ -77,6 +72,33 @@ def test_same_seed_and_iterations_give_the_same_path(name):
         paths.append(None if path is None else path.points)
     assert paths[0] is not None
     np.testing.assert_array_equal(paths[0], paths[1])
+
+
+@pytest.mark.parametrize("objective", ["risk", "length"])
+def test_informed_rrtstar_prunes_only_under_the_length_objective(objective):
+    """RRT*'s pruning bounds the cost-to-come by motionCost(start, x), a lower bound of the
+    length but not of J; informed sampling (the length ellipse) is sound for both."""
+    space = RasterSpace(np.zeros((5, 5), bool))
+    planner = new_planner("informed_rrtstar", objective, space.si, Budget("iterations", 10))
+    assert planner.getInformedSampling()
+    assert planner.getTreePruning() == (objective == "length")
+
+
+def test_risk_objective_cost_to_go_is_a_lower_bound():
+    """The Euclidean cost-to-go under-estimates the exact cost of every path to the goal."""
+    blocked = paper_map(4)
+    space, field = RasterSpace(blocked), RiskField(blocked)
+    obj = make_objective("risk", space.si, field)
+    goal = ob.GoalState(space.si)
+    goal.setState(space.make_state(11.5, 11.5))
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        a, b = rng.uniform(0, 12, 2), rng.uniform(0, 12, 2)
+        pts = np.array([a, b, (11.5, 11.5)])
+        assert obj.hasCostToGoHeuristic()
+        h = obj.costToGo(space.make_state(*a), goal).value()
+        assert h == pytest.approx(math.dist(a, (11.5, 11.5)))
+        assert h <= field.path_cost(pts) + 1e-12
 
 
 def test_replan_sees_new_obstacles():
@@ -181,24 +203,39 @@ def test_roadmap_drops_edges_through_new_obstacles():
         assert raster.path_valid(live, again.points)
 
 
-def test_prmstar_with_risk_objective_completes_under_a_timeout():
-    code = textwrap.dedent("""
+def _plan_isolated(name: str, budget: int, map_seed: int, plan_seed: int, plans: int = 1):
+    """Plan ``plans`` times on a 15 x 15 paper map in a fresh interpreter (under a timeout):
+    whether the last plan found a path."""
+    out = run_isolated(f"""
         import numpy as np
         from srah_ompl.ompl_planners import OmplPlanner
         from srah_ompl.planner import MapView
-        rng = np.random.default_rng(0)
+        rng = np.random.default_rng({map_seed})
         b = rng.random((15, 15)) < 0.2; b[0, 0] = b[14, 14] = False
-        p = OmplPlanner("prmstar", "risk", budget=2000)
-        p.reset(b, 1)
-        for _ in range(3):
+        p = OmplPlanner("{name}", "risk", budget={budget})
+        p.reset(b, {plan_seed})
+        for _ in range({plans}):
             path = p.plan(MapView(blocked=b.copy()), (0.5, 0.5), (14, 14))
         print("done", path is not None)
     """)
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=120, env=env)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split()[0] == "done"
+    return out.stdout.split()[1] == "True"
+
+
+def test_prmstar_with_risk_objective_completes_under_a_timeout():
+    _plan_isolated("prmstar", 2000, map_seed=0, plan_seed=1, plans=3)
+
+
+@pytest.mark.parametrize("objective", ["risk", "length"])
+def test_bitstar_runs_without_graph_pruning(objective):
+    space = RasterSpace(np.zeros((5, 5), bool))
+    assert not new_planner("bitstar", objective, space.si, Budget("iterations", 10)).getPruning()
+
+
+def test_bitstar_case_that_crashed_with_pruning_completes():
+    """With graph pruning on, this query segfaulted in BITstar::bestPathFromGoalToStart."""
+    assert _plan_isolated("bitstar", 3000, map_seed=224, plan_seed=224)
 
 
 def test_plan_points_api():
