@@ -6,6 +6,7 @@ srah_ompl that should be revisited.
 
 from __future__ import annotations
 
+import math
 import subprocess
 
 import pytest
@@ -27,6 +28,15 @@ def _space_info(checker=None):
     return si
 
 
+def _dist(a, b):
+    """Euclidean distance between two states or (x, y) points."""
+    return math.hypot(a[0] - b[0], a[1] - b[1])
+
+
+def _length(points):
+    return sum(_dist(a, b) for a, b in zip(points, points[1:]))
+
+
 def _state(si, x, y):
     s = si.allocState()
     s[0] = x
@@ -41,7 +51,7 @@ class _Counting(ob.OptimizationObjective):
 
     def motionCost(self, s1, s2):  # noqa: N802
         self.calls += 1
-        return ob.Cost(2.0 * ((s1[0] - s2[0]) ** 2 + (s1[1] - s2[1]) ** 2) ** 0.5)
+        return ob.Cost(2.0 * _dist(s1, s2))
 
     def stateCost(self, s):  # noqa: N802
         return ob.Cost(2.0)
@@ -96,8 +106,7 @@ def test_optimization_objective_subclass_used_by_rrtstar():
     obj = _Counting(si)
     points, _, path, _ = _solve(si, obj, 300, seed=3)
     assert obj.calls > 300
-    length = sum(((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5 for a, b in zip(points, points[1:]))
-    assert path.cost(obj).value() == pytest.approx(2.0 * length)
+    assert path.cost(obj).value() == pytest.approx(2.0 * _length(points))
 
 
 @pytest.mark.parametrize("base", [ob.OptimizationObjective, ob.PathLengthOptimizationObjective])
@@ -131,14 +140,14 @@ class _TwiceLength(ob.PathLengthOptimizationObjective):
 
     def motionCost(self, s1, s2):  # noqa: N802
         self.calls["motionCost"] += 1
-        return ob.Cost(self.factor * ((s1[0] - s2[0]) ** 2 + (s1[1] - s2[1]) ** 2) ** 0.5)
+        return ob.Cost(self.factor * _dist(s1, s2))
 
     def stateCost(self, s):  # noqa: N802
         return ob.Cost(self.factor)
 
     def motionCostHeuristic(self, s1, s2):  # noqa: N802
         self.calls["motionCostHeuristic"] += 1
-        return ob.Cost(((s1[0] - s2[0]) ** 2 + (s1[1] - s2[1]) ** 2) ** 0.5)
+        return ob.Cost(_dist(s1, s2))
 
 
 def test_path_length_subclass_overrides_are_used_from_cpp():
@@ -149,8 +158,7 @@ def test_path_length_subclass_overrides_are_used_from_cpp():
     assert path.cost(obj).value() == pytest.approx(10.0)
     points, _, path, _ = _solve(si, obj, 300, seed=3)
     assert obj.calls["motionCost"] > 300
-    length = sum(((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5 for a, b in zip(points, points[1:]))
-    assert path.cost(obj).value() == pytest.approx(2.0 * length)
+    assert path.cost(obj).value() == pytest.approx(2.0 * _length(points))
     # BIT* asks for the heuristic: the Python override answers, not the C++ motionCost.
     _solve(si, obj, 300, seed=5, planner_cls=og.BITstar)
     assert obj.calls["motionCostHeuristic"] > 0
@@ -170,15 +178,11 @@ def test_path_length_subclass_keeps_the_cpp_cost_to_go():
 
 
 def _outside_ellipse(planner, si, start, goal, c):
+    """Share of the tree's states outside the ellipse |start x| + |x goal| <= c."""
     data = ob.PlannerData(si)
     planner.getPlannerData(data)
-    out = 0
-    for i in range(data.numVertices()):
-        s = data.getVertex(i).getState()
-        x, y = s[0], s[1]
-        d = ((x - start[0]) ** 2 + (y - start[1]) ** 2) ** 0.5 + ((x - goal[0]) ** 2 + (y - goal[1]) ** 2) ** 0.5
-        out += d > c + 1e-9
-    return out / data.numVertices()
+    states = [data.getVertex(i).getState() for i in range(data.numVertices())]
+    return sum(_dist(s, start) + _dist(s, goal) > c + 1e-9 for s in states) / len(states)
 
 
 def test_informed_rrtstar_samples_the_length_ellipse_of_a_subclass():

@@ -91,11 +91,11 @@ def test_risk_objective_cost_to_go_is_a_lower_bound():
     obj = make_objective("risk", space.si, field)
     goal = ob.GoalState(space.si)
     goal.setState(space.make_state(11.5, 11.5))
+    assert obj.hasCostToGoHeuristic()
     rng = np.random.default_rng(0)
     for _ in range(50):
         a, b = rng.uniform(0, 12, 2), rng.uniform(0, 12, 2)
         pts = np.array([a, b, (11.5, 11.5)])
-        assert obj.hasCostToGoHeuristic()
         h = obj.costToGo(space.make_state(*a), goal).value()
         assert h == pytest.approx(math.dist(a, (11.5, 11.5)))
         assert h <= field.path_cost(pts) + 1e-12
