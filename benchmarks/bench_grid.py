@@ -28,8 +28,8 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from grid import astar, dijkstra, phi, update_phi  # noqa: E402
-from srah_ompl.maps import MapError, load_movingai_map  # noqa: E402
-from srah_ompl.scenario import map_candidates  # noqa: E402
+from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
+from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
 
 
 def _in_map_path(name: str) -> Path:

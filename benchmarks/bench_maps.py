@@ -13,7 +13,7 @@ Run from the repository root::
    the connected free cells nearest two opposite corners. Target: median <= 50 ms.
 2. ``srah scen`` over all 1,010 problems of Berlin_1_256.scen (A*, 8-connected), wall
    time of the whole command (a fresh interpreter: imports and map loading included) and
-   of :func:`srah_ompl.scen_runner.run_scen` alone. Target: < 10 s.
+   of :func:`srah_ompl.experiments.scen.run_scen` alone. Target: < 10 s.
 3. D* Lite on 256 x 256 maps: the agent walks its plan; every few steps up to 5 free cells
    around it become blocked, one of them its next step, so it must replan. A replan
    (phi update + D* Lite update + plan) is timed against a fresh D* Lite search on the
@@ -45,10 +45,10 @@ if str(ROOT) not in sys.path:
 import grid  # noqa: E402
 from grid.components import label_components  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
-from srah_ompl.maps import load_movingai_map  # noqa: E402
-from srah_ompl.scen_runner import run_scen  # noqa: E402
-from srah_ompl.scenario import map_candidates  # noqa: E402
-from srah_ompl.world import maze  # noqa: E402
+from srah_ompl.worlds.map_files import load_movingai_map  # noqa: E402
+from srah_ompl.experiments.scen import run_scen  # noqa: E402
+from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
+from srah_ompl.worlds.world import maze  # noqa: E402
 
 
 def _in_map_path(name: str) -> Path:
@@ -110,7 +110,7 @@ def bench_scen(folder: Path) -> list[dict]:
     if not scen.is_file():
         return []
     t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, "-m", "srah_ompl.scen_runner", str(scen), "--json"],
+    out = subprocess.run([sys.executable, "-m", "srah_ompl.experiments.scen", str(scen), "--json"],
                          capture_output=True, text=True, cwd=ROOT, check=True)
     whole = time.perf_counter() - t0
     doc = json.loads(out.stdout)

@@ -39,10 +39,10 @@ from ompl import geometric as og  # noqa: E402
 from ompl import util as ou  # noqa: E402
 
 from srah_ompl import raster  # noqa: E402
-from srah_ompl.objective import RiskField, RiskObjective, length_objective  # noqa: E402
-from srah_ompl.ompl_planners import PLANNERS, OmplPlanner  # noqa: E402
-from srah_ompl.ompl_space import RasterSpace  # noqa: E402
-from srah_ompl.planner import MapView  # noqa: E402
+from srah_ompl.planners.ompl.objective import RiskField, RiskObjective, length_objective  # noqa: E402
+from srah_ompl.planners.ompl.planners import PLANNERS, OmplPlanner  # noqa: E402
+from srah_ompl.planners.ompl.space import RasterSpace  # noqa: E402
+from srah_ompl.base.planner import MapView  # noqa: E402
 
 N = 15
 RHO = 0.2

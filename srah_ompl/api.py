@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 
 import grid
-from srah_ompl.planner import MapView
-from srah_ompl.world import World, cell_centre
+from srah_ompl.base.planner import MapView
+from srah_ompl.worlds.world import World, cell_centre
 
 __all__ = ["PlanResult", "plan", "GRID_OBJECTIVE"]
 
@@ -45,7 +45,7 @@ class PlanResult:
 
 def measure(blocked: np.ndarray, points: np.ndarray, risk_weight: float = 1.0) -> tuple[float, float, float]:
     """(risk cost J, length, risk = integral of phi) of a polyline on a map."""
-    from srah_ompl.raster import path_cost, path_length
+    from srah_ompl.base.raster import path_cost, path_length
 
     phi = grid.phi(blocked)
     risk = path_cost(phi, points)
@@ -75,12 +75,12 @@ def plan(
 
     Examples
     --------
-    >>> from srah_ompl.world import random_world
+    >>> from srah_ompl.worlds.world import random_world
     >>> r = plan(random_world(15, 0.0, 1), planner="astar")
     >>> r.length, r.cost, r.risk
     (28.0, 28.0, 0.0)
     """
-    from srah_ompl.planners import make_planner, validate_planner_entry
+    from srah_ompl.base.registry import make_planner, validate_planner_entry
 
     start = world.start if start is None else tuple(start)
     goal = world.goal if goal is None else tuple(goal)
@@ -93,7 +93,7 @@ def plan(
     entry = validate_planner_entry(entry)
     impl = make_planner(entry)
     if planner in GRID_OBJECTIVE:
-        from srah_ompl.grid_planners import warm_up
+        from srah_ompl.planners.grid_planner import warm_up
 
         warm_up()
     impl.reset(world.blocked.copy(), seed)

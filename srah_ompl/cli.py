@@ -10,8 +10,8 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path as FilePath
 
 from srah_ompl.progress import Progress
-from srah_ompl.scenario import ScenarioError, load_scenario
-from srah_ompl.store import ResultStore
+from srah_ompl.experiments.scenario import ScenarioError, load_scenario
+from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["main"]
 
@@ -90,7 +90,7 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("--point", type=int, default=0, help="sweep point (default 0)")
     show.add_argument("--out", metavar="OUT.png", help="frames image (default: DIR/figures/trial-...png)")
 
-    from srah_ompl.scen_runner import add_scen_arguments
+    from srah_ompl.experiments.scen import add_scen_arguments
 
     add_scen_arguments(sub.add_parser("scen", help="run the problems of a Moving AI .scen file"))
 
@@ -115,7 +115,7 @@ def _progress_callback(label: str, quiet: bool):
 
 
 def _run_one(scenario, out_dir: FilePath, args, quiet: bool) -> None:
-    from srah_ompl.runner import run_scenario
+    from srah_ompl.experiments.runner import run_scenario
 
     update, close = _progress_callback(scenario.name, quiet)
     with ResultStore(out_dir / "results.sqlite") as store:
@@ -130,7 +130,7 @@ def _with_budget(scenario, budget: str):
     """The scenario with every OMPL planner's budget replaced."""
     from dataclasses import replace
 
-    from srah_ompl.planners import is_continuous, validate_planner_entry
+    from srah_ompl.base.registry import is_continuous, validate_planner_entry
 
     planners = []
     for entry in scenario.planners:
@@ -144,8 +144,8 @@ def _with_budget(scenario, budget: str):
 
 
 def _cmd_run(args) -> int:
-    from srah_ompl.summary import summarise_scenario
-    from srah_ompl.tables import format_params, planner_table
+    from srah_ompl.analysis.summary import summarise_scenario
+    from srah_ompl.analysis.tables import format_params, planner_table
 
     scenario = load_scenario(args.scenario)
     if args.trials:
@@ -171,8 +171,8 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from srah_ompl.paper import CONTINUOUS_SCENARIOS, PAPER_SCENARIOS, QUICK_TRIALS
-    from srah_ompl.report import write_report
+    from srah_ompl.analysis.paper import CONTINUOUS_SCENARIOS, PAPER_SCENARIOS, QUICK_TRIALS
+    from srah_ompl.analysis.report import write_report
 
     out_dir = FilePath(args.out)
     names = PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
@@ -183,7 +183,7 @@ def _cmd_reproduce(args) -> int:
         _run_one(scenario, out_dir, args, args.quiet)
     with ResultStore(out_dir / "results.sqlite") as store:
         store.set_meta("quick", "1" if args.quick else "0")
-    from srah_ompl.figures.commands import figures_command
+    from srah_ompl.analysis.figures.commands import figures_command
 
     figures_command(out_dir)
     path = write_report(out_dir, quick=args.quick)
@@ -192,7 +192,7 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_report(args) -> int:
-    from srah_ompl.report import write_report
+    from srah_ompl.analysis.report import write_report
 
     db = FilePath(args.dir) / "results.sqlite"
     if not db.is_file():
@@ -212,7 +212,7 @@ def _pair(text: str, what: str) -> tuple[int, int]:
 
 
 def _world_from_args(args):
-    from srah_ompl.world import World, random_world
+    from srah_ompl.worlds.world import World, random_world
 
     if args.random:
         try:
@@ -222,7 +222,7 @@ def _world_from_args(args):
             raise UsageError(f"--random must be N,RHO,SEED (e.g. 15,0.2,7): {exc}") from None
         blocked = base.blocked
     else:
-        from srah_ompl.maps import MapError, load_map
+        from srah_ompl.worlds.map_files import MapError, load_map
 
         try:
             blocked = load_map(args.map)
@@ -231,7 +231,7 @@ def _world_from_args(args):
     if args.random_endpoints:
         if args.start or args.goal:
             raise UsageError("--random-endpoints draws start and goal; give neither --start nor --goal")
-        from srah_ompl.map_world import random_endpoints
+        from srah_ompl.worlds.map_world import random_endpoints
 
         try:
             start, goal = random_endpoints(blocked, args.seed)
@@ -262,7 +262,7 @@ def _cmd_plan(args) -> int:
     except ValueError as exc:
         raise UsageError(f"--planner {args.planner}: {exc}") from None
     if args.plot:
-        from srah_ompl.plot import plot_plan
+        from srah_ompl.analysis.figures.plan_plot import plot_plan
 
         plot_plan(world, result, args.plot, title=f"{args.planner} ({result.objective})")
     if args.json:
@@ -278,7 +278,7 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_export_ompl(args) -> int:
-    from srah_ompl.ompl_log import export_ompl
+    from srah_ompl.experiments.ompl_log import export_ompl
 
     try:
         paths = export_ompl(args.dir, args.out, scenario=args.scenario)
@@ -292,7 +292,7 @@ def _cmd_export_ompl(args) -> int:
 
 
 def _cmd_figures(args) -> int:
-    from srah_ompl.figures.commands import figures_command
+    from srah_ompl.analysis.figures.commands import figures_command
 
     try:
         paths = figures_command(args.dir, gif=not args.no_gif)
@@ -303,7 +303,7 @@ def _cmd_figures(args) -> int:
 
 
 def _cmd_show_trial(args) -> int:
-    from srah_ompl.figures.commands import show_trial_command
+    from srah_ompl.analysis.figures.commands import show_trial_command
 
     try:
         paths = show_trial_command(args.dir, args.planner, args.trial, gif=args.gif,
@@ -316,7 +316,7 @@ def _cmd_show_trial(args) -> int:
 
 
 def _cmd_scen(args) -> int:
-    from srah_ompl.scen_runner import run_scen_args
+    from srah_ompl.experiments.scen import run_scen_args
 
     return run_scen_args(args)
 

@@ -13,7 +13,7 @@ import pytest
 from hypothesis import settings
 from scipy.ndimage import label
 
-from srah_ompl.scenario import parse_scenario
+from srah_ompl.experiments.scenario import parse_scenario
 
 # The same examples on every run and machine: a failure is reproducible, CI never flakes.
 settings.register_profile("deterministic", derandomize=True, deadline=None)

@@ -5,7 +5,7 @@ import pytest
 import shapely
 from hypothesis import given, strategies as st
 
-from srah_ompl.clearance import CLEARANCE_CAP, segment_clearance
+from srah_ompl.base.clearance import CLEARANCE_CAP, segment_clearance
 
 coord = st.floats(min_value=0.0, max_value=8.0, allow_nan=False)
 

@@ -118,7 +118,7 @@ def test_budget_on_the_command_line_sets_every_ompl_planner(tmp_path, capsys):
                  str(out), "--json", "--workers", "1"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert {"srah", "rrtstar-risk", "rrtstar-length", "prmstar-risk", "fmt-risk"} <= set(doc["planners"])
-    from srah_ompl.store import ResultStore
+    from srah_ompl.experiments.store import ResultStore
 
     with ResultStore(out / "results.sqlite") as store:
         specs = store.planner_specs("continuous-vs-grid", 0)
@@ -150,7 +150,7 @@ def test_a_worker_that_dies_gives_a_message_not_a_traceback(tmp_path):
     out_dir = tmp_path / "o"
     out = run_isolated(f"""
         import os, signal, sys
-        import srah_ompl.runner as runner
+        import srah_ompl.experiments.runner as runner
         from srah_ompl.cli import main
         real, main_pid = runner.run_chunk, os.getpid()
         def run_chunk(name, point, entry, work):

@@ -12,11 +12,11 @@ from hypothesis import strategies as st
 import grid
 from grid.dstar_lite import DStarLite
 from grid.inflation_cost import inflation_phi
-from srah_ompl.dstar_planner import DStarLitePlanner
-from srah_ompl.dynamics import Dynamics
-from srah_ompl.engine import run_trial
-from srah_ompl.planner import MapView
-from srah_ompl.world import random_world
+from srah_ompl.planners.dstar_planner import DStarLitePlanner
+from srah_ompl.sim.dynamics import Dynamics
+from srah_ompl.sim.engine import run_trial
+from srah_ompl.base.planner import MapView
+from srah_ompl.worlds.world import random_world
 
 SQRT2 = math.sqrt(2.0)
 

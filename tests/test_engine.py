@@ -6,12 +6,12 @@ from hypothesis import given, settings, strategies as st
 
 import grid
 from conftest import path_exists
-from srah_ompl.dynamics import Dynamics, spawn_events
-from srah_ompl.engine import run_trial
-from srah_ompl.events import event_u
-from srah_ompl.planner import MapView, Path, Planner
-from srah_ompl.planners import make_planner, validate_planner_entry
-from srah_ompl.world import World, random_world
+from srah_ompl.sim.dynamics import Dynamics, spawn_events
+from srah_ompl.sim.engine import run_trial
+from srah_ompl.sim.events import event_u
+from srah_ompl.base.planner import MapView, Path, Planner
+from srah_ompl.base.registry import make_planner, validate_planner_entry
+from srah_ompl.worlds.world import World, random_world
 
 
 def planner(name, **kw):

@@ -3,7 +3,7 @@
 import numpy as np
 from hypothesis import given, strategies as st
 
-from srah_ompl.events import cell_u, event_u, step_key
+from srah_ompl.sim.events import cell_u, event_u, step_key
 
 ints = st.integers(min_value=0, max_value=2**40)
 

@@ -8,22 +8,22 @@ import pytest
 from PIL import Image
 
 import grid
-from srah_ompl.figures import (
+from srah_ompl.analysis.figures import (
     CAPTIONS, comparison_figure, continuous_map_figure, density_figure, draw_all,
     example_map_figure, example_seed, figures_markdown, overhead_figure, paired_figure,
     save_figure, sensitivity_figure, show_trial, steps_figure, success_figure,
     trial_strip_figure,
 )
-from srah_ompl.figures.commands import figures_command, show_trial_command
-from srah_ompl.figures.maps import example_paths
-from srah_ompl.figures.replay import load_trial
-from srah_ompl.figures.style import OKABE_ITO, PLANNER_COLOURS, planner_colour
-from srah_ompl.paper import TABLE1
-from srah_ompl.runner import run_scenario
-from srah_ompl.scenario import parse_scenario
-from srah_ompl.stats import bootstrap_mean_ci, mcnemar_exact, wilson_interval
-from srah_ompl.store import ResultStore
-from srah_ompl.world import random_world
+from srah_ompl.analysis.figures.commands import figures_command, show_trial_command
+from srah_ompl.analysis.figures.maps import example_paths
+from srah_ompl.analysis.figures.replay import load_trial
+from srah_ompl.analysis.figures.style import OKABE_ITO, PLANNER_COLOURS, planner_colour
+from srah_ompl.analysis.paper import TABLE1
+from srah_ompl.experiments.runner import run_scenario
+from srah_ompl.experiments.scenario import parse_scenario
+from srah_ompl.analysis.stats import bootstrap_mean_ci, mcnemar_exact, wilson_interval
+from srah_ompl.experiments.store import ResultStore
+from srah_ompl.worlds.world import random_world
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 PLANNERS = [{"name": "bfs"}, {"name": "srah"}, {"name": "greedy"}, {"name": "greedy-walk"}]
@@ -185,7 +185,7 @@ def test_continuous_map_draws_given_paths():
 
 
 def test_continuous_map_plans_with_ompl(tmp_path):
-    ompl = pytest.importorskip("srah_ompl.ompl_planners")
+    ompl = pytest.importorskip("srah_ompl.planners.ompl.planners")
     seed = example_seed(12, 0.2)
     world = random_world(12, 0.2, seed)
     fig = continuous_map_figure(12, 0.2, budget=300)

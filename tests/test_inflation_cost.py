@@ -14,7 +14,7 @@ from grid.inflation_cost import (
     INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, InflationParams, inflation_costmap,
     inflation_phi, nearest_obstacle_distance, update_inflation_phi,
 )
-from srah_ompl.risk_models import RiskModel
+from srah_ompl.base.risk import RiskModel
 
 
 def _edt(blocked: np.ndarray) -> np.ndarray:

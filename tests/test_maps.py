@@ -12,13 +12,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import grid
-from srah_ompl.maps import (
+from srah_ompl.worlds.map_files import (
     MapError, OccupancyMap, cell_to_movingai, load_map, load_movingai_map, load_ros_map,
     load_scen, movingai_to_cell, read_pgm,
 )
-from srah_ompl.map_world import map_world, random_endpoints
-from srah_ompl.scen_runner import run_scen, scen_command
-from srah_ompl.world import maze
+from srah_ompl.worlds.map_world import map_world, random_endpoints
+from srah_ompl.experiments.scen import run_scen, scen_command
+from srah_ompl.worlds.world import maze
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "maps"
 MOVINGAI = SHARED / "movingai"

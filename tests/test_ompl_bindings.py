@@ -300,7 +300,7 @@ def test_grow_roadmap_and_planner_data_with_python_objective():
 
 
 def test_prm_solve_with_python_objective_still_deadlocks():
-    """Why srah_ompl.roadmap never calls PRMstar.solve(); if this fails, it no longer hangs."""
+    """Why srah_ompl.planners.ompl.roadmap never calls PRMstar.solve(); if this fails, it no longer hangs."""
     code = _PRM_SETUP + """
     prm.solve(0.2)
     print("returned")

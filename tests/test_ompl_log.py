@@ -8,9 +8,9 @@ import pytest
 
 from conftest import small_scenario
 from srah_ompl.cli import main
-from srah_ompl.ompl_log import export_ompl
-from srah_ompl.runner import run_scenario
-from srah_ompl.store import ResultStore
+from srah_ompl.experiments.ompl_log import export_ompl
+from srah_ompl.experiments.runner import run_scenario
+from srah_ompl.experiments.store import ResultStore
 
 STATISTICS = [sys.executable, "-c", "from ompl.ompl_benchmark_statistics import main; main()"]
 

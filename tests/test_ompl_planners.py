@@ -10,13 +10,13 @@ from ompl import base as ob
 
 from conftest import run_isolated
 from grid.phi import phi
-from srah_ompl import raster
-from srah_ompl.inflation import inflate
-from srah_ompl.objective import RiskField, make_objective
-from srah_ompl.ompl_planners import PLANNERS, Budget, OmplPlanner, derive_seed, new_planner, plan_points
-from srah_ompl.ompl_space import RasterSpace
-from srah_ompl.planner import MapView
-from srah_ompl.roadmap import Roadmap
+from srah_ompl.base import raster
+from srah_ompl.base.footprint import inflate
+from srah_ompl.planners.ompl.objective import RiskField, make_objective
+from srah_ompl.planners.ompl.planners import PLANNERS, Budget, OmplPlanner, derive_seed, new_planner, plan_points
+from srah_ompl.planners.ompl.space import RasterSpace
+from srah_ompl.base.planner import MapView
+from srah_ompl.planners.ompl.roadmap import Roadmap
 
 #: Small budgets: the tests check correctness, not quality.
 BUDGETS = {"rrtstar": 400, "informed_rrtstar": 400, "bitstar": 1000, "fmt": 600, "prmstar": 600,
@@ -208,8 +208,8 @@ def _plan_isolated(name: str, budget: int, map_seed: int, plan_seed: int, plans:
     whether the last plan found a path."""
     out = run_isolated(f"""
         import numpy as np
-        from srah_ompl.ompl_planners import OmplPlanner
-        from srah_ompl.planner import MapView
+        from srah_ompl.planners.ompl.planners import OmplPlanner
+        from srah_ompl.base.planner import MapView
         rng = np.random.default_rng({map_seed})
         b = rng.random((15, 15)) < 0.2; b[0, 0] = b[14, 14] = False
         p = OmplPlanner("{name}", "risk", budget={budget})

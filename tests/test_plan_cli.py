@@ -10,8 +10,8 @@ import pytest
 
 import grid
 from srah_ompl.api import plan
-from srah_ompl.maps import MapError, load_movingai_map
-from srah_ompl.world import random_world
+from srah_ompl.worlds.map_files import MapError, load_movingai_map
+from srah_ompl.worlds.world import random_world
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "maps" / "movingai"
 
@@ -36,7 +36,7 @@ def test_grid_plan_is_cell_centres_with_cost_length_and_risk():
 def test_unsolvable_plan_is_a_value():
     blocked = np.zeros((3, 3), bool)
     blocked[1, :] = True
-    from srah_ompl.world import World
+    from srah_ompl.worlds.world import World
 
     r = plan(World(blocked, (0, 0), (2, 2)), planner="bfs")
     assert r.path is None and r.cost == float("inf")
@@ -110,7 +110,7 @@ def test_plan_compares_grid_and_continuous_in_one_call():
     grid_plan = plan(world, planner="astar-risk")
     cont = plan(world, planner="rrtstar", objective="risk", budget=800, seed=1)
     assert cont.path is not None and grid_plan.path is not None
-    from srah_ompl.raster import path_valid
+    from srah_ompl.base.raster import path_valid
 
     assert path_valid(world.blocked, cont.path)
     assert cont.cost == pytest.approx(cont.length + cont.risk)

@@ -11,8 +11,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from grid.phi import phi
-from srah_ompl import raster
-from srah_ompl.inflation import inflate
+from srah_ompl.base import raster
+from srah_ompl.base.footprint import inflate
 
 # --------------------------------------------------------------------------------------------
 # The oracle: brute-force breakpoints in exact arithmetic, cells by floor of exact points.

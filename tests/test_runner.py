@@ -5,9 +5,9 @@ import concurrent.futures as cf
 import pytest
 
 from conftest import small_scenario
-from srah_ompl.runner import run_scenario
-from srah_ompl.scenario import ScenarioError
-from srah_ompl.store import ResultStore
+from srah_ompl.experiments.runner import run_scenario
+from srah_ompl.experiments.scenario import ScenarioError
+from srah_ompl.experiments.store import ResultStore
 
 TIMING = ("plan_time_ms",)
 
@@ -83,8 +83,8 @@ def test_continuous_scenario_is_identical_across_runs_and_worker_counts(tmp_path
 KILLED_RUN = """
 import sys
 from conftest import small_scenario
-from srah_ompl.runner import run_scenario
-from srah_ompl.store import ResultStore
+from srah_ompl.experiments.runner import run_scenario
+from srah_ompl.experiments.store import ResultStore
 
 def report(n, total):
     if n:

@@ -3,7 +3,7 @@
 import pytest
 
 from conftest import small_scenario
-from srah_ompl.scenario import ScenarioError, bundled_scenarios, load_scenario, parse_scenario
+from srah_ompl.experiments.scenario import ScenarioError, bundled_scenarios, load_scenario, parse_scenario
 
 
 def test_bundled_paper_scenarios_parse_with_the_papers_settings():
@@ -64,7 +64,7 @@ def test_bad_scenarios_name_the_file_the_key_and_the_reason(overrides, message):
 
 def test_start_blocked_is_impossible_because_endpoints_are_cleared():
     s = small_scenario(world={"size": 6, "density": 0.9, "start": [2, 2], "goal": [5, 0]})
-    from srah_ompl.runner import _world_for
+    from srah_ompl.experiments.runner import _world_for
 
     world = _world_for(s.points[0], 1)
     assert not world.blocked[2, 2] and not world.blocked[5, 0]
@@ -93,7 +93,7 @@ def test_a_map_file_world_with_fixed_and_random_endpoints(tmp_path):
     source = str(tmp_path / "s.toml")
     fixed = parse_scenario({"world": {"map": "m.map", "start": [0, 0], "goal": [2, 3]},
                             "planners": [{"name": "bfs"}]}, source)
-    from srah_ompl.runner import _world_for
+    from srah_ompl.experiments.runner import _world_for
 
     w = _world_for(fixed.points[0], 5)
     assert w.blocked.tolist() == [[False] * 4, [False, True, True, False], [False] * 4]
@@ -132,8 +132,8 @@ def test_a_malformed_map_file_is_a_scenario_error(tmp_path):
 @pytest.mark.parametrize("name", ["turtlebot3-world", "berlin"])
 def test_real_map_scenarios_run_with_the_map_path(name, monkeypatch, tmp_path):
     monkeypatch.setenv("SRAH_MAP_PATH", str(MAPS))
-    from srah_ompl.runner import run_scenario
-    from srah_ompl.store import ResultStore
+    from srah_ompl.experiments.runner import run_scenario
+    from srah_ompl.experiments.store import ResultStore
 
     s = load_scenario(name).with_trials(2)
     s = __import__("dataclasses").replace(s, planners=[p for p in s.planners if p["name"] != "rrtstar"])

@@ -1,4 +1,4 @@
-"""Tests for srah_ompl.stats, checked against scipy as an independent oracle."""
+"""Tests for srah_ompl.analysis.stats, checked against scipy as an independent oracle."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from scipy.special import ndtri
 from scipy.stats import binomtest
 
-from srah_ompl import stats
-from srah_ompl.stats import (
+from srah_ompl.analysis import stats
+from srah_ompl.analysis.stats import (
     bootstrap_mean_ci,
     mcnemar_exact,
     mean_std,

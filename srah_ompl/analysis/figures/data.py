@@ -1,0 +1,77 @@
+"""Reading what the figures plot out of a results database, in one place."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from srah_ompl.experiments.store import ResultStore
+from srah_ompl.analysis.summary import summarise_point
+
+__all__ = [
+    "PAPER_KEY", "has_trials", "main_scenario", "point_labels", "rows_by_label", "summary",
+    "setup_text", "is_grid_planner",
+]
+
+#: Which row of the paper's Table 1 a label is compared with (both greedy readings -> Greedy).
+PAPER_KEY = {"bfs": "bfs", "srah": "srah", "greedy": "greedy", "greedy-walk": "greedy"}
+
+#: The Table 1 scenarios, in the order their bars stand.
+TABLE1_SCENARIOS = ("paper-table1", "paper-table1-2000")
+
+
+def has_trials(store: ResultStore, scenario: str, point: int | None = None) -> bool:
+    if scenario not in store.scenario_names():
+        return False
+    return next(iter(store.trials(scenario, point)), None) is not None
+
+
+def main_scenario(store: ResultStore) -> str | None:
+    """The Table 1 run with the most trials present (2,000 before 200), else None."""
+    for name in reversed(TABLE1_SCENARIOS):
+        if has_trials(store, name):
+            return name
+    return None
+
+
+def point_labels(store: ResultStore, scenario: str, point: int = 0) -> list[str]:
+    """Labels that have trials at a point, in the scenario's order."""
+    present = {r["label"] for r in store.trials(scenario, point)}
+    return [lb for lb in store.labels(scenario, point) if lb in present] + sorted(
+        present - set(store.labels(scenario, point)))
+
+
+def rows_by_label(store: ResultStore, scenario: str, point: int = 0,
+                  with_paths: bool = False) -> dict[str, list[dict[str, Any]]]:
+    out: dict[str, list[dict[str, Any]]] = {lb: [] for lb in point_labels(store, scenario, point)}
+    for row in store.trials(scenario, point, with_paths=with_paths):
+        out[row["label"]].append(row)
+    return out
+
+
+def summary(store: ResultStore, scenario: str, point: int = 0) -> dict[str, Any]:
+    """:func:`srah_ompl.analysis.summary.summarise_point` of one point."""
+    params = {p: a for p, a, _ in store.points(scenario)}.get(point, {})
+    return summarise_point(store, scenario, point, params)
+
+
+def spec(store: ResultStore, scenario: str, point: int = 0) -> dict[str, Any]:
+    return {p: s for p, _, s in store.points(scenario)}[point]
+
+
+def setup_text(store: ResultStore, scenario: str, point: int = 0) -> str:
+    """A short description of a point's setting, e.g. "15 x 15, rho = 0.2, p_dyn = 0.06"."""
+    s = spec(store, scenario, point)
+    w, d = s["world"], s["dynamics"]
+    return (f"{w['size']} \u00d7 {w['size']} maps, \u03c1 = {w['density']:g}, "
+            f"p_dyn = {d['p_dyn']:g}, T_max = {s['t_max']}")
+
+
+def is_grid_planner(name: str) -> bool:
+    """Whether a registered planner name is a grid planner (else continuous)."""
+    from srah_ompl.planners.grid_planner import GRID_PLANNERS
+
+    try:
+        from srah_ompl.base.registry import is_continuous
+    except ImportError:
+        return name in GRID_PLANNERS
+    return not is_continuous(name)

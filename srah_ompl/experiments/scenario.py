@@ -1,0 +1,353 @@
+"""Scenario files (TOML): world, dynamics, planners, trials and seed; lists make sweeps."""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import itertools
+import json
+import os
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path as FilePath
+from typing import Any
+
+from srah_ompl.sim.dynamics import Dynamics
+from srah_ompl.base.registry import PLANNER_KEYS, planner_names, validate_planner_entry
+
+__all__ = [
+    "Scenario", "ScenarioPoint", "WorldSpec", "ScenarioError", "load_scenario",
+    "parse_scenario", "bundled_scenarios", "resolve_scenario_path",
+]
+
+
+class ScenarioError(ValueError):
+    """A scenario file, or a value in it, is wrong; the message names the file and key."""
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    """How each trial's world is drawn (the trial seed supplies the randomness).
+
+    Either a random N x N map (``size``, ``density``, ``obstacles``) or a map file
+    (``map``: its resolved path; ``map_digest``: the SHA-256 of its bytes, so that results
+    of a changed file are never mixed with old ones). ``endpoints = "random"`` draws start
+    and goal per trial from the seed as two connected free cells of the map.
+    """
+
+    size: int = 15
+    density: float = 0.2
+    obstacles: str = "bernoulli"
+    start: tuple[int, int] | None = None
+    goal: tuple[int, int] | None = None
+    map: str | None = None
+    map_digest: str | None = None
+    endpoints: str = "fixed"
+    unknown_free: bool = False
+
+
+@dataclass(frozen=True)
+class ScenarioPoint:
+    """One point of a sweep: fixed world, dynamics and time limit."""
+
+    index: int
+    params: dict[str, Any]
+    world: WorldSpec
+    dynamics: Dynamics
+    t_max: int
+
+    def spec(self, seed: int) -> dict[str, Any]:
+        """Everything a trial's outcome depends on apart from the planner and trial index."""
+        world = dict(self.world.__dict__)
+        if world["map"] is None:
+            for key in ("map", "map_digest", "endpoints", "unknown_free"):
+                del world[key]
+        return {"world": world, "dynamics": self.dynamics.__dict__, "t_max": self.t_max,
+                "seed": seed}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A parsed, validated scenario; trial i of every point uses seed ``seed + i``."""
+
+    name: str
+    description: str
+    trials: int
+    seed: int
+    planners: list[dict[str, Any]]
+    points: list[ScenarioPoint]
+    source: str = ""
+    sweep_keys: tuple[str, ...] = field(default=())
+
+    def with_trials(self, trials: int) -> "Scenario":
+        return Scenario(self.name, self.description, trials, self.seed, self.planners,
+                        self.points, self.source, self.sweep_keys)
+
+
+_TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "world", "dynamics", "planners")
+_WORLD_KEYS = ("size", "density", "obstacles", "start", "goal", "map", "endpoints",
+               "unknown_free")
+
+#: Folders searched for a relative ``world.map`` after the scenario file's own folder.
+MAP_PATH_ENV = "SRAH_MAP_PATH"
+_DYNAMICS_KEYS = ("p_dyn", "neighbourhood", "persistent", "goal_exempt", "timing")
+
+
+def _unknown(source: str, key: str, where: str, valid) -> ScenarioError:
+    near = difflib.get_close_matches(key, list(valid), n=1, cutoff=0.5)
+    hint = f"; did you mean {near[0]!r}?" if near else f"; valid keys: {', '.join(valid)}"
+    return ScenarioError(f"{source}: unknown key {key!r} in {where}{hint}")
+
+
+def _check_keys(source: str, table: dict, where: str, valid) -> None:
+    for key in table:
+        if key not in valid:
+            raise _unknown(source, key, where, valid)
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _cell(source: str, where: str, v: Any) -> tuple[int, int]:
+    if not (isinstance(v, list) and len(v) == 2 and all(_is_int(x) for x in v)):
+        raise ScenarioError(f"{source}: {where} must be a [row, col] pair of integers, got {v!r}")
+    return (v[0], v[1])
+
+
+def map_candidates(name: str, first: FilePath | None = None) -> list[FilePath]:
+    """Where a relative map file ``name`` is looked for: in ``first`` (e.g. the scenario
+    file's folder), then in each folder of SRAH_MAP_PATH (os.pathsep-separated)."""
+    path = FilePath(name).expanduser()
+    if path.is_absolute():
+        return [path]
+    folders = ([first] if first is not None else []) + [
+        FilePath(d) for d in os.environ.get(MAP_PATH_ENV, "").split(os.pathsep) if d]
+    return [folder / path for folder in folders]
+
+
+def resolve_map_path(source: str, name: str) -> FilePath:
+    """A map file named in a scenario, found as :func:`map_candidates` says."""
+    candidates = map_candidates(name, FilePath(source).parent)
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate.resolve()
+    where = ", ".join(str(c) for c in candidates)
+    raise ScenarioError(f"{source}: [world] map {name!r} not found (looked for {where}; "
+                        f"set {MAP_PATH_ENV} to the folder holding your maps)")
+
+
+def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
+    from srah_ompl.worlds.map_world import cached_map
+    from srah_ompl.worlds.map_files import MapError
+
+    for key in ("size", "density", "obstacles"):
+        if key in values:
+            raise ScenarioError(f"{source}: [world] {key} does not apply to a map file; "
+                                "remove it or remove map")
+    if not isinstance(values["map"], str):
+        raise ScenarioError(f"{source}: [world] map must be a file path, got {values['map']!r}")
+    endpoints = values.get("endpoints", "fixed")
+    if endpoints not in ("fixed", "random"):
+        raise ScenarioError(f"{source}: [world] endpoints must be 'fixed' or 'random', got {endpoints!r}")
+    unknown_free = values.get("unknown_free", False)
+    if not isinstance(unknown_free, bool):
+        raise ScenarioError(f"{source}: [world] unknown_free must be true or false, got {unknown_free!r}")
+    path = resolve_map_path(source, values["map"])
+    try:
+        blocked = cached_map(path, unknown_free=unknown_free)
+    except MapError as exc:
+        raise ScenarioError(f"{source}: [world] map: {exc}") from None
+    h, w = blocked.shape
+    cells: dict[str, tuple[int, int] | None] = {"start": None, "goal": None}
+    for key in cells:
+        if key in values:
+            cell = _cell(source, f"[world] {key}", values[key])
+            if not (0 <= cell[0] < h and 0 <= cell[1] < w):
+                raise ScenarioError(f"{source}: [world] {key} {list(cell)} is outside the {h}x{w} map {path.name}")
+            if blocked[cell]:
+                raise ScenarioError(f"{source}: [world] {key} {list(cell)} is blocked on the map {path.name}")
+            cells[key] = cell
+        elif endpoints == "fixed":
+            raise ScenarioError(f"{source}: [world] {key} is needed with a map file, "
+                                "or set endpoints = \"random\"")
+    if endpoints == "random" and cells["start"] is not None and cells["goal"] is not None:
+        raise ScenarioError(f"{source}: [world] endpoints = \"random\" draws start and goal; "
+                            "give at most one of them")
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    return WorldSpec(w, 0.0, "file", cells["start"], cells["goal"], str(path), digest,
+                     endpoints, unknown_free)
+
+
+def _world(source: str, values: dict[str, Any]) -> WorldSpec:
+    if "map" in values:
+        return _map_world(source, values)
+    for key in ("endpoints", "unknown_free"):
+        if key in values:
+            raise ScenarioError(f"{source}: [world] {key} needs a map file (world.map)")
+    size = values.get("size", 15)
+    if not _is_int(size) or size < 2:
+        raise ScenarioError(f"{source}: [world] size must be an integer >= 2, got {size!r}")
+    density = values.get("density", 0.2)
+    if isinstance(density, bool) or not isinstance(density, (int, float)) or not 0 <= density < 1:
+        raise ScenarioError(f"{source}: [world] density must be in [0, 1), got {density!r}")
+    obstacles = values.get("obstacles", "bernoulli")
+    if obstacles not in ("bernoulli", "exact"):
+        raise ScenarioError(
+            f"{source}: [world] obstacles must be 'bernoulli' or 'exact', got {obstacles!r}"
+        )
+    cells = {}
+    for key, default in (("start", (0, 0)), ("goal", (size - 1, size - 1))):
+        cell = _cell(source, f"[world] {key}", values[key]) if key in values else default
+        if not (0 <= cell[0] < size and 0 <= cell[1] < size):
+            raise ScenarioError(
+                f"{source}: [world] {key} {list(cell)} is outside the {size}x{size} map"
+            )
+        cells[key] = cell
+    if cells["start"] == cells["goal"]:
+        raise ScenarioError(f"{source}: [world] start and goal are the same cell")
+    return WorldSpec(size, float(density), obstacles, cells["start"], cells["goal"])
+
+
+def _dynamics(source: str, values: dict[str, Any]) -> Dynamics:
+    p = values.get("p_dyn", 0.06)
+    if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0 <= p <= 1:
+        raise ScenarioError(f"{source}: [dynamics] p_dyn must be in [0, 1], got {p!r}")
+    hood = values.get("neighbourhood", 8)
+    if hood not in (4, 8) or isinstance(hood, bool):
+        raise ScenarioError(f"{source}: [dynamics] neighbourhood must be 4 or 8, got {hood!r}")
+    for key in ("persistent", "goal_exempt"):
+        if key in values and not isinstance(values[key], bool):
+            raise ScenarioError(f"{source}: [dynamics] {key} must be true or false, got {values[key]!r}")
+    timing = values.get("timing", "before")
+    if timing not in ("before", "after"):
+        raise ScenarioError(
+            f"{source}: [dynamics] timing must be 'before' or 'after', got {timing!r}"
+        )
+    return Dynamics(float(p), hood, values.get("persistent", True),
+                    values.get("goal_exempt", True), timing)
+
+
+def _sweep(table: dict[str, Any], keys, cell_keys=()) -> dict[str, list]:
+    """Split a table into the values that are lists (a sweep) and the rest."""
+    out = {}
+    for key in keys:
+        if key not in table:
+            continue
+        v = table[key]
+        is_list = isinstance(v, list) and (key not in cell_keys or (v and isinstance(v[0], list)))
+        out[key] = v if is_list else [v]
+    return out
+
+
+def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
+    """Validate a scenario document (the parsed TOML) and expand its sweep."""
+    _check_keys(source, doc, "the top level", _TOP_KEYS)
+    world = doc.get("world", {})
+    dynamics = doc.get("dynamics", {})
+    for where, table, valid in (("[world]", world, _WORLD_KEYS), ("[dynamics]", dynamics, _DYNAMICS_KEYS)):
+        if not isinstance(table, dict):
+            raise ScenarioError(f"{source}: {where} must be a table")
+        _check_keys(source, table, where, valid)
+    name = doc.get("name", FilePath(source).stem)
+    if not isinstance(name, str) or not name:
+        raise ScenarioError(f"{source}: name must be a non-empty string, got {name!r}")
+    trials = doc.get("trials", 200)
+    if not _is_int(trials) or trials < 1:
+        raise ScenarioError(f"{source}: trials must be an integer >= 1, got {trials!r}")
+    seed = doc.get("seed", 0)
+    if not _is_int(seed) or seed < 0:
+        raise ScenarioError(f"{source}: seed must be an integer >= 0, got {seed!r}")
+
+    axes: list[tuple[str, str, list]] = []  # (table, key, values)
+    for key, values in _sweep(doc, ("t_max",)).items():
+        axes.append(("", key, values))
+    for key, values in _sweep(world, _WORLD_KEYS, ("start", "goal")).items():
+        axes.append(("world", key, values))
+    for key, values in _sweep(dynamics, _DYNAMICS_KEYS).items():
+        axes.append(("dynamics", key, values))
+    for table, key, values in axes:
+        if not values:
+            raise ScenarioError(f"{source}: {key} is an empty list; a sweep needs at least one value")
+    sweep_keys = tuple(key for _, key, values in axes if len(values) > 1)
+
+    points = []
+    for index, combo in enumerate(itertools.product(*(values for _, _, values in axes))):
+        chosen = {"": {}, "world": {}, "dynamics": {}}
+        for (table, key, _), value in zip(axes, combo):
+            chosen[table][key] = value
+        t_max = chosen[""].get("t_max", 300)
+        if not _is_int(t_max) or t_max < 1:
+            raise ScenarioError(f"{source}: t_max must be an integer >= 1, got {t_max!r}")
+        params = {key: value for (table, key, _), value in zip(axes, combo) if key in sweep_keys}
+        points.append(ScenarioPoint(index, params, _world(source, chosen["world"]),
+                                    _dynamics(source, chosen["dynamics"]), t_max))
+
+    entries = doc.get("planners")
+    if not isinstance(entries, list) or not entries:
+        raise ScenarioError(
+            f"{source}: planners must be a non-empty array of tables ([[planners]]), "
+            f"each with a name among {', '.join(planner_names())}"
+        )
+    planners, labels = [], set()
+    for i, entry in enumerate(entries):
+        where = f"planners[{i}]"
+        if not isinstance(entry, dict):
+            raise ScenarioError(f"{source}: {where} must be a table")
+        for key in entry:
+            if key not in PLANNER_KEYS:
+                raise _unknown(source, key, where, PLANNER_KEYS)
+        try:
+            entry = validate_planner_entry(entry)
+        except ValueError as exc:
+            raise ScenarioError(f"{source}: {where}: {exc}") from None
+        if entry["label"] in labels:
+            raise ScenarioError(
+                f"{source}: {where}: label {entry['label']!r} is used twice; give each entry its own label"
+            )
+        labels.add(entry["label"])
+        planners.append(entry)
+    return Scenario(name, str(doc.get("description", "")), trials, seed, planners, points,
+                    source, sweep_keys)
+
+
+def bundled_scenarios() -> dict[str, Any]:
+    """The scenario files that ship with the package, by name (file stem)."""
+    try:
+        folder = resources.files("srah_ompl.scenarios")  # an installed package
+    except ModuleNotFoundError:
+        folder = FilePath(__file__).resolve().parents[2] / "scenarios"  # a source checkout
+        if not folder.is_dir():
+            return {}
+    return {p.name[:-5]: p for p in folder.iterdir() if p.name.endswith(".toml")}
+
+
+def resolve_scenario_path(name_or_path: str):
+    """A scenario file path, or the name of a bundled scenario (e.g. ``paper-table1``)."""
+    path = FilePath(name_or_path)
+    if path.exists():
+        return path
+    bundled = bundled_scenarios()
+    if name_or_path in bundled:
+        return bundled[name_or_path]
+    near = difflib.get_close_matches(name_or_path, list(bundled), n=1)
+    hint = f"; did you mean {near[0]!r}?" if near else f"; bundled scenarios: {', '.join(sorted(bundled))}"
+    raise ScenarioError(f"{name_or_path}: no such scenario file{hint}")
+
+
+def load_scenario(name_or_path: str) -> Scenario:
+    """Read, validate and expand a scenario file (or a bundled scenario by name)."""
+    path = resolve_scenario_path(name_or_path)
+    try:
+        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{name_or_path}: not valid TOML: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{name_or_path}: cannot read: {exc}") from None
+    return parse_scenario(doc, str(name_or_path))
+
+
+def canonical(obj: Any) -> str:
+    """A stable JSON text of a spec, for comparing runs."""
+    return json.dumps(obj, sort_keys=True, default=list)
