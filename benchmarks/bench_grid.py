@@ -28,8 +28,9 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from grid import astar, dijkstra, phi, update_phi  # noqa: E402
-from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
 from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
+from srah_ompl.base.registry import PLANNERS  # noqa: E402
+from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
 
 
 def _in_map_path(name: str) -> Path:
@@ -37,7 +38,7 @@ def _in_map_path(name: str) -> Path:
     return next((p for p in map_candidates(name) if p.exists()), Path(name))
 
 
-SRAH_WEIGHT = 1.2
+SRAH_WEIGHT = PLANNERS["srah"].defaults["weight"]
 # The map is not shipped: it is looked up in the folders of SRAH_MAP_PATH, as scenarios do.
 DEFAULT_MAP = "movingai/Berlin_1_256.map"
 

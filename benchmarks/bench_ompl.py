@@ -39,10 +39,11 @@ from ompl import geometric as og  # noqa: E402
 from ompl import util as ou  # noqa: E402
 
 from srah_ompl import raster  # noqa: E402
-from srah_ompl.planners.ompl.objective import RiskField, RiskObjective, length_objective  # noqa: E402
-from srah_ompl.planners.ompl.planners import PLANNERS, OmplPlanner  # noqa: E402
-from srah_ompl.planners.ompl.space import RasterSpace  # noqa: E402
 from srah_ompl.base.planner import MapView  # noqa: E402
+from srah_ompl.planners.ompl.objective import RiskField, RiskObjective, length_objective  # noqa: E402
+from srah_ompl.base.registry import PLANNERS as REGISTRY  # noqa: E402
+from srah_ompl.planners.ompl.planners import OmplPlanner  # noqa: E402
+from srah_ompl.planners.ompl.space import RasterSpace  # noqa: E402
 
 N = 15
 RHO = 0.2
@@ -299,7 +300,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--maps", type=int, default=40, help="solvable paper maps in the ladder (40)")
     ap.add_argument("--objective", default="risk", choices=["risk", "length"])
-    ap.add_argument("--planners", default=",".join(PLANNERS))
+    ap.add_argument("--planners", default=",".join(n for n, s in REGISTRY.items() if s.continuous))
     ap.add_argument("--iterations", type=int, default=2000, help="RRT* iterations in (a)")
     ap.add_argument("--skip-ladder", action="store_true")
     ap.add_argument("--json", metavar="FILE", help="also write the results as JSON")

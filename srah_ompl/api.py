@@ -9,15 +9,14 @@ from typing import Any
 import numpy as np
 
 import grid
+from srah_ompl.base.geometry import cell_centre
 from srah_ompl.base.planner import MapView
-from srah_ompl.worlds.world import World, cell_centre
+from srah_ompl.base.raster import path_cost, path_length
+from srah_ompl.base.registry import is_continuous, make_planner, objective_of, resolve
+from srah_ompl.planners.grid_planner import warm_up
+from srah_ompl.worlds.world import World
 
-__all__ = ["PlanResult", "plan", "GRID_OBJECTIVE"]
-
-#: The objective a grid planner optimises, for reporting a path's cost J.
-GRID_OBJECTIVE = {"bfs": "length", "astar": "length", "dijkstra": "length", "greedy": "length",
-                  "greedy-walk": "length", "astar-risk": "risk", "srah": "risk",
-                  "dstar-lite": "length", "dstar-lite-srah": "risk"}
+__all__ = ["PlanResult", "plan", "measure"]
 
 
 @dataclass(frozen=True)
@@ -45,8 +44,6 @@ class PlanResult:
 
 def measure(blocked: np.ndarray, points: np.ndarray, risk_weight: float = 1.0) -> tuple[float, float, float]:
     """(risk cost J, length, risk = integral of phi) of a polyline on a map."""
-    from srah_ompl.base.raster import path_cost, path_length
-
     phi = grid.phi(blocked)
     risk = path_cost(phi, points)
     length = path_length(points)
@@ -75,33 +72,30 @@ def plan(
 
     Examples
     --------
-    >>> from srah_ompl.worlds.world import random_world
     >>> r = plan(random_world(15, 0.0, 1), planner="astar")
     >>> r.length, r.cost, r.risk
     (28.0, 28.0, 0.0)
     """
-    from srah_ompl.base.registry import make_planner, validate_planner_entry
-
     start = world.start if start is None else tuple(start)
     goal = world.goal if goal is None else tuple(goal)
     World(world.blocked, start, goal)  # validates the endpoints
     entry: dict[str, Any] = {"name": planner, **params}
-    if planner not in GRID_OBJECTIVE:
+    continuous = is_continuous(planner)
+    if continuous:
         entry.update(objective=objective or "risk", risk_weight=risk_weight)
         if budget:
             entry["budget"] = budget
-    entry = validate_planner_entry(entry)
+    elif budget is not None:
+        raise ValueError(f"budget applies to OMPL planners only, not to {planner!r}")
     impl = make_planner(entry)
-    if planner in GRID_OBJECTIVE:
-        from srah_ompl.planners.grid_planner import warm_up
-
+    if not continuous:
         warm_up()
     impl.reset(world.blocked.copy(), seed)
     view = MapView(blocked=world.blocked.copy())
     t0 = time.perf_counter()
     path = impl.plan(view, cell_centre(start), goal)
     ms = (time.perf_counter() - t0) * 1000.0
-    kind = objective or GRID_OBJECTIVE.get(planner, "risk")
+    kind = objective or objective_of(resolve(entry))
     if path is None:
         return PlanResult(None, float("inf"), float("inf"), float("inf"), ms, kind)
     points = (np.asarray(path.points, dtype=float) if path.points is not None

@@ -7,11 +7,29 @@ import json
 import os
 import sys
 from concurrent.futures.process import BrokenProcessPool
-from pathlib import Path as FilePath
+from dataclasses import replace
+from pathlib import Path
 
-from srah_ompl.progress import Progress
+from srah_ompl.analysis.paper import (
+    CONTINUOUS_SCENARIOS,
+    PAPER_SCENARIOS,
+    QUICK_TRIALS,
+)
+from srah_ompl.analysis.report import write_report
+from srah_ompl.analysis.summary import summarise_scenario
+from srah_ompl.analysis.tables import format_params, planner_table
+from srah_ompl.api import plan
+from srah_ompl.base.registry import is_continuous, validate_planner_entry
+from srah_ompl.experiments.ompl_log import export_ompl
+from srah_ompl.experiments.runner import run_scenario
+from srah_ompl.experiments.scen import JSON_KEYS as SCEN_JSON_KEYS
+from srah_ompl.experiments.scen import run_scen, write_per_problem
 from srah_ompl.experiments.scenario import ScenarioError, load_scenario
 from srah_ompl.experiments.store import ResultStore
+from srah_ompl.progress import Progress
+from srah_ompl.worlds.map_files import MapError, load_map
+from srah_ompl.worlds.map_world import random_endpoints
+from srah_ompl.worlds.world import World, random_world
 
 __all__ = ["main"]
 
@@ -90,9 +108,20 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("--point", type=int, default=0, help="sweep point (default 0)")
     show.add_argument("--out", metavar="OUT.png", help="frames image (default: DIR/figures/trial-...png)")
 
-    from srah_ompl.experiments.scen import add_scen_arguments
 
-    add_scen_arguments(sub.add_parser("scen", help="run the problems of a Moving AI .scen file"))
+    scen = sub.add_parser("scen", help="run the problems of a Moving AI .scen file")
+    scen.add_argument("scen", metavar="FILE.scen", help="a Moving AI .scen file (version 1)")
+    scen.add_argument("--map", metavar="FILE.map",
+                      help="the map (default: the one the .scen names, beside it)")
+    scen.add_argument("--planner", default="astar", help="any planner name (default astar)")
+    scen.add_argument("--connectivity", type=int, choices=(4, 8), default=8,
+                      help="grid planners' moves (default 8, the benchmark's)")
+    scen.add_argument("--budget", metavar="N|Ts",
+                      help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
+    scen.add_argument("--limit", type=_positive_int, metavar="N", help="a seeded sample of N problems")
+    scen.add_argument("--seed", type=int, default=0, help="the sample's and OMPL's seed (default 0)")
+    scen.add_argument("--per-problem", metavar="FILE.csv", help="write one row per problem")
+    scen.add_argument("--json", action="store_true", help=f"print {', '.join(SCEN_JSON_KEYS)} as JSON")
 
     report = sub.add_parser("report", help="render REPRODUCTION.md again from a results folder")
     report.add_argument("dir", help="a folder holding results.sqlite")
@@ -114,9 +143,7 @@ def _progress_callback(label: str, quiet: bool):
     return update, close
 
 
-def _run_one(scenario, out_dir: FilePath, args, quiet: bool) -> None:
-    from srah_ompl.experiments.runner import run_scenario
-
+def _run_one(scenario, out_dir: Path, args, quiet: bool) -> None:
     update, close = _progress_callback(scenario.name, quiet)
     with ResultStore(out_dir / "results.sqlite") as store:
         try:
@@ -128,10 +155,6 @@ def _run_one(scenario, out_dir: FilePath, args, quiet: bool) -> None:
 
 def _with_budget(scenario, budget: str):
     """The scenario with every OMPL planner's budget replaced."""
-    from dataclasses import replace
-
-    from srah_ompl.base.registry import is_continuous, validate_planner_entry
-
     planners = []
     for entry in scenario.planners:
         if is_continuous(entry["name"]):
@@ -144,15 +167,12 @@ def _with_budget(scenario, budget: str):
 
 
 def _cmd_run(args) -> int:
-    from srah_ompl.analysis.summary import summarise_scenario
-    from srah_ompl.analysis.tables import format_params, planner_table
-
     scenario = load_scenario(args.scenario)
     if args.trials:
         scenario = scenario.with_trials(args.trials)
     if args.budget:
         scenario = _with_budget(scenario, args.budget)
-    out_dir = FilePath(args.out or os.path.join("results", scenario.name))
+    out_dir = Path(args.out or os.path.join("results", scenario.name))
     _run_one(scenario, out_dir, args, args.quiet or args.json)
     with ResultStore(out_dir / "results.sqlite") as store:
         summaries = summarise_scenario(store, scenario.name, trials=scenario.trials)
@@ -171,10 +191,7 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from srah_ompl.analysis.paper import CONTINUOUS_SCENARIOS, PAPER_SCENARIOS, QUICK_TRIALS
-    from srah_ompl.analysis.report import write_report
-
-    out_dir = FilePath(args.out)
+    out_dir = Path(args.out)
     names = PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
     for name in names:
         scenario = load_scenario(name)
@@ -183,7 +200,9 @@ def _cmd_reproduce(args) -> int:
         _run_one(scenario, out_dir, args, args.quiet)
     with ResultStore(out_dir / "results.sqlite") as store:
         store.set_meta("quick", "1" if args.quick else "0")
-    from srah_ompl.analysis.figures.commands import figures_command
+    from srah_ompl.analysis.figures.commands import (
+        figures_command,  # matplotlib loads only for drawing
+    )
 
     figures_command(out_dir)
     path = write_report(out_dir, quick=args.quick)
@@ -192,9 +211,7 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_report(args) -> int:
-    from srah_ompl.analysis.report import write_report
-
-    db = FilePath(args.dir) / "results.sqlite"
+    db = Path(args.dir) / "results.sqlite"
     if not db.is_file():
         raise UsageError(f"{args.dir}: no results.sqlite in this folder")
     with ResultStore(db) as store:
@@ -212,8 +229,6 @@ def _pair(text: str, what: str) -> tuple[int, int]:
 
 
 def _world_from_args(args):
-    from srah_ompl.worlds.world import World, random_world
-
     if args.random:
         try:
             n, rho, seed = args.random.split(",")
@@ -222,8 +237,6 @@ def _world_from_args(args):
             raise UsageError(f"--random must be N,RHO,SEED (e.g. 15,0.2,7): {exc}") from None
         blocked = base.blocked
     else:
-        from srah_ompl.worlds.map_files import MapError, load_map
-
         try:
             blocked = load_map(args.map)
         except MapError as exc:
@@ -231,7 +244,6 @@ def _world_from_args(args):
     if args.random_endpoints:
         if args.start or args.goal:
             raise UsageError("--random-endpoints draws start and goal; give neither --start nor --goal")
-        from srah_ompl.worlds.map_world import random_endpoints
 
         try:
             start, goal = random_endpoints(blocked, args.seed)
@@ -253,8 +265,6 @@ def _world_from_args(args):
 
 
 def _cmd_plan(args) -> int:
-    from srah_ompl.api import plan
-
     world = _world_from_args(args)
     try:
         result = plan(world, planner=args.planner, objective=args.objective,
@@ -262,7 +272,9 @@ def _cmd_plan(args) -> int:
     except ValueError as exc:
         raise UsageError(f"--planner {args.planner}: {exc}") from None
     if args.plot:
-        from srah_ompl.analysis.figures.plan_plot import plot_plan
+        from srah_ompl.analysis.figures.plan_plot import (
+            plot_plan,  # matplotlib loads only for drawing
+        )
 
         plot_plan(world, result, args.plot, title=f"{args.planner} ({result.objective})")
     if args.json:
@@ -278,8 +290,6 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_export_ompl(args) -> int:
-    from srah_ompl.experiments.ompl_log import export_ompl
-
     try:
         paths = export_ompl(args.dir, args.out, scenario=args.scenario)
     except ValueError as exc:
@@ -292,18 +302,22 @@ def _cmd_export_ompl(args) -> int:
 
 
 def _cmd_figures(args) -> int:
-    from srah_ompl.analysis.figures.commands import figures_command
+    from srah_ompl.analysis.figures.commands import (
+        figures_command,  # matplotlib loads only for drawing
+    )
 
     try:
         paths = figures_command(args.dir, gif=not args.no_gif)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    print(f"wrote {len(paths)} files to {FilePath(args.dir) / 'figures'}")
+    print(f"wrote {len(paths)} files to {Path(args.dir) / 'figures'}")
     return 0
 
 
 def _cmd_show_trial(args) -> int:
-    from srah_ompl.analysis.figures.commands import show_trial_command
+    from srah_ompl.analysis.figures.commands import (
+        show_trial_command,  # matplotlib loads only for drawing
+    )
 
     try:
         paths = show_trial_command(args.dir, args.planner, args.trial, gif=args.gif,
@@ -315,10 +329,39 @@ def _cmd_show_trial(args) -> int:
     return 0
 
 
-def _cmd_scen(args) -> int:
-    from srah_ompl.experiments.scen import run_scen_args
+def _fmt(v, spec: str) -> str:
+    return "-" if v is None else format(v, spec)
 
-    return run_scen_args(args)
+
+def _cmd_scen(args) -> int:
+    try:
+        report = run_scen(args.scen, args.map, args.planner, args.connectivity, args.limit,
+                          args.seed, budget=args.budget)
+    except (MapError, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+    if args.per_problem:
+        write_per_problem(report, args.per_problem)
+    if args.json:
+        print(json.dumps({k: report[k] for k in SCEN_JSON_KEYS}))
+        return 0
+    print(f"{report['scen']}: {report['planner']}, {report['connectivity']}-connected")
+    print(f"  solved {report['solved']} / {report['n']}, matching the optimum to the printed "
+          f"precision: {report['within_tolerance']}")
+    if not report["optima_comparable"]:
+        print("  the file's optimal lengths are for 8-connected moves: no error against them "
+              "is reported for --connectivity 4")
+    if report["max_abs_error"] is not None:
+        print(f"  max |cost - optimal| {report['max_abs_error']:.3g}")
+    if report["mean_ratio"] is not None:
+        print(f"  mean length / optimal {report['mean_ratio']:.4f}")
+    if report["risk_reduction"] is not None:
+        print(f"  risk exposure {report['risk_exposure']:.1f} vs A* {report['astar_risk_exposure']:.1f}"
+              f" ({100 * report['risk_reduction']:.1f}% less)")
+    print(f"  time per query: median {_fmt(report['median_ms'], '.3f')} ms, "
+          f"p95 {_fmt(report['p95_ms'], '.3f')} ms")
+    if args.per_problem:
+        print(f"  per problem: {args.per_problem}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:

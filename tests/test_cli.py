@@ -5,8 +5,8 @@ import subprocess
 import sys
 
 import pytest
-
 from conftest import run_isolated
+
 from srah_ompl.cli import main
 
 PLANNER_KEYS = {"n", "successes", "success_rate", "ci_low", "ci_high", "steps_mean",

@@ -12,10 +12,10 @@ from hypothesis import strategies as st
 import grid
 from grid.dstar_lite import DStarLite
 from grid.inflation_cost import inflation_phi
+from srah_ompl.base.planner import MapView
 from srah_ompl.planners.dstar_planner import DStarLitePlanner
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.sim.engine import run_trial
-from srah_ompl.base.planner import MapView
 from srah_ompl.worlds.world import random_world
 
 SQRT2 = math.sqrt(2.0)
@@ -294,5 +294,5 @@ def test_planner_reset_starts_a_new_search():
     fresh = p.plan(MapView(b.copy()), (0.5, 0.5), (4, 4))
     ref = grid.dijkstra(b, (0, 0), (4, 4), phi=grid.phi(b), connectivity=8)
     assert fresh.cost == pytest.approx(ref.cost)
-    with pytest.raises(ValueError, match="unknown D\\* Lite planner"):
+    with pytest.raises(ValueError, match="unknown planner name"):
         DStarLitePlanner("dstar")

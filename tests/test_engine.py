@@ -2,15 +2,16 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from conftest import path_exists
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import grid
-from conftest import path_exists
+from srah_ompl.base.planner import PlannedPath, Planner
+from srah_ompl.base.registry import make_planner, validate_planner_entry
 from srah_ompl.sim.dynamics import Dynamics, spawn_events
 from srah_ompl.sim.engine import run_trial
 from srah_ompl.sim.events import event_u
-from srah_ompl.base.planner import MapView, Path, Planner
-from srah_ompl.base.registry import make_planner, validate_planner_entry
 from srah_ompl.worlds.world import World, random_world
 
 
@@ -28,7 +29,7 @@ class Replay(Planner):
         self.cells = np.asarray(cells)
 
     def plan(self, view, start, goal):
-        return Path(cells=self.cells)
+        return PlannedPath(cells=self.cells)
 
 
 @settings(max_examples=60, deadline=None)
@@ -143,7 +144,7 @@ class Polyline(Planner):
         self.points = np.asarray(points, dtype=float)
 
     def plan(self, view, start, goal):
-        return Path(points=self.points)
+        return PlannedPath(points=self.points)
 
 
 @settings(max_examples=30, deadline=None)

@@ -1,7 +1,8 @@
 """The event field is a pure, uniform, counter-based function."""
 
 import numpy as np
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from srah_ompl.sim.events import cell_u, event_u, step_key
 

@@ -9,9 +9,21 @@ from PIL import Image
 
 import grid
 from srah_ompl.analysis.figures import (
-    CAPTIONS, comparison_figure, continuous_map_figure, density_figure, draw_all,
-    example_map_figure, example_seed, figures_markdown, overhead_figure, paired_figure,
-    save_figure, sensitivity_figure, show_trial, steps_figure, success_figure,
+    CAPTIONS,
+    comparison_figure,
+    continuous_map_figure,
+    density_figure,
+    draw_all,
+    example_map_figure,
+    example_seed,
+    figures_markdown,
+    overhead_figure,
+    paired_figure,
+    save_figure,
+    sensitivity_figure,
+    show_trial,
+    steps_figure,
+    success_figure,
     trial_strip_figure,
 )
 from srah_ompl.analysis.figures.commands import figures_command, show_trial_command
@@ -19,9 +31,9 @@ from srah_ompl.analysis.figures.maps import example_paths
 from srah_ompl.analysis.figures.replay import load_trial
 from srah_ompl.analysis.figures.style import OKABE_ITO, PLANNER_COLOURS, planner_colour
 from srah_ompl.analysis.paper import TABLE1
+from srah_ompl.analysis.stats import bootstrap_mean_ci, mcnemar_exact, wilson_interval
 from srah_ompl.experiments.runner import run_scenario
 from srah_ompl.experiments.scenario import parse_scenario
-from srah_ompl.analysis.stats import bootstrap_mean_ci, mcnemar_exact, wilson_interval
 from srah_ompl.experiments.store import ResultStore
 from srah_ompl.worlds.world import random_world
 

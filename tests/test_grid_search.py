@@ -12,8 +12,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import grid.search
-from grid import _kernels
-from grid import Plan, astar, bfs, dijkstra, greedy_best_first, greedy_walk, phi
+from grid import (
+    Plan,
+    _kernels,
+    astar,
+    bfs,
+    dijkstra,
+    greedy_best_first,
+    greedy_walk,
+    phi,
+)
 
 SETTINGS = settings(max_examples=150, deadline=None, database=None)
 

@@ -11,8 +11,13 @@ from hypothesis import strategies as st
 from scipy.ndimage import distance_transform_edt
 
 from grid.inflation_cost import (
-    INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, InflationParams, inflation_costmap,
-    inflation_phi, nearest_obstacle_distance, update_inflation_phi,
+    INSCRIBED_INFLATED_OBSTACLE,
+    LETHAL_OBSTACLE,
+    InflationParams,
+    inflation_costmap,
+    inflation_phi,
+    nearest_obstacle_distance,
+    update_inflation_phi,
 )
 from srah_ompl.base.risk import RiskModel
 

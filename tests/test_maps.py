@@ -12,12 +12,20 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import grid
+from srah_ompl.cli import main as srah
+from srah_ompl.experiments.scen import run_scen
 from srah_ompl.worlds.map_files import (
-    MapError, OccupancyMap, cell_to_movingai, load_map, load_movingai_map, load_ros_map,
-    load_scen, movingai_to_cell, read_pgm,
+    MapError,
+    OccupancyMap,
+    cell_to_movingai,
+    load_map,
+    load_movingai_map,
+    load_ros_map,
+    load_scen,
+    movingai_to_cell,
+    read_pgm,
 )
 from srah_ompl.worlds.map_world import map_world, random_endpoints
-from srah_ompl.experiments.scen import run_scen, scen_command
 from srah_ompl.worlds.world import maze
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "maps"
@@ -89,7 +97,7 @@ def test_run_scen_risk_planner_and_sample():
 
 @needs_shared
 def test_scen_command_json(capsys):
-    assert scen_command([str(MOVINGAI / "arena.map.scen"), "--planner", "dstar-lite",
+    assert srah(["scen", str(MOVINGAI / "arena.map.scen"), "--planner", "dstar-lite",
                          "--limit", "20", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert set(doc) == {"n", "solved", "max_abs_error", "mean_ratio", "median_ms", "p95_ms"}
@@ -97,12 +105,12 @@ def test_scen_command_json(capsys):
 
 
 def test_scen_command_errors_exit_2(tmp_path, capsys):
-    assert scen_command([str(tmp_path / "none.scen")]) == 2
+    assert srah(["scen", str(tmp_path / "none.scen")]) == 2
     assert "none.scen: cannot read" in capsys.readouterr().err
     (tmp_path / "a.scen").write_text("version 1\n0\tmissing.map\t3\t3\t0\t0\t1\t1\t1.41421356\n")
-    assert scen_command([str(tmp_path / "a.scen")]) == 2
+    assert srah(["scen", str(tmp_path / "a.scen")]) == 2
     assert "missing.map: cannot read" in capsys.readouterr().err
-    assert scen_command([str(tmp_path / "a.scen"), "--planner", "nope"]) == 2
+    assert srah(["scen", str(tmp_path / "a.scen"), "--planner", "nope"]) == 2
     assert "unknown planner" in capsys.readouterr().err
 
 
@@ -135,7 +143,10 @@ def test_four_connected_on_a_map_with_only_orthogonal_moves(tmp_path):
     (tmp_path / "maze.scen").write_text("\n".join(lines) + "\n")
     for connectivity in (4, 8):
         r = run_scen(tmp_path / "maze.scen", connectivity=connectivity)
-        assert r["n"] == r["solved"] == 30 and r["max_abs_error"] == 0.0
+        assert r["n"] == r["solved"] == r["within_tolerance"] == 30
+        # The file's optima are 8-connected: no error against them is claimed for 4 moves.
+        assert r["max_abs_error"] == (0.0 if connectivity == 8 else None)
+        assert r["optima_comparable"] == (connectivity == 8)
 
 
 def test_terrain_characters_and_swamp(tmp_path):

@@ -15,7 +15,12 @@ from ompl import util as ou
 from grid.phi import phi
 from srah_ompl.base import raster
 from srah_ompl.base.footprint import inflate
-from srah_ompl.planners.ompl.objective import RiskField, RiskObjective, length_objective, make_objective
+from srah_ompl.planners.ompl.objective import (
+    RiskField,
+    RiskObjective,
+    length_objective,
+    make_objective,
+)
 from srah_ompl.planners.ompl.space import RasterSpace
 
 ou.setLogLevel(ou.LOG_NONE)

@@ -10,11 +10,10 @@ import math
 import subprocess
 
 import pytest
+from conftest import run_isolated
 from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
-
-from conftest import run_isolated
 
 ou.setLogLevel(ou.LOG_NONE)
 

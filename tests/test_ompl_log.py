@@ -5,8 +5,8 @@ import subprocess
 import sys
 
 import pytest
-
 from conftest import small_scenario
+
 from srah_ompl.cli import main
 from srah_ompl.experiments.ompl_log import export_ompl
 from srah_ompl.experiments.runner import run_scenario

@@ -6,17 +6,22 @@ import math
 
 import numpy as np
 import pytest
+from conftest import run_isolated
 from ompl import base as ob
 
-from conftest import run_isolated
 from grid.phi import phi
 from srah_ompl.base import raster
 from srah_ompl.base.footprint import inflate
-from srah_ompl.planners.ompl.objective import RiskField, make_objective
-from srah_ompl.planners.ompl.planners import PLANNERS, Budget, OmplPlanner, derive_seed, new_planner, plan_points
-from srah_ompl.planners.ompl.space import RasterSpace
 from srah_ompl.base.planner import MapView
+from srah_ompl.planners.ompl.objective import RiskField, make_objective
+from srah_ompl.base.budget import Budget
+from srah_ompl.base.registry import PLANNERS as REGISTRY
+from srah_ompl.planners.ompl.planners import OmplPlanner, new_planner, plan_points
+from srah_ompl.planners.ompl.query import derive_seed
 from srah_ompl.planners.ompl.roadmap import Roadmap
+
+PLANNERS = [name for name, s in REGISTRY.items() if s.continuous]
+from srah_ompl.planners.ompl.space import RasterSpace
 
 #: Small budgets: the tests check correctness, not quality.
 BUDGETS = {"rrtstar": 400, "informed_rrtstar": 400, "bitstar": 1000, "fmt": 600, "prmstar": 600,

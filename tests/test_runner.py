@@ -3,8 +3,8 @@
 import concurrent.futures as cf
 
 import pytest
-
 from conftest import small_scenario
+
 from srah_ompl.experiments.runner import run_scenario
 from srah_ompl.experiments.scenario import ScenarioError
 from srah_ompl.experiments.store import ResultStore

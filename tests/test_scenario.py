@@ -1,9 +1,14 @@
 """Scenario files: validation with clear errors, sweeps, the bundled paper scenarios."""
 
 import pytest
-
 from conftest import small_scenario
-from srah_ompl.experiments.scenario import ScenarioError, bundled_scenarios, load_scenario, parse_scenario
+
+from srah_ompl.experiments.scenario import (
+    ScenarioError,
+    bundled_scenarios,
+    load_scenario,
+    parse_scenario,
+)
 
 
 def test_bundled_paper_scenarios_parse_with_the_papers_settings():
@@ -50,7 +55,7 @@ def test_start_and_goal_pairs_are_values_not_sweeps():
     ({"planners": []}, "planners must be a non-empty array"),
     ({"planners": [{"name": "sarh"}]}, "unknown planner name 'sarh'; did you mean 'srah'?"),
     ({"planners": [{"name": "srah", "wieght": 2}]}, "did you mean 'weight'?"),
-    ({"planners": [{"name": "srah", "weight": -1}]}, "weight must be a number >= 0"),
+    ({"planners": [{"name": "srah", "weight": -1}]}, "weight must be a finite number >= 0"),
     ({"planners": [{"name": "bfs"}, {"name": "bfs"}]}, "label 'bfs' is used twice"),
     ({"planners": [{"name": "srah", "phi_thresholds": [3, 2], "phi_values": [1, 2]}]},
      "strictly increasing"),

@@ -5,16 +5,16 @@ from __future__ import annotations
 import datetime
 import os
 import platform
-from pathlib import Path as FilePath
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from srah_ompl.analysis.paper import TABLE1, TABLE1_NAMES, TABLE1_SETUP
 from srah_ompl.analysis.stats import bootstrap_mean_ci
+from srah_ompl.analysis.summary import oriented_pair, path_quality, summarise_scenario
+from srah_ompl.analysis.tables import format_params, planner_table
 from srah_ompl.experiments.store import ResultStore
-from srah_ompl.analysis.summary import oriented_pair, summarise_scenario
-from srah_ompl.analysis.tables import format_params
 
 __all__ = ["write_report", "render_report", "claims", "machine_description"]
 
@@ -203,7 +203,7 @@ def _density_claims(points: list[dict[str, Any]]) -> list[dict[str, str]]:
                      if label in p["planners"]]
             if len(rates) < 2:
                 continue
-            (d0, first), (d1, last) = rates[0], rates[-1]
+            (_, first), (_, last) = rates[0], rates[-1]
             degrades = first["ci_low"] > last["ci_high"]
             out.append({
                 "claim": f"Greedy is moderate at low density and degrades as density rises "
@@ -232,9 +232,6 @@ def _point_table(points: list[dict[str, Any]], keys: list[str]) -> str:
 
 
 def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[str]:
-    from srah_ompl.analysis.summary import path_quality
-    from srah_ompl.analysis.tables import planner_table
-
     parts = []
     if s["params"]:
         parts += [f"*{format_params(s['params'])}*", ""]
@@ -264,7 +261,7 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
 
 
 def render_report(store: ResultStore, *, quick: bool = False, trials_note: str = "",
-                  out_dir: str | FilePath | None = None) -> str:
+                  out_dir: str | Path | None = None) -> str:
     """The Markdown text of REPRODUCTION.md from a results database."""
     names = store.scenario_names()
     summaries = {name: summarise_scenario(store, name) for name in names}
@@ -315,10 +312,12 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
         parts += ["", f"## Scenario `{name}`", "", store.scenario_info(name)["description"], ""]
         for s in summaries[name]:
             parts += _scenario_section(store, name, s)
-    figs = sorted((FilePath(out_dir) / "figures").glob("fig*.*")) if out_dir else []
+    figs = sorted((Path(out_dir) / "figures").glob("fig*.*")) if out_dir else []
     parts += ["", "## Figures", ""]
     if figs:
-        from srah_ompl.analysis.figures import figures_markdown
+        from srah_ompl.analysis.figures import (
+            figures_markdown,  # matplotlib: only when drawn
+        )
 
         parts.append(figures_markdown(figs, relative_to=out_dir))
     else:
@@ -326,9 +325,9 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
     return "\n".join(parts) + "\n"
 
 
-def write_report(out_dir: str | FilePath, *, quick: bool = False, trials_note: str = "") -> FilePath:
+def write_report(out_dir: str | Path, *, quick: bool = False, trials_note: str = "") -> Path:
     """Render DIR/REPRODUCTION.md from DIR/results.sqlite; return its path."""
-    out_dir = FilePath(out_dir)
+    out_dir = Path(out_dir)
     with ResultStore(out_dir / "results.sqlite") as store:
         text = render_report(store, quick=quick, trials_note=trials_note, out_dir=out_dir)
     path = out_dir / "REPRODUCTION.md"

@@ -8,7 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from srah_ompl.analysis.stats import bootstrap_mean_ci, mcnemar_exact, mean_std, paired_counts, wilson_interval
+from srah_ompl.analysis.stats import (
+    bootstrap_mean_ci,
+    mcnemar_exact,
+    mean_std,
+    paired_counts,
+    wilson_interval,
+)
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["summarise_planner", "summarise_point", "summarise_scenario", "oriented_pair",

@@ -8,9 +8,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["MapView", "Path", "Planner"]
+from srah_ompl.base.geometry import Cell
 
-Cell = tuple[int, int]
+__all__ = ["MapView", "PlannedPath", "Planner"]
 
 
 @dataclass
@@ -33,7 +33,7 @@ class MapView:
 
 
 @dataclass(frozen=True)
-class Path:
+class PlannedPath:
     """A plan: grid cells (one move per timestep) or continuous waypoints (1.0 arc per step).
 
     Exactly one of ``cells`` ((k, 2) int rows of (row, col)) and ``points`` ((k, 2) float
@@ -48,7 +48,7 @@ class Path:
 
     def __post_init__(self) -> None:
         if (self.cells is None) == (self.points is None):
-            raise ValueError("a Path has exactly one of cells and points")
+            raise ValueError("a PlannedPath has exactly one of cells and points")
 
     @property
     def is_continuous(self) -> bool:
@@ -71,7 +71,7 @@ class Planner(abc.ABC):
         """Prepare for a new trial on the static map ``blocked`` with the trial's ``seed``."""
 
     @abc.abstractmethod
-    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> Path | None:
+    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> PlannedPath | None:
         """Return a path from the point ``start`` (x, y) to the cell ``goal``, or None.
 
         Grid planners start from the cell containing ``start``

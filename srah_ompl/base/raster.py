@@ -59,8 +59,9 @@ from fractions import Fraction
 import numba
 import numpy as np
 
+from srah_ompl.base.geometry import cell_of
+
 __all__ = [
-    "cell_of",
     "flatten",
     "traverse",
     "segment_vertices",
@@ -72,6 +73,7 @@ __all__ = [
     "motion_cost_entry",
     "motion_costs",
     "motions_valid",
+    "valid_exact",
     "segment_valid",
     "segment_cost",
     "path_valid",
@@ -82,21 +84,6 @@ __all__ = [
 
 #: Crossing parameters closer than this are ordered exactly (rational arithmetic).
 _TIE_EPS = 1e-12
-
-
-def cell_of(x: float, y: float, width: int, height: int) -> tuple[int, int]:
-    """The cell (row, col) that holds the point (x, y) of [0, W] x [0, H].
-
-    Points on the top/right boundary belong to the last row/column. The point must lie in
-    the map (not checked).
-    """
-    c = int(x)
-    r = int(y)
-    if c >= width:
-        c = width - 1
-    if r >= height:
-        r = height - 1
-    return r, c
 
 
 def flatten(grid: np.ndarray) -> list:
@@ -386,7 +373,7 @@ def _valid_code(x0, y0, x1, y1, blocked, width, height):
     return 1
 
 
-def _valid_exact(x0, y0, x1, y1, blocked, width, height) -> bool:
+def valid_exact(x0, y0, x1, y1, blocked, width, height) -> bool:
     """Motion validity by the exact walk (:func:`_walk`) on a flat raster."""
     for item in _walk(x0, y0, x1, y1, width, height):
         if item[0] == "cell":
@@ -410,7 +397,7 @@ def motion_valid(
     """
     code = _valid_code(x0, y0, x1, y1, blocked, width, height)
     if code == 2:
-        return _valid_exact(x0, y0, x1, y1, blocked, width, height)
+        return valid_exact(x0, y0, x1, y1, blocked, width, height)
     return code == 1
 
 
@@ -596,7 +583,7 @@ def motion_valid_compiled(
     """:func:`motion_valid` compiled; ``blocked`` must be a flat uint8 (or bool) numpy array."""
     code = _valid_code_compiled(x0, y0, x1, y1, blocked, width, height)
     if code == 2:
-        return _valid_exact(x0, y0, x1, y1, blocked, width, height)
+        return valid_exact(x0, y0, x1, y1, blocked, width, height)
     return code == 1
 
 
@@ -643,5 +630,5 @@ def motions_valid(a: np.ndarray, b: np.ndarray, blocked: np.ndarray, width: int,
     codes = _batch_codes(a, b, flat, int(width), int(height))
     out = codes == 1
     for i in np.nonzero(codes == 2)[0]:
-        out[i] = _valid_exact(a[i, 0], a[i, 1], b[i, 0], b[i, 1], flat, width, height)
+        out[i] = valid_exact(a[i, 0], a[i, 1], b[i, 0], b[i, 1], flat, width, height)
     return out

@@ -1,151 +1,325 @@
-"""Planner names and per-entry parameters: one registry for scenarios, the CLI and outputs."""
+"""The planner registry: every planner name, its class, defaults, objective and parameters.
+
+One table (:data:`PLANNERS`) says, for each name a scenario, the command line or the API may
+use: which class implements it (by import path, so that OMPL is imported only when an OMPL
+planner is built), the fixed settings that make it that planner (SRAH is A* with w = 1.2 on
+the cost 1 + phi), the defaults a user may override, the objective it minimises and whether
+it finds the least-cost path under that objective. Each family of planners accepts one set of
+keys, and each key has one check (:data:`PARAMS`); :func:`resolve` applies both, so a
+planner's parameters are checked in one place whoever builds it.
+
+Examples
+--------
+>>> resolve({"name": "srah"})["weight"]
+1.2
+>>> resolve({"name": "rrtstar", "objective": "length"})["label"]
+'rrtstar-length'
+>>> resolve({"name": "srah", "weight": -1})
+Traceback (most recent call last):
+...
+ValueError: weight must be a finite number >= 0, got -1
+"""
 
 from __future__ import annotations
 
 import difflib
+import importlib
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
-from srah_ompl.planners.dstar_planner import DSTAR_PLANNERS, DStarLitePlanner
-from srah_ompl.planners.grid_planner import GRID_PLANNERS, RISK_MODELS, GridPlanner
-from srah_ompl.base.planner import Planner
+import grid
+from grid.inflation_cost import InflationParams
+from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
+from srah_ompl.base.budget import Budget
+from srah_ompl.base.risk import RISK_MODEL_NAMES
 
-__all__ = ["PLANNER_KEYS", "planner_names", "validate_planner_entry", "make_planner",
-           "is_continuous"]
+__all__ = [
+    "PlannerSpec",
+    "PLANNERS",
+    "PARAMS",
+    "FAMILY_KEYS",
+    "planner_names",
+    "spec",
+    "is_continuous",
+    "objective_of",
+    "resolve",
+    "validate_planner_entry",
+    "make_planner",
+]
 
-_NAV2_KEYS = ("inscribed_radius", "inflation_radius", "cost_scaling_factor")
-_GRID_KEYS = ("weight", "connectivity", "replans", "risk", "phi_thresholds", "phi_values",
-              "outside_blocked") + _NAV2_KEYS
-_DSTAR_KEYS = ("connectivity", "risk", "phi_thresholds", "phi_values", "outside_blocked") + _NAV2_KEYS
-_OMPL_KEYS = ("objective", "budget", "risk_weight", "simplify", "goal_threshold",
-              "robot_radius", "inflation_factor", "reuse_roadmap", "planner_params",
-              "risk") + _NAV2_KEYS
-PLANNER_KEYS: tuple[str, ...] = tuple(dict.fromkeys(
-    ("name", "label") + _GRID_KEYS + _DSTAR_KEYS + _OMPL_KEYS))
+#: The class that implements each family, as "module:attribute" (imported when first built).
+FAMILY_CLASSES = {
+    "grid": "srah_ompl.planners.grid_planner:GridPlanner",
+    "dstar": "srah_ompl.planners.dstar_planner:DStarLitePlanner",
+    "ompl": "srah_ompl.planners.ompl.planners:OmplPlanner",
+}
 
 
-def _ompl_names() -> tuple[str, ...]:
-    from srah_ompl.planners.ompl.planners import PLANNERS
+@dataclass(frozen=True)
+class PlannerSpec:
+    """A registered planner.
 
-    return PLANNERS
+    ``fixed`` are the settings that define it (not user keys); ``defaults`` the user keys'
+    values unless an entry overrides them. ``objective`` is what it minimises by default
+    ("length" or "risk"); ``optimal`` whether its path is the cheapest under that objective
+    (A* with w = 1, Dijkstra, D* Lite; BFS in length for 4-connected moves).
+    """
+
+    name: str
+    family: str
+    doc: str
+    objective: str
+    optimal: bool = False
+    fixed: Mapping[str, Any] = field(default_factory=dict)
+    defaults: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def continuous(self) -> bool:
+        return self.family == "ompl"
+
+
+def _grid(name, doc, objective, optimal=False, **fixed) -> PlannerSpec:
+    defaults = {k: fixed.pop(k) for k in ("weight", "risk", "replans") if k in fixed}
+    return PlannerSpec(name, "grid", doc, objective, optimal, fixed, defaults)
+
+
+def _ompl(name, ompl_class, budget, doc) -> PlannerSpec:
+    return PlannerSpec(name, "ompl", doc, "risk", False, {"ompl_class": ompl_class},
+                       {"budget": budget})
+
+
+#: Every planner, by name. OMPL budgets are iterations; they sit above the smallest budget at
+#: which >= 95% of 15 x 15 paper maps (rho = 0.2) are solved at the first try with the risk
+#: objective (benchmarks/bench_ompl.py: RRT* 500, Informed RRT* 1000, BIT* 4000, FMT* 250
+#: samples, PRM* 250, RRT-Connect 500), leaving the optimising planners room to improve.
+PLANNERS: dict[str, PlannerSpec] = {s.name: s for s in (
+    _grid("bfs", "breadth-first shortest path, replans", "length", True, algorithm="bfs"),
+    _grid("astar", "A*, unit cost, w = 1, replans", "length", True, algorithm="astar"),
+    _grid("astar-risk", "A*, cost 1 + phi, w = 1 (the optimal risk-cost path), replans",
+          "risk", True, algorithm="astar", risk="phi"),
+    _grid("srah", "SRAH: weighted A*, cost 1 + phi, w = 1.2, replans", "risk",
+          algorithm="astar", weight=1.2, risk="phi"),
+    _grid("dijkstra", "Dijkstra, unit cost, replans", "length", True, algorithm="dijkstra"),
+    _grid("greedy", "greedy best-first search planned once, no replan", "length",
+          algorithm="greedy", replans=False),
+    _grid("greedy-walk", "walk to the free unvisited 4-neighbour nearest the goal, no replan",
+          "length", algorithm="greedy-walk", replans=False),
+    PlannerSpec("dstar-lite", "dstar", "D* Lite, unit cost, incremental replans", "length",
+                True, defaults={"risk": "none"}),
+    PlannerSpec("dstar-lite-srah", "dstar", "D* Lite, cost 1 + phi (w = 1), incremental replans",
+                "risk", True, defaults={"risk": "phi"}),
+    _ompl("rrtstar", "RRTstar", 5000, "OMPL RRT*, radius rewiring"),
+    _ompl("informed_rrtstar", "InformedRRTstar", 5000, "OMPL Informed RRT*"),
+    _ompl("bitstar", "BITstar", 5000, "OMPL BIT*"),
+    _ompl("fmt", "FMT", 1000, "OMPL FMT* (the budget is its sample count)"),
+    _ompl("prmstar", "PRMstar", 2000, "OMPL PRM* roadmap with our own query"),
+    _ompl("rrtconnect", "RRTConnect", 2000, "OMPL RRT-Connect (feasibility only)"),
+)}
+
+
+# ---------------------------------------------------------------------------- parameters
+
+def _finite(key: str, v: Any, low: float = 0.0, high: float = math.inf, *,
+            below: float | None = None) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+            or not low <= v <= high or (below is not None and not v < below):
+        bound = f"in [{low:g}, {below:g})" if below is not None else (
+            f">= {low:g}" if high == math.inf else f"in [{low:g}, {high:g}]")
+        raise ValueError(f"{key} must be a finite number {bound}, got {v!r}")
+    return float(v)
+
+
+def _boolean(key: str, v: Any) -> bool:
+    if not isinstance(v, bool):
+        raise ValueError(f"{key} must be true or false, got {v!r}")
+    return v
+
+
+def _choice(*options) -> Callable[[str, Any], Any]:
+    def check(key: str, v: Any) -> Any:
+        if isinstance(v, bool) or v not in options:
+            raise ValueError(f"{key} must be one of {', '.join(map(repr, options))}, got {v!r}")
+        return v
+    return check
+
+
+def _int_list(key: str, v: Any) -> tuple[int, ...]:
+    if not (isinstance(v, (list, tuple))
+            and all(isinstance(t, int) and not isinstance(t, bool) for t in v)):
+        raise ValueError(f"{key} must be a list of integers, got {v!r}")
+    return tuple(v)
+
+
+def _number_list(key: str, v: Any) -> tuple[float, ...]:
+    if not (isinstance(v, (list, tuple)) and all(
+            isinstance(t, (int, float)) and not isinstance(t, bool) and math.isfinite(t)
+            for t in v)):
+        raise ValueError(f"{key} must be a list of finite numbers, got {v!r}")
+    return tuple(float(t) for t in v)
+
+
+def _integer(key: str, v: Any, low: int, high: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
+        raise ValueError(f"{key} must be an integer in [{low}, {high}], got {v!r}")
+    return v
+
+
+def _budget(key: str, v: Any) -> Budget:
+    return Budget.parse(v)  # raises ValueError with the reason
+
+
+def _params_table(key: str, v: Any) -> dict:
+    if not isinstance(v, dict) or not all(isinstance(k, str) for k in v):
+        raise ValueError(f"{key} must be a table of OMPL setter names to values, got {v!r}")
+    return dict(v)
+
+
+def _cells(key: str, v: Any) -> float:
+    return _finite(key, v)
+
+
+#: Every planner key and its check (returns the normalised value or raises ValueError).
+PARAMS: dict[str, Callable[[str, Any], Any]] = {
+    "weight": lambda k, v: _finite(k, v),
+    "connectivity": _choice(4, 8),
+    "replans": _boolean,
+    "risk": _choice("none", *RISK_MODEL_NAMES),
+    "phi_thresholds": _int_list,
+    "phi_values": _number_list,
+    "outside_blocked": _boolean,
+    "inscribed_radius": _cells,
+    "inflation_radius": _cells,
+    "cost_scaling_factor": _cells,
+    "objective": _choice("risk", "length"),
+    "budget": _budget,
+    "risk_weight": lambda k, v: _finite(k, v),
+    "simplify": _boolean,
+    "goal_threshold": lambda k, v: _finite(k, v, below=0.5),
+    "robot_radius": lambda k, v: _finite(k, v),
+    "inflation_factor": lambda k, v: _integer(k, v, 1, 64),
+    "reuse_roadmap": _boolean,
+    "rewiring": _choice("radius", "knearest"),
+    "planner_params": _params_table,
+}
+
+_RISK_KEYS = ("risk", "phi_thresholds", "phi_values", "outside_blocked", "inscribed_radius",
+              "inflation_radius", "cost_scaling_factor")
+#: The keys each family accepts (besides ``name`` and ``label``).
+FAMILY_KEYS: dict[str, tuple[str, ...]] = {
+    "grid": ("weight", "connectivity", "replans") + _RISK_KEYS,
+    "dstar": ("connectivity",) + _RISK_KEYS,
+    "ompl": ("objective", "budget", "risk_weight", "simplify", "goal_threshold", "robot_radius",
+             "inflation_factor", "reuse_roadmap", "rewiring", "planner_params") + _RISK_KEYS,
+}
+#: Defaults every member of a family shares (a spec's own defaults override them).
+_FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
+    "grid": {"weight": 1.0, "connectivity": 4, "replans": True, "risk": "none"},
+    "dstar": {"connectivity": 4},
+    "ompl": {"objective": "risk", "risk_weight": 1.0, "simplify": False, "goal_threshold": 0.0,
+             "robot_radius": 0.0, "inflation_factor": 1, "reuse_roadmap": True,
+             "rewiring": "radius", "planner_params": {}, "risk": "phi"},
+}
+_RISK_DEFAULTS = {"phi_thresholds": PAPER_THRESHOLDS, "phi_values": PAPER_VALUES,
+                  "outside_blocked": False, "inscribed_radius": 1.0, "inflation_radius": 3.0,
+                  "cost_scaling_factor": 1.0}
 
 
 def planner_names() -> list[str]:
-    """Every planner name a scenario or the command line may use."""
-    return list(GRID_PLANNERS) + list(DSTAR_PLANNERS) + list(_ompl_names())
+    """Every planner name a scenario, the command line or the API may use."""
+    return list(PLANNERS)
+
+
+def spec(name: str) -> PlannerSpec:
+    """The registered planner ``name``; ValueError with a suggestion if there is none."""
+    try:
+        return PLANNERS[name]
+    except (KeyError, TypeError):
+        names = planner_names()
+        near = difflib.get_close_matches(str(name), names, n=1, cutoff=0.4)
+        hint = f"; did you mean {near[0]!r}?" if near else f"; known: {', '.join(names)}"
+        raise ValueError(f"unknown planner name {name!r}{hint}") from None
 
 
 def is_continuous(name: str) -> bool:
     """Whether the named planner plans in continuous space (OMPL)."""
-    return name in _ompl_names()
+    return name in PLANNERS and PLANNERS[name].continuous
 
 
-def _is_number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+def objective_of(entry: Mapping[str, Any]) -> str:
+    """What a resolved entry's planner minimises: "risk" or "length"."""
+    if PLANNERS[entry["name"]].continuous:
+        return entry["objective"]
+    return "length" if entry["risk"] == "none" else "risk"
 
 
-def _check_risk(out: dict[str, Any], models: tuple[str, ...]) -> None:
-    from grid.inflation_cost import InflationParams
-
-    if "risk" in out and out["risk"] not in models:
-        raise ValueError(f"risk must be one of {', '.join(map(repr, models))}, got {out['risk']!r}")
-    for key in _NAV2_KEYS:
-        if key in out and not _is_number(out[key]):
-            raise ValueError(f"{key} must be a number (cells), got {out[key]!r}")
-    InflationParams(**{k: float(out[k]) for k in _NAV2_KEYS if k in out})  # raises with the reason
+def _check_risk_model(out: dict[str, Any]) -> None:
+    grid.risk_table(out["phi_thresholds"], out["phi_values"])  # raises with the reason
+    InflationParams(out["inscribed_radius"], out["inflation_radius"], out["cost_scaling_factor"])
 
 
-def _check_grid(out: dict[str, Any]) -> None:
-    if "weight" in out and (not _is_number(out["weight"]) or out["weight"] < 0):
-        raise ValueError(f"weight must be a number >= 0, got {out['weight']!r}")
-    if "connectivity" in out and out["connectivity"] not in (4, 8):
-        raise ValueError(f"connectivity must be 4 or 8, got {out['connectivity']!r}")
-    _check_risk(out, RISK_MODELS)
-    for key in ("replans", "outside_blocked"):
-        if key in out and not isinstance(out[key], bool):
-            raise ValueError(f"{key} must be true or false, got {out[key]!r}")
-    thresholds = out.get("phi_thresholds", [2, 3])
-    values = out.get("phi_values", [0.8, 2.0])
-    if not (isinstance(thresholds, list) and all(isinstance(t, int) for t in thresholds)):
-        raise ValueError(f"phi_thresholds must be a list of integers, got {thresholds!r}")
-    if not (isinstance(values, list) and all(_is_number(v) for v in values)):
-        raise ValueError(f"phi_values must be a list of numbers, got {values!r}")
-    from grid import risk_table
+def resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
+    """Check a planner entry ({"name": ..., key: value, ...}) and fill in every default.
 
-    risk_table(thresholds, values)  # raises ValueError with the reason
-
-
-def _check_ompl(out: dict[str, Any]) -> None:
-    from srah_ompl.planners.ompl.planners import Budget
-
-    if out.setdefault("objective", "risk") not in ("risk", "length"):
-        raise ValueError(f"objective must be 'risk' or 'length', got {out['objective']!r}")
-    if "budget" in out:
-        Budget.parse(out["budget"])  # raises ValueError with the reason
-    for key in ("risk_weight", "goal_threshold", "robot_radius"):
-        if key in out and (not _is_number(out[key]) or out[key] < 0):
-            raise ValueError(f"{key} must be a number >= 0, got {out[key]!r}")
-    if "goal_threshold" in out and out["goal_threshold"] >= 0.5:
-        raise ValueError(f"goal_threshold must be < 0.5, got {out['goal_threshold']!r}")
-    if "inflation_factor" in out and (not isinstance(out["inflation_factor"], int)
-                                      or isinstance(out["inflation_factor"], bool)
-                                      or out["inflation_factor"] < 1):
-        raise ValueError(f"inflation_factor must be an integer >= 1, got {out['inflation_factor']!r}")
-    for key in ("simplify", "reuse_roadmap"):
-        if key in out and not isinstance(out[key], bool):
-            raise ValueError(f"{key} must be true or false, got {out[key]!r}")
-    if "planner_params" in out and not isinstance(out["planner_params"], dict):
-        raise ValueError("planner_params must be a table of OMPL setter names to values")
-    _check_risk(out, RISK_MODELS[1:])
-
-
-def validate_planner_entry(entry: dict[str, Any]) -> dict[str, Any]:
-    """Check a planner entry ({"name": ..., params}) and return it with its label filled in.
-
-    Grid planners take the grid keys, OMPL planners the continuous ones; the default label
-    is the name for grid planners and ``<name>-<objective>`` for OMPL planners
-    (``<name>-risk-inflation`` under the inflation risk model). Raises
-    ValueError naming the key and what is wrong with it.
+    Returns the entry with every key of its family set, the fixed settings of the planner
+    and its ``label`` (default: the name for grid planners, ``<name>-<objective>`` for OMPL
+    planners, with ``-<risk>`` added under a risk model other than phi). Raises ValueError
+    naming the key and what is wrong with it.
     """
-    name = entry.get("name")
-    names = planner_names()
-    if name is None:
-        raise ValueError(f"a planner entry needs a name, one of {', '.join(names)}")
-    if name not in names:
-        near = difflib.get_close_matches(str(name), names, n=1, cutoff=0.4)
-        hint = f"; did you mean {near[0]!r}?" if near else f"; known: {', '.join(names)}"
-        raise ValueError(f"unknown planner name {name!r}{hint}")
-    continuous = is_continuous(name)
-    keys = _OMPL_KEYS if continuous else _DSTAR_KEYS if name in DSTAR_PLANNERS else _GRID_KEYS
-    valid = ("name", "label") + keys
+    if "name" not in entry:
+        raise ValueError(f"a planner entry needs a name, one of {', '.join(planner_names())}")
+    s = spec(entry["name"])
+    valid = ("name", "label") + FAMILY_KEYS[s.family]
     for key in entry:
         if key not in valid:
-            near = difflib.get_close_matches(key, valid, n=1, cutoff=0.5)
+            near = difflib.get_close_matches(str(key), valid, n=1, cutoff=0.5)
             hint = f"; did you mean {near[0]!r}?" if near else ""
-            kind = "an OMPL" if continuous else "a D* Lite" if name in DSTAR_PLANNERS else "a grid"
-            raise ValueError(f"unknown key {key!r} for {kind} planner {name!r}{hint}")
-    out = dict(entry)
-    (_check_ompl if continuous else _check_grid)(out)
-    default = name
-    if continuous:
-        default = f"{name}-{out['objective']}"
-        if out.get("risk", "phi") != "phi" and out["objective"] == "risk":
-            default += f"-{out['risk']}"
-    label = out.setdefault("label", default)
-    if not isinstance(label, str) or not label:
+            raise ValueError(f"unknown key {key!r} for planner {s.name!r}{hint}")
+    out: dict[str, Any] = {"name": s.name, **_RISK_DEFAULTS, **_FAMILY_DEFAULTS[s.family],
+                           **s.defaults, **entry}
+    for key in FAMILY_KEYS[s.family]:
+        out[key] = PARAMS[key](key, out[key])
+    _check_risk_model(out)
+    if s.family == "ompl" and out["risk"] == "none":
+        raise ValueError("risk must be 'phi' or 'inflation' for an OMPL planner "
+                         "(use objective = 'length' for no risk), got 'none'")
+    label = entry.get("label", _default_label(s, out))
+    if not isinstance(label, str) or not label.strip():
         raise ValueError(f"label must be a non-empty string, got {label!r}")
+    out["label"] = label
+    out.update(s.fixed)
     return out
 
 
-def make_planner(entry: dict[str, Any]) -> Planner:
-    """Build a planner from a validated entry."""
-    params = {k: v for k, v in entry.items() if k != "name"}
-    if is_continuous(entry["name"]):
-        from srah_ompl.planners.ompl.planners import OmplPlanner
+def _default_label(s: PlannerSpec, out: Mapping[str, Any]) -> str:
+    if not s.continuous:
+        return s.name
+    label = f"{s.name}-{out['objective']}"
+    if out["risk"] != "phi" and out["objective"] == "risk":
+        label += f"-{out['risk']}"
+    return label
 
-        return OmplPlanner(entry["name"], **params)
-    for key in ("phi_thresholds", "phi_values"):
-        if key in params:
-            params[key] = tuple(params[key])
-    if entry["name"] in DSTAR_PLANNERS:
-        return DStarLitePlanner(entry["name"], **params)
-    return GridPlanner(entry["name"], **params)
+
+def validate_planner_entry(entry: Mapping[str, Any]) -> dict[str, Any]:
+    """The entry as a scenario stores it: the user's keys, checked, with its label."""
+    resolved = resolve(entry)
+    out = {**entry, "label": resolved["label"]}
+    if PLANNERS[resolved["name"]].continuous:
+        out.setdefault("objective", resolved["objective"])
+    return out
+
+
+def make_planner(entry: Mapping[str, Any] | str, **params: Any):
+    """Build the planner of an entry (or of a name with keyword parameters).
+
+    Examples
+    --------
+    >>> make_planner("srah").weight
+    1.2
+    """
+    entry = {"name": entry, **params} if isinstance(entry, str) else {**entry, **params}
+    s = spec(entry.get("name"))
+    module, _, attr = FAMILY_CLASSES[s.family].partition(":")
+    cls = getattr(importlib.import_module(module), attr)  # OMPL is imported only here
+    return cls(**entry)  # the class resolves the entry: one check of each key

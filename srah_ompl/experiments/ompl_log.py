@@ -13,11 +13,11 @@ import datetime
 import json
 import math
 import platform
-from pathlib import Path as FilePath
+from pathlib import Path
 from typing import Any
 
-from srah_ompl.sim.engine import FAILURE_REASONS
 from srah_ompl.experiments.store import ResultStore
+from srah_ompl.sim.engine import FAILURE_REASONS
 
 __all__ = ["write_benchmark_log", "export_ompl", "RUN_PROPERTIES"]
 
@@ -45,7 +45,7 @@ def _value(v: Any) -> str:
     return repr(v) if isinstance(v, float) else str(v)
 
 
-def write_benchmark_log(store: ResultStore, scenario: str, point: int, path: str | FilePath) -> int:
+def write_benchmark_log(store: ResultStore, scenario: str, point: int, path: str | Path) -> int:
     """Write one sweep point of a stored scenario as an OMPL benchmark log; return its runs."""
     points = {p: (params, spec) for p, params, spec in store.points(scenario)}
     params, spec = points[point]
@@ -82,21 +82,21 @@ def write_benchmark_log(store: ResultStore, scenario: str, point: int, path: str
                   f"{len(rows[label])} runs"]
         lines += ["".join(f"{_value(get(r))}; " for _, _, get in RUN_PROPERTIES) for r in rows[label]]
         lines.append(".")
-    FilePath(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
     return sum(len(v) for v in rows.values())
 
 
-def export_ompl(results_dir: str | FilePath, out: str | FilePath,
-                scenario: str | None = None) -> list[FilePath]:
+def export_ompl(results_dir: str | Path, out: str | Path,
+                scenario: str | None = None) -> list[Path]:
     """Write DIR/results.sqlite as OMPL benchmark logs.
 
     One point in the selection: ``out`` itself; several: ``<out stem>-<scenario>-p<point>.log``
     beside it, one per point. Raises ValueError when there is no database or no such scenario.
     """
-    db = FilePath(results_dir) / "results.sqlite"
+    db = Path(results_dir) / "results.sqlite"
     if not db.is_file():
         raise ValueError(f"{results_dir}: no results.sqlite in this folder")
-    out = FilePath(out)
+    out = Path(out)
     with ResultStore(db) as store:
         names = store.scenario_names()
         if scenario is not None and scenario not in names:

@@ -6,13 +6,21 @@ import concurrent.futures as cf
 import os
 import signal
 from collections.abc import Callable
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from typing import Any
 
-from srah_ompl.sim.engine import run_trial
 from srah_ompl.base.registry import is_continuous, make_planner
-from srah_ompl.experiments.scenario import Scenario, ScenarioError, ScenarioPoint, canonical
+from srah_ompl.experiments.scenario import (
+    Scenario,
+    ScenarioError,
+    ScenarioPoint,
+    WorldSpec,
+    canonical,
+)
 from srah_ompl.experiments.store import ResultStore
+from srah_ompl.sim.dynamics import Dynamics
+from srah_ompl.sim.engine import run_trial
+from srah_ompl.worlds.map_world import map_world
 from srah_ompl.worlds.world import random_world
 
 __all__ = ["run_scenario", "run_chunk", "CHUNK"]
@@ -26,8 +34,6 @@ CHUNK_CONTINUOUS = 4
 def _world_for(point: ScenarioPoint, seed: int):
     w = point.world
     if w.map is not None:
-        from srah_ompl.worlds.map_world import map_world
-
         return map_world(w.map, seed, start=w.start, goal=w.goal, unknown_free=w.unknown_free)
     return random_world(w.size, w.density, seed, obstacles=w.obstacles, start=w.start, goal=w.goal)
 
@@ -64,11 +70,6 @@ def _pending(scenario: Scenario, store: ResultStore) -> list[tuple[ScenarioPoint
 
 def _warm_up(scenario: Scenario) -> None:
     """Compile the search kernels once in this process, before any worker is forked."""
-    from dataclasses import replace
-
-    from srah_ompl.sim.dynamics import Dynamics
-    from srah_ompl.experiments.scenario import WorldSpec
-
     tiny = replace(scenario.points[0], world=WorldSpec(size=4, density=0.0),
                    dynamics=Dynamics(p_dyn=0.5), t_max=8)
     for entry in scenario.planners:

@@ -10,11 +10,13 @@ import os
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
-from pathlib import Path as FilePath
+from pathlib import Path
 from typing import Any
 
+from srah_ompl.base.registry import planner_names, validate_planner_entry
 from srah_ompl.sim.dynamics import Dynamics
-from srah_ompl.base.registry import PLANNER_KEYS, planner_names, validate_planner_entry
+from srah_ompl.worlds.map_files import MapError
+from srah_ompl.worlds.map_world import cached_map
 
 __all__ = [
     "Scenario", "ScenarioPoint", "WorldSpec", "ScenarioError", "load_scenario",
@@ -116,20 +118,20 @@ def _cell(source: str, where: str, v: Any) -> tuple[int, int]:
     return (v[0], v[1])
 
 
-def map_candidates(name: str, first: FilePath | None = None) -> list[FilePath]:
+def map_candidates(name: str, first: Path | None = None) -> list[Path]:
     """Where a relative map file ``name`` is looked for: in ``first`` (e.g. the scenario
     file's folder), then in each folder of SRAH_MAP_PATH (os.pathsep-separated)."""
-    path = FilePath(name).expanduser()
+    path = Path(name).expanduser()
     if path.is_absolute():
         return [path]
     folders = ([first] if first is not None else []) + [
-        FilePath(d) for d in os.environ.get(MAP_PATH_ENV, "").split(os.pathsep) if d]
+        Path(d) for d in os.environ.get(MAP_PATH_ENV, "").split(os.pathsep) if d]
     return [folder / path for folder in folders]
 
 
-def resolve_map_path(source: str, name: str) -> FilePath:
+def resolve_map_path(source: str, name: str) -> Path:
     """A map file named in a scenario, found as :func:`map_candidates` says."""
-    candidates = map_candidates(name, FilePath(source).parent)
+    candidates = map_candidates(name, Path(source).parent)
     for candidate in candidates:
         if candidate.is_file():
             return candidate.resolve()
@@ -139,9 +141,6 @@ def resolve_map_path(source: str, name: str) -> FilePath:
 
 
 def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
-    from srah_ompl.worlds.map_world import cached_map
-    from srah_ompl.worlds.map_files import MapError
-
     for key in ("size", "density", "obstacles"):
         if key in values:
             raise ScenarioError(f"{source}: [world] {key} does not apply to a map file; "
@@ -250,7 +249,7 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
         if not isinstance(table, dict):
             raise ScenarioError(f"{source}: {where} must be a table")
         _check_keys(source, table, where, valid)
-    name = doc.get("name", FilePath(source).stem)
+    name = doc.get("name", Path(source).stem)
     if not isinstance(name, str) or not name:
         raise ScenarioError(f"{source}: name must be a non-empty string, got {name!r}")
     trials = doc.get("trials", 200)
@@ -295,9 +294,6 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
         where = f"planners[{i}]"
         if not isinstance(entry, dict):
             raise ScenarioError(f"{source}: {where} must be a table")
-        for key in entry:
-            if key not in PLANNER_KEYS:
-                raise _unknown(source, key, where, PLANNER_KEYS)
         try:
             entry = validate_planner_entry(entry)
         except ValueError as exc:
@@ -317,7 +313,7 @@ def bundled_scenarios() -> dict[str, Any]:
     try:
         folder = resources.files("srah_ompl.scenarios")  # an installed package
     except ModuleNotFoundError:
-        folder = FilePath(__file__).resolve().parents[2] / "scenarios"  # a source checkout
+        folder = Path(__file__).resolve().parents[2] / "scenarios"  # a source checkout
         if not folder.is_dir():
             return {}
     return {p.name[:-5]: p for p in folder.iterdir() if p.name.endswith(".toml")}
@@ -325,7 +321,7 @@ def bundled_scenarios() -> dict[str, Any]:
 
 def resolve_scenario_path(name_or_path: str):
     """A scenario file path, or the name of a bundled scenario (e.g. ``paper-table1``)."""
-    path = FilePath(name_or_path)
+    path = Path(name_or_path)
     if path.exists():
         return path
     bundled = bundled_scenarios()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sqlite3
 from collections.abc import Iterable, Iterator
-from pathlib import Path as FilePath
+from pathlib import Path
 from typing import Any
 
 __all__ = ["ResultStore", "TRIAL_COLUMNS", "SCHEMA"]
@@ -66,8 +66,8 @@ _JSON_COLUMNS = ("path", "events", "replan_steps")
 class ResultStore:
     """A results database in ``DIR/results.sqlite``."""
 
-    def __init__(self, path: str | FilePath) -> None:
-        self.path = FilePath(path)
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._db = sqlite3.connect(self.path)
         self._db.executescript(SCHEMA)

@@ -1,1 +1,3 @@
-"""TODO"""
+"""Planners behind :class:`srah_ompl.base.planner.Planner`: the paper's grid planners,
+D* Lite, and (in :mod:`srah_ompl.planners.ompl`, the only place that imports OMPL) OMPL's
+continuous planners under the risk objective."""

@@ -24,75 +24,41 @@ True
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from grid.dstar_lite import DStarLite
-from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
-from srah_ompl.base.planner import MapView, Path, Planner
-from srah_ompl.base.risk import RISK_MODEL_NAMES, make_risk_model
+from srah_ompl.base.geometry import Cell, cell_of
+from srah_ompl.base.planner import MapView, PlannedPath, Planner
+from srah_ompl.base.registry import PLANNERS, resolve
+from srah_ompl.base.risk import risk_model_of
 
-__all__ = ["DStarLitePlanner", "DSTAR_PLANNERS"]
+__all__ = ["DStarLitePlanner"]
 
-Cell = tuple[int, int]
-
-#: name -> (default risk model, description)
-DSTAR_PLANNERS: dict[str, tuple[str, str]] = {
-    "dstar-lite": ("none", "D* Lite, unit cost, incremental replans"),
-    "dstar-lite-srah": ("phi", "D* Lite, cost 1 + phi (w = 1), incremental replans"),
-}
-
-
-@dataclass
 class DStarLitePlanner(Planner):
     """D* Lite kept across the replans of a trial.
 
     Parameters
     ----------
     name : {"dstar-lite", "dstar-lite-srah"}
-    label : str
-        Defaults to ``name``.
-    connectivity : {4, 8}
-    risk : {"none", "phi", "inflation"}, optional
-        The risk model; by default none for ``dstar-lite`` and phi for ``dstar-lite-srah``.
-    phi_thresholds, phi_values, outside_blocked
-        Parameters of phi.
-    inscribed_radius, inflation_radius, cost_scaling_factor
-        Parameters of the inflation model in cells, named as in Nav2 (see
-        :mod:`grid.inflation_cost`).
+    **params
+        ``label``, ``connectivity`` and the risk model (``risk``: none, phi or inflation,
+        with its parameters), checked by :func:`srah_ompl.base.registry.resolve`; by
+        default no risk for ``dstar-lite`` and phi for ``dstar-lite-srah``.
     """
 
-    name: str
-    label: str = ""
-    connectivity: int = 4
-    risk: str | None = None
-    phi_thresholds: tuple[int, ...] = PAPER_THRESHOLDS
-    phi_values: tuple[float, ...] = PAPER_VALUES
-    outside_blocked: bool = False
-    inscribed_radius: float = 1.0
-    inflation_radius: float = 3.0
-    cost_scaling_factor: float = 1.0
-    replans: bool = True
-    _search: DStarLite | None = field(default=None, init=False, repr=False)
-    _risk: np.ndarray | None = field(default=None, init=False, repr=False)
-    _cursor: int = field(default=0, init=False, repr=False)
-    _goal: Cell | None = field(default=None, init=False, repr=False)
+    replans = True
 
-    def __post_init__(self) -> None:
-        if self.name not in DSTAR_PLANNERS:
-            raise ValueError(f"unknown D* Lite planner {self.name!r}")
-        self.label = self.label or self.name
-        self.risk = DSTAR_PLANNERS[self.name][0] if self.risk is None else self.risk
-        if self.risk not in ("none",) + RISK_MODEL_NAMES:
-            raise ValueError(f"risk must be none, phi or inflation, got {self.risk!r}")
-        if self.connectivity not in (4, 8):
-            raise ValueError(f"connectivity must be 4 or 8, got {self.connectivity}")
-        self._field = make_risk_model(
-            self.risk, phi_thresholds=self.phi_thresholds, phi_values=self.phi_values,
-            outside_blocked=self.outside_blocked, inscribed_radius=self.inscribed_radius,
-            inflation_radius=self.inflation_radius, cost_scaling_factor=self.cost_scaling_factor)
+    def __init__(self, name: str, **params: Any) -> None:
+        p = resolve({"name": name, **params})
+        if PLANNERS[name].family != "dstar":
+            raise ValueError(f"{name!r} is not a D* Lite planner")
+        self.name, self.label = name, p["label"]
+        self.connectivity: int = p["connectivity"]
+        self.risk: str = p["risk"]
+        self._field = risk_model_of(p)
+        self.reset(np.zeros((0, 0), bool), 0)
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
         self._search = None
@@ -100,8 +66,8 @@ class DStarLitePlanner(Planner):
         self._cursor = 0
         self._goal = None
 
-    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> Path | None:
-        cell = (int(math.floor(start[1])), int(math.floor(start[0])))
+    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> PlannedPath | None:
+        cell = cell_of(start[0], start[1], view.blocked.shape[1], view.blocked.shape[0])
         goal = (int(goal[0]), int(goal[1]))
         blocked = view.blocked
         if self._search is None or goal != self._goal:
@@ -123,4 +89,4 @@ class DStarLitePlanner(Planner):
         result = self._search.plan(cell)
         if result.cells is None:
             return None
-        return Path(cells=result.cells, cost=result.cost, expanded=result.expanded)
+        return PlannedPath(cells=result.cells, cost=result.cost, expanded=result.expanded)

@@ -1,140 +1,103 @@
-"""The grid planners of the paper behind the trial engine's planner interface."""
+"""The paper's grid planners (BFS, A*, SRAH, Dijkstra, both Greedy readings) behind the
+planner interface; their names, defaults and parameters are in :mod:`srah_ompl.base.registry`.
+
+Examples
+--------
+>>> import numpy as np
+>>> from srah_ompl.base.planner import MapView
+>>> p = GridPlanner("srah")
+>>> p.weight, p.risk, p.plan(MapView(np.zeros((3, 3), bool)), (0.5, 0.5), (2, 2)).cost
+(1.2, 'phi', 4.0)
+"""
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 import grid
-from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
-from srah_ompl.base.planner import MapView, Path, Planner
-from srah_ompl.base.risk import RISK_MODEL_NAMES, make_risk_model
+from srah_ompl.base.geometry import Cell, cell_of
+from srah_ompl.base.planner import MapView, PlannedPath, Planner
+from srah_ompl.base.registry import PLANNERS, resolve
+from srah_ompl.base.risk import risk_model_of
 
-__all__ = ["GridPlanner", "GRID_PLANNERS", "GridPlannerSpec", "RISK_MODELS", "warm_up"]
-
-#: Risk models of a move's cost: length x (1 + risk(target)). "phi" is the paper's
-#: blocked-neighbour count, "inflation" the cost of ROS 2 Nav2's inflation layer scaled to
-#: phi's range (:mod:`grid.inflation_cost`).
-RISK_MODELS = ("none",) + RISK_MODEL_NAMES
-
-Cell = tuple[int, int]
+__all__ = ["GridPlanner", "warm_up"]
 
 
-@dataclass(frozen=True)
-class GridPlannerSpec:
-    """A registered grid planner: its algorithm and default parameters."""
-
-    algorithm: str  # one of "bfs", "astar", "dijkstra", "greedy", "greedy-walk"
-    weight: float = 1.0
-    risk: str = "none"  # the risk model of the move cost: "none" (cost = length) or "phi"
-    replans: bool = True
-    doc: str = ""
-
-
-GRID_PLANNERS: dict[str, GridPlannerSpec] = {
-    "bfs": GridPlannerSpec("bfs", doc="breadth-first shortest path, replans"),
-    "astar": GridPlannerSpec("astar", doc="A*, unit cost, w = 1, replans"),
-    "astar-risk": GridPlannerSpec(
-        "astar", risk="phi", doc="A*, cost 1 + phi, w = 1 (the optimal risk-cost path), replans"
-    ),
-    "srah": GridPlannerSpec(
-        "astar", weight=1.2, risk="phi", doc="SRAH: weighted A*, cost 1 + phi, w = 1.2, replans"
-    ),
-    "dijkstra": GridPlannerSpec("dijkstra", doc="Dijkstra, unit cost, replans"),
-    "greedy": GridPlannerSpec(
-        "greedy", replans=False, doc="greedy best-first search planned once, no replan"
-    ),
-    "greedy-walk": GridPlannerSpec(
-        "greedy-walk", replans=False,
-        doc="walk to the free unvisited 4-neighbour nearest the goal, no replan",
-    ),
-}
-
-
-@dataclass
 class GridPlanner(Planner):
-    """A grid planner with per-entry parameters; keeps its risk up to date incrementally.
+    """A grid planner; keeps its risk up to date incrementally.
+
+    Parameters
+    ----------
+    name : str
+        A grid planner of the registry (``bfs``, ``astar``, ``astar-risk``, ``srah``,
+        ``dijkstra``, ``greedy``, ``greedy-walk``).
+    **params
+        Its keys (``weight``, ``connectivity``, ``replans``, ``risk`` and the risk model's
+        parameters, ``label``), checked by :func:`srah_ompl.base.registry.resolve`.
 
     The risk (phi, or the inflation cost) is computed in full at the first plan of a trial
     and updated from the map's change log at each replan; both happen inside :meth:`plan`,
     so they count as planning time.
     """
 
-    name: str
-    label: str = ""
-    weight: float | None = None
-    connectivity: int = 4
-    replans: bool | None = None  # type: ignore[assignment]
-    risk: str | None = None
-    phi_thresholds: tuple[int, ...] = PAPER_THRESHOLDS
-    phi_values: tuple[float, ...] = PAPER_VALUES
-    outside_blocked: bool = False
-    inscribed_radius: float = 1.0
-    inflation_radius: float = 3.0
-    cost_scaling_factor: float = 1.0
-    _phi: np.ndarray | None = field(default=None, init=False, repr=False)
-    _cursor: int = field(default=0, init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        if self.name not in GRID_PLANNERS:
-            raise ValueError(f"unknown grid planner {self.name!r}")
-        spec = GRID_PLANNERS[self.name]
-        self.label = self.label or self.name
-        self.weight = spec.weight if self.weight is None else float(self.weight)
-        self.replans = spec.replans if self.replans is None else bool(self.replans)
-        self.risk = spec.risk if self.risk is None else self.risk
-        if self.risk not in RISK_MODELS:
-            raise ValueError(f"risk must be one of {', '.join(RISK_MODELS)}, got {self.risk!r}")
-        if self.connectivity not in (4, 8):
-            raise ValueError(f"connectivity must be 4 or 8, got {self.connectivity}")
-        self._field = make_risk_model(
-            self.risk, phi_thresholds=self.phi_thresholds, phi_values=self.phi_values,
-            outside_blocked=self.outside_blocked, inscribed_radius=self.inscribed_radius,
-            inflation_radius=self.inflation_radius, cost_scaling_factor=self.cost_scaling_factor)
-        self._algorithm = spec.algorithm
+    def __init__(self, name: str, **params: Any) -> None:
+        p = resolve({"name": name, **params})
+        if PLANNERS[name].family != "grid":
+            raise ValueError(f"{name!r} is not a grid planner")
+        self.name, self.label = name, p["label"]
+        self.algorithm: str = p["algorithm"]
+        self.weight: float = p["weight"]
+        self.connectivity: int = p["connectivity"]
+        self.replans = p["replans"]
+        self.risk: str = p["risk"]
+        self._model = risk_model_of(p)
+        self._phi: np.ndarray | None = None
+        self._cursor = 0
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
         self._phi = None
         self._cursor = 0
 
-    def _current_phi(self, view: MapView) -> np.ndarray:
+    def _current_phi(self, view: MapView) -> np.ndarray | None:
+        if self._model is None:
+            return None
         if self._phi is None:
-            self._phi = self._field.full(view.blocked)
+            self._phi = self._model.full(view.blocked)
         else:
-            self._field.update(self._phi, view.blocked, view.changes_since(self._cursor))
+            self._model.update(self._phi, view.blocked, view.changes_since(self._cursor))
         self._cursor = len(view.changes)
         return self._phi
 
-    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> Path | None:
-        cell = (int(math.floor(start[1])), int(math.floor(start[0])))
+    def search(self, blocked: np.ndarray, phi: np.ndarray | None, start: Cell, goal: Cell) -> grid.Plan:
+        """One search of this planner's algorithm from cell ``start`` to cell ``goal``."""
+        kw = {"connectivity": self.connectivity}
+        if self.algorithm == "bfs":
+            return grid.bfs(blocked, start, goal, **kw)
+        if self.algorithm == "astar":
+            return grid.astar(blocked, start, goal, weight=self.weight, phi=phi, **kw)
+        if self.algorithm == "dijkstra":
+            return grid.dijkstra(blocked, start, goal, phi=phi, **kw)
+        if self.algorithm == "greedy":
+            return grid.greedy_best_first(blocked, start, goal, **kw)
+        return grid.greedy_walk(blocked, start, goal)
+
+    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> PlannedPath | None:
         blocked = view.blocked
         if blocked[goal]:  # a dynamic obstacle on a non-exempt goal: no path, not an error
             return None
-        if self._algorithm == "bfs":
-            result = grid.bfs(blocked, cell, goal, connectivity=self.connectivity)
-        elif self._algorithm == "astar":
-            phi = self._current_phi(view) if self.risk != "none" else None
-            result = grid.astar(
-                blocked, cell, goal, weight=self.weight, phi=phi, connectivity=self.connectivity
-            )
-        elif self._algorithm == "dijkstra":
-            phi = self._current_phi(view) if self.risk != "none" else None
-            result = grid.dijkstra(blocked, cell, goal, phi=phi, connectivity=self.connectivity)
-        elif self._algorithm == "greedy":
-            result = grid.greedy_best_first(blocked, cell, goal, connectivity=self.connectivity)
-        else:
-            result = grid.greedy_walk(blocked, cell, goal)
+        cell = cell_of(start[0], start[1], blocked.shape[1], blocked.shape[0])
+        result = self.search(blocked, self._current_phi(view), cell, goal)
         if result.cells is None:
             return None
-        return Path(cells=result.cells, cost=result.cost, expanded=result.expanded)
+        return PlannedPath(cells=result.cells, cost=result.cost, expanded=result.expanded)
 
 
 def warm_up() -> None:
     """Load (or compile) every search kernel once, so that no plan's time includes it."""
-    blocked = np.zeros((2, 2), dtype=bool)
-    view = MapView(blocked=blocked)
-    for name in GRID_PLANNERS:
-        for connectivity in (4, 8) if name != "greedy-walk" else (4,):
-            GridPlanner(name, connectivity=connectivity).plan(view, (0.5, 0.5), (1, 1))
+    view = MapView(blocked=np.zeros((2, 2), dtype=bool))
+    for name, s in PLANNERS.items():
+        if s.family == "grid":
+            for connectivity in (4, 8) if name != "greedy-walk" else (4,):
+                GridPlanner(name, connectivity=connectivity).plan(view, (0.5, 0.5), (1, 1))

@@ -19,19 +19,16 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
-
 import grid
 from srah_ompl.base.clearance import CLEARANCE_CAP, segment_clearance
+from srah_ompl.base.geometry import Cell, cell_centre, cell_of
+from srah_ompl.base.planner import MapView, Planner
+from srah_ompl.base.raster import segment_cost
 from srah_ompl.sim.dynamics import Dynamics, spawn_events
 from srah_ompl.sim.motion import make_cursor
-from srah_ompl.base.planner import MapView, Path, Planner
-from srah_ompl.base.raster import segment_cost
-from srah_ompl.worlds.world import World, cell_centre, cell_of
+from srah_ompl.worlds.world import World
 
 __all__ = ["TrialResult", "run_trial", "FAILURE_REASONS"]
-
-Cell = tuple[int, int]
 
 #: "could not" (no path) kept apart from "ran out of time" and "did not adapt".
 FAILURE_REASONS = ("no_path_start", "no_path_replan", "blocked", "timeout")
@@ -84,8 +81,8 @@ def run_trial(
     Examples
     --------
     >>> from srah_ompl.worlds.world import random_world
-    >>> from srah_ompl.planners.grid_planner import GridPlanner
-    >>> r = run_trial(random_world(15, 0.0, 1), Dynamics(p_dyn=0.0), GridPlanner("bfs"), 1)
+    >>> from srah_ompl.base.registry import make_planner
+    >>> r = run_trial(random_world(15, 0.0, 1), Dynamics(p_dyn=0.0), make_planner("bfs"), 1)
     >>> r.success, r.steps, r.replans
     (True, 28, 0)
     """
@@ -138,7 +135,7 @@ def run_trial(
                 return out
         stretch = cursor.advance()
         pos = stretch[-1]
-        cell = cell_of(pos, blocked.shape)
+        cell = cell_of(pos[0], pos[1], blocked.shape[1], blocked.shape[0])
         out.steps += 1
         for p, q in zip(stretch, stretch[1:]):
             out.distance += math.hypot(q[0] - p[0], q[1] - p[1])

@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 
-from srah_ompl.base.planner import Path
+from srah_ompl.base.planner import PlannedPath
+from srah_ompl.base.raster import segment_valid
 
 __all__ = ["CellCursor", "PolylineCursor", "make_cursor", "STEP_LENGTH"]
 
@@ -74,10 +75,8 @@ class PolylineCursor:
         return pts
 
 
-def make_cursor(path: Path, pos: tuple[float, float]):
+def make_cursor(path: PlannedPath, pos: tuple[float, float]):
     """A cursor for ``path``, which starts where the agent stands."""
     if path.cells is not None:
         return CellCursor(path.cells)
-    from srah_ompl.base.raster import segment_valid  # continuous geometry, loaded only when used
-
     return PolylineCursor(path.points, segment_valid)

@@ -50,7 +50,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from pathlib import Path as FilePath
+from pathlib import Path
 
 import numpy as np
 
@@ -115,7 +115,7 @@ def cell_to_movingai(cell: Cell, height: int) -> tuple[int, int]:
     return (int(c), int(height) - 1 - int(r))
 
 
-def _read_lines(path: FilePath) -> list[str]:
+def _read_lines(path: Path) -> list[str]:
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -132,7 +132,7 @@ def _read_lines(path: FilePath) -> list[str]:
     return [line[:-1] if line.endswith("\r") else line for line in lines]
 
 
-def load_movingai_map(path: str | FilePath) -> np.ndarray:
+def load_movingai_map(path: str | Path) -> np.ndarray:
     """Read a Moving AI ``.map`` file as ``blocked[row, col]`` with row 0 at the bottom.
 
     Parameters
@@ -160,7 +160,7 @@ def load_movingai_map(path: str | FilePath) -> np.ndarray:
     >>> load_movingai_map(f).astype(int).tolist()  # the file's last row is row 0
     [[0, 0, 0], [1, 0, 0]]
     """
-    path = FilePath(path)
+    path = Path(path)
     lines = _read_lines(path)
     header: dict[str, str] = {}
     for i, key in enumerate(("type", "height", "width")):
@@ -259,7 +259,7 @@ class ScenProblem:
         return max(1e-3, self.precision)
 
 
-def load_scen(path: str | FilePath) -> list[ScenProblem]:
+def load_scen(path: str | Path) -> list[ScenProblem]:
     """Read a Moving AI ``.scen`` file (version 1) into a list of :class:`ScenProblem`.
 
     Lines are split on tabs (a map name may hold spaces) or, when a line has no tab, on
@@ -282,7 +282,7 @@ def load_scen(path: str | FilePath) -> list[ScenProblem]:
     >>> p.start, p.goal, p.optimal, p.decimals
     ((2, 0), (0, 3), 3.82843, 5)
     """
-    path = FilePath(path)
+    path = Path(path)
     lines = _read_lines(path)
     first = lines[0].split() if lines else []
     if len(first) != 2 or first[0] != "version":
@@ -361,7 +361,7 @@ def _strip_comment(line: str) -> str:
     return line
 
 
-def parse_map_yaml(path: str | FilePath) -> dict[str, tuple[object, int]]:
+def parse_map_yaml(path: str | Path) -> dict[str, tuple[object, int]]:
     """Parse the YAML subset of map files: ``{key: (value, line)}``.
 
     Values are str, int, float, bool or a list of scalars (``[a, b, c]``).
@@ -372,7 +372,7 @@ def parse_map_yaml(path: str | FilePath) -> dict[str, tuple[object, int]]:
         On a line that is not ``key: value``, a repeated key, nested or unterminated lists;
         the message names the file and line.
     """
-    path = FilePath(path)
+    path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
@@ -415,7 +415,7 @@ def parse_map_yaml(path: str | FilePath) -> dict[str, tuple[object, int]]:
 # --------------------------------------------------------------------------- images
 
 
-def read_pgm(path: str | FilePath) -> tuple[np.ndarray, int]:
+def read_pgm(path: str | Path) -> tuple[np.ndarray, int]:
     """Read a PGM image (P5 binary or P2 ASCII): ``(pixels, maxval)``, top row first.
 
     ``pixels`` is an (H, W) uint16 array of values in [0, maxval]; 16-bit P5 files are
@@ -427,7 +427,7 @@ def read_pgm(path: str | FilePath) -> tuple[np.ndarray, int]:
         On a wrong magic number, a malformed header, a maxval outside [1, 65535], too few
         pixels or a value above maxval.
     """
-    path = FilePath(path)
+    path = Path(path)
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -485,12 +485,12 @@ def read_pgm(path: str | FilePath) -> tuple[np.ndarray, int]:
     return pixels.reshape(h, w), maxval
 
 
-def _image_channels(path: FilePath) -> np.ndarray:
+def _image_channels(path: Path) -> np.ndarray:
     """The image as an (H, W, C) float array in [0, 1], top row first; C is 1 to 4."""
     if path.suffix.lower() in (".pgm", ".pnm"):
         pixels, maxval = read_pgm(path)
         return (pixels.astype(np.float64) / maxval)[:, :, None]
-    import matplotlib.image
+    import matplotlib.image  # only for PNG maps: matplotlib is slow to import
 
     try:
         img = np.asarray(matplotlib.image.imread(path))
@@ -538,7 +538,7 @@ class OccupancyMap:
     negate: bool
     occupied_thresh: float
     free_thresh: float
-    image: FilePath
+    image: Path
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -553,7 +553,7 @@ class OccupancyMap:
         Examples
         --------
         >>> m = OccupancyMap(np.zeros((2, 2), bool), np.zeros((2, 2), np.int8), 0.5,
-        ...                  (1.0, 2.0, 0.0), "trinary", False, 0.65, 0.196, FilePath("x"))
+        ...                  (1.0, 2.0, 0.0), "trinary", False, 0.65, 0.196, Path("x"))
         >>> m.cell_to_world(1, 0)
         (1.25, 2.75)
         >>> m.world_to_cell(1.25, 2.75)
@@ -594,7 +594,7 @@ class OccupancyMap:
         return bool(0 <= row < h and 0 <= col < w)
 
 
-def _get(doc, path: FilePath, key: str, kinds, what: str, default=None, required=True):
+def _get(doc, path: Path, key: str, kinds, what: str, default=None, required=True):
     if key not in doc:
         if required:
             raise MapError(f"{path}: missing key {key!r} ({what})")
@@ -610,7 +610,7 @@ def _get(doc, path: FilePath, key: str, kinds, what: str, default=None, required
 
 
 def load_ros_map(
-    path: str | FilePath, *, unknown_free: bool = False, lethal_threshold: int = OCC_OCCUPIED
+    path: str | Path, *, unknown_free: bool = False, lethal_threshold: int = OCC_OCCUPIED
 ) -> OccupancyMap:
     """Read a ROS map_server map: the YAML file and the image it names.
 
@@ -634,7 +634,7 @@ def load_ros_map(
         occupied_thresh <= 1, a resolution that is not positive, an origin that is not
         three numbers, an unknown mode, or an unreadable or missing image.
     """
-    path = FilePath(path)
+    path = Path(path)
     doc = parse_map_yaml(path)
     num = (int, float)
     image_name, image_line = _get(doc, path, "image", (str,), "the image file name")
@@ -664,7 +664,7 @@ def load_ros_map(
     if mode not in MODES:
         raise MapError(f"{path}:{line}: key 'mode' must be one of {', '.join(MODES)}, got {mode!r}")
 
-    image = FilePath(image_name)
+    image = Path(image_name)
     if not image.is_absolute():
         image = path.parent / image
     if not image.is_file():
@@ -714,7 +714,7 @@ def _occupancy(img: np.ndarray, mode: str, negate: bool, occ_t: float, free_t: f
 # --------------------------------------------------------------------------- dispatch
 
 
-def load_map(path: str | FilePath, *, unknown_free: bool = False) -> np.ndarray:
+def load_map(path: str | Path, *, unknown_free: bool = False) -> np.ndarray:
     """Read a map file as ``blocked[row, col]`` (row 0 at the bottom), by its extension.
 
     ``.map``: Moving AI (:func:`load_movingai_map`); ``.yaml`` / ``.yml``: ROS map_server
@@ -725,7 +725,7 @@ def load_map(path: str | FilePath, *, unknown_free: bool = False) -> np.ndarray:
     MapError
         For another extension, or any problem with the file.
     """
-    path = FilePath(path)
+    path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".map":
         return load_movingai_map(path)

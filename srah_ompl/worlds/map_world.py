@@ -20,7 +20,7 @@ True
 from __future__ import annotations
 
 import functools
-from pathlib import Path as FilePath
+from pathlib import Path
 
 import numpy as np
 
@@ -41,9 +41,9 @@ def _cached(path: str, unknown_free: bool) -> tuple[np.ndarray, np.ndarray, np.n
     return blocked, labels, sizes
 
 
-def cached_map(path: str | FilePath, *, unknown_free: bool = False) -> np.ndarray:
+def cached_map(path: str | Path, *, unknown_free: bool = False) -> np.ndarray:
     """The map file's ``blocked`` array (read-only, read once per process)."""
-    return _cached(str(FilePath(path).resolve()), bool(unknown_free))[0]
+    return _cached(str(Path(path).resolve()), bool(unknown_free))[0]
 
 
 def random_endpoints(
@@ -88,7 +88,7 @@ def map_world(
         blocked = blocked_or_path
         labels = sizes = None
     else:
-        blocked, labels, sizes = _cached(str(FilePath(blocked_or_path).resolve()), bool(unknown_free))
+        blocked, labels, sizes = _cached(str(Path(blocked_or_path).resolve()), bool(unknown_free))
     if start is None and goal is None:
         start, goal = random_endpoints(blocked, seed, labels, sizes)
     elif start is None or goal is None:

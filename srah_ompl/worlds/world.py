@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["World", "random_world", "maze", "cell_centre", "cell_of"]
+from srah_ompl.base.geometry import Cell
 
-Cell = tuple[int, int]
+__all__ = ["World", "random_world", "maze"]
 
 
 @dataclass(frozen=True)
@@ -26,18 +26,6 @@ class World:
                 raise ValueError(f"{name} cell {(r, c)} is outside the {h}x{w} map")
             if self.blocked[r, c]:
                 raise ValueError(f"{name} cell {(r, c)} is blocked")
-
-
-def cell_centre(cell: Cell) -> tuple[float, float]:
-    """The (x, y) centre of cell (row, col)."""
-    return (cell[1] + 0.5, cell[0] + 0.5)
-
-
-def cell_of(point: tuple[float, float], shape: tuple[int, int]) -> Cell:
-    """The cell (floor(y), floor(x)) holding a point; the top and right edges of the map
-    belong to the last row and column."""
-    h, w = shape
-    return (min(int(np.floor(point[1])), h - 1), min(int(np.floor(point[0])), w - 1))
 
 
 def random_world(

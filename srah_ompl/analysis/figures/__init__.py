@@ -22,14 +22,31 @@ file stem                                  figure
 
 from __future__ import annotations
 
-from pathlib import Path as FilePath
+from pathlib import Path
 
-from srah_ompl.analysis.figures.data import TABLE1_SCENARIOS, has_trials, main_scenario, point_labels
-from srah_ompl.analysis.figures.maps import continuous_map_figure, example_map_figure, example_seed
+from srah_ompl.analysis.figures.data import (
+    TABLE1_SCENARIOS,
+    has_trials,
+    main_scenario,
+    point_labels,
+)
+from srah_ompl.analysis.figures.maps import (
+    continuous_map_figure,
+    example_map_figure,
+    example_seed,
+)
 from srah_ompl.analysis.figures.markdown import CAPTIONS, figures_markdown
-from srah_ompl.analysis.figures.replay import pick_trial, trial_strip_figure, write_trial_gif
+from srah_ompl.analysis.figures.replay import (
+    pick_trial,
+    trial_strip_figure,
+    write_trial_gif,
+)
 from srah_ompl.analysis.figures.results import (
-    comparison_figure, overhead_figure, paired_figure, steps_figure, success_figure,
+    comparison_figure,
+    overhead_figure,
+    paired_figure,
+    steps_figure,
+    success_figure,
 )
 from srah_ompl.analysis.figures.style import DPI, planner_colour, save_figure
 from srah_ompl.analysis.figures.sweeps import density_figure, sensitivity_figure
@@ -45,22 +62,14 @@ __all__ = [
 _PAPER = (*TABLE1_SCENARIOS, "paper-density", "sensitivity")
 
 
-def _continuous_available() -> bool:
-    try:
-        import srah_ompl.planners.ompl.planners  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-def draw_all(store: ResultStore, out_dir: str | FilePath, *, gif: bool = True,
-             continuous: bool = True) -> list[FilePath]:
+def draw_all(store: ResultStore, out_dir: str | Path, *, gif: bool = True,
+             continuous: bool = True) -> list[Path]:
     """Draw every figure whose data ``store`` holds into ``out_dir`` (PNG + SVG each; the
     replay also as a GIF unless ``gif`` is false) and return the written paths. Scenarios
     that are absent are skipped; the example maps need no data and are always drawn (the
     continuous one when OMPL is importable and ``continuous``)."""
-    out_dir = FilePath(out_dir)
-    written: list[FilePath] = []
+    out_dir = Path(out_dir)
+    written: list[Path] = []
 
     def save(fig, stem: str) -> None:
         written.extend(save_figure(fig, out_dir, stem))
@@ -72,7 +81,7 @@ def draw_all(store: ResultStore, out_dir: str | FilePath, *, gif: bool = True,
         save(steps_figure(store, main), "fig2-steps")
         save(overhead_figure(store, main), "fig3-overhead")
     save(example_map_figure(), "fig4-example-map")
-    if continuous and _continuous_available():
+    if continuous:
         save(continuous_map_figure(), "fig4b-example-map-continuous")
     if has_trials(store, "paper-density"):
         save(density_figure(store), "fig5-density")
@@ -103,13 +112,13 @@ def draw_all(store: ResultStore, out_dir: str | FilePath, *, gif: bool = True,
 
 
 def show_trial(store: ResultStore, scenario: str, label: str, trial: int,
-               out_png: str | FilePath, gif: str | FilePath | None = None,
-               point: int = 0) -> list[FilePath]:
+               out_png: str | Path, gif: str | Path | None = None,
+               point: int = 0) -> list[Path]:
     """Replay one stored trial as a strip of frames in ``out_png`` (150 dpi; an ``.svg``
     name gives SVG) and, with ``gif``, as an animated GIF; return the written paths. Raises
     ValueError when the scenario, point, label or trial does not exist."""
     fig = trial_strip_figure(store, scenario, label, trial, point)
-    out_png = FilePath(out_png)
+    out_png = Path(out_png)
     out_png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out_png, dpi=DPI)
     written = [out_png]

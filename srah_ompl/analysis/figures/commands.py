@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pathlib import Path as FilePath
+from pathlib import Path
 
 from srah_ompl.analysis.figures import draw_all, show_trial
 from srah_ompl.experiments.store import ResultStore
@@ -10,25 +10,25 @@ from srah_ompl.experiments.store import ResultStore
 __all__ = ["figures_command", "show_trial_command"]
 
 
-def _database(dir: str | FilePath) -> FilePath:
-    db = FilePath(dir) / "results.sqlite"
+def _database(dir: str | Path) -> Path:
+    db = Path(dir) / "results.sqlite"
     if not db.is_file():
         raise ValueError(f"{dir}: no results.sqlite in this folder (create one with "
                          f"`srah reproduce --out {dir}` or `srah run SCENARIO --out {dir}`)")
     return db
 
 
-def figures_command(dir: str | FilePath, gif: bool = True) -> list[FilePath]:
+def figures_command(dir: str | Path, gif: bool = True) -> list[Path]:
     """Draw every figure the results in DIR/results.sqlite allow into DIR/figures/; return
     the written files. ValueError when DIR has no results database."""
     db = _database(dir)
     with ResultStore(db) as store:
-        return draw_all(store, FilePath(dir) / "figures", gif=gif)
+        return draw_all(store, Path(dir) / "figures", gif=gif)
 
 
-def show_trial_command(dir: str | FilePath, planner_label: str, trial: int,
-                       gif: str | FilePath | None = None, scenario: str | None = None,
-                       out: str | FilePath | None = None, point: int = 0) -> list[FilePath]:
+def show_trial_command(dir: str | Path, planner_label: str, trial: int,
+                       gif: str | Path | None = None, scenario: str | None = None,
+                       out: str | Path | None = None, point: int = 0) -> list[Path]:
     """Replay trial ``trial`` of ``planner_label`` from DIR/results.sqlite as a strip of
     frames (default DIR/figures/trial-SCENARIO-LABEL-TRIAL.png) and optionally a GIF.
 
@@ -54,5 +54,5 @@ def show_trial_command(dir: str | FilePath, planner_label: str, trial: int,
                                  + "; ".join(f"{n} {min(t)}..{max(t)}" for n, t in ranges.items()))
             scenario = with_trial[0]
         if out is None:
-            out = FilePath(dir) / "figures" / f"trial-{scenario}-{planner_label}-{trial}.png"
+            out = Path(dir) / "figures" / f"trial-{scenario}-{planner_label}-{trial}.png"
         return show_trial(store, scenario, planner_label, trial, out, gif=gif, point=point)

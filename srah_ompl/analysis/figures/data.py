@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from srah_ompl.experiments.store import ResultStore
 from srah_ompl.analysis.summary import summarise_point
+from srah_ompl.base.registry import is_continuous
+from srah_ompl.experiments.store import ResultStore
 
 __all__ = [
     "PAPER_KEY", "has_trials", "main_scenario", "point_labels", "rows_by_label", "summary",
@@ -68,10 +69,4 @@ def setup_text(store: ResultStore, scenario: str, point: int = 0) -> str:
 
 def is_grid_planner(name: str) -> bool:
     """Whether a registered planner name is a grid planner (else continuous)."""
-    from srah_ompl.planners.grid_planner import GRID_PLANNERS
-
-    try:
-        from srah_ompl.base.registry import is_continuous
-    except ImportError:
-        return name in GRID_PLANNERS
     return not is_continuous(name)

@@ -20,8 +20,16 @@ from matplotlib.lines import Line2D
 
 import grid
 from srah_ompl.analysis.figures.style import (
-    RISK_COLOUR, STATIC_GREY, bottom_legend, new_figure, planner_colour, styled,
+    RISK_COLOUR,
+    STATIC_GREY,
+    bottom_legend,
+    new_figure,
+    planner_colour,
+    styled,
 )
+from srah_ompl.base.geometry import cell_centre
+from srah_ompl.base.raster import path_length
+from srah_ompl.base.risk import RiskField
 from srah_ompl.worlds.world import World, random_world
 
 __all__ = ["example_seed", "example_paths", "example_map_figure", "continuous_paths",
@@ -142,10 +150,11 @@ def continuous_paths(world: World, budget=None, plan_seed: int = 0,
                      planner: str = "rrtstar") -> dict[str, np.ndarray | None]:
     """OMPL ``planner`` paths (x, y) from the start to the goal centre under the risk and the
     length objectives, as labels ``{planner}-risk`` and ``{planner}-length``."""
-    from srah_ompl.planners.ompl.planners import plan_points
+    from srah_ompl.planners.ompl.planners import (
+        plan_points,  # OMPL loads only to draw this
+    )
 
-    start = (world.start[1] + 0.5, world.start[0] + 0.5)
-    goal = (world.goal[1] + 0.5, world.goal[0] + 0.5)
+    start, goal = cell_centre(world.start), cell_centre(world.goal)
     out = {}
     for objective in ("risk", "length"):
         points, _, _ = plan_points(world.blocked, start, goal, planner=planner,
@@ -154,13 +163,8 @@ def continuous_paths(world: World, budget=None, plan_seed: int = 0,
     return out
 
 
-def _continuous_costs(blocked: np.ndarray, xy: np.ndarray) -> tuple[float, float | None]:
-    length = float(np.sum(np.hypot(*np.diff(xy, axis=0).T)))
-    try:
-        from srah_ompl.planners.ompl.objective import RiskField
-    except ImportError:
-        return length, None
-    return length, RiskField(blocked).path_cost(xy)
+def _continuous_costs(blocked: np.ndarray, xy: np.ndarray) -> tuple[float, float]:
+    return path_length(xy), RiskField(blocked).path_cost(xy)
 
 
 @styled

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable
-from pathlib import Path as FilePath
+from pathlib import Path
 
 __all__ = ["CAPTIONS", "figures_markdown", "caption_for"]
 
@@ -100,17 +100,17 @@ def caption_for(stem: str) -> tuple[str, str]:
     return stem, ""
 
 
-def figures_markdown(paths: Iterable[str | FilePath], relative_to: str | FilePath,
+def figures_markdown(paths: Iterable[str | Path], relative_to: str | Path,
                      heading_level: int = 3) -> str:
     """Markdown embedding each PNG of ``paths`` (as returned by :func:`draw_all`) with its
     title and caption; links are relative to the folder ``relative_to`` (where the Markdown
     file lives). SVG and GIF versions of a figure are linked below its caption."""
-    paths = [FilePath(p) for p in paths]
-    by_stem: dict[str, dict[str, FilePath]] = {}
+    paths = [Path(p) for p in paths]
+    by_stem: dict[str, dict[str, Path]] = {}
     for p in paths:
         by_stem.setdefault(p.stem, {})[p.suffix.lstrip(".").lower()] = p
 
-    def rel(p: FilePath) -> str:
+    def rel(p: Path) -> str:
         return os.path.relpath(p, relative_to).replace(os.sep, "/")
 
     hashes = "#" * heading_level

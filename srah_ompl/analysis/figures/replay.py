@@ -17,7 +17,7 @@ gids per frame k: ``replay-agent:{k}`` (Line2D at the agent's (x, y)), ``replay-
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path as FilePath
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -26,8 +26,14 @@ from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
 
 from srah_ompl.analysis.figures.maps import draw_map
-from srah_ompl.analysis.figures.style import bottom_legend, new_figure, planner_colour, styled
+from srah_ompl.analysis.figures.style import (
+    bottom_legend,
+    new_figure,
+    planner_colour,
+    styled,
+)
 from srah_ompl.experiments.store import ResultStore
+from srah_ompl.worlds.map_world import map_world
 from srah_ompl.worlds.world import random_world
 
 __all__ = ["TrialReplay", "load_trial", "trial_strip_figure", "write_trial_gif", "pick_frames",
@@ -110,8 +116,6 @@ def load_trial(store: ResultStore, scenario: str, label: str, trial: int,
     spec = specs[point]
     w = spec["world"]
     if w.get("map"):
-        from srah_ompl.worlds.map_world import map_world
-
         world = map_world(w["map"], row["seed"], start=w.get("start"), goal=w.get("goal"),
                           unknown_free=w.get("unknown_free", False))
     else:
@@ -236,11 +240,11 @@ def trial_strip_figure(store: ResultStore, scenario: str, label: str, trial: int
 
 @styled
 def write_trial_gif(store: ResultStore, scenario: str, label: str, trial: int,
-                    out_gif: str | FilePath, point: int = 0, fps: int = 4,
-                    dpi: int = 100, hold: int = 6) -> FilePath:
+                    out_gif: str | Path, point: int = 0, fps: int = 4,
+                    dpi: int = 100, hold: int = 6) -> Path:
     """An animated GIF of one trial, one frame per time step (the last held ``hold`` frames)."""
     rep = load_trial(store, scenario, label, trial, point)
-    out_gif = FilePath(out_gif)
+    out_gif = Path(out_gif)
     out_gif.parent.mkdir(parents=True, exist_ok=True)
     fig, ax = new_figure(4.6, 5.4)
     fig.suptitle(_heading(rep), fontsize=7)

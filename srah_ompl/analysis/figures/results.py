@@ -16,15 +16,26 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from srah_ompl.analysis.figures.data import (
-    PAPER_KEY, TABLE1_SCENARIOS, has_trials, is_grid_planner, main_scenario,
-    rows_by_label, setup_text, spec, summary,
+    PAPER_KEY,
+    TABLE1_SCENARIOS,
+    has_trials,
+    is_grid_planner,
+    main_scenario,
+    rows_by_label,
+    setup_text,
+    spec,
+    summary,
 )
 from srah_ompl.analysis.figures.style import (
-    PAPER_COLOUR, bottom_legend, new_figure, planner_colour, styled,
+    PAPER_COLOUR,
+    bottom_legend,
+    new_figure,
+    planner_colour,
+    styled,
 )
 from srah_ompl.analysis.paper import TABLE1
-from srah_ompl.analysis.summary import oriented_pair
 from srah_ompl.analysis.stats import bootstrap_mean_ci, wilson_interval
+from srah_ompl.analysis.summary import oriented_pair
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = [
@@ -273,7 +284,7 @@ def paired_figure(store: ResultStore, scenarios: Sequence[str] = TABLE1_SCENARIO
     if not pairs:
         raise ValueError(f"no scenario among {', '.join(scenarios)} has trials of both {a!r} and {b!r}")
     fig, axes = new_figure(6.4, 1.0 + 1.9 * len(pairs), nrows=len(pairs), squeeze=False)
-    cats = [("both", f"both succeed", "#9a9a9a"), ("a_only", f"only {a} succeeds", planner_colour(a)),
+    cats = [("both", "both succeed", "#9a9a9a"), ("a_only", f"only {a} succeeds", planner_colour(a)),
             ("b_only", f"only {b} succeeds", planner_colour(b)), ("neither", "neither succeeds", "#dddddd")]
     for ax, (s, p) in zip(axes[:, 0], pairs.items()):
         for y, (key, text, colour) in enumerate(cats):

@@ -16,7 +16,7 @@ from __future__ import annotations
 import functools
 import zlib
 from collections.abc import Iterable
-from pathlib import Path as FilePath
+from pathlib import Path
 
 import matplotlib
 
@@ -131,10 +131,10 @@ def bottom_legend(fig: Figure, handles, labels=None, ncol: int | None = None) ->
                frameon=False, fontsize=_RC["legend.fontsize"])
 
 
-def save_figure(fig: Figure, out_dir: str | FilePath, stem: str,
-                formats: Iterable[str] = ("png", "svg")) -> list[FilePath]:
+def save_figure(fig: Figure, out_dir: str | Path, stem: str,
+                formats: Iterable[str] = ("png", "svg")) -> list[Path]:
     """Save ``fig`` as ``out_dir/stem.png`` (150 dpi) and ``out_dir/stem.svg``; return paths."""
-    out_dir = FilePath(out_dir)
+    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     with matplotlib.rc_context(_RC):

@@ -10,8 +10,19 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from srah_ompl.analysis.figures.data import has_trials, rows_by_label, setup_text
-from srah_ompl.analysis.figures.style import PAPER_COLOUR, bottom_legend, new_figure, planner_colour, styled
-from srah_ompl.analysis.stats import bootstrap_mean_ci, mcnemar_exact, paired_counts, wilson_interval
+from srah_ompl.analysis.figures.style import (
+    PAPER_COLOUR,
+    bottom_legend,
+    new_figure,
+    planner_colour,
+    styled,
+)
+from srah_ompl.analysis.stats import (
+    bootstrap_mean_ci,
+    mcnemar_exact,
+    paired_counts,
+    wilson_interval,
+)
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["density_figure", "sensitivity_figure", "paired_gap", "option_text"]

@@ -38,101 +38,18 @@ returns OMPL's own C++ ``PathLengthOptimizationObjective``.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-
 import numpy as np
 from ompl import base as ob
 
-from srah_ompl.base.raster import cell_of, flatten, motion_cost, motion_cost_compiled, motion_cost_entry, motion_costs
-from srah_ompl.base.risk import RiskModel
+from srah_ompl.base.raster import (
+    motion_cost_compiled,
+    motion_cost_entry,
+)
+from srah_ompl.base.risk import RiskField
 
-__all__ = ["RiskField", "RiskObjective", "length_objective", "make_objective", "OBJECTIVES"]
+__all__ = ["RiskObjective", "length_objective", "make_objective", "OBJECTIVES"]
 
 OBJECTIVES = ("risk", "length")
-
-
-class RiskField:
-    """phi of a map and the cost density 1 + risk_weight * phi, kept in sync with the map.
-
-    Parameters
-    ----------
-    blocked : (H, W) bool array
-        The map (copied).
-    risk_weight : float
-        lambda, the weight of phi in the cost density (>= 0).
-    model : risk_models.RiskModel, optional
-        The risk model whose values are "phi" here: the paper's phi by default, or e.g.
-        Nav2's inflation cost.
-
-    Attributes
-    ----------
-    phi : (H, W) float array
-    cost : (H * W,) float64 array
-        The cost density of every cell, flat row-major (``cost[r * W + c]``), updated in
-        place.
-    """
-
-    def __init__(
-        self,
-        blocked: np.ndarray,
-        risk_weight: float = 1.0,
-        *,
-        model: RiskModel | None = None,
-    ) -> None:
-        if not risk_weight >= 0:
-            raise ValueError(f"risk_weight must be >= 0, got {risk_weight!r}")
-        self.blocked = np.array(blocked, dtype=bool)
-        self.height, self.width = self.blocked.shape
-        self.risk_weight = float(risk_weight)
-        self.model = model or RiskModel("phi")
-        self.phi = self.model.full(self.blocked)
-        self.cost = (1.0 + self.risk_weight * self.phi).ravel()
-
-    def apply_changes(self, blocked: np.ndarray, cells: Iterable[tuple[int, int]]) -> None:
-        """Update phi and the cost density after ``cells`` of ``blocked`` changed."""
-        cells = [(int(r), int(c)) for r, c in cells]
-        if not cells:
-            return
-        for r, c in cells:
-            self.blocked[r, c] = bool(blocked[r, c])
-        self.model.update(self.phi, self.blocked, cells)
-        reach = self.model.radius
-        h, w, lam = self.height, self.width, self.risk_weight
-        touched = {(rr, cc) for r, c in cells
-                   for rr in range(max(r - reach, 0), min(r + reach + 1, h))
-                   for cc in range(max(c - reach, 0), min(c + reach + 1, w))}
-        for rr, cc in touched:
-            self.cost[rr * w + cc] = 1.0 + lam * float(self.phi[rr, cc])
-
-    def density(self, x: float, y: float) -> float:
-        """The cost density at the point (x, y) (its cell's 1 + lambda * phi)."""
-        r, c = cell_of(min(max(x, 0.0), self.width), min(max(y, 0.0), self.height),
-                       self.width, self.height)
-        return float(self.cost[r * self.width + c])
-
-    def segment_cost(self, p: tuple[float, float], q: tuple[float, float]) -> float:
-        """The exact integral of the cost density along p -> q."""
-        return float(motion_cost_compiled(float(p[0]), float(p[1]), float(q[0]), float(q[1]),
-                                          self.cost, self.width, self.height))
-
-    def segment_costs(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """The integral along every motion a[i] -> b[i] ((n, 2) arrays), vectorised."""
-        return motion_costs(a, b, self.cost, self.width, self.height)
-
-    def path_cost(self, points: np.ndarray) -> float:
-        """The exact integral of the cost density along the polyline ``points``."""
-        pts = [(float(x), float(y)) for x, y in np.asarray(points, dtype=np.float64)]
-        return float(sum(self.segment_cost(a, b) for a, b in zip(pts, pts[1:])))
-
-    def path_risk(self, points: np.ndarray) -> float:
-        """The integral of phi alone along the polyline (the risk part of the cost)."""
-        if self.risk_weight > 0:
-            length = float(np.sum(np.hypot(*np.diff(np.asarray(points, dtype=np.float64), axis=0).T)))
-            return (self.path_cost(points) - length) / self.risk_weight
-        phi_flat = flatten(self.phi)
-        pts = [(float(x), float(y)) for x, y in np.asarray(points, dtype=np.float64)]
-        return float(sum(motion_cost(a[0], a[1], b[0], b[1], phi_flat, self.width, self.height)
-                         for a, b in zip(pts, pts[1:])))
 
 
 class RiskObjective(ob.PathLengthOptimizationObjective):

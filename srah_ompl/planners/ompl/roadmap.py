@@ -35,10 +35,12 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from srah_ompl.planners.ompl.objective import RiskField, length_objective
-from srah_ompl.planners.ompl.planners import Budget, PlanOutcome, _path_cost, termination
-from srah_ompl.planners.ompl.space import RasterSpace
+from srah_ompl.base.budget import Budget
 from srah_ompl.base.raster import motion_cost_compiled
+from srah_ompl.base.risk import RiskField
+from srah_ompl.planners.ompl.objective import length_objective
+from srah_ompl.planners.ompl.query import PlanOutcome, path_cost, termination
+from srah_ompl.planners.ompl.space import RasterSpace
 
 __all__ = ["Roadmap"]
 
@@ -246,4 +248,4 @@ class Roadmap:
             pts, _ = self.query(start_xy, goal_xy)
         if pts is None or not self.space.path_valid(pts):
             return PlanOutcome(None, math.inf, self.vertex_count)
-        return PlanOutcome(pts, _path_cost(pts, self.objective, self.field), self.vertex_count)
+        return PlanOutcome(pts, path_cost(pts, self.objective, self.field), self.vertex_count)

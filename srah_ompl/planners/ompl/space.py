@@ -28,7 +28,12 @@ import numpy as np
 from ompl import base as ob
 
 from srah_ompl.base.footprint import inflate, update_inflation
-from srah_ompl.base.raster import _valid_exact, motion_valid_compiled, motions_valid, valid_code_entry
+from srah_ompl.base.raster import (
+    motion_valid_compiled,
+    motions_valid,
+    valid_code_entry,
+    valid_exact,
+)
 
 __all__ = ["RasterSpace", "RasterMotionValidator", "ScaledRasterMotionValidator"]
 
@@ -47,7 +52,7 @@ class RasterMotionValidator(ob.MotionValidator):
         if not (flat.dtype == np.uint8 and flat.ndim == 1 and flat.flags.c_contiguous):
             raise ValueError("the validity raster must be a flat C-contiguous uint8 array")
         kernel = valid_code_entry
-        exact = _valid_exact
+        exact = valid_exact
 
         def check_motion_fast(s1, s2):
             x0 = s1[0]
@@ -69,7 +74,7 @@ class RasterMotionValidator(ob.MotionValidator):
         y1 = s2[1]
         code = valid_code_entry(x0, y0, x1, y1, self._flat, self._w, self._h)
         if code == 2:  # through (or within rounding of) a grid vertex: decide exactly
-            return _valid_exact(x0, y0, x1, y1, self._flat, self._w, self._h)
+            return valid_exact(x0, y0, x1, y1, self._flat, self._w, self._h)
         return code == 1
 
 
