@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 
 import numba
 import numpy as np
+
+from grid._checks import _cells, _int, _map, _phi_out
 
 __all__ = ["phi", "risk_table", "update_phi", "PAPER_THRESHOLDS", "PAPER_VALUES"]
 
@@ -33,6 +36,7 @@ def risk_table(
     >>> risk_table().tolist()
     [0.0, 0.0, 0.8, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0]
     """
+    thresholds, values = _thresholds_values(thresholds, values)
     if len(thresholds) != len(values):
         raise ValueError(
             f"phi thresholds and values differ in length ({len(thresholds)} vs {len(values)})"
@@ -47,6 +51,24 @@ def risk_table(
     for t, v in zip(thresholds, values):
         table[t:] = v
     return table
+
+
+def _thresholds_values(thresholds, values) -> tuple[list[int], list[float]]:
+    try:
+        thresholds = list(thresholds)
+        values = list(values)
+    except TypeError:
+        raise TypeError(
+            f"risk_table: thresholds and values must be sequences, got "
+            f"{type(thresholds).__name__} and {type(values).__name__}"
+        ) from None
+    thresholds = [_int(t, "risk_table", "each threshold") for t in thresholds]
+    for v in values:
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise TypeError(f"risk_table: each value must be a real number, got {v!r}")
+        if not math.isfinite(v):
+            raise ValueError(f"risk_table: phi values must be finite, got {list(values)}")
+    return thresholds, [float(v) for v in values]
 
 
 @numba.njit(cache=True)
@@ -73,18 +95,42 @@ def _region_kernel(phi_arr, blocked, r0, r1, c0, c1, table, outside_blocked):
 
 
 @numba.njit(cache=True)
-def _update_kernel(phi_arr, blocked, rows, cols, table, outside_blocked):
-    for k in range(rows.shape[0]):
-        _region_kernel(phi_arr, blocked, rows[k] - 1, rows[k] + 2, cols[k] - 1, cols[k] + 2,
-                       table, outside_blocked)
+def _update_kernel(phi_arr, blocked, rc, table, outside_blocked):
+    for k in range(rc.shape[0]):
+        r = rc[k, 0]
+        c = rc[k, 1]
+        _region_kernel(phi_arr, blocked, r - 1, r + 2, c - 1, c + 2, table, outside_blocked)
 
 
 _PAPER_TABLE = risk_table()
 _PAPER_TABLE.setflags(write=False)
 
 
-def _table(table: np.ndarray | None) -> np.ndarray:
-    return _PAPER_TABLE if table is None else np.asarray(table, dtype=np.float64)
+def _table(table: np.ndarray | None, fn: str) -> np.ndarray:
+    """The risk table: 9 finite values >= 0 (O(1): the table has 9 entries)."""
+    if table is None:
+        return _PAPER_TABLE
+    if not (isinstance(table, np.ndarray) and table.dtype == np.float64):
+        try:
+            arr = np.asarray(table)
+        except (TypeError, ValueError):
+            raise TypeError(f"{fn}: table must be an array of 9 numbers, got {table!r}") from None
+        if arr.dtype.kind not in "biuf":
+            raise TypeError(f"{fn}: table must be a real-valued array, got dtype {arr.dtype}")
+        table = arr.astype(np.float64)
+    if table.shape != (9,):
+        raise ValueError(f"{fn}: table must have shape (9,) (phi by blocked-neighbour count "
+                         f"0..8), got shape {table.shape}")
+    global _checked_table
+    key = table.tobytes()
+    if key != _checked_table:  # the same table is passed at every step: check it once
+        if not all(0.0 <= v < math.inf for v in table.tolist()):
+            raise ValueError(f"{fn}: table values must be finite and >= 0, got {table.tolist()}")
+        _checked_table = key
+    return table
+
+
+_checked_table = _PAPER_TABLE.tobytes()
 
 
 def phi(
@@ -115,12 +161,11 @@ def phi(
     >>> phi(b)[1].tolist()
     [0.8, 2.0, 0.8]
     """
-    blocked = np.ascontiguousarray(blocked, dtype=np.bool_)
-    if blocked.ndim != 2:
-        raise ValueError(f"blocked must be a 2-D array, got shape {blocked.shape}")
+    blocked = _map(blocked, "phi")
+    table = _table(table, "phi")
     h, w = blocked.shape
     out = np.empty((h, w), dtype=np.float64)
-    _region_kernel(out, blocked, 0, h, 0, w, _table(table), bool(outside_blocked))
+    _region_kernel(out, blocked, 0, h, 0, w, table, bool(outside_blocked))
     return out
 
 
@@ -137,10 +182,10 @@ def update_phi(
     Only the 3 x 3 neighbourhood of each changed cell is recomputed, which is exactly the set
     of cells whose phi can change; the result equals ``phi(blocked)``. Returns ``phi_arr``.
     """
-    rc = np.asarray(list(cells), dtype=np.int64).reshape(-1, 2)
-    if rc.shape[0]:
-        _update_kernel(
-            phi_arr, np.asarray(blocked, dtype=np.bool_), rc[:, 0].copy(), rc[:, 1].copy(),
-            _table(table), bool(outside_blocked),
-        )
+    blocked = _map(blocked, "update_phi")
+    _phi_out(phi_arr, blocked, "update_phi")
+    table = _table(table, "update_phi")
+    rc = _cells(cells, blocked.shape, "update_phi")
+    if rc is not None:
+        _update_kernel(phi_arr, blocked, rc, table, bool(outside_blocked))
     return phi_arr

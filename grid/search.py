@@ -56,13 +56,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from grid import _kernels
+from grid._checks import _NO_PHI, _cell, _diagonal, _int, _map, _number, _phi
 
 __all__ = ["Plan", "bfs", "astar", "dijkstra", "greedy_best_first", "greedy_walk"]
 
 Cell = tuple[int, int]
-
-_NO_PHI = np.zeros((0, 0), dtype=np.float64)
-
 
 # eq=False: the generated __eq__/__hash__ would compare and hash the cells array, which
 # numpy does not support; plans compare by identity.
@@ -148,52 +146,6 @@ def _best_first(
         entries = min(2 * entries, bound)
 
 
-def _map(blocked: np.ndarray) -> np.ndarray:
-    if not (isinstance(blocked, np.ndarray) and blocked.dtype == np.bool_):
-        blocked = np.asarray(blocked, dtype=np.bool_)
-    if blocked.ndim != 2:
-        raise ValueError(f"blocked must be a 2-D array, got shape {blocked.shape}")
-    # One memory layout keeps the kernels to one compiled version each.
-    if not blocked.flags.c_contiguous:
-        blocked = np.ascontiguousarray(blocked)
-    return blocked
-
-
-def _cell(blocked: np.ndarray, cell: Cell, name: str) -> tuple[int, int]:
-    try:
-        r, c = cell
-        r = int(r)
-        c = int(c)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a (row, col) pair of ints, got {cell!r}") from None
-    h, w = blocked.shape
-    if not (0 <= r < h and 0 <= c < w):
-        raise ValueError(f"{name} {(r, c)} is outside the {h} x {w} map")
-    if blocked[r, c]:
-        raise ValueError(f"{name} {(r, c)} is blocked")
-    return r, c
-
-
-def _diagonal(connectivity: int) -> bool:
-    if connectivity == 4:
-        return False
-    if connectivity == 8:
-        return True
-    raise ValueError(f"connectivity must be 4 or 8, got {connectivity!r}")
-
-
-def _phi(phi: np.ndarray | None, blocked: np.ndarray) -> np.ndarray:
-    if phi is None:
-        return _NO_PHI
-    if not (isinstance(phi, np.ndarray) and phi.dtype == np.float64):
-        phi = np.asarray(phi, dtype=np.float64)
-    if phi.shape != blocked.shape:
-        raise ValueError(f"phi has shape {phi.shape}, the map {blocked.shape}")
-    if not phi.flags.c_contiguous:
-        phi = np.ascontiguousarray(phi)
-    return phi
-
-
 def _plan(result: tuple) -> Plan:
     status, cells, cost, expanded = result
     if status < 0:
@@ -237,10 +189,10 @@ def bfs(blocked: np.ndarray, start: Cell, goal: Cell, *, connectivity: int = 4) 
     >>> bfs(np.zeros((3, 3), bool), (0, 0), (2, 2), connectivity=8).cells.tolist()
     [[0, 0], [1, 1], [2, 2]]
     """
-    blocked = _map(blocked)
-    diagonal = _diagonal(connectivity)
-    sr, sc = _cell(blocked, start, "start")
-    gr, gc = _cell(blocked, goal, "goal")
+    blocked = _map(blocked, "bfs")
+    diagonal = _diagonal(connectivity, "bfs")
+    sr, sc = _cell(blocked, start, "start", "bfs")
+    gr, gc = _cell(blocked, goal, "goal", "bfs")
     fbuf, ibuf = _buffers(blocked.size, blocked.size)
     return _plan(_kernels.breadth_first(blocked, sr, sc, gr, gc, diagonal, fbuf, ibuf))
 
@@ -295,14 +247,12 @@ def astar(
     >>> round(plan.cost, 6)
     6.4
     """
-    blocked = _map(blocked)
-    diagonal = _diagonal(connectivity)
-    sr, sc = _cell(blocked, start, "start")
-    gr, gc = _cell(blocked, goal, "goal")
-    weight = float(weight)
-    if not (0.0 <= weight < math.inf):
-        raise ValueError(f"weight must be finite and >= 0, got {weight!r}")
-    return _best_first(blocked, sr, sc, gr, gc, _phi(phi, blocked), 1.0, weight, diagonal)
+    blocked = _map(blocked, "astar")
+    diagonal = _diagonal(connectivity, "astar")
+    sr, sc = _cell(blocked, start, "start", "astar")
+    gr, gc = _cell(blocked, goal, "goal", "astar")
+    weight = _number(weight, "astar", "weight")
+    return _best_first(blocked, sr, sc, gr, gc, _phi(phi, blocked, "astar"), 1.0, weight, diagonal)
 
 
 def dijkstra(
@@ -341,11 +291,11 @@ def dijkstra(
     >>> dijkstra(np.zeros((4, 4), bool), (0, 0), (3, 3), connectivity=8).cost == 3 * 2 ** 0.5
     True
     """
-    blocked = _map(blocked)
-    diagonal = _diagonal(connectivity)
-    sr, sc = _cell(blocked, start, "start")
-    gr, gc = _cell(blocked, goal, "goal")
-    return _best_first(blocked, sr, sc, gr, gc, _phi(phi, blocked), 1.0, 0.0, diagonal)
+    blocked = _map(blocked, "dijkstra")
+    diagonal = _diagonal(connectivity, "dijkstra")
+    sr, sc = _cell(blocked, start, "start", "dijkstra")
+    gr, gc = _cell(blocked, goal, "goal", "dijkstra")
+    return _best_first(blocked, sr, sc, gr, gc, _phi(phi, blocked, "dijkstra"), 1.0, 0.0, diagonal)
 
 
 def greedy_best_first(
@@ -383,10 +333,10 @@ def greedy_best_first(
     >>> greedy_best_first(np.zeros((3, 3), bool), (0, 0), (2, 2)).cells.tolist()
     [[0, 0], [1, 0], [2, 0], [2, 1], [2, 2]]
     """
-    blocked = _map(blocked)
-    diagonal = _diagonal(connectivity)
-    sr, sc = _cell(blocked, start, "start")
-    gr, gc = _cell(blocked, goal, "goal")
+    blocked = _map(blocked, "greedy_best_first")
+    diagonal = _diagonal(connectivity, "greedy_best_first")
+    sr, sc = _cell(blocked, start, "start", "greedy_best_first")
+    gr, gc = _cell(blocked, goal, "goal", "greedy_best_first")
     return _best_first(blocked, sr, sc, gr, gc, _NO_PHI, 0.0, 1.0, diagonal)
 
 
@@ -431,13 +381,15 @@ def greedy_walk(
     >>> greedy_walk(blocked, (0, 0), (2, 2), max_steps=3).found
     False
     """
-    blocked = _map(blocked)
-    sr, sc = _cell(blocked, start, "start")
-    gr, gc = _cell(blocked, goal, "goal")
+    blocked = _map(blocked, "greedy_walk")
+    sr, sc = _cell(blocked, start, "start", "greedy_walk")
+    gr, gc = _cell(blocked, goal, "goal", "greedy_walk")
     if max_steps is None:
         limit = -1
     else:
-        limit = int(max_steps)
+        limit = _int(max_steps, "greedy_walk", "max_steps")
         if limit < 0:
-            raise ValueError(f"max_steps must be >= 0, got {max_steps!r}")
+            raise ValueError(f"greedy_walk: max_steps must be >= 0, got {max_steps!r}")
+        # A walk never revisits a cell: a larger limit changes nothing (and must fit int64).
+        limit = min(limit, blocked.size)
     return _plan(_kernels.walk(blocked, sr, sc, gr, gc, limit))
