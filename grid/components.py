@@ -18,6 +18,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from grid._checks import _map
+
 __all__ = ["label_components"]
 
 
@@ -57,9 +59,7 @@ def label_components(blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``labels[r, c]`` is the region index (0, 1, ... in row-major order of first cells), -1 on
     blocked cells; ``sizes[k]`` the number of cells of region k.
     """
-    blocked = np.ascontiguousarray(blocked, dtype=np.bool_)
-    if blocked.ndim != 2:
-        raise ValueError(f"blocked must be a 2-D array, got shape {blocked.shape}")
+    blocked = _map(blocked, "label_components")
     labels = np.full(blocked.shape, -1, dtype=np.int64)
     queue = np.empty(max(blocked.size, 1), dtype=np.int64)
     sizes = _label(blocked, labels, queue)

@@ -50,6 +50,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from grid._checks import _cells, _map, _number, _phi_out
+
 __all__ = [
     "InflationParams",
     "LETHAL_OBSTACLE",
@@ -61,6 +63,8 @@ __all__ = [
 ]
 
 LETHAL_OBSTACLE = 254
+#: The largest inflation radius accepted, in cells: the exact scan costs O(radius^2) per cell.
+MAX_INFLATION_RADIUS = 1024
 INSCRIBED_INFLATED_OBSTACLE = 253
 
 
@@ -82,8 +86,13 @@ class InflationParams:
     def __post_init__(self) -> None:
         for name in ("inscribed_radius", "inflation_radius", "cost_scaling_factor", "scale_max"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        if self.inflation_radius > MAX_INFLATION_RADIUS:
+            raise ValueError(
+                f"inflation_radius must be at most {MAX_INFLATION_RADIUS} cells, got "
+                f"{self.inflation_radius!r}"
+            )
         if self.inflation_radius < self.inscribed_radius:
             raise ValueError(
                 f"inflation_radius ({self.inflation_radius}) must be >= inscribed_radius "
@@ -121,23 +130,19 @@ def _region(out, blocked, r0, r1, c0, c1, reach, table):
 
 
 @numba.njit(cache=True)
-def _update(out, blocked, rows, cols, reach, table):
-    for k in range(rows.shape[0]):
-        _region(out, blocked, rows[k] - reach, rows[k] + reach + 1,
-                cols[k] - reach, cols[k] + reach + 1, reach, table)
+def _update(out, blocked, rc, reach, table):
+    for k in range(rc.shape[0]):
+        r = rc[k, 0]
+        c = rc[k, 1]
+        _region(out, blocked, r - reach, r + reach + 1, c - reach, c + reach + 1, reach, table)
 
 
-def _params(params: InflationParams | None, kwargs) -> InflationParams:
+def _params(params: InflationParams | None, kwargs, fn: str = "") -> InflationParams:
     if params is not None and kwargs:
         raise TypeError("pass either params or keyword parameters, not both")
+    if params is not None and not isinstance(params, InflationParams):
+        raise TypeError(f"{fn}: params must be an InflationParams, got {type(params).__name__}")
     return params if params is not None else InflationParams(**kwargs)
-
-
-def _map(blocked) -> np.ndarray:
-    blocked = np.ascontiguousarray(blocked, dtype=np.bool_)
-    if blocked.ndim != 2:
-        raise ValueError(f"blocked must be a 2-D array, got shape {blocked.shape}")
-    return blocked
 
 
 def _r2max(p: InflationParams) -> int:
@@ -156,8 +161,9 @@ def nearest_obstacle_distance(blocked: np.ndarray, radius: float) -> np.ndarray:
     >>> nearest_obstacle_distance(b, 2.0).tolist()
     [[0.0, 1.0, 2.0, inf]]
     """
-    p = InflationParams(inscribed_radius=0.0, inflation_radius=float(radius))
-    blocked = _map(blocked)
+    radius = _number(radius, "nearest_obstacle_distance", "radius")
+    blocked = _map(blocked, "nearest_obstacle_distance")
+    p = InflationParams(inscribed_radius=0.0, inflation_radius=radius)
     # Tabulate d^2 + 1 so that "no obstacle within reach" (0) stays apart from d = 0 (1).
     table = np.arange(_r2max(p) + 1, dtype=np.float64) + 1.0
     out = np.empty(blocked.shape, dtype=np.float64)
@@ -215,8 +221,8 @@ def inflation_costmap(
     (H, W) array: 254 on obstacles, 253 within the inscribed radius, the exponential decay
     up to the inflation radius, 0 beyond.
     """
-    p = _params(params, kwargs)
-    costs = _fill(_map(blocked), p, _cost_table(p))
+    p = _params(params, kwargs, "inflation_costmap")
+    costs = _fill(_map(blocked, "inflation_costmap"), p, _cost_table(p))
     return costs.astype(np.uint8) if p.quantise else costs
 
 
@@ -229,8 +235,8 @@ def inflation_phi(blocked: np.ndarray, params: InflationParams | None = None, **
     -------
     (H, W) float64 array in [0, scale_max].
     """
-    p = _params(params, kwargs)
-    return _fill(_map(blocked), p, _phi_table(p))
+    p = _params(params, kwargs, "inflation_phi")
+    return _fill(_map(blocked, "inflation_phi"), p, _phi_table(p))
 
 
 def update_inflation_phi(
@@ -255,11 +261,10 @@ def update_inflation_phi(
     >>> np.array_equal(update_inflation_phi(risk, b, [(3, 4)]), inflation_phi(b))
     True
     """
-    p = _params(params, kwargs)
-    blocked = _map(blocked)
-    if phi_arr.shape != blocked.shape:
-        raise ValueError(f"phi has shape {phi_arr.shape}, the map {blocked.shape}")
-    rc = np.asarray(list(cells), dtype=np.int64).reshape(-1, 2)
-    if rc.shape[0]:
-        _update(phi_arr, blocked, rc[:, 0].copy(), rc[:, 1].copy(), p.reach, _phi_table(p))
+    p = _params(params, kwargs, "update_inflation_phi")
+    blocked = _map(blocked, "update_inflation_phi")
+    _phi_out(phi_arr, blocked, "update_inflation_phi")
+    rc = _cells(cells, blocked.shape, "update_inflation_phi")
+    if rc is not None:
+        _update(phi_arr, blocked, rc, p.reach, _phi_table(p))
     return phi_arr
