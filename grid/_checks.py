@@ -16,7 +16,7 @@ import numpy as np
 Cell = tuple[int, int]
 
 # Array dtype kinds a map may have (truthiness gives blocked), and numeric kinds.
-_MAP_KINDS = "biu"
+_MAP_KINDS = "biuf"
 _REAL_KINDS = "biuf"
 
 #: "No phi": the kernels take an empty array instead of None.
@@ -38,8 +38,10 @@ def _map(blocked, fn: str = "", name: str = "blocked") -> np.ndarray:
         blocked = _array(blocked, fn, name)
         if blocked.dtype.kind not in _MAP_KINDS:
             raise TypeError(
-                f"{_pre(fn)}{name} must be a bool or integer array, got dtype {blocked.dtype}"
+                f"{_pre(fn)}{name} must be a bool, integer or float array, got dtype {blocked.dtype}"
             )
+        if blocked.dtype.kind == "f" and not np.isfinite(blocked).all():
+            raise ValueError(f"{_pre(fn)}{name} must be finite (truthy where blocked)")
         blocked = blocked.astype(np.bool_)
     if blocked.ndim != 2:
         raise ValueError(f"{_pre(fn)}{name} must be a 2-D array, got shape {blocked.shape}")
