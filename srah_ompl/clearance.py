@@ -62,6 +62,49 @@ def segment_clearance(blocked: np.ndarray, p: tuple[float, float], q: tuple[floa
     >>> b = np.zeros((3, 3), bool); b[1, 2] = True
     >>> segment_clearance(b, (0.5, 0.5), (0.5, 2.5))
     1.5
+
+    Raises
+    ------
+    TypeError, ValueError
+        If ``blocked`` is not a 2-D bool or integer array, p or q is not a finite point of
+        the map [0, W] x [0, H], or ``cap`` is not a finite number >= 0.
     """
-    return float(_clearance(np.asarray(blocked, dtype=np.bool_), float(p[0]), float(p[1]),
-                            float(q[0]), float(q[1]), float(cap)))
+    blocked, x0, y0, x1, y1, cap = _check_segment(blocked, p, q, cap)
+    return float(_clearance(blocked, x0, y0, x1, y1, cap))
+
+
+def _check_segment(blocked, p, q, cap):
+    """The arguments of :func:`segment_clearance`, checked (O(1) for a bool array)."""
+    fn = "segment_clearance"
+    if not (isinstance(blocked, np.ndarray) and blocked.dtype == np.bool_):
+        try:
+            blocked = np.asarray(blocked)
+        except (TypeError, ValueError):
+            raise TypeError(f"{fn}: blocked must be a 2-D array, got {type(blocked).__name__}") from None
+        if blocked.dtype.kind not in "biu":
+            raise TypeError(f"{fn}: blocked must be a bool or integer array, got dtype {blocked.dtype}")
+        blocked = blocked.astype(np.bool_)
+    if blocked.ndim != 2:
+        raise ValueError(f"{fn}: blocked must be a 2-D array, got shape {blocked.shape}")
+    h, w = blocked.shape
+    out = []
+    for name, pt in (("p", p), ("q", q)):
+        try:
+            x, y = pt
+            if isinstance(x, (str, bytes, complex, np.complexfloating)) or isinstance(
+                y, (str, bytes, complex, np.complexfloating)
+            ):
+                raise TypeError
+            x = float(x)
+            y = float(y)
+        except (TypeError, ValueError):
+            raise TypeError(f"{fn}: {name} must be an (x, y) pair of real numbers, got {pt!r}") from None
+        if not (0.0 <= x <= w and 0.0 <= y <= h):
+            raise ValueError(f"{fn}: {name} must be a finite point of the map [0, {w}] x [0, {h}], "
+                             f"got {pt!r}")
+        out += (x, y)
+    if isinstance(cap, (bool, np.bool_)) or not isinstance(cap, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{fn}: cap must be a finite number >= 0, got {cap!r}")
+    if not 0.0 <= cap < math.inf:
+        raise ValueError(f"{fn}: cap must be a finite number >= 0, got {cap!r}")
+    return blocked, out[0], out[1], out[2], out[3], float(cap)

@@ -54,6 +54,7 @@ number of cells. The array-based helpers (:func:`segment_valid`, :func:`segment_
 from __future__ import annotations
 
 import math
+import operator
 from fractions import Fraction
 
 import numba
@@ -84,12 +85,127 @@ __all__ = [
 _TIE_EPS = 1e-12
 
 
+# Argument checks of the public functions: the compiled code indexes without bounds checks,
+# so shapes, dtypes and coordinates are validated first (O(1), or one vectorised pass).
+
+def _check_size(width, height, fn: str) -> tuple[int, int]:
+    """The map size as ints >= 1 (integral floats accepted)."""
+    out = []
+    for name, v in (("width", width), ("height", height)):
+        try:
+            n = operator.index(v)
+        except TypeError:
+            if not (isinstance(v, (float, np.floating)) and math.isfinite(v) and v == int(v)):
+                raise TypeError(f"{fn}: {name} must be an integer, got {v!r}") from None
+            n = int(v)
+        if n < 1:
+            raise ValueError(f"{fn}: {name} must be >= 1, got {v!r}")
+        out.append(n)
+    return out[0], out[1]
+
+
+def _check_shape(shape, fn: str) -> tuple[int, int]:
+    """A map shape (height, width) as ints >= 1."""
+    try:
+        height, width = shape
+    except (TypeError, ValueError):
+        raise TypeError(f"{fn}: shape must be a (height, width) pair, got {shape!r}") from None
+    width, height = _check_size(width, height, fn)
+    return height, width
+
+
+def _check_point(p, fn: str, name: str) -> tuple[float, float]:
+    """A finite point (x, y) as floats."""
+    try:
+        x, y = p
+        if not (type(x) is float and type(y) is float):  # floats, the common case, as they are
+            if isinstance(x, (str, bytes, complex, np.complexfloating)) or isinstance(
+                y, (str, bytes, complex, np.complexfloating)
+            ):
+                raise TypeError
+            x = float(x)
+            y = float(y)
+    except (TypeError, ValueError):
+        raise TypeError(f"{fn}: {name} must be an (x, y) pair of real numbers, got {p!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f"{fn}: {name} must be a finite point, got {p!r}")
+    return x, y
+
+
+def _check_grid(arr, fn: str, name: str, kinds: str = "biuf") -> np.ndarray:
+    """A non-empty 2-D array of one of the dtype kinds (O(1) for an ndarray)."""
+    if not isinstance(arr, np.ndarray):
+        try:
+            arr = np.asarray(arr)
+        except (TypeError, ValueError):
+            raise TypeError(f"{fn}: {name} must be a 2-D array, got {type(arr).__name__}") from None
+    if arr.dtype.kind not in kinds:
+        what = "a bool or integer" if kinds == "biu" else "a real-valued"
+        raise TypeError(f"{fn}: {name} must be {what} array, got dtype {arr.dtype}")
+    if arr.ndim != 2 or arr.size == 0:
+        raise ValueError(f"{fn}: {name} must be a non-empty 2-D array, got shape {arr.shape}")
+    return arr
+
+
+def _check_points(points, fn: str, name: str = "points") -> np.ndarray:
+    """A (k, 2) float64 array of finite points (k may be 0; (2,) is one point)."""
+    try:
+        arr = np.asarray(points)
+    except (TypeError, ValueError):
+        raise TypeError(f"{fn}: {name} must be a (k, 2) array of points, got {points!r}") from None
+    if arr.dtype.kind not in "biuf":
+        raise TypeError(f"{fn}: {name} must be a real-valued array, got dtype {arr.dtype}")
+    if arr.size == 0:
+        return np.zeros((0, 2))
+    if arr.ndim == 1 and arr.shape[0] == 2:
+        arr = arr.reshape(1, 2)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{fn}: {name} must have shape (k, 2), got {arr.shape}")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{fn}: {name} must be finite, got {arr[~np.isfinite(arr).all(axis=1)][0]}")
+    return arr
+
+
+def _check_raster(raster, width: int, height: int, fn: str, name: str, dtype) -> np.ndarray:
+    """A map or cost field of height x width cells (flat or 2-D) as a flat C-contiguous array
+    of ``dtype`` (uint8 for maps, float64 for costs)."""
+    kinds = "biu" if dtype == np.uint8 else "biuf"
+    arr = raster
+    if not isinstance(arr, np.ndarray):
+        try:
+            arr = np.asarray(arr)
+        except (TypeError, ValueError):
+            raise TypeError(f"{fn}: {name} must be an array, got {type(raster).__name__}") from None
+    if arr.dtype.kind not in kinds:
+        what = "a bool or integer" if kinds == "biu" else "a real-valued"
+        raise TypeError(f"{fn}: {name} must be {what} array, got dtype {arr.dtype}")
+    if not (arr.ndim == 1 and arr.size == width * height or arr.shape == (height, width)):
+        raise ValueError(
+            f"{fn}: {name} has shape {arr.shape} but width x height is {width} x {height} "
+            f"({width * height} cells)"
+        )
+    return np.ascontiguousarray(arr, dtype=dtype).ravel()
+
+
 def cell_of(x: float, y: float, width: int, height: int) -> tuple[int, int]:
     """The cell (row, col) that holds the point (x, y) of [0, W] x [0, H].
 
-    Points on the top/right boundary belong to the last row/column. The point must lie in
-    the map (not checked).
+    Points on the top/right boundary belong to the last row/column.
+
+    Raises
+    ------
+    ValueError
+        If the point is not finite or lies outside the map, or the size is not >= 1.
     """
+    try:
+        inside = 0.0 <= x <= width and 0.0 <= y <= height and width >= 1 and height >= 1
+    except TypeError:
+        inside = False
+    if not inside:
+        _check_size(width, height, "cell_of")
+        _check_point((x, y), "cell_of", "(x, y)")
+        raise ValueError(f"cell_of: the point {(x, y)} lies outside the map [0, {width}] x [0, {height}]")
     c = int(x)
     r = int(y)
     if c >= width:
@@ -106,7 +222,16 @@ def flatten(grid: np.ndarray) -> list:
 
 def cost_grid(phi_arr: np.ndarray, risk_weight: float = 1.0) -> np.ndarray:
     """The cost field 1 + risk_weight * phi of every cell."""
-    return 1.0 + float(risk_weight) * np.asarray(phi_arr, dtype=np.float64)
+    if isinstance(risk_weight, (bool, np.bool_)) or not isinstance(
+        risk_weight, (int, float, np.integer, np.floating)
+    ):
+        raise TypeError(f"cost_grid: risk_weight must be a finite number >= 0, got {risk_weight!r}")
+    if not 0.0 <= risk_weight < math.inf:
+        raise ValueError(f"cost_grid: risk_weight must be a finite number >= 0, got {risk_weight!r}")
+    phi_arr = np.asarray(_check_grid(phi_arr, "cost_grid", "phi_arr"), dtype=np.float64)
+    if not (np.isfinite(phi_arr).all() and phi_arr.min() >= 0.0):
+        raise ValueError("cost_grid: phi_arr must be finite and >= 0 everywhere")
+    return 1.0 + float(risk_weight) * phi_arr
 
 
 def _exact_order(xb: int, yb: int, x0: float, y0: float, x1: float, y1: float) -> int:
@@ -244,11 +369,11 @@ def traverse(
     >>> traverse((0.5, 0.5), (2.5, 0.5), (1, 3))
     [(0, 0, 0.5), (0, 1, 1.0), (0, 2, 0.5)]
     """
-    height, width = int(shape[0]), int(shape[1])
-    x0, y0 = float(p[0]), float(p[1])
-    x1, y1 = float(q[0]), float(q[1])
+    height, width = _check_shape(shape, "traverse")
+    x0, y0 = _check_point(p, "traverse", "p")
+    x1, y1 = _check_point(q, "traverse", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
-        raise ValueError(f"segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]")
+        raise ValueError(f"traverse: segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]")
     length = math.hypot(x1 - x0, y1 - y0)
     return [
         (item[1], item[2], (item[4] - item[3]) * length)
@@ -261,11 +386,13 @@ def segment_vertices(
     p: tuple[float, float], q: tuple[float, float], shape: tuple[int, int]
 ) -> list[tuple[int, int]]:
     """The grid vertices (x, y), both integers, that the closed segment p -> q contains."""
-    height, width = int(shape[0]), int(shape[1])
-    x0, y0 = float(p[0]), float(p[1])
-    x1, y1 = float(q[0]), float(q[1])
+    height, width = _check_shape(shape, "segment_vertices")
+    x0, y0 = _check_point(p, "segment_vertices", "p")
+    x1, y1 = _check_point(q, "segment_vertices", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
-        raise ValueError(f"segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]")
+        raise ValueError(
+            f"segment_vertices: segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]"
+        )
     out: list[tuple[int, int]] = []
     if x0 == x1 and x0 == int(x0) or y0 == y1 and y0 == int(y0):
         # Axis-parallel segment on a grid line: every integer coordinate along it.
@@ -292,8 +419,13 @@ def _valid_code(x0, y0, x1, y1, blocked, width, height):
     2 means two grid-line crossings are too close to order in floats (the segment passes
     through or within rounding of a grid vertex); the caller then decides exactly. Written
     in the subset of Python that numba compiles, so the same code runs interpreted on flat
-    lists and compiled on numpy arrays.
+    lists and compiled on numpy arrays. Raises ValueError unless ``blocked`` holds
+    ``width * height`` cells (the compiled code indexes without bounds checks).
     """
+    if width < 1 or height < 1 or len(blocked) != width * height:
+        raise ValueError("motion_valid: blocked must hold width * height cells, width and "
+                         "height >= 1; got (len(blocked), width, height) =",
+                         len(blocked), width, height)
     if not (0.0 <= x0 <= width and 0.0 <= y0 <= height and 0.0 <= x1 <= width and 0.0 <= y1 <= height):
         return 0
     c0 = int(x0)
@@ -418,9 +550,17 @@ def motion_cost(x0: float, y0: float, x1: float, y1: float, cost, width: int, he
     """The exact integral of the cell cost field along (x0, y0) -> (x1, y1).
 
     ``cost`` is the cost of every cell as a flat row-major list. Both endpoints must lie in
-    the map (not checked; this is the hot path of the risk objective). Blocked cells count
-    with whatever cost the field gives them; validity is :func:`motion_valid`'s business.
+    the map, and ``cost`` must hold ``width * height`` cells (ValueError otherwise; a few
+    comparisons, also in the compiled twins). Blocked cells count with whatever cost the
+    field gives them; validity is :func:`motion_valid`'s business.
     """
+    if not (0.0 <= x0 <= width and 0.0 <= y0 <= height and 0.0 <= x1 <= width and 0.0 <= y1 <= height):
+        raise ValueError("motion_cost: an endpoint is not finite or lies outside the map "
+                         "[0, width] x [0, height]; got (x0, y0, x1, y1, width, height) =",
+                         x0, y0, x1, y1, width, height)
+    if width < 1 or height < 1 or len(cost) != width * height:
+        raise ValueError("motion_cost: cost must hold width * height cells, width and height "
+                         ">= 1; got (len(cost), width, height) =", len(cost), width, height)
     dx = x1 - x0
     dy = y1 - y0
     length = math.hypot(dx, dy)
@@ -534,9 +674,10 @@ def segment_valid(blocked: np.ndarray, p: tuple[float, float], q: tuple[float, f
     Same rules as :func:`motion_valid`, reading the array directly (for callers outside the
     planning loop, such as the trial engine checking the agent's next step).
     """
+    blocked = _check_grid(blocked, "segment_valid", "blocked", "biu")
     height, width = blocked.shape
-    x0, y0 = float(p[0]), float(p[1])
-    x1, y1 = float(q[0]), float(q[1])
+    x0, y0 = _check_point(p, "segment_valid", "p")
+    x1, y1 = _check_point(q, "segment_valid", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
         return False
     for item in _walk(x0, y0, x1, y1, width, height):
@@ -551,14 +692,32 @@ def segment_valid(blocked: np.ndarray, p: tuple[float, float], q: tuple[float, f
 
 
 def segment_cost(cost: np.ndarray, p: tuple[float, float], q: tuple[float, float]) -> float:
-    """The integral of the (H, W) cell cost field ``cost`` along p -> q."""
+    """The integral of the (H, W) cell cost field ``cost`` along p -> q.
+
+    Raises ValueError if an endpoint is not finite or lies outside the map, or if the cost
+    met along the segment is not finite (checked on the result: the field itself is not
+    scanned).
+    """
+    cost = _check_grid(cost, "segment_cost", "cost")
     height, width = cost.shape
-    return sum(float(cost[r, c]) * ln for r, c, ln in traverse(p, q, (height, width)))
+    x0, y0 = _check_point(p, "segment_cost", "p")
+    x1, y1 = _check_point(q, "segment_cost", "q")
+    if not _in_map(x0, y0, x1, y1, width, height):
+        raise ValueError(
+            f"segment_cost: segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]"
+        )
+    length = math.hypot(x1 - x0, y1 - y0)  # as in traverse, without checking again
+    total = sum(float(cost[it[1], it[2]]) * ((it[4] - it[3]) * length)
+                for it in _walk(x0, y0, x1, y1, width, height) if it[0] == "cell")
+    if not math.isfinite(total):
+        raise ValueError(f"segment_cost: cost is not finite along {p} -> {q} (got {total})")
+    return total
 
 
 def path_valid(blocked: np.ndarray, points: np.ndarray) -> bool:
     """Whether every segment of the polyline ``points`` ((k, 2) of (x, y)) is valid."""
-    pts = [(float(x), float(y)) for x, y in np.asarray(points, dtype=np.float64)]
+    blocked = _check_grid(blocked, "path_valid", "blocked", "biu")
+    pts = [(float(x), float(y)) for x, y in _check_points(points, "path_valid")]
     if len(pts) == 1:
         return segment_valid(blocked, pts[0], pts[0])
     return all(segment_valid(blocked, a, b) for a, b in zip(pts, pts[1:]))
@@ -566,13 +725,14 @@ def path_valid(blocked: np.ndarray, points: np.ndarray) -> bool:
 
 def path_cost(cost: np.ndarray, points: np.ndarray) -> float:
     """The integral of the cell cost field along the polyline ``points``."""
-    pts = [(float(x), float(y)) for x, y in np.asarray(points, dtype=np.float64)]
+    cost = _check_grid(cost, "path_cost", "cost")
+    pts = [(float(x), float(y)) for x, y in _check_points(points, "path_cost")]
     return sum(segment_cost(cost, a, b) for a, b in zip(pts, pts[1:]))
 
 
 def path_length(points: np.ndarray) -> float:
     """The Euclidean length of the polyline ``points``."""
-    pts = np.asarray(points, dtype=np.float64)
+    pts = _check_points(points, "path_length")
     if len(pts) < 2:
         return 0.0
     return float(np.sum(np.hypot(*(pts[1:] - pts[:-1]).T)))
@@ -593,7 +753,8 @@ motion_cost_compiled = numba.njit(cache=True, nogil=True)(motion_cost)
 def motion_valid_compiled(
     x0: float, y0: float, x1: float, y1: float, blocked: np.ndarray, width: int, height: int
 ) -> bool:
-    """:func:`motion_valid` compiled; ``blocked`` must be a flat uint8 (or bool) numpy array."""
+    """:func:`motion_valid` compiled; ``blocked`` must be a flat uint8 (or bool) numpy array
+    of ``width * height`` cells (ValueError otherwise)."""
     code = _valid_code_compiled(x0, y0, x1, y1, blocked, width, height)
     if code == 2:
         return _valid_exact(x0, y0, x1, y1, blocked, width, height)
@@ -628,18 +789,39 @@ def _batch_codes(a, b, blocked, width, height):
     return out
 
 
+def _check_motions(a, b, fn: str) -> tuple[np.ndarray, np.ndarray]:
+    """Motion endpoints a[i] -> b[i]: two finite (n, 2) float64 arrays of one shape."""
+    a = _check_points(a, fn, "a")
+    b = _check_points(b, fn, "b")
+    if a.shape != b.shape:
+        raise ValueError(f"{fn}: a has shape {a.shape} but b has {b.shape}")
+    return a, b
+
+
 def motion_costs(a: np.ndarray, b: np.ndarray, cost: np.ndarray, width: int, height: int) -> np.ndarray:
-    """:func:`motion_cost` of every motion a[i] -> b[i] ((n, 2) arrays), compiled."""
-    a = np.ascontiguousarray(a, dtype=np.float64).reshape(-1, 2)
-    b = np.ascontiguousarray(b, dtype=np.float64).reshape(-1, 2)
-    return _batch_costs(a, b, np.ascontiguousarray(cost, dtype=np.float64).ravel(), int(width), int(height))
+    """:func:`motion_cost` of every motion a[i] -> b[i] ((n, 2) arrays), compiled.
+
+    Raises ValueError if a and b differ in shape, a point is not finite or lies outside the
+    map, or ``cost`` does not hold ``width * height`` cells.
+    """
+    width, height = _check_size(width, height, "motion_costs")
+    a, b = _check_motions(a, b, "motion_costs")
+    for name, arr in (("a", a), ("b", b)):
+        if arr.size and not (arr.min() >= 0.0 and arr[:, 0].max() <= width and arr[:, 1].max() <= height):
+            raise ValueError(f"motion_costs: {name} has points outside the map [0, {width}] x [0, {height}]")
+    cost = _check_raster(cost, width, height, "motion_costs", "cost", np.float64)
+    return _batch_costs(a, b, cost, width, height)
 
 
 def motions_valid(a: np.ndarray, b: np.ndarray, blocked: np.ndarray, width: int, height: int) -> np.ndarray:
-    """:func:`motion_valid` of every motion a[i] -> b[i] ((n, 2) arrays), compiled."""
-    a = np.ascontiguousarray(a, dtype=np.float64).reshape(-1, 2)
-    b = np.ascontiguousarray(b, dtype=np.float64).reshape(-1, 2)
-    flat = np.ascontiguousarray(blocked, dtype=np.uint8).ravel()
+    """:func:`motion_valid` of every motion a[i] -> b[i] ((n, 2) arrays), compiled.
+
+    Raises ValueError if a and b differ in shape, a point is not finite, or ``blocked`` does
+    not hold ``width * height`` cells (points outside the map give False).
+    """
+    width, height = _check_size(width, height, "motions_valid")
+    a, b = _check_motions(a, b, "motions_valid")
+    flat = _check_raster(blocked, width, height, "motions_valid", "blocked", np.uint8)
     codes = _batch_codes(a, b, flat, int(width), int(height))
     out = codes == 1
     for i in np.nonzero(codes == 2)[0]:
