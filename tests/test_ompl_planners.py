@@ -11,11 +11,11 @@ from ompl import base as ob
 
 from grid.phi import phi
 from srah_ompl.base import raster
+from srah_ompl.base.budget import Budget
 from srah_ompl.base.footprint import inflate
 from srah_ompl.base.planner import MapView
-from srah_ompl.planners.ompl.objective import RiskField, make_objective
-from srah_ompl.base.budget import Budget
 from srah_ompl.base.registry import PLANNERS as REGISTRY
+from srah_ompl.planners.ompl.objective import RiskField, make_objective
 from srah_ompl.planners.ompl.planners import OmplPlanner, new_planner, plan_points
 from srah_ompl.planners.ompl.query import derive_seed
 from srah_ompl.planners.ompl.roadmap import Roadmap

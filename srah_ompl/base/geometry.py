@@ -24,8 +24,18 @@ Cell = tuple[int, int]
 def cell_of(x: float, y: float, width: int, height: int) -> Cell:
     """The cell (row, col) that holds the point (x, y) of [0, W] x [0, H].
 
-    The point must lie in the map (not checked: this is on the planning hot path).
+    Raises
+    ------
+    ValueError
+        If the point is not a finite point of the map (NaN included).
     """
+    try:
+        inside = 0.0 <= x <= width and 0.0 <= y <= height and width >= 1 and height >= 1
+    except TypeError:
+        inside = False
+    if not inside:
+        raise ValueError(f"cell_of: the point {(x, y)} is not a point of the map "
+                         f"[0, {width}] x [0, {height}]")
     c = int(x)
     r = int(y)
     if c >= width:
