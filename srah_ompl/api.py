@@ -1,7 +1,15 @@
-"""One call that plans with any planner, grid or continuous, and measures the path alike."""
+"""One call that plans with any planner, grid or continuous, in the map frame, and measures
+the path alike.
+
+Points, lengths and radii are in the map frame's units (metres for a ROS map, cells for
+random and Moving AI maps). Grid planners snap the start and the goal to their cells and
+return the cell centres; continuous (OMPL) planners start at the start point itself and end
+at the goal point, or on entering the disc of ``goal_radius`` around it.
+"""
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -9,96 +17,167 @@ from typing import Any
 import numpy as np
 
 import grid
-from srah_ompl.base.geometry import cell_centre
-from srah_ompl.base.planner import MapView
-from srah_ompl.base.raster import path_cost, path_length
+from srah_ompl.base.planner import MapView, PlannedPath
+from srah_ompl.base.raster import motion_costs, path_length
 from srah_ompl.base.registry import is_continuous, make_planner, objective_of, resolve
 from srah_ompl.planners.grid_planner import warm_up
-from srah_ompl.worlds.world import World
+from srah_ompl.worlds.world import GridMap, World
 
 __all__ = ["PlanResult", "plan", "measure"]
 
 
 @dataclass(frozen=True)
 class PlanResult:
-    """A plan measured in continuous space.
+    """A plan measured in the map frame.
 
-    ``path`` is (k, 2) points (x, y) (cell centres for grid planners), or None when no path
-    was found. ``cost`` is J under ``objective`` (the integral of 1 + risk_weight * phi for
-    "risk", the length for "length"), ``length`` the Euclidean length, ``risk`` the integral
-    of phi along the path, ``plan_time_ms`` the planning time (phi included).
+    ``path`` is (k, 2) points (x, y) in the map frame (cell centres for grid planners), or
+    None when no path was found; then ``failure`` says why: "no_path" (none exists) or
+    "budget_exhausted" (a sampling planner gave up although one exists). ``cost`` is J under
+    ``objective`` (the integral of 1 + risk_weight * phi along the path for "risk", the length
+    for "length"), ``length`` the Euclidean length, ``risk`` the integral of phi, all in map
+    units (None without a path); ``plan_time_ms`` the planning time (phi included).
     """
 
     path: np.ndarray | None
-    cost: float
-    length: float
-    risk: float
+    cost: float | None
+    length: float | None
+    risk: float | None
     plan_time_ms: float
     objective: str
+    failure: str | None = None
 
     def to_json(self) -> dict[str, Any]:
+        """A dict that :func:`json.dumps` writes as valid JSON (``null`` without a path)."""
         return {"path": None if self.path is None else self.path.tolist(), "cost": self.cost,
                 "length": self.length, "risk": self.risk, "plan_time_ms": self.plan_time_ms,
-                "objective": self.objective}
+                "objective": self.objective, "failure": self.failure}
 
 
-def measure(blocked: np.ndarray, points: np.ndarray, risk_weight: float = 1.0) -> tuple[float, float, float]:
-    """(risk cost J, length, risk = integral of phi) of a polyline on a map."""
-    phi = grid.phi(blocked)
-    risk = path_cost(phi, points)
-    length = path_length(points)
+def measure(phi: np.ndarray, path: PlannedPath, risk_weight: float = 1.0) -> tuple[float, float, float]:
+    """(J = length + risk_weight * risk, length, risk = integral of phi) of a path, in cells.
+
+    A grid path's moves join the centres of two adjacent cells and spend half their length
+    in each, so its integral is a closed-form sum; a polyline's is the exact integral over
+    the raster (:func:`srah_ompl.base.raster.motion_costs`).
+    """
+    if path.is_continuous:
+        pts = np.asarray(path.points, dtype=np.float64)
+        h, w = phi.shape
+        risk = float(motion_costs(pts[:-1], pts[1:], phi, w, h).sum()) if len(pts) > 1 else 0.0
+        length = path_length(pts)
+    else:
+        cells = np.asarray(path.cells)
+        steps = np.hypot(*np.diff(cells, axis=0).T.astype(np.float64))
+        ends = phi[cells[:, 0], cells[:, 1]]
+        risk = float(np.sum(0.5 * steps * (ends[:-1] + ends[1:])))
+        length = float(steps.sum())
     return length + risk_weight * risk, length, risk
 
 
+_WARM = False
+
+
+def _warm_once() -> None:
+    """Compile (or load) the grid kernels once per process, not at every call."""
+    global _WARM
+    if not _WARM:
+        warm_up()
+        _WARM = True
+
+
+def _world(where: World | GridMap | np.ndarray, start, goal, goal_radius) -> World:
+    if isinstance(where, np.ndarray):
+        where = GridMap(where)
+    if isinstance(where, GridMap):
+        if start is None or goal is None:
+            raise ValueError("plan on a map needs start=(x, y) and goal=(x, y)")
+        return World(where.blocked, start, goal, goal_radius, where.frame)
+    if not isinstance(where, World):
+        raise TypeError(f"plan: world must be a World, a GridMap or a blocked array, "
+                        f"got {type(where).__name__}")
+    if start is None and goal is None and goal_radius is None:
+        return where
+    return World(where.blocked, where.start if start is None else start,
+                 where.goal if goal is None else goal,
+                 where.goal_radius if goal_radius is None else goal_radius, where.frame)
+
+
 def plan(
-    world: World,
-    start: tuple[int, int] | None = None,
-    goal: tuple[int, int] | None = None,
+    world: World | GridMap | np.ndarray,
+    start: tuple[float, float] | None = None,
+    goal: tuple[float, float] | None = None,
     *,
     planner: str = "srah",
     objective: str | None = None,
     budget: int | float | str | None = None,
     seed: int = 0,
     risk_weight: float = 1.0,
+    goal_radius: float | None = None,
+    robot_radius: float | None = None,
     **params: Any,
 ) -> PlanResult:
-    """Plan from ``start`` to ``goal`` (cells; default the world's) with a named planner.
+    """Plan from ``start`` to ``goal`` (points in the map frame; default the world's).
 
-    Grid planners return the centres of their cells; continuous (OMPL) planners start at the
-    start cell's centre and end at the goal cell's centre. The same seed and iteration
-    budget give the same path. ``budget`` (OMPL planners): an iteration count (int or "2000")
-    or seconds (float or "0.5s"). ``objective`` defaults to the planner's own ("risk" for
-    srah and astar-risk, "length" for the other grid planners, "risk" for OMPL planners).
+    ``world`` is a :class:`World`, or a map (:class:`GridMap`, or a ``blocked`` array in
+    cell units) with ``start`` and ``goal``. ``budget`` (OMPL planners): an iteration count
+    (int or "2000") or seconds (float or "0.5s"); the same seed and iteration budget give the
+    same path. ``objective`` defaults to the planner's own. ``goal_radius`` and
+    ``robot_radius`` are in map units; other keyword parameters are the planner's keys
+    (:mod:`srah_ompl.base.registry`).
+
+    Raises
+    ------
+    ValueError, TypeError
+        For a start or goal off the map, blocked or already in the goal region, a bad
+        radius, an unknown planner or a bad parameter; the message names the argument.
 
     Examples
     --------
     >>> r = plan(random_world(15, 0.0, 1), planner="astar")
-    >>> r.length, r.cost, r.risk
-    (28.0, 28.0, 0.0)
+    >>> r.length, r.cost, r.risk, r.path[0].tolist()
+    (28.0, 28.0, 0.0, [0.5, 0.5])
+    >>> plan(random_world(15, 0.0, 1), start=(2.7, 0.3), planner="rrtstar", budget=300,
+    ...      goal_radius=0.5).path[0].tolist()
+    [2.7, 0.3]
     """
-    start = world.start if start is None else tuple(start)
-    goal = world.goal if goal is None else tuple(goal)
-    World(world.blocked, start, goal)  # validates the endpoints
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    w = _world(world, start, goal, goal_radius)
+    frame = w.frame
     entry: dict[str, Any] = {"name": planner, **params}
     continuous = is_continuous(planner)
     if continuous:
         entry.update(objective=objective or "risk", risk_weight=risk_weight)
-        if budget:
+        if budget is not None:
             entry["budget"] = budget
-    elif budget is not None:
-        raise ValueError(f"budget applies to OMPL planners only, not to {planner!r}")
+    else:
+        if budget is not None:
+            raise ValueError(f"budget applies to OMPL planners only, not to {planner!r}")
+        if objective is not None and objective != objective_of(resolve(entry)):
+            raise ValueError(f"objective {objective!r} is not what grid planner {planner!r} "
+                             f"minimises ({objective_of(resolve(entry))!r})")
+    if robot_radius is not None:
+        if isinstance(robot_radius, bool) or not isinstance(robot_radius, (int, float)) \
+                or not math.isfinite(robot_radius) or robot_radius < 0:
+            raise ValueError(f"robot_radius must be a finite number >= 0, got {robot_radius!r}")
+        entry["robot_radius"] = frame.length_to_raster(robot_radius)
     impl = make_planner(entry)
+    kind = objective_of(resolve(entry))
     if not continuous:
-        warm_up()
-    impl.reset(world.blocked.copy(), seed)
-    view = MapView(blocked=world.blocked.copy())
+        _warm_once()
+    impl.reset(w.blocked.copy(), seed)
+    view = MapView(blocked=w.blocked.copy())
     t0 = time.perf_counter()
-    path = impl.plan(view, cell_centre(start), goal)
+    path = impl.plan(view, w.start_raster, w.goal_region)
     ms = (time.perf_counter() - t0) * 1000.0
-    kind = objective or objective_of(resolve(entry))
     if path is None:
-        return PlanResult(None, float("inf"), float("inf"), float("inf"), ms, kind)
-    points = (np.asarray(path.points, dtype=float) if path.points is not None
-              else np.asarray(path.cells, dtype=float)[:, ::-1] + 0.5)
-    j, length, risk = measure(world.blocked, points, risk_weight)
-    return PlanResult(points, j if kind == "risk" else length, length, risk, ms, kind)
+        return PlanResult(None, None, None, None, ms, kind,
+                          "budget_exhausted" if impl.exhausted else "no_path")
+    j, length, risk = measure(grid.phi(w.blocked), path, risk_weight if continuous else 1.0)
+    points = path.points if path.is_continuous else np.asarray(path.cells)[:, ::-1] + 0.5
+    scale = frame.resolution
+    points = frame.points_to_map(points)
+    if path.is_continuous:
+        points[0] = w.start  # where it starts, exactly, not a round trip through cells
+    return PlanResult(points, (j if kind == "risk" else length) * scale,
+                      length * scale, risk * scale, ms, kind)

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
 from pathlib import Path
 
+from srah_ompl import __version__
 from srah_ompl.analysis.paper import (
     CONTINUOUS_SCENARIOS,
     PAPER_SCENARIOS,
@@ -28,8 +30,8 @@ from srah_ompl.experiments.scenario import ScenarioError, load_scenario
 from srah_ompl.experiments.store import ResultStore
 from srah_ompl.progress import Progress
 from srah_ompl.worlds.map_files import MapError, load_map
-from srah_ompl.worlds.map_world import random_endpoints
-from srah_ompl.worlds.world import World, random_world
+from srah_ompl.worlds.map_world import map_world
+from srah_ompl.worlds.world import GridMap, World, random_world
 
 __all__ = ["main"]
 
@@ -53,6 +55,7 @@ def _positive_int(text: str) -> int:
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="srah", description="Risk-aware path planning: the SRAH paper reproduced and extended.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     run = sub.add_parser("run", help="run a scenario file and print a summary table")
@@ -79,8 +82,14 @@ def _parser() -> argparse.ArgumentParser:
     src = pl.add_mutually_exclusive_group(required=True)
     src.add_argument("--map", help="a map file: Moving AI .map or ROS map_server .yaml")
     src.add_argument("--random", metavar="N,RHO,SEED", help="the paper's random N x N map")
-    pl.add_argument("--start", metavar="X,Y", help="start cell: x = column, y = row (row 0 at the bottom)")
-    pl.add_argument("--goal", metavar="X,Y", help="goal cell: x = column, y = row")
+    pl.add_argument("--start", metavar="X,Y",
+                    help="start point in the map frame (metres for a ROS map, cells otherwise)")
+    pl.add_argument("--goal", metavar="X,Y", help="goal point in the map frame")
+    pl.add_argument("--goal-radius", type=float, metavar="R",
+                    help="goal region: the disc of radius R (map units) around the goal; "
+                         "default: the goal's cell")
+    pl.add_argument("--robot-radius", type=float, metavar="R",
+                    help="a disc robot of radius R (map units); default: a point")
     pl.add_argument("--random-endpoints", action="store_true",
                     help="draw start and goal from --seed as two connected free cells")
     pl.add_argument("--planner", default="srah", help="planner name (default: srah)")
@@ -220,72 +229,82 @@ def _cmd_report(args) -> int:
     return 0
 
 
-def _pair(text: str, what: str) -> tuple[int, int]:
+def _point(text: str, what: str) -> tuple[float, float]:
     try:
-        x, y = (int(v) for v in text.split(","))
+        x, y = (float(v) for v in text.split(","))
     except ValueError:
-        raise UsageError(f"{what} must be X,Y (two integers), got {text!r}") from None
+        raise UsageError(f"{what} must be X,Y (two numbers in the map frame, e.g. 0.5,0.5), "
+                         f"got {text!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise UsageError(f"{what} must be finite, got {text!r}")
     return x, y
 
 
-def _world_from_args(args):
-    if args.random:
-        try:
-            n, rho, seed = args.random.split(",")
-            base = random_world(int(n), float(rho), int(seed))
-        except ValueError as exc:
-            raise UsageError(f"--random must be N,RHO,SEED (e.g. 15,0.2,7): {exc}") from None
-        blocked = base.blocked
-    else:
-        try:
-            blocked = load_map(args.map)
-        except MapError as exc:
-            raise UsageError(str(exc)) from None
-    if args.random_endpoints:
-        if args.start or args.goal:
-            raise UsageError("--random-endpoints draws start and goal; give neither --start nor --goal")
+def _radius(value: float | None, what: str, *, zero: bool) -> float | None:
+    if value is not None and not (math.isfinite(value) and (value >= 0 if zero else value > 0)):
+        raise UsageError(f"{what} must be a finite number {'>= 0' if zero else '> 0'}, got {value!r}")
+    return value
 
-        try:
-            start, goal = random_endpoints(blocked, args.seed)
-        except ValueError as exc:
-            raise UsageError(f"--random-endpoints: {exc}") from None
-        return World(blocked.copy(), start, goal)
-    if not (args.start and args.goal):
-        raise UsageError("give --start X,Y and --goal X,Y, or --random-endpoints")
-    (sx, sy), (gx, gy) = _pair(args.start, "--start"), _pair(args.goal, "--goal")
-    blocked = blocked.copy()
-    if args.random:  # the paper's maps keep their endpoints free
-        for r, c in ((sy, sx), (gy, gx)):
-            if 0 <= r < blocked.shape[0] and 0 <= c < blocked.shape[1]:
-                blocked[r, c] = False
+
+def _random_map(text: str) -> tuple[int, float, int]:
     try:
-        return World(blocked, (sy, sx), (gy, gx))
+        n, rho, seed = text.split(",")
+        return int(n), float(rho), int(seed)
+    except ValueError:
+        raise UsageError(f"--random must be N,RHO,SEED (e.g. 15,0.2,7), got {text!r}") from None
+
+
+def _world_from_args(args) -> World:
+    goal_radius = _radius(args.goal_radius, "--goal-radius", zero=False)
+    if args.random_endpoints and (args.start or args.goal):
+        raise UsageError("--random-endpoints draws start and goal; give neither --start nor --goal")
+    if not args.random_endpoints and not (args.start and args.goal):
+        raise UsageError("give --start X,Y and --goal X,Y, or --random-endpoints")
+    try:
+        if args.random:
+            n, rho, seed = _random_map(args.random)
+            if args.random_endpoints:
+                grid_map = GridMap(random_world(n, rho, seed).blocked)
+            else:  # the paper's maps keep the cells of their endpoints free
+                return random_world(n, rho, seed, start=_point(args.start, "--start"),
+                                    goal=_point(args.goal, "--goal"), goal_radius=goal_radius)
+        else:
+            grid_map = load_map(args.map)
+        if args.random_endpoints:
+            return map_world(grid_map, args.seed, goal_radius=goal_radius)
+        return World(grid_map.blocked, _point(args.start, "--start"), _point(args.goal, "--goal"),
+                     goal_radius, grid_map.frame)
+    except MapError as exc:
+        raise UsageError(str(exc)) from None
     except ValueError as exc:
-        raise UsageError(f"--start/--goal: {exc} (cells are given as x = column, y = row)") from None
+        raise UsageError(f"--start/--goal: {exc} (points are X,Y in the map frame)") from None
 
 
 def _cmd_plan(args) -> int:
     world = _world_from_args(args)
+    robot_radius = _radius(args.robot_radius, "--robot-radius", zero=True)
     try:
         result = plan(world, planner=args.planner, objective=args.objective,
-                      budget=args.budget, seed=args.seed)
+                      budget=args.budget, seed=args.seed, robot_radius=robot_radius)
     except ValueError as exc:
-        raise UsageError(f"--planner {args.planner}: {exc}") from None
+        raise UsageError(f"{exc}") from None
     if args.plot:
-        from srah_ompl.analysis.figures.plan_plot import (
-            plot_plan,  # matplotlib loads only for drawing
+        from srah_ompl.analysis.figures.plan_plot import (  # matplotlib loads only for drawing
+            plot_plan,
         )
 
         plot_plan(world, result, args.plot, title=f"{args.planner} ({result.objective})")
     if args.json:
-        doc = result.to_json()
-        print(json.dumps({k: doc[k] for k in ("path", "cost", "length", "risk", "plan_time_ms")}))
+        print(json.dumps(result.to_json()))
     elif result.path is None:
-        print(f"{args.planner}: no path ({result.plan_time_ms:.3f} ms)")
+        why = ("the planner's budget ran out (a path exists: try a larger --budget)"
+               if result.failure == "budget_exhausted" else "no path exists")
+        print(f"{args.planner}: no path: {why} ({result.plan_time_ms:.3f} ms)")
     else:
         print(f"{args.planner}: cost J ({result.objective}) {result.cost:.4f}, length "
               f"{result.length:.4f}, risk {result.risk:.4f}, {len(result.path)} points, "
               f"{result.plan_time_ms:.3f} ms")
+        print("path (x, y): " + " ".join(f"({x:.4f}, {y:.4f})" for x, y in result.path))
     return 0
 
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 import grid
 from grid.dstar_lite import DStarLite
 from grid.inflation_cost import inflation_phi
-from srah_ompl.base.planner import MapView
+from srah_ompl.base.planner import MapView, as_goal
 from srah_ompl.planners.dstar_planner import DStarLitePlanner
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.sim.engine import run_trial
@@ -230,7 +230,8 @@ class _Checked(DStarLitePlanner):
         path = super().plan(view, start, goal)
         cell = (int(start[1]), int(start[0]))
         phi = grid.phi(view.blocked) if self.risk == "phi" else None
-        ref = grid.dijkstra(view.blocked, cell, goal, phi=phi, connectivity=self.connectivity)
+        ref = grid.dijkstra(view.blocked, cell, as_goal(goal).cell, phi=phi,
+                            connectivity=self.connectivity)
         assert (path is not None) == ref.found
         if path is not None:
             assert path.cost == pytest.approx(ref.cost, abs=1e-9)
@@ -246,7 +247,7 @@ class _CheckedInflation(DStarLitePlanner):
         risk = inflation_phi(view.blocked, inscribed_radius=0.5, inflation_radius=2.0)
         assert np.array_equal(self._risk, risk)
         cell = (int(start[1]), int(start[0]))
-        ref = grid.dijkstra(view.blocked, cell, goal, phi=risk, connectivity=8)
+        ref = grid.dijkstra(view.blocked, cell, as_goal(goal).cell, phi=risk, connectivity=8)
         assert (path is not None) == ref.found
         if path is not None:
             assert path.cost == pytest.approx(ref.cost, abs=1e-9)
@@ -278,7 +279,7 @@ def test_planner_in_trials_with_dynamic_obstacles(name, connectivity):
 def test_planner_without_events_walks_the_optimal_path():
     world = random_world(15, 0.1, 3)
     r = run_trial(world, Dynamics(p_dyn=0.0), DStarLitePlanner("dstar-lite"), 3)
-    ref = grid.astar(world.blocked, world.start, world.goal)
+    ref = grid.astar(world.blocked, world.start_cell, world.goal_cell)
     assert r.success and r.steps == ref.cost and r.replans == 0
 
 

@@ -36,7 +36,7 @@ class Replay(Planner):
 @given(st.integers(0, 10_000), st.sampled_from([0.1, 0.2, 0.3]))
 def test_static_maps_complete_planners_succeed_together(seed, density):
     world = random_world(12, density, seed)
-    exists = path_exists(world.blocked, world.start, world.goal)
+    exists = path_exists(world.blocked, world.start_cell, world.goal_cell)
     for name in ("bfs", "srah", "greedy", "astar-risk"):
         r = run_trial(world, Dynamics(p_dyn=0.0), planner(name), seed)
         assert r.success == exists, name
@@ -81,19 +81,19 @@ def test_goal_is_exempt_by_default_and_can_be_hit_when_allowed():
 
 
 def test_blocked_next_step_fails_a_planner_that_does_not_replan():
-    world = World(np.zeros((1, 6), bool), (0, 0), (0, 5))
+    world = World.from_cells(np.zeros((1, 6), bool), (0, 0), (0, 5))
     r = run_trial(world, Dynamics(p_dyn=1.0, goal_exempt=True), planner("greedy"), 0)
     assert (r.success, r.failure, r.steps) == (False, "blocked", 0)
 
 
 def test_replanning_planner_replans_and_reports_no_path_in_a_corridor():
-    world = World(np.zeros((1, 6), bool), (0, 0), (0, 5))
+    world = World.from_cells(np.zeros((1, 6), bool), (0, 0), (0, 5))
     r = run_trial(world, Dynamics(p_dyn=1.0), planner("bfs"), 0)
     assert (r.success, r.failure, r.replans, r.plans) == (False, "no_path_replan", 1, 2)
 
 
 def test_transient_obstacles_vanish_and_persistent_ones_stay():
-    world = World(np.zeros((3, 8), bool), (1, 0), (1, 7))
+    world = World.from_cells(np.zeros((3, 8), bool), (1, 0), (1, 7))
     persistent = run_trial(world, Dynamics(p_dyn=0.3), planner("bfs"), 5)
     transient = run_trial(world, Dynamics(p_dyn=0.3, persistent=False), planner("bfs"), 5)
     assert persistent.events and transient.events
@@ -118,7 +118,7 @@ def test_risk_exposure_sums_phi_of_occupied_cells():
     blocked = np.zeros((3, 6), bool)
     blocked[0, :] = True
     blocked[2, :] = True
-    world = World(blocked, (1, 0), (1, 5))
+    world = World.from_cells(blocked, (1, 0), (1, 5))
     r = run_trial(world, Dynamics(p_dyn=0.0), planner("bfs"), 0)
     phi = grid.phi(blocked)
     assert r.risk_exposure == pytest.approx(sum(phi[1, c] for c in range(6)))
@@ -152,7 +152,7 @@ class Polyline(Planner):
 def test_continuous_and_grid_agents_in_the_same_cell_see_the_same_events(seed):
     world = random_world(15, 0.2, seed)
     dyn = Dynamics(p_dyn=0.15)
-    cells = grid.bfs(world.blocked, world.start, world.goal).cells
+    cells = grid.bfs(world.blocked, world.start_cell, world.goal_cell).cells
     if cells is None:
         return
     on_grid = run_trial(world, dyn, Replay(cells), seed)
@@ -166,13 +166,13 @@ def test_continuous_and_grid_agents_in_the_same_cell_see_the_same_events(seed):
 
 
 def test_continuous_agent_moves_one_unit_of_arc_per_step_and_less_on_the_last():
-    world = World(np.zeros((1, 5), bool), (0, 0), (0, 4))
+    world = World.from_cells(np.zeros((1, 5), bool), (0, 0), (0, 4))
     r = run_trial(world, Dynamics(p_dyn=0.0), Polyline([(0.5, 0.5), (2.5, 0.5), (4.0, 0.5)]), 0)
     assert r.success and r.steps == 4 and r.distance == pytest.approx(3.5)
     assert r.path == [[0.5, 0.5], [1.5, 0.5], [2.5, 0.5], [3.5, 0.5], [4.0, 0.5]]
 
 
 def test_a_trial_succeeds_as_soon_as_the_agent_enters_the_goal_cell():
-    world = World(np.zeros((3, 5), bool), (0, 0), (2, 4))
+    world = World.from_cells(np.zeros((3, 5), bool), (0, 0), (2, 4))
     r = run_trial(world, Dynamics(p_dyn=0.0), Polyline([(0.5, 0.5), (4.5, 2.5)]), 0)
     assert r.success and r.steps == 4 and r.distance == pytest.approx(4.0)

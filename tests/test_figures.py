@@ -177,8 +177,8 @@ def test_example_map_draws_the_first_seed_where_bfs_and_srah_differ(tmp_path):
         assert p["bfs"] is None or p["srah"] is None or np.array_equal(p["bfs"], p["srah"])
     world = random_world(12, 0.2, seed)
     fig = example_map_figure(12, 0.2)
-    b = grid.bfs(world.blocked, world.start, world.goal).cells
-    a = grid.astar(world.blocked, world.start, world.goal, weight=1.2,
+    b = grid.bfs(world.blocked, world.start_cell, world.goal_cell).cells
+    a = grid.astar(world.blocked, world.start_cell, world.goal_cell, weight=1.2,
                    phi=grid.phi(world.blocked)).cells
     assert not np.array_equal(a, b)
     assert np.array_equal(gid(fig, "map-path:bfs").get_xydata(), _centres(b))

@@ -273,7 +273,7 @@ def test_nav2_testmap_cell_by_cell():
     x, y = m.cell_to_world(0, 0)
     assert x == pytest.approx(2.0 + 0.05 * (math.cos(1) - math.sin(1)))
     assert y == pytest.approx(3.0 + 0.05 * (math.sin(1) + math.cos(1)))
-    assert load_map(ROS / "nav2_testmap" / "testmap.yaml").tolist() == m.blocked.tolist()
+    assert load_map(ROS / "nav2_testmap" / "testmap.yaml").blocked.tolist() == m.blocked.tolist()
 
 
 @needs_shared
@@ -472,7 +472,7 @@ def test_random_endpoints_are_free_distinct_and_connected(seed):
 def test_map_world_from_file_is_cached_and_seeded():
     w1 = map_world(MOVINGAI / "Berlin_1_256.map", seed=7)
     w2 = map_world(str(MOVINGAI / "Berlin_1_256.map"), seed=7)
-    assert (w1.start, w1.goal) == (w2.start, w2.goal)
-    assert grid.astar(w1.blocked, w1.start, w1.goal, connectivity=8).found
-    w1.blocked[w1.start] = True  # the world's copy is its own
-    assert not map_world(MOVINGAI / "Berlin_1_256.map", seed=7).blocked[w2.start]
+    assert (w1.start_cell, w1.goal_cell) == (w2.start_cell, w2.goal_cell)
+    assert grid.astar(w1.blocked, w1.start_cell, w1.goal_cell, connectivity=8).found
+    w1.blocked[w1.start_cell] = True  # the world's copy is its own
+    assert not map_world(MOVINGAI / "Berlin_1_256.map", seed=7).blocked[w2.start_cell]

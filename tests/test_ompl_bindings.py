@@ -299,13 +299,16 @@ def test_grow_roadmap_and_planner_data_with_python_objective():
 
 
 def test_prm_solve_with_python_objective_still_deadlocks():
-    """Why srah_ompl.planners.ompl.roadmap never calls PRMstar.solve(); if this fails, it no longer hangs."""
+    """Why srah_ompl.planners.ompl.roadmap never calls PRMstar.solve(); if this fails, it no
+    longer hangs. The deadlock is a race between two threads: on a loaded machine a call
+    can slip through, so it counts as gone only if three calls in a row return."""
     code = _PRM_SETUP + """
     prm.solve(0.2)
     print("returned")
     """
-    try:
-        out = run_isolated(code, timeout=5)
-    except subprocess.TimeoutExpired:
-        return  # the known deadlock (the child is killed by subprocess.run)
-    pytest.fail(f"PRMstar.solve() returned (rc={out.returncode}): the deadlock is gone")
+    for _ in range(3):
+        try:
+            out = run_isolated(code, timeout=5)
+        except subprocess.TimeoutExpired:
+            return  # the known deadlock (the child is killed by subprocess.run)
+    pytest.fail(f"PRMstar.solve() returned three times (rc={out.returncode}): the deadlock is gone")

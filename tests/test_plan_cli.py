@@ -24,12 +24,12 @@ def srah(*args):
 def test_grid_plan_is_cell_centres_with_cost_length_and_risk():
     world = random_world(15, 0.2, 7)
     r = plan(world, planner="srah")
-    g = grid.astar(world.blocked, world.start, world.goal, weight=1.2, phi=grid.phi(world.blocked))
+    g = grid.astar(world.blocked, world.start_cell, world.goal_cell, weight=1.2, phi=grid.phi(world.blocked))
     assert np.array_equal(r.path, g.cells[:, ::-1] + 0.5)
     assert r.length == pytest.approx(len(g.cells) - 1)
     # along cell centres each move is half in either cell: J = grid cost + (phi_start - phi_goal) / 2
     phi = grid.phi(world.blocked)
-    assert r.cost == pytest.approx(g.cost + (phi[world.start] - phi[world.goal]) / 2, abs=1e-9)
+    assert r.cost == pytest.approx(g.cost + (phi[world.start_cell] - phi[world.goal_cell]) / 2, abs=1e-9)
     assert r.cost == pytest.approx(r.length + r.risk)
 
 
@@ -38,31 +38,39 @@ def test_unsolvable_plan_is_a_value():
     blocked[1, :] = True
     from srah_ompl.worlds.world import World
 
-    r = plan(World(blocked, (0, 0), (2, 2)), planner="bfs")
-    assert r.path is None and r.cost == float("inf")
+    r = plan(World.from_cells(blocked, (0, 0), (2, 2)), planner="bfs")
+    assert r.path is None and r.cost is None and r.failure == "no_path"
+    assert json.loads(json.dumps(r.to_json(), allow_nan=False))["cost"] is None
 
 
 def test_srah_plan_json_keys_and_determinism():
-    args = ("plan", "--random", "15,0.2,7", "--start", "0,0", "--goal", "14,14",
+    args = ("plan", "--random", "15,0.2,7", "--start", "0.5,0.5", "--goal", "14.5,14.5",
             "--planner", "srah", "--json")
     a, b = srah(*args), srah(*args)
     assert a.returncode == 0, a.stderr
     da, db = json.loads(a.stdout), json.loads(b.stdout)
-    assert set(da) == {"path", "cost", "length", "risk", "plan_time_ms"}
+    assert set(da) == {"path", "cost", "length", "risk", "plan_time_ms", "objective", "failure"}
     assert da["path"] == db["path"] and da["cost"] == db["cost"]
     assert da["path"][0] == [0.5, 0.5] and da["path"][-1] == [14.5, 14.5]
 
 
 def test_srah_plan_plot_writes_a_png(tmp_path):
     out = tmp_path / "p.png"
-    r = srah("plan", "--random", "12,0.2,3", "--start", "0,0", "--goal", "11,11", "--plot", str(out))
+    r = srah("plan", "--random", "12,0.2,3", "--start", "0.5,0.5", "--goal", "11.5,11.5",
+             "--plot", str(out))
     assert r.returncode == 0, r.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.mark.parametrize("args, message", [
     (("--random", "15,0.2", "--start", "0,0", "--goal", "1,1"), "--random must be N,RHO,SEED"),
-    (("--random", "15,0.2,1", "--start", "0,0", "--goal", "15,1"), "outside the 15x15 map"),
+    (("--random", "15,0.2,1", "--start", "0,0", "--goal", "15.5,1"), "is outside the map"),
+    (("--random", "15,0.2,1", "--start", "0.5,0.5", "--goal", "0.7,0.7"),
+     "already in the goal region"),
+    (("--random", "15,0.2,1", "--start", "1,1", "--goal", "9,9", "--goal-radius", "0"),
+     "--goal-radius must be a finite number > 0"),
+    (("--random", "15,0.2,1", "--start", "1,1", "--goal", "9,9", "--robot-radius", "nan"),
+     "--robot-radius must be a finite number >= 0"),
     (("--random", "15,0.2,1", "--start", "a,b", "--goal", "1,1"), "--start must be X,Y"),
     (("--random", "15,0.2,1", "--start", "0,0", "--goal", "1,1", "--planner", "sarh"),
      "did you mean 'srah'"),
@@ -94,7 +102,7 @@ def test_berlin_map_loads_with_its_header_size():
 
 
 def test_srah_plan_with_ompl_same_seed_and_budget_gives_the_same_path():
-    args = ("plan", "--random", "15,0.2,7", "--start", "0,0", "--goal", "14,14",
+    args = ("plan", "--random", "15,0.2,7", "--start", "0.5,0.5", "--goal", "14.5,14.5",
             "--planner", "rrtstar", "--budget", "600", "--seed", "3", "--json")
     a, b = srah(*args), srah(*args)
     assert a.returncode == 0, a.stderr
@@ -103,6 +111,22 @@ def test_srah_plan_with_ompl_same_seed_and_budget_gives_the_same_path():
     assert da["path"] == db["path"] and da["cost"] == db["cost"]
     assert da["path"][0] == [0.5, 0.5] and da["path"][-1] == [14.5, 14.5]
     assert da["cost"] >= da["length"] > np.hypot(14, 14) - 1e-9
+
+
+def test_plan_from_any_point_into_a_goal_disc_repeats_exactly():
+    args = ("plan", "--random", "15,0.2,3", "--start", "0.5,0.5", "--goal", "14.5,14.5",
+            "--planner", "rrtstar", "--objective", "risk", "--seed", "7", "--goal-radius", "0.4",
+            "--json")
+    a, b = srah(*args), srah(*args)
+    assert a.returncode == 0, a.stderr
+    da = json.loads(a.stdout)
+    assert da == {**json.loads(b.stdout), "plan_time_ms": da["plan_time_ms"]}
+    assert da["path"][0] == [0.5, 0.5]
+    assert np.hypot(*(np.array(da["path"][-1]) - 14.5)) <= 0.4 + 1e-9
+    world = random_world(15, 0.2, 3)
+    r = plan(world, start=(2.7, 0.3), goal=(11.2, 13.9), planner="rrtstar", budget=1500,
+             goal_radius=0.3)
+    assert r.path[0].tolist() == [2.7, 0.3] and np.hypot(*(r.path[-1] - (11.2, 13.9))) <= 0.3
 
 
 def test_plan_compares_grid_and_continuous_in_one_call():

@@ -3,6 +3,7 @@
 import pytest
 from conftest import small_scenario
 
+from srah_ompl.experiments.runner import world_for
 from srah_ompl.experiments.scenario import (
     ScenarioError,
     bundled_scenarios,
@@ -31,13 +32,25 @@ def test_a_list_makes_a_sweep_over_the_cartesian_product():
     assert s.sweep_keys == ("size", "p_dyn")
     assert [tuple(p.params.values()) for p in s.points] == [
         (8, 0.0), (8, 0.1), (8, 0.2), (10, 0.0), (10, 0.1), (10, 0.2)]
-    assert s.points[3].world.goal == (9, 9)
+    assert s.points[3].world.goal is None  # the default: the centre of the last cell
+    assert world_for(s.points[3].world, 0).goal == (9.5, 9.5)
 
 
 def test_start_and_goal_pairs_are_values_not_sweeps():
-    s = small_scenario(world={"size": 10, "start": [0, 1], "goal": [[9, 9], [8, 8]]})
-    assert [p.world.goal for p in s.points] == [(9, 9), (8, 8)]
-    assert s.points[0].world.start == (0, 1)
+    s = small_scenario(world={"size": 10, "start_cell": [0, 1], "goal_cell": [[9, 9], [8, 8]]})
+    assert [p.world.goal for p in s.points] == [(9.5, 9.5), (8.5, 8.5)]
+    assert s.points[0].world.start == (1.5, 0.5)  # cells are (row, col), points (x, y)
+    s = small_scenario(world={"size": 10, "start": [1.5, 0.5], "goal": [[9.2, 9.7]],
+                              "goal_radius": 0.4})
+    w = world_for(s.points[0].world, 0)
+    assert (w.start_cell, w.goal_cell, w.goal_region.radius) == ((0, 1), (9, 9), 0.4)
+
+
+def test_an_old_cell_endpoint_says_how_to_write_it_now():
+    with pytest.raises(ScenarioError) as err:
+        small_scenario(world={"size": 10, "start": [0, 0], "goal": [9, 9]})
+    assert "start = [0, 0] reads as a cell index" in str(err.value)
+    assert "start_cell = [0, 0]" in str(err.value) and "start = [0.5, 0.5]" in str(err.value)
 
 
 @pytest.mark.parametrize("overrides, message", [
@@ -47,8 +60,12 @@ def test_start_and_goal_pairs_are_values_not_sweeps():
     ({"dynamics": {"p_dyn": 1.5}}, "p_dyn must be in [0, 1], got 1.5"),
     ({"world": {"density": 1.0}}, "density must be in [0, 1), got 1.0"),
     ({"world": {"size": 1}}, "size must be an integer >= 2, got 1"),
-    ({"world": {"size": 10, "goal": [10, 3]}}, "goal [10, 3] is outside the 10x10 map"),
-    ({"world": {"size": 10, "start": [1, 1], "goal": [1, 1]}}, "start and goal are the same cell"),
+    ({"world": {"size": 10, "goal_cell": [10, 3]}}, "goal_cell [10, 3] is outside the 10x10 map"),
+    ({"world": {"size": 10, "goal": [10.5, 3.5]}}, "goal [10.5, 3.5] is outside the 10x10 map"),
+    ({"world": {"size": 10, "start_cell": [1, 1], "goal_cell": [1, 1]}},
+     "start and goal are in the same cell"),
+    ({"world": {"size": 10, "goal_radius": 0}}, "goal_radius must be a finite number > 0"),
+    ({"world": {"size": 10, "goal": [float("nan"), 1.5]}}, "goal must be finite"),
     ({"dynamics": {"neighbourhood": 6}}, "neighbourhood must be 4 or 8"),
     ({"dynamics": {"timing": "during"}}, "timing must be 'before' or 'after'"),
     ({"trials": 0}, "trials must be an integer >= 1"),
@@ -68,10 +85,8 @@ def test_bad_scenarios_name_the_file_the_key_and_the_reason(overrides, message):
 
 
 def test_start_blocked_is_impossible_because_endpoints_are_cleared():
-    s = small_scenario(world={"size": 6, "density": 0.9, "start": [2, 2], "goal": [5, 0]})
-    from srah_ompl.experiments.runner import _world_for
-
-    world = _world_for(s.points[0], 1)
+    s = small_scenario(world={"size": 6, "density": 0.9, "start_cell": [2, 2], "goal_cell": [5, 0]})
+    world = world_for(s.points[0].world, 1)
     assert not world.blocked[2, 2] and not world.blocked[5, 0]
 
 
@@ -96,26 +111,27 @@ def write_map(tmp_path, rows):
 def test_a_map_file_world_with_fixed_and_random_endpoints(tmp_path):
     write_map(tmp_path, ["....", ".@@.", "...."])
     source = str(tmp_path / "s.toml")
-    fixed = parse_scenario({"world": {"map": "m.map", "start": [0, 0], "goal": [2, 3]},
+    fixed = parse_scenario({"world": {"map": "m.map", "start_cell": [0, 0], "goal_cell": [2, 3]},
                             "planners": [{"name": "bfs"}]}, source)
-    from srah_ompl.experiments.runner import _world_for
-
-    w = _world_for(fixed.points[0], 5)
+    w = world_for(fixed.points[0].world, 5)
     assert w.blocked.tolist() == [[False] * 4, [False, True, True, False], [False] * 4]
-    assert (w.start, w.goal) == ((0, 0), (2, 3))
+    assert (w.start_cell, w.goal_cell, w.start) == ((0, 0), (2, 3), (0.5, 0.5))
     rand = parse_scenario({"world": {"map": "m.map", "endpoints": "random"},
                            "planners": [{"name": "bfs"}]}, source)
-    draws = {(_world_for(rand.points[0], s).start, _world_for(rand.points[0], s).goal) for s in range(20)}
+    worlds = [world_for(rand.points[0].world, s) for s in range(20)]
+    draws = {(w.start_cell, w.goal_cell) for w in worlds}
     assert len(draws) > 5 and all(a != b for a, b in draws)
-    assert _world_for(rand.points[0], 3).start == _world_for(rand.points[0], 3).start
+    assert world_for(rand.points[0].world, 3).start == world_for(rand.points[0].world, 3).start
     assert len(fixed.points[0].spec(0)["world"]["map_digest"]) == 64
 
 
 @pytest.mark.parametrize("world, message", [
-    ({"map": "nowhere.map", "start": [0, 0], "goal": [1, 1]}, "map 'nowhere.map' not found"),
-    ({"map": "m.map", "start": [0, 0]}, "goal is needed with a map file"),
-    ({"map": "m.map", "start": [1, 1], "goal": [0, 0]}, "start [1, 1] is blocked on the map m.map"),
-    ({"map": "m.map", "start": [0, 0], "goal": [5, 0]}, "goal [5, 0] is outside the 3x4 map"),
+    ({"map": "nowhere.map", "start_cell": [0, 0], "goal_cell": [1, 1]}, "map 'nowhere.map' not found"),
+    ({"map": "m.map", "start_cell": [0, 0]}, "goal (or goal_cell) is needed with a map file"),
+    ({"map": "m.map", "start_cell": [1, 1], "goal_cell": [0, 0]},
+     "start (1.5, 1.5) lies in the blocked cell (row, col) = (1, 1) on the map m.map"),
+    ({"map": "m.map", "start_cell": [0, 0], "goal_cell": [5, 0]}, "goal_cell [5, 0] is outside the 3x4 map"),
+    ({"map": "m.map", "start": [0.5, 0.5], "goal": [0.5, 0.6]}, "already in the goal region"),
     ({"map": "m.map", "size": 4, "endpoints": "random"}, "size does not apply to a map file"),
     ({"map": "m.map", "endpoints": "anywhere"}, "endpoints must be 'fixed' or 'random'"),
     ({"endpoints": "random"}, "endpoints needs a map file"),

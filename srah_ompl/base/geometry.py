@@ -1,4 +1,15 @@
-"""Cells and points: the one place where (row, col) cell indices and (x, y) points meet.
+"""Cells, points and map frames: the one place where cell indices and points meet.
+
+Three coordinate systems, converted only here:
+
+* **Map frame** (what users speak): points (x, y) in the map's own units. For a ROS
+  map_server map that is metres, placed by the yaml's ``origin`` (x, y, yaw: the pose of
+  the outer bottom-left corner of cell (0, 0)) and ``resolution`` (metres per cell); for
+  Moving AI and random maps one unit per cell with the origin at the bottom-left corner,
+  so that map frame and raster coincide (:data:`UNIT_FRAME`).
+* **Raster** (what planners compute in): points (u, v) in cells, u along columns, v along
+  rows, the map being [0, W] x [0, H].
+* **Cells**: indices (row, col), numpy's order, as ``grid/`` uses them.
 
 A map is ``blocked[row, col]`` of shape (H, W); cell (r, c) is the half-open unit square
 x in [c, c+1), y in [r, r+1), row 0 at the bottom. A point (x, y) of [0, W] x [0, H] lies in
@@ -15,7 +26,12 @@ Examples
 
 from __future__ import annotations
 
-__all__ = ["Cell", "cell_of", "cell_centre"]
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Cell", "cell_of", "cell_centre", "MapFrame", "UNIT_FRAME"]
 
 #: A cell index (row, col), numpy's order.
 Cell = tuple[int, int]
@@ -48,3 +64,85 @@ def cell_of(x: float, y: float, width: int, height: int) -> Cell:
 def cell_centre(cell: Cell) -> tuple[float, float]:
     """The (x, y) centre of cell (row, col)."""
     return (cell[1] + 0.5, cell[0] + 0.5)
+
+
+@dataclass(frozen=True)
+class MapFrame:
+    """How a map's raster sits in its map frame: ``resolution`` units per cell and the
+    ``origin`` (x, y, yaw) of the outer bottom-left corner of cell (0, 0).
+
+    Examples
+    --------
+    >>> f = MapFrame(0.25, (-10.0, -10.0, 0.0))
+    >>> f.to_raster(-9.875, -9.875), f.to_map(0.5, 0.5)
+    ((0.5, 0.5), (-9.875, -9.875))
+    >>> g = MapFrame(2.0, (1.0, 1.0, math.pi / 2))  # x along the map's rows
+    >>> tuple(round(v, 9) for v in g.to_map(1.0, 0.0))
+    (1.0, 3.0)
+    """
+
+    resolution: float = 1.0
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.resolution, (int, float)) and math.isfinite(self.resolution)
+                and self.resolution > 0):
+            raise ValueError(f"resolution must be a finite number > 0, got {self.resolution!r}")
+        if len(self.origin) != 3 or not all(math.isfinite(float(v)) for v in self.origin):
+            raise ValueError(f"origin must be three finite numbers (x, y, yaw), got {self.origin!r}")
+        object.__setattr__(self, "origin", tuple(float(v) for v in self.origin))
+
+    @property
+    def is_unit(self) -> bool:
+        """Whether map frame and raster coincide."""
+        return self.resolution == 1.0 and self.origin == (0.0, 0.0, 0.0)
+
+    def to_raster(self, x, y):
+        """Map-frame point(s) -> raster (u, v) in cells; scalars or arrays."""
+        if self.is_unit:
+            return _scalars(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+        ox, oy, yaw = self.origin
+        dx = np.asarray(x, dtype=np.float64) - ox
+        dy = np.asarray(y, dtype=np.float64) - oy
+        c, s = math.cos(yaw), math.sin(yaw)
+        return _scalars((c * dx + s * dy) / self.resolution, (-s * dx + c * dy) / self.resolution)
+
+    def to_map(self, u, v):
+        """Raster point(s) (u, v) in cells -> map frame (x, y); scalars or arrays."""
+        if self.is_unit:
+            return _scalars(np.asarray(u, dtype=np.float64), np.asarray(v, dtype=np.float64))
+        ox, oy, yaw = self.origin
+        a = np.asarray(u, dtype=np.float64) * self.resolution
+        b = np.asarray(v, dtype=np.float64) * self.resolution
+        c, s = math.cos(yaw), math.sin(yaw)
+        return _scalars(ox + c * a - s * b, oy + s * a + c * b)
+
+    def points_to_map(self, points: np.ndarray) -> np.ndarray:
+        """An (n, 2) array of raster points in the map frame."""
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        x, y = self.to_map(pts[:, 0], pts[:, 1])
+        return np.column_stack([x, y]) if pts.shape[0] else pts.copy()
+
+    def points_to_raster(self, points: np.ndarray) -> np.ndarray:
+        """An (n, 2) array of map-frame points in raster units."""
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        u, v = self.to_raster(pts[:, 0], pts[:, 1])
+        return np.column_stack([u, v]) if pts.shape[0] else pts.copy()
+
+    def length_to_raster(self, length: float) -> float:
+        """A length (radius, distance) in map units, in cells."""
+        return float(length) / self.resolution
+
+    def length_to_map(self, length: float) -> float:
+        """A length in cells, in map units."""
+        return float(length) * self.resolution
+
+
+def _scalars(a: np.ndarray, b: np.ndarray):
+    if a.ndim == 0:
+        return float(a), float(b)
+    return a, b
+
+
+#: The frame of random and Moving AI maps: one unit per cell, origin at the bottom-left.
+UNIT_FRAME = MapFrame()

@@ -3,14 +3,59 @@
 from __future__ import annotations
 
 import abc
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from srah_ompl.base.geometry import Cell
+from srah_ompl.base.geometry import Cell, cell_centre, cell_of
 
-__all__ = ["MapView", "PlannedPath", "Planner"]
+__all__ = ["MapView", "PlannedPath", "Planner", "GoalRegion", "as_goal"]
+
+
+@dataclass(frozen=True)
+class GoalRegion:
+    """Where a plan may end, in raster units: the disc of ``radius`` around ``point``, or,
+    with ``radius = None``, the whole cell ``cell`` that holds the point (the paper's goal).
+
+    Grid planners plan to ``cell`` whatever the radius (a point snaps to its cell);
+    continuous planners plan to ``point`` and stop on entering the disc.
+
+    Examples
+    --------
+    >>> g = GoalRegion.of_cell((2, 3))
+    >>> g.point, g.contains((3.9, 2.1), (2, 3)), g.contains((3.5, 1.9), (1, 3))
+    ((3.5, 2.5), True, False)
+    >>> GoalRegion((1.0, 1.0), (1, 1), 0.5).contains((1.3, 1.3), (1, 1))
+    True
+    """
+
+    point: tuple[float, float]
+    cell: Cell
+    radius: float | None = None
+
+    @classmethod
+    def of_cell(cls, cell: Cell) -> GoalRegion:
+        return cls(cell_centre(cell), (int(cell[0]), int(cell[1])))
+
+    @classmethod
+    def around(cls, point: tuple[float, float], shape: tuple[int, int],
+               radius: float | None = None) -> GoalRegion:
+        """The region of a raster point on a map of ``shape`` (H, W)."""
+        return cls((float(point[0]), float(point[1])),
+                   cell_of(point[0], point[1], shape[1], shape[0]), radius)
+
+    def contains(self, pos: tuple[float, float], cell: Cell) -> bool:
+        """Whether an agent at ``pos``, in ``cell``, has reached the goal."""
+        if self.radius is None:
+            return cell == self.cell
+        return math.hypot(pos[0] - self.point[0], pos[1] - self.point[1]) <= self.radius
+
+
+def as_goal(goal: GoalRegion | Cell) -> GoalRegion:
+    """A goal given as a cell (row, col) is that cell's region."""
+    return goal if isinstance(goal, GoalRegion) else GoalRegion.of_cell(goal)
 
 
 @dataclass
@@ -66,15 +111,21 @@ class Planner(abc.ABC):
     name: str = ""
     label: str = ""
     replans: bool = True
+    #: Set by :meth:`plan` when it returns None: True when a path exists (decided exactly)
+    #: but the planner's budget ran out, False when there is no path.
+    exhausted: bool = False
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
         """Prepare for a new trial on the static map ``blocked`` with the trial's ``seed``."""
 
     @abc.abstractmethod
-    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> PlannedPath | None:
-        """Return a path from the point ``start`` (x, y) to the cell ``goal``, or None.
+    def plan(self, view: MapView, start: tuple[float, float],
+             goal: GoalRegion | Cell) -> PlannedPath | None:
+        """Return a path from the raster point ``start`` (u, v) into ``goal``, or None.
 
-        Grid planners start from the cell containing ``start``
-        (row = floor(y), col = floor(x)); continuous planners from the point itself and end
-        at the goal cell's centre.
+        Grid planners start from the cell containing ``start`` and end in ``goal.cell``;
+        continuous planners start from the point itself and end at ``goal.point``, or
+        inside the disc of ``goal.radius`` around it. A goal given as a cell is that cell's
+        region (:func:`as_goal`). After a None the planner's :attr:`exhausted` says whether
+        that was its budget (a path exists) or the map (none does).
         """

@@ -21,9 +21,9 @@ from srah_ompl.experiments.store import ResultStore
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.sim.engine import run_trial
 from srah_ompl.worlds.map_world import map_world
-from srah_ompl.worlds.world import random_world
+from srah_ompl.worlds.world import World, random_world
 
-__all__ = ["run_scenario", "run_chunk", "CHUNK"]
+__all__ = ["run_scenario", "run_chunk", "world_for", "CHUNK"]
 
 #: Trials per task (one planner each): large enough to amortise inter-process traffic,
 #: small enough to lose little on an interrupt. OMPL planners take far longer per trial.
@@ -31,11 +31,13 @@ CHUNK = 25
 CHUNK_CONTINUOUS = 4
 
 
-def _world_for(point: ScenarioPoint, seed: int):
-    w = point.world
+def world_for(w: WorldSpec, seed: int) -> World:
+    """The world of the trial with ``seed`` under a scenario's world spec."""
     if w.map is not None:
-        return map_world(w.map, seed, start=w.start, goal=w.goal, unknown_free=w.unknown_free)
-    return random_world(w.size, w.density, seed, obstacles=w.obstacles, start=w.start, goal=w.goal)
+        return map_world(w.map, seed, start=w.start, goal=w.goal, goal_radius=w.goal_radius,
+                         unknown_free=w.unknown_free)
+    return random_world(w.size, w.density, seed, obstacles=w.obstacles, start=w.start,
+                        goal=w.goal, goal_radius=w.goal_radius)
 
 
 def run_chunk(
@@ -49,7 +51,7 @@ def run_chunk(
     planner = make_planner(entry)
     rows = []
     for trial, seed in work:
-        result = run_trial(_world_for(point, seed), point.dynamics, planner, seed, point.t_max)
+        result = run_trial(world_for(point.world, seed), point.dynamics, planner, seed, point.t_max)
         rows.append({"scenario": scenario, "point": point.index, "label": entry["label"],
                      "planner": entry["name"], "trial": trial, "seed": seed, **asdict(result)})
     return rows

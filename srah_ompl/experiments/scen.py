@@ -55,7 +55,7 @@ from srah_ompl.base.registry import (
     objective_of,
     resolve,
 )
-from srah_ompl.worlds.map_files import MapError, ScenProblem, load_map, load_scen
+from srah_ompl.worlds.map_files import MapError, ScenProblem, load_blocked, load_scen
 
 __all__ = ["run_scen", "write_per_problem", "JSON_KEYS"]
 
@@ -167,7 +167,7 @@ def run_scen(
     for p in problems:
         mpath = Path(map_path) if map_path is not None else _resolve_map(scen_path, p)
         if mpath not in maps:
-            blocked = load_map(mpath)
+            blocked = load_blocked(mpath)
             maps[mpath] = (blocked, grid.phi(blocked))
         blocked, phi = maps[mpath]
         if blocked.shape != (p.height, p.width):

@@ -6,6 +6,7 @@ import difflib
 import hashlib
 import itertools
 import json
+import math
 import os
 import tomllib
 from dataclasses import dataclass, field
@@ -13,10 +14,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from srah_ompl.base.geometry import UNIT_FRAME, MapFrame, cell_centre, cell_of
 from srah_ompl.base.registry import planner_names, validate_planner_entry
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.worlds.map_files import MapError
 from srah_ompl.worlds.map_world import cached_map
+from srah_ompl.worlds.world import World
 
 __all__ = [
     "Scenario", "ScenarioPoint", "WorldSpec", "ScenarioError", "load_scenario",
@@ -35,14 +38,17 @@ class WorldSpec:
     Either a random N x N map (``size``, ``density``, ``obstacles``) or a map file
     (``map``: its resolved path; ``map_digest``: the SHA-256 of its bytes, so that results
     of a changed file are never mixed with old ones). ``endpoints = "random"`` draws start
-    and goal per trial from the seed as two connected free cells of the map.
+    and goal per trial from the seed as two connected free cells of the map. ``start`` and
+    ``goal`` are points (x, y) in the map frame (None: the default, or drawn);
+    ``goal_radius`` (map units) makes the goal region a disc, None the goal's cell.
     """
 
     size: int = 15
     density: float = 0.2
     obstacles: str = "bernoulli"
-    start: tuple[int, int] | None = None
-    goal: tuple[int, int] | None = None
+    start: tuple[float, float] | None = None
+    goal: tuple[float, float] | None = None
+    goal_radius: float | None = None
     map: str | None = None
     map_digest: str | None = None
     endpoints: str = "fixed"
@@ -88,8 +94,9 @@ class Scenario:
 
 
 _TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "world", "dynamics", "planners")
-_WORLD_KEYS = ("size", "density", "obstacles", "start", "goal", "map", "endpoints",
-               "unknown_free")
+_WORLD_KEYS = ("size", "density", "obstacles", "start", "goal", "start_cell", "goal_cell",
+               "goal_radius", "map", "endpoints", "unknown_free")
+_POINT_KEYS = ("start", "goal", "start_cell", "goal_cell")
 
 #: Folders searched for a relative ``world.map`` after the scenario file's own folder.
 MAP_PATH_ENV = "SRAH_MAP_PATH"
@@ -116,6 +123,52 @@ def _cell(source: str, where: str, v: Any) -> tuple[int, int]:
     if not (isinstance(v, list) and len(v) == 2 and all(_is_int(x) for x in v)):
         raise ScenarioError(f"{source}: {where} must be a [row, col] pair of integers, got {v!r}")
     return (v[0], v[1])
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _xy(source: str, key: str, v: Any) -> tuple[float, float]:
+    if not (isinstance(v, list) and len(v) == 2 and all(_is_number(x) for x in v)):
+        raise ScenarioError(f"{source}: [world] {key} must be a point [x, y] in the map frame, "
+                            f"got {v!r}")
+    if all(_is_int(x) for x in v):
+        raise ScenarioError(
+            f"{source}: [world] {key} = {v} reads as a cell index (row, col), which {key} no "
+            f"longer takes: points are (x, y) in the map frame. Write {key}_cell = {v} for the "
+            f"cell (row, col), or {key} = [{v[1]}.5, {v[0]}.5] for its centre as a point")
+    if not all(math.isfinite(x) for x in v):
+        raise ScenarioError(f"{source}: [world] {key} must be finite, got {v!r}")
+    return (float(v[0]), float(v[1]))
+
+
+def _endpoints(source: str, values: dict[str, Any], shape: tuple[int, int],
+               frame: MapFrame) -> dict[str, tuple[float, float] | None]:
+    """The start and goal points (map frame) a [world] table gives, as points or cells."""
+    h, w = shape
+    out: dict[str, tuple[float, float] | None] = {"start": None, "goal": None}
+    for key in out:
+        if key in values and f"{key}_cell" in values:
+            raise ScenarioError(f"{source}: [world] give {key} (a point) or {key}_cell (a cell), "
+                                "not both")
+        if f"{key}_cell" in values:
+            cell = _cell(source, f"[world] {key}_cell", values[f"{key}_cell"])
+            if not (0 <= cell[0] < h and 0 <= cell[1] < w):
+                raise ScenarioError(f"{source}: [world] {key}_cell {list(cell)} is outside the "
+                                    f"{h}x{w} map")
+            out[key] = frame.to_map(*cell_centre(cell))
+        elif key in values:
+            out[key] = _xy(source, key, values[key])
+    return out
+
+
+def _goal_radius(source: str, values: dict[str, Any]) -> float | None:
+    r = values.get("goal_radius")
+    if r is not None and not (_is_number(r) and math.isfinite(r) and r > 0):
+        raise ScenarioError(f"{source}: [world] goal_radius must be a finite number > 0 "
+                            f"(map units), got {r!r}")
+    return None if r is None else float(r)
 
 
 def map_candidates(name: str, first: Path | None = None) -> list[Path]:
@@ -155,28 +208,26 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
         raise ScenarioError(f"{source}: [world] unknown_free must be true or false, got {unknown_free!r}")
     path = resolve_map_path(source, values["map"])
     try:
-        blocked = cached_map(path, unknown_free=unknown_free)
+        grid_map = cached_map(path, unknown_free=unknown_free)
     except MapError as exc:
         raise ScenarioError(f"{source}: [world] map: {exc}") from None
-    h, w = blocked.shape
-    cells: dict[str, tuple[int, int] | None] = {"start": None, "goal": None}
-    for key in cells:
-        if key in values:
-            cell = _cell(source, f"[world] {key}", values[key])
-            if not (0 <= cell[0] < h and 0 <= cell[1] < w):
-                raise ScenarioError(f"{source}: [world] {key} {list(cell)} is outside the {h}x{w} map {path.name}")
-            if blocked[cell]:
-                raise ScenarioError(f"{source}: [world] {key} {list(cell)} is blocked on the map {path.name}")
-            cells[key] = cell
-        elif endpoints == "fixed":
-            raise ScenarioError(f"{source}: [world] {key} is needed with a map file, "
-                                "or set endpoints = \"random\"")
-    if endpoints == "random" and cells["start"] is not None and cells["goal"] is not None:
+    ends = _endpoints(source, values, grid_map.shape, grid_map.frame)
+    goal_radius = _goal_radius(source, values)
+    if endpoints == "fixed":
+        for key in ends:
+            if ends[key] is None:
+                raise ScenarioError(f"{source}: [world] {key} (or {key}_cell) is needed with a "
+                                    "map file, or set endpoints = \"random\"")
+        try:
+            World(grid_map.blocked, ends["start"], ends["goal"], goal_radius, grid_map.frame)
+        except ValueError as exc:
+            raise ScenarioError(f"{source}: [world] {exc} on the map {path.name}") from None
+    elif ends["start"] is not None and ends["goal"] is not None:
         raise ScenarioError(f"{source}: [world] endpoints = \"random\" draws start and goal; "
                             "give at most one of them")
     digest = hashlib.sha256(path.read_bytes()).hexdigest()
-    return WorldSpec(w, 0.0, "file", cells["start"], cells["goal"], str(path), digest,
-                     endpoints, unknown_free)
+    return WorldSpec(grid_map.shape[1], 0.0, "file", ends["start"], ends["goal"], goal_radius,
+                     str(path), digest, endpoints, unknown_free)
 
 
 def _world(source: str, values: dict[str, Any]) -> WorldSpec:
@@ -196,17 +247,18 @@ def _world(source: str, values: dict[str, Any]) -> WorldSpec:
         raise ScenarioError(
             f"{source}: [world] obstacles must be 'bernoulli' or 'exact', got {obstacles!r}"
         )
-    cells = {}
-    for key, default in (("start", (0, 0)), ("goal", (size - 1, size - 1))):
-        cell = _cell(source, f"[world] {key}", values[key]) if key in values else default
-        if not (0 <= cell[0] < size and 0 <= cell[1] < size):
-            raise ScenarioError(
-                f"{source}: [world] {key} {list(cell)} is outside the {size}x{size} map"
-            )
-        cells[key] = cell
-    if cells["start"] == cells["goal"]:
-        raise ScenarioError(f"{source}: [world] start and goal are the same cell")
-    return WorldSpec(size, float(density), obstacles, cells["start"], cells["goal"])
+    ends = _endpoints(source, values, (size, size), UNIT_FRAME)
+    goal_radius = _goal_radius(source, values)
+    for key in ends:
+        p = ends[key]
+        if p is not None and not (0 <= p[0] <= size and 0 <= p[1] <= size):
+            raise ScenarioError(f"{source}: [world] {key} {list(p)} is outside the "
+                                f"{size}x{size} map")
+    start = ends["start"] or (0.5, 0.5)
+    goal = ends["goal"] or (size - 0.5, size - 0.5)
+    if cell_of(*start, size, size) == cell_of(*goal, size, size) and goal_radius is None:
+        raise ScenarioError(f"{source}: [world] start and goal are in the same cell")
+    return WorldSpec(size, float(density), obstacles, ends["start"], ends["goal"], goal_radius)
 
 
 def _dynamics(source: str, values: dict[str, Any]) -> Dynamics:
@@ -262,7 +314,7 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
     axes: list[tuple[str, str, list]] = []  # (table, key, values)
     for key, values in _sweep(doc, ("t_max",)).items():
         axes.append(("", key, values))
-    for key, values in _sweep(world, _WORLD_KEYS, ("start", "goal")).items():
+    for key, values in _sweep(world, _WORLD_KEYS, _POINT_KEYS).items():
         axes.append(("world", key, values))
     for key, values in _sweep(dynamics, _DYNAMICS_KEYS).items():
         axes.append(("dynamics", key, values))

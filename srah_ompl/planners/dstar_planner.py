@@ -30,7 +30,7 @@ import numpy as np
 
 from grid.dstar_lite import DStarLite
 from srah_ompl.base.geometry import Cell, cell_of
-from srah_ompl.base.planner import MapView, PlannedPath, Planner
+from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
 from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import risk_model_of
 
@@ -66,9 +66,10 @@ class DStarLitePlanner(Planner):
         self._cursor = 0
         self._goal = None
 
-    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> PlannedPath | None:
+    def plan(self, view: MapView, start: tuple[float, float],
+             goal: GoalRegion | Cell) -> PlannedPath | None:
         cell = cell_of(start[0], start[1], view.blocked.shape[1], view.blocked.shape[0])
-        goal = (int(goal[0]), int(goal[1]))
+        goal = as_goal(goal).cell
         blocked = view.blocked
         if self._search is None or goal != self._goal:
             if blocked[goal]:

@@ -18,7 +18,7 @@ import numpy as np
 
 import grid
 from srah_ompl.base.geometry import Cell, cell_of
-from srah_ompl.base.planner import MapView, PlannedPath, Planner
+from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
 from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import risk_model_of
 
@@ -83,7 +83,9 @@ class GridPlanner(Planner):
             return grid.greedy_best_first(blocked, start, goal, **kw)
         return grid.greedy_walk(blocked, start, goal)
 
-    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> PlannedPath | None:
+    def plan(self, view: MapView, start: tuple[float, float],
+             goal: GoalRegion | Cell) -> PlannedPath | None:
+        goal = as_goal(goal).cell
         blocked = view.blocked
         if blocked[goal]:  # a dynamic obstacle on a non-exempt goal: no path, not an error
             return None

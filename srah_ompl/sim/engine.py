@@ -10,7 +10,14 @@ One loop runs every planner, grid or continuous. Per time step t (DESIGN.md):
    waypoints, less on the last step); with ``timing="after"`` the events come now, around
    the cell just entered; t += 1.
 
-A trial succeeds when the agent's cell is the goal cell within ``t_max`` steps.
+A trial succeeds when the agent enters the world's goal region within ``t_max`` steps: the
+goal cell (the paper's reading, and always for grid agents), or for a continuous agent with a
+``goal_radius`` the disc around the goal point. A plan that fails is "no path" when no path
+exists and "budget exhausted" when a sampling planner ran out of budget although one does
+(:attr:`srah_ompl.base.planner.Planner.exhausted`).
+
+The engine computes in raster units (cells); the executed ``path`` it records is in the
+world's map frame (metres for a ROS map), events are cell indices (row, col).
 """
 
 from __future__ import annotations
@@ -21,8 +28,8 @@ from dataclasses import dataclass, field
 
 import grid
 from srah_ompl.base.clearance import CLEARANCE_CAP, segment_clearance
-from srah_ompl.base.geometry import Cell, cell_centre, cell_of
-from srah_ompl.base.planner import MapView, Planner
+from srah_ompl.base.geometry import Cell, cell_of
+from srah_ompl.base.planner import GoalRegion, MapView, Planner
 from srah_ompl.base.raster import segment_cost
 from srah_ompl.sim.dynamics import Dynamics, spawn_events
 from srah_ompl.sim.motion import make_cursor
@@ -30,8 +37,10 @@ from srah_ompl.worlds.world import World
 
 __all__ = ["TrialResult", "run_trial", "FAILURE_REASONS"]
 
-#: "could not" (no path) kept apart from "ran out of time" and "did not adapt".
-FAILURE_REASONS = ("no_path_start", "no_path_replan", "blocked", "timeout")
+#: "could not" (no path exists) kept apart from "gave up" (a sampling planner's budget ran
+#: out while a path exists), "ran out of time" and "did not adapt".
+FAILURE_REASONS = ("no_path_start", "no_path_replan", "budget_exhausted_start",
+                   "budget_exhausted_replan", "blocked", "timeout")
 
 
 @dataclass
@@ -60,7 +69,7 @@ class TrialResult:
     replan_steps: list[int] = field(default_factory=list)
 
 
-def _timed_plan(planner: Planner, view: MapView, pos, goal: Cell, out: TrialResult):
+def _timed_plan(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult):
     """Plan from ``pos``, counting the plan and its time in ``out``; a cursor, or None."""
     t0 = time.perf_counter()
     path = planner.plan(view, pos, goal)
@@ -88,7 +97,9 @@ def run_trial(
     """
     view = MapView(blocked=world.blocked.copy())
     blocked = view.blocked
-    goal = world.goal
+    region = world.goal_region
+    goal = region.cell
+    frame = world.frame
     table = grid.risk_table()
     phi = grid.phi(blocked, table=table)  # the paper's phi, for the risk-exposure metric
     transient: list[Cell] = []
@@ -111,16 +122,17 @@ def run_trial(
             grid.update_phi(phi, blocked, changed, table=table)
 
     planner.reset(world.blocked.copy(), seed)
-    pos = cell_centre(world.start)
-    cell = world.start
-    out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]), path=[list(pos)])
+    pos = world.start_raster
+    cell = world.start_cell
+    out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
+                      path=[list(frame.to_map(*pos))])
     out.min_clearance = segment_clearance(blocked, pos, pos)
-    cursor = _timed_plan(planner, view, pos, goal, out)
+    cursor = _timed_plan(planner, view, pos, region, out)
     if cursor is None:
-        out.failure = "no_path_start"
+        out.failure = "budget_exhausted_start" if planner.exhausted else "no_path_start"
         return out
     t = 0
-    while cell != goal and out.steps < t_max:
+    while not region.contains(pos, cell) and out.steps < t_max:
         if dynamics.timing == "before":
             apply_events(t, cell, out)
         if cursor.next_blocked(blocked):
@@ -129,9 +141,9 @@ def run_trial(
                 return out
             out.replans += 1
             out.replan_steps.append(out.steps)
-            cursor = _timed_plan(planner, view, pos, goal, out)
+            cursor = _timed_plan(planner, view, pos, region, out)
             if cursor is None:
-                out.failure = "no_path_replan"
+                out.failure = "budget_exhausted_replan" if planner.exhausted else "no_path_replan"
                 return out
         stretch = cursor.advance()
         pos = stretch[-1]
@@ -141,12 +153,13 @@ def run_trial(
             out.distance += math.hypot(q[0] - p[0], q[1] - p[1])
             out.risk_integral += segment_cost(phi, p, q)
             out.min_clearance = min(out.min_clearance, segment_clearance(blocked, p, q))
-        out.path.append([round(pos[0], 9), round(pos[1], 9)])
+        out.path.append([round(v, 9) for v in frame.to_map(*pos)])
         out.risk_exposure += float(phi[cell])
-        if dynamics.timing == "after" and cell != goal:
+        reached = region.contains(pos, cell)
+        if dynamics.timing == "after" and not reached:
             apply_events(t, cell, out)
         t += 1
-    out.success = cell == goal
+    out.success = region.contains(pos, cell)
     if not out.success:
         out.failure = "timeout"
     return out

@@ -54,6 +54,9 @@ from pathlib import Path
 
 import numpy as np
 
+from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
+from srah_ompl.worlds.world import GridMap
+
 __all__ = [
     "MapError",
     "PASSABLE",
@@ -61,6 +64,7 @@ __all__ = [
     "ScenProblem",
     "OccupancyMap",
     "load_map",
+    "load_blocked",
     "load_movingai_map",
     "load_scen",
     "load_ros_map",
@@ -588,6 +592,11 @@ class OccupancyMap:
             return int(row), int(col)
         return row, col
 
+    @property
+    def frame(self) -> MapFrame:
+        """The map frame: ``resolution`` metres per cell, placed at ``origin``."""
+        return MapFrame(self.resolution, self.origin)
+
     def contains(self, row, col) -> bool:
         """Whether (row, col) is a cell of the map."""
         h, w = self.blocked.shape
@@ -714,7 +723,26 @@ def _occupancy(img: np.ndarray, mode: str, negate: bool, occ_t: float, free_t: f
 # --------------------------------------------------------------------------- dispatch
 
 
-def load_map(path: str | Path, *, unknown_free: bool = False) -> np.ndarray:
+def load_map(path: str | Path, *, unknown_free: bool = False) -> GridMap:
+    """Read a map file, by its extension, as a :class:`~srah_ompl.worlds.world.GridMap`:
+    ``blocked[row, col]`` (row 0 at the bottom) and its map frame.
+
+    A ROS map's frame is its yaml's ``resolution`` and ``origin`` (metres); a Moving AI
+    map's is one unit per cell with the origin at the bottom-left corner.
+
+    Raises
+    ------
+    MapError
+        For another extension, or any problem with the file.
+    """
+    path = Path(path)
+    if path.suffix.lower() in (".yaml", ".yml"):
+        ros = load_ros_map(path, unknown_free=unknown_free)
+        return GridMap(ros.blocked, ros.frame, str(path))
+    return GridMap(load_blocked(path), UNIT_FRAME, str(path))
+
+
+def load_blocked(path: str | Path, *, unknown_free: bool = False) -> np.ndarray:
     """Read a map file as ``blocked[row, col]`` (row 0 at the bottom), by its extension.
 
     ``.map``: Moving AI (:func:`load_movingai_map`); ``.yaml`` / ``.yml``: ROS map_server

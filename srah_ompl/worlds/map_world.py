@@ -13,7 +13,7 @@ Examples
 >>> import numpy as np
 >>> b = np.zeros((4, 4), bool); b[:, 2] = True
 >>> w = map_world(b, seed=3)
->>> w.start != w.goal and (w.start[1] < 2) == (w.goal[1] < 2)
+>>> w.start_cell != w.goal_cell and (w.start[0] < 2) == (w.goal[0] < 2)
 True
 """
 
@@ -25,24 +25,23 @@ from pathlib import Path
 import numpy as np
 
 from grid.components import label_components
+from srah_ompl.base.geometry import Cell, cell_centre, cell_of
 from srah_ompl.worlds.map_files import load_map
-from srah_ompl.worlds.world import World
+from srah_ompl.worlds.world import GridMap, World
 
 __all__ = ["map_world", "random_endpoints", "cached_map"]
 
-Cell = tuple[int, int]
-
 
 @functools.lru_cache(maxsize=8)
-def _cached(path: str, unknown_free: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    blocked = load_map(path, unknown_free=unknown_free)
-    blocked.setflags(write=False)
-    labels, sizes = label_components(blocked)
-    return blocked, labels, sizes
+def _cached(path: str, unknown_free: bool) -> tuple[GridMap, np.ndarray, np.ndarray]:
+    grid_map = load_map(path, unknown_free=unknown_free)
+    grid_map.blocked.setflags(write=False)
+    labels, sizes = label_components(grid_map.blocked)
+    return grid_map, labels, sizes
 
 
-def cached_map(path: str | Path, *, unknown_free: bool = False) -> np.ndarray:
-    """The map file's ``blocked`` array (read-only, read once per process)."""
+def cached_map(path: str | Path, *, unknown_free: bool = False) -> GridMap:
+    """The map file's :class:`GridMap` (its array read-only; read once per process)."""
     return _cached(str(Path(path).resolve()), bool(unknown_free))[0]
 
 
@@ -74,34 +73,51 @@ def random_endpoints(
 
 
 def map_world(
-    blocked_or_path, seed: int, *, start: Cell | None = None, goal: Cell | None = None,
+    source, seed: int, *, start: tuple[float, float] | None = None,
+    goal: tuple[float, float] | None = None, goal_radius: float | None = None,
     unknown_free: bool = False,
 ) -> World:
     """The world of one trial on a map: given endpoints, or drawn from ``seed`` when None.
 
-    With one endpoint given the other is drawn uniformly from the cells connected to it.
-
-    ``blocked_or_path`` is a ``blocked`` array or a map file (.map, .yaml). The World holds
-    a fresh copy of the map.
+    ``source`` is a ``blocked`` array, a :class:`GridMap` or a map file (.map, .yaml).
+    ``start`` and ``goal`` are points in the map frame; a drawn endpoint is the centre of a
+    cell drawn as :func:`random_endpoints` says. With one endpoint given the other is drawn
+    uniformly from the cells connected to its cell. The World holds a fresh copy of the map.
     """
-    if isinstance(blocked_or_path, np.ndarray):
-        blocked = blocked_or_path
-        labels = sizes = None
+    labels = sizes = None
+    if isinstance(source, np.ndarray):
+        grid_map = GridMap(source)
+    elif isinstance(source, GridMap):
+        grid_map = source
     else:
-        blocked, labels, sizes = _cached(str(Path(blocked_or_path).resolve()), bool(unknown_free))
+        grid_map, labels, sizes = _cached(str(Path(source).resolve()), bool(unknown_free))
+    blocked, frame = grid_map.blocked, grid_map.frame
     if start is None and goal is None:
-        start, goal = random_endpoints(blocked, seed, labels, sizes)
+        cells = random_endpoints(blocked, seed, labels, sizes)
+        start, goal = (frame.to_map(*cell_centre(c)) for c in cells)
     elif start is None or goal is None:
-        # One endpoint given: draw the other from its region.
+        # One endpoint given: draw the other from its cell's region.
         if labels is None:
             labels, sizes = label_components(blocked)
-        fixed = tuple(start if start is not None else goal)
-        World(np.asarray(blocked), fixed, fixed)  # validates the given endpoint
-        region = np.flatnonzero(labels.ravel() == labels[fixed])
-        region = region[region != fixed[0] * blocked.shape[1] + fixed[1]]
+        fixed = start if start is not None else goal
+        cell = _cell_of_point(grid_map, fixed)
+        region = np.flatnonzero(labels.ravel() == labels[cell])
+        region = region[region != cell[0] * blocked.shape[1] + cell[1]]
         if region.size == 0:
-            raise ValueError(f"cell {fixed} has no free cell connected to it")
+            raise ValueError(f"the point {fixed} has no free cell connected to its cell")
         k = int(region[np.random.default_rng(seed).integers(region.size)])
-        other = (k // blocked.shape[1], k % blocked.shape[1])
+        other = frame.to_map(*cell_centre((k // blocked.shape[1], k % blocked.shape[1])))
         start, goal = (fixed, other) if start is not None else (other, fixed)
-    return World(np.array(blocked, dtype=bool), tuple(start), tuple(goal))
+    return World(np.array(blocked, dtype=bool), tuple(start), tuple(goal), goal_radius, frame)
+
+
+def _cell_of_point(grid_map: GridMap, point) -> Cell:
+    """The free cell of a map-frame point; ValueError if it is off the map or blocked."""
+    h, w = grid_map.blocked.shape
+    u, v = grid_map.frame.to_raster(*point)
+    if not (0.0 <= u <= w and 0.0 <= v <= h):
+        raise ValueError(f"the point {tuple(point)} is outside the map")
+    cell = cell_of(u, v, w, h)
+    if grid_map.blocked[cell]:
+        raise ValueError(f"the point {tuple(point)} lies in the blocked cell (row, col) = {cell}")
+    return cell

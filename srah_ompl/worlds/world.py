@@ -1,31 +1,144 @@
-"""Worlds: a static occupancy map with a start and a goal cell, and the paper's random maps."""
+"""Worlds: a map in its frame, a start and a goal region; the paper's random maps."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from srah_ompl.base.geometry import Cell
+from srah_ompl.base.geometry import UNIT_FRAME, Cell, MapFrame, cell_centre, cell_of
+from srah_ompl.base.planner import GoalRegion
 
-__all__ = ["World", "random_world", "maze"]
+__all__ = ["GridMap", "World", "random_world", "maze", "MAX_SIZE"]
+
+#: The largest side of a random map: 20,000 x 20,000 cells take about 20 GB while planning.
+MAX_SIZE = 20_000
+
+
+@dataclass(frozen=True)
+class GridMap:
+    """An occupancy map ``blocked[row, col]`` (row 0 at the bottom) placed in its map frame.
+
+    ``source`` names where it came from (a file path, or "" for a generated map).
+    """
+
+    blocked: np.ndarray
+    frame: MapFrame = UNIT_FRAME
+    source: str = ""
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.blocked.shape
+
+    def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """((x_min, x_max), (y_min, y_max)) of the map's corners in the map frame."""
+        h, w = self.blocked.shape
+        x, y = self.frame.to_map(np.array([0.0, w, w, 0.0]), np.array([0.0, 0.0, h, h]))
+        return (float(x.min()), float(x.max())), (float(y.min()), float(y.max()))
+
+
+def _point(name: str, p) -> tuple[float, float]:
+    try:
+        x, y = p
+        x, y = float(x), float(y)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a point (x, y) of two numbers, got {p!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f"{name} must be a finite point (x, y), got {p!r}")
+    return x, y
 
 
 @dataclass(frozen=True)
 class World:
-    """A static map ``blocked[row, col]`` (row 0 at the bottom) with start and goal cells."""
+    """A static map with a start point and a goal region, in the map frame.
+
+    ``start`` and ``goal`` are points (x, y) in the map frame (metres for a ROS map, cells
+    for random and Moving AI maps, where the frame is :data:`UNIT_FRAME`). ``goal_radius``
+    (map units) makes the goal region the disc around ``goal``; None (the paper's reading)
+    makes it the whole cell that holds ``goal``. Grid planners snap both to their cells.
+    Use :meth:`from_cells` to give cells instead.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> w = World(np.zeros((3, 3), bool), start=(0.5, 0.5), goal=(2.2, 2.7), goal_radius=0.3)
+    >>> w.start_cell, w.goal_cell, w.goal_region.radius
+    ((0, 0), (2, 2), 0.3)
+    >>> World.from_cells(np.zeros((3, 3), bool), (0, 0), (2, 2)).goal
+    (2.5, 2.5)
+    """
 
     blocked: np.ndarray
-    start: Cell
-    goal: Cell
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    goal_radius: float | None = None
+    frame: MapFrame = UNIT_FRAME
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "start", _point("start", self.start))
+        object.__setattr__(self, "goal", _point("goal", self.goal))
+        r = self.goal_radius
+        if r is not None and (isinstance(r, bool) or not isinstance(r, (int, float))
+                              or not math.isfinite(r) or r <= 0):
+            raise ValueError(f"goal_radius must be a finite number > 0, got {r!r}")
         h, w = self.blocked.shape
-        for name, (r, c) in (("start", self.start), ("goal", self.goal)):
+        for name in ("start", "goal"):
+            u, v = self._raster(name)
+            if not (0.0 <= u <= w and 0.0 <= v <= h):
+                (x0, x1), (y0, y1) = GridMap(self.blocked, self.frame).bounds()
+                raise ValueError(f"{name} {getattr(self, name)} is outside the map "
+                                 f"(x in [{x0:g}, {x1:g}], y in [{y0:g}, {y1:g}])")
+            cell = cell_of(u, v, w, h)
+            if self.blocked[cell]:
+                raise ValueError(f"{name} {getattr(self, name)} lies in the blocked cell "
+                                 f"(row, col) = {cell}")
+        if self.goal_region.contains(self.start_raster, self.start_cell):
+            raise ValueError(f"start {self.start} is already in the goal region")
+
+    @classmethod
+    def from_cells(cls, blocked: np.ndarray, start_cell: Cell, goal_cell: Cell, *,
+                   goal_radius: float | None = None, frame: MapFrame = UNIT_FRAME) -> World:
+        """The world whose start and goal are the centres of two cells (row, col)."""
+        h, w = np.shape(blocked)
+        for name, (r, c) in (("start_cell", start_cell), ("goal_cell", goal_cell)):
             if not (0 <= r < h and 0 <= c < w):
-                raise ValueError(f"{name} cell {(r, c)} is outside the {h}x{w} map")
-            if self.blocked[r, c]:
-                raise ValueError(f"{name} cell {(r, c)} is blocked")
+                raise ValueError(f"{name} {(r, c)} is outside the {h}x{w} map")
+        start = frame.to_map(*cell_centre(start_cell))
+        goal = frame.to_map(*cell_centre(goal_cell))
+        return cls(blocked, start, goal, goal_radius, frame)
+
+    def _raster(self, name: str) -> tuple[float, float]:
+        return self.frame.to_raster(*getattr(self, name))
+
+    @property
+    def map(self) -> GridMap:
+        return GridMap(self.blocked, self.frame)
+
+    @property
+    def start_raster(self) -> tuple[float, float]:
+        """The start in raster units (cells)."""
+        return self._raster("start")
+
+    @property
+    def goal_raster(self) -> tuple[float, float]:
+        return self._raster("goal")
+
+    @property
+    def start_cell(self) -> Cell:
+        h, w = self.blocked.shape
+        return cell_of(*self.start_raster, w, h)
+
+    @property
+    def goal_cell(self) -> Cell:
+        h, w = self.blocked.shape
+        return cell_of(*self.goal_raster, w, h)
+
+    @property
+    def goal_region(self) -> GoalRegion:
+        """The goal region in raster units, as planners and the trial engine use it."""
+        radius = None if self.goal_radius is None else self.frame.length_to_raster(self.goal_radius)
+        return GoalRegion.around(self.goal_raster, self.blocked.shape, radius)
 
 
 def random_world(
@@ -34,45 +147,52 @@ def random_world(
     seed: int,
     *,
     obstacles: str = "bernoulli",
-    start: Cell | None = None,
-    goal: Cell | None = None,
+    start: tuple[float, float] | None = None,
+    goal: tuple[float, float] | None = None,
+    goal_radius: float | None = None,
 ) -> World:
     """The paper's random world: an N x N map with static obstacles drawn from ``seed``.
 
     ``obstacles="bernoulli"`` (default) blocks each cell independently with probability
     ``density`` (the paper's "placed uniformly at random with density rho"), drawn as
     ``np.random.default_rng(seed).random((N, N)) < density``; ``"exact"`` blocks exactly
-    ``round(density * (N * N - 2))`` cells chosen uniformly among the cells other than start
-    and goal. Start (default (0, 0)) and goal (default (N-1, N-1)) are then made free.
+    ``round(density * (N * N - 2))`` cells chosen uniformly among the cells other than the
+    start's and the goal's. ``start`` and ``goal`` are points (one unit per cell; default the
+    centres of cells (0, 0) and (N-1, N-1)); their cells are then made free.
 
     Examples
     --------
     >>> w = random_world(15, 0.2, seed=7)
-    >>> w.blocked.shape, w.start, w.goal
-    ((15, 15), (0, 0), (14, 14))
+    >>> w.blocked.shape, w.start, w.goal, w.goal_cell
+    ((15, 15), (0.5, 0.5), (14.5, 14.5), (14, 14))
     """
-    if size < 2:
-        raise ValueError(f"size must be >= 2, got {size}")
-    if not 0.0 <= density < 1.0:
-        raise ValueError(f"density must be in [0, 1), got {density}")
-    start = (0, 0) if start is None else tuple(start)
-    goal = (size - 1, size - 1) if goal is None else tuple(goal)
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 2:
+        raise ValueError(f"size must be an integer >= 2, got {size!r}")
+    if size > MAX_SIZE:
+        raise ValueError(f"size {size} is too large: an N x N map needs about N^2 x 50 bytes "
+                         f"while planning ({size * size * 50 / 2**30:.1f} GiB); the limit is "
+                         f"{MAX_SIZE}")
+    if not (isinstance(density, (int, float)) and 0.0 <= density < 1.0):
+        raise ValueError(f"density must be in [0, 1), got {density!r}")
+    start = (0.5, 0.5) if start is None else _point("start", start)
+    goal = (size - 0.5, size - 0.5) if goal is None else _point("goal", goal)
+    ends = [cell_of(*p, size, size) for p in (start, goal)
+            if 0 <= p[0] <= size and 0 <= p[1] <= size]
     rng = np.random.default_rng(seed)
     if obstacles == "bernoulli":
         blocked = rng.random((size, size)) < density
     elif obstacles == "exact":
         blocked = np.zeros((size, size), dtype=bool)
         others = np.array(
-            [r * size + c for r in range(size) for c in range(size) if (r, c) not in (start, goal)]
+            [r * size + c for r in range(size) for c in range(size) if (r, c) not in ends]
         )
         k = int(round(density * others.size))
         blocked.flat[rng.choice(others, size=k, replace=False)] = True
     else:
         raise ValueError(f"obstacles must be 'bernoulli' or 'exact', got {obstacles!r}")
-    for r, c in (start, goal):
-        if 0 <= r < size and 0 <= c < size:
-            blocked[r, c] = False
-    return World(blocked=blocked, start=start, goal=goal)
+    for cell in ends:
+        blocked[cell] = False
+    return World(blocked, start, goal, goal_radius)
 
 
 def maze(cells: int, seed: int = 0) -> np.ndarray:

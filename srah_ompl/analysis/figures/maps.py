@@ -27,8 +27,8 @@ from srah_ompl.analysis.figures.style import (
     planner_colour,
     styled,
 )
-from srah_ompl.base.geometry import cell_centre
 from srah_ompl.base.raster import path_length
+from srah_ompl.base.registry import PLANNERS
 from srah_ompl.base.risk import RiskField
 from srah_ompl.worlds.world import World, random_world
 
@@ -42,9 +42,9 @@ _STYLES = {"bfs": "-", "srah": "--", "rrtstar-risk": "--", "rrtstar-length": "-"
 
 def example_paths(world: World) -> dict[str, np.ndarray | None]:
     """The grid BFS and SRAH (weighted A*, w = 1.2, cost 1 + phi) paths as (row, col) cells."""
-    b = grid.bfs(world.blocked, world.start, world.goal)
-    a = grid.astar(world.blocked, world.start, world.goal, weight=1.2,
-                   phi=grid.phi(world.blocked))
+    b = grid.bfs(world.blocked, world.start_cell, world.goal_cell)
+    a = grid.astar(world.blocked, world.start_cell, world.goal_cell,
+                   weight=PLANNERS["srah"].defaults["weight"], phi=grid.phi(world.blocked))
     return {"bfs": b.cells, "srah": a.cells}
 
 
@@ -109,9 +109,9 @@ def _draw_path(ax, label: str, xy: np.ndarray, text: str):
 
 
 def _ends(ax, world: World) -> list[Line2D]:
-    (s,) = ax.plot(world.start[1] + 0.5, world.start[0] + 0.5, "o", color="black", ms=8,
+    (s,) = ax.plot(*world.start_raster, "o", color="black", ms=8,
                    mfc="white", mew=1.6, zorder=5, label="start")
-    (g,) = ax.plot(world.goal[1] + 0.5, world.goal[0] + 0.5, "*", color="black", ms=12,
+    (g,) = ax.plot(*world.goal_raster, "*", color="black", ms=12,
                    zorder=5, label="goal")
     return [s, g]
 
@@ -154,7 +154,7 @@ def continuous_paths(world: World, budget=None, plan_seed: int = 0,
         plan_points,  # OMPL loads only to draw this
     )
 
-    start, goal = cell_centre(world.start), cell_centre(world.goal)
+    start, goal = world.start_raster, world.goal_raster
     out = {}
     for objective in ("risk", "length"):
         points, _, _ = plan_points(world.blocked, start, goal, planner=planner,

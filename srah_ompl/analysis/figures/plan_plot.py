@@ -25,11 +25,12 @@ def plot_plan(world, result, out: str, title: str = "") -> None:
     fig, ax = plt.subplots(figsize=(5, 5 * h / w + 0.3))
     ax.imshow(img, origin="lower", extent=(0, w, 0, h), interpolation="nearest")
     if result.path is not None:
-        ax.plot(result.path[:, 0], result.path[:, 1], "-", color="#0072B2", lw=2, label="path")
-    for cell, mark in ((world.start, "o"), (world.goal, "*")):
-        ax.plot(cell[1] + 0.5, cell[0] + 0.5, mark, color="#009E73", ms=10)
-    ax.set_xlabel("x (cells)")
-    ax.set_ylabel("y (cells)")
+        pts = world.frame.points_to_raster(result.path)
+        ax.plot(pts[:, 0], pts[:, 1], "-", color="#0072B2", lw=2, label="path")
+    for point, mark in ((world.start_raster, "o"), (world.goal_raster, "*")):
+        ax.plot(*point, mark, color="#009E73", ms=10)
+    ax.set_xlabel("column (cells)")
+    ax.set_ylabel("row (cells)")
     ax.set_title(title)
     fig.savefig(out, dpi=150, bbox_inches="tight")
     plt.close(fig)

@@ -32,9 +32,10 @@ from srah_ompl.analysis.figures.style import (
     planner_colour,
     styled,
 )
+from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
+from srah_ompl.experiments.runner import world_for
+from srah_ompl.experiments.scenario import WorldSpec
 from srah_ompl.experiments.store import ResultStore
-from srah_ompl.worlds.map_world import map_world
-from srah_ompl.worlds.world import random_world
 
 __all__ = ["TrialReplay", "load_trial", "trial_strip_figure", "write_trial_gif", "pick_frames",
            "pick_trial"]
@@ -56,10 +57,12 @@ class TrialReplay:
     blocked: np.ndarray
     start: tuple[int, int]
     goal: tuple[int, int]
+    frame: MapFrame = UNIT_FRAME
 
     @property
     def path(self) -> np.ndarray:
-        return np.asarray(self.row["path"], dtype=float).reshape(-1, 2)
+        """The executed path in raster units (the store holds it in the map frame)."""
+        return self.frame.points_to_raster(np.asarray(self.row["path"], dtype=float))
 
     @property
     def frames(self) -> int:
@@ -114,15 +117,9 @@ def load_trial(store: ResultStore, scenario: str, label: str, trial: int,
         raise ValueError(f"no trial {trial} of {label!r} in scenario {scenario!r}; stored "
                          f"trials: {min(idx)}..{max(idx)} ({len(idx)} trials)")
     spec = specs[point]
-    w = spec["world"]
-    if w.get("map"):
-        world = map_world(w["map"], row["seed"], start=w.get("start"), goal=w.get("goal"),
-                          unknown_free=w.get("unknown_free", False))
-    else:
-        world = random_world(w["size"], w["density"], row["seed"],
-                             obstacles=w.get("obstacles", "bernoulli"),
-                             start=w.get("start"), goal=w.get("goal"))
-    return TrialReplay(scenario, point, label, row, spec, world.blocked, world.start, world.goal)
+    world = world_for(WorldSpec(**spec["world"]), row["seed"])
+    return TrialReplay(scenario, point, label, row, spec, world.blocked, world.start_cell,
+                       world.goal_cell, world.frame)
 
 
 def pick_frames(rep: TrialReplay, max_frames: int = 6) -> list[int]:

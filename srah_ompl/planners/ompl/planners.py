@@ -74,8 +74,8 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from srah_ompl.base.budget import Budget
-from srah_ompl.base.geometry import Cell, cell_centre
-from srah_ompl.base.planner import MapView, PlannedPath, Planner
+from srah_ompl.base.geometry import Cell
+from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
 from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import RiskField, risk_model_of
 from srah_ompl.planners.ompl.objective import make_objective
@@ -122,10 +122,16 @@ def solve_once(
     *,
     simplify: bool = False,
     goal_threshold: float = 0.0,
+    goal_radius: float | None = None,
     hang_guard_s: float = 60.0,
     planner_params: dict | None = None,
 ) -> PlanOutcome:
-    """One OMPL query on ``space`` (not PRM*: see :mod:`srah_ompl.planners.ompl.roadmap`)."""
+    """One OMPL query on ``space`` (not PRM*: see :mod:`srah_ompl.planners.ompl.roadmap`).
+
+    With ``goal_radius`` the goal is the disc of that radius around ``goal_xy``, and the
+    path ends where it enters it; without, the path ends exactly at ``goal_xy`` (OMPL
+    stops within ``goal_threshold`` of it and the last segment is added).
+    """
     kind = ompl_class(name)
     if kind == "PRMstar":
         raise ValueError("PRM* is answered by srah_ompl.planners.ompl.roadmap.Roadmap")
@@ -133,15 +139,18 @@ def solve_once(
     goal_xy = (float(goal_xy[0]), float(goal_xy[1]))
     if not (space.point_valid(*start_xy) and space.point_valid(*goal_xy)):
         return PlanOutcome(None, math.inf, 0)
-    if space.segment_valid(start_xy, goal_xy) and _same_cell(start_xy, goal_xy, space):
+    if space.segment_valid(start_xy, goal_xy) and (
+            _same_cell(start_xy, goal_xy, space) if goal_radius is None
+            else math.dist(start_xy, goal_xy) <= goal_radius):
         pts = np.array([start_xy, goal_xy])
         return PlanOutcome(pts, path_cost(pts, objective, field), 0)
     ou.RNG.setSeed(int(seed))
     planner = new_planner(name, objective, space.si, budget, planner_params)
     pdef = ob.ProblemDefinition(space.si)
     s, g = space.make_state(*start_xy), space.make_state(*goal_xy)
-    if goal_threshold > 0:
-        pdef.setStartAndGoalStates(s, g, float(goal_threshold))
+    threshold = goal_threshold if goal_radius is None else goal_radius
+    if threshold > 0:
+        pdef.setStartAndGoalStates(s, g, float(threshold))
     else:
         pdef.setStartAndGoalStates(s, g)
     obj = make_objective(objective, space.si, field)
@@ -155,7 +164,9 @@ def solve_once(
     path = pdef.getSolutionPath()
     if simplify:
         path = _simplified(space, pdef, obj, path, objective, field)
-    points = _finish([state_xy(st) for st in path.getStates()], goal_xy, space)
+    points = [state_xy(st) for st in path.getStates()]
+    if goal_radius is None:
+        points = _finish(points, goal_xy, space)
     if points is None or points[0] != start_xy:
         return PlanOutcome(None, math.inf, term.calls)
     pts = np.array(points, dtype=np.float64)
@@ -305,10 +316,13 @@ class OmplPlanner(Planner):
             if self._roadmap is not None:
                 self._roadmap.apply_changes(cells)
 
-    def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> PlannedPath | None:
+    def plan(self, view: MapView, start: tuple[float, float],
+             goal: GoalRegion | Cell) -> PlannedPath | None:
         ou.setLogLevel(self.log_level)
         self._sync(view)
-        goal_xy = cell_centre(goal)
+        region = as_goal(goal)
+        goal_xy = region.point
+        self.exhausted = False
         seed = derive_seed(self._seed, self._plan_index)
         self._plan_index += 1
         if self.ompl_class == "PRMstar":
@@ -319,10 +333,11 @@ class OmplPlanner(Planner):
         else:
             out = solve_once(self._space, self._field, self.name, self.objective, self.budget, seed,
                              start, goal_xy, simplify=self.simplify,
-                             goal_threshold=self.goal_threshold, hang_guard_s=self.hang_guard_s,
-                             planner_params=self.planner_params)
+                             goal_threshold=self.goal_threshold, goal_radius=region.radius,
+                             hang_guard_s=self.hang_guard_s, planner_params=self.planner_params)
         self.last_iterations = out.iterations
         if out.points is None:
+            self.exhausted = self._space.connected(start, goal_xy)
             return None
         return PlannedPath(points=out.points, cost=float(out.cost), expanded=int(out.iterations))
 

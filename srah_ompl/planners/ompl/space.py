@@ -27,7 +27,9 @@ from collections.abc import Iterable
 import numpy as np
 from ompl import base as ob
 
+from grid.components import label_components
 from srah_ompl.base.footprint import inflate, update_inflation
+from srah_ompl.base.geometry import cell_of
 from srah_ompl.base.raster import (
     motion_valid_compiled,
     motions_valid,
@@ -250,3 +252,16 @@ class RasterSpace:
             v = bool(self.valid_raster[r, c])
             self.flat[r * fw + c] = v
             self._flat_list[r * fw + c] = v
+
+    def connected(self, p: tuple[float, float], q: tuple[float, float]) -> bool:
+        """Whether a valid path joins the points p and q: for a point robot exactly when
+        their cells are 4-connected through free cells (the corner rule makes a contact
+        at a single vertex impassable); with a radius, on the validity raster."""
+        if not (self.point_valid(*p) and self.point_valid(*q)):
+            return False
+        labels, _ = label_components(self.valid_raster)
+        k = self.scale
+        fh, fw = self.valid_raster.shape
+        a = cell_of(p[0] * k, p[1] * k, fw, fh)
+        b = cell_of(q[0] * k, q[1] * k, fw, fh)
+        return bool(labels[a] >= 0 and labels[a] == labels[b])
