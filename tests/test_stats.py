@@ -1,4 +1,8 @@
-"""Tests for srah_ompl.analysis.stats, checked against scipy as an independent oracle."""
+"""Tests for srah_ompl.analysis.stats.
+
+The module computes with scipy; the oracle here is statsmodels, an independent
+implementation of the Wilson interval and the exact McNemar test.
+"""
 
 from __future__ import annotations
 
@@ -9,8 +13,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.special import ndtri
-from scipy.stats import binomtest
+from statsmodels.stats.contingency_tables import mcnemar as statsmodels_mcnemar
+from statsmodels.stats.proportion import proportion_confint
 
 from srah_ompl.analysis import stats
 from srah_ompl.analysis.stats import (
@@ -30,30 +34,6 @@ def test_doctests_run() -> None:
     assert result.failed == 0
 
 
-# --- normal quantile -------------------------------------------------------------------
-
-
-@pytest.mark.parametrize(
-    "p",
-    [1e-300, 1e-100, 1e-20, 1e-10, 1e-5, 0.001, 0.02425, 0.025, 0.1, 0.3, 0.5, 0.7, 0.975,
-     0.97575, 0.999, 1 - 1e-10, 1 - 1e-16],
-)
-def test_normal_quantile_matches_scipy(p: float) -> None:
-    assert stats._normal_quantile(p) == pytest.approx(ndtri(p), rel=1e-12, abs=1e-14)
-
-
-@settings(max_examples=300, deadline=None)
-@given(st.floats(min_value=1e-300, max_value=1.0, exclude_max=True))
-def test_normal_quantile_matches_scipy_everywhere(p: float) -> None:
-    assert stats._normal_quantile(p) == pytest.approx(ndtri(p), rel=1e-12, abs=1e-14)
-
-
-@pytest.mark.parametrize("p", [0.0, 1.0, -0.1, 1.5, math.nan])
-def test_normal_quantile_rejects_out_of_range(p: float) -> None:
-    with pytest.raises(ValueError, match="p must"):
-        stats._normal_quantile(p)
-
-
 # --- Wilson interval -------------------------------------------------------------------
 
 
@@ -69,21 +49,21 @@ def counts(draw: st.DrawFn, max_n: int = 1_000_000) -> tuple[int, int]:
     counts(),
     st.one_of(st.sampled_from(CONFIDENCES), st.floats(min_value=0.01, max_value=0.9999)),
 )
-def test_wilson_matches_scipy(kn: tuple[int, int], confidence: float) -> None:
+def test_wilson_matches_statsmodels(kn: tuple[int, int], confidence: float) -> None:
     k, n = kn
-    ref = binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+    ref_low, ref_high = proportion_confint(k, n, alpha=1.0 - confidence, method="wilson")
     low, high = wilson_interval(k, n, confidence)
-    assert low == pytest.approx(ref.low, abs=1e-9)
-    assert high == pytest.approx(ref.high, abs=1e-9)
+    assert low == pytest.approx(ref_low, abs=1e-9)
+    assert high == pytest.approx(ref_high, abs=1e-9)
 
 
 @pytest.mark.parametrize("confidence", CONFIDENCES)
 @pytest.mark.parametrize("k,n", [(0, 1), (1, 1), (0, 10), (10, 10), (3, 7), (50, 100), (1, 5000)])
-def test_wilson_matches_scipy_fixed_cases(k: int, n: int, confidence: float) -> None:
-    ref = binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+def test_wilson_matches_statsmodels_fixed_cases(k: int, n: int, confidence: float) -> None:
+    ref_low, ref_high = proportion_confint(k, n, alpha=1.0 - confidence, method="wilson")
     low, high = wilson_interval(k, n, confidence)
-    assert low == pytest.approx(ref.low, abs=1e-9)
-    assert high == pytest.approx(ref.high, abs=1e-9)
+    assert low == pytest.approx(ref_low, abs=1e-9)
+    assert high == pytest.approx(ref_high, abs=1e-9)
 
 
 @settings(max_examples=200, deadline=None)
@@ -135,51 +115,49 @@ def test_wilson_rejects_non_integer_counts() -> None:
 # --- McNemar ---------------------------------------------------------------------------
 
 
-def _scipy_mcnemar(a_only: int, b_only: int) -> float:
-    n = a_only + b_only
-    if n == 0:
-        return 1.0
-    return binomtest(min(a_only, b_only), n, 0.5).pvalue
+def _statsmodels_mcnemar(a_only: int, b_only: int) -> float:
+    # The table's diagonal (both / neither succeeded) does not enter the exact test.
+    return float(statsmodels_mcnemar([[0, a_only], [b_only, 0]], exact=True).pvalue)
 
 
-def test_mcnemar_small_grid_matches_scipy() -> None:
+def test_mcnemar_small_grid_matches_statsmodels() -> None:
     for a_only in range(41):
         for b_only in range(41):
-            expected = _scipy_mcnemar(a_only, b_only)
+            expected = _statsmodels_mcnemar(a_only, b_only)
             assert math.isclose(mcnemar_exact(a_only, b_only), expected, rel_tol=1e-9)
 
 
 @settings(max_examples=300, deadline=None)
 @given(st.integers(min_value=0, max_value=3000), st.integers(min_value=0, max_value=3000))
-def test_mcnemar_matches_scipy(a_only: int, b_only: int) -> None:
+def test_mcnemar_matches_statsmodels(a_only: int, b_only: int) -> None:
     p = mcnemar_exact(a_only, b_only)
-    assert math.isclose(p, _scipy_mcnemar(a_only, b_only), rel_tol=1e-9, abs_tol=1e-250)  # scipy underflows to 0 there
+    assert math.isclose(p, _statsmodels_mcnemar(a_only, b_only), rel_tol=1e-9, abs_tol=1e-250)  # both underflow to 0 there
     assert p == mcnemar_exact(b_only, a_only)
     assert 0.0 <= p <= 1.0
 
 
 @settings(max_examples=100, deadline=None)
 @given(st.integers(min_value=1000, max_value=3000), st.integers(min_value=-80, max_value=80))
-def test_mcnemar_near_balance_matches_scipy(n: int, offset: int) -> None:
+def test_mcnemar_near_balance_matches_statsmodels(n: int, offset: int) -> None:
     # Balanced tables give p-values of order one, where the plain grid above rarely lands.
     a_only = n // 2 + offset
     b_only = n - a_only
-    assert math.isclose(mcnemar_exact(a_only, b_only), _scipy_mcnemar(a_only, b_only),
+    assert math.isclose(mcnemar_exact(a_only, b_only), _statsmodels_mcnemar(a_only, b_only),
                         rel_tol=1e-9)
 
 
 @pytest.mark.parametrize(
     "a_only,b_only,rel",
     [
-        (24_800, 25_200, 1e-12),  # largest tables use exact integer arithmetic
-        (24_990, 25_010, 1e-12),
-        (30_000, 30_250, 1e-8),  # beyond the exact limit: floating-point summation
-        (99_800, 100_200, 1e-8),
-        (99_999, 100_001, 1e-8),
+        (24_800, 25_200, 1e-9),
+        (24_990, 25_010, 1e-9),
+        (30_000, 30_250, 1e-9),
+        (99_800, 100_200, 1e-9),
+        (99_999, 100_001, 1e-9),
     ],
 )
 def test_mcnemar_large_tables(a_only: int, b_only: int, rel: float) -> None:
-    assert math.isclose(mcnemar_exact(a_only, b_only), _scipy_mcnemar(a_only, b_only),
+    assert math.isclose(mcnemar_exact(a_only, b_only), _statsmodels_mcnemar(a_only, b_only),
                         rel_tol=rel)
 
 

@@ -1,13 +1,21 @@
-"""Small-sample statistics for comparing planners: binomial intervals, paired tests, bootstrap."""
+"""Small-sample statistics for comparing planners: binomial intervals, paired tests, bootstrap.
+
+The computations are scipy's (:func:`scipy.stats.binomtest` for the Wilson interval and the
+exact McNemar test, :func:`scipy.stats.bootstrap` for percentile intervals); this module
+fixes the conventions the reports rely on (edge cases, argument checks, seeding) and gives
+them the names the rest of the package uses.
+"""
 
 from __future__ import annotations
 
 import math
 import operator
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy import stats as _scipy_stats
 
 __all__ = [
     "wilson_interval",
@@ -17,99 +25,8 @@ __all__ = [
     "mean_std",
 ]
 
-# Acklam's rational approximation to the standard normal quantile (relative error < 1.2e-9),
-# refined afterwards by one Halley step.
-_ACKLAM_A = (
-    -3.969683028665376e01,
-    2.209460984245205e02,
-    -2.759285104469687e02,
-    1.383577518672690e02,
-    -3.066479806614716e01,
-    2.506628277459239e00,
-)
-_ACKLAM_B = (
-    -5.447609879822406e01,
-    1.615858368580409e02,
-    -1.556989798598866e02,
-    6.680131188771972e01,
-    -1.328068155288572e01,
-)
-_ACKLAM_C = (
-    -7.784894002430293e-03,
-    -3.223964580411365e-01,
-    -2.400758277161838e00,
-    -2.549732539343734e00,
-    4.374664141464968e00,
-    2.938163982698783e00,
-)
-_ACKLAM_D = (
-    7.784695709041462e-03,
-    3.224671290700398e-01,
-    2.445134137142996e00,
-    3.754408661907416e00,
-)
-_ACKLAM_P_LOW = 0.02425
-_SQRT_2PI = math.sqrt(2.0 * math.pi)
-
-# Above this many discordant pairs math.comb on n-bit integers gets slow (about 0.4 s at
-# n = 200 000), so the McNemar tail is summed in floating point relative to its largest term.
-_MCNEMAR_EXACT_LIMIT = 50_000
-
 # Upper bound on bootstrap index-matrix elements held at once (8 MB of int64).
 _BOOTSTRAP_CHUNK_ELEMENTS = 1_000_000
-
-
-def _poly(coefficients: Sequence[float], x: float) -> float:
-    result = 0.0
-    for c in coefficients:
-        result = result * x + c
-    return result
-
-
-def _lower_normal_quantile(p: float) -> float:
-    """Return the standard normal quantile for ``0 < p <= 0.5``."""
-    if p < _ACKLAM_P_LOW:
-        q = math.sqrt(-2.0 * math.log(p))
-        x = _poly(_ACKLAM_C, q) / (_poly(_ACKLAM_D, q) * q + 1.0)
-    else:
-        q = p - 0.5
-        r = q * q
-        x = _poly(_ACKLAM_A, r) * q / (_poly(_ACKLAM_B, r) * r + 1.0)
-    # exp(x*x/2) overflows for p below ~1e-308; the unrefined value is then still good to 1e-9.
-    if x * x < 1400.0:
-        # The lower-tail CDF through erfc keeps full relative precision for tiny p.
-        err = 0.5 * math.erfc(-x / math.sqrt(2.0)) - p
-        u = err * _SQRT_2PI * math.exp(0.5 * x * x)
-        x -= u / (1.0 + 0.5 * x * u)
-    return x
-
-
-def _normal_quantile(p: float) -> float:
-    """Return the quantile of the standard normal distribution at probability ``p``.
-
-    Parameters
-    ----------
-    p : float
-        Probability, strictly between 0 and 1.
-
-    Returns
-    -------
-    float
-        ``x`` with ``Phi(x) == p``, accurate to about 1e-15 relative.
-
-    Examples
-    --------
-    >>> abs(_normal_quantile(0.975) - 1.959963984540054) < 1e-15
-    True
-    >>> _normal_quantile(0.5)
-    0.0
-    """
-    if not 0.0 < p < 1.0:
-        raise ValueError(f"p must lie strictly between 0 and 1, got {p!r}")
-    if p > 0.5:
-        # 1 - p is exact here (Sterbenz), so the reflection costs no precision.
-        return -_lower_normal_quantile(1.0 - p)
-    return _lower_normal_quantile(p)
 
 
 def _as_count(value: object, name: str) -> int:
@@ -128,6 +45,9 @@ def _check_confidence(confidence: float) -> float:
 
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
     """Return the two-sided Wilson score interval for a binomial success probability.
+
+    The interval is ``scipy.stats.binomtest(successes, n).proportion_ci(method="wilson")``,
+    with the exact ends below fixed.
 
     Parameters
     ----------
@@ -172,48 +92,12 @@ def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[f
     if n == 0:
         return 0.0, 1.0
 
-    # Passing the tail mass directly avoids forming 1 - alpha/2 near 1.
-    z = -_normal_quantile(0.5 * (1.0 - confidence))
-    z2 = z * z
-    p = successes / n
-    denom = 2.0 * (n + z2)
-    center = (2.0 * successes + z2) / denom
-    half = z / denom * math.sqrt(4.0 * n * p * (1.0 - p) + z2)
-    low = 0.0 if successes == 0 else max(0.0, center - half)
-    high = 1.0 if successes == n else min(1.0, center + half)
-    return low, high
-
-
-def _binomial_half_lower_tail_exact(m: int, n: int) -> float:
-    """Return ``P(X <= m)`` for ``X ~ Binomial(n, 1/2)`` and ``m <= n / 2``, correctly rounded."""
-    # Integer terms C(n, i), summed downward from the largest; C(n, i - 1) = C(n, i) * i /
-    # (n - i + 1) divides exactly. Terms below 2**-64 of the running sum fall geometrically,
-    # so the dropped remainder is far below one ulp of the result.
-    term = math.comb(n, m)
-    total = term
-    for i in range(m, 0, -1):
-        term = term * i // (n - i + 1)
-        total += term
-        if term.bit_length() + 64 < total.bit_length():
-            break
-    return total / (1 << n)
-
-
-def _binomial_half_lower_tail_float(m: int, n: int) -> float:
-    """Return ``P(X <= m)`` for ``X ~ Binomial(n, 1/2)`` and ``m <= n / 2`` in float arithmetic."""
-    # Terms grow with i up to m, so sum downward from the largest one: term(i-1)/term(i) is
-    # i / (n - i + 1) < 1 and the series can stop once terms no longer change the sum.
-    ratio_sum = 1.0
-    ratio = 1.0
-    for i in range(m, 0, -1):
-        ratio *= i / (n - i + 1)
-        ratio_sum += ratio
-        if ratio < 1e-17 * ratio_sum:
-            break
-    log_peak = (
-        math.lgamma(n + 1) - math.lgamma(m + 1) - math.lgamma(n - m + 1) - n * math.log(2.0)
+    ci = _scipy_stats.binomtest(successes, n).proportion_ci(
+        confidence_level=confidence, method="wilson"
     )
-    return math.exp(log_peak + math.log(ratio_sum))
+    low = 0.0 if successes == 0 else max(0.0, float(ci.low))
+    high = 1.0 if successes == n else min(1.0, float(ci.high))
+    return low, high
 
 
 def mcnemar_exact(a_only: int, b_only: int) -> float:
@@ -233,8 +117,8 @@ def mcnemar_exact(a_only: int, b_only: int) -> float:
     Returns
     -------
     float
-        The p-value in ``[0, 1]``; 1.0 when there are no discordant pairs. Exact (correctly
-        rounded) up to 50 000 discordant pairs, relative error around 1e-9 beyond.
+        The p-value in ``[0, 1]``; 1.0 when there are no discordant pairs. Computed by
+        :func:`scipy.stats.binomtest` (two-sided, ``p = 0.5``).
 
     Raises
     ------
@@ -263,11 +147,7 @@ def mcnemar_exact(a_only: int, b_only: int) -> float:
     if 2 * m == n:
         # Covers n == 0 and ties, where the doubled tail is at least 1.
         return 1.0
-    if n <= _MCNEMAR_EXACT_LIMIT:
-        tail = _binomial_half_lower_tail_exact(m, n)
-    else:
-        tail = _binomial_half_lower_tail_float(m, n)
-    return min(1.0, 2.0 * tail)
+    return min(1.0, float(_scipy_stats.binomtest(m, n, 0.5).pvalue))
 
 
 def _as_flag_vector(values: Sequence[bool], name: str) -> np.ndarray:
@@ -337,9 +217,9 @@ def bootstrap_mean_ci(
 ) -> tuple[float, float]:
     """Return a percentile bootstrap confidence interval for the mean.
 
-    Resamples of ``len(values)`` draws with replacement are generated in chunks, so memory
-    stays bounded for large inputs. The result depends only on the data, ``confidence``,
-    ``resamples`` and ``seed``.
+    :func:`scipy.stats.bootstrap` with ``method="percentile"`` draws resamples of
+    ``len(values)`` values with replacement, in batches so memory stays bounded for large
+    inputs. The result depends only on the data, ``confidence``, ``resamples`` and ``seed``.
 
     Parameters
     ----------
@@ -389,16 +269,21 @@ def bootstrap_mean_ci(
         v = float(sample[0])
         return v, v
 
-    rng = np.random.default_rng(seed)
-    means = np.empty(resamples)
-    rows_per_chunk = max(1, _BOOTSTRAP_CHUNK_ELEMENTS // n)
-    for start in range(0, resamples, rows_per_chunk):
-        stop = min(resamples, start + rows_per_chunk)
-        indices = rng.integers(0, n, size=(stop - start, n))
-        means[start:stop] = sample[indices].mean(axis=1)
-    alpha = 1.0 - confidence
-    low, high = np.quantile(means, [0.5 * alpha, 1.0 - 0.5 * alpha])
-    return float(low), float(high)
+    with warnings.catch_warnings():
+        # scipy also computes the resampled means' standard deviation, which warns for a
+        # single resample; the percentile interval itself is well defined then.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        result = _scipy_stats.bootstrap(
+            (sample,),
+            np.mean,
+            n_resamples=resamples,
+            batch=max(1, _BOOTSTRAP_CHUNK_ELEMENTS // n),
+            vectorized=True,
+            confidence_level=confidence,
+            method="percentile",
+            rng=np.random.default_rng(seed),
+        )
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
 def mean_std(values: ArrayLike) -> tuple[float, float]:
