@@ -402,7 +402,16 @@ def test_png_image(tmp_path):
     ({"resolution": "fast"}, r"m.yaml:2: key 'resolution' must be a number"),
     ({"resolution": 0}, r"m.yaml:2: key 'resolution' must be > 0"),
     ({"origin": "[1.0, 2.0]"}, r"m.yaml:3: key 'origin' must be three numbers"),
-    ({"origin": "[1.0, 2.0"}, r"m.yaml:3: key 'origin': list is not closed"),
+    ({"origin": "[1.0, 2.0"},
+     r"m.yaml:4: not valid YAML: expected ',' or ']', .* \(while parsing a flow sequence on line 3\)"),
+    ({"origin": "[1.0, .nan, 0]"}, r"m.yaml:3: key 'origin' must be three finite numbers"),
+    ({"origin": "[x, 0, 0]"}, r"m.yaml:3: key 'origin' must be three numbers"),
+    ({"resolution": ".inf"}, r"m.yaml:2: key 'resolution' must be a finite number"),
+    ({"resolution": ".nan"}, r"m.yaml:2: key 'resolution' must be a finite number"),
+    ({"resolution": "true"}, r"m.yaml:2: key 'resolution' must be a number"),
+    ({"occupied_thresh": "-.inf"}, r"m.yaml:5: key 'occupied_thresh' must be a finite number"),
+    ({"free_thresh": ".NaN"}, r"m.yaml:6: key 'free_thresh' must be a finite number"),
+    ({"image": "[a.pgm]"}, r"m.yaml:1: key 'image' must be the image file name"),
     ({"negate": 2}, r"m.yaml:4: key 'negate' must be 0 or 1"),
     ({"occupied_thresh": 1.5}, r"m.yaml:5: key 'occupied_thresh' must lie in \[0, 1\]"),
     ({"free_thresh": 0.7}, r"m.yaml:6: key 'free_thresh' \(0.7\) must be below"),
@@ -420,18 +429,35 @@ def test_yaml_syntax_errors(tmp_path):
     good = _yaml(tmp_path / "g.yaml", "a.pgm").read_text()
     for text, message in [
         (good + "resolution: 0.1\n", r"b.yaml:7: key 'resolution' appears twice \(first on line 2\)"),
-        (good + "just words\n", r"b.yaml:7: expected 'key: value'"),
-        (good + "  nested: 1\n", r"b.yaml:7: nested YAML is not supported"),
-        (good + "extra: {a: 1}\n", r"b.yaml:7: key 'extra': this YAML form is not supported"),
+        (good + "just words\n",
+         r"b.yaml:8: not valid YAML: could not find expected ':' \(while scanning a simple key on line 7\)"),
+        (good + "  nested: 1\n", r"b.yaml:7: not valid YAML: mapping values are not allowed here"),
+        (good + "extra: [1, 2\n", r"b.yaml:8: not valid YAML: expected ',' or ']'"),
+        (good + "---\nimage: a.pgm\n", r"b.yaml:7: not valid YAML: expected a single document in the stream on line 1, but found another document"),
+        ("", r"b.yaml: the file is empty"),
+        ("# only a comment\n", r"b.yaml: the file is empty"),
+        ("- image\n- a.pgm\n", r"b.yaml:1: expected 'key: value' lines, got a list"),
+        ("a.pgm\n", r"b.yaml:1: expected 'key: value' lines, got a single value"),
     ]:
         (tmp_path / "b.yaml").write_text(text)
         with pytest.raises(MapError, match=message):
             load_ros_map(tmp_path / "b.yaml")
-    # comments, quotes, booleans, blank lines and unknown keys are fine
+    (tmp_path / "b.yaml").write_bytes(b"image: \xff\n")
+    with pytest.raises(MapError, match=r"b.yaml: cannot read"):
+        load_ros_map(tmp_path / "b.yaml")
+    # comments, quotes, booleans, blank lines, unknown keys (of any YAML form) are fine,
+    # and so are YAML 1.2 numbers such as 5e-2, which YAML 1.1 would read as strings
     (tmp_path / "c.yaml").write_text(
         "# a map\nimage: 'a.pgm'  # the image\n\nresolution: 5e-2\norigin: [ 0, 0, 0 ]\n"
         "negate: false\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\nextra: x\n")
     assert load_ros_map(tmp_path / "c.yaml").resolution == 0.05
+    (tmp_path / "d.yaml").write_text(
+        "---\nimage: \"a.pgm\"\nresolution: 1.0e-1\norigin: [-1e1, +2.5, 0.0]\nnegate: 1\n"
+        "occupied_thresh: 6.5e-1\nfree_thresh: .196\nmode: Scale\nextra: {a: 1}\n"
+        "nested:\n  b: [1, 2]\n...\n")
+    m = load_ros_map(tmp_path / "d.yaml")
+    assert (m.resolution, m.origin, m.negate, m.mode) == (0.1, (-10.0, 2.5, 0.0), True, "scale")
+    assert (m.occupied_thresh, m.free_thresh) == (0.65, 0.196)
 
 
 @pytest.mark.parametrize("data, message", [

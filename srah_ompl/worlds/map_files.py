@@ -30,9 +30,9 @@ ROS map_server
     when it is unknown, unless ``unknown_free``.
 
 Images are PGM (P5 binary and P2 ASCII, read here) or anything ``matplotlib.image.imread``
-reads (PNG). The YAML is read by a small parser for the subset map files use: one
-``key: value`` per line, ``#`` comments, quoted or bare strings, numbers, booleans and
-flat lists in ``[ ]``.
+reads (PNG). The YAML is read with PyYAML's ``yaml.safe_load``; numbers written without a
+decimal point but with an exponent (``5e-2``), which YAML 1.1 reads as strings but the
+YAML 1.2 parsers of ROS read as numbers, are numbers here too. A key may appear only once.
 
 Every problem with an input file raises :class:`MapError` (a ValueError) whose message names
 the file, and the line where there is one.
@@ -53,6 +53,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 __all__ = [
     "MapError",
@@ -333,83 +334,79 @@ def load_scen(path: str | Path) -> list[ScenProblem]:
 
 # --------------------------------------------------------------------------- ROS YAML
 
+# A YAML 1.2 (core schema) decimal number; PyYAML resolves YAML 1.1, where "5e-2" is a string.
 _NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
-_BOOLS = {"true": True, "false": False, "yes": True, "no": False, "on": True, "off": False}
 
 
-def _scalar(text: str):
-    text = text.strip()
-    if len(text) >= 2 and text[0] == text[-1] and text[0] in "\"'":
-        return text[1:-1]
-    if _NUMBER.match(text):
-        return int(text) if re.fullmatch(r"[+-]?\d+", text) else float(text)
-    if text.lower() in _BOOLS:
-        return _BOOLS[text.lower()]
-    return text
-
-
-def _strip_comment(line: str) -> str:
-    quote = None
-    for i, ch in enumerate(line):
-        if quote:
-            if ch == quote:
-                quote = None
-        elif ch in "\"'":
-            quote = ch
-        elif ch == "#" and (i == 0 or line[i - 1].isspace()):
-            return line[:i]
-    return line
+def _yaml_error(path: Path, exc: yaml.YAMLError) -> MapError:
+    """One line naming the file and, where PyYAML gives one, the line of the problem."""
+    mark = getattr(exc, "problem_mark", None)
+    where = f"{path}:{mark.line + 1}" if mark is not None else f"{path}"
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    context = getattr(exc, "context", None)
+    context_mark = getattr(exc, "context_mark", None)
+    if context and context_mark is not None and (mark is None or context_mark.line != mark.line):
+        context = f"{context} on line {context_mark.line + 1}"
+    if context:
+        # PyYAML phrases some problems as the second half of a sentence ("but found ...").
+        problem = f"{context}, {problem}" if problem.startswith("but ") else f"{problem} ({context})"
+    return MapError(f"{where}: not valid YAML: {problem}")
 
 
 def parse_map_yaml(path: str | Path) -> dict[str, tuple[object, int]]:
-    """Parse the YAML subset of map files: ``{key: (value, line)}``.
+    """Read a map's YAML file with ``yaml.safe_load``: ``{key: (value, line)}``.
 
-    Values are str, int, float, bool or a list of scalars (``[a, b, c]``).
+    The file must hold one mapping of keys to values; ``line`` is the (1-based) line of the
+    key, for messages. Values are whatever ``yaml.safe_load`` makes of them (str, int,
+    float, bool, list, dict, ...); the loader checks their types.
 
     Raises
     ------
     MapError
-        On a line that is not ``key: value``, a repeated key, nested or unterminated lists;
-        the message names the file and line.
+        On a file that cannot be read, is not valid YAML, is empty, is not a mapping, or
+        repeats a key; the message names the file and, where there is one, the line.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> f = os.path.join(tempfile.mkdtemp(), "m.yaml")
+    >>> _ = open(f, "w").write("image: m.pgm  # the image\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    >>> parse_map_yaml(f)
+    {'image': ('m.pgm', 1), 'resolution': (0.05, 2), 'origin': ([0, 0, 0], 3)}
     """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise MapError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
-    out: dict[str, tuple[object, int]] = {}
-    for i, raw in enumerate(text.splitlines(), start=1):
-        line = _strip_comment(raw).rstrip()
-        if not line.strip() or line.strip() in ("---", "..."):
-            continue
-        if line[0].isspace():
-            raise MapError(f"{path}:{i}: nested YAML is not supported here: {raw.strip()!r}")
-        key, sep, value = line.partition(":")
-        key = key.strip()
-        if not sep or not key or not re.fullmatch(r"[A-Za-z_][\w.-]*", key):
-            raise MapError(f"{path}:{i}: expected 'key: value', got {raw.strip()!r}")
-        if key in out:
-            raise MapError(f"{path}:{i}: key {key!r} appears twice (first on line {out[key][1]})")
-        value = value.strip()
-        if value.startswith("["):
-            if not value.endswith("]"):
-                raise MapError(f"{path}:{i}: key {key!r}: list is not closed with ']'")
-            inner = value[1:-1]
-            if "[" in inner or "]" in inner:
-                raise MapError(f"{path}:{i}: key {key!r}: nested lists are not supported")
-            items = [s for s in inner.split(",")]
-            if inner.strip() == "":
-                parsed: object = []
-            elif any(not s.strip() for s in items):
-                raise MapError(f"{path}:{i}: key {key!r}: empty item in list {value!r}")
-            else:
-                parsed = [_scalar(s) for s in items]
-        elif value.startswith(("{", "|", ">", "&", "*", "!")):
-            raise MapError(f"{path}:{i}: key {key!r}: this YAML form is not supported: {value!r}")
-        else:
-            parsed = _scalar(value)
-        out[key] = (parsed, i)
-    return out
+    try:
+        # The node tree gives the line of every key and shows repeated keys, which
+        # safe_load silently collapses into the last one.
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise _yaml_error(path, exc) from None
+    if root is None:
+        raise MapError(f"{path}: the file is empty (expected 'key: value' lines)")
+    if not isinstance(root, yaml.MappingNode) or not isinstance(data, dict):
+        kind = "list" if isinstance(root, yaml.SequenceNode) else "single value"
+        raise MapError(
+            f"{path}:{root.start_mark.line + 1}: expected 'key: value' lines, got a {kind}"
+        )
+    lines: dict[str, int] = {}
+    for key_node, _ in root.value:
+        if not isinstance(key_node, yaml.ScalarNode):
+            raise MapError(f"{path}:{key_node.start_mark.line + 1}: a key must be a plain name")
+        line = key_node.start_mark.line + 1
+        if key_node.value in lines:
+            raise MapError(
+                f"{path}:{line}: key {key_node.value!r} appears twice "
+                f"(first on line {lines[key_node.value]})"
+            )
+        lines[key_node.value] = line
+    first = root.start_mark.line + 1
+    # Keys brought in by a YAML merge ("<<") have no line of their own: the mapping's first.
+    return {str(key): (value, lines.get(str(key), first)) for key, value in data.items()}
 
 
 # --------------------------------------------------------------------------- images
@@ -594,12 +591,30 @@ class OccupancyMap:
         return bool(0 <= row < h and 0 <= col < w)
 
 
+def _as_number(value):
+    """``value`` as an int or float, or None when it is not a number (bools are not)."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float)):
+        return value
+    if isinstance(value, str) and _NUMBER.match(value.strip()):
+        return float(value)
+    return None
+
+
 def _get(doc, path: Path, key: str, kinds, what: str, default=None, required=True):
     if key not in doc:
         if required:
             raise MapError(f"{path}: missing key {key!r} ({what})")
         return default, 0
     value, line = doc[key]
+    if float in kinds:
+        number = _as_number(value)
+        if number is None:
+            raise MapError(f"{path}:{line}: key {key!r} must be {what}, got {value!r}")
+        if not math.isfinite(number):
+            raise MapError(f"{path}:{line}: key {key!r} must be a finite number, got {value!r}")
+        return number, line
     if isinstance(value, bool) and bool not in kinds:
         ok = False
     else:
@@ -644,8 +659,11 @@ def load_ros_map(
     if not (resolution > 0 and math.isfinite(resolution)):
         raise MapError(f"{path}:{line}: key 'resolution' must be > 0, got {resolution!r}")
     origin, line = _get(doc, path, "origin", (list,), "a list [x, y, yaw]")
-    if len(origin) != 3 or not all(isinstance(v, num) and not isinstance(v, bool) for v in origin):
+    if len(origin) != 3 or any(_as_number(v) is None for v in origin):
         raise MapError(f"{path}:{line}: key 'origin' must be three numbers [x, y, yaw], got {origin!r}")
+    origin = [_as_number(v) for v in origin]
+    if not all(math.isfinite(v) for v in origin):
+        raise MapError(f"{path}:{line}: key 'origin' must be three finite numbers, got {origin!r}")
     negate, line = _get(doc, path, "negate", (int, bool), "0 or 1")
     if negate not in (0, 1):
         raise MapError(f"{path}:{line}: key 'negate' must be 0 or 1, got {negate!r}")
