@@ -72,6 +72,7 @@ def plan(
 
     Examples
     --------
+    >>> from srah_ompl.worlds.world import random_world
     >>> r = plan(random_world(15, 0.0, 1), planner="astar")
     >>> r.length, r.cost, r.risk
     (28.0, 28.0, 0.0)

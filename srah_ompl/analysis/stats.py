@@ -8,6 +8,7 @@ them the names the rest of the package uses.
 
 from __future__ import annotations
 
+import inspect
 import math
 import operator
 import warnings
@@ -27,6 +28,12 @@ __all__ = [
 
 # Upper bound on bootstrap index-matrix elements held at once (8 MB of int64).
 _BOOTSTRAP_CHUNK_ELEMENTS = 1_000_000
+
+# scipy.stats.bootstrap takes the generator as ``rng`` from scipy 1.15 and as
+# ``random_state`` before; both draw the same resamples from a numpy Generator.
+_BOOTSTRAP_RNG_KEYWORD = (
+    "rng" if "rng" in inspect.signature(_scipy_stats.bootstrap).parameters else "random_state"
+)
 
 
 def _as_count(value: object, name: str) -> int:
@@ -281,7 +288,7 @@ def bootstrap_mean_ci(
             vectorized=True,
             confidence_level=confidence,
             method="percentile",
-            rng=np.random.default_rng(seed),
+            **{_BOOTSTRAP_RNG_KEYWORD: np.random.default_rng(seed)},
         )
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
 

@@ -370,7 +370,7 @@ def parse_map_yaml(path: str | Path) -> dict[str, tuple[object, int]]:
     --------
     >>> import tempfile, os
     >>> f = os.path.join(tempfile.mkdtemp(), "m.yaml")
-    >>> _ = open(f, "w").write("image: m.pgm  # the image\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    >>> _ = open(f, "w").write("image: m.pgm  # the image\\nresolution: 0.05\\norigin: [0, 0, 0]\\n")
     >>> parse_map_yaml(f)
     {'image': ('m.pgm', 1), 'resolution': (0.05, 2), 'origin': ([0, 0, 0], 3)}
     """
