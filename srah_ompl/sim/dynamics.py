@@ -20,17 +20,23 @@ NEIGHBOURHOODS: dict[int, tuple[Cell, ...]] = {
 
 @dataclass(frozen=True)
 class Dynamics:
-    """Parameters of the dynamic-obstacle process (defaults: DESIGN.md's reading of the paper).
+    """Parameters of the dynamic-obstacle process (defaults: our reading of the paper, see
+    docs/design.md).
 
     Attributes
     ----------
-    p_dyn : probability that a free cell next to the agent becomes blocked at a time step.
-    neighbourhood : 8 (default) or 4: which cells around the agent's cell can be hit.
-    persistent : True (default): a dynamic obstacle stays for the rest of the trial;
-        False: it lasts one time step and is gone at the next event phase.
-    goal_exempt : True (default): the goal cell is never blocked.
-    timing : "before" (default): events happen before the agent's move in a time step;
-        "after": after it, around the cell the agent has just entered.
+    p_dyn : float
+        Probability that a free cell next to the agent becomes blocked at a time step.
+    neighbourhood : {8, 4}
+        Which cells around the agent's cell can be hit (default 8).
+    persistent : bool
+        True (default): a dynamic obstacle stays for the rest of the trial; False: it lasts
+        one time step and is gone at the next event phase.
+    goal_exempt : bool
+        True (default): the goal cell is never blocked.
+    timing : {"before", "after"}
+        "before" (default): events happen before the agent's move in a time step; "after":
+        after it, around the cell the agent has just entered.
     """
 
     p_dyn: float = 0.06

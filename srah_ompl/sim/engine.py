@@ -1,6 +1,7 @@
 """The trial engine: time, dynamic-obstacle events, the replan trigger, movement and metrics.
 
-One loop runs every planner, grid or continuous. Per time step t (DESIGN.md):
+One loop runs every planner, grid or continuous. Per time step t (docs/design.md, "The trial
+loop"):
 
 1. with ``timing="before"`` (default), events: free cells around the agent's cell become
    blocked where u(seed, t, cell) < p_dyn (transient ones from the previous phase vanish);
@@ -36,7 +37,7 @@ FAILURE_REASONS = ("no_path_start", "no_path_replan", "blocked", "timeout")
 
 @dataclass
 class TrialResult:
-    """What one planner did in one trial (DESIGN.md's per-trial record).
+    """What one planner did in one trial (docs/design.md, "What a trial records").
 
     ``risk_exposure`` sums phi over the cells occupied at t = 0..steps; ``risk_integral`` is
     the integral of phi along the executed path (exact over the raster, phi as it was when
