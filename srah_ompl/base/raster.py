@@ -8,7 +8,7 @@ Conventions (those of the whole project):
   y == H) belong to the last column or row.
 * The cells *traversed* by a segment p -> q are the cells that contain at least one point of
   the closed segment under that convention. With each comes the length of the part of the
-  segment inside it; these lengths sum to |pq|. Some cells hold a single point of the segment
+  segment inside it; these lengths sum to ``|pq|``. Some cells hold a single point of the segment
   and have length 0: the cell of an endpoint that lies on the cell's lower/left edge while the
   segment leaves it at once (p = (1, 0.5) heading left: p is in cell (0, 1), the rest in
   (0, 0)), and the cell owning a grid vertex that the segment crosses diagonally downward to
@@ -332,7 +332,7 @@ def traverse(
     """The cells that the closed segment p -> q traverses, in order, with lengths.
 
     Returns a list of (row, col, length); zero-length cells (see the module docs) are
-    included, and the lengths sum to |pq| up to rounding.
+    included, and the lengths sum to ``|pq|`` up to rounding.
 
     Raises
     ------

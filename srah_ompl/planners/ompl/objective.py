@@ -11,7 +11,7 @@ It subclasses ``ob.PathLengthOptimizationObjective`` and overrides its cost func
 
 * ``motionCost(s1, s2)``: the exact integral above.
 * ``stateCost(s)`` = 1 + lambda * phi at the state's cell.
-* ``motionCostHeuristic(s1, s2)`` = |s1 s2|, admissible because the cost density is >= 1.
+* ``motionCostHeuristic(s1, s2)`` = ``|s1 s2|``, admissible because the cost density is >= 1.
 
 What it keeps from the path-length objective, all in C++, is sound for J for the same
 reason (J of a path >= its length):
@@ -19,7 +19,7 @@ reason (J of a path >= its length):
 * the cost-to-go heuristic, the Euclidean distance to the goal region (``setCostToGoHeuristic``
   rejects Python callables in 2.0.1, so this is the only way to give planners one);
 * the informed sampler of the path-length objective, which samples the ellipse
-  {x : |start x| + |x goal| <= c}: every path of cost <= c has length <= c, so it lies in
+  ``{x : |start x| + |x goal| <= c}``: every path of cost <= c has length <= c, so it lies in
   that ellipse;
 * the cost algebra (``combineCosts``, ``isCostBetterThan``, ...), which the binding of the
   path-length objective does not route through Python: RRT* runs 6-10% faster than on a
