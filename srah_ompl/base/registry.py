@@ -32,6 +32,7 @@ from typing import Any
 import grid
 from grid.inflation_cost import InflationParams
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
+from grid.shut_in import DEFAULT_Q, DEFAULT_SCALE
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.risk import RISK_MODEL_NAMES
 
@@ -101,6 +102,8 @@ PLANNERS: dict[str, PlannerSpec] = {s.name: s for s in (
           "risk", True, algorithm="astar", risk="phi"),
     _grid("srah", "SRAH: weighted A*, cost 1 + phi, w = 1.2, replans", "risk",
           algorithm="astar", weight=1.2, risk="phi"),
+    _grid("shut-in", "weighted A*, w = 1.2, cost 1 + the shut-in hazard (ours), replans",
+          "risk", algorithm="astar", weight=1.2, risk="shut-in"),
     _grid("dijkstra", "Dijkstra, unit cost, replans", "length", True, algorithm="dijkstra"),
     _grid("greedy", "greedy best-first search planned once, no replan", "length",
           algorithm="greedy", replans=False),
@@ -192,6 +195,8 @@ PARAMS: dict[str, Callable[[str, Any], Any]] = {
     "inscribed_radius": _cells,
     "inflation_radius": _cells,
     "cost_scaling_factor": _cells,
+    "shut_in_q": lambda k, v: _finite(k, v, 0.0, 1.0),
+    "shut_in_scale": lambda k, v: _finite(k, v),
     "objective": _choice("risk", "length"),
     "budget": _budget,
     "risk_weight": lambda k, v: _finite(k, v),
@@ -205,7 +210,7 @@ PARAMS: dict[str, Callable[[str, Any], Any]] = {
 }
 
 _RISK_KEYS = ("risk", "phi_thresholds", "phi_values", "outside_blocked", "inscribed_radius",
-              "inflation_radius", "cost_scaling_factor")
+              "inflation_radius", "cost_scaling_factor", "shut_in_q", "shut_in_scale")
 #: The keys each family accepts (besides ``name`` and ``label``).
 FAMILY_KEYS: dict[str, tuple[str, ...]] = {
     "grid": ("weight", "connectivity", "replans") + _RISK_KEYS,
@@ -223,7 +228,8 @@ _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
 }
 _RISK_DEFAULTS = {"phi_thresholds": PAPER_THRESHOLDS, "phi_values": PAPER_VALUES,
                   "outside_blocked": False, "inscribed_radius": 1.0, "inflation_radius": 3.0,
-                  "cost_scaling_factor": 1.0}
+                  "cost_scaling_factor": 1.0, "shut_in_q": DEFAULT_Q,
+                  "shut_in_scale": DEFAULT_SCALE}
 
 
 def planner_names() -> list[str]:

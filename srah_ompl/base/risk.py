@@ -30,6 +30,7 @@ import numpy as np
 import grid
 from grid.inflation_cost import InflationParams, inflation_phi, update_inflation_phi
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
+from grid.shut_in import DEFAULT_Q, DEFAULT_SCALE, shut_in_risk
 from srah_ompl.base.raster import (
     cell_of,
     flatten,
@@ -41,7 +42,7 @@ from srah_ompl.base.raster import (
 __all__ = ["RiskModel", "RISK_MODEL_NAMES", "risk_model_of", "RiskField"]
 
 #: "phi": the paper's blocked-neighbour count (Eq. 1); "inflation": Nav2's inflation cost.
-RISK_MODEL_NAMES = ("phi", "inflation")
+RISK_MODEL_NAMES = ("phi", "inflation", "shut-in")
 
 
 class RiskModel:
@@ -49,12 +50,15 @@ class RiskModel:
 
     Parameters
     ----------
-    model : {"phi", "inflation"}
+    model : {"phi", "inflation", "shut-in"}
     phi_thresholds, phi_values, outside_blocked
         The phi model's parameters (see :func:`grid.phi`).
     inflation : dict or InflationParams, optional
         The inflation model's parameters (inscribed_radius, inflation_radius,
         cost_scaling_factor, quantise, scale_max; see :mod:`grid.inflation_cost`).
+    shut_in_q, shut_in_scale
+        The shut-in hazard's parameters (:mod:`grid.shut_in`). It is the one model that
+        depends on the goal: :meth:`full` and :meth:`update` then need ``goal``.
     """
 
     def __init__(
@@ -65,6 +69,8 @@ class RiskModel:
         phi_values=PAPER_VALUES,
         outside_blocked: bool = False,
         inflation: dict[str, Any] | InflationParams | None = None,
+        shut_in_q: float = DEFAULT_Q,
+        shut_in_scale: float = DEFAULT_SCALE,
     ) -> None:
         if model not in RISK_MODEL_NAMES:
             raise ValueError(f"risk model must be one of {', '.join(RISK_MODEL_NAMES)}, got {model!r}")
@@ -75,25 +81,44 @@ class RiskModel:
             self._inflation = inflation
         else:
             self._inflation = InflationParams(**(inflation or {}))
+        self._shut_in = (float(shut_in_q), float(shut_in_scale))
+
+    @property
+    def needs_goal(self) -> bool:
+        """Whether the risk depends on the goal (the shut-in hazard does)."""
+        return self.model == "shut-in"
 
     @property
     def radius(self) -> int:
         """How far (Chebyshev, in cells) a change of one cell can change the risk."""
-        return 1 if self.model == "phi" else max(self._inflation.reach, 1)
+        if self.model == "phi":
+            return 1
+        if self.model == "shut-in":
+            return 1 << 30  # connectivity is global: any change can change any cell
+        return max(self._inflation.reach, 1)
 
-    def full(self, blocked: np.ndarray) -> np.ndarray:
+    def full(self, blocked: np.ndarray, goal: tuple[int, int] | None = None) -> np.ndarray:
         """The risk of every cell of ``blocked`` (float64, 0 on blocked cells)."""
         if self.model == "phi":
             return grid.phi(blocked, table=self._table, outside_blocked=self._outside)
+        if self.model == "shut-in":
+            if goal is None:
+                raise ValueError("the shut-in risk needs the goal cell")
+            q, scale = self._shut_in
+            return shut_in_risk(blocked, goal, q=q, scale=scale)
         return inflation_phi(blocked, self._inflation)
 
     def update(
-        self, risk: np.ndarray, blocked: np.ndarray, cells: Iterable[tuple[int, int]]
+        self, risk: np.ndarray, blocked: np.ndarray, cells: Iterable[tuple[int, int]],
+        goal: tuple[int, int] | None = None,
     ) -> np.ndarray:
         """Update ``risk`` in place after ``cells`` changed state; returns it."""
         if self.model == "phi":
             return grid.update_phi(risk, blocked, cells, table=self._table,
                                    outside_blocked=self._outside)
+        if self.model == "shut-in":
+            risk[...] = self.full(blocked, goal)
+            return risk
         return update_inflation_phi(risk, blocked, cells, self._inflation)
 
 
@@ -106,7 +131,8 @@ def risk_model_of(params: Mapping[str, Any]) -> RiskModel | None:
                      phi_values=params["phi_values"], outside_blocked=params["outside_blocked"],
                      inflation=InflationParams(params["inscribed_radius"],
                                                params["inflation_radius"],
-                                               params["cost_scaling_factor"]))
+                                               params["cost_scaling_factor"]),
+                     shut_in_q=params["shut_in_q"], shut_in_scale=params["shut_in_scale"])
 
 
 class RiskField:
@@ -136,6 +162,7 @@ class RiskField:
         risk_weight: float = 1.0,
         *,
         model: RiskModel | None = None,
+        goal: tuple[int, int] | None = None,
     ) -> None:
         if not risk_weight >= 0:
             raise ValueError(f"risk_weight must be >= 0, got {risk_weight!r}")
@@ -143,8 +170,20 @@ class RiskField:
         self.height, self.width = self.blocked.shape
         self.risk_weight = float(risk_weight)
         self.model = model or RiskModel("phi")
-        self.phi = self.model.full(self.blocked)
+        self.goal = goal
+        if self.model.needs_goal and goal is None:
+            self.phi = np.zeros(self.blocked.shape)  # until set_goal
+        else:
+            self.phi = self.model.full(self.blocked, goal)
         self.cost = (1.0 + self.risk_weight * self.phi).ravel()
+
+    def set_goal(self, goal: tuple[int, int]) -> None:
+        """The goal cell, for a risk model that depends on it (recomputed in place)."""
+        goal = (int(goal[0]), int(goal[1]))
+        if self.model.needs_goal and goal != self.goal:
+            self.goal = goal
+            self.phi[...] = self.model.full(self.blocked, goal)
+            self.cost[:] = 1.0 + self.risk_weight * self.phi.ravel()
 
     def apply_changes(self, blocked: np.ndarray, cells: Iterable[tuple[int, int]]) -> None:
         """Update phi and the cost density after ``cells`` of ``blocked`` changed."""
@@ -153,9 +192,14 @@ class RiskField:
             return
         for r, c in cells:
             self.blocked[r, c] = bool(blocked[r, c])
-        self.model.update(self.phi, self.blocked, cells)
+        if self.model.needs_goal and self.goal is None:
+            return
+        self.model.update(self.phi, self.blocked, cells, self.goal)
         reach = self.model.radius
         h, w, lam = self.height, self.width, self.risk_weight
+        if reach >= max(h, w):
+            self.cost[:] = 1.0 + lam * self.phi.ravel()
+            return
         touched = {(rr, cc) for r, c in cells
                    for rr in range(max(r - reach, 0), min(r + reach + 1, h))
                    for cc in range(max(c - reach, 0), min(c + reach + 1, w))}

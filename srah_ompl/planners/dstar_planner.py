@@ -74,14 +74,14 @@ class DStarLitePlanner(Planner):
         if self._search is None or goal != self._goal:
             if blocked[goal]:
                 return None
-            self._risk = None if self._field is None else self._field.full(blocked)
+            self._risk = None if self._field is None else self._field.full(blocked, goal)
             self._search = DStarLite(blocked, goal, self._risk, self.connectivity)
             self._goal = goal
         else:
             changed = list(view.changes_since(self._cursor))
             if changed:
                 if self._field is not None:
-                    self._field.update(self._risk, blocked, changed)
+                    self._field.update(self._risk, blocked, changed, goal)
                 self._search.update(changed, blocked, self._risk,
                                     phi_radius=1 if self._field is None else self._field.radius)
         self._cursor = len(view.changes)

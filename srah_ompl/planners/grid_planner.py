@@ -32,7 +32,7 @@ class GridPlanner(Planner):
     ----------
     name : str
         A grid planner of the registry (``bfs``, ``astar``, ``astar-risk``, ``srah``,
-        ``dijkstra``, ``greedy``, ``greedy-walk``).
+        ``shut-in``, ``dijkstra``, ``greedy``, ``greedy-walk``).
     **params
         Its keys (``weight``, ``connectivity``, ``replans``, ``risk`` and the risk model's
         parameters, ``label``), checked by :func:`srah_ompl.base.registry.resolve`.
@@ -53,20 +53,21 @@ class GridPlanner(Planner):
         self.replans = p["replans"]
         self.risk: str = p["risk"]
         self._model = risk_model_of(p)
-        self._phi: np.ndarray | None = None
-        self._cursor = 0
+        self.reset(np.zeros((0, 0), bool), 0)
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
         self._phi = None
+        self._goal: Cell | None = None
         self._cursor = 0
 
-    def _current_phi(self, view: MapView) -> np.ndarray | None:
+    def _current_phi(self, view: MapView, goal: Cell) -> np.ndarray | None:
         if self._model is None:
             return None
-        if self._phi is None:
-            self._phi = self._model.full(view.blocked)
+        if self._phi is None or (self._model.needs_goal and goal != self._goal):
+            self._phi = self._model.full(view.blocked, goal)
+            self._goal = goal
         else:
-            self._model.update(self._phi, view.blocked, view.changes_since(self._cursor))
+            self._model.update(self._phi, view.blocked, view.changes_since(self._cursor), goal)
         self._cursor = len(view.changes)
         return self._phi
 
@@ -90,7 +91,7 @@ class GridPlanner(Planner):
         if blocked[goal]:  # a dynamic obstacle on a non-exempt goal: no path, not an error
             return None
         cell = cell_of(start[0], start[1], blocked.shape[1], blocked.shape[0])
-        result = self.search(blocked, self._current_phi(view), cell, goal)
+        result = self.search(blocked, self._current_phi(view, goal), cell, goal)
         if result.cells is None:
             return None
         return PlannedPath(cells=result.cells, cost=result.cost, expanded=result.expanded)

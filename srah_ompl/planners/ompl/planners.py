@@ -323,6 +323,7 @@ class OmplPlanner(Planner):
         region = as_goal(goal)
         goal_xy = region.point
         self.exhausted = False
+        self._field.set_goal(region.cell)
         seed = derive_seed(self._seed, self._plan_index)
         self._plan_index += 1
         if self.ompl_class == "PRMstar":
