@@ -29,15 +29,44 @@ Exact keys
     D* Lite's correctness rests on comparing keys exactly: on a grid many keys tie, and
     ties are broken by the second key component. In floating point two equal sums of move
     costs added in different orders can differ in the last bit, which reorders a tie and
-    can end the search with a wrong cost. So the search runs on integer costs in units of
-    2^-40: each move costs ``ceil(2^40 * length * (1 + phi[t]))``, and the heuristic is
-    ``2^40 * max(dr, dc) + floor(2^40 (sqrt 2 - 1)) * min(dr, dc)`` (8-connected; a norm,
-    so it obeys the triangle inequality that km needs, and consistent with the rounded-up
-    costs) or ``2^40 (dr + dc)``. Python integers add exactly. A plan's ``cost`` is the
-    float sum of its true move costs; the path is optimal for the rounded costs, so its
-    true cost is within ``2^-40`` per move of the optimum.
+    can end the search with a wrong cost. So the search runs on int64 costs in units of
+    ``2^-b`` (``units = 2^b``): each move costs ``ceil(units * length * (1 + phi[t]))``, and
+    the heuristic is ``units * max(dr, dc) + floor(units (sqrt 2 - 1)) * min(dr, dc)``
+    (8-connected; a norm, so it obeys the triangle inequality that km needs, and consistent
+    with the rounded-up costs) or ``units (dr + dc)``. A plan's ``cost`` is the float sum of
+    its true move costs; the path is optimal for the rounded costs, so its true cost is
+    within ``2^-b`` per move of the optimum.
 
-Pure Python with ``heapq``; outdated heap entries are skipped when they surface.
+    No sum may overflow int64. A finite g is the cost of a path without repeated cells, so
+    at most ``H W`` moves of at most ``ceil(units * L * (1 + max_phi))`` each (L = sqrt 2
+    8-connected, 1 4-connected), and a heuristic value is at most ``(H + W) units``. The
+    planner takes the largest ``b <= 40`` with ``H W ceil(units L (1 + max_phi)) +
+    (H + W) units <= 2^60`` (:func:`unit_bits`); km is kept <= 2^60 by re-keying the queue
+    with km = 0 when the start's moves would push it higher (rare: km grows by the distance
+    moved). Keys then stay below 2^61 and infinity is 2^62, so every sum stays below 2^63.
+    With the default ``max_phi = 15`` (:func:`grid.phi` and the inflation risk stay <= 2):
+    b = 40 up to 64 x 64 8-connected, 39 for 256 x 256, 37 for 512 x 512, 31 for
+    4096 x 4096; maps that would need b < 20 (about 2^35 cells) are refused. phi outside
+    [0, max_phi] (or NaN) raises ValueError, in the constructor and in :meth:`update`.
+
+Ties
+    The queue is ordered by k1, then underconsistent vertices (g < rhs) before
+    overconsistent ones; underconsistent ones by the smaller second key, as in the paper,
+    but overconsistent ones by the *larger* (towards the start, like A*'s tie-break on the
+    smaller h), then by vertex index. A search stops when the start is not underconsistent
+    and the top key is not below the start's k1, or equals it on an overconsistent vertex.
+    The paper's order would expand every vertex whose k1 ties the start's before stopping,
+    which on 4-connected unit-cost maps, where almost all vertices on near-optimal routes
+    tie, is up to 7 times more than A*. The result is still exact: if rhs(start) were above
+    the optimum, an overconsistent vertex on an optimal path would be queued with k1
+    strictly below the start's; if it were below, following the best moves from the start
+    through vertices whose g is not above their rhs leads to an underconsistent vertex
+    whose k1 is at most the start's, and underconsistent vertices on a tie come first. The
+    same argument, applied along the path, shows that the path followed from the start
+    (best moves on g) is optimal.
+
+Compiled with numba (:mod:`grid._dstar_kernels`): an indexed binary heap in arrays, one
+entry per vertex, so memory is fixed (about 80 bytes per cell with phi).
 
 Examples
 --------
@@ -55,33 +84,77 @@ Examples
 
 from __future__ import annotations
 
-import heapq
 import math
+import operator
 from collections.abc import Iterable
 
 import numpy as np
 
+from grid import _dstar_kernels as _k
 from grid.search import Plan
 
-__all__ = ["DStarLite"]
+__all__ = ["DStarLite", "PHI_MAX", "MIN_UNIT_BITS"]
 
 Cell = tuple[int, int]
 INF = math.inf
 SQRT2 = math.sqrt(2.0)
-# The fixed neighbour order of grid.search: 4 orthogonal moves, then the diagonals.
-_MOVES = ((1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1))
 
-#: Integer cost units per unit of cost (see "Exact keys").
+#: Integer cost units per unit of cost on maps small enough (see "Exact keys").
 UNITS = 1 << 40
-_UNIT = UNITS
-_UNIT_DIAG = math.ceil(SQRT2 * UNITS)
-_H_DIAG = math.floor((SQRT2 - 1.0) * UNITS)  # the octile heuristic's extra per diagonal
-assert _UNIT + _H_DIAG <= _UNIT_DIAG
+#: The default bound on phi (see "Exact keys"); larger values need ``max_phi``.
+PHI_MAX = 15.0
+#: Maps whose bound would need units coarser than 2^-MIN_UNIT_BITS are refused.
+MIN_UNIT_BITS = 20
+#: Every finite g plus every heuristic value stays at most this (see "Exact keys").
+G_LIMIT = 1 << 60
+_NO_COSTS = np.zeros(0, dtype=np.int64)
+_NO_PHI = np.zeros(0, dtype=np.float64)
+_NO_PHI_2D = np.zeros((0, 0), dtype=np.float64)
 
 
-def _units(cost: float) -> int:
-    """A move cost in integer units, rounded up."""
-    return math.ceil(cost * UNITS)
+def unit_bits(height: int, width: int, max_phi: float, diagonal: bool) -> int:
+    """The largest b <= 40 such that integer costs in units of 2^-b keep every g plus the
+    heuristic at most ``G_LIMIT``: ``H W ceil(2^b L (1 + max_phi)) + (H + W) 2^b <= 2^60``,
+    with L the longest move (sqrt 2 or 1). -1 when even b = 0 does not fit."""
+    length = SQRT2 if diagonal else 1.0
+    cells = height * width
+    for bits in range(40, -1, -1):
+        unit = 1 << bits
+        if cells * math.ceil(length * (1.0 + max_phi) * unit) + (height + width) * unit <= G_LIMIT:
+            return bits
+    return -1
+
+
+def _index(v) -> int:
+    """An int from an int-like value, or from a float that is a whole number."""
+    if isinstance(v, (float, np.floating)):
+        if not (math.isfinite(v) and v == int(v)):
+            raise ValueError(v)
+        return int(v)
+    return operator.index(v)
+
+
+def _as_map(blocked, name: str) -> np.ndarray:
+    arr = np.asarray(blocked)
+    if arr.dtype != np.bool_:
+        if arr.dtype.kind not in "iu":
+            raise TypeError(f"{name} must be a boolean (or integer 0/1) array, got dtype "
+                            f"{arr.dtype}")
+        arr = arr != 0
+    if arr.ndim != 2:
+        raise ValueError(f"{name} must be a 2-D array, got shape {arr.shape}")
+    return arr
+
+
+def _as_phi(phi, shape: tuple[int, int], name: str = "phi") -> np.ndarray:
+    arr = np.asarray(phi)
+    if arr.dtype.kind not in "fiu" or arr.dtype == np.float16:
+        raise TypeError(f"{name} must be a real (float or integer) array, got dtype {arr.dtype}")
+    if arr.shape != shape:
+        raise ValueError(f"{name} has shape {arr.shape}, the map {shape}")
+    if arr.dtype != np.float64 or not arr.flags.c_contiguous:
+        arr = np.ascontiguousarray(arr, dtype=np.float64)
+    return arr
 
 
 class DStarLite:
@@ -90,25 +163,34 @@ class DStarLite:
     Parameters
     ----------
     blocked : (H, W) bool array
-        True where the cell is blocked; copied.
+        True where the cell is blocked; copied. Integer arrays are read as ``!= 0``.
     goal : (row, col)
         The goal cell, free.
     phi : (H, W) float array, optional
-        Risk per cell, >= 0; a move into t costs ``length * (1 + phi[t])``. None: unit
-        cost per length. Copied.
+        Risk per cell, finite, >= 0 and <= ``max_phi``; a move into t costs
+        ``length * (1 + phi[t])``. None: unit cost per length. Copied.
     connectivity : {4, 8}
         As for :func:`grid.astar`.
+    max_phi : float
+        The largest phi this planner accepts, now and in :meth:`update` (it sets the cost
+        unit, see "Exact keys"); ``PHI_MAX`` (15) by default.
 
     Raises
     ------
     ValueError
-        If the goal is off the map or blocked, phi has another shape or a negative or NaN
-        value, or connectivity is not 4 or 8.
+        If the goal is off the map or blocked, phi has another shape or a negative, NaN,
+        infinite or too large value, connectivity is not 4 or 8, the map is empty, or the
+        map is too large for exact integer keys (see "Exact keys").
+    TypeError
+        If blocked is not a boolean or integer array, or phi not a real array.
 
     Attributes
     ----------
     expanded_total : int
         Vertices expanded over the planner's life.
+    units : int
+        Integer cost units per unit of cost, a power of 2 (``UNITS`` on maps up to about
+        1,000,000 cells).
     """
 
     def __init__(
@@ -117,219 +199,117 @@ class DStarLite:
         goal: Cell,
         phi: np.ndarray | None = None,
         connectivity: int = 4,
+        *,
+        max_phi: float = PHI_MAX,
     ) -> None:
-        blocked = np.asarray(blocked, dtype=bool)
-        if blocked.ndim != 2:
-            raise ValueError(f"blocked must be a 2-D array, got shape {blocked.shape}")
+        blocked = _as_map(blocked, "blocked")
         if connectivity not in (4, 8):
             raise ValueError(f"connectivity must be 4 or 8, got {connectivity!r}")
         self._h, self._w = blocked.shape
+        if blocked.size == 0:
+            raise ValueError(f"blocked must not be empty, got shape {blocked.shape}")
         self._diagonal = connectivity == 8
         self.connectivity = connectivity
+        try:
+            max_phi = float(max_phi)
+        except (TypeError, ValueError):
+            raise TypeError(f"max_phi must be a number, got {max_phi!r}") from None
+        if not 0.0 <= max_phi < math.inf:
+            raise ValueError(f"max_phi must be finite and >= 0, got {max_phi!r}")
+        self._max_phi = max_phi
+        bits = unit_bits(self._h, self._w, max_phi, self._diagonal)
+        if bits < MIN_UNIT_BITS:
+            raise ValueError(
+                f"blocked: a {self._h} x {self._w} map with phi up to {max_phi:g} is too large "
+                f"for exact integer keys (costs would need units coarser than "
+                f"2^-{MIN_UNIT_BITS}); lower max_phi or split the map")
+        self.units = 1 << bits
+        self._unit = self.units
+        self._unit_diag = math.ceil(SQRT2 * self.units)
+        self._h_diag = math.floor((SQRT2 - 1.0) * self.units)
+        assert self._unit + self._h_diag <= self._unit_diag
         gr, gc = self._check_cell(goal, "goal")
         if blocked[gr, gc]:
             raise ValueError(f"goal {(gr, gc)} is blocked")
         self.goal = (gr, gc)
-        self._goal = gr * self._w + gc
-        self._free = (~blocked).ravel().tolist()
         n = self._h * self._w
+        self._free = np.ascontiguousarray(~blocked).ravel()
         if phi is None:
-            self._phi = None
-            self._orth = [_UNIT] * n
-            self._diag = [_UNIT_DIAG] * n
+            self._phi = _NO_PHI
+            self._orth = self._diag = _NO_COSTS
         else:
-            phi = self._check_phi(phi)
-            self._phi = phi.ravel().tolist()
-            self._orth = [_units(1.0 + p) for p in self._phi]
-            self._diag = [_units(SQRT2 * (1.0 + p)) for p in self._phi]
-        self._g: list = [INF] * n  # ints once finite
-        self._rhs: list = [INF] * n
-        self._k1: list = [INF] * n  # the key of a vertex while it is in the queue
-        self._k2: list = [INF] * n
-        self._inq = [False] * n
-        self._heap: list[tuple[int, int, int]] = []
-        self._km = 0
-        self._last: int | None = None  # the start of the previous plan
-        self._start = self._goal
+            phi = _as_phi(phi, (self._h, self._w))
+            ok = (phi >= 0.0) & (phi <= max_phi)  # False for NaN
+            if not ok.all():
+                r, c = (int(v) for v in np.argwhere(~ok)[0])
+                raise ValueError(f"phi must be finite, >= 0 and <= max_phi = {max_phi:g} "
+                                 f"everywhere, got {phi[r, c]!r} at {(r, c)}")
+            self._phi = phi.ravel().copy()
+            units = float(self.units)
+            self._orth = np.ceil((1.0 + self._phi) * units).astype(np.int64)
+            self._diag = np.ceil(SQRT2 * (1.0 + self._phi) * units).astype(np.int64)
+        self._g = np.full(n, _k.INF, dtype=np.int64)
+        self._rhs = np.full(n, _k.INF, dtype=np.int64)
+        self._hk1 = np.empty(n, dtype=np.int64)
+        self._hsec = np.empty(n, dtype=np.int64)
+        self._hu = np.empty(n, dtype=np.int64)
+        self._pos = np.full(n, -1, dtype=np.int64)
+        self._path = np.empty(n, dtype=np.int64)
+        self._mark = np.zeros(n, dtype=np.int8)
+        goal_v = gr * self._w + gc
+        self._state = np.zeros(_k.S_SIZE, dtype=np.int64)
+        self._state[_k.S_START] = goal_v
+        self._state[_k.S_LAST] = -1
+        self._state[_k.S_GOAL] = goal_v
+        self._state[_k.S_KM_LIMIT] = G_LIMIT
         self.expanded_total = 0
-        moves = _MOVES if self._diagonal else _MOVES[:4]
-        self._moves = [(dr, dc, bool(dr and dc)) for dr, dc in moves]
-        self._rhs[self._goal] = 0
-        self._push(self._goal, 0, 0)
+        # The goal is queued with the key (0, overconsistent) of rhs = 0.
+        self._rhs[goal_v] = 0
+        self._hk1[0] = 0
+        self._hsec[0] = _k.SEC_OVER
+        self._hu[0] = goal_v
+        self._pos[goal_v] = 0
+        self._state[_k.S_HEAP] = 1
 
     # ------------------------------------------------------------------ validation
 
     def _check_cell(self, cell: Cell, name: str) -> tuple[int, int]:
         try:
-            r, c = (int(v) for v in cell)
-        except (TypeError, ValueError):
+            r, c = cell
+            r = _index(r)
+            c = _index(c)
+        except (TypeError, ValueError, OverflowError):
             raise ValueError(f"{name} must be a (row, col) pair of ints, got {cell!r}") from None
         if not (0 <= r < self._h and 0 <= c < self._w):
             raise ValueError(f"{name} {(r, c)} is outside the {self._h} x {self._w} map")
         return r, c
 
-    def _check_phi(self, phi) -> np.ndarray:
-        phi = np.asarray(phi, dtype=np.float64)
-        if phi.shape != (self._h, self._w):
-            raise ValueError(f"phi has shape {phi.shape}, the map {(self._h, self._w)}")
-        if not np.all(phi >= 0.0):
-            raise ValueError("phi must be >= 0 everywhere")
-        return phi
-
-    # ------------------------------------------------------------------ graph
-
-    def _h_cost(self, a: int, b: int) -> int:
-        w = self._w
-        dr = abs(a // w - b // w)
-        dc = abs(a % w - b % w)
-        if self._diagonal:
-            return _UNIT * dr + _H_DIAG * dc if dr >= dc else _UNIT * dc + _H_DIAG * dr
-        return _UNIT * (dr + dc)
-
-    def _lookahead(self, u: int) -> float:
-        """rhs(u): the cheapest move out of u plus the successor's g (inf when u is blocked)."""
-        return self._best_move(u)[0]
-
-    def _best_move(self, u: int) -> tuple:
-        """(min over moves of cost + g(target), that target or -1); the first minimum in the
-        fixed neighbour order. A move needs both cells free and, diagonally, both cells it
-        passes (no corner cutting)."""
-        w = self._w
-        h = self._h
-        free = self._free
-        g = self._g
-        orth = self._orth
-        diag = self._diag
-        best = INF
-        best_v = -1
-        if not free[u]:
-            return best, best_v
-        ur, uc = divmod(u, w)
-        for dr, dc, is_diag in self._moves:
-            vr = ur + dr
-            vc = uc + dc
-            if vr < 0 or vr >= h or vc < 0 or vc >= w:
-                continue
-            v = u + dr * w + dc
-            if not free[v]:
-                continue
-            if is_diag:
-                if not (free[u + dr * w] and free[u + dc]):
-                    continue
-                t = diag[v] + g[v]
-            else:
-                t = orth[v] + g[v]
-            if t < best:
-                best = t
-                best_v = v
-        return best, best_v
-
-    # ------------------------------------------------------------------ queue
-
-    def _push(self, u: int, k1: float, k2: float) -> None:
-        self._k1[u] = k1
-        self._k2[u] = k2
-        self._inq[u] = True
-        heapq.heappush(self._heap, (k1, k2, u))
-
-    def _top(self) -> tuple[float, float, int] | None:
-        heap = self._heap
-        while heap:
-            k1, k2, u = heap[0]
-            if self._inq[u] and self._k1[u] == k1 and self._k2[u] == k2:
-                return heap[0]
-            heapq.heappop(heap)
-        return None
-
-    def _update_vertex(self, u: int) -> None:
-        g = self._g[u]
-        rhs = self._rhs[u]
-        if g != rhs:
-            m = g if g < rhs else rhs
-            k1 = m + self._h_cost(self._start, u) + self._km
-            if not (self._inq[u] and self._k1[u] == k1 and self._k2[u] == m):
-                self._push(u, k1, m)
-        elif self._inq[u]:
-            self._inq[u] = False
-
-    def _compute(self) -> int:
-        """ComputeShortestPath: expand until the start is consistent and no key is smaller."""
-        g = self._g
-        rhs = self._rhs
-        w = self._w
-        h = self._h
-        start = self._start
-        goal = self._goal
-        km = self._km
-        moves = self._moves
-        free = self._free
-        orth = self._orth
-        diag = self._diag
-        expanded = 0
-        while True:
-            top = self._top()
-            gs = g[start]
-            rs = rhs[start]
-            ms = gs if gs < rs else rs
-            ks1 = ms + km  # h(start, start) = 0
-            if top is None:
-                break
-            k1, k2, u = top
-            if not ((k1 < ks1 or (k1 == ks1 and k2 < ms)) or rs > gs):
-                break
-            gu = g[u]
-            ru = rhs[u]
-            m = gu if gu < ru else ru
-            n1 = m + self._h_cost(start, u) + km
-            if (k1, k2) < (n1, m):
-                heapq.heappop(self._heap)
-                self._push(u, n1, m)
-                continue
-            heapq.heappop(self._heap)
-            self._inq[u] = False
-            expanded += 1
-            ur, uc = divmod(u, w)
-            if gu > ru:
-                # Overconsistent: settle g, then offer the cheaper way to the predecessors.
-                g[u] = ru
-                if not free[u]:
-                    continue
-                into_orth = orth[u] + ru
-                into_diag = diag[u] + ru
-                for dr, dc, is_diag in moves:
-                    sr = ur - dr
-                    sc = uc - dc
-                    if sr < 0 or sr >= h or sc < 0 or sc >= w:
-                        continue
-                    s = u - dr * w - dc
-                    if s == goal or not free[s]:
-                        continue
-                    if is_diag:
-                        if not (free[s + dr * w] and free[s + dc]):
-                            continue
-                        t = into_diag
-                    else:
-                        t = into_orth
-                    if t < rhs[s]:
-                        rhs[s] = t
-                        self._update_vertex(s)
-            else:
-                # Underconsistent: raise g to inf, re-derive rhs of u and its predecessors.
-                g[u] = INF
-                if u != goal:
-                    rhs[u] = self._lookahead(u)
-                self._update_vertex(u)
-                for dr, dc, _ in moves:
-                    sr = ur - dr
-                    sc = uc - dc
-                    if sr < 0 or sr >= h or sc < 0 or sc >= w:
-                        continue
-                    s = sr * w + sc
-                    if s != goal:
-                        rhs[s] = self._lookahead(s)
-                    self._update_vertex(s)
-        self.expanded_total += expanded
-        return expanded
+    def _check_cells(self, cells, name: str) -> np.ndarray:
+        """Changed cells as a (k, 2) int64 array on the map."""
+        if not isinstance(cells, np.ndarray):
+            cells = list(cells)
+            if not cells:
+                return np.zeros((0, 2), dtype=np.int64)
+        try:
+            arr = np.asarray(cells)
+        except ValueError:
+            raise ValueError(f"{name} must be (row, col) pairs of ints") from None
+        if arr.size == 0:
+            return np.zeros((0, 2), dtype=np.int64)
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            raise ValueError(f"{name} must be (row, col) pairs, got an array of shape {arr.shape}")
+        if arr.dtype.kind == "f":
+            if not np.all(np.isfinite(arr) & (arr == np.round(arr))):
+                raise ValueError(f"{name} must be (row, col) pairs of ints")
+        elif arr.dtype.kind not in "iu":
+            raise ValueError(f"{name} must be (row, col) pairs of ints, got dtype {arr.dtype}")
+        rows = arr[:, 0]
+        cols = arr[:, 1]
+        off = (rows < 0) | (rows >= self._h) | (cols < 0) | (cols >= self._w)
+        if off.any():
+            r, c = (int(v) for v in arr[int(np.argmax(off))])
+            raise ValueError(f"{name} {(r, c)} is outside the {self._h} x {self._w} map")
+        return np.ascontiguousarray(arr, dtype=np.int64)
 
     # ------------------------------------------------------------------ public
 
@@ -354,38 +334,19 @@ class DStarLite:
         s = sr * self._w + sc
         if not self._free[s]:
             raise ValueError(f"start {(sr, sc)} is blocked")
-        if self._last is not None and s != self._last:
-            self._km += self._h_cost(self._last, s)
-        self._last = s
-        self._start = s
-        expanded = self._compute()
-        if self._g[s] == INF and self._rhs[s] == INF:
+        expanded, k, cost = _k.plan(
+            self._free, self._orth, self._diag, self._phi, self._unit, self._unit_diag,
+            self._h_diag, self._h, self._w, self._diagonal, self._g, self._rhs, self._hk1,
+            self._hsec, self._hu, self._pos, self._state, s, self._path)
+        self.expanded_total += expanded
+        if k == 0:
             return Plan(None, INF, expanded)
-        cells, cost = self._extract(s)
-        if cells is None:
-            return Plan(None, INF, expanded)
-        return Plan(cells, cost, expanded)
-
-    def _extract(self, s: int) -> tuple[np.ndarray | None, float]:
-        w = self._w
-        phi = self._phi
-        path = [s]
-        cost = 0.0
-        seen = {s}
-        goal = self._goal
-        while s != goal:
-            best, v = self._best_move(s)
-            if v < 0 or best == INF or v in seen:
-                return None, INF
-            length = SQRT2 if (v // w != s // w and v % w != s % w) else 1.0
-            cost += length if phi is None else length * (1.0 + phi[v])
-            s = v
-            seen.add(s)
-            path.append(s)
-        flat = np.array(path, dtype=np.int64)
-        cells = np.stack((flat // w, flat % w), axis=1)
+        flat = self._path[:k]
+        cells = np.empty((k, 2), dtype=np.int64)
+        np.floor_divide(flat, self._w, out=cells[:, 0])
+        np.remainder(flat, self._w, out=cells[:, 1])
         cells.flags.writeable = False
-        return cells, cost
+        return Plan(cells, float(cost), expanded)
 
     def update(
         self,
@@ -399,74 +360,62 @@ class DStarLite:
 
         Parameters
         ----------
-        changed_cells : iterable of (row, col)
+        changed_cells : iterable of (row, col), or a (k, 2) int array
             Cells that became blocked or free since the last update (repeats are fine).
         blocked : (H, W) bool array
             The current map (read at the changed cells only).
         phi : (H, W) float array, optional
-            The current phi, required when the planner was built with phi. Only cells within
-            ``phi_radius`` of a changed cell are compared with the old values; elsewhere phi
-            must be unchanged.
+            The current phi, required when the planner was built with phi (ignored
+            otherwise). Only cells within ``phi_radius`` of a changed cell are compared with
+            the old values; elsewhere phi must be unchanged.
         phi_radius : int
-            How far a change of one cell can change phi (1 for :func:`grid.phi`).
+            How far a change of one cell can change phi (1 for :func:`grid.phi`), >= 0.
 
         Raises
         ------
         ValueError
-            If phi is missing but needed, has the wrong shape, or a changed cell is off the
-            map.
+            If phi is missing but needed, has the wrong shape, or a negative, NaN, infinite
+            or too large value near a changed cell; if blocked has the wrong shape, a
+            changed cell is off the map or not a pair of ints, or phi_radius is negative.
+            Nothing is changed then.
+        TypeError
+            If blocked or phi has a non-numeric dtype, or phi_radius is not an int.
         """
-        w = self._w
-        h = self._h
-        blocked = np.asarray(blocked, dtype=bool)
+        h, w = self._h, self._w
+        blocked = _as_map(blocked, "blocked")
         if blocked.shape != (h, w):
             raise ValueError(f"blocked has shape {blocked.shape}, the map {(h, w)}")
-        cells = [self._check_cell(c, "changed cell") for c in changed_cells]
-        if not cells:
+        cells = self._check_cells(changed_cells, "changed cell")
+        try:
+            rad = operator.index(phi_radius)
+        except TypeError:
+            raise TypeError(f"phi_radius must be an int, got {phi_radius!r}") from None
+        if rad < 0:
+            raise ValueError(f"phi_radius must be >= 0, got {phi_radius!r}")
+        rad = min(rad, max(h, w))
+        if len(cells) == 0:
             return
-        if self._phi is not None and phi is None:
-            raise ValueError("this planner uses phi: pass the updated phi to update()")
-        affected: set[int] = set()
-        for r, c in cells:
-            self._free[r * w + c] = not bool(blocked[r, c])
-            for dr in (-1, 0, 1):
-                for dc in (-1, 0, 1):
-                    rr, cc = r + dr, c + dc
-                    if 0 <= rr < h and 0 <= cc < w:
-                        affected.add(rr * w + cc)
-        if self._phi is not None:
-            phi = np.asarray(phi, dtype=np.float64)
-            if phi.shape != (h, w):
-                raise ValueError(f"phi has shape {phi.shape}, the map {(h, w)}")
-            old = self._phi
-            rad = int(phi_radius)
-            window: set[int] = set()
-            for r, c in cells:
-                for rr in range(max(r - rad, 0), min(r + rad + 1, h)):
-                    for cc in range(max(c - rad, 0), min(c + rad + 1, w)):
-                        window.add(rr * w + cc)
-            for v in window:
-                vr, vc = divmod(v, w)
-                new = float(phi[vr, vc])
-                if new != old[v]:
-                    if not new >= 0.0:
-                        raise ValueError(f"phi must be >= 0, got {new!r} at {(vr, vc)}")
-                    old[v] = new
-                    self._orth[v] = _units(1.0 + new)
-                    self._diag[v] = _units(SQRT2 * (1.0 + new))
-                    # Edges into v changed: their sources are v's neighbours.
-                    for dr, dc in _MOVES:
-                        rr, cc = vr - dr, vc - dc
-                        if 0 <= rr < h and 0 <= cc < w:
-                            affected.add(rr * w + cc)
-        goal = self._goal
-        for u in sorted(affected):
-            if u != goal:
-                self._rhs[u] = self._lookahead(u)
-            self._update_vertex(u)
+        if self._phi.size:
+            if phi is None:
+                raise ValueError("this planner uses phi: pass the updated phi to update()")
+            phi = _as_phi(phi, (h, w))
+        else:
+            phi = _NO_PHI_2D
+        if not blocked.flags.c_contiguous:
+            blocked = np.ascontiguousarray(blocked)
+        status = _k.update(
+            cells, blocked, phi, rad, self._free, self._orth, self._diag, self._phi,
+            float(self.units), self._max_phi, self._unit, self._unit_diag, self._h_diag, h, w,
+            self._diagonal, self._g, self._rhs, self._hk1, self._hsec, self._hu, self._pos,
+            self._state, self._mark)
+        if status < 0:
+            r, c = divmod(-status - 1, w)
+            raise ValueError(f"phi must be finite, >= 0 and <= max_phi = {self._max_phi:g}, "
+                             f"got {phi[r, c]!r} at {(r, c)}")
 
     def cost_to_goal(self, cell: Cell) -> float:
         """The current g value of a cell in cost units (exact for cells on the last plan's
-        path, up to the rounding of "Exact keys")."""
+        path, up to the rounding of "Exact keys"); inf when unknown or unreachable."""
         r, c = self._check_cell(cell, "cell")
-        return self._g[r * self._w + c] / UNITS
+        g = int(self._g[r * self._w + c])
+        return INF if g >= _k.INF else g / self.units
