@@ -119,6 +119,51 @@ def _remove(u, hk1, hsec, hu, pos, state):
         _sift_down(i, n, hk1, hsec, hu, pos)
 
 
+@numba.njit(cache=True)
+def _pop(hk1, hsec, hu, pos, state):
+    """Remove the root. As in :func:`grid._kernels.best_first`, the hole moves down to a leaf
+    along the smaller children, then the last entry sifts up from there: it usually belongs
+    near the bottom, so this compares less than the textbook sift-down."""
+    pos[hu[0]] = -1
+    n = state[S_HEAP] - 1
+    state[S_HEAP] = n
+    if n == 0:
+        return
+    k1 = hk1[n]
+    s = hsec[n]
+    u = hu[n]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= n:
+            break
+        d = c + 1
+        if d < n:
+            kc = hk1[c]
+            kd = hk1[d]
+            if kd < kc or (kd == kc and (hsec[d] < hsec[c]
+                                         or (hsec[d] == hsec[c] and hu[d] < hu[c]))):
+                c = d
+        hk1[i] = hk1[c]
+        hsec[i] = hsec[c]
+        hu[i] = hu[c]
+        pos[hu[i]] = i
+        i = c
+    while i > 0:
+        up = (i - 1) >> 1
+        if not _before(k1, s, u, hk1[up], hsec[up], hu[up]):
+            break
+        hk1[i] = hk1[up]
+        hsec[i] = hsec[up]
+        hu[i] = hu[up]
+        pos[hu[i]] = i
+        i = up
+    hk1[i] = k1
+    hsec[i] = s
+    hu[i] = u
+    pos[u] = i
+
+
 @numba.njit(cache=True, inline="always")
 def _set_key(u, k1, sec, hk1, hsec, hu, pos, state):
     """Queue u with key (k1, sec), or move it there if it is queued already."""
@@ -250,7 +295,7 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
             hsec[0] = nsec
             _sift_down(0, state[S_HEAP], hk1, hsec, hu, pos)
             continue
-        _remove(u, hk1, hsec, hu, pos, state)
+        _pop(hk1, hsec, hu, pos, state)
         expanded += 1
         if gu > ru:
             # Overconsistent: settle g, then offer the cheaper way to the predecessors.
@@ -417,3 +462,30 @@ def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max
         _update_vertex(u, u // w, u % w, str_, stc, km, g, rhs, hk1, hsec, hu, pos, state, unit,
                        h_diag, diagonal)
     return 0
+
+
+@numba.njit(cache=True)
+def init(blocked, phi_in, units_f, max_phi, free, g, rhs, pos, phi, orth, diag):
+    """Fill a new planner's arrays: free cells, g = rhs = INF, nothing queued, and with
+    phi (``phi_in`` non-empty) the copy of phi and the move costs into each cell.
+
+    Returns -1, or the first cell (row * W + col) whose phi is negative, NaN or above
+    ``max_phi``.
+    """
+    h_, w = blocked.shape
+    use_phi = phi_in.shape[0] > 0
+    for r in range(h_):
+        for c in range(w):
+            v = r * w + c
+            free[v] = not blocked[r, c]
+            g[v] = INF
+            rhs[v] = INF
+            pos[v] = -1
+            if use_phi:
+                p = phi_in[r, c]
+                if not (p >= 0.0 and p <= max_phi):
+                    return v
+                phi[v] = p
+                orth[v] = np.int64(np.ceil((1.0 + p) * units_f))
+                diag[v] = np.int64(np.ceil(SQRT2 * (1.0 + p) * units_f))
+    return -1

@@ -86,6 +86,7 @@ from __future__ import annotations
 
 import math
 import operator
+import weakref
 from collections.abc import Iterable
 
 import numpy as np
@@ -110,6 +111,27 @@ G_LIMIT = 1 << 60
 _NO_COSTS = np.zeros(0, dtype=np.int64)
 _NO_PHI = np.zeros(0, dtype=np.float64)
 _NO_PHI_2D = np.zeros((0, 0), dtype=np.float64)
+
+
+# The arrays of a planner that is garbage collected are kept for the next one of the same
+# size (up to this many cells): on large maps, first-touch page faults on fresh arrays cost
+# as much as a search (as for grid.search's shared buffers). One spare array per name.
+_REUSE_CELLS = 1 << 20
+_POOLED = ("free", "g", "rhs", "pos", "hk1", "hsec", "hu", "path", "mark", "phi", "orth", "diag")
+_pool: dict[str, np.ndarray] = {}
+
+
+def _take(name: str, n: int, dtype) -> np.ndarray:
+    arr = _pool.pop(name, None)
+    if arr is None or arr.shape[0] != n or arr.dtype != dtype:
+        arr = np.empty(n, dtype=dtype)
+    return arr
+
+
+def _give(bufs: dict[str, np.ndarray]) -> None:
+    for name, arr in bufs.items():
+        if 0 < arr.shape[0] <= _REUSE_CELLS:
+            _pool[name] = arr
 
 
 def unit_bits(height: int, width: int, max_phi: float, diagonal: bool) -> int:
@@ -233,29 +255,38 @@ class DStarLite:
             raise ValueError(f"goal {(gr, gc)} is blocked")
         self.goal = (gr, gc)
         n = self._h * self._w
-        self._free = np.ascontiguousarray(~blocked).ravel()
+        if phi is None:
+            phi_in = _NO_PHI_2D
+        else:
+            phi_in = _as_phi(phi, (self._h, self._w))
+        if not blocked.flags.c_contiguous:
+            blocked = np.ascontiguousarray(blocked)
+        take = _take
+        self._free = take("free", n, np.bool_)
+        self._g = take("g", n, np.int64)
+        self._rhs = take("rhs", n, np.int64)
+        self._pos = take("pos", n, np.int64)
+        self._hk1 = take("hk1", n, np.int64)
+        self._hsec = take("hsec", n, np.int64)
+        self._hu = take("hu", n, np.int64)
+        self._path = take("path", n, np.int64)
+        self._mark = take("mark", n, np.int8)
+        self._mark.fill(0)
         if phi is None:
             self._phi = _NO_PHI
             self._orth = self._diag = _NO_COSTS
         else:
-            phi = _as_phi(phi, (self._h, self._w))
-            ok = (phi >= 0.0) & (phi <= max_phi)  # False for NaN
-            if not ok.all():
-                r, c = (int(v) for v in np.argwhere(~ok)[0])
-                raise ValueError(f"phi must be finite, >= 0 and <= max_phi = {max_phi:g} "
-                                 f"everywhere, got {phi[r, c]!r} at {(r, c)}")
-            self._phi = phi.ravel().copy()
-            units = float(self.units)
-            self._orth = np.ceil((1.0 + self._phi) * units).astype(np.int64)
-            self._diag = np.ceil(SQRT2 * (1.0 + self._phi) * units).astype(np.int64)
-        self._g = np.full(n, _k.INF, dtype=np.int64)
-        self._rhs = np.full(n, _k.INF, dtype=np.int64)
-        self._hk1 = np.empty(n, dtype=np.int64)
-        self._hsec = np.empty(n, dtype=np.int64)
-        self._hu = np.empty(n, dtype=np.int64)
-        self._pos = np.full(n, -1, dtype=np.int64)
-        self._path = np.empty(n, dtype=np.int64)
-        self._mark = np.zeros(n, dtype=np.int8)
+            self._phi = take("phi", n, np.float64)
+            self._orth = take("orth", n, np.int64)
+            self._diag = take("diag", n, np.int64)
+        bufs = {name: getattr(self, "_" + name) for name in _POOLED}
+        weakref.finalize(self, _give, bufs)
+        bad = _k.init(blocked, phi_in, float(self.units), max_phi, self._free, self._g,
+                      self._rhs, self._pos, self._phi, self._orth, self._diag)
+        if bad >= 0:
+            r, c = divmod(bad, self._w)
+            raise ValueError(f"phi must be finite, >= 0 and <= max_phi = {max_phi:g} "
+                             f"everywhere, got {phi_in[r, c]!r} at {(r, c)}")
         goal_v = gr * self._w + gc
         self._state = np.zeros(_k.S_SIZE, dtype=np.int64)
         self._state[_k.S_START] = goal_v
