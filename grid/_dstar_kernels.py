@@ -356,8 +356,8 @@ def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
          g, rhs, hk1, hsec, hu, pos, state, s, path):
     """Move the start to s (km grows), search, and write the path into ``path``.
 
-    Returns ``(expanded, k, cost)``: the path is ``path[:k]``, start first; k = 0 when there
-    is none. ``cost`` is the float sum of the path's true move costs.
+    Returns ``(expanded, cells, cost)``: ``cells`` is the (k, 2) int64 path of (row, col),
+    start first, empty when there is none; ``cost`` is the float sum of its true move costs.
     """
     last = state[S_LAST]
     if last >= 0 and s != last:
@@ -372,7 +372,7 @@ def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
     expanded = compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
                        g, rhs, hk1, hsec, hu, pos, state)
     if g[s] >= INF and rhs[s] >= INF:
-        return expanded, 0, np.inf
+        return expanded, np.empty((0, 2), dtype=np.int64), np.inf
     use_phi = phi.shape[0] > 0
     goal = state[S_GOAL]
     n = path.shape[0]
@@ -383,13 +383,17 @@ def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
         best, v = _best_move(s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
         if v < 0 or best >= INF or k >= n:
             # No move, or a walk longer than the map (a loop): no path.
-            return expanded, 0, np.inf
+            return expanded, np.empty((0, 2), dtype=np.int64), np.inf
         length = SQRT2 if (v // w != s // w and v % w != s % w) else 1.0
         cost += length * (1.0 + phi[v]) if use_phi else length
         s = v
         path[k] = s
         k += 1
-    return expanded, k, cost
+    cells = np.empty((k, 2), dtype=np.int64)
+    for i in range(k):
+        cells[i, 0] = path[i] // w
+        cells[i, 1] = path[i] % w
+    return expanded, cells, cost
 
 
 @numba.njit(cache=True)

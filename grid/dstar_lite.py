@@ -317,6 +317,15 @@ class DStarLite:
 
     def _check_cells(self, cells, name: str) -> np.ndarray:
         """Changed cells as a (k, 2) int64 array on the map."""
+        if isinstance(cells, (list, tuple)) and len(cells) <= 64:
+            # A few cells: checked one by one, faster than through numpy.
+            h, w = self._h, self._w
+            flat = []
+            for cell in cells:
+                r, c = self._check_cell(cell, name)
+                flat.append(r)
+                flat.append(c)
+            return np.array(flat, dtype=np.int64).reshape(-1, 2)
         if not isinstance(cells, np.ndarray):
             cells = list(cells)
             if not cells:
@@ -365,17 +374,13 @@ class DStarLite:
         s = sr * self._w + sc
         if not self._free[s]:
             raise ValueError(f"start {(sr, sc)} is blocked")
-        expanded, k, cost = _k.plan(
+        expanded, cells, cost = _k.plan(
             self._free, self._orth, self._diag, self._phi, self._unit, self._unit_diag,
             self._h_diag, self._h, self._w, self._diagonal, self._g, self._rhs, self._hk1,
             self._hsec, self._hu, self._pos, self._state, s, self._path)
         self.expanded_total += expanded
-        if k == 0:
+        if len(cells) == 0:
             return Plan(None, INF, expanded)
-        flat = self._path[:k]
-        cells = np.empty((k, 2), dtype=np.int64)
-        np.floor_divide(flat, self._w, out=cells[:, 0])
-        np.remainder(flat, self._w, out=cells[:, 1])
         cells.flags.writeable = False
         return Plan(cells, float(cost), expanded)
 
@@ -445,8 +450,10 @@ class DStarLite:
                              f"got {phi[r, c]!r} at {(r, c)}")
 
     def cost_to_goal(self, cell: Cell) -> float:
-        """The current g value of a cell in cost units (exact for cells on the last plan's
-        path, up to the rounding of "Exact keys"); inf when unknown or unreachable."""
+        """The cell's current estimate of its cost to the goal, ``min(g, rhs)``, in cost
+        units: exact for the cells of the last plan's path, the start included (up to the
+        rounding of "Exact keys"); inf when unknown or unreachable."""
         r, c = self._check_cell(cell, "cell")
-        g = int(self._g[r * self._w + c])
+        v = r * self._w + c
+        g = int(min(self._g[v], self._rhs[v]))
         return INF if g >= _k.INF else g / self.units

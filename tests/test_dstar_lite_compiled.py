@@ -1,0 +1,319 @@
+"""The compiled D* Lite: long random change sequences against a fresh Dijkstra, the re-keying
+of the queue, the tie order of the first search, reused arrays and input validation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import grid
+from grid import _dstar_kernels as kernels
+from grid.dstar_lite import G_LIMIT, MIN_UNIT_BITS, DStarLite, unit_bits
+
+SQRT2 = math.sqrt(2.0)
+
+
+def _same(plan, ref):
+    assert plan.found == ref.found
+    if ref.found:
+        assert plan.cost == pytest.approx(ref.cost, abs=1e-9)
+
+
+@st.composite
+def histories(draw):
+    h = draw(st.integers(1, 10))
+    w = draw(st.integers(2, 10))
+    density = draw(st.sampled_from([0.0, 0.1, 0.25, 0.4]))
+    seed = draw(st.integers(0, 2**31 - 1))
+    cells = st.tuples(st.integers(0, h - 1), st.integers(0, w - 1))
+    start = draw(cells)
+    goal = draw(cells)
+    # Each step: cells to toggle, then where the agent goes: along the plan (k >= 0 steps)
+    # or a jump to a random cell (k < 0).
+    steps = draw(st.lists(
+        st.tuples(st.lists(cells, max_size=6), st.integers(-1, 4), cells),
+        min_size=1, max_size=12,
+    ))
+    return h, w, density, seed, start, goal, steps
+
+
+def _risk(kind, blocked, rng_field):
+    if kind == "none":
+        return None
+    if kind == "phi":
+        return grid.phi(blocked)
+    # An arbitrary field: phi of the map plus fixed per-cell noise (changes only where the
+    # map's phi does, so radius 1 still covers it).
+    return grid.phi(blocked) * rng_field
+
+
+@settings(max_examples=150, deadline=None)
+@given(histories(), st.sampled_from([4, 8]), st.sampled_from(["none", "phi", "field"]),
+       st.sampled_from([None, 0, 3]))
+def test_random_histories_cost_what_dijkstra_costs(case, connectivity, kind, km_limit):
+    """After every change and agent move, the plan costs what a fresh Dijkstra finds; with
+    a small km limit the queue is re-keyed at (almost) every move."""
+    h, w, density, seed, start, goal, steps = case
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((h, w)) < density
+    field = 0.5 + 3.0 * rng.random((h, w))
+    blocked[start] = blocked[goal] = False
+    risk = _risk(kind, blocked, field)
+    d = DStarLite(blocked, goal, phi=risk, connectivity=connectivity)
+    if km_limit is not None:
+        d._state[kernels.S_KM_LIMIT] = km_limit * d.units
+    for changes, k, jump in steps:
+        if not blocked[start]:
+            plan = d.plan(start)
+            ref = grid.dijkstra(blocked, start, goal, phi=risk, connectivity=connectivity)
+            _same(plan, ref)
+            if ref.found:
+                assert d.cost_to_goal(start) == pytest.approx(ref.cost, abs=1e-9)
+                if k >= 0:
+                    start = tuple(int(v) for v in plan.cells[min(k, len(plan.cells) - 1)])
+        if k < 0:
+            start = jump
+        changed = [c for c in changes if c != goal]
+        for c in changed:
+            blocked[c] = not blocked[c]
+        risk = _risk(kind, blocked, field)
+        d.update(changed, blocked, risk)
+    for cell in [start, goal]:
+        if not blocked[cell]:
+            _same(d.plan(cell), grid.dijkstra(blocked, cell, goal, phi=risk,
+                                              connectivity=connectivity))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([4, 8]), st.booleans())
+def test_cell_arrays_and_lists_update_alike(seed, connectivity, use_phi):
+    """Changed cells as a list of pairs, a (k, 2) array or a generator give the same plans."""
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((12, 12)) < 0.2
+    start, goal = (0, 0), (11, 11)
+    blocked[start] = blocked[goal] = False
+    planners = [DStarLite(blocked, goal, grid.phi(blocked) if use_phi else None,
+                          connectivity) for _ in range(3)]
+    for _ in range(4):
+        cells = [tuple(int(v) for v in rng.integers(0, 12, 2)) for _ in range(5)]
+        cells = [c for c in cells if c not in (start, goal)]
+        for c in cells:
+            blocked[c] = not blocked[c]
+        risk = grid.phi(blocked) if use_phi else None
+        planners[0].update(cells, blocked, risk)
+        planners[1].update(np.array(cells, dtype=np.int64).reshape(-1, 2), blocked, risk)
+        planners[2].update((c for c in cells), blocked, risk)
+        plans = [p.plan(start) for p in planners]
+        ref = grid.dijkstra(blocked, start, goal, phi=risk, connectivity=connectivity)
+        for plan in plans:
+            _same(plan, ref)
+        if ref.found:
+            assert all(np.array_equal(plans[0].cells, p.cells) for p in plans[1:])
+
+
+def test_first_search_stops_at_the_start_on_ties():
+    """On an open 4-connected map nearly every cell ties the start's key; overconsistent
+    ties go towards the start, so the search expands about one path, not the rectangle."""
+    blocked = np.zeros((40, 40), bool)
+    d = DStarLite(blocked, (39, 39))
+    plan = d.plan((0, 0))
+    assert plan.cost == 78.0
+    assert plan.expanded <= 2 * 79
+    ref = grid.astar(blocked, (0, 0), (39, 39))
+    assert plan.expanded <= 2 * ref.expanded
+
+
+def test_reused_arrays_start_clean():
+    """A planner's arrays go to the next planner of the same size; it must not see the old
+    search."""
+    rng = np.random.default_rng(3)
+    for _ in range(4):
+        blocked = rng.random((20, 20)) < 0.25
+        blocked[0, 0] = blocked[19, 19] = False
+        risk = grid.phi(blocked)
+        for phi in (None, risk):
+            d = DStarLite(blocked, (19, 19), phi=phi, connectivity=8)
+            _same(d.plan((0, 0)), grid.dijkstra(blocked, (0, 0), (19, 19), phi=phi,
+                                                 connectivity=8))
+            d.update([(5, 5)], blocked, phi)
+            del d
+
+
+def test_unit_bits_keep_sums_below_the_limit():
+    for side in (1, 15, 64, 256, 512, 1024, 4096):
+        for diagonal in (False, True):
+            for max_phi in (0.0, 2.0, 15.0, 1000.0):
+                bits = unit_bits(side, side, max_phi, diagonal)
+                unit = 1 << bits
+                length = SQRT2 if diagonal else 1.0
+                move = math.ceil(length * (1.0 + max_phi) * unit)
+                assert side * side * move + 2 * side * unit <= G_LIMIT
+                if bits < 40:  # the next finer unit would not fit
+                    finer = 1 << (bits + 1)
+                    move = math.ceil(length * (1.0 + max_phi) * finer)
+                    assert side * side * move + 2 * side * finer > G_LIMIT
+    assert unit_bits(64, 64, 15.0, True) == 40
+    assert unit_bits(4096, 4096, 15.0, True) >= 30
+    # The largest g + h + km stays below infinity and no sum reaches 2^63.
+    assert G_LIMIT + G_LIMIT < kernels.INF and kernels.INF + G_LIMIT + G_LIMIT < 2**63
+
+
+def test_costs_are_right_with_coarser_units():
+    """A large max_phi coarsens the unit; a plan still costs what Dijkstra finds."""
+    rng = np.random.default_rng(1)
+    blocked = rng.random((30, 30)) < 0.2
+    blocked[0, 0] = blocked[29, 29] = False
+    risk = grid.phi(blocked) * 100.0
+    d = DStarLite(blocked, (29, 29), phi=risk, connectivity=8, max_phi=1e6)
+    assert d.units < 2**40
+    _same(d.plan((0, 0)), grid.dijkstra(blocked, (0, 0), (29, 29), phi=risk, connectivity=8))
+
+
+# ----------------------------------------------------------------- validation
+
+
+def _planner(phi=True, connectivity=4):
+    blocked = np.zeros((4, 5), bool)
+    blocked[1, 1] = True
+    return blocked, DStarLite(blocked, (3, 4), grid.phi(blocked) if phi else None, connectivity)
+
+
+@pytest.mark.parametrize("blocked, error, match", [
+    (np.zeros(5, bool), ValueError, "blocked must be a 2-D"),
+    (np.zeros((2, 2, 2), bool), ValueError, "blocked must be a 2-D"),
+    (np.zeros((0, 3), bool), ValueError, "blocked must not be empty"),
+    (np.zeros((3, 3)), TypeError, "blocked must be a boolean"),
+    (np.array([["a", "b"], ["c", "d"]]), TypeError, "blocked must be a boolean"),
+    (np.array([[None, 1], [1, None]], dtype=object), TypeError, "blocked must be a boolean"),
+])
+def test_bad_maps(blocked, error, match):
+    with pytest.raises(error, match=match):
+        DStarLite(blocked, (0, 0))
+
+
+def test_integer_maps_are_read_as_nonzero():
+    blocked = np.zeros((3, 3), dtype=np.int32)
+    blocked[1, :2] = 7
+    assert DStarLite(blocked, (2, 0)).plan((0, 0)).cost == 6.0
+
+
+@pytest.mark.parametrize("value", [-0.1, math.nan, math.inf, 16.0])
+def test_bad_phi_in_the_constructor(value):
+    blocked = np.zeros((3, 3), bool)
+    phi = np.zeros((3, 3))
+    phi[1, 2] = value
+    with pytest.raises(ValueError, match=r"phi must be finite.*at \(1, 2\)"):
+        DStarLite(blocked, (0, 0), phi=phi)
+
+
+def test_phi_types_and_max_phi():
+    blocked = np.zeros((3, 3), bool)
+    with pytest.raises(TypeError, match="phi must be a real"):
+        DStarLite(blocked, (0, 0), phi=np.full((3, 3), "x"))
+    with pytest.raises(TypeError, match="phi must be a real"):
+        DStarLite(blocked, (0, 0), phi=np.zeros((3, 3), complex))
+    with pytest.raises(ValueError, match="phi has shape"):
+        DStarLite(blocked, (0, 0), phi=np.zeros(9))
+    for bad in (-1.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match="max_phi"):
+            DStarLite(blocked, (0, 0), max_phi=bad)
+    with pytest.raises(TypeError, match="max_phi"):
+        DStarLite(blocked, (0, 0), max_phi="big")
+    # Integer phi is fine; so is a phi above 15 with a larger max_phi.
+    assert DStarLite(blocked, (0, 0), phi=np.ones((3, 3), int)).plan((0, 2)).cost == 4.0
+    d = DStarLite(blocked, (0, 0), phi=np.full((3, 3), 99.0), max_phi=100.0)
+    assert d.plan((0, 2)).cost == pytest.approx(200.0)
+
+
+def test_map_too_large_for_exact_keys():
+    with pytest.raises(ValueError, match="too large for exact integer keys"):
+        DStarLite(np.zeros((64, 64), bool), (0, 0), max_phi=2.0**40)
+    assert MIN_UNIT_BITS >= 20
+
+
+@pytest.mark.parametrize("cell, match", [
+    ((4, 0), "outside"), ((-1, 0), "outside"), ((0, 5), "outside"),
+    ((1.5, 0), "pair of ints"), (("a", 0), "pair of ints"), ((0,), "pair of ints"),
+    (7, "pair of ints"), (None, "pair of ints"), ((math.nan, 0), "pair of ints"),
+])
+def test_bad_cells(cell, match):
+    blocked, d = _planner()
+    with pytest.raises(ValueError, match=match):
+        d.plan(cell)
+    with pytest.raises(ValueError, match=match):
+        DStarLite(blocked, cell)
+    with pytest.raises(ValueError, match=match):
+        d.update([cell], blocked, grid.phi(blocked))
+    with pytest.raises(ValueError, match=match):
+        d.cost_to_goal(cell)
+
+
+def test_whole_floats_and_numpy_ints_are_cells():
+    blocked, d = _planner()
+    assert d.plan((np.int64(0), 0.0)).cost == d.plan((0, 0)).cost
+
+
+@pytest.mark.parametrize("cells, match", [
+    (np.array([[0, 0, 0]]), "pairs"),
+    (np.array([0, 1]), "pairs"),
+    (np.array([[0, 9]]), "outside"),
+    (np.array([[-1, 0]]), "outside"),
+    (np.array([[0.5, 1.0]]), "pairs of ints"),
+    (np.array([["a", "b"]]), "pairs of ints"),
+    ([(0, 0), (0, 1, 2)], "pair of ints"),
+])
+def test_bad_changed_cells(cells, match):
+    blocked, d = _planner()
+    with pytest.raises(ValueError, match=match):
+        d.update(cells, blocked, grid.phi(blocked))
+
+
+def test_bad_update_arguments_change_nothing():
+    blocked, d = _planner()
+    start = (0, 0)
+    before = d.plan(start).cost
+    phi = grid.phi(blocked)
+    with pytest.raises(ValueError, match="blocked has shape"):
+        d.update([(0, 2)], np.zeros((3, 3), bool), phi)
+    with pytest.raises(TypeError, match="blocked must be a boolean"):
+        d.update([(0, 2)], blocked.astype(float), phi)
+    with pytest.raises(ValueError, match="phi has shape"):
+        d.update([(0, 2)], blocked, phi[:2])
+    with pytest.raises(TypeError, match="phi must be a real"):
+        d.update([(0, 2)], blocked, phi.astype(str))
+    with pytest.raises(ValueError, match="phi_radius must be >= 0"):
+        d.update([(0, 2)], blocked, phi, phi_radius=-1)
+    with pytest.raises(TypeError, match="phi_radius must be an int"):
+        d.update([(0, 2)], blocked, phi, phi_radius=1.5)
+    # A NaN or negative phi next to a change is refused before anything changes.
+    new = blocked.copy()
+    new[0, 2] = True
+    for value in (math.nan, -1.0, math.inf):
+        bad = grid.phi(new)
+        bad[0, 3] = value
+        with pytest.raises(ValueError, match=r"phi must be finite.*\(0, 3\)"):
+            d.update([(0, 2)], new, bad)
+    assert d.plan(start).cost == before
+    # The planner still works after the refusals.
+    d.update([(0, 2)], new, grid.phi(new))
+    _same(d.plan(start), grid.dijkstra(new, start, (3, 4), phi=grid.phi(new)))
+
+
+def test_huge_phi_radius_is_clipped():
+    blocked, d = _planner()
+    new = blocked.copy()
+    new[2, 2] = True
+    d.update([(2, 2)], new, grid.phi(new), phi_radius=10**9)
+    _same(d.plan((0, 0)), grid.dijkstra(new, (0, 0), (3, 4), phi=grid.phi(new)))
+
+
+def test_phi_is_ignored_without_risk():
+    blocked, d = _planner(phi=False)
+    new = blocked.copy()
+    new[0, 2] = True
+    d.update([(0, 2)], new, "anything")
+    _same(d.plan((0, 0)), grid.dijkstra(new, (0, 0), (3, 4)))
