@@ -520,13 +520,16 @@ def target_rows(name: str, blocks: list[np.ndarray], cfg: Settings) -> list[dict
     for connectivity in (4, 8):
         for use_phi in (False, True):
             first_d = first_a = 0.0
+            expanded_d = expanded_a = 0
             replans = {}
             for blocked in blocks:
                 s, g = far_endpoints(blocked)
                 phi = grid.phi(blocked) if use_phi else None
                 ref = grid.astar(blocked, s, g, phi=phi, connectivity=connectivity)
-                check(f"{name} first search", ref.cost,
-                      DStarLite(blocked, g, phi=phi, connectivity=connectivity).plan(s).cost)
+                first = DStarLite(blocked, g, phi=phi, connectivity=connectivity).plan(s)
+                check(f"{name} first search", ref.cost, first.cost)
+                expanded_a += ref.expanded
+                expanded_d += first.expanded
                 first_a += timed(lambda: grid.astar(blocked, s, g, phi=phi,
                                                     connectivity=connectivity), cfg.repeat)
                 first_d += timed(lambda: DStarLite(blocked, g, phi=phi,
@@ -553,6 +556,7 @@ def target_rows(name: str, blocks: list[np.ndarray], cfg: Settings) -> list[dict
                 "cost": "1+phi" if use_phi else "unit",
                 "astar_s": first_a, "dstar_first_s": first_d,
                 "first_ratio": first_d / first_a,
+                "astar_expanded": expanded_a, "dstar_first_expanded": expanded_d,
                 "replans": {k: {"dstar_s": v[0], "astar_s": v[1], "speedup": v[1] / v[0],
                                 "events": v[2]} for k, v in sorted(replans.items())},
             })
@@ -639,9 +643,9 @@ def markdown(report: dict) -> str:
     out += ["", "D* Lite against our A* (first: D* Lite's time over A*'s, target <= 1.5; "
             "replan: A*'s time from scratch over a D* Lite replan after k new obstacles, "
             "target >= 5 on 256 and 512, >= 1 on 64):", "",
-            "| map | conn | cost | A* | D* Lite first | first ratio | replan k=1 | k=5 | k=20 "
-            "| targets |",
-            "|---|---|---|---|---|---|---|---|---|---|"]
+            "| map | conn | cost | A* | D* Lite first | first ratio | expanded D*/A* "
+            "| replan k=1 | k=5 | k=20 | targets |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in report["targets"]:
         met = target_met(r)
         rep = r["replans"]
@@ -652,7 +656,8 @@ def markdown(report: dict) -> str:
                       ", replans " + ("met" if met["replan"] else "**missed**")))
         maps = f" x{r['maps']}" if r["maps"] > 1 else ""
         out.append(f"| {r['map']}{maps} | {r['connectivity']} | {r['cost']} | {fmt(r['astar_s'])} "
-                   f"| {fmt(r['dstar_first_s'])} | {r['first_ratio']:.2f} | "
+                   f"| {fmt(r['dstar_first_s'])} | {r['first_ratio']:.2f} "
+                   f"| {r['dstar_first_expanded'] / max(1, r['astar_expanded']):.2f} | "
                    + " | ".join(cells) + f" | {verdict} |")
     g = report["growth"]
     out += ["", "Growth (random maps, density 0.2, 4-connected, unit cost):", "",
