@@ -450,7 +450,6 @@ def peer_rows(name: str, problems: list[tuple[np.ndarray, tuple, tuple]], cfg: S
             out["networkx_build"] = nx_build / 2
         return out
 
-    n = len(problems)
     add("A* (unit)", total(lambda i: lambda: grid.astar(*problems[i])), peers(True))
     add("SRAH: phi + A* w=1.2", total(lambda i: lambda: grid.astar(
         *problems[i], weight=SRAH_WEIGHT, phi=grid.phi(problems[i][0]))), peers(False, True),

@@ -319,7 +319,6 @@ class DStarLite:
         """Changed cells as a (k, 2) int64 array on the map."""
         if isinstance(cells, (list, tuple)) and len(cells) <= 64:
             # A few cells: checked one by one, faster than through numpy.
-            h, w = self._h, self._w
             flat = []
             for cell in cells:
                 r, c = self._check_cell(cell, name)

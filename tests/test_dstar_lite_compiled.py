@@ -253,7 +253,7 @@ def test_bad_cells(cell, match):
 
 
 def test_whole_floats_and_numpy_ints_are_cells():
-    blocked, d = _planner()
+    _, d = _planner()
     assert d.plan((np.int64(0), 0.0)).cost == d.plan((0, 0)).cost
 
 
