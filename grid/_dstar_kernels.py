@@ -418,9 +418,10 @@ def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max
                     p = phi_new[rr, cc]
                     if not (p >= 0.0 and p <= phi_max):
                         return -(1 + rr * w + cc)
-    # Vertices whose outgoing edges may change, collected once each.
+    # Vertices whose outgoing edges may change, collected once each (so at most all).
     n_aff = 0
-    affected = np.empty(k * 9 + (k * (2 * rad + 1) ** 2 * 9 if use_phi else 0), np.int64)
+    room = k * 9 + (k * (2 * rad + 1) ** 2 * 9 if use_phi else 0)
+    affected = np.empty(min(room, h_ * w), np.int64)
     goal = state[S_GOAL]
     for i in range(k):
         r = cells[i, 0]

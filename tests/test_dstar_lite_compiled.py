@@ -317,3 +317,17 @@ def test_phi_is_ignored_without_risk():
     new[0, 2] = True
     d.update([(0, 2)], new, "anything")
     _same(d.plan((0, 0)), grid.dijkstra(new, (0, 0), (3, 4)))
+
+
+def test_every_cell_changed_at_once_with_a_wide_phi_radius():
+    rng = np.random.default_rng(7)
+    blocked = rng.random((20, 20)) < 0.2
+    blocked[0, 0] = blocked[19, 19] = False
+    d = DStarLite(blocked, (19, 19), phi=grid.phi(blocked), connectivity=8)
+    d.plan((0, 0))
+    new = rng.random((20, 20)) < 0.2
+    new[0, 0] = new[19, 19] = False
+    cells = np.argwhere(np.ones((20, 20), bool))  # all 400, as an array
+    d.update(cells, new, grid.phi(new), phi_radius=50)
+    _same(d.plan((0, 0)), grid.dijkstra(new, (0, 0), (19, 19), phi=grid.phi(new),
+                                        connectivity=8))
