@@ -63,7 +63,9 @@ Ties
     through vertices whose g is not above their rhs leads to an underconsistent vertex
     whose k1 is at most the start's, and underconsistent vertices on a tie come first. The
     same argument, applied along the path, shows that the path followed from the start
-    (best moves on g) is optimal.
+    (best moves on g) is optimal. The tied vertices left in the queue are not saved, only
+    put off: a later replan whose optimum is longer must expand them (on 4-connected
+    maps, a band along the whole route; A* from the agent does not pay for it).
 
 Compiled with numba (:mod:`grid._dstar_kernels`): an indexed binary heap in arrays, one
 entry per vertex, so memory is fixed (about 80 bytes per cell with phi).
@@ -94,7 +96,7 @@ import numpy as np
 from grid import _dstar_kernels as _k
 from grid.search import Plan
 
-__all__ = ["DStarLite", "PHI_MAX", "MIN_UNIT_BITS"]
+__all__ = ["MIN_UNIT_BITS", "PHI_MAX", "UNITS", "DStarLite", "unit_bits"]
 
 Cell = tuple[int, int]
 INF = math.inf
