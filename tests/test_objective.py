@@ -14,7 +14,7 @@ from ompl import util as ou
 
 from grid.phi import phi
 from srah_ompl.base import raster
-from srah_ompl.base.footprint import inflate
+from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.planners.ompl.objective import (
     RiskField,
     RiskObjective,
@@ -120,17 +120,20 @@ def test_incremental_updates_equal_a_rebuild(seed, changes):
 
 @settings(max_examples=10, deadline=None)
 @given(st.integers(0, 10_000), st.lists(st.tuples(st.integers(0, 7), st.integers(0, 8)), min_size=1, max_size=5))
-def test_incremental_inflation_equals_a_rebuild(seed, changes):
+def test_incremental_disc_equals_a_rebuild(seed, changes):
     blocked = _map(seed)
-    space = RasterSpace(blocked, robot_radius=0.35, inflation_factor=2)
+    space = RasterSpace(blocked, robot_radius=0.35)
     live = blocked.copy()
     for r, c in changes:
         live[r, c] = not live[r, c]
         space.apply_changes(live, [(r, c)])
-    fine, k = inflate(live, 0.35, 2)
-    assert k == 2
-    assert (space.valid_raster == fine).all()
-    assert (space.flat == fine.ravel()).all()
+    fresh = DiscFootprint(live, 0.35)
+    assert (space.blocked == live).all()
+    assert (space.flat == fresh.flat).all() and (space.footprint.prefix == fresh.prefix).all()
+    rng = np.random.default_rng(seed)
+    a, b = _points(rng, 200, 9, 8), _points(rng, 200, 9, 8)
+    assert (space.segments_valid(a, b) == fresh.segments_valid(a, b)).all()
+    assert all(space.si.isValid(space.make_state(*p)) == fresh.point_valid(*p) for p in a)
 
 
 def test_state_validity_checker_and_bounds():
@@ -148,11 +151,11 @@ def test_state_validity_checker_and_bounds():
     assert not space.path_valid(np.array([[0.5, 0.5], [2.5, 2.5]]))
 
 
-def test_robot_radius_space_is_conservative():
+def test_robot_radius_space_is_a_disc():
     blocked = np.zeros((5, 5), bool)
     blocked[2, 2] = True
     point = RasterSpace(blocked)
-    disc = RasterSpace(blocked, robot_radius=0.4, inflation_factor=2)
+    disc = RasterSpace(blocked, robot_radius=0.4)
     p, q = (0.5, 2.1), (4.5, 2.1)  # through the blocked cell
     assert not point.segment_valid(p, q) and not disc.segment_valid(p, q)
     p, q = (0.5, 1.8), (4.5, 1.8)  # 0.2 below the blocked cell: free for a point only

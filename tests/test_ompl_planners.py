@@ -12,7 +12,7 @@ from ompl import base as ob
 from grid.phi import phi
 from srah_ompl.base import raster
 from srah_ompl.base.budget import Budget
-from srah_ompl.base.footprint import inflate
+from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.base.planner import MapView
 from srah_ompl.base.registry import PLANNERS as REGISTRY
 from srah_ompl.planners.ompl.objective import RiskField, make_objective
@@ -277,9 +277,8 @@ def test_budget_and_seed_helpers():
 
 def test_seconds_budget_and_robot_radius():
     blocked = paper_map(2)
-    planner = OmplPlanner("rrtstar", "risk", budget="0.2s", robot_radius=0.2, inflation_factor=2)
+    planner = OmplPlanner("rrtstar", "risk", budget="0.2s", robot_radius=0.2)
     planner.reset(blocked, 1)
     path = planner.plan(MapView(blocked=blocked.copy()), (0.5, 0.5), (11, 11))
     if path is not None:
-        fine, k = inflate(blocked, 0.2, 2)
-        assert raster.path_valid(fine, path.points * k)
+        assert DiscFootprint(blocked, 0.2).path_valid(path.points)

@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 
 from grid.phi import phi
 from srah_ompl.base import raster
-from srah_ompl.base.footprint import inflate
 
 # --------------------------------------------------------------------------------------------
 # The oracle: brute-force breakpoints in exact arithmetic, cells by floor of exact points.
@@ -276,50 +275,6 @@ def test_cost_hand_example():
     assert raster.motion_cost(0.5, 0.5, 1.5, 0.5, raster.flatten(cost), 2, 1) == pytest.approx(2.0)
     assert raster.path_cost(cost, np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 0.9]])) == pytest.approx(3.2)
     assert raster.path_length(np.array([[0, 0], [3, 4]])) == 5.0
-
-
-# --------------------------------------------------------------------------------------------
-# Inflation (robot radius)
-# --------------------------------------------------------------------------------------------
-
-
-def test_inflation_hand_example():
-    blocked = np.zeros((5, 5), bool)
-    blocked[2, 2] = True
-    fine, k = inflate(blocked, 0.3, factor=1)
-    assert k == 1
-    expected = np.zeros((5, 5), bool)
-    expected[1:4, 1:4] = True  # the 8 neighbours are within 0.3 of the box
-    assert (fine == expected).all()
-    fine, k = inflate(blocked, 0.3, factor=2)
-    assert k == 2 and fine.shape == (10, 10)
-    # Blocked cell (2, 2) is fine rows/cols 4..5; within 0.3 -> fine cells 3..6.
-    expected = np.zeros((10, 10), bool)
-    expected[3:7, 3:7] = True
-    assert (fine == expected).all()
-    # Corners: a fine cell whose nearest point is sqrt(0.5^2+0.5^2) away is free at r = 0.6.
-    fine, _ = inflate(blocked, 0.6, factor=2)
-    assert not fine[2, 2] and fine[2, 3] and fine[3, 2]
-
-
-@settings(max_examples=40, deadline=None)
-@given(maps(5), st.floats(0.05, 1.2), st.integers(1, 3))
-def test_inflation_is_conservative(blocked, radius, factor):
-    """A point within radius of a blocked cell is never in a free fine cell."""
-    fine, k = inflate(blocked, radius, factor=factor)
-    assert fine.shape == (blocked.shape[0] * k, blocked.shape[1] * k)
-    # Every originally blocked cell stays blocked at the fine level.
-    assert fine.reshape(blocked.shape[0], k, blocked.shape[1], k).all(axis=(1, 3))[blocked].all()
-    h, w = blocked.shape
-    rng = np.random.default_rng(0)
-    pts = rng.random((400, 2)) * [w, h]
-    rows, cols = np.nonzero(blocked)
-    for x, y in pts:
-        if rows.size:
-            ddx = np.maximum(np.maximum(cols - x, x - (cols + 1)), 0)
-            ddy = np.maximum(np.maximum(rows - y, y - (rows + 1)), 0)
-            if np.hypot(ddx, ddy).min() <= radius:
-                assert fine[min(int(y * k), h * k - 1), min(int(x * k), w * k - 1)]
 
 
 def test_batch_functions_equal_the_scalar_ones():

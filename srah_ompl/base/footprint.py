@@ -1,24 +1,77 @@
-"""Robot radius: inflate the blocked cells by r and rasterise the result conservatively.
+"""Robot footprint: an exact disc robot of radius r over the unit-cell raster.
 
-A disc robot of radius r centred at x collides with a blocked cell when the disc meets the
-cell's closed square, i.e. when x lies in the square grown by r (the Minkowski sum). The
-inflated obstacle set is the union of the blocked squares each buffered by r with shapely.
-Shapely approximates the rounded corners by chords; the buffer distance is enlarged to
-r / cos(pi / (4 * quad_segs)) so that the polygon circumscribes the true rounded square and
-contains it.
+Validity (r > 0)
+    A configuration (x, y) is valid iff the Euclidean distance from (x, y) to every blocked
+    closed cell square is >= r, and the disc lies inside the map: r <= x <= W - r and
+    r <= y <= H - r (the map border counts as an obstacle). Touching is allowed: a disc at
+    distance exactly r from a square, or from the border, is valid (the *open* disc must be
+    free). A motion p -> q is valid iff the disc swept along the closed segment is free: the
+    distance from the segment to every blocked square is >= r, and both endpoints are valid
+    (the shrunk map box [r, W - r] x [r, H - r] is convex, so the whole segment then keeps
+    the disc inside the map). A zero-length motion is valid iff its point is.
 
-The inflated set is then rasterised on a grid ``factor`` times finer than the map (fine cell
-(R, C) is the square [C/k, (C+1)/k) x [R/k, (R+1)/k)): a fine cell is blocked when the
-inflated polygon intersects or touches its closed square (``shapely.intersects``). So a
-configuration that collides always lies in a blocked fine cell: the approximation is
-conservative (never declares a colliding configuration free), and it over-blocks by at most
-one fine cell's diagonal. A motion that is valid on the fine raster (see
-:mod:`srah_ompl.base.raster`, with coordinates scaled by ``factor``) is collision-free for the
-disc. Optionally the map border counts as an obstacle too (``border=True``: the disc must
-stay inside the map).
+    The tests are analytic, in floating point, never rasterised: squared point-to-box and
+    segment-to-box distances are compared with r * r. The distance from a segment to an
+    axis-aligned box is 0 if they intersect (separating-axis test on the two axes and the
+    segment's normal); otherwise it is the least of the distances from the segment's
+    endpoints to the box and from the box's four corners to the segment (two disjoint convex
+    polygons are closest at a vertex of one of them). Only a tie within a few ulps of r can
+    go either way by rounding.
 
-Map changes are applied incrementally by :func:`update_inflation`, which recomputes only the
-fine cells within reach of the changed cells; the result equals a full :func:`inflate`.
+    Only blocked cells that may lie within r of the segment are examined: for each row j
+    that the segment's r-band reaches, the segment is clipped to the slab
+    y in [j - r, j + 1 + r] and the columns within r of the clipped part are counted in
+    O(1) with per-row prefix sums of the map; only rows with blocked cells in range are
+    scanned cell by cell. A call costs O(|dy| + r) when no obstacle is near, and the
+    compiled kernels (:data:`point_entry`, :data:`segment_entry`) take flat arrays so the
+    OMPL callbacks call them without numba's type dispatch.
+
+Validity (r = 0)
+    The point robot keeps the exact raster rules of :mod:`srah_ompl.base.raster`
+    unchanged: a point is valid when it lies in the map and its (half-open) cell is free; a
+    motion is :func:`~srah_ompl.base.raster.motion_valid` (a motion through the shared
+    corner of two diagonally blocked cells is invalid). The two rules do not join
+    continuously: at r = 0 a point on the edge of a free cell next to a blocked one is
+    valid, at any r > 0 it is not.
+
+Grid planners (:class:`GridFootprint`)
+    With a robot radius r > 0 a grid planner plans on the cells whose centre is a valid
+    disc configuration: a cell is blocked for planning iff its centre lies at distance < r
+    from a blocked square or from the map border (a centre at distance exactly r is free,
+    the tie rule of the disc above). The centre-to-square distance depends only on the
+    offset between the cells, so each blocked cell blocks a fixed stencil of cells around
+    it; a count per cell of the blocked cells whose stencil covers it makes every map change
+    an O(stencil) update.
+
+Connectivity (:meth:`DiscFootprint.connected`)
+    Whether some path of valid motions joins two configurations.
+
+    r = 0: two valid points are connected iff their cells are 4-connected among the free
+    cells (:func:`grid.components.label_components`), except that a point sitting exactly
+    on a pinch vertex (the lower-left corner of its own cell whose two diagonal neighbours
+    (j - 1, i) and (j, i - 1) are blocked) is isolated: every motion from it contains the
+    vertex. Why diagonal-only contact is impassable: a segment passing from a cell to a
+    diagonal neighbour goes through their shared vertex v = (i, j). If it passes from the
+    lower-left cell (j - 1, i - 1) to the upper-right (j, i), the corner rule makes it
+    invalid unless one of (j - 1, i), (j, i - 1) is free, and then the two cells are
+    4-connected through it. If it passes from (j - 1, i) to (j, i - 1), it traverses
+    (j, i), which owns the vertex point, so that cell is free and 4-adjacent to both. So the
+    traversed free cells of every valid motion form a 4-connected chain. Conversely, the
+    segment between the centres of two 4-adjacent free cells traverses only those two, and
+    any non-isolated point reaches its own cell's centre inside its (convex) cell.
+
+    r > 0: the free configuration space is the box [r, W - r] x [r, H - r] minus the union
+    of the blocked squares grown by r (rounded squares, open). It is computed with shapely:
+    the union of the blocked squares (exact, integer coordinates) is buffered by r with
+    ``quad_segs`` = :data:`QUAD_SEGS` segments per quarter circle. Shapely's chords have
+    their vertices on the circle, so the buffered obstacle lies inside the true one and
+    differs from it by at most the sagitta r (1 - cos(pi / (4 quad_segs))), about
+    7.5e-5 r: the computed free space contains the true free space. Hence a False answer
+    is certain (up to shapely's floating-point robustness), and a True answer can be wrong
+    only where the true free space is pinched shut by less than that sagitta (two
+    obstacles whose rounded corners overlap by less than it). The components are computed
+    lazily once per map state (after :meth:`~DiscFootprint.apply_changes`, at the next
+    query).
 """
 
 from __future__ import annotations
@@ -26,127 +79,540 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+import numba
 import numpy as np
 import shapely
 
-__all__ = ["inflate", "inflated_geometry", "update_inflation", "buffer_distance"]
+from grid.components import label_components
+from srah_ompl.base import raster
+from srah_ompl.base.geometry import cell_of
+
+__all__ = [
+    "DiscFootprint",
+    "GridFootprint",
+    "check_radius",
+    "point_entry",
+    "segment_entry",
+    "centre_blocked",
+    "QUAD_SEGS",
+]
+
+#: Segments per quarter circle of the rounded corners in :meth:`DiscFootprint.connected`.
+QUAD_SEGS = 64
 
 
-def buffer_distance(radius: float, quad_segs: int = 16) -> float:
-    """The shapely buffer distance whose chordal approximation contains the true r-buffer."""
-    return float(radius) / math.cos(math.pi / (4 * quad_segs))
+def check_radius(radius) -> float:
+    """A robot radius as a float: finite and >= 0 (ValueError otherwise)."""
+    if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(radius) or radius < 0:
+        raise ValueError(f"robot_radius must be a finite number >= 0, got {radius!r}")
+    return float(radius)
 
 
-def _cell_boxes(rows: np.ndarray, cols: np.ndarray, scale: float = 1.0) -> np.ndarray:
-    return shapely.box(cols * scale, rows * scale, (cols + 1) * scale, (rows + 1) * scale)
+# ------------------------------------------------------------------------------ kernels
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _pt_box_d2(x, y, bx, by):
+    """Squared distance from (x, y) to the closed square [bx, bx + 1] x [by, by + 1]."""
+    dx = bx - x
+    if dx < 0.0:
+        dx = x - (bx + 1.0)
+        if dx < 0.0:
+            dx = 0.0
+    dy = by - y
+    if dy < 0.0:
+        dy = y - (by + 1.0)
+        if dy < 0.0:
+            dy = 0.0
+    return dx * dx + dy * dy
 
 
-def inflated_geometry(
-    blocked: np.ndarray,
-    radius: float,
-    *,
-    border: bool = False,
-    quad_segs: int = 16,
-    window: tuple[int, int, int, int] | None = None,
-):
-    """The union of the blocked cells buffered by ``radius`` (a shapely geometry).
+@numba.njit(cache=True, nogil=True, inline="always")
+def _pt_seg_d2(px, py, x0, y0, dx, dy, l2):
+    """Squared distance from (px, py) to the segment (x0, y0) + t (dx, dy), t in [0, 1]."""
+    ex = px - x0
+    ey = py - y0
+    if l2 > 0.0:
+        t = (ex * dx + ey * dy) / l2
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+        ex = px - (x0 + t * dx)
+        ey = py - (y0 + t * dy)
+    return ex * ex + ey * ey
 
-    ``window`` = (r0, r1, c0, c1) restricts the blocked cells used to rows r0..r1-1 and
-    columns c0..c1-1 (for local updates). With ``border`` the band of width ``radius``
-    inside the map boundary is added.
-    """
-    blocked = np.asarray(blocked, dtype=bool)
-    h, w = blocked.shape
-    r0, r1, c0, c1 = window if window is not None else (0, h, 0, w)
-    rows, cols = np.nonzero(blocked[r0:r1, c0:c1])
-    parts = []
-    if rows.size:
-        boxes = _cell_boxes(rows + r0, cols + c0)
-        parts.append(shapely.union_all(shapely.buffer(boxes, buffer_distance(radius, quad_segs),
-                                                      quad_segs=quad_segs)))
-    if border:
-        outer = shapely.box(0, 0, w, h)
-        if radius * 2 < min(w, h):
-            parts.append(outer.difference(shapely.box(radius, radius, w - radius, h - radius)))
+
+@numba.njit(cache=True, nogil=True)
+def _seg_box_near(x0, y0, x1, y1, bx, by, r2):
+    """Whether the segment comes closer than sqrt(r2) to the unit square at (bx, by)."""
+    if _pt_box_d2(x0, y0, bx, by) < r2 or _pt_box_d2(x1, y1, bx, by) < r2:
+        return True
+    dx = x1 - x0
+    dy = y1 - y0
+    l2 = dx * dx + dy * dy
+    bx1 = bx + 1.0
+    by1 = by + 1.0
+    if (_pt_seg_d2(bx, by, x0, y0, dx, dy, l2) < r2 or _pt_seg_d2(bx1, by, x0, y0, dx, dy, l2) < r2
+            or _pt_seg_d2(bx, by1, x0, y0, dx, dy, l2) < r2
+            or _pt_seg_d2(bx1, by1, x0, y0, dx, dy, l2) < r2):
+        return True
+    # Disjoint unless they intersect (distance 0): separating axes x, y and the normal.
+    if max(x0, x1) < bx or min(x0, x1) > bx1 or max(y0, y1) < by or min(y0, y1) > by1:
+        return False
+    s0 = dx * (by - y0) - dy * (bx - x0)
+    s1 = dx * (by - y0) - dy * (bx1 - x0)
+    s2 = dx * (by1 - y0) - dy * (bx - x0)
+    s3 = dx * (by1 - y0) - dy * (bx1 - x0)
+    if s0 > 0.0 and s1 > 0.0 and s2 > 0.0 and s3 > 0.0:
+        return False
+    if s0 < 0.0 and s1 < 0.0 and s2 < 0.0 and s3 < 0.0:
+        return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _point_free(x, y, blocked, prefix, width, height, radius):
+    """Disc validity of (x, y) (r > 0); ``prefix`` holds per-row prefix sums, W + 1 a row."""
+    if not (radius <= x <= width - radius and radius <= y <= height - radius):
+        return False
+    r2 = radius * radius
+    j0 = int(math.floor(y - radius)) - 1
+    j1 = int(math.floor(y + radius)) + 1
+    c0 = int(math.floor(x - radius)) - 1
+    c1 = int(math.floor(x + radius)) + 1
+    if j0 < 0:
+        j0 = 0
+    if j1 > height - 1:
+        j1 = height - 1
+    if c0 < 0:
+        c0 = 0
+    if c1 > width - 1:
+        c1 = width - 1
+    w1 = width + 1
+    for j in range(j0, j1 + 1):
+        base = j * w1
+        if prefix[base + c1 + 1] == prefix[base + c0]:
+            continue
+        dy = j - y
+        if dy < 0.0:
+            dy = y - (j + 1.0)
+            if dy < 0.0:
+                dy = 0.0
+        dy2 = dy * dy
+        if dy2 >= r2:
+            continue
+        row = j * width
+        for c in range(c0, c1 + 1):
+            if blocked[row + c]:
+                dx = c - x
+                if dx < 0.0:
+                    dx = x - (c + 1.0)
+                    if dx < 0.0:
+                        dx = 0.0
+                if dx * dx + dy2 < r2:
+                    return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _segment_free(x0, y0, x1, y1, blocked, prefix, width, height, radius):
+    """Disc validity of the motion (x0, y0) -> (x1, y1) (r > 0)."""
+    if not (radius <= x0 <= width - radius and radius <= y0 <= height - radius
+            and radius <= x1 <= width - radius and radius <= y1 <= height - radius):
+        return False
+    if x0 == x1 and y0 == y1:
+        return _point_free(x0, y0, blocked, prefix, width, height, radius)
+    r2 = radius * radius
+    dx = x1 - x0
+    dy = y1 - y0
+    ylo = min(y0, y1)
+    yhi = max(y0, y1)
+    j0 = int(math.floor(ylo - radius)) - 1
+    j1 = int(math.floor(yhi + radius)) + 1
+    if j0 < 0:
+        j0 = 0
+    if j1 > height - 1:
+        j1 = height - 1
+    reach = radius + 1e-9 * (1.0 + width + height)
+    w1 = width + 1
+    for j in range(j0, j1 + 1):
+        lo = j - reach
+        hi = j + 1.0 + reach
+        if dy == 0.0:
+            if y0 < lo or y0 > hi:
+                continue
+            xa = min(x0, x1)
+            xb = max(x0, x1)
         else:
-            parts.append(outer)
-    if not parts:
+            ta = (lo - y0) / dy
+            tb = (hi - y0) / dy
+            if ta > tb:
+                ta, tb = tb, ta
+            if ta < 0.0:
+                ta = 0.0
+            if tb > 1.0:
+                tb = 1.0
+            if ta > tb:
+                continue
+            xa = x0 + dx * ta
+            xb = x0 + dx * tb
+            if xa > xb:
+                xa, xb = xb, xa
+        c0 = int(math.floor(xa - radius)) - 1
+        c1 = int(math.floor(xb + radius)) + 1
+        if c0 < 0:
+            c0 = 0
+        if c1 > width - 1:
+            c1 = width - 1
+        base = j * w1
+        if prefix[base + c1 + 1] == prefix[base + c0]:
+            continue
+        row = j * width
+        fj = float(j)
+        for c in range(c0, c1 + 1):
+            if blocked[row + c] and _seg_box_near(x0, y0, x1, y1, float(c), fj, r2):
+                return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _points_free(pts, blocked, prefix, width, height, radius):
+    out = np.empty(pts.shape[0], dtype=np.bool_)
+    for i in range(pts.shape[0]):
+        out[i] = _point_free(pts[i, 0], pts[i, 1], blocked, prefix, width, height, radius)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _segments_free(a, b, blocked, prefix, width, height, radius):
+    out = np.empty(a.shape[0], dtype=np.bool_)
+    for i in range(a.shape[0]):
+        out[i] = _segment_free(a[i, 0], a[i, 1], b[i, 0], b[i, 1], blocked, prefix, width,
+                               height, radius)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _row_prefix(blocked, prefix, width, height):
+    for j in range(height):
+        acc = 0
+        base = j * (width + 1)
+        prefix[base] = 0
+        for c in range(width):
+            acc += blocked[j * width + c]
+            prefix[base + c + 1] = acc
+
+
+@numba.njit(cache=True, nogil=True)
+def _bump_prefix(prefix, width, r, c, delta):
+    base = r * (width + 1)
+    for k in range(c + 1, width + 1):
+        prefix[base + k] += delta
+
+
+_FLAT = numba.uint8[::1]
+_PREFIX = numba.int32[::1]
+_I = numba.int64
+_F = numba.float64
+
+#: Direct compiled entries for the OMPL callbacks: (x, y, flat, prefix, W, H, r) and
+#: (x0, y0, x1, y1, flat, prefix, W, H, r) with ``flat`` C-contiguous uint8 and ``prefix``
+#: C-contiguous int32 (as :class:`DiscFootprint` keeps them); no type dispatch.
+point_entry = _point_free.compile((_F, _F, _FLAT, _PREFIX, _I, _I, _F))
+segment_entry = _segment_free.compile((_F, _F, _F, _F, _FLAT, _PREFIX, _I, _I, _F))
+
+
+# ------------------------------------------------------------------------------ disc
+
+def _map_of(blocked, fn: str) -> np.ndarray:
+    arr = np.asarray(blocked)
+    if arr.dtype.kind not in "biu":
+        raise TypeError(f"{fn}: blocked must be a bool or integer array, got dtype {arr.dtype}")
+    if arr.ndim != 2 or arr.size == 0:
+        raise ValueError(f"{fn}: blocked must be a non-empty 2-D array, got shape {arr.shape}")
+    return arr.astype(bool)
+
+
+def _cells_of(cells, shape, fn: str) -> list[tuple[int, int]]:
+    h, w = shape
+    out = []
+    for cell in cells:
+        try:
+            r, c = (int(v) for v in cell)
+        except (TypeError, ValueError):
+            raise TypeError(f"{fn}: cells must be (row, col) pairs, got {cell!r}") from None
+        if not (0 <= r < h and 0 <= c < w):
+            raise ValueError(f"{fn}: cells {cell!r} is outside the map of shape {shape}")
+        out.append((r, c))
+    return out
+
+
+class DiscFootprint:
+    """An exact disc robot of radius ``radius`` on a map (rules in the module docs).
+
+    Parameters
+    ----------
+    blocked : (H, W) bool array
+        The map; copied (updated only through :meth:`apply_changes`).
+    radius : float
+        Finite, >= 0; 0 is the point robot with the raster rules.
+
+    Attributes
+    ----------
+    blocked : (H, W) bool array
+        This object's copy of the map.
+    flat : (H * W,) uint8 array
+        The map flat in row-major order, updated in place by :meth:`apply_changes`.
+    prefix : (H * (W + 1),) int32 array
+        Per-row prefix sums of ``flat`` (row j's entries start at j * (W + 1)).
+    """
+
+    def __init__(self, blocked: np.ndarray, radius: float) -> None:
+        self.radius = check_radius(radius)
+        self.blocked = _map_of(blocked, "DiscFootprint").copy()
+        self.height, self.width = self.blocked.shape
+        self.flat = np.ascontiguousarray(self.blocked.ravel(), dtype=np.uint8)
+        self.prefix = np.zeros(self.height * (self.width + 1), dtype=np.int32)
+        _row_prefix(self.flat, self.prefix, self.width, self.height)
+        self._components = None  # lazy connectivity of the current map state
+
+    # -- single queries ---------------------------------------------------------------------
+
+    def point_valid(self, x: float, y: float) -> bool:
+        """Whether the configuration (x, y) is valid."""
+        x = float(x)
+        y = float(y)
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return False
+        if self.radius == 0.0:
+            if not (0.0 <= x <= self.width and 0.0 <= y <= self.height):
+                return False
+            return not self.blocked[cell_of(x, y, self.width, self.height)]
+        return bool(point_entry(x, y, self.flat, self.prefix, self.width, self.height,
+                                self.radius))
+
+    def segment_valid(self, p: tuple[float, float], q: tuple[float, float]) -> bool:
+        """Whether the motion p -> q is valid (the disc swept along it is free)."""
+        x0, y0, x1, y1 = float(p[0]), float(p[1]), float(q[0]), float(q[1])
+        if not all(math.isfinite(v) for v in (x0, y0, x1, y1)):
+            return False
+        if self.radius == 0.0:
+            return bool(raster.motion_valid_compiled(x0, y0, x1, y1, self.flat, self.width,
+                                                     self.height))
+        return bool(segment_entry(x0, y0, x1, y1, self.flat, self.prefix, self.width,
+                                  self.height, self.radius))
+
+    # -- batches ----------------------------------------------------------------------------
+
+    def points_valid(self, points: np.ndarray) -> np.ndarray:
+        """Validity of every row of the (n, 2) array ``points`` of (x, y)."""
+        pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+        if self.radius == 0.0:
+            return np.array([self.point_valid(x, y) for x, y in pts], dtype=bool)
+        ok = np.isfinite(pts).all(axis=1)
+        out = _points_free(np.where(ok[:, None], pts, -1.0), self.flat, self.prefix, self.width,
+                           self.height, self.radius)
+        return out & ok
+
+    def segments_valid(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Validity of every motion a[i] -> b[i] ((n, 2) arrays of (x, y))."""
+        a = np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1, 2))
+        b = np.ascontiguousarray(np.asarray(b, dtype=np.float64).reshape(-1, 2))
+        if a.shape != b.shape:
+            raise ValueError(f"segments_valid: a has shape {a.shape} but b has {b.shape}")
+        if self.radius == 0.0:
+            return raster.motions_valid(a, b, self.flat, self.width, self.height)
+        ok = np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1)
+        a = np.where(ok[:, None], a, -1.0)
+        b = np.where(ok[:, None], b, -1.0)
+        return _segments_free(a, b, self.flat, self.prefix, self.width, self.height,
+                              self.radius) & ok
+
+    def path_valid(self, points: np.ndarray) -> bool:
+        """Whether every point and every segment of the polyline ``points`` is valid."""
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        if len(pts) == 0 or not self.points_valid(pts).all():
+            return False
+        return bool(len(pts) == 1 or self.segments_valid(pts[:-1], pts[1:]).all())
+
+    # -- map changes ------------------------------------------------------------------------
+
+    def apply_changes(self, blocked: np.ndarray, cells: Iterable[tuple[int, int]]) -> None:
+        """Take the state of ``cells`` from ``blocked`` (the current map): O(W) per cell."""
+        cells = _cells_of(cells, self.blocked.shape, "DiscFootprint.apply_changes")
+        w = self.width
+        for r, c in cells:
+            v = bool(blocked[r, c])
+            if v == self.blocked[r, c]:
+                continue
+            self.blocked[r, c] = v
+            self.flat[r * w + c] = v
+            _bump_prefix(self.prefix, w, r, c, 1 if v else -1)
+            self._components = None
+
+    # -- connectivity -----------------------------------------------------------------------
+
+    def connected(self, p: tuple[float, float], q: tuple[float, float]) -> bool:
+        """Whether a path of valid motions joins the configurations p and q.
+
+        False when either is invalid; True when p == q is valid. Exact for r = 0; for r > 0
+        a False is certain and a True may be wrong only at pinches narrower than the
+        chordal sagitta (module docs).
+        """
+        p = (float(p[0]), float(p[1]))
+        q = (float(q[0]), float(q[1]))
+        if not (self.point_valid(*p) and self.point_valid(*q)):
+            return False
+        if p == q:
+            return True
+        if self._components is None:
+            self._components = self._build_components()
+        if self.radius == 0.0:
+            if self._isolated(p) or self._isolated(q):
+                return False
+            labels = self._components
+            return bool(labels[cell_of(*p, self.width, self.height)]
+                        == labels[cell_of(*q, self.width, self.height)])
+        tree = self._components
+        a = set(tree.query(shapely.Point(p), predicate="intersects").tolist())
+        b = set(tree.query(shapely.Point(q), predicate="intersects").tolist())
+        return bool(a & b)
+
+    def free_space(self):
+        """The free configuration space (r > 0) as a shapely geometry (module docs)."""
+        if self.radius == 0.0:
+            raise ValueError("free_space is for r > 0; at r = 0 use the free cells")
+        return free_geometry(self.blocked, self.radius)
+
+    def _isolated(self, p) -> bool:
+        """r = 0: whether p sits on a pinch vertex (every motion from it is invalid)."""
+        x, y = p
+        i, j = int(x), int(y)
+        return (x == i and y == j and 0 < i < self.width and 0 < j < self.height
+                and bool(self.blocked[j - 1, i]) and bool(self.blocked[j, i - 1]))
+
+    def _build_components(self):
+        if self.radius == 0.0:
+            return label_components(self.blocked)[0]
+        free = free_geometry(self.blocked, self.radius)
+        return shapely.STRtree(shapely.get_parts(free))
+
+
+def blocked_geometry(blocked: np.ndarray):
+    """The union of the blocked closed squares (exact: integer coordinates), from row runs."""
+    blocked = np.asarray(blocked, dtype=bool)
+    h, w = blocked.shape
+    pad = np.zeros((h, w + 2), dtype=np.int8)
+    pad[:, 1:-1] = blocked
+    d = np.diff(pad, axis=1)
+    rs, starts = np.nonzero(d == 1)
+    _, ends = np.nonzero(d == -1)
+    if rs.size == 0:
         return shapely.Polygon()
-    return shapely.union_all(parts)
+    boxes = shapely.box(starts, rs, ends, rs + 1)
+    return shapely.union_all(boxes)
 
 
-def _rasterise(geom, rows: np.ndarray, cols: np.ndarray, factor: int) -> np.ndarray:
-    if geom.is_empty or rows.size == 0:
-        return np.zeros(rows.shape, dtype=bool)
-    shapely.prepare(geom)
-    return shapely.intersects(geom, _cell_boxes(rows, cols, 1.0 / factor))
-
-
-def inflate(
-    blocked: np.ndarray,
-    radius: float,
-    factor: int = 1,
-    *,
-    border: bool = False,
-    quad_segs: int = 16,
-) -> tuple[np.ndarray, int]:
-    """Blocked cells grown by a robot radius, rasterised at ``factor`` times the resolution.
-
-    Returns ``(fine_blocked, factor)`` where ``fine_blocked`` has shape (H*factor, W*factor)
-    and is True wherever the inflated obstacles touch the fine cell (conservative).
-
-    Raises
-    ------
-    ValueError
-        If ``radius`` is not positive or ``factor`` is not a positive integer.
-    """
-    if not radius > 0:
-        raise ValueError(f"robot radius must be > 0, got {radius!r}")
-    if int(factor) != factor or factor < 1:
-        raise ValueError(f"inflation factor must be a positive integer, got {factor!r}")
-    factor = int(factor)
+def free_geometry(blocked: np.ndarray, radius: float, quad_segs: int = QUAD_SEGS):
+    """The free configuration space of a disc of ``radius`` > 0 (contains the true one; see
+    the module docs for the chordal error)."""
     blocked = np.asarray(blocked, dtype=bool)
     h, w = blocked.shape
-    geom = inflated_geometry(blocked, radius, border=border, quad_segs=quad_segs)
-    rr, cc = np.divmod(np.arange(h * factor * w * factor), w * factor)
-    fine = _rasterise(geom, rr, cc, factor).reshape(h * factor, w * factor)
-    return fine, factor
+    if 2 * radius > w or 2 * radius > h:
+        return shapely.Polygon()
+    inner = shapely.box(radius, radius, w - radius, h - radius)
+    obstacles = blocked_geometry(blocked)
+    if obstacles.is_empty:
+        return inner
+    grown = shapely.buffer(obstacles, radius, quad_segs=quad_segs)
+    return shapely.difference(inner, grown)
 
 
-def update_inflation(
-    fine: np.ndarray,
-    blocked: np.ndarray,
-    cells: Iterable[tuple[int, int]],
-    radius: float,
-    factor: int,
-    *,
-    border: bool = False,
-    quad_segs: int = 16,
-) -> list[tuple[int, int]]:
-    """Update ``fine`` in place after ``cells`` of ``blocked`` changed (blocked or freed).
+# ------------------------------------------------------------------------------ grid
 
-    Recomputes every fine cell within reach (the buffer distance) of a changed cell from the
-    blocked cells that can reach it; returns the fine cells whose state changed.
+def _stencil(radius: float) -> np.ndarray:
+    """Offsets (dr, dc) of the cells whose centre lies at distance < r from cell (0, 0)'s
+    square (squared distance compared with r * r, as in the disc kernels)."""
+    k = int(math.ceil(radius + 0.5))
+    d = np.arange(-k, k + 1)
+    gap = np.maximum(np.abs(d) - 0.5, 0.0)
+    near = gap[:, None] ** 2 + gap[None, :] ** 2 < radius * radius
+    dr, dc = np.nonzero(near)
+    return np.stack([d[dr], d[dc]], axis=1).astype(np.int64)
+
+
+@numba.njit(cache=True, nogil=True)
+def _stamp(count, rows, cols, stencil, delta):
+    h, w = count.shape
+    for i in range(rows.shape[0]):
+        r = rows[i]
+        c = cols[i]
+        for k in range(stencil.shape[0]):
+            rr = r + stencil[k, 0]
+            cc = c + stencil[k, 1]
+            if 0 <= rr < h and 0 <= cc < w:
+                count[rr, cc] += delta
+
+
+def _border_mask(shape, radius: float) -> np.ndarray:
+    """Cells whose centre lies at distance < r from the map border."""
+    h, w = shape
+    cx = np.arange(w) + 0.5
+    cy = np.arange(h) + 0.5
+    near_x = (cx < radius) | (w - cx < radius)
+    near_y = (cy < radius) | (h - cy < radius)
+    return near_y[:, None] | near_x[None, :]
+
+
+class GridFootprint:
+    """The cells a grid planner may use with a disc robot of radius r (module docs).
+
+    ``blocked`` (the planning map) is True where the cell's centre lies at distance < r from
+    a blocked square or from the map border; for r = 0 it is the map itself. Kept up to date
+    by :meth:`apply_changes` in O(stencil) per changed cell.
     """
-    blocked = np.asarray(blocked, dtype=bool)
-    h, w = blocked.shape
-    reach = buffer_distance(radius, quad_segs)
-    pad = int(math.ceil(reach)) + 1
-    changed: list[tuple[int, int]] = []
-    for r, c in set(map(tuple, cells)):
-        # Fine cells whose squares come within `reach` of cell (r, c).
-        fr0 = max(int(math.floor((r - reach) * factor)), 0)
-        fr1 = min(int(math.ceil((r + 1 + reach) * factor)) + 1, h * factor)
-        fc0 = max(int(math.floor((c - reach) * factor)), 0)
-        fc1 = min(int(math.ceil((c + 1 + reach) * factor)) + 1, w * factor)
-        window = (max(r - 2 * pad, 0), min(r + 2 * pad + 1, h), max(c - 2 * pad, 0), min(c + 2 * pad + 1, w))
-        geom = inflated_geometry(blocked, radius, border=border, quad_segs=quad_segs, window=window)
-        rr, cc = np.divmod(np.arange((fr1 - fr0) * (fc1 - fc0)), fc1 - fc0)
-        rr += fr0
-        cc += fc0
-        new = _rasterise(geom, rr, cc, factor)
-        old = fine[rr, cc]
-        diff = np.nonzero(new != old)[0]
-        fine[rr, cc] = new
-        changed.extend(zip(rr[diff].tolist(), cc[diff].tolist()))
-    return changed
+
+    def __init__(self, blocked: np.ndarray, radius: float) -> None:
+        self.radius = check_radius(radius)
+        self.map = _map_of(blocked, "GridFootprint").copy()
+        if self.radius == 0.0:
+            self.blocked = self.map.copy()
+            return
+        self._stencil = _stencil(self.radius)
+        self._count = np.zeros(self.map.shape, dtype=np.int32)
+        rows, cols = np.nonzero(self.map)
+        _stamp(self._count, rows.astype(np.int64), cols.astype(np.int64), self._stencil, 1)
+        self._border = _border_mask(self.map.shape, self.radius)
+        self.blocked = (self._count > 0) | self._border
+
+    def apply_changes(self, blocked: np.ndarray, cells: Iterable[tuple[int, int]]) -> list[tuple[int, int]]:
+        """Take ``cells`` from the current map ``blocked``; return the planning cells whose
+        state changed."""
+        cells = _cells_of(cells, self.map.shape, "GridFootprint.apply_changes")
+        changed: set[tuple[int, int]] = set()
+        h, w = self.map.shape
+        for r, c in cells:
+            v = bool(blocked[r, c])
+            if v == self.map[r, c]:
+                continue
+            self.map[r, c] = v
+            if self.radius == 0.0:
+                self.blocked[r, c] = v
+                changed.add((r, c))
+                continue
+            _stamp(self._count, np.array([r], np.int64), np.array([c], np.int64), self._stencil,
+                   1 if v else -1)
+            for dr, dc in self._stencil:
+                rr, cc = r + dr, c + dc
+                if 0 <= rr < h and 0 <= cc < w:
+                    nv = bool(self._count[rr, cc] > 0 or self._border[rr, cc])
+                    if nv != self.blocked[rr, cc]:
+                        self.blocked[rr, cc] = nv
+                        changed.add((int(rr), int(cc)))
+        return sorted(changed)
+
+
+def centre_blocked(blocked: np.ndarray, radius: float) -> np.ndarray:
+    """The planning map of a grid planner with a disc robot (see :class:`GridFootprint`)."""
+    return GridFootprint(blocked, radius).blocked

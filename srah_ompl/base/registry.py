@@ -160,12 +160,6 @@ def _number_list(key: str, v: Any) -> tuple[float, ...]:
     return tuple(float(t) for t in v)
 
 
-def _integer(key: str, v: Any, low: int, high: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
-        raise ValueError(f"{key} must be an integer in [{low}, {high}], got {v!r}")
-    return v
-
-
 def _budget(key: str, v: Any) -> Budget:
     return Budget.parse(v)  # raises ValueError with the reason
 
@@ -179,6 +173,9 @@ def _params_table(key: str, v: Any) -> dict:
 def _cells(key: str, v: Any) -> float:
     return _finite(key, v)
 
+
+#: The error for entries that still set the old rasterised disc robot's resolution.
+INFLATION_FACTOR_GONE = "inflation_factor is gone: the disc robot is now exact; remove it"
 
 #: Every planner key and its check (returns the normalised value or raises ValueError).
 PARAMS: dict[str, Callable[[str, Any], Any]] = {
@@ -198,7 +195,6 @@ PARAMS: dict[str, Callable[[str, Any], Any]] = {
     "simplify": _boolean,
     "goal_threshold": lambda k, v: _finite(k, v, below=0.5),
     "robot_radius": lambda k, v: _finite(k, v),
-    "inflation_factor": lambda k, v: _integer(k, v, 1, 64),
     "reuse_roadmap": _boolean,
     "rewiring": _choice("radius", "knearest"),
     "planner_params": _params_table,
@@ -208,17 +204,18 @@ _RISK_KEYS = ("risk", "phi_thresholds", "phi_values", "outside_blocked", "inscri
               "inflation_radius", "cost_scaling_factor")
 #: The keys each family accepts (besides ``name`` and ``label``).
 FAMILY_KEYS: dict[str, tuple[str, ...]] = {
-    "grid": ("weight", "connectivity", "replans") + _RISK_KEYS,
-    "dstar": ("connectivity",) + _RISK_KEYS,
+    "grid": ("weight", "connectivity", "replans", "robot_radius") + _RISK_KEYS,
+    "dstar": ("connectivity", "robot_radius") + _RISK_KEYS,
     "ompl": ("objective", "budget", "risk_weight", "simplify", "goal_threshold", "robot_radius",
-             "inflation_factor", "reuse_roadmap", "rewiring", "planner_params") + _RISK_KEYS,
+             "reuse_roadmap", "rewiring", "planner_params") + _RISK_KEYS,
 }
 #: Defaults every member of a family shares (a spec's own defaults override them).
 _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
-    "grid": {"weight": 1.0, "connectivity": 4, "replans": True, "risk": "none"},
-    "dstar": {"connectivity": 4},
+    "grid": {"weight": 1.0, "connectivity": 4, "replans": True, "risk": "none",
+             "robot_radius": 0.0},
+    "dstar": {"connectivity": 4, "robot_radius": 0.0},
     "ompl": {"objective": "risk", "risk_weight": 1.0, "simplify": False, "goal_threshold": 0.0,
-             "robot_radius": 0.0, "inflation_factor": 1, "reuse_roadmap": True,
+             "robot_radius": 0.0, "reuse_roadmap": True,
              "rewiring": "radius", "planner_params": {}, "risk": "phi"},
 }
 _RISK_DEFAULTS = {"phi_thresholds": PAPER_THRESHOLDS, "phi_values": PAPER_VALUES,
@@ -270,6 +267,8 @@ def resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     if "name" not in entry:
         raise ValueError(f"a planner entry needs a name, one of {', '.join(planner_names())}")
     s = spec(entry["name"])
+    if "inflation_factor" in entry:  # the old rasterised disc robot's resolution
+        raise ValueError(INFLATION_FACTOR_GONE)
     valid = ("name", "label") + FAMILY_KEYS[s.family]
     for key in entry:
         if key not in valid:

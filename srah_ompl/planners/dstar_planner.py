@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from grid.dstar_lite import DStarLite
+from srah_ompl.base.footprint import GridFootprint
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import MapView, PlannedPath, Planner
 from srah_ompl.base.registry import PLANNERS, resolve
@@ -43,9 +44,15 @@ class DStarLitePlanner(Planner):
     ----------
     name : {"dstar-lite", "dstar-lite-srah"}
     **params
-        ``label``, ``connectivity`` and the risk model (``risk``: none, phi or inflation,
-        with its parameters), checked by :func:`srah_ompl.base.registry.resolve`; by
-        default no risk for ``dstar-lite`` and phi for ``dstar-lite-srah``.
+        ``label``, ``connectivity``, ``robot_radius`` and the risk model (``risk``: none,
+        phi or inflation, with its parameters), checked by
+        :func:`srah_ompl.base.registry.resolve`; by default no risk for ``dstar-lite`` and
+        phi for ``dstar-lite-srah``.
+
+    With ``robot_radius`` r > 0 the search runs on the cells whose centre is a valid disc
+    configuration (:class:`srah_ompl.base.footprint.GridFootprint`); at each replan the
+    search is told both the map cells that changed (for the risk, computed on the map
+    itself) and the planning cells that changed with them.
     """
 
     replans = True
@@ -58,6 +65,7 @@ class DStarLitePlanner(Planner):
         self.connectivity: int = p["connectivity"]
         self.risk: str = p["risk"]
         self._field = risk_model_of(p)
+        self.robot_radius: float = p["robot_radius"]
         self.reset(np.zeros((0, 0), bool), 0)
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
@@ -65,26 +73,37 @@ class DStarLitePlanner(Planner):
         self._risk = None
         self._cursor = 0
         self._goal = None
+        self._footprint = None
 
     def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> PlannedPath | None:
         cell = cell_of(start[0], start[1], view.blocked.shape[1], view.blocked.shape[0])
         goal = (int(goal[0]), int(goal[1]))
-        blocked = view.blocked
+        world = view.blocked
+        disc = self.robot_radius > 0
         if self._search is None or goal != self._goal:
+            self._footprint = GridFootprint(world, self.robot_radius) if disc else None
+            blocked = self._footprint.blocked if disc else world
             if blocked[goal]:
+                self._search = None
                 return None
-            self._risk = None if self._field is None else self._field.full(blocked)
+            self._risk = None if self._field is None else self._field.full(world)
             self._search = DStarLite(blocked, goal, self._risk, self.connectivity)
             self._goal = goal
         else:
+            blocked = self._footprint.blocked if disc else world
             changed = list(view.changes_since(self._cursor))
             if changed:
                 if self._field is not None:
-                    self._field.update(self._risk, blocked, changed)
+                    self._field.update(self._risk, world, changed)
+                if disc:
+                    moved = self._footprint.apply_changes(world, changed)
+                    changed = sorted(set(map(tuple, changed)) | set(moved))
                 self._search.update(changed, blocked, self._risk,
                                     phi_radius=1 if self._field is None else self._field.radius)
         self._cursor = len(view.changes)
         if blocked[goal]:
+            return None
+        if disc and blocked[cell]:  # the disc is in collision: no path
             return None
         result = self._search.plan(cell)
         if result.cells is None:

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 import grid
+from srah_ompl.base.footprint import GridFootprint
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import MapView, PlannedPath, Planner
 from srah_ompl.base.registry import PLANNERS, resolve
@@ -34,12 +35,16 @@ class GridPlanner(Planner):
         A grid planner of the registry (``bfs``, ``astar``, ``astar-risk``, ``srah``,
         ``dijkstra``, ``greedy``, ``greedy-walk``).
     **params
-        Its keys (``weight``, ``connectivity``, ``replans``, ``risk`` and the risk model's
-        parameters, ``label``), checked by :func:`srah_ompl.base.registry.resolve`.
+        Its keys (``weight``, ``connectivity``, ``replans``, ``robot_radius``, ``risk`` and
+        the risk model's parameters, ``label``), checked by
+        :func:`srah_ompl.base.registry.resolve`.
 
     The risk (phi, or the inflation cost) is computed in full at the first plan of a trial
     and updated from the map's change log at each replan; both happen inside :meth:`plan`,
-    so they count as planning time.
+    so they count as planning time. With ``robot_radius`` r > 0 the search runs on the cells
+    whose centre is a valid disc configuration (at distance >= r from every blocked square
+    and from the map border; :class:`srah_ompl.base.footprint.GridFootprint`), kept up to
+    date from the same change log; the risk stays that of the map itself.
     """
 
     def __init__(self, name: str, **params: Any) -> None:
@@ -52,13 +57,18 @@ class GridPlanner(Planner):
         self.connectivity: int = p["connectivity"]
         self.replans = p["replans"]
         self.risk: str = p["risk"]
+        self.robot_radius: float = p["robot_radius"]
         self._model = risk_model_of(p)
         self._phi: np.ndarray | None = None
         self._cursor = 0
+        self._footprint: GridFootprint | None = None
+        self._fp_cursor = 0
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
         self._phi = None
         self._cursor = 0
+        self._footprint = None
+        self._fp_cursor = 0
 
     def _current_phi(self, view: MapView) -> np.ndarray | None:
         if self._model is None:
@@ -69,6 +79,18 @@ class GridPlanner(Planner):
             self._model.update(self._phi, view.blocked, view.changes_since(self._cursor))
         self._cursor = len(view.changes)
         return self._phi
+
+    def _planning_map(self, view: MapView) -> np.ndarray:
+        """The map the search runs on: the map itself, or the disc robot's cells."""
+        if self.robot_radius <= 0:
+            return view.blocked
+        fp = self._footprint
+        if fp is None or fp.map.shape != view.blocked.shape or self._fp_cursor > len(view.changes):
+            self._footprint = fp = GridFootprint(view.blocked, self.robot_radius)
+        else:
+            fp.apply_changes(view.blocked, view.changes_since(self._fp_cursor))
+        self._fp_cursor = len(view.changes)
+        return fp.blocked
 
     def search(self, blocked: np.ndarray, phi: np.ndarray | None, start: Cell, goal: Cell) -> grid.Plan:
         """One search of this planner's algorithm from cell ``start`` to cell ``goal``."""
@@ -84,11 +106,14 @@ class GridPlanner(Planner):
         return grid.greedy_walk(blocked, start, goal)
 
     def plan(self, view: MapView, start: tuple[float, float], goal: Cell) -> PlannedPath | None:
-        blocked = view.blocked
+        blocked = self._planning_map(view)
         if blocked[goal]:  # a dynamic obstacle on a non-exempt goal: no path, not an error
             return None
         cell = cell_of(start[0], start[1], blocked.shape[1], blocked.shape[0])
-        result = self.search(blocked, self._current_phi(view), cell, goal)
+        phi = self._current_phi(view)
+        if self.robot_radius > 0 and blocked[cell]:  # the disc is in collision: no path
+            return None
+        result = self.search(blocked, phi, cell, goal)
         if result.cells is None:
             return None
         return PlannedPath(cells=result.cells, cost=result.cost, expanded=result.expanded)

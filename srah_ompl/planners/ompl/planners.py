@@ -229,8 +229,10 @@ class OmplPlanner(Planner):
             the path is then completed to the centre). 0 means OMPL's default.
         label : str
             Default ``<name>-<objective>``.
-        robot_radius, inflation_factor
-            A disc robot: obstacles inflated conservatively (:mod:`srah_ompl.base.footprint`).
+        robot_radius : float
+            A disc robot of that radius (cells), exact (:mod:`srah_ompl.base.footprint`);
+            0 (the default) is the point robot. Its set-up happens in the first
+            :meth:`plan` of a trial, so it counts as planning time.
         reuse_roadmap : bool
             PRM* only: keep the roadmap across the replans of a trial (True) or rebuild it
             for every plan (False).
@@ -265,7 +267,6 @@ class OmplPlanner(Planner):
         self.simplify = p["simplify"]
         self.goal_threshold = p["goal_threshold"]
         self.robot_radius = p["robot_radius"]
-        self.inflation_factor = p["inflation_factor"]
         self.reuse_roadmap = p["reuse_roadmap"]
         self.hang_guard_s = float(hang_guard_s)
         self.rewiring = p["rewiring"]
@@ -285,18 +286,26 @@ class OmplPlanner(Planner):
     # -- trial lifecycle ---------------------------------------------------------------------
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
-        self._space = RasterSpace(blocked, robot_radius=self.robot_radius,
-                                  inflation_factor=self.inflation_factor)
-        self._field = RiskField(blocked, self.risk_weight, model=self._risk_model)
+        # The geometry (and the disc footprint) and the risk field are built at the first
+        # plan, inside the time the engine measures.
+        self._space = None
+        self._field = None
         self._roadmap = None
         self._cursor = 0
         self._seed = int(seed)
         self._plan_index = 0
 
+    def _build(self, blocked: np.ndarray, cursor: int) -> None:
+        self._space = RasterSpace(blocked, robot_radius=self.robot_radius)
+        self._field = RiskField(blocked, self.risk_weight, model=self._risk_model)
+        self._roadmap = None
+        self._cursor = cursor
+
     def _sync(self, view: MapView) -> None:
         blocked = view.blocked
         if self._space is None or self._space.blocked.shape != blocked.shape or self._cursor > len(view.changes):
-            self.reset(blocked, self._seed)
+            self._build(blocked, len(view.changes))
+            return
         cells = list(view.changes_since(self._cursor))
         self._cursor = len(view.changes)
         if cells:

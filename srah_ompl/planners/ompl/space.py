@@ -9,15 +9,17 @@
   that the segment crosses (a Python subclass of ``ob.MotionValidator``), so planners never
   sample states along motions.
 
-With a robot radius the validity raster is the conservative inflation of
-:mod:`srah_ompl.base.footprint`, possibly finer than the map by an integer factor; coordinates are
-scaled by that factor before the raster walk.
+With a robot radius r > 0 the robot is an exact disc (:class:`srah_ompl.base.footprint.DiscFootprint`):
+a state is valid when the disc around it meets no blocked square and stays inside the map,
+a motion when the disc swept along it does (touching at distance exactly r is allowed). The
+validity checker and the motion validator call the footprint's compiled kernels directly
+(:data:`~srah_ompl.base.footprint.point_entry`, :data:`~srah_ompl.base.footprint.segment_entry`).
+With r = 0 everything is as for the point robot above.
 
-The validity raster is kept as a flat uint8 numpy array that the compiled raster walk
-(:func:`srah_ompl.base.raster.motion_valid_compiled`) reads. When dynamic obstacles change the
-map, :meth:`RasterSpace.apply_changes` updates it in place for just the changed cells (and,
-with a radius, the fine cells within reach of them), so the callbacks, which hold references
-to the same array, see the new map at once.
+The validity data are flat numpy arrays that the compiled kernels read (the map as uint8,
+and with a radius its per-row prefix sums). When dynamic obstacles change the map,
+:meth:`RasterSpace.apply_changes` updates them in place for just the changed cells, so the
+callbacks, which hold references to the same arrays, see the new map at once.
 """
 
 from __future__ import annotations
@@ -27,15 +29,21 @@ from collections.abc import Iterable
 import numpy as np
 from ompl import base as ob
 
-from srah_ompl.base.footprint import inflate, update_inflation
+from srah_ompl.base.footprint import (
+    DiscFootprint,
+    check_radius,
+    point_entry,
+    segment_entry,
+)
 from srah_ompl.base.raster import (
     motion_valid_compiled,
     motions_valid,
     valid_code_entry,
     valid_exact,
 )
+from srah_ompl.base.registry import INFLATION_FACTOR_GONE
 
-__all__ = ["RasterSpace", "RasterMotionValidator", "ScaledRasterMotionValidator"]
+__all__ = ["RasterSpace", "RasterMotionValidator", "DiscMotionValidator"]
 
 
 class RasterMotionValidator(ob.MotionValidator):
@@ -78,48 +86,53 @@ class RasterMotionValidator(ob.MotionValidator):
         return code == 1
 
 
-class ScaledRasterMotionValidator(ob.MotionValidator):
-    """Exact motion validity on a raster ``scale`` times finer than the map."""
+class DiscMotionValidator(ob.MotionValidator):
+    """Exact motion validity of a disc robot: the disc swept along the motion is free.
 
-    def __init__(self, si: ob.SpaceInformation, flat: np.ndarray, width: int, height: int,
-                 scale: int) -> None:
+    Reads the footprint's flat arrays (never copied) at every call.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, footprint: DiscFootprint) -> None:
         super().__init__(si)
-        self._flat = flat
-        self._w = width
-        self._h = height
-        self._k = float(scale)
+        self._footprint = footprint
+        flat, prefix = footprint.flat, footprint.prefix
+        width, height, radius = footprint.width, footprint.height, footprint.radius
+        kernel = segment_entry
+
+        def check_motion_fast(s1, s2):
+            return kernel(s1[0], s1[1], s2[0], s2[1], flat, prefix, width, height, radius)
+
+        self.checkMotion = check_motion_fast
 
     def checkMotion(self, s1, s2) -> bool:  # noqa: N802 (OMPL's name)
-        k = self._k
-        return motion_valid_compiled(s1[0] * k, s1[1] * k, s2[0] * k, s2[1] * k, self._flat,
-                                     self._w, self._h)
+        f = self._footprint
+        return segment_entry(s1[0], s1[1], s2[0], s2[1], f.flat, f.prefix, f.width, f.height,
+                             f.radius)
 
 
-def _state_checker(flat: list, width: int, height: int, scale: int):
-    """A validity callable over ``flat`` (a raster ``scale`` times finer than [0, W] x [0, H])."""
-    fw, fh = width * scale, height * scale
-    if scale == 1:
+def _state_checker(flat: list, width: int, height: int):
+    """A validity callable over ``flat`` (the map as a flat list) for a point robot."""
 
-        def is_valid(state) -> bool:
-            x = state[0]
-            y = state[1]
-            if not (0.0 <= x <= width and 0.0 <= y <= height):
-                return False
-            c = int(x)
-            r = int(y)
-            return not flat[(r if r < height else height - 1) * width + (c if c < width else width - 1)]
+    def is_valid(state) -> bool:
+        x = state[0]
+        y = state[1]
+        if not (0.0 <= x <= width and 0.0 <= y <= height):
+            return False
+        c = int(x)
+        r = int(y)
+        return not flat[(r if r < height else height - 1) * width + (c if c < width else width - 1)]
 
-    else:
-        k = float(scale)
+    return is_valid
 
-        def is_valid(state) -> bool:
-            x = state[0]
-            y = state[1]
-            if not (0.0 <= x <= width and 0.0 <= y <= height):
-                return False
-            c = int(x * k)
-            r = int(y * k)
-            return not flat[(r if r < fh else fh - 1) * fw + (c if c < fw else fw - 1)]
+
+def _disc_checker(footprint: DiscFootprint):
+    """A validity callable for a disc robot (the footprint's compiled point kernel)."""
+    flat, prefix = footprint.flat, footprint.prefix
+    width, height, radius = footprint.width, footprint.height, footprint.radius
+    kernel = point_entry
+
+    def is_valid(state) -> bool:
+        return kernel(state[0], state[1], flat, prefix, width, height, radius)
 
     return is_valid
 
@@ -132,11 +145,9 @@ class RasterSpace:
     blocked : (H, W) bool array
         The map; copied (the caller keeps ownership of its array).
     robot_radius : float
-        0 for a point robot; otherwise obstacles are inflated by it (conservatively).
-    inflation_factor : int
-        The validity raster is this many times finer than the map (only with a radius).
-    border : bool
-        With a radius, whether the map border also counts as an obstacle.
+        0 for a point robot (the raster rules); otherwise the exact disc robot of that
+        radius (:class:`~srah_ompl.base.footprint.DiscFootprint`; the map border counts as
+        an obstacle).
 
     Attributes
     ----------
@@ -145,35 +156,34 @@ class RasterSpace:
     space : ob.RealVectorStateSpace
     blocked : (H, W) bool array
         This object's copy of the map, updated by :meth:`apply_changes`.
-    valid_raster : (H*k, W*k) bool array
-        The raster that validity is decided on (the map itself for a point robot).
+    footprint : DiscFootprint
+        The robot (radius 0 for a point robot): validity, batches and :meth:`connected`.
+    valid_raster : (H, W) bool array or None
+        The raster that validity is decided on for a point robot (the map); None for a disc.
     scale : int
-        k, cells of ``valid_raster`` per map unit.
+        1 (cells of the validity data per map unit; kept for callers that pad by it).
     """
 
-    def __init__(
-        self,
-        blocked: np.ndarray,
-        *,
-        robot_radius: float = 0.0,
-        inflation_factor: int = 1,
-        border: bool = False,
-    ) -> None:
+    def __init__(self, blocked: np.ndarray, *, robot_radius: float = 0.0, **kwargs) -> None:
+        if "inflation_factor" in kwargs:
+            raise ValueError(INFLATION_FACTOR_GONE)
+        if kwargs:
+            raise TypeError(f"RasterSpace got unexpected keyword arguments {sorted(kwargs)}")
         self.blocked = np.array(blocked, dtype=bool)
         if self.blocked.ndim != 2 or 0 in self.blocked.shape:
             raise ValueError(f"blocked must be a non-empty 2-D array, got shape {self.blocked.shape}")
         self.height, self.width = self.blocked.shape
-        self.robot_radius = float(robot_radius)
-        self.border = bool(border)
+        self.robot_radius = check_radius(robot_radius)
+        self.scale = 1
+        self.footprint = DiscFootprint(self.blocked, self.robot_radius)
         if self.robot_radius > 0:
-            self.valid_raster, self.scale = inflate(self.blocked, self.robot_radius,
-                                                    inflation_factor, border=self.border)
+            self.valid_raster = None
+            self.flat = self.footprint.flat
+            self._flat_list = None
         else:
-            self.valid_raster, self.scale = self.blocked.copy(), 1
-        self.flat = self.valid_raster.astype(np.uint8).ravel()
-        self._flat_list = self.valid_raster.ravel().tolist()  # faster to index from Python
-        self._fw = self.width * self.scale
-        self._fh = self.height * self.scale
+            self.valid_raster = self.blocked.copy()
+            self.flat = self.valid_raster.astype(np.uint8).ravel()
+            self._flat_list = self.valid_raster.ravel().tolist()  # faster to index from Python
 
         self.space = ob.RealVectorStateSpace(2)
         bounds = ob.RealVectorBounds(2)
@@ -183,13 +193,14 @@ class RasterSpace:
         bounds.setHigh(1, float(self.height))
         self.space.setBounds(bounds)
         self.si = ob.SpaceInformation(self.space)
-        self.state_valid = _state_checker(self._flat_list, self.width, self.height, self.scale)
-        self.si.setStateValidityChecker(self.state_valid)
-        if self.scale == 1:
-            self.motion_validator = RasterMotionValidator(self.si, self.flat, self._fw, self._fh)
+        if self.robot_radius > 0:
+            self.state_valid = _disc_checker(self.footprint)
+            self.motion_validator = DiscMotionValidator(self.si, self.footprint)
         else:
-            self.motion_validator = ScaledRasterMotionValidator(self.si, self.flat, self._fw,
-                                                                self._fh, self.scale)
+            self.state_valid = _state_checker(self._flat_list, self.width, self.height)
+            self.motion_validator = RasterMotionValidator(self.si, self.flat, self.width,
+                                                          self.height)
+        self.si.setStateValidityChecker(self.state_valid)
         self.si.setMotionValidator(self.motion_validator)
         self.si.setup()
 
@@ -197,20 +208,24 @@ class RasterSpace:
 
     def point_valid(self, x: float, y: float) -> bool:
         """Whether the point (x, y) is a valid state."""
+        if self.robot_radius > 0:
+            return self.footprint.point_valid(x, y)
         state = (float(x), float(y))
         return self.state_valid(state)
 
     def segment_valid(self, p: tuple[float, float], q: tuple[float, float]) -> bool:
         """Whether the motion p -> q is valid (the rule the planners use)."""
-        k = self.scale
-        return motion_valid_compiled(float(p[0]) * k, float(p[1]) * k, float(q[0]) * k,
-                                     float(q[1]) * k, self.flat, self._fw, self._fh)
+        if self.robot_radius > 0:
+            return self.footprint.segment_valid(p, q)
+        return motion_valid_compiled(float(p[0]), float(p[1]), float(q[0]), float(q[1]),
+                                     self.flat, self.width, self.height)
 
     def segments_valid(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Validity of every motion a[i] -> b[i] ((n, 2) arrays of (x, y)), vectorised."""
-        k = self.scale
-        return motions_valid(np.asarray(a, dtype=np.float64) * k, np.asarray(b, dtype=np.float64) * k,
-                             self.flat, self._fw, self._fh)
+        if self.robot_radius > 0:
+            return self.footprint.segments_valid(a, b)
+        return motions_valid(np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64),
+                             self.flat, self.width, self.height)
 
     def path_valid(self, points: np.ndarray) -> bool:
         """Whether the polyline ``points`` ((k, 2) of (x, y)) is valid, states and motions."""
@@ -218,6 +233,10 @@ class RasterSpace:
         if not pts or not all(self.point_valid(*p) for p in pts):
             return False
         return all(self.segment_valid(a, b) for a, b in zip(pts, pts[1:]))
+
+    def connected(self, p: tuple[float, float], q: tuple[float, float]) -> bool:
+        """Whether any valid path joins p and q (:meth:`DiscFootprint.connected`)."""
+        return self.footprint.connected(p, q)
 
     def make_state(self, x: float, y: float):
         """A new OMPL state at (x, y) (owned by ``si``)."""
@@ -229,24 +248,18 @@ class RasterSpace:
     # -- map changes -----------------------------------------------------------------------
 
     def apply_changes(self, blocked: np.ndarray, cells: Iterable[tuple[int, int]]) -> None:
-        """Bring the validity raster up to date after ``cells`` of ``blocked`` changed."""
+        """Bring the validity data up to date after ``cells`` of ``blocked`` changed."""
         cells = [(int(r), int(c)) for r, c in cells]
         if not cells:
             return
         for r, c in cells:
             self.blocked[r, c] = bool(blocked[r, c])
-        if self.scale == 1 and self.robot_radius <= 0:
-            w = self.width
-            for r, c in cells:
-                v = bool(self.blocked[r, c])
-                self.valid_raster[r, c] = v
-                self.flat[r * w + c] = v
-                self._flat_list[r * w + c] = v
+        self.footprint.apply_changes(self.blocked, cells)  # updates self.flat with a radius
+        if self.robot_radius > 0:
             return
-        changed = update_inflation(self.valid_raster, self.blocked, cells, self.robot_radius,
-                                   self.scale, border=self.border)
-        fw = self._fw
-        for r, c in changed:
-            v = bool(self.valid_raster[r, c])
-            self.flat[r * fw + c] = v
-            self._flat_list[r * fw + c] = v
+        w = self.width
+        for r, c in cells:
+            v = bool(self.blocked[r, c])
+            self.valid_raster[r, c] = v
+            self.flat[r * w + c] = v
+            self._flat_list[r * w + c] = v
