@@ -61,17 +61,20 @@ Connectivity (:meth:`DiscFootprint.connected`)
     any non-isolated point reaches its own cell's centre inside its (convex) cell.
 
     r > 0: the free configuration space is the box [r, W - r] x [r, H - r] minus the union
-    of the blocked squares grown by r (rounded squares, open). It is computed with shapely:
-    the union of the blocked squares (exact, integer coordinates) is buffered by r with
-    ``quad_segs`` = :data:`QUAD_SEGS` segments per quarter circle. Shapely's chords have
-    their vertices on the circle, so the buffered obstacle lies inside the true one and
-    differs from it by at most the sagitta r (1 - cos(pi / (4 quad_segs))), about
-    7.5e-5 r: the computed free space contains the true free space. Hence a False answer
-    is certain (up to shapely's floating-point robustness), and a True answer can be wrong
-    only where the true free space is pinched shut by less than that sagitta (two
-    obstacles whose rounded corners overlap by less than it). The components are computed
-    lazily once per map state (after :meth:`~DiscFootprint.apply_changes`, at the next
-    query).
+    of the blocked squares grown by r (rounded squares, open). It is closed, and it can
+    hold passages of zero width (a door exactly 2r wide is passable, along its midline).
+    It is computed with shapely: the union of the blocked squares (exact, integer
+    coordinates) is buffered by r - :data:`CONNECT_EPS` with ``quad_segs`` =
+    :data:`QUAD_SEGS` segments per quarter circle, and the components of the box minus it
+    are the candidate components. Shapely's chords have their vertices on the circle, so
+    the buffered obstacle lies inside the true one, by at most CONNECT_EPS plus the
+    sagitta r (1 - cos(pi / (4 quad_segs))) (about 7.5e-5 r): the computed free space
+    contains the true one, and the shrink by CONNECT_EPS gives zero-width passages a
+    positive width, which polygons can represent. Hence a False answer is certain (up to
+    shapely's floating-point robustness), and a True answer can be wrong only where the
+    true free space is pinched shut by less than that margin (obstacles whose grown
+    shapes overlap by less than it). The components are computed lazily once per map
+    state (after :meth:`~DiscFootprint.apply_changes`, at the next query).
 """
 
 from __future__ import annotations
@@ -95,10 +98,16 @@ __all__ = [
     "segment_entry",
     "centre_blocked",
     "QUAD_SEGS",
+    "CONNECT_EPS",
+    "free_geometry",
+    "blocked_geometry",
 ]
 
 #: Segments per quarter circle of the rounded corners in :meth:`DiscFootprint.connected`.
 QUAD_SEGS = 64
+
+#: How much the obstacles are shrunk before the components are computed (module docs).
+CONNECT_EPS = 1e-7
 
 
 def check_radius(radius) -> float:
@@ -495,7 +504,7 @@ class DiscFootprint:
     def _build_components(self):
         if self.radius == 0.0:
             return label_components(self.blocked)[0]
-        free = free_geometry(self.blocked, self.radius)
+        free = free_geometry(self.blocked, self.radius, shrink=CONNECT_EPS)
         return shapely.STRtree(shapely.get_parts(free))
 
 
@@ -514,18 +523,21 @@ def blocked_geometry(blocked: np.ndarray):
     return shapely.union_all(boxes)
 
 
-def free_geometry(blocked: np.ndarray, radius: float, quad_segs: int = QUAD_SEGS):
-    """The free configuration space of a disc of ``radius`` > 0 (contains the true one; see
-    the module docs for the chordal error)."""
+def free_geometry(blocked: np.ndarray, radius: float, quad_segs: int = QUAD_SEGS,
+                  shrink: float = 0.0):
+    """The free configuration space of a disc of ``radius`` > 0 as a shapely geometry: the
+    map box shrunk by ``radius`` minus the blocked squares buffered by ``radius - shrink``
+    (contains the true free space; see the module docs for the error)."""
     blocked = np.asarray(blocked, dtype=bool)
     h, w = blocked.shape
-    if 2 * radius > w or 2 * radius > h:
+    lo = radius - shrink
+    if 2 * lo > w or 2 * lo > h:
         return shapely.Polygon()
-    inner = shapely.box(radius, radius, w - radius, h - radius)
+    inner = shapely.box(lo, lo, w - lo, h - lo)
     obstacles = blocked_geometry(blocked)
     if obstacles.is_empty:
         return inner
-    grown = shapely.buffer(obstacles, radius, quad_segs=quad_segs)
+    grown = shapely.buffer(obstacles, lo, quad_segs=quad_segs)
     return shapely.difference(inner, grown)
 
 
