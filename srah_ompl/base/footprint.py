@@ -567,6 +567,27 @@ def _stamp(count, rows, cols, stencil, delta):
                 count[rr, cc] += delta
 
 
+@numba.njit(cache=True, nogil=True)
+def _restamp(count, plan, border, r, c, stencil, delta):
+    """Add ``delta`` to the counts around (r, c) and refresh ``plan`` there; returns the
+    cells whose planning state changed, as a (k, 2) array."""
+    h, w = count.shape
+    out = np.empty((stencil.shape[0], 2), dtype=np.int64)
+    k = 0
+    for i in range(stencil.shape[0]):
+        rr = r + stencil[i, 0]
+        cc = c + stencil[i, 1]
+        if 0 <= rr < h and 0 <= cc < w:
+            count[rr, cc] += delta
+            nv = count[rr, cc] > 0 or border[rr, cc]
+            if nv != plan[rr, cc]:
+                plan[rr, cc] = nv
+                out[k, 0] = rr
+                out[k, 1] = cc
+                k += 1
+    return out[:k]
+
+
 def _border_mask(shape, radius: float) -> np.ndarray:
     """Cells whose centre lies at distance < r from the map border."""
     h, w = shape
@@ -603,7 +624,6 @@ class GridFootprint:
         state changed."""
         cells = _cells_of(cells, self.map.shape, "GridFootprint.apply_changes")
         changed: set[tuple[int, int]] = set()
-        h, w = self.map.shape
         for r, c in cells:
             v = bool(blocked[r, c])
             if v == self.map[r, c]:
@@ -613,15 +633,9 @@ class GridFootprint:
                 self.blocked[r, c] = v
                 changed.add((r, c))
                 continue
-            _stamp(self._count, np.array([r], np.int64), np.array([c], np.int64), self._stencil,
-                   1 if v else -1)
-            for dr, dc in self._stencil:
-                rr, cc = r + dr, c + dc
-                if 0 <= rr < h and 0 <= cc < w:
-                    nv = bool(self._count[rr, cc] > 0 or self._border[rr, cc])
-                    if nv != self.blocked[rr, cc]:
-                        self.blocked[rr, cc] = nv
-                        changed.add((int(rr), int(cc)))
+            moved = _restamp(self._count, self.blocked, self._border, r, c, self._stencil,
+                             1 if v else -1)
+            changed.update(zip(moved[:, 0].tolist(), moved[:, 1].tolist()))
         return sorted(changed)
 
 
