@@ -24,7 +24,10 @@ Validity (r > 0)
     O(1) with per-row prefix sums of the map; only rows with blocked cells in range are
     scanned cell by cell. A call costs O(|dy| + r) when no obstacle is near, and the
     compiled kernels (:data:`point_entry`, :data:`segment_entry`) take flat arrays so the
-    OMPL callbacks call them without numba's type dispatch.
+    OMPL callbacks call them without numba's type dispatch. Set-up is a copy of the map and
+    its row prefix sums (O(H W), well under a millisecond on 384 x 384), and a map change
+    costs O(W) (the prefix sums of its row), applied in place so that callbacks holding the
+    arrays see it at once.
 
 Validity (r = 0)
     The point robot keeps the exact raster rules of :mod:`srah_ompl.base.raster`
