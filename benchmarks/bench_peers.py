@@ -69,7 +69,7 @@ for folder in (ROOT, ROOT / "benchmarks"):
 import grid  # noqa: E402
 from bench_grid import DEFAULT_MAP, _in_map_path, far_endpoints, paper_maps  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
-from srah_ompl.maps import MapError, load_movingai_map  # noqa: E402
+from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
 
 SRAH_WEIGHT = 1.2
 SQRT2 = math.sqrt(2.0)
