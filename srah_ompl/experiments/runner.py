@@ -20,15 +20,34 @@ from srah_ompl.experiments.scenario import (
 from srah_ompl.experiments.store import ResultStore
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.sim.engine import run_trial
+from srah_ompl.sim.events import stream_seed
 from srah_ompl.worlds.map_world import map_world
 from srah_ompl.worlds.world import random_world
 
-__all__ = ["run_scenario", "run_chunk", "CHUNK"]
+__all__ = ["run_scenario", "run_chunk", "trial_seeds", "CHUNK"]
 
 #: Trials per task (one planner each): large enough to amortise inter-process traffic,
 #: small enough to lose little on an interrupt. OMPL planners take far longer per trial.
 CHUNK = 25
 CHUNK_CONTINUOUS = 4
+
+
+def trial_seeds(seed: int, stream: int = 0, independent_maps: bool = False) -> tuple[int, int]:
+    """(map seed, event seed) of the trial with seed ``seed`` in replication stream ``stream``.
+
+    The events of stream k come from ``stream_seed(seed, k)``; the map from ``seed`` (every
+    stream on the same maps) or, with ``independent_maps``, from the stream seed too. Stream
+    0 is the unreplicated trial: both seeds are ``seed``.
+
+    >>> trial_seeds(5)
+    (5, 5)
+    >>> trial_seeds(5, 2)[0], trial_seeds(5, 2)[1] == stream_seed(5, 2)
+    (5, True)
+    >>> trial_seeds(5, 2, independent_maps=True) == (stream_seed(5, 2),) * 2
+    True
+    """
+    events = stream_seed(seed, stream)
+    return (events if independent_maps else seed), events
 
 
 def _world_for(point: ScenarioPoint, seed: int):
@@ -39,30 +58,40 @@ def _world_for(point: ScenarioPoint, seed: int):
 
 
 def run_chunk(
-    scenario: str, point: ScenarioPoint, entry: dict[str, Any], work: list[tuple[int, int]],
+    scenario: str, point: ScenarioPoint, entry: dict[str, Any], work: list[tuple[int, ...]],
 ) -> list[dict[str, Any]]:
-    """Run one planner on trials ``(trial, seed)`` of one sweep point; return the rows.
+    """Run one planner on trials of one sweep point; return the rows.
 
-    Every planner of a trial sees the same world and the same event field, so a row depends
-    only on (point, planner entry, seed): the same whatever process runs it.
+    ``work`` holds ``(trial, seed)`` (stream 0) or ``(trial, seed, stream)`` items, ``seed``
+    being the trial's seed (base seed + trial index); :func:`trial_seeds` gives the map and
+    event seeds. Every planner of a trial sees the same world and the same event field, so a
+    row depends only on (point, planner entry, seed, stream): the same whatever process runs
+    it.
     """
     planner = make_planner(entry)
     rows = []
-    for trial, seed in work:
-        result = run_trial(_world_for(point, seed), point.dynamics, planner, seed, point.t_max)
+    for item in work:
+        trial, seed = item[0], item[1]
+        stream = item[2] if len(item) > 2 else 0
+        map_seed, event_seed = trial_seeds(seed, stream, point.independent_maps)
+        result = run_trial(_world_for(point, map_seed), point.dynamics, planner, event_seed,
+                           point.t_max)
         rows.append({"scenario": scenario, "point": point.index, "label": entry["label"],
-                     "planner": entry["name"], "trial": trial, "seed": seed, **asdict(result)})
+                     "planner": entry["name"], "trial": trial, "stream": stream, "seed": seed,
+                     **asdict(result)})
     return rows
 
 
 def _pending(scenario: Scenario, store: ResultStore) -> list[tuple[ScenarioPoint, dict, list]]:
-    """Tasks (point, planner entry, [(trial, seed)]) for every trial not yet stored."""
+    """Tasks (point, planner entry, [(trial, seed, stream)]) for every trial not yet stored,
+    over every replication stream of the scenario."""
     done = store.done(scenario.name)
     out = []
     for point in scenario.points:
         for entry in scenario.planners:
-            work = [(t, scenario.seed + t) for t in range(scenario.trials)
-                    if (point.index, entry["label"], t) not in done]
+            work = [(t, scenario.seed + t, k) for k in range(scenario.replications)
+                    for t in range(scenario.trials)
+                    if (point.index, entry["label"], k, t) not in done]
             size = CHUNK_CONTINUOUS if is_continuous(entry["name"]) else CHUNK
             out.extend((point, entry, work[i:i + size]) for i in range(0, len(work), size))
     return out

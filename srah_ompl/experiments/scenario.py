@@ -8,7 +8,7 @@ import itertools
 import json
 import os
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -58,20 +58,34 @@ class ScenarioPoint:
     world: WorldSpec
     dynamics: Dynamics
     t_max: int
+    independent_maps: bool = False
 
     def spec(self, seed: int) -> dict[str, Any]:
-        """Everything a trial's outcome depends on apart from the planner and trial index."""
+        """Everything a trial's outcome depends on apart from the planner and trial index.
+
+        ``independent_maps`` appears only when true, so the specs of scenarios without it
+        (and the results stored under them) stay as they were.
+        """
         world = dict(self.world.__dict__)
         if world["map"] is None:
             for key in ("map", "map_digest", "endpoints", "unknown_free"):
                 del world[key]
-        return {"world": world, "dynamics": self.dynamics.__dict__, "t_max": self.t_max,
-                "seed": seed}
+        out = {"world": world, "dynamics": self.dynamics.__dict__, "t_max": self.t_max,
+               "seed": seed}
+        if self.independent_maps:
+            out["independent_maps"] = True
+        return out
 
 
 @dataclass(frozen=True)
 class Scenario:
-    """A parsed, validated scenario; trial i of every point uses seed ``seed + i``."""
+    """A parsed, validated scenario; trial i of every point uses seed ``seed + i``.
+
+    ``replications`` K repeats every trial over K independent dynamic-obstacle event streams
+    (stream 0 is the unreplicated experiment): trial i of stream k draws its events from
+    :func:`~srah_ompl.sim.events.stream_seed` ``(seed + i, k)``, and its map from ``seed + i``,
+    or from the same stream seed when ``independent_maps`` is true.
+    """
 
     name: str
     description: str
@@ -81,13 +95,18 @@ class Scenario:
     points: list[ScenarioPoint]
     source: str = ""
     sweep_keys: tuple[str, ...] = field(default=())
+    replications: int = 1
+    independent_maps: bool = False
 
     def with_trials(self, trials: int) -> "Scenario":
-        return Scenario(self.name, self.description, trials, self.seed, self.planners,
-                        self.points, self.source, self.sweep_keys)
+        return replace(self, trials=trials)
+
+    def with_replications(self, replications: int) -> "Scenario":
+        return replace(self, replications=replications)
 
 
-_TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "world", "dynamics", "planners")
+_TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "replications",
+             "independent_maps", "world", "dynamics", "planners")
 _WORLD_KEYS = ("size", "density", "obstacles", "start", "goal", "map", "endpoints",
                "unknown_free")
 
@@ -258,6 +277,14 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
     seed = doc.get("seed", 0)
     if not _is_int(seed) or seed < 0:
         raise ScenarioError(f"{source}: seed must be an integer >= 0, got {seed!r}")
+    replications = doc.get("replications", 1)
+    if not _is_int(replications) or replications < 1:
+        raise ScenarioError(
+            f"{source}: replications must be an integer >= 1, got {replications!r}")
+    independent_maps = doc.get("independent_maps", False)
+    if not isinstance(independent_maps, bool):
+        raise ScenarioError(
+            f"{source}: independent_maps must be true or false, got {independent_maps!r}")
 
     axes: list[tuple[str, str, list]] = []  # (table, key, values)
     for key, values in _sweep(doc, ("t_max",)).items():
@@ -281,7 +308,8 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
             raise ScenarioError(f"{source}: t_max must be an integer >= 1, got {t_max!r}")
         params = {key: value for (table, key, _), value in zip(axes, combo) if key in sweep_keys}
         points.append(ScenarioPoint(index, params, _world(source, chosen["world"]),
-                                    _dynamics(source, chosen["dynamics"]), t_max))
+                                    _dynamics(source, chosen["dynamics"]), t_max,
+                                    independent_maps))
 
     entries = doc.get("planners")
     if not isinstance(entries, list) or not entries:
@@ -305,7 +333,7 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
         labels.add(entry["label"])
         planners.append(entry)
     return Scenario(name, str(doc.get("description", "")), trials, seed, planners, points,
-                    source, sweep_keys)
+                    source, sweep_keys, replications, independent_maps)
 
 
 def bundled_scenarios() -> dict[str, Any]:

@@ -35,7 +35,10 @@ CREATE TABLE IF NOT EXISTS trials (
     scenario TEXT, point INTEGER, label TEXT,
     planner  TEXT,                 -- registered planner name
     trial    INTEGER,              -- trial index i
-    seed     INTEGER,              -- the trial's seed: base seed + i
+    stream   INTEGER NOT NULL DEFAULT 0,  -- replication stream k (0: the unreplicated run)
+    seed     INTEGER,              -- the trial's seed: base seed + i (stream k's events come
+                                   -- from stream_seed(seed, k), its map from seed, or from
+                                   -- the stream seed with independent_maps)
     success  INTEGER,              -- 1 when the goal was reached within t_max
     failure  TEXT,                 -- NULL, no_path_start, no_path_replan, blocked or timeout
     steps    INTEGER,              -- time steps taken
@@ -50,17 +53,20 @@ CREATE TABLE IF NOT EXISTS trials (
     path     TEXT,                 -- JSON list of [x, y] positions at t = 0..steps
     events   TEXT,                 -- JSON list of [t, row, col]: dynamic obstacles that appeared
     replan_steps TEXT,             -- JSON list of the steps at which the agent replanned
-    PRIMARY KEY (scenario, point, label, trial)
+    PRIMARY KEY (scenario, point, label, stream, trial)
 );
 """
 
 TRIAL_COLUMNS = (
-    "scenario", "point", "label", "planner", "trial", "seed", "success", "failure", "steps",
+    "scenario", "point", "label", "planner", "trial", "stream", "seed", "success", "failure", "steps",
     "distance", "plan_time_ms", "replans", "plans", "expanded", "risk_exposure",
     "risk_integral", "min_clearance", "path",
     "events", "replan_steps",
 )
 _JSON_COLUMNS = ("path", "events", "replan_steps")
+#: The trials table's CREATE statement alone (for rebuilding it in a migration).
+_TRIALS_DDL = "CREATE TABLE IF NOT EXISTS trials" + SCHEMA.split(
+    "CREATE TABLE IF NOT EXISTS trials", 1)[1].strip().rstrip(";")
 
 
 class ResultStore:
@@ -70,8 +76,38 @@ class ResultStore:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._db = sqlite3.connect(self.path)
+        self._migrate()
         self._db.executescript(SCHEMA)
         self._db.commit()
+
+    def _migrate(self) -> None:
+        """Give a database written before replication streams its ``stream`` column.
+
+        Its trials become stream 0 (what they are: every earlier run was the unreplicated
+        stream), and the primary key gains ``stream``; SQLite cannot change a primary key in
+        place, so the table is rebuilt in one transaction.
+        """
+        db = self._db
+        cols = [r[1] for r in db.execute("PRAGMA table_info(trials)")]
+        if not cols or "stream" in cols:
+            return
+        old = [c for c in TRIAL_COLUMNS if c != "stream"]
+        missing = [c for c in old if c not in cols]
+        if missing:
+            raise ValueError(f"{self.path}: its trials table lacks the columns "
+                             f"{', '.join(missing)}; it was written by an older, incompatible "
+                             "version: move it away and run again")
+        try:
+            db.execute("BEGIN")
+            db.execute("ALTER TABLE trials RENAME TO trials_before_streams")
+            db.execute(_TRIALS_DDL)
+            db.execute(f"INSERT INTO trials ({', '.join(old)}, stream) "
+                       f"SELECT {', '.join(old)}, 0 FROM trials_before_streams")
+            db.execute("DROP TABLE trials_before_streams")
+            db.commit()
+        except BaseException:
+            db.rollback()
+            raise
 
     def close(self) -> None:
         self._db.close()
@@ -129,19 +165,29 @@ class ResultStore:
         """Insert trial rows and commit, so a crash after this call loses none of them."""
         values = []
         for row in rows:
+            row = {"stream": 0, **row}
             values.append(tuple(
                 json.dumps(row[c]) if c in _JSON_COLUMNS else row[c] for c in TRIAL_COLUMNS
             ))
         self._db.executemany(
-            f"INSERT OR REPLACE INTO trials VALUES ({', '.join('?' * len(TRIAL_COLUMNS))})", values
+            f"INSERT OR REPLACE INTO trials ({', '.join(TRIAL_COLUMNS)}) "
+            f"VALUES ({', '.join('?' * len(TRIAL_COLUMNS))})", values
         )
         self._db.commit()
 
     # -- reading ---------------------------------------------------------------------------
-    def done(self, scenario: str) -> set[tuple[int, str, int]]:
-        """(point, label, trial) of every stored trial of a scenario."""
+    def done(self, scenario: str) -> set[tuple[int, str, int, int]]:
+        """(point, label, stream, trial) of every stored trial of a scenario."""
         return set(self._db.execute(
-            "SELECT point, label, trial FROM trials WHERE scenario=?", (scenario,)))
+            "SELECT point, label, stream, trial FROM trials WHERE scenario=?", (scenario,)))
+
+    def streams(self, scenario: str, point: int | None = None) -> list[int]:
+        """The replication streams that hold trials of a scenario (of one point), ascending."""
+        sql, args = "SELECT DISTINCT stream FROM trials WHERE scenario=?", [scenario]
+        if point is not None:
+            sql += " AND point=?"
+            args.append(point)
+        return [r[0] for r in self._db.execute(sql + " ORDER BY stream", args)]
 
     def scenario_names(self) -> list[str]:
         return [r[0] for r in self._db.execute("SELECT scenario FROM scenarios ORDER BY rowid")]
@@ -172,8 +218,9 @@ class ResultStore:
             (scenario, point))}
 
     def trials(self, scenario: str, point: int | None = None, label: str | None = None,
-               *, with_paths: bool = False) -> Iterator[dict[str, Any]]:
-        """Trial rows as dicts, ordered by point, label order and trial index."""
+               *, with_paths: bool = False, stream: int | None = None) -> Iterator[dict[str, Any]]:
+        """Trial rows as dicts, ordered by point, label, stream and trial index; ``stream``
+        keeps one replication stream only."""
         cols = [c for c in TRIAL_COLUMNS if with_paths or c not in _JSON_COLUMNS]
         sql = f"SELECT {', '.join(cols)} FROM trials WHERE scenario=?"
         args: list[Any] = [scenario]
@@ -183,7 +230,10 @@ class ResultStore:
         if label is not None:
             sql += " AND label=?"
             args.append(label)
-        for values in self._db.execute(sql + " ORDER BY point, label, trial", args):
+        if stream is not None:
+            sql += " AND stream=?"
+            args.append(stream)
+        for values in self._db.execute(sql + " ORDER BY point, label, stream, trial", args):
             row = dict(zip(cols, values))
             for c in _JSON_COLUMNS:
                 if c in row:

@@ -9,7 +9,7 @@ numbers whatever planner moves them.
 
 from __future__ import annotations
 
-__all__ = ["event_u", "step_key", "cell_u"]
+__all__ = ["event_u", "step_key", "cell_u", "stream_seed"]
 
 _MASK = (1 << 64) - 1
 _TWO_POW_53 = float(1 << 53)
@@ -43,3 +43,24 @@ def event_u(seed: int, t: int, row: int, col: int) -> float:
     True
     """
     return cell_u(step_key(seed, t), row, col)
+
+
+def stream_seed(seed: int, stream: int) -> int:
+    """Event seed of replication stream `stream` of trial seed `seed`; stream 0 is `seed` itself.
+
+    Streams k >= 1 are independent draws of the event field for the same trial: the seed is
+    hashed with a stream constant and halved to 63 bits, so it is a valid numpy seed too (a
+    scenario with ``independent_maps = true`` draws stream k's map from it as well).
+
+    Examples
+    --------
+    >>> stream_seed(7, 0)
+    7
+    >>> stream_seed(7, 1) == stream_seed(7, 1) != stream_seed(7, 2)
+    True
+    >>> 0 <= stream_seed(0, 3) < 2 ** 63
+    True
+    """
+    if stream == 0:
+        return seed
+    return _mix(_mix(seed & _MASK) ^ _mix(0x5EED0000 + stream)) >> 1
