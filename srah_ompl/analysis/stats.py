@@ -15,6 +15,9 @@ __all__ = [
     "paired_counts",
     "bootstrap_mean_ci",
     "mean_std",
+    "paired_difference_ci",
+    "stratified_mcnemar",
+    "stream_spread",
 ]
 
 # Acklam's rational approximation to the standard normal quantile (relative error < 1.2e-9),
@@ -435,3 +438,121 @@ def mean_std(values: ArrayLike) -> tuple[float, float]:
     if sample.shape[0] == 1:
         return mean, 0.0
     return mean, float(np.std(sample, ddof=1))
+
+
+def paired_difference_ci(
+    both: int, a_only: int, b_only: int, neither: int, confidence: float = 0.95
+) -> tuple[float, float, float]:
+    """Return the difference of two paired success rates with Newcombe's hybrid score interval.
+
+    For ``n`` paired trials, the difference is ``p_a - p_b = (a_only - b_only) / n``. The
+    interval is method 10 of R. G. Newcombe, "Improved confidence intervals for the
+    difference between binomial proportions based on paired data", Statistics in Medicine
+    17 (1998) 2635-2650: Wilson intervals ``(l_a, u_a)`` and ``(l_b, u_b)`` of the two
+    marginal rates, combined with the correlation ``phi`` of the paired outcomes,
+
+    ``low  = d - sqrt((p_a - l_a)^2 - 2 phi (p_a - l_a)(u_b - p_b) + (u_b - p_b)^2)``,
+    ``high = d + sqrt((u_a - p_a)^2 - 2 phi (u_a - p_a)(p_b - l_b) + (p_b - l_b)^2)``,
+
+    with ``phi = (both * neither - a_only * b_only) / sqrt((both + a_only)(b_only + neither)
+    (both + b_only)(a_only + neither))``, taken as 0 when a margin is empty (no continuity
+    correction).
+
+    Parameters
+    ----------
+    both, a_only, b_only, neither : int
+        The paired table: trials where both, only A, only B, neither succeeded.
+    confidence : float, optional
+        Confidence level, strictly between 0 and 1 (default 0.95).
+
+    Returns
+    -------
+    tuple of float
+        ``(difference, low, high)``, within ``[-1, 1]``; ``(nan, -1.0, 1.0)`` without trials.
+
+    Examples
+    --------
+    >>> d, lo, hi = paired_difference_ci(36, 12, 2, 0)
+    >>> round(d, 4), round(lo, 4), round(hi, 4)
+    (0.2, 0.0569, 0.3404)
+    >>> paired_difference_ci(5, 0, 0, 5)[0]
+    0.0
+    """
+    cells = [_as_count(v, name) for v, name in ((both, "both"), (a_only, "a_only"),
+                                                  (b_only, "b_only"), (neither, "neither"))]
+    if min(cells) < 0:
+        raise ValueError(f"paired counts must be non-negative, got {cells}")
+    confidence = _check_confidence(confidence)
+    e, f, g, h = cells
+    n = e + f + g + h
+    if n == 0:
+        return math.nan, -1.0, 1.0
+    pa, pb = (e + f) / n, (e + g) / n
+    la, ua = wilson_interval(e + f, n, confidence)
+    lb, ub = wilson_interval(e + g, n, confidence)
+    denom = (e + f) * (g + h) * (e + g) * (f + h)
+    phi = 0.0 if denom == 0 else (e * h - f * g) / math.sqrt(denom)
+    d = (f - g) / n
+    dl = (pa - la) ** 2 - 2.0 * phi * (pa - la) * (ub - pb) + (ub - pb) ** 2
+    du = (ua - pa) ** 2 - 2.0 * phi * (ua - pa) * (pb - lb) + (pb - lb) ** 2
+    low = max(-1.0, d - math.sqrt(max(dl, 0.0)))
+    high = min(1.0, d + math.sqrt(max(du, 0.0)))
+    return d, low, high
+
+
+def stratified_mcnemar(strata: Sequence[tuple[int, int]]) -> float:
+    """Return the two-sided exact p-value of paired outcomes pooled over strata.
+
+    Each stratum (a replication stream, a map...) gives its discordant counts
+    ``(a_only, b_only)``. Conditionally on the discordant totals, under the null that in
+    every stratum a discordant pair favours either method with probability 1/2 (a common
+    odds ratio of 1, as in the Mantel-Haenszel test), the number favouring A is
+    Binomial(sum of discordant pairs, 1/2): the exact McNemar test on the summed counts.
+    This is the exact counterpart of the Cochran-Mantel-Haenszel test for matched pairs.
+
+    Examples
+    --------
+    >>> stratified_mcnemar([(1, 9)]) == mcnemar_exact(1, 9)
+    True
+    >>> stratified_mcnemar([(3, 1), (4, 2)]) == mcnemar_exact(7, 3)
+    True
+    """
+    a = sum(_as_count(x, "a_only") for x, _ in strata)
+    b = sum(_as_count(y, "b_only") for _, y in strata)
+    return mcnemar_exact(a, b)
+
+
+def stream_spread(per_stream: Sequence[dict], alpha: float = 0.05) -> dict:
+    """Return how a paired effect varies across replication streams.
+
+    ``per_stream`` holds one paired table per stream, as dicts with ``n``, ``a_only`` and
+    ``b_only`` (and optionally ``p_value``; the exact McNemar p is computed otherwise). The
+    result has the streams' differences ``(a_only - b_only) / n`` (``diffs``), their
+    ``mean``, sample ``sd`` (ddof 1; 0 for one stream), ``min`` and ``max``, the number of
+    streams whose difference has the sign of the pooled one (``agree``; a zero difference
+    agrees with nothing), the number with p < ``alpha`` in that direction
+    (``significant``), and ``streams``.
+
+    Examples
+    --------
+    >>> s = stream_spread([{"n": 10, "a_only": 3, "b_only": 1}, {"n": 10, "a_only": 1, "b_only": 2}])
+    >>> s["streams"], s["diffs"], s["agree"], round(s["mean"], 3)
+    (2, [0.2, -0.1], 1, 0.05)
+    """
+    diffs, pvals = [], []
+    for t in per_stream:
+        n = _as_count(t["n"], "n")
+        diffs.append((t["a_only"] - t["b_only"]) / n if n else math.nan)
+        p = t.get("p_value")
+        pvals.append(mcnemar_exact(t["a_only"], t["b_only"]) if p is None else p)
+    total_a = sum(t["a_only"] for t in per_stream)
+    total_b = sum(t["b_only"] for t in per_stream)
+    sign = (total_a > total_b) - (total_a < total_b)
+    finite = [d for d in diffs if not math.isnan(d)]
+    mean, sd = mean_std(finite) if finite else (math.nan, math.nan)
+    agree = sum(1 for d in finite if sign != 0 and d * sign > 0)
+    significant = sum(1 for d, p in zip(diffs, pvals) if sign != 0 and d * sign > 0 and p < alpha)
+    return {"streams": len(per_stream), "diffs": diffs, "p_values": pvals, "mean": mean,
+            "sd": sd, "min": min(finite) if finite else math.nan,
+            "max": max(finite) if finite else math.nan, "agree": agree,
+            "significant": significant, "sign": sign}
