@@ -17,7 +17,7 @@ from srah_ompl.analysis.paper import (
 )
 from srah_ompl.analysis.report import write_report
 from srah_ompl.analysis.summary import summarise_scenario
-from srah_ompl.analysis.tables import format_params, planner_table
+from srah_ompl.analysis.tables import format_params, paired_lines, planner_table
 from srah_ompl.api import plan
 from srah_ompl.base.registry import is_continuous, validate_planner_entry
 from srah_ompl.experiments.ompl_log import export_ompl
@@ -183,9 +183,7 @@ def _cmd_run(args) -> int:
     for s in summaries:
         print(f"\n{scenario.name}: {format_params(s['params'])}")
         print(planner_table(s))
-        for p in s["paired"]:
-            print(f"  {p['a']} vs {p['b']}: only {p['a']} {p['a_only']}, only {p['b']} "
-                  f"{p['b_only']}, exact McNemar p = {p['p_value']:.3g}")
+        print(paired_lines(s))
     print(f"\nresults: {out_dir / 'results.sqlite'}")
     return 0
 

@@ -13,12 +13,28 @@ from srah_ompl.analysis.stats import (
     mcnemar_exact,
     mean_std,
     paired_counts,
+    paired_difference_ci,
+    stream_spread,
     wilson_interval,
 )
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["summarise_planner", "summarise_point", "summarise_scenario", "oriented_pair",
-           "path_quality"]
+           "path_quality", "trial_key", "PAIRED_METRICS"]
+
+#: Per-trial quantities compared on the trials that every compared planner solved.
+PAIRED_METRICS = ("steps", "cost", "risk_exposure")
+
+
+def trial_key(row: dict[str, Any]) -> tuple[int, int]:
+    """A trial's identity within a sweep point: (replication stream, trial index)."""
+    return (row.get("stream", 0), row["trial"])
+
+
+def _metric(row: dict[str, Any], key: str) -> float:
+    if key == "cost":  # J = integral of (1 + phi) ds along the executed path
+        return row["distance"] + (row.get("risk_integral") or 0.0)
+    return float(row[key])
 
 
 def _clean(x: float) -> float | None:
@@ -51,24 +67,73 @@ def summarise_planner(rows: list[dict[str, Any]]) -> dict[str, Any]:
     for key in ("risk_exposure", "distance", "risk_integral", "min_clearance"):
         vals = [r[key] for r in wins if r.get(key) is not None]
         out[f"{key}_mean"] = _clean(float(np.mean(vals))) if vals else None
-    # J = integral of (1 + phi) ds along the executed path, over successful trials
+    # J = integral of (1 + phi) ds along the executed path, over this planner's own successes
+    # (a selection: compare planners on common_solved or a pair's both_solved instead)
     out["cost_mean"] = (None if out["distance_mean"] is None or out["risk_integral_mean"] is None
                         else out["distance_mean"] + out["risk_integral_mean"])
     return out
 
 
+def _both_solved(ra: dict, rb: dict) -> dict[str, Any]:
+    """Means of a and b and of their paired difference over the trials both solved."""
+    keys = sorted(k for k in set(ra) & set(rb) if ra[k]["success"] and rb[k]["success"])
+    out: dict[str, Any] = {"n": len(keys)}
+    for m in PAIRED_METRICS:
+        va = [_metric(ra[k], m) for k in keys]
+        vb = [_metric(rb[k], m) for k in keys]
+        d = [x - y for x, y in zip(va, vb)]
+        lo, hi = bootstrap_mean_ci(d) if d else (None, None)
+        out[m] = {"a": _clean(float(np.mean(va))) if va else None,
+                  "b": _clean(float(np.mean(vb))) if vb else None,
+                  "diff": _clean(float(np.mean(d))) if d else None,
+                  "diff_ci": [_clean(lo), _clean(hi)]}
+    return out
+
+
+def _pair_table(ra: dict, rb: dict, keys) -> dict[str, Any]:
+    counts = paired_counts([bool(ra[k]["success"]) for k in keys],
+                           [bool(rb[k]["success"]) for k in keys])
+    d, lo, hi = paired_difference_ci(counts["both"], counts["a_only"], counts["b_only"],
+                                     counts["neither"])
+    return {"n": len(keys), **counts, "p_value": mcnemar_exact(counts["a_only"], counts["b_only"]),
+            "diff": _clean(d), "diff_ci": [lo, hi]}
+
+
 def _paired(by_label: dict[str, list[dict[str, Any]]]) -> list[dict[str, Any]]:
+    """Every pair of labels on the trials both ran, keyed by (stream, trial).
+
+    Pooled over replication streams: the exact McNemar test on the summed discordant pairs
+    (:func:`~srah_ompl.analysis.stats.stratified_mcnemar`) and Newcombe's interval of the
+    pooled paired difference; with several streams also each stream's table and the spread
+    of the difference over streams.
+    """
     out = []
     for a, b in itertools.combinations(by_label, 2):
-        ra = {r["trial"]: r["success"] for r in by_label[a]}
-        rb = {r["trial"]: r["success"] for r in by_label[b]}
+        ra = {trial_key(r): r for r in by_label[a]}
+        rb = {trial_key(r): r for r in by_label[b]}
         common = sorted(set(ra) & set(rb))
-        counts = paired_counts([bool(ra[t]) for t in common], [bool(rb[t]) for t in common])
-        out.append({"a": a, "b": b, "n": len(common), "both": counts["both"],
-                    "a_only": counts["a_only"], "b_only": counts["b_only"],
-                    "neither": counts["neither"],
-                    "p_value": mcnemar_exact(counts["a_only"], counts["b_only"])})
+        entry = {"a": a, "b": b, **_pair_table(ra, rb, common)}
+        streams = sorted({k[0] for k in common})
+        entry["streams"] = len(streams)
+        if len(streams) > 1:
+            per = [{"stream": st, **_pair_table(ra, rb, [k for k in common if k[0] == st])}
+                   for st in streams]
+            spread = stream_spread(per)
+            entry["per_stream"] = per
+            entry["spread"] = {k: (_clean(v) if isinstance(v, float) else v)
+                               for k, v in spread.items() if k not in ("diffs", "p_values")}
+        entry["both_solved"] = _both_solved(ra, rb)
+        out.append(entry)
     return out
+
+
+def _neg(ci):
+    return [None if ci[1] is None else -ci[1], None if ci[0] is None else -ci[0]]
+
+
+def _flip_table(t: dict[str, Any]) -> dict[str, Any]:
+    return {**t, "a_only": t["b_only"], "b_only": t["a_only"],
+            "diff": None if t["diff"] is None else -t["diff"], "diff_ci": _neg(t["diff_ci"])}
 
 
 def oriented_pair(summary: dict[str, Any], a: str, b: str) -> dict[str, Any] | None:
@@ -77,8 +142,38 @@ def oriented_pair(summary: dict[str, Any], a: str, b: str) -> dict[str, Any] | N
         if (p["a"], p["b"]) == (a, b):
             return p
         if (p["a"], p["b"]) == (b, a):
-            return {**p, "a": a, "b": b, "a_only": p["b_only"], "b_only": p["a_only"]}
+            out = {**_flip_table(p), "a": a, "b": b}
+            if "per_stream" in p:
+                out["per_stream"] = [_flip_table(t) for t in p["per_stream"]]
+                sp = dict(p["spread"])
+                for k in ("mean", "min", "max"):
+                    sp[k] = None if sp[k] is None else -sp[k]
+                sp["min"], sp["max"] = sp["max"], sp["min"]
+                sp["sign"] = -sp["sign"]
+                out["spread"] = sp
+            if "both_solved" in p:
+                bs = {"n": p["both_solved"]["n"]}
+                for m in PAIRED_METRICS:
+                    v = p["both_solved"][m]
+                    bs[m] = {"a": v["b"], "b": v["a"],
+                             "diff": None if v["diff"] is None else -v["diff"],
+                             "diff_ci": _neg(v["diff_ci"])}
+                out["both_solved"] = bs
+            return out
     return None
+
+
+def common_solved(by_label: dict[str, list[dict[str, Any]]]) -> dict[str, Any]:
+    """Per-planner means of steps, path cost J and risk exposure over the trials that every
+    planner of ``by_label`` solved (so each mean is over the same trials), and their number."""
+    solved = [{trial_key(r): r for r in rows if r["success"]} for rows in by_label.values()]
+    keys = sorted(set.intersection(*(set(s) for s in solved))) if solved else []
+    out: dict[str, Any] = {"n": len(keys), "labels": list(by_label), "means": {}}
+    for label, rows in zip(by_label, solved):
+        out["means"][label] = {
+            m: (_clean(float(np.mean([_metric(rows[k], m) for k in keys]))) if keys else None)
+            for m in PAIRED_METRICS}
+    return out
 
 
 def summarise_point(store: ResultStore, scenario: str, point: int,
@@ -92,10 +187,12 @@ def summarise_point(store: ResultStore, scenario: str, point: int,
         if trials is None or row["trial"] < trials:
             by_label.setdefault(row["label"], []).append(row)
     by_label = {k: v for k, v in by_label.items() if v}
+    streams = sorted({r.get("stream", 0) for rows in by_label.values() for r in rows})
     return {
-        "scenario": scenario, "params": params,
+        "scenario": scenario, "params": params, "streams": len(streams),
         "planners": {lb: summarise_planner(rows) for lb, rows in by_label.items()},
         "paired": _paired(by_label),
+        "common_solved": common_solved(by_label),
     }
 
 
@@ -115,10 +212,10 @@ def path_quality(store: ResultStore, scenario: str, point: int = 0,
     interval, and the mean risk integral of both. Meant for static scenarios, where the
     executed path is the planned one.
     """
-    rows: dict[str, dict[int, dict[str, Any]]] = {}
+    rows: dict[str, dict[tuple[int, int], dict[str, Any]]] = {}
     for row in store.trials(scenario, point):
         if row["success"]:
-            rows.setdefault(row["label"], {})[row["trial"]] = row
+            rows.setdefault(row["label"], {})[trial_key(row)] = row
     ref = rows.get(reference, {})
     out = {}
     for label in store.labels(scenario, point):
