@@ -6,9 +6,10 @@ import math
 import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
-from statsmodels.stats.proportion import proportion_confint
+from statsmodels.stats.proportion import confint_proportions_2indep, proportion_confint
 
 from srah_ompl.analysis.stats import (
+    independent_difference_ci,
     mcnemar_exact,
     paired_difference_ci,
     stratified_mcnemar,
@@ -108,3 +109,12 @@ def test_stream_spread_by_hand():
     assert s["significant"] == sum(mcnemar_exact(t["a_only"], t["b_only"]) < 0.05
                                    for t in per if t["a_only"] > t["b_only"])
     assert s["sign"] == 1
+
+
+@pytest.mark.parametrize("k1, n1, k2, n2", [(56, 70, 48, 80), (11880, 20000, 124, 200),
+                                            (1420, 20000, 8, 200), (0, 10, 0, 20), (9, 10, 1, 10)])
+def test_independent_difference_matches_statsmodels(k1, n1, k2, n2):
+    d, lo, hi = independent_difference_ci(k1, n1, k2, n2)
+    ref = confint_proportions_2indep(k1, n1, k2, n2, method="newcomb", compare="diff")
+    assert d == pytest.approx(k1 / n1 - k2 / n2)
+    assert (lo, hi) == pytest.approx(ref, abs=1e-9)

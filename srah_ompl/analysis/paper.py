@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-__all__ = ["TABLE1", "TABLE1_SETUP", "PAPER_SCENARIOS", "CONTINUOUS_SCENARIOS", "QUICK_TRIALS"]
+__all__ = ["TABLE1", "TABLE1_SETUP", "PAPER_SCENARIOS", "CONTINUOUS_SCENARIOS", "QUICK_TRIALS",
+           "TABLE1_RUNS"]
 
 #: Table 1: 200 trials, N = 15, rho = 0.20, p_dyn = 0.06, T_max = 300. Success in %, steps
 #: mean +- std over successful trials, planning time in ms (mean +- std), mean replans.
@@ -18,11 +19,16 @@ TABLE1_NAMES = {"bfs": "BFS + Replan", "greedy": "Greedy (no replan)", "srah": "
 TABLE1_SETUP = "200 trials, N = 15, rho = 0.20, p_dyn = 0.06, T_max = 300"
 
 #: The scenarios `srah reproduce` runs, in report order.
-PAPER_SCENARIOS = ("paper-table1", "paper-table1-2000", "paper-density", "sensitivity")
+PAPER_SCENARIOS = ("paper-table1", "paper-table1-2000", "paper-table1-replicated",
+                   "paper-density", "sensitivity")
+
+#: The Table 1 runs, smallest first; the verdicts rest on the largest one present.
+TABLE1_RUNS = ("paper-table1", "paper-table1-2000", "paper-table1-replicated")
 
 #: Run too by `srah reproduce --continuous`: the paper's setting carried into OMPL.
 CONTINUOUS_SCENARIOS = ("continuous-vs-grid", "continuous-static")
 
 #: Trial counts of `srah reproduce --quick` (a smoke test, not evidence).
-QUICK_TRIALS = {"paper-table1": 40, "paper-table1-2000": 100, "paper-density": 16,
+QUICK_TRIALS = {"paper-table1": 40, "paper-table1-2000": 100, "paper-table1-replicated": 100,
+                "paper-density": 16,
                 "sensitivity": 20, "continuous-vs-grid": 4, "continuous-static": 4}

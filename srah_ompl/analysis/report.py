@@ -10,16 +10,52 @@ from typing import Any
 
 import numpy as np
 
-from srah_ompl.analysis.paper import TABLE1, TABLE1_NAMES, TABLE1_SETUP
-from srah_ompl.analysis.stats import bootstrap_mean_ci
-from srah_ompl.analysis.summary import oriented_pair, path_quality, summarise_scenario
-from srah_ompl.analysis.tables import format_params, planner_table
+from srah_ompl.analysis.paper import TABLE1, TABLE1_NAMES, TABLE1_RUNS, TABLE1_SETUP
+from srah_ompl.analysis.stats import (
+    bootstrap_mean_ci,
+    independent_difference_ci,
+    wilson_interval,
+)
+from srah_ompl.analysis.summary import (
+    oriented_pair,
+    path_quality,
+    summarise_scenario,
+    trial_key,
+)
+from srah_ompl.analysis.tables import (
+    common_solved_table,
+    format_params,
+    planner_table,
+    pp_ci,
+)
 from srah_ompl.experiments.store import ResultStore
 
-__all__ = ["write_report", "render_report", "claims", "machine_description"]
+__all__ = ["write_report", "render_report", "claims", "machine_description", "main_run",
+           "density_wording", "VERDICT_RULES"]
 
 REPRODUCED, NOT_REPRODUCED, CANNOT_HOLD = "reproduced", "not reproduced", "cannot hold"
+NOT_TESTABLE = "not testable"
+
+#: How each verdict is reached, written into the report.
+VERDICT_RULES = (
+    "**reproduced**: a reported rate is compatible with ours, both being samples: the 95% "
+    "interval (Newcombe's square-and-add) of our rate minus the paper's, on its 200 trials, "
+    "contains 0 (whether the paper's value lies inside our own interval is shown beside it; "
+    "with 20,000 trials that interval is far narrower than the paper's sampling error); a "
+    "comparison holds "
+    "in the paper's direction with exact McNemar p < 0.05 on paired trials (pooled over "
+    "replication streams: the exact test on the summed discordant pairs) and at least half "
+    "of the streams show a difference of the same sign; a reported difference lies inside "
+    "Newcombe's 95% interval of the paired difference. **not reproduced**: it does not. "
+    "**cannot hold**: the protocol as described makes the claim impossible. **not "
+    "testable**: the data cannot tell the claim from its opposite; in particular a claim "
+    "about Greedy without dynamic obstacles is not testable when Greedy, BFS and SRAH "
+    "succeed on exactly the same trials at every density, since Greedy's curve is then the "
+    "share of solvable maps, a property of the maps and not of Greedy."
+)
 ALPHA = 0.05
+#: Trials behind each of the paper's Table 1 figures.
+PAPER_TRIALS = 200
 
 
 def machine_description() -> str:
@@ -46,19 +82,32 @@ def _ci(s: dict[str, Any]) -> str:
 
 def _paired_diff_ci(store: ResultStore, scenario: str, key: str, a: str, b: str):
     """Mean of (a - b) over trials both ran, with a bootstrap 95% interval."""
-    ra = {r["trial"]: r[key] for r in store.trials(scenario, 0, a)}
-    rb = {r["trial"]: r[key] for r in store.trials(scenario, 0, b)}
+    ra = {trial_key(r): r[key] for r in store.trials(scenario, 0, a)}
+    rb = {trial_key(r): r[key] for r in store.trials(scenario, 0, b)}
     d = [ra[t] - rb[t] for t in sorted(set(ra) & set(rb))]
     if not d:
         return None, (None, None)
     return float(np.mean(d)), bootstrap_mean_ci(d)
 
 
+def main_run(summaries: dict[str, list]) -> str | None:
+    """The largest Table 1 run present: the one the verdicts rest on."""
+    runs = [r for r in TABLE1_RUNS if r in summaries]
+    return runs[-1] if runs else None
+
+
+def _run_size(point: dict[str, Any]) -> str:
+    n = next(iter(point["planners"].values()))["n"]
+    k = point.get("streams", 1)
+    return f"{n:,} trials" + (f" ({k} streams x {n // k:,})" if k > 1 else "")
+
+
 def _table1(summaries: dict[str, list], labels_of_paper: dict[str, list[str]]) -> str:
-    runs = [name for name in ("paper-table1", "paper-table1-2000") if name in summaries]
+    runs = [name for name in TABLE1_RUNS if name in summaries]
     head = "| planner | paper success % | " + " | ".join(
-        f"ours, {summaries[r][0]['planners'][next(iter(summaries[r][0]['planners']))]['n']} trials: success % [95% CI]"
-        for r in runs) + " | paper steps | ours steps | paper plan ms | ours plan ms (mean +- std; median) | paper replans | ours replans [95% CI] |"
+        f"ours, {_run_size(summaries[r][0])}: success % [95% CI]" for r in runs
+    ) + (" | paper steps | ours steps (own successes) | paper plan ms | ours plan ms "
+         "(mean +- std; median) | paper replans | ours replans [95% CI] |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     main = runs[-1] if runs else None
     for key, labels in labels_of_paper.items():
@@ -83,46 +132,84 @@ def _table1(summaries: dict[str, list], labels_of_paper: dict[str, list[str]]) -
     return "\n".join(lines)
 
 
+def _streams_text(pair: dict[str, Any]) -> str:
+    """How many streams agree, for a pooled paired comparison ('' with one stream)."""
+    sp = pair.get("spread")
+    if not sp:
+        return ""
+    return (f"; over {sp['streams']} streams of {pair['n'] // sp['streams']:,} trials the "
+            f"difference ranges {100 * sp['min']:+.1f} to {100 * sp['max']:+.1f} pp (mean "
+            f"{100 * sp['mean']:+.2f}, sd {100 * sp['sd']:.2f}), {sp['agree']} of "
+            f"{sp['streams']} agree in sign, {sp['significant']} reach p < 0.05 on their own")
+
+
+def _stream_rate_counts(store: ResultStore, scenario: str, label: str, claimed: float):
+    """How many streams' own Wilson intervals of ``label``'s success hold ``claimed``."""
+    per: dict[int, list[int]] = {}
+    for r in store.trials(scenario, 0, label):
+        per.setdefault(r["stream"], []).append(int(r["success"]))
+    inside = 0
+    for v in per.values():
+        lo, hi = wilson_interval(sum(v), len(v))
+        inside += lo <= claimed <= hi
+    return inside, len(per)
+
+
 def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str]]:
-    """Each claim of the paper with a verdict and its evidence."""
+    """Each claim of the paper with a verdict and its evidence (rules: VERDICT_RULES)."""
     out: list[dict[str, str]] = []
-    main_name = "paper-table1-2000" if "paper-table1-2000" in summaries else "paper-table1"
-    if main_name in summaries:
+    main_name = main_run(summaries)
+    if main_name is not None:
         main = summaries[main_name][0]
         pl = main["planners"]
         n = next(iter(pl.values()))["n"]
+        streams = main.get("streams", 1)
         for key, label in (("srah", "srah"), ("bfs", "bfs"), ("greedy", "greedy"),
                            ("greedy", "greedy-walk")):
             if label not in pl:
                 continue
             s, claimed = pl[label], TABLE1[key]["success"] / 100
-            ok = s["ci_low"] <= claimed <= s["ci_high"]
+            inside = s["ci_low"] <= claimed <= s["ci_high"]
+            k_paper = round(claimed * PAPER_TRIALS)
+            d, lo, hi = independent_difference_ci(s["successes"], s["n"], k_paper, PAPER_TRIALS)
+            ok = lo <= 0 <= hi
+            rep = ""
+            if streams > 1:
+                within, k = _stream_rate_counts(store, main_name, label, claimed)
+                rep = (f"; the paper's value lies inside {within} of the {k} streams' own "
+                       "intervals")
             out.append({
                 "claim": f"{TABLE1_NAMES[key]} succeeds in {100 * claimed:.1f}% of trials (Table 1)"
                          + ("" if key == label else f", read as `{label}`"),
                 "verdict": REPRODUCED if ok else NOT_REPRODUCED,
-                "evidence": f"`{label}`: {_ci(s)}% over {n} trials (95% Wilson); the paper's "
-                            f"value is {'inside' if ok else 'outside'} the interval",
+                "evidence": f"`{label}`: {_ci(s)}% over {_run_size(main)} (95% Wilson), the "
+                            f"paper's value {'inside' if inside else 'outside'} it; ours minus "
+                            f"the paper's {k_paper}/{PAPER_TRIALS}: {pp_ci(d, (lo, hi))} pp "
+                            "(Newcombe 95%, independent samples)" + rep,
             })
         pair = oriented_pair(main, "srah", "bfs")
         if pair:
-            gap = pl["srah"]["success_rate"] - pl["bfs"]["success_rate"]
-            better = pair["a_only"] > pair["b_only"] and pair["p_value"] < ALPHA
+            sp = pair.get("spread")
+            agree_ok = sp is None or 2 * sp["agree"] >= sp["streams"]
+            better = (pair["a_only"] > pair["b_only"] and pair["p_value"] < ALPHA and agree_ok)
             out.append({
                 "claim": "SRAH outperforms BFS + replan (62.0% vs 56.5%, +5.5 pp, 9.7% relative)",
                 "verdict": REPRODUCED if better else NOT_REPRODUCED,
-                "evidence": f"gap {100 * gap:+.1f} pp over {pair['n']} paired trials; only SRAH "
+                "evidence": f"paired difference {pp_ci(pair['diff'], pair['diff_ci'])} pp "
+                            f"(Newcombe 95%) over {pair['n']:,} paired trials; only SRAH "
                             f"succeeded in {pair['a_only']}, only BFS in {pair['b_only']}; "
-                            f"exact McNemar p = {pair['p_value']:.3g}",
+                            f"exact McNemar p = {pair['p_value']:.3g}"
+                            + (" (pooled over streams)" if sp else "") + _streams_text(pair),
             })
-            mean, (lo, hi) = _paired_diff_ci(store, main_name, "success", "srah", "bfs")
-            if mean is not None:
-                out.append({
-                    "claim": "SRAH's gain over BFS is 5.5 percentage points",
-                    "verdict": REPRODUCED if lo <= 0.055 <= hi else NOT_REPRODUCED,
-                    "evidence": f"paired gain {100 * mean:+.1f} pp [{100 * lo:+.1f}, "
-                                f"{100 * hi:+.1f}] (bootstrap 95% over trials)",
-                })
+            lo, hi = pair["diff_ci"]
+            out.append({
+                "claim": "SRAH's gain over BFS is 5.5 percentage points",
+                "verdict": REPRODUCED if lo <= 0.055 <= hi else NOT_REPRODUCED,
+                "evidence": f"paired gain {pp_ci(pair['diff'], pair['diff_ci'])} pp (Newcombe "
+                            f"95%, {pair['n']:,} paired trials)"
+                            + (f"; the largest of {sp['streams']} streams gives "
+                               f"{100 * sp['max']:+.1f} pp" if sp else ""),
+            })
             mean, (lo, hi) = _paired_diff_ci(store, main_name, "replans", "srah", "bfs")
             if mean is not None:
                 up = lo > 0
@@ -134,16 +221,20 @@ def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str
                                 f"{mean:+.2f} [{lo:+.2f}, {hi:+.2f}] (bootstrap 95%)",
                 })
             s_s, s_b = pl["srah"], pl["bfs"]
-            if s_s["steps_mean"] is not None and s_b["steps_mean"] is not None:
-                ok = abs(s_s["steps_mean"] - s_b["steps_mean"]) <= 2.0
+            both = pair.get("both_solved", {})
+            st = both.get("steps")
+            if st and st["diff"] is not None:
+                ok = abs(st["diff"]) <= 2.0
                 out.append({
                     "claim": "SRAH and BFS take similar numbers of steps (32.3 vs 31.9, "
                              "successful trials)",
                     "verdict": REPRODUCED if ok else NOT_REPRODUCED,
-                    "evidence": f"SRAH {s_s['steps_mean']:.1f} [{s_s['steps_ci'][0]:.1f}, "
-                                f"{s_s['steps_ci'][1]:.1f}], BFS {s_b['steps_mean']:.1f} "
-                                f"[{s_b['steps_ci'][0]:.1f}, {s_b['steps_ci'][1]:.1f}] "
-                                "(bootstrap 95%); 'similar' read as within 2 steps",
+                    "evidence": f"on the {both['n']:,} trials both solved: SRAH {st['a']:.1f}, "
+                                f"BFS {st['b']:.1f}, paired difference {st['diff']:+.2f} "
+                                f"[{st['diff_ci'][0]:+.2f}, {st['diff_ci'][1]:+.2f}] "
+                                f"(bootstrap 95%); over each one's own successes SRAH "
+                                f"{s_s['steps_mean']:.1f}, BFS {s_b['steps_mean']:.1f}; "
+                                "'similar' read as within 2 steps",
                 })
             ratio = s_s["plan_time_ms_mean"] / max(s_b["plan_time_ms_mean"], 1e-12)
             out.append({
@@ -156,6 +247,54 @@ def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str
     if "paper-density" in summaries:
         out.extend(_density_claims(summaries["paper-density"]))
     return out
+
+
+def density_wording(points: list[dict[str, Any]], p_dyn: float, a: str = "srah",
+                    b: str = "bfs") -> str:
+    """Where ``a`` is ahead of and behind ``b`` across the densities of one p_dyn, in words,
+    from the paired differences and their Newcombe intervals (nothing typed by hand)."""
+    rows = []
+    for p in points:
+        if p["params"].get("p_dyn", p_dyn) != p_dyn:
+            continue
+        pair = oriented_pair(p, a, b)
+        if pair is not None and pair["diff"] is not None:
+            rows.append((p["params"].get("density"), pair))
+    if not rows:
+        return ""
+
+    def span(ds):
+        ds = sorted(ds)
+        return f"rho {ds[0]:g}" if len(ds) == 1 else f"rho {ds[0]:g}-{ds[-1]:g}" if all(
+            d in ds for d in [x for x, _ in rows if ds[0] <= x <= ds[-1]]) else (
+            "rho " + ", ".join(f"{d:g}" for d in ds))
+
+    ahead = [d for d, q in rows if q["diff"] > 0]
+    behind = [d for d, q in rows if q["diff"] < 0]
+    equal = [d for d, q in rows if q["diff"] == 0]
+    sig = [d for d, q in rows if q["diff_ci"][0] > 0 or q["diff_ci"][1] < 0]
+    parts = []
+    if ahead:
+        parts.append(f"{a.upper()} ahead at {span(ahead)}")
+    if behind:
+        parts.append(f"behind at {span(behind)}")
+    if equal:
+        parts.append(f"equal at {span(equal)}")
+    n = rows[0][1]["n"]
+    tail = (f"with {n} trials per point the 95% interval excludes 0 only at {span(sig)}"
+            if sig else f"with {n} trials per point no interval excludes 0")
+    detail = "; ".join(f"rho {d:g}: {pp_ci(q['diff'], q['diff_ci'])} pp" for d, q in rows)
+    return f"{', '.join(parts)}; {tail} ({detail}, Newcombe 95%)"
+
+
+def _same_trials(p: dict[str, Any], labels) -> bool:
+    """Whether every pair of ``labels`` succeeded on exactly the same trials at point ``p``."""
+    for i, a in enumerate(labels):
+        for b in labels[i + 1:]:
+            pair = oriented_pair(p, a, b)
+            if pair is None or pair["a_only"] or pair["b_only"]:
+                return False
+    return True
 
 
 def _density_claims(points: list[dict[str, Any]]) -> list[dict[str, str]]:
@@ -173,11 +312,11 @@ def _density_claims(points: list[dict[str, Any]]) -> list[dict[str, str]]:
             if pair is None:
                 continue
             identical &= pair["a_only"] == 0 and pair["b_only"] == 0
-            gap = p["planners"]["srah"]["success_rate"] - p["planners"]["bfs"]["success_rate"]
-            gaps[d] = gap
+            gaps[d] = pair["diff"]
             if d is not None and d > 0.10:
                 all_better &= pair["a_only"] > pair["b_only"] and pair["p_value"] < ALPHA
-            rows.append(f"rho {d}: {100 * gap:+.1f} pp (p = {pair['p_value']:.2g})")
+            rows.append(f"rho {d}: {pp_ci(pair['diff'], pair['diff_ci'])} pp "
+                        f"(p = {pair['p_value']:.2g})")
         if p_dyn == 0.0 and identical:
             verdict = CANNOT_HOLD
             why = ("without dynamic obstacles BFS and SRAH are both complete on a static map, so "
@@ -185,7 +324,7 @@ def _density_claims(points: list[dict[str, Any]]) -> list[dict[str, str]]:
                    "at every density. ")
         else:
             verdict = REPRODUCED if all_better else NOT_REPRODUCED
-            why = ""
+            why = density_wording(pts, p_dyn) + ". Per density: "
         out.append({"claim": f"SRAH outperforms BFS at every density above 10% ({reading})",
                     "verdict": verdict, "evidence": why + "; ".join(rows)})
         hi = [gaps[d] for d in gaps if d is not None and d >= 0.25]
@@ -205,26 +344,89 @@ def _density_claims(points: list[dict[str, Any]]) -> list[dict[str, str]]:
                 continue
             (_, first), (_, last) = rates[0], rates[-1]
             degrades = first["ci_low"] > last["ci_high"]
+            same = all(_same_trials(p, [label, "bfs", "srah"]) for p in pts
+                       if {label, "bfs", "srah"} <= set(p["planners"]))
+            evidence = ", ".join(f"rho {d}: {_ci(s)}%" for d, s in rates)
+            if same:
+                verdict = NOT_TESTABLE
+                evidence = (f"`{label}`, BFS and SRAH succeed on exactly the same trials at "
+                            "every density, so this curve is the share of maps with a path "
+                            "(a property of the maps, not of Greedy): " + evidence)
+            else:
+                verdict = REPRODUCED if degrades and first["success_rate"] >= 0.3 else NOT_REPRODUCED
             out.append({
                 "claim": f"Greedy is moderate at low density and degrades as density rises "
                          f"({reading}), read as `{label}`",
-                "verdict": REPRODUCED if degrades and first["success_rate"] >= 0.3 else NOT_REPRODUCED,
-                "evidence": ", ".join(f"rho {d}: {_ci(s)}%" for d, s in rates),
+                "verdict": verdict, "evidence": evidence,
             })
     return out
 
 
+def _replications_section(summaries: dict[str, list]) -> list[str]:
+    """Per-stream tables of SRAH against BFS for every replicated Table 1 run."""
+    parts: list[str] = []
+    for name in TABLE1_RUNS:
+        if name not in summaries:
+            continue
+        point = summaries[name][0]
+        pair = oriented_pair(point, "srah", "bfs")
+        if not pair or "per_stream" not in pair:
+            continue
+        sp = pair["spread"]
+        per_n = pair["n"] // sp["streams"]
+        parts += [
+            "", "## Replications", "",
+            f"`{name}`: {sp['streams']} independent streams of {per_n:,} trials (stream 0 is "
+            "the single-draw run; every other stream draws new maps and new dynamic-obstacle "
+            "events from `stream_seed(seed + i, k)`). SRAH against BFS in each:", "",
+            "| stream | n | SRAH success % | BFS success % | SRAH - BFS, pp [Newcombe 95%] | only SRAH / only BFS | exact McNemar p |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for t in pair["per_stream"]:
+            n = t["n"]
+            sr = (t["both"] + t["a_only"]) / n
+            br = (t["both"] + t["b_only"]) / n
+            parts.append(f"| {t['stream']} | {n} | {100 * sr:.1f} | {100 * br:.1f} | "
+                         f"{pp_ci(t['diff'], t['diff_ci'], 2)} | {t['a_only']} / {t['b_only']} | "
+                         f"{t['p_value']:.3g} |")
+        parts.append(f"| **pooled** | {pair['n']:,} | {100 * point['planners']['srah']['success_rate']:.1f} | "
+                     f"{100 * point['planners']['bfs']['success_rate']:.1f} | "
+                     f"{pp_ci(pair['diff'], pair['diff_ci'], 2)} | {pair['a_only']} / "
+                     f"{pair['b_only']} | {pair['p_value']:.3g} |")
+        parts += [
+            "",
+            f"Spread of the per-stream difference: mean {100 * sp['mean']:+.2f} pp, sd "
+            f"{100 * sp['sd']:.2f}, min {100 * sp['min']:+.2f}, max {100 * sp['max']:+.2f}; "
+            f"{sp['agree']} of {sp['streams']} streams agree in sign with the pooled "
+            f"difference and {sp['significant']} reach p < 0.05 on their own (a single "
+            f"{per_n:,}-trial run would have given any of these).",
+            "",
+            "Pooling: the streams are independent samples of the same experiment, so the "
+            "pooled test is the exact McNemar test on the discordant pairs summed over "
+            "streams, a stratified exact test under the null that in every stream a "
+            "discordant pair favours either planner with probability 1/2 (the exact "
+            "counterpart of the Cochran-Mantel-Haenszel test with a common odds ratio of 1); "
+            "the pooled interval is Newcombe's hybrid score interval (method 10, 1998) of "
+            "the paired difference on all pooled trials. With independent maps every trial "
+            "is independent of every other, so both are valid as they stand; with shared "
+            "maps (`independent_maps = false`) the streams' trials of one map are "
+            "correlated and the spread over streams is the honest measure.",
+        ]
+    return parts
+
+
 def _point_table(points: list[dict[str, Any]], keys: list[str]) -> str:
     labels = list(dict.fromkeys(lb for p in points for lb in p["planners"]))
-    head = keys + [f"`{lb}` success % [95% CI]" for lb in labels] + ["SRAH - BFS (pp)", "only SRAH / only BFS", "McNemar p"]
+    head = keys + [f"`{lb}` success % [95% CI]" for lb in labels] + [
+        "SRAH - BFS, pp [Newcombe 95%]", "only SRAH / only BFS", "McNemar p"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for p in points:
         cells = [str(p["params"].get(k, "-")) for k in keys]
         cells += [_ci(p["planners"][lb]) if lb in p["planners"] else "-" for lb in labels]
         pair = oriented_pair(p, "srah", "bfs")
         if pair:
-            gap = p["planners"]["srah"]["success_rate"] - p["planners"]["bfs"]["success_rate"]
-            cells += [f"{100 * gap:+.1f}", f"{pair['a_only']} / {pair['b_only']}", f"{pair['p_value']:.3g}"]
+            cells += [pp_ci(pair["diff"], pair["diff_ci"]), f"{pair['a_only']} / {pair['b_only']}",
+                      f"{pair['p_value']:.3g}"]
         else:
             cells += ["-", "-", "-"]
         lines.append("| " + " | ".join(cells) + " |")
@@ -276,23 +478,29 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
                   "pipeline, not evidence. Run `srah reproduce` without `--quick` for the real numbers.", ""]
     if trials_note:
         parts += [trials_note, ""]
+    main = main_run(summaries)
     parts += [
-        "Verdicts: **reproduced** (the paper's value lies inside our 95% interval, or its comparison "
-        "holds with exact McNemar p < 0.05), **not reproduced** (it does not), **cannot hold** "
-        "(the protocol as described makes the claim impossible).",
+        "Verdicts: " + VERDICT_RULES,
         "",
         "## Table 1",
         "",
-        f"Paper: {TABLE1_SETUP}. Ours: the same setting, trial seeds 0..n-1. Planning times are "
-        "from different machines and implementations; compare them within a column.",
+        f"Paper: {TABLE1_SETUP}. Ours: the same setting, trial seeds 0..n-1"
+        + (f"; the verdicts rest on `{main}`" if main else "") + ". Steps are means over each "
+        "planner's own successful trials, as in the paper (a selection: a planner that solves "
+        "only easy maps looks fast); the table after it compares them on the same trials. "
+        "Planning times are from different machines and implementations; compare them within "
+        "a column.",
         "",
         _table1(summaries, {"bfs": ["bfs"], "greedy": ["greedy", "greedy-walk"], "srah": ["srah"]}),
         "",
-        "## Claims",
-        "",
-        "| claim | verdict | evidence |",
-        "|---|---|---|",
     ]
+    if main:
+        parts += [f"Steps, path cost J = integral of (1 + phi) ds and risk exposure on `{main}`: "
+                  "over each planner's own successes and over the trials that every planner "
+                  "solved (the same trials for all):", "",
+                  common_solved_table(summaries[main][0], markdown=True), ""]
+    parts += _replications_section(summaries)
+    parts += ["", "## Claims", "", "| claim | verdict | evidence |", "|---|---|---|"]
     parts += [f"| {c['claim']} | **{c['verdict']}** | {c['evidence']} |" for c in claims(store, summaries)]
     if "paper-density" in summaries:
         parts += ["", "## Density ablation", "",
@@ -307,7 +515,7 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
                   "or not, events before or after the move). The first row is the default "
                   "reading.", "",
                   _point_table(summaries["sensitivity"], keys)]
-    extra = [n for n in names if n not in ("paper-table1", "paper-table1-2000", "paper-density", "sensitivity")]
+    extra = [n for n in names if n not in (*TABLE1_RUNS, "paper-density", "sensitivity")]
     for name in extra:
         parts += ["", f"## Scenario `{name}`", "", store.scenario_info(name)["description"], ""]
         for s in summaries[name]:

@@ -16,6 +16,7 @@ __all__ = [
     "bootstrap_mean_ci",
     "mean_std",
     "paired_difference_ci",
+    "independent_difference_ci",
     "stratified_mcnemar",
     "stream_spread",
 ]
@@ -556,3 +557,27 @@ def stream_spread(per_stream: Sequence[dict], alpha: float = 0.05) -> dict:
             "sd": sd, "min": min(finite) if finite else math.nan,
             "max": max(finite) if finite else math.nan, "agree": agree,
             "significant": significant, "sign": sign}
+
+
+def independent_difference_ci(
+    k1: int, n1: int, k2: int, n2: int, confidence: float = 0.95
+) -> tuple[float, float, float]:
+    """Return ``k1/n1 - k2/n2`` of two independent samples with Newcombe's square-and-add
+    Wilson interval (method 10 of Newcombe, Statistics in Medicine 17 (1998) 873-890).
+
+    Used to ask whether a rate the paper measured on its own trials is compatible with ours,
+    both being samples.
+
+    Examples
+    --------
+    >>> d, lo, hi = independent_difference_ci(56, 70, 48, 80)
+    >>> round(d, 4), round(lo, 4), round(hi, 4)
+    (0.2, 0.0524, 0.3339)
+    """
+    d = k1 / n1 - k2 / n2
+    l1, u1 = wilson_interval(k1, n1, confidence)
+    l2, u2 = wilson_interval(k2, n2, confidence)
+    p1, p2 = k1 / n1, k2 / n2
+    low = d - math.sqrt((p1 - l1) ** 2 + (u2 - p2) ** 2)
+    high = d + math.sqrt((u1 - p1) ** 2 + (p2 - l2) ** 2)
+    return d, max(-1.0, low), min(1.0, high)

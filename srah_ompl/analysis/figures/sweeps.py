@@ -23,6 +23,7 @@ from srah_ompl.analysis.stats import (
     paired_counts,
     wilson_interval,
 )
+from srah_ompl.analysis.summary import trial_key
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["density_figure", "sensitivity_figure", "paired_gap", "option_text"]
@@ -103,8 +104,8 @@ def paired_gap(rows_a: list[dict[str, Any]], rows_b: list[dict[str, Any]]) -> di
     """Success of a minus success of b over the trials both ran: the mean difference, its
     95% percentile bootstrap interval (resampling trials, 2,000 resamples, seed 0) and the
     exact McNemar p-value."""
-    sa = {r["trial"]: bool(r["success"]) for r in rows_a}
-    sb = {r["trial"]: bool(r["success"]) for r in rows_b}
+    sa = {trial_key(r): bool(r["success"]) for r in rows_a}
+    sb = {trial_key(r): bool(r["success"]) for r in rows_b}
     common = sorted(set(sa) & set(sb))
     d = [int(sa[t]) - int(sb[t]) for t in common]
     counts = paired_counts([sa[t] for t in common], [sb[t] for t in common])
