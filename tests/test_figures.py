@@ -253,10 +253,14 @@ def test_paired_outcomes_count_the_same_trials(store, tmp_path):
 # -- 7. planners compared ------------------------------------------------------------------
 def test_comparison_panels_match_the_trials(store, tmp_path):
     fig = comparison_figure(store, "extra")
+    solved = [{(r["stream"], r["trial"]) for r in rows(store, "extra", lb) if r["success"]}
+              for lb in ("bfs", "srah-w2")]
+    common = solved[0] & solved[1]
     for label in ("bfs", "srah-w2"):
         rs = rows(store, "extra", label)
-        wins = [r for r in rs if r["success"]]
-        k, n = len(wins), len(rs)
+        wins = [r for r in rs if (r["stream"], r["trial"]) in common]
+        k = sum(1 for r in rs if r["success"])
+        n = len(rs)
         assert gid(fig, f"compare:success:{label}").get_width() == pytest.approx(100 * k / n)
         lo, hi = wilson_interval(k, n)
         assert interval(fig, f"compare-err:success:{label}", True) == pytest.approx((100 * lo, 100 * hi))
@@ -272,6 +276,29 @@ def test_comparison_panels_match_the_trials(store, tmp_path):
     ticks = [t.get_text() for t in fig.axes[0].get_yticklabels()]
     assert ticks == ["bfs (grid)", "srah-w2 (grid)"]
     assert_saves(fig, tmp_path)
+
+
+def test_static_comparison_has_distinct_colours_a_fitting_title_and_the_solvable_share(tmp_path):
+    planners = [{"name": "bfs"}, {"name": "srah"}, {"name": "astar-risk"}, {"name": "greedy"},
+                {"name": "greedy-walk"}, {"name": "srah", "label": "srah-w2", "weight": 2.0},
+                {"name": "astar", "label": "astar-a"}, {"name": "astar", "label": "astar-b"},
+                {"name": "astar", "label": "astar-c"}, {"name": "astar", "label": "astar-d"}]
+    st = ResultStore(tmp_path / "s.sqlite")
+    run_scenario(_scenario("static", 25, {"size": 8, "density": 0.3}, {"p_dyn": 0.0},
+                           planners=planners), st, workers=1)
+    fig = comparison_figure(st, "static")
+    colours = [gid(fig, f"compare:success:{p.get('label', p['name'])}").get_facecolor()
+               for p in planners]
+    assert len({tuple(c) for c in colours}) == len(planners)
+    title = fig._suptitle.get_text()
+    assert "T_max" not in title and "p_dyn" not in title and "static" in title
+    maps = [random_world(8, 0.3, r["seed"]) for r in rows(st, "static", "bfs")]
+    solvable = [grid.bfs(w.blocked, w.start, w.goal).found for w in maps]
+    line = gid(fig, "compare:solvable")
+    assert line.get_xdata()[0] == pytest.approx(100 * np.mean(solvable))
+    # complete planners succeed exactly on the solvable maps
+    bfs_rate = gid(fig, "compare:success:bfs").get_width()
+    assert bfs_rate == pytest.approx(100 * np.mean(solvable))
 
 
 # -- 8. replay -----------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 from srah_ompl.analysis.summary import summarise_point
@@ -10,14 +11,14 @@ from srah_ompl.experiments.store import ResultStore
 
 __all__ = [
     "PAPER_KEY", "has_trials", "main_scenario", "point_labels", "rows_by_label", "summary",
-    "setup_text", "is_grid_planner",
+    "setup_text", "is_grid_planner", "solvable_share",
 ]
 
 #: Which row of the paper's Table 1 a label is compared with (both greedy readings -> Greedy).
 PAPER_KEY = {"bfs": "bfs", "srah": "srah", "greedy": "greedy", "greedy-walk": "greedy"}
 
 #: The Table 1 scenarios, in the order their bars stand.
-TABLE1_SCENARIOS = ("paper-table1", "paper-table1-2000")
+TABLE1_SCENARIOS = ("paper-table1", "paper-table1-2000", "paper-table1-replicated")
 
 
 def has_trials(store: ResultStore, scenario: str, point: int | None = None) -> bool:
@@ -60,11 +61,44 @@ def spec(store: ResultStore, scenario: str, point: int = 0) -> dict[str, Any]:
 
 
 def setup_text(store: ResultStore, scenario: str, point: int = 0) -> str:
-    """A short description of a point's setting, e.g. "15 x 15, rho = 0.2, p_dyn = 0.06"."""
+    """A short description of a point's setting, e.g. "15 x 15, rho = 0.2, p_dyn = 0.06,
+    T_max = 300"; a static setting (p_dyn = 0) says so and gives no T_max, which cannot bind
+    a planner that plans once on a map that never changes."""
     s = spec(store, scenario, point)
     w, d = s["world"], s["dynamics"]
-    return (f"{w['size']} \u00d7 {w['size']} maps, \u03c1 = {w['density']:g}, "
-            f"p_dyn = {d['p_dyn']:g}, T_max = {s['t_max']}")
+    where = (f"map {os.path.basename(w['map'])}" if w.get("map") else
+             f"{w['size']} \u00d7 {w['size']} maps, \u03c1 = {w['density']:g}")
+    if d["p_dyn"] == 0:
+        return f"{where}, static (no dynamic obstacles)"
+    return f"{where}, p_dyn = {d['p_dyn']:g}, T_max = {s['t_max']}"
+
+
+def solvable_share(store: ResultStore, scenario: str, point: int = 0) -> tuple[int, int]:
+    """(trials whose static map has a start-goal path, trials) at a point, over the trials
+    stored for its first label; the map of each is rebuilt from its seeds."""
+    import grid
+    from srah_ompl.experiments.runner import trial_seeds
+    from srah_ompl.worlds.map_world import map_world
+    from srah_ompl.worlds.world import random_world
+
+    s = spec(store, scenario, point)
+    w = s["world"]
+    labels = point_labels(store, scenario, point)
+    if not labels:
+        return 0, 0
+    ok = n = 0
+    for r in store.trials(scenario, point, labels[0]):
+        map_seed, _ = trial_seeds(r["seed"], r.get("stream", 0), s.get("independent_maps", False))
+        if w.get("map"):
+            world = map_world(w["map"], map_seed, start=w.get("start"), goal=w.get("goal"),
+                              unknown_free=w.get("unknown_free", False))
+        else:
+            world = random_world(w["size"], w["density"], map_seed,
+                                 obstacles=w.get("obstacles", "bernoulli"),
+                                 start=w.get("start"), goal=w.get("goal"))
+        n += 1
+        ok += bool(grid.bfs(world.blocked, world.start, world.goal).found)
+    return ok, n
 
 
 def is_grid_planner(name: str) -> bool:

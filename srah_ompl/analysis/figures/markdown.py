@@ -62,16 +62,19 @@ CAPTIONS: dict[str, tuple[str, str]] = {
         "SRAH against BFS trial by trial",
         "For the same trials (same map, same dynamic-obstacle events): how often both, only "
         "SRAH, only BFS or neither reached the goal. The exact McNemar test uses the two "
-        "discordant counts only.",
+        "discordant counts only; the difference in success is given with Newcombe's 95% "
+        "interval for paired proportions. A replicated run pools its streams and gives the "
+        "range of the per-stream differences.",
     ),
     "fig7-planners": (
         "Planners compared: success, path cost, risk exposure, planning time",
-        "Success with 95% Wilson intervals; path cost J (executed length plus the integral of "
-        "phi along it) and risk exposure (sum of phi over the cells occupied, step by step) "
-        "over successful trials only, and planning time per trial over all trials, as means "
-        "with 95% bootstrap intervals. Grid planners plain, continuous planners hatched. "
-        "Means over successful trials compare different subsets of trials when success "
-        "rates differ.",
+        "Success with 95% Wilson intervals, beside the share of trials whose static map has a "
+        "start-goal path (dashed: no planner can do better without dynamic obstacles); path "
+        "cost J (executed length plus the integral of phi along it) and risk exposure (sum of "
+        "phi over the cells occupied, step by step) on the trials that every planner of the "
+        "figure solved, so that all means are over the same trials, and planning time per "
+        "trial over all trials, as means with 95% bootstrap intervals. Grid planners plain, "
+        "continuous planners hatched; each planner has its own colour.",
     ),
     "fig8-replay": (
         "One trial replayed",

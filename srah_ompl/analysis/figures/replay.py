@@ -103,7 +103,7 @@ def load_trial(store: ResultStore, scenario: str, label: str, trial: int,
     if point not in specs:
         raise ValueError(f"scenario {scenario!r} has no point {point}; points: "
                          f"{', '.join(map(str, specs))}")
-    rows = list(store.trials(scenario, point, label, with_paths=True))
+    rows = list(store.trials(scenario, point, label, with_paths=True, stream=0))  # its map: seed
     if not rows:
         valid = sorted({r["label"] for r in store.trials(scenario, point)})
         raise ValueError(f"no planner labelled {label!r} in scenario {scenario!r}; valid "
@@ -141,7 +141,7 @@ def pick_trial(store: ResultStore, scenario: str, label: str = "srah", point: in
     """The first successful trial with at least ``min_replans`` replans (else the first
     trial), for an illustrative replay."""
     first = None
-    for r in store.trials(scenario, point, label):
+    for r in store.trials(scenario, point, label, stream=0):
         first = r["trial"] if first is None else first
         if r["success"] and r["replans"] >= min_replans:
             return r["trial"]

@@ -23,19 +23,22 @@ from srah_ompl.analysis.figures.data import (
     main_scenario,
     rows_by_label,
     setup_text,
+    solvable_share,
     spec,
     summary,
 )
 from srah_ompl.analysis.figures.style import (
     PAPER_COLOUR,
     bottom_legend,
+    distinct_colours,
     new_figure,
     planner_colour,
     styled,
 )
 from srah_ompl.analysis.paper import TABLE1
 from srah_ompl.analysis.stats import bootstrap_mean_ci, wilson_interval
-from srah_ompl.analysis.summary import oriented_pair
+from srah_ompl.analysis.summary import oriented_pair, trial_key
+from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = [
@@ -283,7 +286,7 @@ def paired_figure(store: ResultStore, scenarios: Sequence[str] = TABLE1_SCENARIO
             pairs[s] = p
     if not pairs:
         raise ValueError(f"no scenario among {', '.join(scenarios)} has trials of both {a!r} and {b!r}")
-    fig, axes = new_figure(6.4, 1.0 + 1.9 * len(pairs), nrows=len(pairs), squeeze=False)
+    fig, axes = new_figure(6.4, 1.0 + 2.2 * len(pairs), nrows=len(pairs), squeeze=False)
     cats = [("both", "both succeed", "#9a9a9a"), ("a_only", f"only {a} succeeds", planner_colour(a)),
             ("b_only", f"only {b} succeeds", planner_colour(b)), ("neither", "neither succeeds", "#dddddd")]
     for ax, (s, p) in zip(axes[:, 0], pairs.items()):
@@ -296,8 +299,15 @@ def paired_figure(store: ResultStore, scenarios: Sequence[str] = TABLE1_SCENARIO
         ax.invert_yaxis()
         ax.set_xlim(0, p["n"] * 1.18)
         ax.set_xlabel("trials (same map and events for both planners)")
-        ax.set_title(f"{s}: n = {p['n']} paired trials\ndiscordant pairs {p['a_only']} vs "
-                     f"{p['b_only']}, exact McNemar p = {p['p_value']:.3g}")
+        streams = p.get("streams", 1)
+        rep = f" ({streams} streams pooled)" if streams > 1 else ""
+        sp = p.get("spread")
+        spread = (f"\nper stream {100 * sp['min']:+.1f} to {100 * sp['max']:+.1f} pp, "
+                  f"{sp['agree']} of {sp['streams']} agree in sign" if sp else "")
+        ax.set_title(f"{s}: n = {p['n']:,} paired trials{rep}\n{a} - {b}: "
+                     f"{pp_ci(p['diff'], p['diff_ci'])} pp (Newcombe 95%); discordant "
+                     f"{p['a_only']} vs {p['b_only']}, exact McNemar p = {p['p_value']:.3g}"
+                     + spread)
     fig.suptitle(f"{a} vs {b}, trial by trial; {setup_text(store, runs[0], point)}", fontsize=9.5)
     return fig
 
@@ -305,8 +315,8 @@ def paired_figure(store: ResultStore, scenarios: Sequence[str] = TABLE1_SCENARIO
 # -- 7. grid vs continuous -----------------------------------------------------------------
 _METRICS = (
     ("success", "task success (% of trials)"),
-    ("cost", "path cost J = \u222b(1 + \u03c6) ds\n(cells), successful trials"),
-    ("risk_exposure", "risk exposure (sum of \u03c6 over\noccupied cells), successful trials"),
+    ("cost", "path cost J = \u222b(1 + \u03c6) ds (cells),\non the {common} trials every planner solved"),
+    ("risk_exposure", "risk exposure (sum of \u03c6 over occupied\ncells), on the {common} trials every planner solved"),
     ("plan_time_ms", "planning time per trial (ms)"),
 )
 
@@ -321,13 +331,17 @@ def _path_cost(row) -> float:
 def comparison_figure(store: ResultStore, scenario: str | None = None, point: int = 0,
                       labels: Sequence[str] | None = None):
     """Grid and continuous planners side by side: success (95% Wilson), path cost J (length
-    plus the integral of phi along the executed path) and risk exposure over successful trials, and planning time per trial (means with 95%
-    bootstrap intervals). Grid planners are plain bars, continuous ones hatched. Planning time
+    plus the integral of phi along the executed path) and risk exposure on the trials that
+    every planner of the figure solved (the same trials for all, so that no planner looks
+    cheap by solving only easy maps), and planning time per trial (means with 95% bootstrap
+    intervals). The success panel marks the share of trials whose static map has a
+    start-goal path. Grid planners are plain bars, continuous ones hatched; no colour is used
+    twice (:func:`~srah_ompl.analysis.figures.style.distinct_colours`). Planning time
     switches to a log axis (dots, no bars) when the means span more than 100x.
 
     gids: ``compare:{metric}:{label}`` (Rectangle, or Line2D on a log axis; value = width or
     x), ``compare-err:{metric}:{label}``; metrics: success (%), cost, risk_exposure,
-    plan_time_ms.
+    plan_time_ms; ``compare:solvable`` (Line2D at the solvable share, %).
     """
     scenario = scenario or main_scenario(store)
     if scenario is None or not has_trials(store, scenario, point):
@@ -337,11 +351,14 @@ def comparison_figure(store: ResultStore, scenario: str | None = None, point: in
     kinds = {lb: "grid" if is_grid_planner(by_label[lb][0]["planner"]) else "continuous"
              for lb in labels}
     fig, axes = new_figure(7.2, 1.6 + 0.42 * len(labels) * 2, nrows=2, ncols=2, sharey=True)
+    colours = distinct_colours(labels)
+    solved = [{trial_key(r) for r in by_label[lb] if r["success"]} for lb in labels]
+    common = set.intersection(*solved) if solved else set()
     values = {}
     for label in labels:
         rows = by_label[label]
-        wins = [r for r in rows if r["success"]]
-        k, n = len(wins), len(rows)
+        wins = [r for r in rows if trial_key(r) in common]
+        k, n = sum(1 for r in rows if r["success"]), len(rows)
         lo, hi = wilson_interval(k, n)
         values[("success", label)] = (100 * k / n, 100 * lo, 100 * hi)
         for metric, pool in (("cost", wins), ("risk_exposure", wins), ("plan_time_ms", rows)):
@@ -352,11 +369,12 @@ def comparison_figure(store: ResultStore, scenario: str | None = None, point: in
     times = [values[("plan_time_ms", lb)][0] for lb in labels if ("plan_time_ms", lb) in values]
     log_time = bool(times) and min(times) > 0 and max(times) / min(times) > 100
     for ax, (metric, xlabel) in zip(axes.flat, _METRICS):
+        xlabel = xlabel.format(common=f"{len(common):,}")
         for y, label in enumerate(labels):
-            colour = planner_colour(label)
+            colour = colours[label]
             hatch = "////" if kinds[label] == "continuous" else None
             if (metric, label) not in values:
-                ax.text(0, y, " no successes", va="center", fontsize=7)
+                ax.text(0, y, " no trial that every planner solved", va="center", fontsize=7)
                 continue
             v, lo, hi = values[(metric, label)]
             if metric == "plan_time_ms" and log_time:
@@ -377,6 +395,15 @@ def comparison_figure(store: ResultStore, scenario: str | None = None, point: in
             ax.margins(x=0.18)
         if metric == "success":
             ax.set_xlim(0, 112)
+            ok, n_maps = solvable_share(store, scenario, point)
+            if n_maps:
+                share = 100 * ok / n_maps
+                line = ax.axvline(share, color="#555555", ls="--", lw=1.0, zorder=5)
+                line.set_gid("compare:solvable")
+                ax.annotate(f"solvable\n{share:.1f}%", (share, 1.0), xycoords=("data", "axes fraction"),
+                            xytext=(2, -2), textcoords="offset points", va="top", fontsize=6.5,
+                            color="#333333")
+                xlabel += f"\ndashed: share of maps with a start-goal path ({ok:,} of {n_maps:,})"
         ax.set_xlabel(xlabel)
     axes[0, 0].set_yticks(range(len(labels)), [f"{lb} ({kinds[lb]})" for lb in labels])
     axes[0, 0].invert_yaxis()
@@ -388,6 +415,7 @@ def comparison_figure(store: ResultStore, scenario: str | None = None, point: in
                  "success: 95% Wilson intervals; means: 95% bootstrap intervals (2,000 resamples)",
                  fontsize=9)
     handles = [Patch(facecolor="#bbbbbb", edgecolor="#333333", label="grid planner")]
+    handles += [Patch(facecolor=colours[lb], edgecolor="#333333", label=lb) for lb in labels]
     if "continuous" in kinds.values():
         handles.append(Patch(facecolor="#bbbbbb", edgecolor="#333333", hatch="////",
                              label="continuous planner"))

@@ -27,7 +27,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 __all__ = [
     "OKABE_ITO", "PLANNER_COLOURS", "RISK_COLOUR", "PAPER_COLOUR", "STATIC_GREY",
-    "planner_colour", "new_figure", "styled", "save_figure", "DPI", "bottom_legend",
+    "planner_colour", "distinct_colours", "new_figure", "styled", "save_figure", "DPI", "bottom_legend",
 ]
 
 #: Okabe-Ito, in their published order.
@@ -98,6 +98,39 @@ def planner_colour(label: str) -> str:
     if label in PLANNER_COLOURS:
         return PLANNER_COLOURS[label]
     return _FALLBACK[zlib.crc32(label.encode("utf-8")) % len(_FALLBACK)]
+
+
+#: Beyond Okabe-Ito's eight, for figures with more planners: Paul Tol's "muted" colours that
+#: differ from the palette (P. Tol, "Colour schemes", SRON/EPS/TN/09-002).
+EXTRA_COLOURS = ("#882255", "#44AA99", "#999933", "#332288", "#AA4499", "#DDCC77", "#88CCEE",
+                 "#117733")
+
+
+def distinct_colours(labels) -> dict[str, str]:
+    """A colour per label, no two alike within one figure: each label keeps its usual
+    :func:`planner_colour` unless an earlier label of the figure took it, and then gets the
+    first colour nobody in the figure uses (Okabe-Ito, then :data:`EXTRA_COLOURS`).
+
+    >>> c = distinct_colours(["greedy", "fmt-risk", "srah"])
+    >>> len(set(c.values())) == 3 and c["greedy"] == planner_colour("greedy")
+    True
+    """
+    labels = list(dict.fromkeys(labels))
+    out: dict[str, str] = {}
+    for label in labels:  # fixed colours first, in order
+        c = planner_colour(label)
+        if label in PLANNER_COLOURS and c not in out.values():
+            out[label] = c
+    for label in labels:
+        if label in out:
+            continue
+        c = planner_colour(label)
+        if c in out.values():
+            spare = [x for x in (*OKABE_ITO.values(), *EXTRA_COLOURS)
+                     if x not in out.values() and x != RISK_COLOUR]
+            c = spare[0] if spare else c
+        out[label] = c
+    return {lb: out[lb] for lb in labels}
 
 
 def styled(func):
