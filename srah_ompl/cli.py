@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import sys
+import time
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
 from pathlib import Path
@@ -125,6 +126,13 @@ def _parser() -> argparse.ArgumentParser:
 
     report = sub.add_parser("report", help="render REPRODUCTION.md again from a results folder")
     report.add_argument("dir", help="a folder holding results.sqlite")
+
+    rt = sub.add_parser("readme-tables",
+                        help="write docs/results.json and the README's result blocks from DIR")
+    rt.add_argument("dir", help="a folder holding results.sqlite (of `srah reproduce`)")
+    rt.add_argument("--readme", default="README.md", help="the README to update (default README.md)")
+    rt.add_argument("--json", default="docs/results.json",
+                    help="the results summary to write (default docs/results.json)")
     return parser
 
 
@@ -189,6 +197,7 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
+    started = time.perf_counter()
     out_dir = Path(args.out)
     names = PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
     for name in names:
@@ -204,6 +213,9 @@ def _cmd_reproduce(args) -> int:
 
     figures_command(out_dir)
     path = write_report(out_dir, quick=args.quick)
+    with ResultStore(out_dir / "results.sqlite") as store:  # for the README's claims
+        store.set_meta("reproduce_wall_s", f"{time.perf_counter() - started:.1f}")
+        store.set_meta("reproduce_workers", str(args.workers or os.cpu_count() or 1))
     print(f"wrote {path}")
     return 0
 
@@ -215,6 +227,18 @@ def _cmd_report(args) -> int:
     with ResultStore(db) as store:
         quick = store.get_meta("quick") == "1"
     print(f"wrote {write_report(args.dir, quick=quick)}")
+    return 0
+
+
+def _cmd_readme_tables(args) -> int:
+    from srah_ompl.analysis.readme import ReadmeError, write_readme_tables
+
+    try:
+        paths = write_readme_tables(args.dir, args.readme, args.json)
+    except (ReadmeError, OSError) as exc:
+        raise UsageError(str(exc)) from None
+    for path in paths:
+        print(f"wrote {path}")
     return 0
 
 
@@ -367,7 +391,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
                "plan": _cmd_plan, "export-ompl": _cmd_export_ompl, "figures": _cmd_figures,
-               "show-trial": _cmd_show_trial, "scen": _cmd_scen}[args.command]
+               "show-trial": _cmd_show_trial, "scen": _cmd_scen,
+               "readme-tables": _cmd_readme_tables}[args.command]
     try:
         return handler(args)
     except (ScenarioError, UsageError) as exc:

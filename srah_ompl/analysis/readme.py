@@ -1,0 +1,227 @@
+"""The README's result tables and claims, generated from the results so that they cannot drift.
+
+:func:`results_document` distils a results database into a small JSON document (committed as
+``docs/results.json``); :func:`render_blocks` turns that document into Markdown blocks; and
+:func:`update_readme` writes each block between its marker comments in README.md::
+
+    <!-- results:table1 -->
+    ...generated, do not edit...
+    <!-- /results:table1 -->
+
+`srah readme-tables DIR` does all three. A test renders the blocks from the committed JSON
+and fails when README.md differs, so a hand edit of a number, or results that changed
+without the README, is caught.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+from srah_ompl.analysis.paper import TABLE1, TABLE1_RUNS
+from srah_ompl.analysis.report import claims, density_wording, main_run
+from srah_ompl.analysis.summary import oriented_pair, summarise_scenario
+from srah_ompl.analysis.tables import pp_ci
+from srah_ompl.experiments.store import ResultStore
+
+__all__ = ["results_document", "render_blocks", "update_readme", "write_readme_tables",
+           "BLOCKS", "ReadmeError"]
+
+#: The generated blocks, by marker name.
+BLOCKS = ("table1", "claims", "replications")
+
+_LABELS = (("bfs", "bfs", "BFS + Replan (`bfs`)"), ("greedy", "greedy", "Greedy, as `greedy`"),
+           ("greedy", "greedy-walk", "Greedy, as `greedy-walk`"), ("srah", "srah", "SRAH (`srah`)"))
+
+
+class ReadmeError(ValueError):
+    """README.md lacks a marker pair, or the results lack what a block needs."""
+
+
+def _planner_doc(s: dict[str, Any]) -> dict[str, Any]:
+    keys = ("n", "successes", "success_rate", "ci_low", "ci_high", "steps_mean", "steps_std",
+            "plan_time_ms_mean", "plan_time_ms_median", "replans_mean", "replans_ci")
+    return {k: s[k] for k in keys}
+
+
+def results_document(store: ResultStore) -> dict[str, Any]:
+    """What the README shows, from a results database (JSON-serialisable)."""
+    names = store.scenario_names()
+    summaries = {n: summarise_scenario(store, n) for n in names}
+    main = main_run(summaries)
+    if main is None:
+        raise ReadmeError(f"{store.path}: no Table 1 run ({', '.join(TABLE1_RUNS)})")
+    doc: dict[str, Any] = {"main": main, "runs": {}, "meta": {}}
+    for key in ("reproduce_wall_s", "reproduce_workers", "quick"):
+        value = store.get_meta(key)
+        if value is not None:
+            doc["meta"][key] = value
+    for run in TABLE1_RUNS:
+        if run in summaries:
+            point = summaries[run][0]
+            doc["runs"][run] = {"streams": point.get("streams", 1),
+                                "planners": {lb: _planner_doc(s) for lb, s in point["planners"].items()}}
+    pair = oriented_pair(summaries[main][0], "srah", "bfs")
+    if pair:
+        doc["srah_vs_bfs"] = {k: pair[k] for k in ("n", "a_only", "b_only", "p_value", "diff",
+                                                   "diff_ci", "streams")}
+        if "per_stream" in pair:
+            doc["srah_vs_bfs"]["per_stream"] = [
+                {k: t[k] for k in ("stream", "n", "a_only", "b_only", "p_value", "diff", "diff_ci")}
+                for t in pair["per_stream"]]
+            doc["srah_vs_bfs"]["spread"] = pair["spread"]
+    doc["claims"] = claims(store, summaries)
+    if "paper-density" in summaries:
+        doc["density_wording"] = density_wording(summaries["paper-density"], 0.06)
+    if "sensitivity" in summaries:
+        gaps, bfs = [], []
+        for p in summaries["sensitivity"]:
+            q = oriented_pair(p, "srah", "bfs")
+            if q:
+                gaps.append({"params": p["params"], "diff": q["diff"], "diff_ci": q["diff_ci"],
+                             "p_value": q["p_value"]})
+                bfs.append(p["planners"]["bfs"]["success_rate"])
+        doc["sensitivity"] = {"gaps": gaps, "bfs_min": min(bfs), "bfs_max": max(bfs)}
+    return json.loads(json.dumps(doc))  # plain JSON types, as read back from the file
+
+
+def _pct(s: dict[str, Any]) -> str:
+    return f"{100 * s['success_rate']:.1f} [{100 * s['ci_low']:.1f}, {100 * s['ci_high']:.1f}]"
+
+
+def _run_title(run: str, r: dict[str, Any]) -> str:
+    n = next(iter(r["planners"].values()))["n"]
+    k = r["streams"]
+    return f"ours, {n:,} trials" + (f" ({k} x {n // k:,})" if k > 1 else "")
+
+
+def _table1(doc: dict[str, Any]) -> str:
+    runs = [r for r in TABLE1_RUNS if r in doc["runs"]]
+    main = doc["runs"][doc["main"]]
+    meta = doc.get("meta", {})
+    lines = []
+    if "reproduce_wall_s" in meta:
+        lines += [f"Measured by `srah reproduce` with {meta.get('reproduce_workers', '?')} "
+                  f"workers: {float(meta['reproduce_wall_s']):.0f} s wall for the whole command "
+                  "(trials, figures, report). Intervals are 95% Wilson intervals; steps are "
+                  "means over each planner's own successful trials, as in the paper.", ""]
+    head = (["planner", "paper success %"] + [_run_title(r, doc["runs"][r]) for r in runs]
+            + ["paper steps", "ours steps", "paper plan ms / trial",
+               "ours plan ms / trial (mean; median)", "paper replans", "ours replans [95% CI]"])
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for key, label, name in _LABELS:
+        if label not in main["planners"]:
+            continue
+        p, s = TABLE1[key], main["planners"][label]
+        cells = [name, f"{p['success']:.1f}"]
+        cells += [_pct(doc["runs"][r]["planners"][label]) if label in doc["runs"][r]["planners"]
+                  else "-" for r in runs]
+        cells += [f"{p['steps_mean']:.1f} +- {p['steps_std']:.1f}",
+                  f"{s['steps_mean']:.1f} +- {s['steps_std']:.1f}",
+                  f"{p['time_mean']:.2f} +- {p['time_std']:.2f}",
+                  f"{s['plan_time_ms_mean']:.3f}; {s['plan_time_ms_median']:.3f}",
+                  f"{p['replans']:.2f}",
+                  f"{s['replans_mean']:.2f} [{s['replans_ci'][0]:.2f}, {s['replans_ci'][1]:.2f}]"]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", f"Our steps, plan times and replans are from `{doc['main']}`. Plan times "
+              "come from different machines and implementations: compare them within a column."]
+    return "\n".join(lines)
+
+
+def _claims(doc: dict[str, Any]) -> str:
+    groups: dict[str, list[str]] = {}
+    for c in doc["claims"]:
+        groups.setdefault(c["verdict"], []).append(c["claim"])
+    lines = [f"Verdicts of `REPRODUCTION.md` (rules and evidence there), on `{doc['main']}`:", ""]
+    for verdict in ("reproduced", "not reproduced", "cannot hold", "not testable"):
+        if verdict in groups:
+            lines.append(f"- **{verdict.capitalize()}**: " + "; ".join(groups[verdict]) + ".")
+    pair = doc.get("srah_vs_bfs")
+    if pair:
+        lines.append(f"- **SRAH against BFS**: {pp_ci(pair['diff'], pair['diff_ci'])} pp "
+                     f"(Newcombe 95%) over {pair['n']:,} paired trials, only SRAH solved "
+                     f"{pair['a_only']}, only BFS {pair['b_only']}, exact McNemar p = "
+                     f"{pair['p_value']:.2g}" + (" pooled over streams" if pair["streams"] > 1 else "")
+                     + ".")
+    if doc.get("density_wording"):
+        lines.append(f"- **Density ablation with p_dyn = 0.06**: {doc['density_wording']}.")
+    sens = doc.get("sensitivity")
+    if sens:
+        g = sorted(sens["gaps"], key=lambda x: x["diff"])
+        lines.append(
+            f"- **Sensitivity** (`scenarios/sensitivity.toml`, {len(g)} readings of the "
+            f"protocol): SRAH - BFS from {100 * g[0]['diff']:+.1f} pp to {100 * g[-1]['diff']:+.1f} pp; "
+            f"{sum(1 for x in g if x['diff_ci'][0] > 0)} of {len(g)} readings have a 95% "
+            f"interval above 0; BFS succeeds in {100 * sens['bfs_min']:.1f}% to "
+            f"{100 * sens['bfs_max']:.1f}% of trials.")
+    main = doc["runs"][doc["main"]]["planners"]
+    if "srah" in main and "bfs" in main:
+        s, b = main["srah"]["plan_time_ms_mean"], main["bfs"]["plan_time_ms_mean"]
+        lines.append(f"- **Speed**: our SRAH plans in {s:.3f} ms per trial "
+                     f"({TABLE1['srah']['time_mean'] / s:.0f} times below the paper's "
+                     f"{TABLE1['srah']['time_mean']:.2f} ms); the SRAH/BFS ratio is {s / b:.2f} "
+                     "here, 3.1 in the paper: an artefact of implementations, not of the method.")
+    return "\n".join(lines)
+
+
+def _replications(doc: dict[str, Any]) -> str:
+    pair = doc.get("srah_vs_bfs")
+    if not pair or "per_stream" not in pair:
+        return f"`{doc['main']}` has one stream: no spread over replications to show."
+    sp = pair["spread"]
+    per = ", ".join(f"{100 * t['diff']:+.2f}" for t in pair["per_stream"])
+    n = pair["n"] // sp["streams"]
+    return (f"SRAH - BFS in each of the {sp['streams']} independent streams of {n:,} trials "
+            f"(pp): {per}. Mean {100 * sp['mean']:+.2f}, sd {100 * sp['sd']:.2f}, range "
+            f"{100 * sp['min']:+.2f} to {100 * sp['max']:+.2f}; {sp['agree']} of {sp['streams']} "
+            f"streams agree in sign and {sp['significant']} reach p < 0.05 on their own. Pooled: "
+            f"{pp_ci(pair['diff'], pair['diff_ci'], 2)} pp (Newcombe 95%), exact McNemar p = "
+            f"{pair['p_value']:.2g} on the summed discordant pairs.")
+
+
+def render_blocks(doc: dict[str, Any]) -> dict[str, str]:
+    """The Markdown of every README block, from a :func:`results_document`."""
+    return {"table1": _table1(doc), "claims": _claims(doc), "replications": _replications(doc)}
+
+
+def _marker_re(name: str) -> re.Pattern:
+    return re.compile(rf"(<!-- results:{name} -->\n)(.*?)(<!-- /results:{name} -->)", re.S)
+
+
+def update_readme(text: str, blocks: dict[str, str]) -> str:
+    """``text`` with each block written between its markers; ReadmeError when one is missing."""
+    for name, body in blocks.items():
+        pattern = _marker_re(name)
+        if not pattern.search(text):
+            raise ReadmeError(f"README has no <!-- results:{name} --> ... "
+                              f"<!-- /results:{name} --> markers")
+        text = pattern.sub(lambda m: m.group(1) + body.rstrip("\n") + "\n" + m.group(3), text)
+    return text
+
+
+def readme_blocks(text: str) -> dict[str, str]:
+    """The text between each pair of markers of README ``text`` (for comparison)."""
+    out = {}
+    for name in BLOCKS:
+        m = _marker_re(name).search(text)
+        if m:
+            out[name] = m.group(2).rstrip("\n")
+    return out
+
+
+def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md",
+                        json_path: str | Path = "docs/results.json") -> tuple[Path, Path]:
+    """Write ``json_path`` from DIR/results.sqlite and the README blocks from it."""
+    db = Path(results_dir) / "results.sqlite"
+    if not db.is_file():
+        raise ReadmeError(f"{results_dir}: no results.sqlite in this folder")
+    with ResultStore(db) as store:
+        doc = results_document(store)
+    json_path, readme = Path(json_path), Path(readme)
+    json_path.parent.mkdir(parents=True, exist_ok=True)
+    json_path.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+    text = readme.read_text(encoding="utf-8")
+    readme.write_text(update_readme(text, render_blocks(doc)), encoding="utf-8")
+    return json_path, readme
