@@ -120,3 +120,25 @@ def test_a_database_without_streams_is_migrated(tmp_path):
     # and it resumes: nothing to compute for stream 0, new streams are added
     assert run_scenario(small_scenario(), old, workers=1) == 0
     assert run_scenario(small_scenario(replications=2), old, workers=1) == 12 * 3
+
+
+def test_run_json_and_text_show_the_paired_difference_and_the_spread(tmp_path, capsys):
+    import json
+
+    from srah_ompl.cli import main
+
+    path = tmp_path / "s.toml"
+    path.write_text('name = "rep"\ntrials = 15\nreplications = 3\n[world]\nsize = 10\n'
+                    '[dynamics]\np_dyn = 0.06\n[[planners]]\nname = "bfs"\n'
+                    '[[planners]]\nname = "srah"\n', encoding="utf-8")
+    out = tmp_path / "o"
+    assert main(["run", str(path), "--out", str(out), "--json", "--workers", "1"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    (pair,) = doc["paired"]
+    assert pair["n"] == 45 and pair["streams"] == 3 and len(pair["per_stream"]) == 3
+    assert pair["diff_ci"][0] <= pair["diff"] <= pair["diff_ci"][1]
+    assert pair["spread"]["streams"] == 3
+    assert doc["common_solved"]["n"] == pair["both_solved"]["n"]
+    assert main(["run", str(path), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "(Newcombe 95%)" in text and "pooled over 3 streams" in text and "agree in sign" in text
