@@ -42,7 +42,11 @@ def pp_ci(diff: float | None, ci, digits: int = 1) -> str:
     if diff is None:
         return "-"
     f = f"+.{digits}f"
-    return f"{100 * diff:{f}} [{100 * ci[0]:{f}}, {100 * ci[1]:{f}}]"
+
+    def pp(x: float) -> str:
+        return f"{round(100 * x, digits) + 0.0:{f}}"  # + 0.0: no "-0.0"
+
+    return f"{pp(diff)} [{pp(ci[0])}, {pp(ci[1])}]"
 
 
 def paired_lines(summary: dict[str, Any]) -> str:
