@@ -403,7 +403,7 @@ def comparison_figure(store: ResultStore, scenario: str | None = None, point: in
                 ax.annotate(f"solvable\n{share:.1f}%", (share, 1.0), xycoords=("data", "axes fraction"),
                             xytext=(2, -2), textcoords="offset points", va="top", fontsize=6.5,
                             color="#333333")
-                xlabel += f"\ndashed: share of maps with a start-goal path ({ok:,} of {n_maps:,})"
+                xlabel += f"; dashed: solvable ({ok:,}/{n_maps:,})"
         ax.set_xlabel(xlabel)
     axes[0, 0].set_yticks(range(len(labels)), [f"{lb} ({kinds[lb]})" for lb in labels])
     axes[0, 0].invert_yaxis()
