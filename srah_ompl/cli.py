@@ -7,6 +7,7 @@ import json
 import math
 import os
 import sys
+import time
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
 from pathlib import Path
@@ -19,7 +20,7 @@ from srah_ompl.analysis.paper import (
 )
 from srah_ompl.analysis.report import write_report
 from srah_ompl.analysis.summary import summarise_scenario
-from srah_ompl.analysis.tables import format_params, planner_table
+from srah_ompl.analysis.tables import format_params, paired_lines, planner_table
 from srah_ompl.api import plan
 from srah_ompl.base.registry import is_continuous, validate_planner_entry
 from srah_ompl.experiments.ompl_log import export_ompl
@@ -134,6 +135,13 @@ def _parser() -> argparse.ArgumentParser:
 
     report = sub.add_parser("report", help="render REPRODUCTION.md again from a results folder")
     report.add_argument("dir", help="a folder holding results.sqlite")
+
+    rt = sub.add_parser("readme-tables",
+                        help="write docs/results.json and the README's result blocks from DIR")
+    rt.add_argument("dir", help="a folder holding results.sqlite (of `srah reproduce`)")
+    rt.add_argument("--readme", default="README.md", help="the README to update (default README.md)")
+    rt.add_argument("--json", default="docs/results.json",
+                    help="the results summary to write (default docs/results.json)")
     return parser
 
 
@@ -192,14 +200,13 @@ def _cmd_run(args) -> int:
     for s in summaries:
         print(f"\n{scenario.name}: {format_params(s['params'])}")
         print(planner_table(s))
-        for p in s["paired"]:
-            print(f"  {p['a']} vs {p['b']}: only {p['a']} {p['a_only']}, only {p['b']} "
-                  f"{p['b_only']}, exact McNemar p = {p['p_value']:.3g}")
+        print(paired_lines(s))
     print(f"\nresults: {out_dir / 'results.sqlite'}")
     return 0
 
 
 def _cmd_reproduce(args) -> int:
+    started = time.perf_counter()
     out_dir = Path(args.out)
     names = PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
     for name in names:
@@ -215,6 +222,9 @@ def _cmd_reproduce(args) -> int:
 
     figures_command(out_dir)
     path = write_report(out_dir, quick=args.quick)
+    with ResultStore(out_dir / "results.sqlite") as store:  # for the README's claims
+        store.set_meta("reproduce_wall_s", f"{time.perf_counter() - started:.1f}")
+        store.set_meta("reproduce_workers", str(args.workers or os.cpu_count() or 1))
     print(f"wrote {path}")
     return 0
 
@@ -226,6 +236,18 @@ def _cmd_report(args) -> int:
     with ResultStore(db) as store:
         quick = store.get_meta("quick") == "1"
     print(f"wrote {write_report(args.dir, quick=quick)}")
+    return 0
+
+
+def _cmd_readme_tables(args) -> int:
+    from srah_ompl.analysis.readme import ReadmeError, write_readme_tables
+
+    try:
+        paths = write_readme_tables(args.dir, args.readme, args.json)
+    except (ReadmeError, OSError) as exc:
+        raise UsageError(str(exc)) from None
+    for path in paths:
+        print(f"wrote {path}")
     return 0
 
 
@@ -388,7 +410,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
                "plan": _cmd_plan, "export-ompl": _cmd_export_ompl, "figures": _cmd_figures,
-               "show-trial": _cmd_show_trial, "scen": _cmd_scen}[args.command]
+               "show-trial": _cmd_show_trial, "scen": _cmd_scen,
+               "readme-tables": _cmd_readme_tables}[args.command]
     try:
         return handler(args)
     except (ScenarioError, UsageError) as exc:
