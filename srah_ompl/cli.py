@@ -13,6 +13,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from srah_ompl import __version__
+from srah_ompl.analysis.ours import OURS_SCENARIOS
 from srah_ompl.analysis.paper import (
     CONTINUOUS_SCENARIOS,
     PAPER_SCENARIOS,
@@ -75,6 +76,8 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--quick", action="store_true", help="few trials: a smoke test, not evidence")
     rep.add_argument("--continuous", action="store_true",
                      help="also run the continuous-vs-grid and continuous-static scenarios")
+    rep.add_argument("--ours", action="store_true",
+                     help="also run the evaluation of our risk model, the shut-in hazard")
     rep.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
     rep.add_argument("--force", action="store_true", help="recompute results already stored")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -208,7 +211,8 @@ def _cmd_run(args) -> int:
 def _cmd_reproduce(args) -> int:
     started = time.perf_counter()
     out_dir = Path(args.out)
-    names = PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
+    names = (PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
+             + (OURS_SCENARIOS if args.ours else ()))
     for name in names:
         scenario = load_scenario(name)
         if args.quick:

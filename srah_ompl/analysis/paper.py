@@ -31,4 +31,5 @@ CONTINUOUS_SCENARIOS = ("continuous-vs-grid", "continuous-static")
 #: Trial counts of `srah reproduce --quick` (a smoke test, not evidence).
 QUICK_TRIALS = {"paper-table1": 40, "paper-table1-2000": 100, "paper-table1-replicated": 100,
                 "paper-density": 16,
-                "sensitivity": 20, "continuous-vs-grid": 4, "continuous-static": 4}
+                "sensitivity": 20, "continuous-vs-grid": 4, "continuous-static": 4,
+                "shut-in-heldout": 20, "shut-in-robustness": 10, "shut-in-ceiling": 20}

@@ -20,6 +20,7 @@ import re
 from pathlib import Path
 from typing import Any
 
+from srah_ompl.analysis.ours import ours_document, ours_markdown
 from srah_ompl.analysis.paper import TABLE1, TABLE1_RUNS
 from srah_ompl.analysis.report import claims, density_wording, main_run
 from srah_ompl.analysis.summary import oriented_pair, summarise_scenario
@@ -30,7 +31,7 @@ __all__ = ["results_document", "render_blocks", "update_readme", "write_readme_t
            "BLOCKS", "ReadmeError"]
 
 #: The generated blocks, by marker name.
-BLOCKS = ("table1", "claims", "replications")
+BLOCKS = ("table1", "claims", "replications", "ours")
 
 _LABELS = (("bfs", "bfs", "BFS + Replan (`bfs`)"), ("greedy", "greedy", "Greedy, as `greedy`"),
            ("greedy", "greedy-walk", "Greedy, as `greedy-walk`"), ("srah", "srah", "SRAH (`srah`)"))
@@ -84,6 +85,7 @@ def results_document(store: ResultStore) -> dict[str, Any]:
                              "p_value": q["p_value"]})
                 bfs.append(p["planners"]["bfs"]["success_rate"])
         doc["sensitivity"] = {"gaps": gaps, "bfs_min": min(bfs), "bfs_max": max(bfs)}
+    doc["ours"] = ours_document(store)
     return json.loads(json.dumps(doc))  # plain JSON types, as read back from the file
 
 
@@ -183,7 +185,8 @@ def _replications(doc: dict[str, Any]) -> str:
 
 def render_blocks(doc: dict[str, Any]) -> dict[str, str]:
     """The Markdown of every README block, from a :func:`results_document`."""
-    return {"table1": _table1(doc), "claims": _claims(doc), "replications": _replications(doc)}
+    return {"table1": _table1(doc), "claims": _claims(doc), "replications": _replications(doc),
+            "ours": ours_markdown(doc.get("ours"))}
 
 
 def _marker_re(name: str) -> re.Pattern:

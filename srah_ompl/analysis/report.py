@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from srah_ompl.analysis.ours import OURS_SCENARIOS, ours_document, ours_markdown
 from srah_ompl.analysis.paper import TABLE1, TABLE1_NAMES, TABLE1_RUNS, TABLE1_SETUP
 from srah_ompl.analysis.stats import (
     bootstrap_mean_ci,
@@ -514,7 +515,17 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
                   "or not, events before or after the move). The first row is the default "
                   "reading.", "",
                   _point_table(summaries["sensitivity"], keys)]
-    extra = [n for n in names if n not in (*TABLE1_RUNS, "paper-density", "sensitivity")]
+    ours = ours_document(store)
+    if ours:
+        parts += ["", "## A risk model of ours: the shut-in hazard", "",
+                  "The risk of a cell is the probability that one step in it leaves the agent "
+                  "cut off from the goal by obstacles appearing around it "
+                  "(`grid/shut_in.py`); the planner `shut-in` is weighted A* (w = 1.2) on the "
+                  "cost 1 + 40 (-log(1 - P)), with P for a blocking probability of 0.2 per "
+                  "ring cell. Designed and tuned on map seeds 1,000,000-1,003,999 only.", "",
+                  ours_markdown(ours)]
+    extra = [n for n in names if n not in (*TABLE1_RUNS, "paper-density", "sensitivity",
+                                            *OURS_SCENARIOS)]
     for name in extra:
         parts += ["", f"## Scenario `{name}`", "", store.scenario_info(name)["description"], ""]
         for s in summaries[name]:

@@ -55,6 +55,7 @@ FAMILY_CLASSES = {
     "grid": "srah_ompl.planners.grid_planner:GridPlanner",
     "dstar": "srah_ompl.planners.dstar_planner:DStarLitePlanner",
     "ompl": "srah_ompl.planners.ompl.planners:OmplPlanner",
+    "oracle": "srah_ompl.planners.oracle:ClairvoyantPlanner",
 }
 
 
@@ -119,6 +120,10 @@ PLANNERS: dict[str, PlannerSpec] = {s.name: s for s in (
     _ompl("fmt", "FMT", 1000, "OMPL FMT* (the budget is its sample count)"),
     _ompl("prmstar", "PRMstar", 2000, "OMPL PRM* roadmap with our own query"),
     _ompl("rrtconnect", "RRTConnect", 2000, "OMPL RRT-Connect (feasibility only)"),
+    PlannerSpec("clairvoyant", "oracle",
+                "knows the event field in advance and searches every trajectory: an upper "
+                "bound on what any planner can reach, not a robot", "length",
+                defaults={"budget": 500_000}),
 )}
 
 
@@ -211,6 +216,7 @@ _RISK_KEYS = ("risk", "phi_thresholds", "phi_values", "outside_blocked", "inscri
 FAMILY_KEYS: dict[str, tuple[str, ...]] = {
     "grid": ("weight", "connectivity", "replans", "robot_radius") + _RISK_KEYS,
     "dstar": ("connectivity", "robot_radius") + _RISK_KEYS,
+    "oracle": ("budget",),
     "ompl": ("objective", "budget", "risk_weight", "simplify", "goal_threshold", "robot_radius",
              "reuse_roadmap", "rewiring", "planner_params") + _RISK_KEYS,
 }
@@ -219,6 +225,7 @@ _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
     "grid": {"weight": 1.0, "connectivity": 4, "replans": True, "risk": "none",
              "robot_radius": 0.0},
     "dstar": {"connectivity": 4, "robot_radius": 0.0},
+    "oracle": {},
     "ompl": {"objective": "risk", "risk_weight": 1.0, "simplify": False, "goal_threshold": 0.0,
              "robot_radius": 0.0, "reuse_roadmap": True,
              "rewiring": "radius", "planner_params": {}, "risk": "phi"},
@@ -254,7 +261,7 @@ def objective_of(entry: Mapping[str, Any]) -> str:
     """What a resolved entry's planner minimises: "risk" or "length"."""
     if PLANNERS[entry["name"]].continuous:
         return entry["objective"]
-    return "length" if entry["risk"] == "none" else "risk"
+    return "length" if entry.get("risk", "none") == "none" else "risk"
 
 
 def _check_risk_model(out: dict[str, Any]) -> None:
@@ -286,6 +293,9 @@ def resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     for key in FAMILY_KEYS[s.family]:
         out[key] = PARAMS[key](key, out[key])
     _check_risk_model(out)
+    if s.family == "oracle" and out["budget"].kind != "iterations":
+        raise ValueError("the clairvoyant planner's budget is a number of expanded states, "
+                         f"got {out['budget']}")
     if s.family == "ompl" and out["risk"] == "none":
         raise ValueError("risk must be 'phi' or 'inflation' for an OMPL planner "
                          "(use objective = 'length' for no risk), got 'none'")

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame, cell_centre, cell_of
-from srah_ompl.base.registry import planner_names, validate_planner_entry
+from srah_ompl.base.registry import PLANNERS, planner_names, validate_planner_entry
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.worlds.map_files import MapError
 from srah_ompl.worlds.map_world import cached_map
@@ -383,6 +383,12 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
                 f"{source}: {where}: label {entry['label']!r} is used twice; give each entry its own label"
             )
         labels.add(entry["label"])
+        if PLANNERS[entry["name"]].family == "oracle":
+            for p in points:
+                if not p.dynamics.persistent or p.dynamics.timing != "before":
+                    raise ScenarioError(f"{source}: {where}: the clairvoyant planner needs "
+                                        "persistent obstacles drawn before the move "
+                                        "([dynamics] persistent = true, timing = \"before\")")
         planners.append(entry)
     return Scenario(name, str(doc.get("description", "")), trials, seed, planners, points,
                     source, sweep_keys, replications, independent_maps)

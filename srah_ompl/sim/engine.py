@@ -123,6 +123,8 @@ def run_trial(
             grid.update_phi(phi, blocked, changed, table=table)
 
     planner.reset(world.blocked.copy(), seed)
+    if getattr(planner, "needs_dynamics", False):  # an oracle (an upper bound), not a robot
+        planner.attach(dynamics, t_max)
     pos = world.start_raster
     cell = world.start_cell
     out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
