@@ -1,15 +1,18 @@
-"""Running a scenario: trials on any concurrent.futures executor, results stored as they come."""
+"""Running a scenario: trials on a process pool, any concurrent.futures executor or a Dask
+cluster; results stored as they come."""
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 import os
-import signal
 from collections.abc import Callable
 from dataclasses import asdict, replace
+from functools import partial
 from typing import Any
 
 from srah_ompl.base.registry import is_continuous, make_planner
+from srah_ompl.experiments import cluster
+from srah_ompl.experiments.pool import WorkerPool
 from srah_ompl.experiments.scenario import (
     Scenario,
     ScenarioError,
@@ -23,7 +26,7 @@ from srah_ompl.sim.engine import run_trial
 from srah_ompl.worlds.map_world import map_world
 from srah_ompl.worlds.world import random_world
 
-__all__ = ["run_scenario", "run_chunk", "CHUNK"]
+__all__ = ["run_scenario", "run_chunk", "CHUNK", "TrialsFailed"]
 
 #: Trials per task (one planner each): large enough to amortise inter-process traffic,
 #: small enough to lose little on an interrupt. OMPL planners take far longer per trial.
@@ -76,15 +79,76 @@ def _warm_up(scenario: Scenario) -> None:
         run_chunk(scenario.name, tiny, entry, [(0, 0)])
 
 
-def _ignore_interrupts() -> None:
-    """Worker initialiser: Ctrl-C goes to the main process, which stops the workers."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+class TrialsFailed(RuntimeError):
+    """Tasks that failed on a cluster, after their retries; the other trials are stored."""
+
+    def __init__(self, failures: list[tuple[str, str]]) -> None:
+        self.failures = failures  # (which trials, why)
+        lines = "\n".join(f"  {where}: {why}" for where, why in failures)
+        super().__init__(
+            f"{len(failures)} task{'s' * (len(failures) != 1)} failed; the other trials are "
+            f"stored, these are not:\n{lines}\nRun the same command again to retry them")
 
 
-def _stop_workers(executor: cf.Executor) -> None:
-    # ProcessPoolExecutor has no public way to stop tasks that are running.
-    for process in list((getattr(executor, "_processes", None) or {}).values()):
-        process.terminate()
+def _describe_task(point: ScenarioPoint, entry: dict, work: list) -> str:
+    where = f"{entry['label']}, point {point.index}"
+    if point.params:
+        where += " (" + ", ".join(f"{k}={v}" for k, v in point.params.items()) + ")"
+    first, last = work[0][0], work[-1][0]
+    return where + (f", trial {first}" if len(work) == 1 else
+                    f", trials {first}-{last} ({len(work)} trials)")
+
+
+#: Grid trials per task on a cluster: a grid trial takes about 1-3 ms, and a Dask task costs
+#: a few ms of scheduling and transfer, so tasks of CHUNK trials would spend ~10% on it.
+#: This many keep that near 1%, and still lose under a second of work with a worker.
+CLUSTER_CHUNK = 200
+
+
+def _coarsen(tasks: list, size: int) -> list:
+    """Merge consecutive grid tasks of one point and planner into tasks of up to ``size``
+    trials; continuous tasks are left alone (each of their trials takes long already)."""
+    out: list = []
+    for point, entry, work in tasks:
+        if (out and not is_continuous(entry["name"]) and out[-1][0].index == point.index
+                and out[-1][1]["label"] == entry["label"]
+                and len(out[-1][2]) + len(work) <= size):
+            out[-1] = (point, entry, out[-1][2] + list(work))
+        else:
+            out.append((point, entry, list(work)))
+    return out
+
+
+def _cluster_chunk(tasks: list, workers: int) -> int:
+    """CLUSTER_CHUNK, or fewer trials when that would leave the workers under 4 tasks each."""
+    grid_trials = sum(len(w) for _, e, w in tasks if not is_continuous(e["name"]))
+    return max(CHUNK, min(CLUSTER_CHUNK, grid_trials // (4 * workers)))
+
+
+def _run_on_cluster(client: Any, scenario: Scenario, tasks: list, commit, started) -> None:
+    cluster.warm_workers(client, partial(_warm_up, scenario))
+    tasks = _coarsen(tasks, _cluster_chunk(tasks, cluster.worker_count(client)))
+    started()
+    failures = cluster.run_tasks(
+        client, run_chunk, [(scenario.name, point, entry, work) for point, entry, work in tasks],
+        lambda i, rows: commit(rows))
+    if failures:
+        raise TrialsFailed([(_describe_task(*tasks[i]), f"{type(exc).__name__}: {exc}")
+                            for i, exc in sorted(failures)])
+
+
+def _run_on_executor(executor: Any, scenario: Scenario, tasks: list, commit, stop) -> None:
+    futures = [executor.submit(run_chunk, scenario.name, point, entry, work)
+               for point, entry, work in tasks]
+    try:
+        for future in cf.as_completed(futures):
+            commit(future.result())
+    except BaseException:
+        for f in futures:
+            f.cancel()
+        if stop is not None:
+            stop()
+        raise
 
 
 def run_scenario(
@@ -93,16 +157,23 @@ def run_scenario(
     *,
     workers: int | None = None,
     executor: cf.Executor | None = None,
+    client: Any = None,
     force: bool = False,
     on_progress: Callable[[int, int], None] | None = None,
 ) -> int:
     """Run every trial of ``scenario`` not yet in ``store``; return how many rows were added.
 
-    Trials go to ``executor`` (any :class:`concurrent.futures.Executor`), or to a process
-    pool of ``workers`` processes (default: all cores; 1 runs in this process). Rows are
-    committed as each task finishes, so an interrupted run loses at most the tasks in
-    flight, and the next run resumes from there. Raises ScenarioError when the store holds
-    results of a different scenario under the same name (unless ``force``).
+    Trials go to ``client`` (a ``distributed.Client``: the cluster's workers), to
+    ``executor`` (any :class:`concurrent.futures.Executor`), or to a process pool of
+    ``workers`` processes (default: all cores; never more than there are tasks; 1 runs in
+    this process). The pool's workers end when this process ends, however it ends. Rows
+    are committed here as each task finishes, so an interrupted run loses at most the tasks
+    in flight, and the next run resumes from there. ``on_progress(n, total)`` is called with
+    0 when the trials start, then with each task's row count.
+
+    Raises ScenarioError when the store holds results of a different scenario under the same
+    name (unless ``force``); on a cluster, TrialsFailed after the run when tasks failed there
+    (the other rows are stored) and ClusterError when the scheduler is lost.
     """
     if force:
         store.delete_scenario(scenario.name)
@@ -119,41 +190,36 @@ def run_scenario(
         )
     tasks = _pending(scenario, store)
     total = sum(len(work) for _, _, work in tasks)
-    if on_progress:
-        on_progress(0, total)
-    if not tasks:
-        return 0
-    _warm_up(scenario)
-    workers = workers or os.cpu_count() or 1
-    own = executor is None and workers > 1
-    if own:
-        executor = cf.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_interrupts)
     added = 0
-    try:
-        if executor is None:
-            for point, entry, work in tasks:
-                rows = run_chunk(scenario.name, point, entry, work)
-                store.add_trials(rows)
-                added += len(rows)
-                if on_progress:
-                    on_progress(len(rows), total)
-        else:
-            futures = [executor.submit(run_chunk, scenario.name, point, entry, work)
-                       for point, entry, work in tasks]
-            try:
-                for future in cf.as_completed(futures):
-                    rows = future.result()
-                    store.add_trials(rows)
-                    added += len(rows)
-                    if on_progress:
-                        on_progress(len(rows), total)
-            except BaseException:
-                for f in futures:
-                    f.cancel()
-                if own:
-                    _stop_workers(executor)
-                raise
-    finally:
-        if own:
-            executor.shutdown(wait=True, cancel_futures=True)
+
+    def started() -> None:
+        if on_progress:
+            on_progress(0, total)
+
+    def commit(rows: list[dict[str, Any]]) -> None:
+        nonlocal added
+        store.add_trials(rows)
+        added += len(rows)
+        if on_progress:
+            on_progress(len(rows), total)
+
+    if not tasks:
+        started()
+        return 0
+    if client is not None:
+        _run_on_cluster(client, scenario, tasks, commit, started)
+        return added
+    _warm_up(scenario)  # before the pool forks, so that every worker starts warm
+    if executor is not None:
+        started()
+        _run_on_executor(executor, scenario, tasks, commit, None)
+        return added
+    workers = min(workers or os.cpu_count() or 1, len(tasks))
+    started()
+    if workers == 1:
+        for point, entry, work in tasks:
+            commit(run_chunk(scenario.name, point, entry, work))
+        return added
+    with WorkerPool(workers) as pool:
+        _run_on_executor(pool, scenario, tasks, commit, pool.stop)
     return added

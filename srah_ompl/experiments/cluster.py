@@ -1,0 +1,149 @@
+"""Running tasks on a Dask cluster (the optional ``cluster`` extra: ``dask[distributed]``).
+
+The client process submits the tasks and receives their results as they finish; it alone
+writes the results database. Workers need the package installed (and any map files at the
+same paths); they compute trials and send rows back.
+
+``distributed`` is imported inside the functions, never at module level: without Dask the
+package works as before, and only ``--scheduler`` / ``--cluster`` fail, with one line.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
+
+__all__ = ["DaskMissing", "ClusterError", "require", "open_client", "worker_count",
+           "warm_workers", "run_tasks", "INSTALL_HINT"]
+
+INSTALL_HINT = 'pip install "srah-ompl[cluster]"'
+RESUME = "the finished trials are saved: run the same command again to resume"
+
+
+class DaskMissing(ImportError):
+    """``distributed`` is not installed."""
+
+
+class ClusterError(RuntimeError):
+    """The scheduler cannot be reached, or the connection to it was lost."""
+
+
+def require() -> None:
+    """Raise DaskMissing unless ``distributed`` can be imported."""
+    try:
+        import distributed  # noqa: F401  (only to see whether it is there)
+    except ImportError as exc:
+        raise DaskMissing(f"Dask is not installed: {INSTALL_HINT}") from exc
+
+
+@contextlib.contextmanager
+def open_client(scheduler: str | None = None, local_workers: int | None = None) -> Iterator[Any]:
+    """A ``distributed.Client`` of the scheduler at ``scheduler`` (``tcp://host:port``), or
+    of a LocalCluster of ``local_workers`` single-threaded worker processes on 127.0.0.1,
+    closed (with the cluster) on exit."""
+    require()
+    from distributed import Client, LocalCluster
+
+    cluster = None
+    try:
+        if local_workers is not None:
+            cluster = LocalCluster(n_workers=local_workers, threads_per_worker=1,
+                                   processes=True, host="127.0.0.1", dashboard_address=None)
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(scheduler)
+            except (OSError, TimeoutError) as exc:
+                raise ClusterError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+        try:
+            yield client
+        finally:
+            with contextlib.suppress(Exception):
+                client.close(timeout=10)
+    finally:
+        if cluster is not None:
+            with contextlib.suppress(Exception):
+                cluster.close(timeout=20)
+
+
+def worker_count(client: Any) -> int:
+    """Workers connected now (at least 1, so that it can divide)."""
+    try:
+        return max(1, len(client.scheduler_info(n_workers=-1)["workers"]))
+    except TypeError:  # an older distributed without n_workers
+        return max(1, len(client.scheduler_info()["workers"]))
+    except (OSError, KeyError):
+        return 1
+
+
+def _warm_up_plugin(warm_up: Callable[[], None]) -> Any:
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class WarmUp(WorkerPlugin):
+        """Runs ``warm_up`` once in every worker, including workers that join later or are
+        restarted after a crash, before the worker runs a task."""
+
+        idempotent = False
+
+        def __init__(self, fn: Callable[[], None]) -> None:
+            self.fn = fn
+
+        def setup(self, worker: Any) -> None:
+            self.fn()
+
+    return WarmUp(warm_up)
+
+
+def warm_workers(client: Any, warm_up: Callable[[], None]) -> None:
+    """Run ``warm_up`` (a picklable callable) in every worker, now and on every worker that
+    starts later. Raises ClusterError when the workers cannot run it (the package is
+    missing there, typically)."""
+    try:
+        client.register_plugin(_warm_up_plugin(warm_up), name="srah-warm-up")
+    except (OSError, TimeoutError) as exc:
+        raise ClusterError(f"lost the Dask scheduler while preparing the workers ({exc}); "
+                           f"{RESUME}") from None
+    except Exception as exc:
+        raise ClusterError(
+            f"the Dask workers could not prepare ({type(exc).__name__}: {exc}); every worker "
+            "needs srah-ompl installed and the scenario's map files at the same paths") from None
+
+
+def run_tasks(
+    client: Any,
+    fn: Callable[..., Any],
+    tasks: Sequence[tuple],
+    on_result: Callable[[int, Any], None],
+    *,
+    retries: int = 1,
+) -> list[tuple[int, BaseException]]:
+    """Run ``fn(*tasks[i])`` for every i on the cluster; call ``on_result(i, result)`` in
+    this thread as each one finishes. Return ``(i, exception)`` for the tasks that failed:
+    raised ``retries + 1`` times, or killed every worker that ran them (KilledWorker: a
+    worker that dies has its task run again elsewhere, up to the scheduler's
+    ``distributed.scheduler.allowed-failures``). Raises ClusterError when the connection to
+    the scheduler is lost; tasks not finished then are cancelled.
+    """
+    from distributed import as_completed
+
+    futures = {client.submit(fn, *args, retries=retries, pure=False): i
+               for i, args in enumerate(tasks)}
+    failures: list[tuple[int, BaseException]] = []
+    try:
+        for future, result in as_completed(futures, with_results=True, raise_errors=False):
+            i = futures.pop(future)
+            if future.status == "finished":
+                on_result(i, result)
+            elif future.status == "error":
+                failures.append((i, result[1] if isinstance(result, tuple) else result))
+            else:  # cancelled: the client lost the scheduler, or someone cancelled our tasks
+                reason = getattr(result, "reason", future.status)
+                address = getattr(client.scheduler, "address", None) or "?"
+                raise ClusterError(f"lost the Dask scheduler at {address} ({reason}); {RESUME}")
+            future.release()
+    except BaseException:
+        with contextlib.suppress(Exception):
+            client.cancel(list(futures), force=True)
+        raise
+    return failures
