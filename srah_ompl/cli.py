@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
+import signal
 import sys
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
@@ -20,8 +22,10 @@ from srah_ompl.analysis.summary import summarise_scenario
 from srah_ompl.analysis.tables import format_params, planner_table
 from srah_ompl.api import plan
 from srah_ompl.base.registry import is_continuous, validate_planner_entry
+from srah_ompl.experiments import cluster
+from srah_ompl.experiments.lock import FolderBusy, FolderLock
 from srah_ompl.experiments.ompl_log import export_ompl
-from srah_ompl.experiments.runner import run_scenario
+from srah_ompl.experiments.runner import TrialsFailed, run_scenario
 from srah_ompl.experiments.scen import JSON_KEYS as SCEN_JSON_KEYS
 from srah_ompl.experiments.scen import run_scen, write_per_problem
 from srah_ompl.experiments.scenario import ScenarioError, load_scenario
@@ -34,6 +38,9 @@ from srah_ompl.worlds.world import World, random_world
 __all__ = ["main"]
 
 EXIT_USAGE = 2
+EXIT_FAILED = 1
+#: The default of --scheduler: the address of a running Dask scheduler.
+SCHEDULER_ENV = "SRAH_SCHEDULER"
 
 
 class UsageError(Exception):
@@ -50,6 +57,27 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _local_cluster(text: str) -> int:
+    kind, _, count = text.partition(":")
+    try:
+        value = int(count)
+    except ValueError:
+        value = 0
+    if kind != "local" or value < 1:
+        raise argparse.ArgumentTypeError(f"expected local:K (K worker processes), got {text!r}")
+    return value
+
+
+def _add_cluster_options(cmd: argparse.ArgumentParser) -> None:
+    where = cmd.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the trials on the Dask cluster of this scheduler, e.g. "
+                            f"tcp://10.0.0.5:8786 (default: ${SCHEDULER_ENV}, if set)")
+    where.add_argument("--cluster", metavar="local:K", type=_local_cluster,
+                       help="run the trials on a Dask cluster of K worker processes started here")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="srah", description="Risk-aware path planning: the SRAH paper reproduced and extended.")
@@ -59,7 +87,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="a scenario .toml file, or a bundled scenario's name")
     run.add_argument("--out", default=None, help="results folder (default: results/<scenario name>)")
     run.add_argument("--trials", type=_positive_int, help="override the scenario's trial count")
-    run.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
+    _add_cluster_options(run)
     run.add_argument("--budget", metavar="N|Ts",
                      help="budget of every OMPL planner: iterations (2000) or seconds (0.5s)")
     run.add_argument("--force", action="store_true", help="recompute results already stored")
@@ -71,7 +99,7 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--quick", action="store_true", help="few trials: a smoke test, not evidence")
     rep.add_argument("--continuous", action="store_true",
                      help="also run the continuous-vs-grid and continuous-static scenarios")
-    rep.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
+    _add_cluster_options(rep)
     rep.add_argument("--force", action="store_true", help="recompute results already stored")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -143,12 +171,35 @@ def _progress_callback(label: str, quiet: bool):
     return update, close
 
 
-def _run_one(scenario, out_dir: Path, args, quiet: bool) -> None:
+@contextlib.contextmanager
+def _trial_runner(args, out_dir: Path):
+    """Hold ``out_dir``'s lock and, with --scheduler or --cluster (or $SRAH_SCHEDULER
+    without --workers), a Dask client; yield the client (None: the local process pool)."""
+    scheduler = args.scheduler
+    if scheduler is None and args.cluster is None and args.workers is None:
+        scheduler = os.environ.get(SCHEDULER_ENV) or None
+    if scheduler is not None or args.cluster is not None:
+        try:
+            cluster.require()
+        except cluster.DaskMissing:
+            flag = "--cluster" if args.cluster is not None else "--scheduler"
+            if args.scheduler is None and args.cluster is None:
+                flag = f"${SCHEDULER_ENV}"
+            raise UsageError(f"{flag} needs Dask: {cluster.INSTALL_HINT}") from None
+    with FolderLock(out_dir):
+        if scheduler is None and args.cluster is None:
+            yield None
+            return
+        with cluster.open_client(scheduler, args.cluster) as client:
+            yield client
+
+
+def _run_one(scenario, out_dir: Path, args, quiet: bool, client=None) -> None:
     update, close = _progress_callback(scenario.name, quiet)
     with ResultStore(out_dir / "results.sqlite") as store:
         try:
-            run_scenario(scenario, store, workers=args.workers, force=args.force,
-                         on_progress=update)
+            run_scenario(scenario, store, workers=args.workers, client=client,
+                         force=args.force, on_progress=update)
         finally:
             close()
 
@@ -173,7 +224,8 @@ def _cmd_run(args) -> int:
     if args.budget:
         scenario = _with_budget(scenario, args.budget)
     out_dir = Path(args.out or os.path.join("results", scenario.name))
-    _run_one(scenario, out_dir, args, args.quiet or args.json)
+    with _trial_runner(args, out_dir) as client:
+        _run_one(scenario, out_dir, args, args.quiet or args.json, client)
     with ResultStore(out_dir / "results.sqlite") as store:
         summaries = summarise_scenario(store, scenario.name, trials=scenario.trials)
     if args.json:
@@ -193,19 +245,20 @@ def _cmd_run(args) -> int:
 def _cmd_reproduce(args) -> int:
     out_dir = Path(args.out)
     names = PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
-    for name in names:
-        scenario = load_scenario(name)
-        if args.quick:
-            scenario = scenario.with_trials(min(scenario.trials, QUICK_TRIALS[name]))
-        _run_one(scenario, out_dir, args, args.quiet)
-    with ResultStore(out_dir / "results.sqlite") as store:
-        store.set_meta("quick", "1" if args.quick else "0")
-    from srah_ompl.analysis.figures.commands import (
-        figures_command,  # matplotlib loads only for drawing
-    )
+    scenarios = [load_scenario(name) for name in names]
+    if args.quick:
+        scenarios = [s.with_trials(min(s.trials, QUICK_TRIALS[s.name])) for s in scenarios]
+    with _trial_runner(args, out_dir) as client:
+        for scenario in scenarios:
+            _run_one(scenario, out_dir, args, args.quiet, client)
+        with ResultStore(out_dir / "results.sqlite") as store:
+            store.set_meta("quick", "1" if args.quick else "0")
+        from srah_ompl.analysis.figures.commands import (
+            figures_command,  # matplotlib loads only for drawing
+        )
 
-    figures_command(out_dir)
-    path = write_report(out_dir, quick=args.quick)
+        figures_command(out_dir)
+        path = write_report(out_dir, quick=args.quick)
     print(f"wrote {path}")
     return 0
 
@@ -364,26 +417,63 @@ def _cmd_scen(args) -> int:
     return 0
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM arrived: handled as Ctrl-C is (stop the workers, keep what is stored)."""
+
+
+_terminated: list[int] = []  # the SIGTERMs received by this process
+
+
+def _on_sigterm(signum, frame) -> None:
+    _terminated.append(signum)
+    raise Terminated
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread, where signals cannot be handled
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
     args = _parser().parse_args(argv)
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
                "plan": _cmd_plan, "export-ompl": _cmd_export_ompl, "figures": _cmd_figures,
                "show-trial": _cmd_show_trial, "scen": _cmd_scen}[args.command]
+    _terminated.clear()
+    interrupted = ("srah: interrupted; finished trials are saved, run the same command again "
+                   "to resume")
     try:
-        return handler(args)
-    except (ScenarioError, UsageError) as exc:
+        with _sigterm_as_interrupt():
+            return handler(args)
+    except (ScenarioError, UsageError, FolderBusy) as exc:
         print(f"srah: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
-        print("srah: interrupted; finished trials are saved, run the same command again to "
-              "resume", file=sys.stderr)
-        return 130
+        print(interrupted, file=sys.stderr)
+        return 143 if _terminated else 130
     except BrokenProcessPool:
+        if _terminated:  # a SIGTERM to the whole process group ended the workers first
+            print(interrupted, file=sys.stderr)
+            return 143
         print("srah: error: a worker process died (a crash in native code, such as an OMPL "
               "planner); finished trials are saved. Run the same command again to resume, or "
               "with --workers 1 to see where it crashes", file=sys.stderr)
-        return 1
+        return EXIT_FAILED
+    except TrialsFailed as exc:
+        print(f"srah: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except cluster.ClusterError as exc:
+        print(f"srah: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
 
 
 if __name__ == "__main__":
