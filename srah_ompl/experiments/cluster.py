@@ -48,8 +48,9 @@ def open_client(scheduler: str | None = None, local_workers: int | None = None) 
     cluster = None
     try:
         if local_workers is not None:
+            # Everything on 127.0.0.1, the status page (when bokeh is installed) on a free port.
             cluster = LocalCluster(n_workers=local_workers, threads_per_worker=1,
-                                   processes=True, host="127.0.0.1", dashboard_address=None)
+                                   processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0")
             client = Client(cluster)
         else:
             try:
@@ -131,16 +132,23 @@ def run_tasks(
                for i, args in enumerate(tasks)}
     failures: list[tuple[int, BaseException]] = []
     try:
-        for future, result in as_completed(futures, with_results=True, raise_errors=False):
+        for future in as_completed(futures):
             i = futures.pop(future)
-            if future.status == "finished":
+            # result() rather than as_completed(with_results=True): a result lost with a
+            # worker after the task finished is computed again, and result() waits for it.
+            try:
+                result = future.result()
+            except BaseException as exc:  # the scheduler's cancellation is a BaseException
+                if future.cancelled():  # the client lost the scheduler, or someone cancelled
+                    reason = getattr(exc, "reason", None) or "cancelled"
+                    address = getattr(client.scheduler, "address", None) or "?"
+                    raise ClusterError(
+                        f"lost the Dask scheduler at {address} ({reason}); {RESUME}") from None
+                if not isinstance(exc, Exception):
+                    raise
+                failures.append((i, exc))
+            else:
                 on_result(i, result)
-            elif future.status == "error":
-                failures.append((i, result[1] if isinstance(result, tuple) else result))
-            else:  # cancelled: the client lost the scheduler, or someone cancelled our tasks
-                reason = getattr(result, "reason", future.status)
-                address = getattr(client.scheduler, "address", None) or "?"
-                raise ClusterError(f"lost the Dask scheduler at {address} ({reason}); {RESUME}")
             future.release()
     except BaseException:
         with contextlib.suppress(Exception):
