@@ -122,3 +122,230 @@ def test_a_run_killed_mid_way_resumes_to_the_same_results(tmp_path):
     assert 0 < partial < 150 * 3
     assert run_scenario(scenario, store, workers=1) == 150 * 3 - partial
     assert outcomes(store) == outcomes(run(tmp_path, "u", scenario, workers=1))
+
+
+# -- the local process pool's faults and the folder lock -----------------------------------
+
+LONG_RUN = """
+name = "long"
+trials = 3000
+[world]
+size = 15
+density = 0.2
+[dynamics]
+p_dyn = 0.06
+[[planners]]
+name = "bfs"
+[[planners]]
+name = "srah"
+"""
+
+
+def _srah_env():
+    import os
+    from pathlib import Path
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
+    env.pop("SRAH_SCHEDULER", None)
+    return env
+
+
+def _srah(*args, timeout=120):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "srah_ompl", *args], capture_output=True,
+                          text=True, timeout=timeout, env=_srah_env())
+
+
+def _start_run(tmp_path, *args):
+    """`srah run` of a long scenario into tmp_path/o, in the background."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "long.toml"
+    path.write_text(LONG_RUN, encoding="utf-8")
+    return subprocess.Popen(
+        [sys.executable, "-m", "srah_ompl", "run", str(path), "--out", str(tmp_path / "o"),
+         "--quiet", *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        env=_srah_env())
+
+
+def _stored(db) -> int:
+    import sqlite3
+
+    try:
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=1) as con:
+            return con.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+    except sqlite3.Error:  # not created yet
+        return 0
+
+
+def _wait_for_rows(proc, db, timeout=90):
+    import time
+
+    deadline = time.monotonic() + timeout
+    while _stored(db) == 0:
+        assert proc.poll() is None, f"the run ended early: {proc.stderr.read()}"
+        assert time.monotonic() < deadline, "the run stored nothing within the timeout"
+        time.sleep(0.05)
+
+
+def _children(pid: int) -> set[int]:
+    from pathlib import Path
+
+    out = set()
+    for f in Path(f"/proc/{pid}/task").glob("*/children"):
+        try:
+            out.update(int(c) for c in f.read_text().split())
+        except OSError:  # the thread ended
+            pass
+    return out
+
+
+def _alive(pid: int) -> bool:
+    """Running, not a zombie waiting to be reaped."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            return f.read().rpartition(b")")[2].split()[0] != b"Z"
+    except FileNotFoundError:
+        return False
+
+
+def _wait_until_gone(pids, timeout=15):
+    import time
+
+    deadline = time.monotonic() + timeout
+    while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return {p for p in pids if _alive(p)}
+
+
+linux_only = pytest.mark.skipif(not __import__("os").path.isdir("/proc/self/task"),
+                                reason="reads worker pids from /proc")
+
+
+@linux_only
+def test_sigkill_ends_the_workers_a_second_run_is_refused_and_the_stale_lock_taken_over(
+        tmp_path):
+    import signal
+
+    db = tmp_path / "o" / "results.sqlite"
+    proc = _start_run(tmp_path, "--workers", "2")
+    try:
+        _wait_for_rows(proc, db)
+        workers = _children(proc.pid)
+        assert len(workers) == 2
+
+        second = _srah("run", str(tmp_path / "long.toml"), "--out", str(tmp_path / "o"),
+                       "--force", "--quiet")  # even --force may not touch a folder in use
+        assert second.returncode == 2
+        assert f"is being written by another run (pid {proc.pid} on host" in second.stderr
+
+        proc.send_signal(signal.SIGKILL)  # no chance to clean up
+        proc.wait(timeout=30)
+        assert _wait_until_gone(workers) == set()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+    partial = _stored(db)
+    assert 0 < partial < 3000 * 2
+    assert (tmp_path / "o" / ".lock").exists()  # left by the killed run: stale, taken over
+    again = _srah("run", str(tmp_path / "long.toml"), "--out", str(tmp_path / "o"), "--quiet",
+                  "--trials", "50", "--workers", "2")
+    assert again.returncode == 0, again.stderr
+    assert not (tmp_path / "o" / ".lock").exists()
+
+
+@linux_only
+def test_sigterm_is_handled_as_ctrl_c(tmp_path):
+    import signal
+
+    db = tmp_path / "o" / "results.sqlite"
+    proc = _start_run(tmp_path, "--workers", "2")
+    try:
+        _wait_for_rows(proc, db)
+        workers = _children(proc.pid)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+    assert proc.returncode == 143
+    assert "srah: interrupted; finished trials are saved" in err
+    assert "Traceback" not in err
+    assert _wait_until_gone(workers) == set()
+    assert 0 < _stored(db) < 3000 * 2
+    assert not (tmp_path / "o" / ".lock").exists()
+
+
+def test_a_lock_held_elsewhere_is_refused_and_a_dead_holders_lock_is_taken_over(
+        tmp_path, monkeypatch):
+    import json
+    import os
+    import socket
+    import subprocess
+    import sys
+
+    from srah_ompl.experiments import lock
+    from srah_ompl.experiments.lock import FolderBusy, FolderLock
+
+    with FolderLock(tmp_path / "a"):
+        with pytest.raises(FolderBusy, match=f"pid {os.getpid()} on host"):
+            FolderLock(tmp_path / "a").acquire()
+    with FolderLock(tmp_path / "a"):  # released on exit
+        pass
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, timeout=60)
+    dead_pid = int(dead.stdout)
+    for use_flock in (True, False):  # where flock is unavailable, the pid in the file decides
+        if not use_flock:
+            monkeypatch.setattr(lock, "fcntl", None)
+        folder = tmp_path / f"stale-{use_flock}"
+        folder.mkdir()
+        (folder / ".lock").write_text(json.dumps(
+            {"pid": dead_pid, "host": socket.gethostname(), "since": 0}))
+        with FolderLock(folder) as held:
+            assert held.holder()["pid"] == os.getpid()
+
+    live = subprocess.Popen([sys.executable, "-c", "import sys; sys.stdin.read()"],
+                            stdin=subprocess.PIPE)
+    try:
+        (tmp_path / "live").mkdir()
+        (tmp_path / "live" / ".lock").write_text(json.dumps(
+            {"pid": live.pid, "host": socket.gethostname(), "since": 0}))
+        with pytest.raises(FolderBusy, match=f"pid {live.pid} on host"):
+            FolderLock(tmp_path / "live").acquire()
+    finally:
+        live.communicate(timeout=30)
+
+
+@linux_only
+def test_no_more_worker_processes_than_tasks(tmp_path):
+    import os
+
+    scenario = small_scenario(trials=10, planners=[{"name": "bfs"}, {"name": "srah"}])  # 2 tasks
+    before = _children(os.getpid())
+    seen: set[int] = set()
+
+    def count_workers(n, total):
+        seen.update(_children(os.getpid()) - before)
+
+    run(tmp_path, "w", scenario, workers=8, on_progress=count_workers)
+    assert 1 <= len(seen) <= 2
+
+
+def test_cluster_flags_without_dask_give_one_line():
+    from conftest import run_isolated
+
+    done = run_isolated("""
+        import sys
+        sys.modules["distributed"] = None  # as if Dask were not installed
+        from srah_ompl.cli import main
+        sys.exit(main(["run", "paper-table1", "--cluster", "local:2"]))
+    """)
+    assert done.returncode == 2
+    assert done.stderr == 'srah: error: --cluster needs Dask: pip install "srah-ompl[cluster]"\n'
