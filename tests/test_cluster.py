@@ -43,10 +43,7 @@ def watchdog():
 @pytest.fixture(scope="module")
 def shared():
     # A worker may die once with a task and the task still runs; the second death fails it.
-    # One task per worker at a time, so that a death hits no task waiting behind the one
-    # that runs.
-    cluster = local_cluster(**{"distributed.scheduler.allowed-failures": 1,
-                               "distributed.scheduler.worker-saturation": 1.0})
+    cluster = local_cluster(**{"distributed.scheduler.allowed-failures": 1})
     client = distributed.Client(cluster)
     yield client
     client.close(timeout=20)
@@ -125,8 +122,8 @@ def test_a_task_that_kills_every_worker_is_reported_once_and_the_rest_stored(
     monkeypatch.setattr(runner, "run_chunk", crash_on_srah_trial_0)
     scenario = grid_scenario(trials=30)
     store = ResultStore(tmp_path / "c" / "results.sqlite")
-    with pytest.raises(TrialsFailed) as info:
-        run_scenario(scenario, store, client=client)
+    with pytest.raises(TrialsFailed) as info:  # tasks queued behind it on a worker it kills
+        run_scenario(scenario, store, client=client)  # may fail with it: those run again
     (where, why), = info.value.failures
     assert where == "srah, point 0, trials 0-24 (25 trials)" and "KilledWorker" in why
     assert str(info.value).count("srah, point 0") == 1

@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 __all__ = ["DaskMissing", "ClusterError", "require", "open_client", "worker_count",
-           "warm_workers", "run_tasks", "INSTALL_HINT"]
+           "warm_workers", "run_tasks", "describe_failure", "INSTALL_HINT"]
 
 INSTALL_HINT = 'pip install "srah-ompl[cluster]"'
 RESUME = "the finished trials are saved: run the same command again to resume"
@@ -111,6 +111,22 @@ def warm_workers(client: Any, warm_up: Callable[[], None]) -> None:
             "needs srah-ompl installed and the scenario's map files at the same paths") from None
 
 
+def describe_failure(exc: BaseException) -> str:
+    """One line on why a task failed."""
+    if _killed_worker(exc):
+        tries = getattr(exc, "allowed_failures", None)
+        last = getattr(getattr(exc, "last_worker", None), "address", None)
+        return (f"KilledWorker: every worker that ran it died"
+                + (f" ({tries + 1} worker{'s' * (tries > 0)}"
+                   + (f", the last {last})" if last else ")") if isinstance(tries, int) else "")
+                + "; a crash in native code, or too little memory? See the workers' logs")
+    return f"{type(exc).__name__}: {exc}"
+
+
+def _killed_worker(exc: BaseException) -> bool:
+    return type(exc).__name__ == "KilledWorker"
+
+
 def run_tasks(
     client: Any,
     fn: Callable[..., Any],
@@ -125,11 +141,25 @@ def run_tasks(
     worker that dies has its task run again elsewhere, up to the scheduler's
     ``distributed.scheduler.allowed-failures``). Raises ClusterError when the connection to
     the scheduler is lost; tasks not finished then are cancelled.
+
+    A worker that dies takes down every task assigned to it, so a task waiting behind one
+    that crashes its workers can fail with it. When several tasks failed so, each is run
+    once more alone, and only those that fail alone are returned.
     """
+    failures = _run_batch(client, fn, tasks, range(len(tasks)), on_result, retries)
+    killed = [i for i, exc in failures if _killed_worker(exc)]
+    if len(killed) < 2:
+        return failures
+    failures = [(i, exc) for i, exc in failures if not _killed_worker(exc)]
+    for i in killed:
+        failures += _run_batch(client, fn, tasks, [i], on_result, retries)
+    return sorted(failures, key=lambda f: f[0])
+
+
+def _run_batch(client, fn, tasks, indices, on_result, retries) -> list[tuple[int, BaseException]]:
     from distributed import as_completed
 
-    futures = {client.submit(fn, *args, retries=retries, pure=False): i
-               for i, args in enumerate(tasks)}
+    futures = {client.submit(fn, *tasks[i], retries=retries, pure=False): i for i in indices}
     failures: list[tuple[int, BaseException]] = []
     try:
         for future in as_completed(futures):

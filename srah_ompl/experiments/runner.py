@@ -133,7 +133,7 @@ def _run_on_cluster(client: Any, scenario: Scenario, tasks: list, commit, starte
         client, run_chunk, [(scenario.name, point, entry, work) for point, entry, work in tasks],
         lambda i, rows: commit(rows))
     if failures:
-        raise TrialsFailed([(_describe_task(*tasks[i]), f"{type(exc).__name__}: {exc}")
+        raise TrialsFailed([(_describe_task(*tasks[i]), cluster.describe_failure(exc))
                             for i, exc in sorted(failures)])
 
 
