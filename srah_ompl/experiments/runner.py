@@ -99,9 +99,10 @@ def _describe_task(point: ScenarioPoint, entry: dict, work: list) -> str:
                     f", trials {first}-{last} ({len(work)} trials)")
 
 
-#: Grid trials per task on a cluster: a grid trial takes about 1-3 ms, and a Dask task costs
-#: a few ms of scheduling and transfer, so tasks of CHUNK trials would spend ~10% on it.
-#: This many keep that near 1%, and still lose under a second of work with a worker.
+#: Grid trials per task on a cluster. A grid trial takes about 0.1-3 ms and a Dask task
+#: costs milliseconds of scheduling and transfer: on 2 local workers, tasks of CHUNK trials
+#: ran 10-35% slower than the process pool, tasks of 200 within its noise. A task of 200
+#: is still under a second of work to lose with a worker, and a few percent of a sweep's bar.
 CLUSTER_CHUNK = 200
 
 
