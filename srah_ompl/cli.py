@@ -21,6 +21,7 @@ from srah_ompl.analysis.paper import (
     PAPER_SCENARIOS,
     QUICK_TRIALS,
 )
+from srah_ompl.analysis.readme import ReadmeError, write_readme_tables
 from srah_ompl.analysis.report import write_report
 from srah_ompl.analysis.summary import summarise_scenario
 from srah_ompl.analysis.tables import format_params, paired_lines, planner_table
@@ -297,8 +298,6 @@ def _cmd_report(args) -> int:
 
 
 def _cmd_readme_tables(args) -> int:
-    from srah_ompl.analysis.readme import ReadmeError, write_readme_tables
-
     try:
         paths = write_readme_tables(args.dir, args.readme, args.json)
     except (ReadmeError, OSError) as exc:

@@ -293,7 +293,7 @@ def test_static_comparison_has_distinct_colours_a_fitting_title_and_the_solvable
     title = fig._suptitle.get_text()
     assert "T_max" not in title and "p_dyn" not in title and "static" in title
     maps = [random_world(8, 0.3, r["seed"]) for r in rows(st, "static", "bfs")]
-    solvable = [grid.bfs(w.blocked, w.start, w.goal).found for w in maps]
+    solvable = [grid.bfs(w.blocked, w.start_cell, w.goal_cell).found for w in maps]
     line = gid(fig, "compare:solvable")
     assert line.get_xdata()[0] == pytest.approx(100 * np.mean(solvable))
     # complete planners succeed exactly on the solvable maps

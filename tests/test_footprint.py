@@ -386,7 +386,7 @@ def test_ompl_plan_with_a_radius_on_ros_maps(path):
     from srah_ompl.planners.ompl.planners import OmplPlanner
     from srah_ompl.worlds.map_files import load_map
 
-    blocked = load_map(path)
+    blocked = load_map(path).blocked
     h, w = blocked.shape
     radius = 2.1 if min(h, w) > 50 else 0.3
     fp = DiscFootprint(blocked, radius)

@@ -22,7 +22,7 @@ Validity (r > 0)
     that the segment's r-band reaches, the segment is clipped to the slab
     y in [j - r, j + 1 + r] and the columns within r of the clipped part are counted in
     O(1) with per-row prefix sums of the map; only rows with blocked cells in range are
-    scanned cell by cell. A call costs O(|dy| + r) when no obstacle is near, and the
+    scanned cell by cell. A call costs O(``|dy|`` + r) when no obstacle is near, and the
     compiled kernels (:data:`point_entry`, :data:`segment_entry`) take flat arrays so the
     OMPL callbacks call them without numba's type dispatch. Set-up is a copy of the map and
     its row prefix sums (O(H W), well under a millisecond on 384 x 384), and a map change

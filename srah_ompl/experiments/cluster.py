@@ -43,7 +43,7 @@ def open_client(scheduler: str | None = None, local_workers: int | None = None) 
     of a LocalCluster of ``local_workers`` single-threaded worker processes on 127.0.0.1,
     closed (with the cluster) on exit."""
     require()
-    from distributed import Client, LocalCluster
+    from distributed import Client, LocalCluster  # an optional extra: imported when used
 
     cluster = None
     try:
@@ -79,7 +79,7 @@ def worker_count(client: Any) -> int:
 
 
 def _warm_up_plugin(warm_up: Callable[[], None]) -> Any:
-    from distributed.diagnostics.plugin import WorkerPlugin
+    from distributed.diagnostics.plugin import WorkerPlugin  # optional extra
 
     class WarmUp(WorkerPlugin):
         """Runs ``warm_up`` once in every worker, including workers that join later or are
@@ -157,7 +157,7 @@ def run_tasks(
 
 
 def _run_batch(client, fn, tasks, indices, on_result, retries) -> list[tuple[int, BaseException]]:
-    from distributed import as_completed
+    from distributed import as_completed  # optional extra
 
     futures = {client.submit(fn, *tasks[i], retries=retries, pure=False): i for i in indices}
     failures: list[tuple[int, BaseException]] = []

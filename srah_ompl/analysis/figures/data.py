@@ -5,8 +5,11 @@ from __future__ import annotations
 import os
 from typing import Any
 
+import grid
 from srah_ompl.analysis.summary import summarise_point
 from srah_ompl.base.registry import is_continuous
+from srah_ompl.experiments.runner import trial_seeds, world_for
+from srah_ompl.experiments.scenario import WorldSpec
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = [
@@ -76,10 +79,6 @@ def setup_text(store: ResultStore, scenario: str, point: int = 0) -> str:
 def solvable_share(store: ResultStore, scenario: str, point: int = 0) -> tuple[int, int]:
     """(trials whose static map has a start-goal path, trials) at a point, over the trials
     stored for its first label; the map of each is rebuilt from its seeds."""
-    import grid
-    from srah_ompl.experiments.runner import trial_seeds
-    from srah_ompl.worlds.map_world import map_world
-    from srah_ompl.worlds.world import random_world
 
     s = spec(store, scenario, point)
     w = s["world"]
@@ -89,15 +88,9 @@ def solvable_share(store: ResultStore, scenario: str, point: int = 0) -> tuple[i
     ok = n = 0
     for r in store.trials(scenario, point, labels[0]):
         map_seed, _ = trial_seeds(r["seed"], r.get("stream", 0), s.get("independent_maps", False))
-        if w.get("map"):
-            world = map_world(w["map"], map_seed, start=w.get("start"), goal=w.get("goal"),
-                              unknown_free=w.get("unknown_free", False))
-        else:
-            world = random_world(w["size"], w["density"], map_seed,
-                                 obstacles=w.get("obstacles", "bernoulli"),
-                                 start=w.get("start"), goal=w.get("goal"))
+        world = world_for(WorldSpec(**w), map_seed)
         n += 1
-        ok += bool(grid.bfs(world.blocked, world.start, world.goal).found)
+        ok += bool(grid.bfs(world.blocked, world.start_cell, world.goal_cell).found)
     return ok, n
 
 
