@@ -23,7 +23,7 @@ from typing import Any
 from srah_ompl.analysis.ours import ours_document, ours_markdown
 from srah_ompl.analysis.paper import TABLE1, TABLE1_RUNS
 from srah_ompl.analysis.report import claims, density_wording, main_run
-from srah_ompl.analysis.summary import oriented_pair, summarise_scenario
+from srah_ompl.analysis.summary import oriented_pair, path_quality, summarise_scenario
 from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
 
@@ -31,7 +31,7 @@ __all__ = ["results_document", "render_blocks", "update_readme", "write_readme_t
            "BLOCKS", "ReadmeError"]
 
 #: The generated blocks, by marker name.
-BLOCKS = ("table1", "claims", "replications", "ours")
+BLOCKS = ("table1", "claims", "replications", "ours", "continuous")
 
 _LABELS = (("bfs", "bfs", "BFS + Replan (`bfs`)"), ("greedy", "greedy", "Greedy, as `greedy`"),
            ("greedy", "greedy-walk", "Greedy, as `greedy-walk`"), ("srah", "srah", "SRAH (`srah`)"))
@@ -86,6 +86,7 @@ def results_document(store: ResultStore) -> dict[str, Any]:
                 bfs.append(p["planners"]["bfs"]["success_rate"])
         doc["sensitivity"] = {"gaps": gaps, "bfs_min": min(bfs), "bfs_max": max(bfs)}
     doc["ours"] = ours_document(store)
+    doc["continuous"] = _continuous_document(store, summaries)
     return json.loads(json.dumps(doc))  # plain JSON types, as read back from the file
 
 
@@ -183,10 +184,69 @@ def _replications(doc: dict[str, Any]) -> str:
             f"{pair['p_value']:.2g} on the summed discordant pairs.")
 
 
+_BUDGET = ("budget_exhausted_start", "budget_exhausted_replan")
+
+
+def _continuous_document(store: ResultStore, summaries: dict[str, Any]) -> dict[str, Any] | None:
+    """The continuous comparison: dynamic success against grid SRAH, failures by kind, and
+    the static path quality against the optimal grid path."""
+    if "continuous-vs-grid" not in summaries:
+        return None
+    point = summaries["continuous-vs-grid"][0]
+    out: dict[str, Any] = {"n": next(iter(point["planners"].values()))["n"], "planners": {}}
+    for label, s in point["planners"].items():
+        pair = oriented_pair(point, label, "srah") if label != "srah" else None
+        fails = s["failures"]
+        out["planners"][label] = {
+            "success_rate": s["success_rate"], "ci_low": s["ci_low"], "ci_high": s["ci_high"],
+            "plan_time_ms_mean": s["plan_time_ms_mean"],
+            "budget_failures": sum(fails.get(k, 0) for k in _BUDGET),
+            "map_failures": sum(v for k, v in fails.items() if k not in _BUDGET),
+            "vs_srah": None if pair is None else {k: pair[k] for k in ("a_only", "b_only", "p_value")},
+        }
+    if "continuous-static" in summaries:
+        out["static"] = path_quality(store, "continuous-static")
+    return out
+
+
+def _continuous(doc: dict[str, Any]) -> str:
+    c = doc.get("continuous")
+    if not c:
+        return "No continuous results here: `srah reproduce --continuous` runs them."
+    static = c.get("static", {})
+    lines = [f"`continuous-vs-grid`: {c['n']} trials of Table 1's setting; `continuous-static`: "
+             "the same maps without dynamic obstacles. Failures are split into those where no "
+             "path existed (map) and those where a sampling planner's budget ran out although "
+             "one did (budget).", "",
+             "| planner | success %, dynamic [95% CI] | vs grid `srah` (only it / only srah, "
+             "McNemar p) | failures: map / budget | static: J / J(astar-risk) [95% CI] | "
+             "static: length ratio | static: risk | plan ms per trial, dynamic |",
+             "|---|---|---|---|---|---|---|---|"]
+    labels = list(dict.fromkeys([*c["planners"], *static]))
+    for label in labels:
+        p, q = c["planners"].get(label), static.get(label)
+        cells = [f"`{label}`"]
+        if p:
+            vs = p["vs_srah"]
+            cells += [f"{100 * p['success_rate']:.1f} [{100 * p['ci_low']:.1f}, {100 * p['ci_high']:.1f}]",
+                      "-" if vs is None else f"{vs['a_only']} / {vs['b_only']}, p = {vs['p_value']:.2g}",
+                      f"{p['map_failures']} / {p['budget_failures']}"]
+        else:
+            cells += ["-", "-", "-"]
+        if q:
+            cells += [f"{q['cost_ratio']:.3f} [{q['cost_ratio_ci'][0]:.3f}, {q['cost_ratio_ci'][1]:.3f}]",
+                      f"{q['length_ratio']:.3f}", f"{q['risk']:.2f}"]
+        else:
+            cells += ["-", "-", "-"]
+        cells.append(f"{p['plan_time_ms_mean']:.2f}" if p else "-")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def render_blocks(doc: dict[str, Any]) -> dict[str, str]:
     """The Markdown of every README block, from a :func:`results_document`."""
     return {"table1": _table1(doc), "claims": _claims(doc), "replications": _replications(doc),
-            "ours": ours_markdown(doc.get("ours"))}
+            "ours": ours_markdown(doc.get("ours")), "continuous": _continuous(doc)}
 
 
 def _marker_re(name: str) -> re.Pattern:
