@@ -7,6 +7,7 @@ import sys
 import pytest
 from conftest import run_isolated
 
+from srah_ompl.base.registry import is_continuous
 from srah_ompl.cli import main
 
 PLANNER_KEYS = {"n", "successes", "success_rate", "ci_low", "ci_high", "steps_mean",
@@ -122,7 +123,7 @@ def test_budget_on_the_command_line_sets_every_ompl_planner(tmp_path, capsys):
 
     with ResultStore(out / "results.sqlite") as store:
         specs = store.planner_specs("continuous-vs-grid", 0)
-    assert {s["budget"] for lb, s in specs.items() if lb not in ("bfs", "srah")} == {"300"}
+    assert {s["budget"] for s in specs.values() if is_continuous(s["name"])} == {"300"}
     assert main(["run", "continuous-vs-grid", "--budget", "lots", "--out", str(out)]) == 2
     assert "--budget: not a budget: 'lots'" in capsys.readouterr().err
 
