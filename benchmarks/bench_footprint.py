@@ -44,9 +44,11 @@ from srah_ompl.base.footprint import DiscFootprint, GridFootprint, centre_blocke
 from srah_ompl.base.planner import MapView  # noqa: E402
 from srah_ompl.planners.ompl.planners import OmplPlanner  # noqa: E402
 from srah_ompl.planners.ompl.space import RasterSpace  # noqa: E402
+from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
 from srah_ompl.worlds.map_files import load_map  # noqa: E402
 
-DEFAULT_MAP = "/work/shared/data/maps/ros/turtlebot3_world/map.yaml"
+# The map is not shipped: it is looked up in the folders of SRAH_MAP_PATH, as scenarios do.
+DEFAULT_MAP = "ros/turtlebot3_world/map.yaml"
 
 
 def machine() -> str:
@@ -99,7 +101,7 @@ def motions(rng, lo, hi, length: float, n: int) -> tuple[np.ndarray, np.ndarray]
 def run(path: str, radii: list[float], repeat: int, plan_iters: int, seed: int,
         unknown_free: bool = False) -> dict:
     ou.setLogLevel(ou.LOG_NONE)
-    blocked = load_map(path, unknown_free=unknown_free)
+    blocked = load_map(path, unknown_free=unknown_free).blocked
     h, w = blocked.shape
     free = np.argwhere(~blocked)
     lo = free.min(axis=0)[::-1].astype(float)  # (x, y) of the free cells' bounding box
@@ -196,7 +198,8 @@ def run(path: str, radii: list[float], repeat: int, plan_iters: int, seed: int,
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--map", default=DEFAULT_MAP)
+    ap.add_argument("--map", default=str(next((p for p in map_candidates(DEFAULT_MAP)
+                                               if p.exists()), Path(DEFAULT_MAP))))
     ap.add_argument("--radii", type=float, nargs="+", default=[0.0, 0.5, 1.0, 2.1, 5.0, 10.0])
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--plan-iterations", type=int, default=2000)

@@ -5,7 +5,7 @@ Run from the repository root::
     python benchmarks/bench_maps.py
     python benchmarks/bench_maps.py --json
 
-1. An optimal (A*, w = 1) query on a 512 x 512 map. No such map ships with the shared data,
+1. An optimal (A*, w = 1) query on a 512 x 512 map. No such map is at hand,
    so a perfect maze is generated deterministically (a depth-first spanning tree of a
    255 x 255 cell lattice from ``numpy.random.default_rng(0)``, walls in between, padded
    to 512 x 512), and a random map (density 0.2, seed 0) is timed too. Corridors of width

@@ -12,9 +12,8 @@ one untimed warm-up call):
 
 1. Peers, 4-connected, on the paper's 15 x 15 maps (random, density 0.2, start (0, 0), goal
    (14, 14), the solvable ones of seeds 0..N-1; times summed over the maps), a 64 x 64 random
-   map, Berlin_1_256 (Moving AI; looked up in the folders of SRAH_MAP_PATH, then in
-   ``../shared/data/maps/movingai`` next to the repository, and skipped with a note when
-   absent) and a 512 x 512 random map (density 0.2; endpoints: the free cells of the largest
+   map, Berlin_1_256 (Moving AI; looked up in the folders of SRAH_MAP_PATH, and skipped
+   with a note when absent) and a 512 x 512 random map (density 0.2; endpoints: the free cells of the largest
    region nearest two opposite corners). Ours: ``grid.astar`` on unit costs; SRAH
    (``grid.phi`` + ``grid.astar(weight=1.2, phi=...)``); D* Lite's first search (building
    the planner included) and its replans after 5 new obstacles, on unit costs and on
@@ -384,11 +383,8 @@ def random_map(side: int, seed: int = 0, density: float = 0.2) -> np.ndarray:
 
 
 def find_berlin() -> Path | None:
-    for path in (_in_map_path(DEFAULT_MAP),
-                 ROOT.parent / "shared" / "data" / "maps" / DEFAULT_MAP):
-        if path.is_file():
-            return path
-    return None
+    path = _in_map_path(DEFAULT_MAP)
+    return path if path.is_file() else None
 
 
 # ----------------------------------------------------------------------- part 1: peers
@@ -686,8 +682,8 @@ def main(argv: list[str] | None = None) -> int:
     path = find_berlin()
     berlin, skipped = None, None
     if path is None:
-        skipped = (f"Berlin_1_256: {DEFAULT_MAP} not found in SRAH_MAP_PATH or "
-                   f"{ROOT.parent / 'shared' / 'data' / 'maps'}; its rows are skipped.")
+        skipped = (f"Berlin_1_256: {DEFAULT_MAP} not found in the folders of SRAH_MAP_PATH; "
+                   "its rows are skipped.")
     else:
         try:
             berlin = load_movingai_map(path)

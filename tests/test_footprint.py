@@ -31,7 +31,7 @@ from srah_ompl.planners.ompl.space import RasterSpace
 
 ou.setLogLevel(ou.LOG_NONE)
 
-ROS_MAPS = Path("/work/shared/data/maps/ros")
+ROS_MAPS = Path(__file__).resolve().parents[2] / "shared" / "data" / "maps" / "ros"
 MARGIN = 1e-6
 
 
@@ -380,7 +380,7 @@ def _ros_maps():
     return sorted(ROS_MAPS.glob("*/*.yaml")) if ROS_MAPS.is_dir() else []
 
 
-@pytest.mark.skipif(not _ros_maps(), reason="no ROS maps in /work/shared/data/maps/ros")
+@pytest.mark.skipif(not _ros_maps(), reason="shared ROS maps not available")
 @pytest.mark.parametrize("path", _ros_maps(), ids=lambda p: p.parent.name)
 def test_ompl_plan_with_a_radius_on_ros_maps(path):
     from srah_ompl.planners.ompl.planners import OmplPlanner
