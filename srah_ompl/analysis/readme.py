@@ -206,6 +206,8 @@ def _continuous_document(store: ResultStore, summaries: dict[str, Any]) -> dict[
         }
     if "continuous-static" in summaries:
         out["static"] = path_quality(store, "continuous-static")
+    # The JSON file sorts its keys: keep the scenario's order of the planners apart.
+    out["order"] = list(dict.fromkeys([*out["planners"], *out.get("static", {})]))
     return out
 
 
@@ -222,7 +224,7 @@ def _continuous(doc: dict[str, Any]) -> str:
              "McNemar p) | failures: map / budget | static: J / J(astar-risk) [95% CI] | "
              "static: length ratio | static: risk | plan ms per trial, dynamic |",
              "|---|---|---|---|---|---|---|---|"]
-    labels = list(dict.fromkeys([*c["planners"], *static]))
+    labels = c["order"]
     for label in labels:
         p, q = c["planners"].get(label), static.get(label)
         cells = [f"`{label}`"]
