@@ -9,6 +9,7 @@ at the goal point, or on entering the disc of ``goal_radius`` around it.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import dataclass
@@ -17,8 +18,9 @@ from typing import Any
 import numpy as np
 
 import grid
+from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.base.planner import MapView, PlannedPath
-from srah_ompl.base.raster import motion_costs, path_length
+from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
 from srah_ompl.base.registry import is_continuous, make_planner, objective_of, resolve
 from srah_ompl.planners.grid_planner import warm_up
 from srah_ompl.worlds.world import GridMap, World
@@ -66,15 +68,25 @@ def measure(phi: np.ndarray, path: PlannedPath, risk_weight: float = 1.0) -> tup
         risk = float(motion_costs(pts[:-1], pts[1:], phi, w, h).sum()) if len(pts) > 1 else 0.0
         length = path_length(pts)
     else:
-        cells = np.asarray(path.cells)
-        steps = np.hypot(*np.diff(cells, axis=0).T.astype(np.float64))
-        ends = phi[cells[:, 0], cells[:, 1]]
-        risk = float(np.sum(0.5 * steps * (ends[:-1] + ends[1:])))
-        length = float(steps.sum())
+        length, risk = cell_path_integral(path.cells, phi)
     return length + risk_weight * risk, length, risk
 
 
 _WARM = False
+_CACHE: dict[str, Any] = {}
+
+
+def _planner(entry: dict[str, Any]):
+    """The planner of an entry, built once per process and reset for every plan."""
+    try:
+        key = json.dumps(entry, sort_keys=True, allow_nan=False)
+    except (TypeError, ValueError):
+        return make_planner(entry)
+    if key not in _CACHE:
+        if len(_CACHE) > 64:
+            _CACHE.clear()
+        _CACHE[key] = make_planner(entry)
+    return _CACHE[key]
 
 
 def _warm_once() -> None:
@@ -154,15 +166,23 @@ def plan(
     else:
         if budget is not None:
             raise ValueError(f"budget applies to OMPL planners only, not to {planner!r}")
-        if objective is not None and objective != objective_of(resolve(entry)):
+        own = objective_of(resolve(entry))
+        if objective is not None and objective != own:
             raise ValueError(f"objective {objective!r} is not what grid planner {planner!r} "
-                             f"minimises ({objective_of(resolve(entry))!r})")
+                             f"minimises ({own!r})")
     if robot_radius is not None:
         if isinstance(robot_radius, bool) or not isinstance(robot_radius, (int, float)) \
                 or not math.isfinite(robot_radius) or robot_radius < 0:
             raise ValueError(f"robot_radius must be a finite number >= 0, got {robot_radius!r}")
         entry["robot_radius"] = frame.length_to_raster(robot_radius)
-    impl = make_planner(entry)
+        if robot_radius > 0:
+            disc = DiscFootprint(w.blocked, entry["robot_radius"])
+            for name in ("start", "goal"):
+                if not disc.point_valid(*getattr(w, f"{name}_raster")):
+                    raise ValueError(f"{name} {getattr(w, name)} is in collision for a robot "
+                                     f"of radius {robot_radius:g} (the disc meets an obstacle "
+                                     "or the map border)")
+    impl = _planner(entry)
     kind = objective_of(resolve(entry))
     if not continuous:
         _warm_once()

@@ -139,3 +139,26 @@ def test_plan_compares_grid_and_continuous_in_one_call():
     assert path_valid(world.blocked, cont.path)
     assert cont.cost == pytest.approx(cont.length + cont.risk)
     assert cont.length < grid_plan.length  # free directions beat 4-connected moves
+
+
+def test_a_start_in_collision_for_the_disc_is_a_usage_error():
+    r = srah("plan", "--random", "15,0.0,1", "--start", "0.2,0.5", "--goal", "14.5,14.5",
+             "--planner", "rrtstar", "--robot-radius", "0.3")
+    assert r.returncode == 2 and "start (0.2, 0.5) is in collision" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_scen_runs_an_ompl_planner_and_writes_one_row_per_problem(tmp_path):
+    (tmp_path / "m.map").write_text("type octile\nheight 3\nwidth 4\nmap\n....\n.@@.\n....\n")
+    (tmp_path / "m.scen").write_text("version 1\n0\tm.map\t4\t3\t0\t0\t3\t2\t4.82842712\n"
+                                     "0\tm.map\t4\t3\t0\t2\t3\t0\t4.82842712\n")
+    out = tmp_path / "per.csv"
+    r = srah("scen", str(tmp_path / "m.scen"), "--planner", "rrtstar", "--budget", "400",
+             "--per-problem", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["n"] == doc["solved"] == 2 and doc["max_abs_error"] is None
+    rows = out.read_text().splitlines()
+    assert rows[0].startswith("line,start_row,start_col") and len(rows) == 3
+    r = srah("scen", str(tmp_path / "m.scen"), "--connectivity", "4")
+    assert r.returncode == 0 and "optimal lengths are for 8-connected moves" in r.stdout

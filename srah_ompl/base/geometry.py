@@ -91,6 +91,8 @@ class MapFrame:
         if len(self.origin) != 3 or not all(math.isfinite(float(v)) for v in self.origin):
             raise ValueError(f"origin must be three finite numbers (x, y, yaw), got {self.origin!r}")
         object.__setattr__(self, "origin", tuple(float(v) for v in self.origin))
+        yaw = self.origin[2]
+        object.__setattr__(self, "_rot", (math.cos(yaw), math.sin(yaw)))
 
     @property
     def is_unit(self) -> bool:
@@ -99,6 +101,10 @@ class MapFrame:
 
     def to_raster(self, x, y):
         """Map-frame point(s) -> raster (u, v) in cells; scalars or arrays."""
+        if isinstance(x, (int, float)) and isinstance(y, (int, float)):  # one point: no numpy
+            (ox, oy, _), (c, s), k = self.origin, self._rot, self.resolution
+            dx, dy = float(x) - ox, float(y) - oy
+            return (c * dx + s * dy) / k, (-s * dx + c * dy) / k
         if self.is_unit:
             return _scalars(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
         ox, oy, yaw = self.origin
@@ -109,6 +115,10 @@ class MapFrame:
 
     def to_map(self, u, v):
         """Raster point(s) (u, v) in cells -> map frame (x, y); scalars or arrays."""
+        if isinstance(u, (int, float)) and isinstance(v, (int, float)):  # one point: no numpy
+            (ox, oy, _), (c, s), k = self.origin, self._rot, self.resolution
+            a, b = float(u) * k, float(v) * k
+            return ox + c * a - s * b, oy + s * a + c * b
         if self.is_unit:
             return _scalars(np.asarray(u, dtype=np.float64), np.asarray(v, dtype=np.float64))
         ox, oy, yaw = self.origin
@@ -120,14 +130,18 @@ class MapFrame:
     def points_to_map(self, points: np.ndarray) -> np.ndarray:
         """An (n, 2) array of raster points in the map frame."""
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        if self.is_unit or not pts.shape[0]:
+            return pts.copy()
         x, y = self.to_map(pts[:, 0], pts[:, 1])
-        return np.column_stack([x, y]) if pts.shape[0] else pts.copy()
+        return np.column_stack([x, y])
 
     def points_to_raster(self, points: np.ndarray) -> np.ndarray:
         """An (n, 2) array of map-frame points in raster units."""
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        if self.is_unit or not pts.shape[0]:
+            return pts.copy()
         u, v = self.to_raster(pts[:, 0], pts[:, 1])
-        return np.column_stack([u, v]) if pts.shape[0] else pts.copy()
+        return np.column_stack([u, v])
 
     def length_to_raster(self, length: float) -> float:
         """A length (radius, distance) in map units, in cells."""

@@ -75,6 +75,7 @@ __all__ = [
     "motion_costs",
     "motions_valid",
     "valid_exact",
+    "cell_path_integral",
     "segment_valid",
     "segment_cost",
     "path_valid",
@@ -802,3 +803,37 @@ def motions_valid(a: np.ndarray, b: np.ndarray, blocked: np.ndarray, width: int,
     for i in np.nonzero(codes == 2)[0]:
         out[i] = valid_exact(a[i, 0], a[i, 1], b[i, 0], b[i, 1], flat, width, height)
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _cell_path_integral(cells, phi):
+    length = 0.0
+    risk = 0.0
+    for i in range(cells.shape[0] - 1):
+        r0, c0, r1, c1 = cells[i, 0], cells[i, 1], cells[i + 1, 0], cells[i + 1, 1]
+        step = math.sqrt(float((r1 - r0) * (r1 - r0) + (c1 - c0) * (c1 - c0)))
+        length += step
+        risk += 0.5 * step * (phi[r0, c0] + phi[r1, c1])
+    return length, risk
+
+
+def cell_path_integral(cells: np.ndarray, phi: np.ndarray) -> tuple[float, float]:
+    """(length, integral of ``phi``) of the polyline through the centres of a grid path.
+
+    A move between adjacent cells (orthogonal or diagonal) spends half its length in each of
+    its two cells, so the integral over the raster is a closed-form sum.
+
+    Examples
+    --------
+    >>> cell_path_integral(np.array([[0, 0], [0, 1], [1, 2]]), np.ones((2, 3)))
+    (2.414213562373095, 2.414213562373095)
+    """
+    cells = np.ascontiguousarray(cells, dtype=np.int64)
+    phi = np.ascontiguousarray(phi, dtype=np.float64)
+    if cells.ndim != 2 or cells.shape[1] != 2:
+        raise ValueError(f"cell_path_integral: cells must have shape (k, 2), got {cells.shape}")
+    if phi.ndim != 2 or cells.size and (cells.min() < 0 or (cells[:, 0] >= phi.shape[0]).any()
+                                        or (cells[:, 1] >= phi.shape[1]).any()):
+        raise ValueError("cell_path_integral: a cell lies outside phi")
+    length, risk = _cell_path_integral(cells, phi)
+    return float(length), float(risk)

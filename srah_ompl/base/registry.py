@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import difflib
 import importlib
+import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -269,14 +270,33 @@ def _check_risk_model(out: dict[str, Any]) -> None:
     InflationParams(out["inscribed_radius"], out["inflation_radius"], out["cost_scaling_factor"])
 
 
+_RESOLVED: dict[str, dict[str, Any]] = {}
+
+
 def resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     """Check a planner entry ({"name": ..., key: value, ...}) and fill in every default.
+
+    Entries of plain JSON values are checked once per process and then looked up: a
+    scenario's workers and :func:`srah_ompl.api.plan` build planners from the same entries
+    over and over.
 
     Returns the entry with every key of its family set, the fixed settings of the planner
     and its ``label`` (default: the name for grid planners, ``<name>-<objective>`` for OMPL
     planners, with ``-<risk>`` added under a risk model other than phi). Raises ValueError
     naming the key and what is wrong with it.
     """
+    try:
+        key = json.dumps(entry, sort_keys=True, allow_nan=False)
+    except (TypeError, ValueError):  # not plain JSON (a Budget, numpy scalars, NaN): no cache
+        return _resolve(entry)
+    if key not in _RESOLVED:
+        if len(_RESOLVED) > 4096:
+            _RESOLVED.clear()
+        _RESOLVED[key] = _resolve(entry)
+    return dict(_RESOLVED[key])
+
+
+def _resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     if "name" not in entry:
         raise ValueError(f"a planner entry needs a name, one of {', '.join(planner_names())}")
     s = spec(entry["name"])

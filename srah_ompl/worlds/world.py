@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -74,10 +74,22 @@ class World:
     goal: tuple[float, float]
     goal_radius: float | None = None
     frame: MapFrame = UNIT_FRAME
+    _raster_points: tuple = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        blocked = self.blocked
+        if not isinstance(blocked, np.ndarray) or blocked.ndim != 2 or blocked.dtype != bool:
+            blocked = np.asarray(blocked)
+            if blocked.ndim != 2 or blocked.size == 0 or blocked.dtype.kind not in "biu":
+                raise ValueError(f"blocked must be a non-empty 2-D bool array, got shape "
+                                 f"{blocked.shape} and dtype {blocked.dtype}")
+            object.__setattr__(self, "blocked", blocked.astype(bool))
+        if not isinstance(self.frame, MapFrame):
+            raise TypeError(f"frame must be a MapFrame, got {type(self.frame).__name__}")
         object.__setattr__(self, "start", _point("start", self.start))
         object.__setattr__(self, "goal", _point("goal", self.goal))
+        object.__setattr__(self, "_raster_points", (self.frame.to_raster(*self.start),
+                                                    self.frame.to_raster(*self.goal)))
         r = self.goal_radius
         if r is not None and (isinstance(r, bool) or not isinstance(r, (int, float))
                               or not math.isfinite(r) or r <= 0):
@@ -109,7 +121,7 @@ class World:
         return cls(blocked, start, goal, goal_radius, frame)
 
     def _raster(self, name: str) -> tuple[float, float]:
-        return self.frame.to_raster(*getattr(self, name))
+        return self._raster_points[0 if name == "start" else 1]
 
     @property
     def map(self) -> GridMap:
