@@ -19,7 +19,13 @@ import numpy as np
 import grid
 from srah_ompl.base.planner import MapView, PlannedPath
 from srah_ompl.base.raster import motion_costs, path_length
-from srah_ompl.base.registry import is_continuous, make_planner, objective_of, resolve
+from srah_ompl.base.registry import (
+    DEFAULT_PLANNER,
+    is_continuous,
+    make_planner,
+    objective_of,
+    resolve,
+)
 from srah_ompl.planners.grid_planner import warm_up
 from srah_ompl.worlds.world import GridMap, World
 
@@ -107,7 +113,7 @@ def plan(
     start: tuple[float, float] | None = None,
     goal: tuple[float, float] | None = None,
     *,
-    planner: str = "srah",
+    planner: str = DEFAULT_PLANNER,
     objective: str | None = None,
     budget: int | float | str | None = None,
     seed: int = 0,

@@ -26,7 +26,11 @@ from srah_ompl.analysis.report import write_report
 from srah_ompl.analysis.summary import summarise_scenario
 from srah_ompl.analysis.tables import format_params, paired_lines, planner_table
 from srah_ompl.api import plan
-from srah_ompl.base.registry import is_continuous, validate_planner_entry
+from srah_ompl.base.registry import (
+    DEFAULT_PLANNER,
+    is_continuous,
+    validate_planner_entry,
+)
 from srah_ompl.experiments import cluster
 from srah_ompl.experiments.lock import FolderBusy, FolderLock
 from srah_ompl.experiments.ompl_log import export_ompl
@@ -125,7 +129,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="a disc robot of radius R (map units); default: a point")
     pl.add_argument("--random-endpoints", action="store_true",
                     help="draw start and goal from --seed as two connected free cells")
-    pl.add_argument("--planner", default="srah", help="planner name (default: srah)")
+    pl.add_argument("--planner", default=DEFAULT_PLANNER,
+                    help=f"planner name (default: {DEFAULT_PLANNER})")
     pl.add_argument("--objective", choices=("risk", "length"), help="objective J to report (and, for OMPL planners, to optimise)")
     pl.add_argument("--budget", metavar="N|Ts", help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
     pl.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")

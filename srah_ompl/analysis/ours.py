@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from srah_ompl.analysis.paper import BFS, SHUT_IN, SRAH, TUNED_PHI
 from srah_ompl.analysis.summary import oriented_pair, summarise_scenario
 from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
@@ -22,8 +23,8 @@ from srah_ompl.experiments.store import ResultStore
 __all__ = ["OURS_SCENARIOS", "ours_document", "ours_markdown"]
 
 OURS_SCENARIOS = ("shut-in-heldout", "shut-in-robustness", "shut-in-ceiling")
-MODEL = "shut-in"
-_ROWS = ("shut-in", "srah", "srah-tuned-phi", "bfs")
+MODEL = SHUT_IN
+_ROWS = (SHUT_IN, SRAH, TUNED_PHI, BFS)
 
 
 def _pair_doc(point: dict[str, Any], a: str, b: str) -> dict[str, Any] | None:
@@ -55,7 +56,7 @@ def ours_document(store: ResultStore) -> dict[str, Any] | None:
                                 if b in main["planners"]}}
     if "shut-in-robustness" in names:
         doc["robustness"] = [
-            {"params": p["params"], "pair": _pair_doc(p, MODEL, "srah")}
+            {"params": p["params"], "pair": _pair_doc(p, MODEL, SRAH)}
             for p in summarise_scenario(store, "shut-in-robustness")]
     if "shut-in-ceiling" in names:
         p = summarise_scenario(store, "shut-in-ceiling")[0]
@@ -67,7 +68,7 @@ def ours_document(store: ResultStore) -> dict[str, Any] | None:
             "lower": rates["clairvoyant"]["success_rate"],
             "upper": rates["clairvoyant"]["success_rate"]
             + fail.get("budget_exhausted_start", 0) / n,
-            "solvable": 1 - rates["bfs"]["failures"].get("no_path_start", 0) / n,
+            "solvable": 1 - rates[BFS]["failures"].get("no_path_start", 0) / n,
         }
     return doc
 
@@ -98,11 +99,11 @@ def ours_markdown(doc: dict[str, Any] | None) -> str:
             r = rates[label]
             lines.append(f"| `{label}` | {_pct(r)} | {r['plan_time_ms_mean']:.3f} |")
     lines.append("")
-    srah = h["pairs"].get("srah")
+    srah = h["pairs"].get(SRAH)
     if srah:
         verdict = ("**beats SRAH**" if srah["p_value"] < 0.01 and srah["diff"] > 0
                    else "does **not** beat SRAH at p < 0.01")
-        lines.append(f"- The shut-in hazard {verdict}: {_vs(srah, 'srah')}, pooled over the "
+        lines.append(f"- The shut-in hazard {verdict}: {_vs(srah, SRAH)}, pooled over the "
                      "streams.")
         sp = srah.get("spread")
         if sp:
@@ -111,7 +112,7 @@ def ours_markdown(doc: dict[str, Any] | None) -> str:
                          f"from {100 * sp['min']:+.2f} to {100 * sp['max']:+.2f}); "
                          f"{sp['agree']} of {sp['streams']} streams agree in sign and "
                          f"{sp['significant']} reach p < 0.05 on their own.")
-    for b in ("srah-tuned-phi", "bfs"):
+    for b in (TUNED_PHI, BFS):
         pair = h["pairs"].get(b)
         if pair:
             lines.append(f"- {_vs(pair, b)}.")
@@ -129,14 +130,14 @@ def ours_markdown(doc: dict[str, Any] | None) -> str:
     c = doc.get("ceiling")
     if c:
         cp = c["planners"]
-        gap = c["lower"] - cp["srah"]["success_rate"]
-        closed = cp[MODEL]["success_rate"] - cp["srah"]["success_rate"]
+        gap = c["lower"] - cp[SRAH]["success_rate"]
+        closed = cp[MODEL]["success_rate"] - cp[SRAH]["success_rate"]
         bound = (f"{100 * c['lower']:.2f}%" if c["upper"] == c["lower"] else
                  f"between {100 * c['lower']:.2f}% and {100 * c['upper']:.2f}%")
         lines.append(f"- The ceiling (`scenarios/shut-in-ceiling.toml`, stream 0, {c['n']:,} "
                      f"trials): a clairvoyant planner that knows every future event reaches "
                      f"{bound}, against {100 * c['solvable']:.2f}% of maps with a static path. "
-                     f"SRAH reaches {100 * cp['srah']['success_rate']:.2f}% and the shut-in "
+                     f"SRAH reaches {100 * cp[SRAH]['success_rate']:.2f}% and the shut-in "
                      f"hazard {100 * cp[MODEL]['success_rate']:.2f}% on the same trials: it "
                      f"closes {100 * closed:.2f} of the {100 * gap:.2f} pp between SRAH and "
                      "the ceiling; the rest is the price of not knowing the events.")

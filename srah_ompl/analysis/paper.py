@@ -3,19 +3,30 @@
 from __future__ import annotations
 
 __all__ = ["TABLE1", "TABLE1_SETUP", "PAPER_SCENARIOS", "CONTINUOUS_SCENARIOS", "QUICK_TRIALS",
-           "TABLE1_RUNS"]
+           "TABLE1_RUNS", "SRAH", "BFS", "GREEDY", "GREEDY_WALK", "ASTAR_RISK", "SHUT_IN",
+           "TUNED_PHI", "RRTSTAR"]
+
+# The labels of the paper's scenarios, as the scenario files name their planners.
+SRAH = "srah"
+BFS = "bfs"
+GREEDY = "greedy"
+GREEDY_WALK = "greedy-walk"
+ASTAR_RISK = "astar-risk"
+SHUT_IN = "shut-in"
+TUNED_PHI = "srah-tuned-phi"
+RRTSTAR = "rrtstar"
 
 #: Table 1: 200 trials, N = 15, rho = 0.20, p_dyn = 0.06, T_max = 300. Success in %, steps
 #: mean +- std over successful trials, planning time in ms (mean +- std), mean replans.
 TABLE1: dict[str, dict[str, float]] = {
-    "bfs": {"success": 56.5, "steps_mean": 31.9, "steps_std": 5.3, "time_mean": 0.84,
-            "time_std": 0.70, "replans": 1.66},
-    "greedy": {"success": 4.0, "steps_mean": 30.3, "steps_std": 1.9, "time_mean": 0.17,
-               "time_std": 0.54, "replans": 0.00},
-    "srah": {"success": 62.0, "steps_mean": 32.3, "steps_std": 6.2, "time_mean": 2.61,
-             "time_std": 2.06, "replans": 1.80},
+    BFS: {"success": 56.5, "steps_mean": 31.9, "steps_std": 5.3, "time_mean": 0.84,
+          "time_std": 0.70, "replans": 1.66},
+    GREEDY: {"success": 4.0, "steps_mean": 30.3, "steps_std": 1.9, "time_mean": 0.17,
+             "time_std": 0.54, "replans": 0.00},
+    SRAH: {"success": 62.0, "steps_mean": 32.3, "steps_std": 6.2, "time_mean": 2.61,
+           "time_std": 2.06, "replans": 1.80},
 }
-TABLE1_NAMES = {"bfs": "BFS + Replan", "greedy": "Greedy (no replan)", "srah": "SRAH (ours)"}
+TABLE1_NAMES = {BFS: "BFS + Replan", GREEDY: "Greedy (no replan)", SRAH: "SRAH (ours)"}
 TABLE1_SETUP = "200 trials, N = 15, rho = 0.20, p_dyn = 0.06, T_max = 300"
 
 #: The scenarios `srah reproduce` runs, in report order.

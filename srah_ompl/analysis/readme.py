@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from srah_ompl.analysis.ours import ours_document, ours_markdown
-from srah_ompl.analysis.paper import TABLE1, TABLE1_RUNS
+from srah_ompl.analysis.paper import BFS, GREEDY, GREEDY_WALK, SRAH, TABLE1, TABLE1_RUNS
 from srah_ompl.analysis.report import claims, density_wording, main_run
 from srah_ompl.analysis.summary import oriented_pair, path_quality, summarise_scenario
 from srah_ompl.analysis.tables import pp_ci
@@ -33,8 +33,8 @@ __all__ = ["results_document", "render_blocks", "update_readme", "write_readme_t
 #: The generated blocks, by marker name.
 BLOCKS = ("table1", "claims", "replications", "ours", "continuous")
 
-_LABELS = (("bfs", "bfs", "BFS + Replan (`bfs`)"), ("greedy", "greedy", "Greedy, as `greedy`"),
-           ("greedy", "greedy-walk", "Greedy, as `greedy-walk`"), ("srah", "srah", "SRAH (`srah`)"))
+_LABELS = ((BFS, BFS, f"BFS + Replan (`{BFS}`)"), (GREEDY, GREEDY, f"Greedy, as `{GREEDY}`"),
+           (GREEDY, GREEDY_WALK, f"Greedy, as `{GREEDY_WALK}`"), (SRAH, SRAH, f"SRAH (`{SRAH}`)"))
 
 
 class ReadmeError(ValueError):
@@ -64,7 +64,7 @@ def results_document(store: ResultStore) -> dict[str, Any]:
             point = summaries[run][0]
             doc["runs"][run] = {"streams": point.get("streams", 1),
                                 "planners": {lb: _planner_doc(s) for lb, s in point["planners"].items()}}
-    pair = oriented_pair(summaries[main][0], "srah", "bfs")
+    pair = oriented_pair(summaries[main][0], SRAH, BFS)
     if pair:
         doc["srah_vs_bfs"] = {k: pair[k] for k in ("n", "a_only", "b_only", "p_value", "diff",
                                                    "diff_ci", "streams")}
@@ -79,11 +79,11 @@ def results_document(store: ResultStore) -> dict[str, Any]:
     if "sensitivity" in summaries:
         gaps, bfs = [], []
         for p in summaries["sensitivity"]:
-            q = oriented_pair(p, "srah", "bfs")
+            q = oriented_pair(p, SRAH, BFS)
             if q:
                 gaps.append({"params": p["params"], "diff": q["diff"], "diff_ci": q["diff_ci"],
                              "p_value": q["p_value"]})
-                bfs.append(p["planners"]["bfs"]["success_rate"])
+                bfs.append(p["planners"][BFS]["success_rate"])
         doc["sensitivity"] = {"gaps": gaps, "bfs_min": min(bfs), "bfs_max": max(bfs)}
     doc["ours"] = ours_document(store)
     doc["continuous"] = _continuous_document(store, summaries)
@@ -160,11 +160,11 @@ def _claims(doc: dict[str, Any]) -> str:
             f"interval above 0; BFS succeeds in {100 * sens['bfs_min']:.1f}% to "
             f"{100 * sens['bfs_max']:.1f}% of trials.")
     main = doc["runs"][doc["main"]]["planners"]
-    if "srah" in main and "bfs" in main:
-        s, b = main["srah"]["plan_time_ms_mean"], main["bfs"]["plan_time_ms_mean"]
+    if SRAH in main and BFS in main:
+        s, b = main[SRAH]["plan_time_ms_mean"], main[BFS]["plan_time_ms_mean"]
         lines.append(f"- **Speed**: our SRAH plans in {s:.3f} ms per trial "
-                     f"({TABLE1['srah']['time_mean'] / s:.0f} times below the paper's "
-                     f"{TABLE1['srah']['time_mean']:.2f} ms); the SRAH/BFS ratio is {s / b:.2f} "
+                     f"({TABLE1[SRAH]['time_mean'] / s:.0f} times below the paper's "
+                     f"{TABLE1[SRAH]['time_mean']:.2f} ms); the SRAH/BFS ratio is {s / b:.2f} "
                      "here, 3.1 in the paper: an artefact of implementations, not of the method.")
     return "\n".join(lines)
 
@@ -195,7 +195,7 @@ def _continuous_document(store: ResultStore, summaries: dict[str, Any]) -> dict[
     point = summaries["continuous-vs-grid"][0]
     out: dict[str, Any] = {"n": next(iter(point["planners"].values()))["n"], "planners": {}}
     for label, s in point["planners"].items():
-        pair = oriented_pair(point, label, "srah") if label != "srah" else None
+        pair = oriented_pair(point, label, SRAH) if label != SRAH else None
         fails = s["failures"]
         out["planners"][label] = {
             "success_rate": s["success_rate"], "ci_low": s["ci_low"], "ci_high": s["ci_high"],

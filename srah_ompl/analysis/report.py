@@ -11,7 +11,16 @@ from typing import Any
 import numpy as np
 
 from srah_ompl.analysis.ours import OURS_SCENARIOS, ours_document, ours_markdown
-from srah_ompl.analysis.paper import TABLE1, TABLE1_NAMES, TABLE1_RUNS, TABLE1_SETUP
+from srah_ompl.analysis.paper import (
+    BFS,
+    GREEDY,
+    GREEDY_WALK,
+    SRAH,
+    TABLE1,
+    TABLE1_NAMES,
+    TABLE1_RUNS,
+    TABLE1_SETUP,
+)
 from srah_ompl.analysis.stats import (
     bootstrap_mean_ci,
     independent_difference_ci,
@@ -164,8 +173,8 @@ def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str
         main = summaries[main_name][0]
         pl = main["planners"]
         streams = main.get("streams", 1)
-        for key, label in (("srah", "srah"), ("bfs", "bfs"), ("greedy", "greedy"),
-                           ("greedy", "greedy-walk")):
+        for key, label in ((SRAH, SRAH), (BFS, BFS), (GREEDY, GREEDY),
+                           (GREEDY, GREEDY_WALK)):
             if label not in pl:
                 continue
             s, claimed = pl[label], TABLE1[key]["success"] / 100
@@ -187,7 +196,7 @@ def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str
                             f"the paper's {k_paper}/{PAPER_TRIALS}: {pp_ci(d, (lo, hi))} pp "
                             "(Newcombe 95%, independent samples)" + rep,
             })
-        pair = oriented_pair(main, "srah", "bfs")
+        pair = oriented_pair(main, SRAH, BFS)
         if pair:
             sp = pair.get("spread")
             agree_ok = sp is None or 2 * sp["agree"] >= sp["streams"]
@@ -210,17 +219,17 @@ def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str
                             + (f"; the largest of {sp['streams']} streams gives "
                                f"{100 * sp['max']:+.1f} pp" if sp else ""),
             })
-            mean, (lo, hi) = _paired_diff_ci(store, main_name, "replans", "srah", "bfs")
+            mean, (lo, hi) = _paired_diff_ci(store, main_name, "replans", SRAH, BFS)
             if mean is not None:
                 up = lo > 0
                 out.append({
                     "claim": "SRAH replans more often than BFS (1.80 vs 1.66 per trial)",
                     "verdict": REPRODUCED if up else NOT_REPRODUCED,
-                    "evidence": f"SRAH {pl['srah']['replans_mean']:.2f}, BFS "
-                                f"{pl['bfs']['replans_mean']:.2f}; paired difference "
+                    "evidence": f"SRAH {pl[SRAH]['replans_mean']:.2f}, BFS "
+                                f"{pl[BFS]['replans_mean']:.2f}; paired difference "
                                 f"{mean:+.2f} [{lo:+.2f}, {hi:+.2f}] (bootstrap 95%)",
                 })
-            s_s, s_b = pl["srah"], pl["bfs"]
+            s_s, s_b = pl[SRAH], pl[BFS]
             both = pair.get("both_solved", {})
             st = both.get("steps")
             if st and st["diff"] is not None:
@@ -249,8 +258,8 @@ def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str
     return out
 
 
-def density_wording(points: list[dict[str, Any]], p_dyn: float, a: str = "srah",
-                    b: str = "bfs") -> str:
+def density_wording(points: list[dict[str, Any]], p_dyn: float, a: str = SRAH,
+                    b: str = BFS) -> str:
     """Where ``a`` is ahead of and behind ``b`` across the densities of one p_dyn, in words,
     from the paired differences and their Newcombe intervals (nothing typed by hand)."""
     rows = []
@@ -308,7 +317,7 @@ def _density_claims(points: list[dict[str, Any]]) -> list[dict[str, str]]:
         gaps = {}
         for p in pts:
             d = p["params"].get("density")
-            pair = oriented_pair(p, "srah", "bfs")
+            pair = oriented_pair(p, SRAH, BFS)
             if pair is None:
                 continue
             identical &= pair["a_only"] == 0 and pair["b_only"] == 0
@@ -337,15 +346,15 @@ def _density_claims(points: list[dict[str, Any]]) -> list[dict[str, str]]:
                     REPRODUCED if widening else NOT_REPRODUCED),
                 "evidence": "gaps " + ", ".join(f"rho {d}: {100 * g:+.1f} pp" for d, g in gaps.items()),
             })
-        for label in ("greedy", "greedy-walk"):
+        for label in (GREEDY, GREEDY_WALK):
             rates = [(p["params"].get("density"), p["planners"][label]) for p in pts
                      if label in p["planners"]]
             if len(rates) < 2:
                 continue
             (_, first), (_, last) = rates[0], rates[-1]
             degrades = first["ci_low"] > last["ci_high"]
-            same = all(_same_trials(p, [label, "bfs", "srah"]) for p in pts
-                       if {label, "bfs", "srah"} <= set(p["planners"]))
+            same = all(_same_trials(p, [label, BFS, SRAH]) for p in pts
+                       if {label, BFS, SRAH} <= set(p["planners"]))
             evidence = ", ".join(f"rho {d}: {_ci(s)}%" for d, s in rates)
             if same:
                 verdict = NOT_TESTABLE
@@ -369,7 +378,7 @@ def _replications_section(summaries: dict[str, list]) -> list[str]:
         if name not in summaries:
             continue
         point = summaries[name][0]
-        pair = oriented_pair(point, "srah", "bfs")
+        pair = oriented_pair(point, SRAH, BFS)
         if not pair or "per_stream" not in pair:
             continue
         sp = pair["spread"]
@@ -389,8 +398,8 @@ def _replications_section(summaries: dict[str, list]) -> list[str]:
             parts.append(f"| {t['stream']} | {n} | {100 * sr:.1f} | {100 * br:.1f} | "
                          f"{pp_ci(t['diff'], t['diff_ci'], 2)} | {t['a_only']} / {t['b_only']} | "
                          f"{t['p_value']:.3g} |")
-        parts.append(f"| **pooled** | {pair['n']:,} | {100 * point['planners']['srah']['success_rate']:.1f} | "
-                     f"{100 * point['planners']['bfs']['success_rate']:.1f} | "
+        parts.append(f"| **pooled** | {pair['n']:,} | {100 * point['planners'][SRAH]['success_rate']:.1f} | "
+                     f"{100 * point['planners'][BFS]['success_rate']:.1f} | "
                      f"{pp_ci(pair['diff'], pair['diff_ci'], 2)} | {pair['a_only']} / "
                      f"{pair['b_only']} | {pair['p_value']:.3g} |")
         parts += [
@@ -423,7 +432,7 @@ def _point_table(points: list[dict[str, Any]], keys: list[str]) -> str:
     for p in points:
         cells = [str(p["params"].get(k, "-")) for k in keys]
         cells += [_ci(p["planners"][lb]) if lb in p["planners"] else "-" for lb in labels]
-        pair = oriented_pair(p, "srah", "bfs")
+        pair = oriented_pair(p, SRAH, BFS)
         if pair:
             cells += [pp_ci(pair["diff"], pair["diff_ci"]), f"{pair['a_only']} / {pair['b_only']}",
                       f"{pair['p_value']:.3g}"]
@@ -438,8 +447,8 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
     if s["params"]:
         parts += [f"*{format_params(s['params'])}*", ""]
     parts += [planner_table(s, markdown=True), ""]
-    if "srah" in s["planners"]:
-        rows = [oriented_pair(s, lb, "srah") for lb in s["planners"] if lb != "srah"]
+    if SRAH in s["planners"]:
+        rows = [oriented_pair(s, lb, SRAH) for lb in s["planners"] if lb != SRAH]
         parts += ["Paired against grid `srah` on the same trials (exact McNemar):", "",
                   "| planner | only it | only srah | p |", "|---|---|---|---|"]
         parts += [f"| `{p['a']}` | {p['a_only']} | {p['b_only']} | {p['p_value']:.3g} |"
@@ -491,7 +500,7 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
         "Planning times are from different machines and implementations; compare them within "
         "a column.",
         "",
-        _table1(summaries, {"bfs": ["bfs"], "greedy": ["greedy", "greedy-walk"], "srah": ["srah"]}),
+        _table1(summaries, {BFS: [BFS], GREEDY: [GREEDY, GREEDY_WALK], SRAH: [SRAH]}),
         "",
     ]
     if main:

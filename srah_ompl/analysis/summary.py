@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from srah_ompl.analysis.paper import ASTAR_RISK
 from srah_ompl.analysis.stats import (
     bootstrap_mean_ci,
     mcnemar_exact,
@@ -204,7 +205,7 @@ def summarise_scenario(store: ResultStore, scenario: str,
 
 
 def path_quality(store: ResultStore, scenario: str, point: int = 0,
-                 reference: str = "astar-risk") -> dict[str, dict[str, Any]]:
+                 reference: str = ASTAR_RISK) -> dict[str, dict[str, Any]]:
     """Each planner's executed path against ``reference`` on the trials both solved.
 
     Per label: ``n`` (trials both solved), ``cost_ratio`` (J / J of the reference, J the

@@ -39,6 +39,7 @@ from srah_ompl.base.risk import RISK_MODEL_NAMES
 __all__ = [
     "PlannerSpec",
     "PLANNERS",
+    "DEFAULT_PLANNER",
     "PARAMS",
     "FAMILY_KEYS",
     "planner_names",
@@ -125,6 +126,9 @@ PLANNERS: dict[str, PlannerSpec] = {s.name: s for s in (
                 "bound on what any planner can reach, not a robot", "length",
                 defaults={"budget": 500_000}),
 )}
+
+#: The planner used when none is named (the API's and the command line's default): the paper's.
+DEFAULT_PLANNER = "srah"
 
 
 # ---------------------------------------------------------------------------- parameters

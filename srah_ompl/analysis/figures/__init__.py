@@ -50,6 +50,7 @@ from srah_ompl.analysis.figures.results import (
 )
 from srah_ompl.analysis.figures.style import DPI, planner_colour, save_figure
 from srah_ompl.analysis.figures.sweeps import density_figure, sensitivity_figure
+from srah_ompl.analysis.paper import BFS, SRAH
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = [
@@ -85,7 +86,7 @@ def draw_all(store: ResultStore, out_dir: str | Path, *, gif: bool = True,
         save(continuous_map_figure(), "fig4b-example-map-continuous")
     if has_trials(store, "paper-density"):
         save(density_figure(store), "fig5-density")
-    if any(has_trials(store, s, 0) and {"srah", "bfs"} <= set(point_labels(store, s, 0))
+    if any(has_trials(store, s, 0) and {SRAH, BFS} <= set(point_labels(store, s, 0))
            for s in TABLE1_SCENARIOS):
         save(paired_figure(store), "fig6-paired")
     if main:
@@ -99,14 +100,14 @@ def draw_all(store: ResultStore, out_dir: str | Path, *, gif: bool = True,
             save(comparison_figure(store, name, p), stem)
     if main:
         labels = point_labels(store, main, 0)
-        label = "srah" if "srah" in labels else labels[0]
+        label = SRAH if SRAH in labels else labels[0]
         trial = pick_trial(store, main, label)
         save(trial_strip_figure(store, main, label, trial), "fig8-replay")
         if gif:
             written.append(write_trial_gif(store, main, label, trial, out_dir / "fig8-replay.gif"))
     if has_trials(store, "sensitivity"):
         pts = [p for p, _, _ in store.points("sensitivity")]
-        if any({"srah", "bfs"} <= set(point_labels(store, "sensitivity", p)) for p in pts):
+        if any({SRAH, BFS} <= set(point_labels(store, "sensitivity", p)) for p in pts):
             save(sensitivity_figure(store), "fig9-sensitivity")
     return written
 

@@ -6,6 +6,7 @@ import os
 from typing import Any
 
 import grid
+from srah_ompl.analysis.paper import BFS, GREEDY, GREEDY_WALK, SRAH
 from srah_ompl.analysis.summary import summarise_point
 from srah_ompl.base.registry import is_continuous
 from srah_ompl.experiments.runner import trial_seeds, world_for
@@ -18,7 +19,7 @@ __all__ = [
 ]
 
 #: Which row of the paper's Table 1 a label is compared with (both greedy readings -> Greedy).
-PAPER_KEY = {"bfs": "bfs", "srah": "srah", "greedy": "greedy", "greedy-walk": "greedy"}
+PAPER_KEY = {BFS: BFS, SRAH: SRAH, GREEDY: GREEDY, GREEDY_WALK: GREEDY}
 
 #: The Table 1 scenarios, in the order their bars stand.
 TABLE1_SCENARIOS = ("paper-table1", "paper-table1-2000", "paper-table1-replicated")

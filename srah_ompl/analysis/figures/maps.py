@@ -27,6 +27,7 @@ from srah_ompl.analysis.figures.style import (
     planner_colour,
     styled,
 )
+from srah_ompl.analysis.paper import BFS, RRTSTAR, SRAH
 from srah_ompl.base.raster import path_length
 from srah_ompl.base.registry import PLANNERS
 from srah_ompl.base.risk import RiskField
@@ -37,15 +38,15 @@ __all__ = ["example_seed", "example_paths", "example_map_figure", "continuous_pa
 
 _RISK_CMAP = LinearSegmentedColormap.from_list("risk", ["#ffffff", RISK_COLOUR])
 _HALO = [patheffects.Stroke(linewidth=4.0, foreground="#222222"), patheffects.Normal()]
-_STYLES = {"bfs": "-", "srah": "--", "rrtstar-risk": "--", "rrtstar-length": "-"}
+_STYLES = {BFS: "-", SRAH: "--", f"{RRTSTAR}-risk": "--", f"{RRTSTAR}-length": "-"}
 
 
 def example_paths(world: World) -> dict[str, np.ndarray | None]:
     """The grid BFS and SRAH (weighted A*, w = 1.2, cost 1 + phi) paths as (row, col) cells."""
     b = grid.bfs(world.blocked, world.start_cell, world.goal_cell)
     a = grid.astar(world.blocked, world.start_cell, world.goal_cell,
-                   weight=PLANNERS["srah"].defaults["weight"], phi=grid.phi(world.blocked))
-    return {"bfs": b.cells, "srah": a.cells}
+                   weight=PLANNERS[SRAH].defaults["weight"], phi=grid.phi(world.blocked))
+    return {BFS: b.cells, SRAH: a.cells}
 
 
 def example_seed(size: int = 12, density: float = 0.2, max_seed: int = 10_000) -> int:
@@ -53,7 +54,7 @@ def example_seed(size: int = 12, density: float = 0.2, max_seed: int = 10_000) -
     find a path and the two paths differ."""
     for seed in range(max_seed):
         paths = example_paths(random_world(size, density, seed))
-        b, a = paths["bfs"], paths["srah"]
+        b, a = paths[BFS], paths[SRAH]
         if b is not None and a is not None and (len(a) != len(b) or not np.array_equal(a, b)):
             return seed
     raise ValueError(f"no seed below {max_seed} gives different BFS and SRAH paths")
@@ -128,13 +129,13 @@ def example_map_figure(size: int = 12, density: float = 0.2, seed: int | None = 
     draw_map(ax, world.blocked, phi, colorbar_fig=fig)
     handles = []
     summary = []
-    for label in ("bfs", "srah"):
+    for label in (BFS, SRAH):
         cells = paths[label]
         if cells is None:
             continue
         risk = float(sum(phi[r, c] for r, c in cells[1:]))
         moves = len(cells) - 1
-        name = "BFS" if label == "bfs" else "SRAH (w = 1.2)"
+        name = "BFS" if label == BFS else "SRAH (w = 1.2)"
         handles.append(_draw_path(ax, label, cells_to_xy(cells),
                                   f"{name}: {moves} moves, \u03a3\u03c6 = {risk:.1f}"))
         summary.append(f"{name} {moves} moves")
@@ -147,7 +148,7 @@ def example_map_figure(size: int = 12, density: float = 0.2, seed: int | None = 
 
 
 def continuous_paths(world: World, budget=None, plan_seed: int = 0,
-                     planner: str = "rrtstar") -> dict[str, np.ndarray | None]:
+                     planner: str = RRTSTAR) -> dict[str, np.ndarray | None]:
     """OMPL ``planner`` paths (x, y) from the start to the goal centre under the risk and the
     length objectives, as labels ``{planner}-risk`` and ``{planner}-length``."""
     from srah_ompl.planners.ompl.planners import (

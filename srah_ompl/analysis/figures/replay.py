@@ -32,6 +32,7 @@ from srah_ompl.analysis.figures.style import (
     planner_colour,
     styled,
 )
+from srah_ompl.analysis.paper import SRAH
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
 from srah_ompl.experiments.runner import world_for
 from srah_ompl.experiments.scenario import WorldSpec
@@ -133,7 +134,7 @@ def pick_frames(rep: TrialReplay, max_frames: int = 6) -> list[int]:
     return sorted({0, *replans, last})
 
 
-def pick_trial(store: ResultStore, scenario: str, label: str = "srah", point: int = 0,
+def pick_trial(store: ResultStore, scenario: str, label: str = SRAH, point: int = 0,
                min_replans: int = 2) -> int | None:
     """The first successful trial with at least ``min_replans`` replans (else the first
     trial), for an illustrative replay."""

@@ -35,7 +35,7 @@ from srah_ompl.analysis.figures.style import (
     planner_colour,
     styled,
 )
-from srah_ompl.analysis.paper import TABLE1
+from srah_ompl.analysis.paper import BFS, GREEDY, SRAH, TABLE1
 from srah_ompl.analysis.stats import bootstrap_mean_ci, wilson_interval
 from srah_ompl.analysis.summary import oriented_pair, trial_key
 from srah_ompl.analysis.tables import pp_ci
@@ -202,7 +202,7 @@ def steps_figure(store: ResultStore, scenario: str | None = None,
     return fig
 
 
-_PAPER_NAMES = {"bfs": "BFS", "srah": "SRAH", "greedy": "Greedy"}
+_PAPER_NAMES = {BFS: "BFS", SRAH: "SRAH", GREEDY: "Greedy"}
 
 
 # -- 3. overhead ---------------------------------------------------------------------------
@@ -271,7 +271,7 @@ def overhead_figure(store: ResultStore, scenario: str | None = None,
 # -- 6. paired outcomes --------------------------------------------------------------------
 @styled
 def paired_figure(store: ResultStore, scenarios: Sequence[str] = TABLE1_SCENARIOS,
-                  a: str = "srah", b: str = "bfs", point: int = 0):
+                  a: str = SRAH, b: str = BFS, point: int = 0):
     """Paired outcomes of ``a`` and ``b`` on the same trials (both, only a, only b, neither),
     one panel per run, with the exact McNemar p-value of the discordant pairs.
 

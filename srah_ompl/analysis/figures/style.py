@@ -25,6 +25,8 @@ matplotlib.use("Agg")
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from srah_ompl.analysis.paper import BFS, GREEDY, GREEDY_WALK, RRTSTAR, SRAH  # noqa: E402
+
 __all__ = [
     "OKABE_ITO", "PLANNER_COLOURS", "RISK_COLOUR", "PAPER_COLOUR", "STATIC_GREY",
     "planner_colour", "distinct_colours", "new_figure", "styled", "save_figure", "DPI", "bottom_legend",
@@ -46,12 +48,12 @@ OKABE_ITO: dict[str, str] = {
 #: ``continuous-vs-grid`` each get distinct colours; the two sets share colours only where
 #: they are not run together (greedy readings vs FMT* and PRM*).
 PLANNER_COLOURS: dict[str, str] = {
-    "bfs": OKABE_ITO["blue"],
-    "srah": OKABE_ITO["bluish green"],
-    "greedy": OKABE_ITO["reddish purple"],
-    "greedy-walk": OKABE_ITO["vermillion"],
-    "rrtstar-risk": OKABE_ITO["sky blue"],
-    "rrtstar-length": OKABE_ITO["yellow"],
+    BFS: OKABE_ITO["blue"],
+    SRAH: OKABE_ITO["bluish green"],
+    GREEDY: OKABE_ITO["reddish purple"],
+    GREEDY_WALK: OKABE_ITO["vermillion"],
+    f"{RRTSTAR}-risk": OKABE_ITO["sky blue"],
+    f"{RRTSTAR}-length": OKABE_ITO["yellow"],
     "informed_rrtstar-risk": OKABE_ITO["orange"],
     "bitstar-risk": OKABE_ITO["black"],
     "fmt-risk": OKABE_ITO["reddish purple"],
@@ -65,7 +67,7 @@ STATIC_GREY = "#5a5a5a"
 
 #: Colours for labels without a fixed one: those of the palette no grid planner uses first
 #: (so an unknown label is told apart from the paper's planners), then the rest.
-_GRID_USED = {PLANNER_COLOURS[k] for k in ("bfs", "srah", "greedy", "greedy-walk")}
+_GRID_USED = {PLANNER_COLOURS[k] for k in (BFS, SRAH, GREEDY, GREEDY_WALK)}
 _FALLBACK = ([c for c in OKABE_ITO.values() if c not in _GRID_USED]
              + [c for c in OKABE_ITO.values() if c in _GRID_USED])
 

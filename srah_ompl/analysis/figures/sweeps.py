@@ -17,6 +17,7 @@ from srah_ompl.analysis.figures.style import (
     planner_colour,
     styled,
 )
+from srah_ompl.analysis.paper import BFS, SRAH
 from srah_ompl.analysis.stats import (
     bootstrap_mean_ci,
     mcnemar_exact,
@@ -133,8 +134,8 @@ def option_text(params: dict[str, Any], keys: Sequence[str] | None = None) -> st
 
 
 @styled
-def sensitivity_figure(store: ResultStore, scenario: str = "sensitivity", a: str = "srah",
-                       b: str = "bfs"):
+def sensitivity_figure(store: ResultStore, scenario: str = "sensitivity", a: str = SRAH,
+                       b: str = BFS):
     """The success gap ``a`` - ``b`` (percentage points) at every point of a sweep, with its
     95% percentile bootstrap interval over the paired trials and the exact McNemar p; the
     first point is the default reading. The paper's Table 1 gap is marked.
