@@ -7,6 +7,7 @@ import contextlib
 import json
 import math
 import os
+import re
 import signal
 import sys
 import time
@@ -491,8 +492,28 @@ def _sigterm_as_interrupt():
         signal.signal(signal.SIGTERM, previous)
 
 
+_POINT_FLAGS = ("--start", "--goal")
+_NEGATIVE = re.compile(r"-[\d.]")
+
+
+def _join_negative_points(argv: list[str]) -> list[str]:
+    """``--start -1.8,-0.5`` as ``--start=-1.8,-0.5``: argparse would read a value that
+    starts with a minus sign as an option (map-frame coordinates are often negative)."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] in _POINT_FLAGS and i + 1 < len(argv) and _NEGATIVE.match(argv[i + 1]):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(argv[i])
+        i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
+    argv = _join_negative_points(list(sys.argv[1:] if argv is None else argv))
     args = _parser().parse_args(argv)
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
                "plan": _cmd_plan, "export-ompl": _cmd_export_ompl, "figures": _cmd_figures,

@@ -162,3 +162,8 @@ def test_scen_runs_an_ompl_planner_and_writes_one_row_per_problem(tmp_path):
     assert rows[0].startswith("line,start_row,start_col") and len(rows) == 3
     r = srah("scen", str(tmp_path / "m.scen"), "--connectivity", "4")
     assert r.returncode == 0 and "optimal lengths are for 8-connected moves" in r.stdout
+
+
+def test_negative_map_frame_coordinates_are_values_not_options():
+    r = srah("plan", "--random", "15,0.2,1", "--start", "-1.5,-0.5", "--goal", "5.5,5.5")
+    assert r.returncode == 2 and "start (-1.5, -0.5) is outside the map" in r.stderr
