@@ -27,7 +27,7 @@ from srah_ompl.experiments.runner import run_scenario
 from srah_ompl.experiments.scen import JSON_KEYS as SCEN_JSON_KEYS
 from srah_ompl.experiments.scen import run_scen, write_per_problem
 from srah_ompl.experiments.scenario import ScenarioError, load_scenario
-from srah_ompl.experiments.store import ResultStore
+from srah_ompl.experiments.store import ResultStore, StoreError
 from srah_ompl.progress import Progress
 from srah_ompl.worlds.map_files import MapError, load_map
 from srah_ompl.worlds.map_world import map_world
@@ -391,7 +391,7 @@ def main(argv: list[str] | None = None) -> int:
                "show-trial": _cmd_show_trial, "scen": _cmd_scen}[args.command]
     try:
         return handler(args)
-    except (ScenarioError, UsageError) as exc:
+    except (ScenarioError, UsageError, StoreError) as exc:
         print(f"srah: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

@@ -4,11 +4,25 @@ from __future__ import annotations
 
 import json
 import sqlite3
-from collections.abc import Iterable, Iterator
+import time
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
-__all__ = ["ResultStore", "TRIAL_COLUMNS", "SCHEMA"]
+__all__ = ["ResultStore", "StoreError", "TRIAL_COLUMNS", "SCHEMA", "BUSY_TIMEOUT_S"]
+
+#: How long one statement waits for another connection's lock (e.g. `srah report` reading
+#: while `srah run` writes) before SQLite reports "database is locked".
+BUSY_TIMEOUT_S = 30.0
+#: Writes that still find the database locked are retried this many times, with a doubling
+#: pause (0.5 s, 1 s, 2 s, ...) between tries.
+WRITE_RETRIES = 5
+RETRY_PAUSE_S = 0.5
+
+
+class StoreError(ValueError):
+    """A results database that cannot be used: not SQLite, another schema, a folder in its
+    place, unreadable, or locked by another program for too long. The message names the file."""
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (
@@ -62,16 +76,115 @@ TRIAL_COLUMNS = (
 )
 _JSON_COLUMNS = ("path", "events", "replan_steps")
 
+#: The tables and columns a results database must have (a database with extra columns or
+#: tables, e.g. from a newer version, is accepted; one missing any of these is refused).
+REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
+    "meta": ("key", "value"),
+    "scenarios": ("scenario", "source", "description", "sweep_keys"),
+    "points": ("scenario", "point", "params", "spec"),
+    "planners": ("scenario", "point", "label", "spec"),
+    "trials": TRIAL_COLUMNS,
+}
+
+
+def _is_locked(exc: sqlite3.Error) -> bool:
+    text = str(exc).lower()
+    return isinstance(exc, sqlite3.OperationalError) and ("locked" in text or "busy" in text)
+
 
 class ResultStore:
     """A results database in ``DIR/results.sqlite``."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, *, timeout: float = BUSY_TIMEOUT_S) -> None:
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._db = sqlite3.connect(self.path)
-        self._db.executescript(SCHEMA)
-        self._db.commit()
+        self.timeout = float(timeout)
+        if self.path.exists() and not self.path.is_file():
+            raise StoreError(f"{self.path}: is not a file (a results database is a file; "
+                             "remove what is there or choose another folder)")
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise StoreError(f"{self.path.parent}: cannot create the results folder: "
+                             f"{exc.strerror or exc}") from None
+        try:
+            self._db = sqlite3.connect(self.path, timeout=self.timeout)
+        except sqlite3.Error as exc:
+            raise StoreError(f"{self.path}: cannot open the results database: {exc}") from None
+        try:
+            self._db.execute(f"PRAGMA busy_timeout = {int(self.timeout * 1000)}")
+            self._check_schema()
+            self._write(lambda db: db.executescript(SCHEMA))
+        except StoreError:
+            self._db.close()
+            raise
+        except sqlite3.Error as exc:
+            self._db.close()
+            raise self._error(exc) from None
+
+    def _error(self, exc: sqlite3.Error) -> StoreError:
+        """A one-line StoreError for an SQLite error on this database."""
+        if type(exc) is sqlite3.DatabaseError or "not a database" in str(exc) \
+                or "malformed" in str(exc):
+            return StoreError(f"{self.path}: not a results database, or a damaged one ({exc}); "
+                              "move it away or choose another folder")
+        if _is_locked(exc):
+            return StoreError(f"{self.path}: the database is locked by another program "
+                              f"(waited {self.timeout:g} s, {WRITE_RETRIES} times); "
+                              "finished trials are saved, run the same command again")
+        return StoreError(f"{self.path}: {exc}")
+
+    def _check_schema(self) -> None:
+        """Refuse a database that is not a results database (tables or columns missing)."""
+        tables = {name: [r[1] for r in self._db.execute(f"PRAGMA table_info({name!r})")]
+                  for (name,) in self._db.execute(
+                      "SELECT name FROM sqlite_master WHERE type = 'table'").fetchall()}
+        if not tables:
+            return  # a new, empty database
+        ours = [t for t in REQUIRED_COLUMNS if t in tables]
+        if not ours:
+            raise StoreError(f"{self.path}: not a results database (it has the tables "
+                             f"{', '.join(sorted(tables))}; expected {', '.join(REQUIRED_COLUMNS)})")
+        for table, columns in REQUIRED_COLUMNS.items():
+            if table not in tables:
+                raise StoreError(f"{self.path}: not a results database of this version "
+                                 f"(no table {table!r})")
+            missing = [c for c in columns if c not in tables[table]]
+            if missing:
+                more = f" and {len(missing) - 3} more" if len(missing) > 3 else ""
+                raise StoreError(f"{self.path}: not a results database of this version (table "
+                                 f"{table!r} has no column {', '.join(map(repr, missing[:3]))}"
+                                 f"{more})")
+
+    def _write(self, change: Callable[[sqlite3.Connection], Any]) -> Any:
+        """Run ``change`` and commit; retry with a growing pause while another connection
+        holds the database locked, so a reader never aborts a run."""
+        pause = RETRY_PAUSE_S
+        for attempt in range(WRITE_RETRIES + 1):
+            try:
+                out = change(self._db)
+                self._db.commit()
+                return out
+            except sqlite3.Error as exc:
+                try:
+                    self._db.rollback()
+                except sqlite3.Error:
+                    pass
+                if not _is_locked(exc) or attempt == WRITE_RETRIES:
+                    raise self._error(exc) from None
+                time.sleep(pause)
+                pause *= 2
+
+    def _read(self, sql: str, args: Iterable[Any] = ()) -> list[tuple]:
+        try:
+            return self._db.execute(sql, tuple(args)).fetchall()
+        except sqlite3.Error as exc:
+            raise self._error(exc) from None
+
+    def _loads(self, text: Any, where: str) -> Any:
+        try:
+            return json.loads(text)
+        except (TypeError, ValueError) as exc:
+            raise StoreError(f"{self.path}: invalid JSON in {where}: {exc}") from None
 
     def close(self) -> None:
         self._db.close()
@@ -86,90 +199,101 @@ class ResultStore:
     def register(self, scenario, points_specs, planner_specs) -> list[str]:
         """Record a scenario's points and planners; return the labels whose stored spec
         differs from the given one (as ``"point P label L"`` or ``"point P"``)."""
-        db = self._db
-        db.execute(
-            "INSERT OR REPLACE INTO scenarios VALUES (?, ?, ?, ?)",
-            (scenario.name, scenario.source, scenario.description, json.dumps(scenario.sweep_keys)),
-        )
-        conflicts = []
-        for point, params, spec in points_specs:
-            row = db.execute("SELECT spec FROM points WHERE scenario=? AND point=?",
-                             (scenario.name, point)).fetchone()
-            if row and row[0] != spec:
-                conflicts.append(f"point {point}")
-            elif not row:
-                db.execute("INSERT INTO points VALUES (?, ?, ?, ?)",
-                           (scenario.name, point, params, spec))
-            for label, pspec in planner_specs:
-                row = db.execute(
-                    "SELECT spec FROM planners WHERE scenario=? AND point=? AND label=?",
-                    (scenario.name, point, label)).fetchone()
-                if row and row[0] != pspec:
-                    conflicts.append(f"point {point} label {label}")
+        points_specs, planner_specs = list(points_specs), list(planner_specs)
+
+        def change(db: sqlite3.Connection) -> list[str]:
+            db.execute(
+                "INSERT OR REPLACE INTO scenarios VALUES (?, ?, ?, ?)",
+                (scenario.name, scenario.source, scenario.description,
+                 json.dumps(scenario.sweep_keys)),
+            )
+            conflicts = []
+            for point, params, spec in points_specs:
+                row = db.execute("SELECT spec FROM points WHERE scenario=? AND point=?",
+                                 (scenario.name, point)).fetchone()
+                if row and row[0] != spec:
+                    conflicts.append(f"point {point}")
                 elif not row:
-                    db.execute("INSERT INTO planners VALUES (?, ?, ?, ?)",
-                               (scenario.name, point, label, pspec))
-        db.commit()
-        return conflicts
+                    db.execute("INSERT INTO points VALUES (?, ?, ?, ?)",
+                               (scenario.name, point, params, spec))
+                for label, pspec in planner_specs:
+                    row = db.execute(
+                        "SELECT spec FROM planners WHERE scenario=? AND point=? AND label=?",
+                        (scenario.name, point, label)).fetchone()
+                    if row and row[0] != pspec:
+                        conflicts.append(f"point {point} label {label}")
+                    elif not row:
+                        db.execute("INSERT INTO planners VALUES (?, ?, ?, ?)",
+                                   (scenario.name, point, label, pspec))
+            return conflicts
+
+        return self._write(change)
 
     def set_meta(self, key: str, value: str) -> None:
-        self._db.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, value))
-        self._db.commit()
+        self._write(lambda db: db.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)",
+                                          (key, value)))
 
     def get_meta(self, key: str, default: str | None = None) -> str | None:
-        row = self._db.execute("SELECT value FROM meta WHERE key=?", (key,)).fetchone()
-        return default if row is None else row[0]
+        rows = self._read("SELECT value FROM meta WHERE key=?", (key,))
+        return default if not rows else rows[0][0]
 
     def delete_scenario(self, name: str) -> None:
-        for table in ("trials", "planners", "points", "scenarios"):
-            self._db.execute(f"DELETE FROM {table} WHERE scenario=?", (name,))
-        self._db.commit()
+        def change(db: sqlite3.Connection) -> None:
+            for table in ("trials", "planners", "points", "scenarios"):
+                db.execute(f"DELETE FROM {table} WHERE scenario=?", (name,))
+        self._write(change)
 
     def add_trials(self, rows: Iterable[dict[str, Any]]) -> None:
-        """Insert trial rows and commit, so a crash after this call loses none of them."""
+        """Insert trial rows and commit, so a crash after this call loses none of them.
+        While another connection holds the database locked, the write waits and retries."""
         values = []
         for row in rows:
             values.append(tuple(
                 json.dumps(row[c]) if c in _JSON_COLUMNS else row[c] for c in TRIAL_COLUMNS
             ))
-        self._db.executemany(
+        self._write(lambda db: db.executemany(
             f"INSERT OR REPLACE INTO trials VALUES ({', '.join('?' * len(TRIAL_COLUMNS))})", values
-        )
-        self._db.commit()
+        ))
 
     # -- reading ---------------------------------------------------------------------------
     def done(self, scenario: str) -> set[tuple[int, str, int]]:
         """(point, label, trial) of every stored trial of a scenario."""
-        return set(self._db.execute(
+        return set(self._read(
             "SELECT point, label, trial FROM trials WHERE scenario=?", (scenario,)))
 
     def scenario_names(self) -> list[str]:
-        return [r[0] for r in self._db.execute("SELECT scenario FROM scenarios ORDER BY rowid")]
+        return [r[0] for r in self._read("SELECT scenario FROM scenarios ORDER BY rowid")]
 
     def scenario_info(self, name: str) -> dict[str, Any]:
-        row = self._db.execute(
-            "SELECT source, description, sweep_keys FROM scenarios WHERE scenario=?", (name,)
-        ).fetchone()
-        if row is None:
+        rows = self._read(
+            "SELECT source, description, sweep_keys FROM scenarios WHERE scenario=?", (name,))
+        if not rows:
             raise KeyError(name)
-        return {"source": row[0], "description": row[1], "sweep_keys": json.loads(row[2])}
+        source, description, keys = rows[0]
+        return {"source": source, "description": description,
+                "sweep_keys": self._loads(keys, f"scenarios row {name!r}, column sweep_keys")}
 
     def points(self, scenario: str) -> list[tuple[int, dict[str, Any], dict[str, Any]]]:
         """(point, params, spec) of a scenario, in sweep order."""
-        return [(p, json.loads(a), json.loads(s)) for p, a, s in self._db.execute(
-            "SELECT point, params, spec FROM points WHERE scenario=? ORDER BY point", (scenario,))]
+        where = f"points row (scenario {scenario!r}, point {{}}), column {{}}"
+        return [(p, self._loads(a, where.format(p, "params")), self._loads(s, where.format(p, "spec")))
+                for p, a, s in self._read(
+                    "SELECT point, params, spec FROM points WHERE scenario=? ORDER BY point",
+                    (scenario,))]
 
     def labels(self, scenario: str, point: int) -> list[str]:
         """Planner labels of a point, in the scenario's order."""
-        return [r[0] for r in self._db.execute(
+        return [r[0] for r in self._read(
             "SELECT label FROM planners WHERE scenario=? AND point=? ORDER BY rowid",
             (scenario, point))]
 
     def planner_specs(self, scenario: str, point: int) -> dict[str, dict[str, Any]]:
         """The planner entry of every label of a point, in the scenario's order."""
-        return {lb: json.loads(spec) for lb, spec in self._db.execute(
-            "SELECT label, spec FROM planners WHERE scenario=? AND point=? ORDER BY rowid",
-            (scenario, point))}
+        return {lb: self._loads(spec, f"planners row (scenario {scenario!r}, point {point}, "
+                                      f"label {lb!r}), column spec")
+                for lb, spec in self._read(
+                    "SELECT label, spec FROM planners WHERE scenario=? AND point=? ORDER BY rowid",
+                    (scenario, point))}
 
     def trials(self, scenario: str, point: int | None = None, label: str | None = None,
                *, with_paths: bool = False) -> Iterator[dict[str, Any]]:
@@ -183,9 +307,16 @@ class ResultStore:
         if label is not None:
             sql += " AND label=?"
             args.append(label)
-        for values in self._db.execute(sql + " ORDER BY point, label, trial", args):
-            row = dict(zip(cols, values))
-            for c in _JSON_COLUMNS:
-                if c in row:
-                    row[c] = json.loads(row[c])
-            yield row
+        try:
+            cursor = self._db.execute(sql + " ORDER BY point, label, trial", args)
+            for values in cursor:
+                row = dict(zip(cols, values))
+                for c in _JSON_COLUMNS:
+                    if c in row:
+                        row[c] = self._loads(
+                            row[c], f"trials row (scenario {row['scenario']!r}, point "
+                                    f"{row['point']}, label {row['label']!r}, trial "
+                                    f"{row['trial']}), column {c}")
+                yield row
+        except sqlite3.Error as exc:
+            raise self._error(exc) from None
