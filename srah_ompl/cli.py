@@ -42,6 +42,49 @@ class UsageError(Exception):
     """A mistake in the command line or an input file: reported in one line, exit code 2."""
 
 
+def _image_formats() -> list[str]:
+    """The file types matplotlib can save (loads matplotlib's backend base, not pyplot)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return sorted(FigureCanvasBase.get_supported_filetypes())
+
+
+def _output_file(path: str, what: str, formats: list[str] | None = None, *,
+                 make_parent: bool = False) -> Path:
+    """Check, before any work, that ``path`` can be written (and has one of ``formats``)."""
+    out = Path(path)
+    if formats is not None and out.suffix.lower().lstrip(".") not in formats:
+        got = f"unknown file type {out.suffix!r}" if out.suffix else "the name has no file type"
+        raise UsageError(f"{what} {path}: {got}; use one of "
+                         + ", ".join("." + f for f in formats))
+    if out.is_dir():
+        raise UsageError(f"{what} {path}: is a folder; give a file name")
+    parent = out.parent
+    if make_parent:
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"{what} {path}: cannot create the folder {parent}: "
+                             f"{exc.strerror or exc}") from None
+    if not parent.is_dir():
+        raise UsageError(f"{what} {path}: the folder {parent} does not exist")
+    existed = out.exists()
+    try:
+        with open(out, "a"):
+            pass
+    except OSError as exc:
+        raise UsageError(f"{what} {path}: cannot write there: {exc.strerror or exc}") from None
+    if not existed:
+        out.unlink()
+    return out
+
+
+def _os_error(exc: OSError) -> str:
+    """One line for an OSError: the file and the reason."""
+    where = f"{exc.filename}: " if exc.filename else ""
+    return f"{where}{exc.strerror or exc}"
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -281,6 +324,8 @@ def _world_from_args(args) -> World:
 
 
 def _cmd_plan(args) -> int:
+    if args.plot:
+        _output_file(args.plot, "--plot", _image_formats())
     world = _world_from_args(args)
     robot_radius = _radius(args.robot_radius, "--robot-radius", zero=True)
     try:
@@ -309,6 +354,7 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_export_ompl(args) -> int:
+    _output_file(args.out, "the log file")
     try:
         paths = export_ompl(args.dir, args.out, scenario=args.scenario)
     except ValueError as exc:
@@ -338,6 +384,10 @@ def _cmd_show_trial(args) -> int:
         show_trial_command,  # matplotlib loads only for drawing
     )
 
+    if args.out:
+        _output_file(args.out, "--out", _image_formats(), make_parent=True)
+    if args.gif:
+        _output_file(args.gif, "--gif", ["gif"], make_parent=True)
     try:
         paths = show_trial_command(args.dir, args.planner, args.trial, gif=args.gif,
                                    scenario=args.scenario, out=args.out, point=args.point)
@@ -353,6 +403,8 @@ def _fmt(v, spec: str) -> str:
 
 
 def _cmd_scen(args) -> int:
+    if args.per_problem:
+        _output_file(args.per_problem, "--per-problem")
     try:
         report = run_scen(args.scen, args.map, args.planner, args.connectivity, args.limit,
                           args.seed, budget=args.budget)
@@ -393,6 +445,9 @@ def main(argv: list[str] | None = None) -> int:
         return handler(args)
     except (ScenarioError, UsageError, StoreError) as exc:
         print(f"srah: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as exc:  # a file that cannot be read or written
+        print(f"srah: error: {_os_error(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("srah: interrupted; finished trials are saved, run the same command again to "
