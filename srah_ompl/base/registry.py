@@ -25,6 +25,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import math
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -48,7 +49,28 @@ __all__ = [
     "resolve",
     "validate_planner_entry",
     "make_planner",
+    "check_file_name",
+    "file_name_part",
 ]
+
+#: Names that become part of a file or folder name (scenario names, planner labels): letters,
+#: digits and ``-_.+``, not starting with a dot, at most 100 characters. No ``/``, ``..`` or
+#: absolute path can then take a result outside the folder it belongs in.
+SAFE_NAME = re.compile(r"[A-Za-z0-9_+\-][A-Za-z0-9._+\-]{0,99}")
+
+
+def check_file_name(key: str, v: Any) -> str:
+    """``v`` if it is a safe file-name part (:data:`SAFE_NAME`), else ValueError naming ``key``."""
+    if not isinstance(v, str) or not SAFE_NAME.fullmatch(v):
+        raise ValueError(f"{key} must be 1 to 100 letters, digits or - _ . + (not starting "
+                         f"with a dot; it names files), got {v!r}")
+    return v
+
+
+def file_name_part(text: str) -> str:
+    """``text`` made safe for a file name: every other character becomes ``_``."""
+    out = re.sub(r"[^A-Za-z0-9._+\-]", "_", str(text))[:100]
+    return "_" + out[1:] if not out or out[0] == "." else out
 
 #: The class that implements each family, as "module:attribute" (imported when first built).
 FAMILY_CLASSES = {
@@ -290,9 +312,7 @@ def resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     if s.family == "ompl" and out["risk"] == "none":
         raise ValueError("risk must be 'phi' or 'inflation' for an OMPL planner "
                          "(use objective = 'length' for no risk), got 'none'")
-    label = entry.get("label", _default_label(s, out))
-    if not isinstance(label, str) or not label.strip():
-        raise ValueError(f"label must be a non-empty string, got {label!r}")
+    label = check_file_name("label", entry.get("label", _default_label(s, out)))
     out["label"] = label
     out.update(s.fixed)
     return out

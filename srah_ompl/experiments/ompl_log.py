@@ -16,6 +16,7 @@ import platform
 from pathlib import Path
 from typing import Any
 
+from srah_ompl.base.registry import file_name_part
 from srah_ompl.experiments.store import ResultStore
 from srah_ompl.sim.engine import FAILURE_REASONS
 
@@ -106,7 +107,7 @@ def export_ompl(results_dir: str | Path, out: str | Path,
         if not selected:
             raise ValueError(f"{db}: holds no results")
         paths = [out] if len(selected) == 1 else [
-            out.with_name(f"{out.stem}-{s}-p{p}{out.suffix or '.log'}") for s, p in selected]
+            out.with_name(f"{out.stem}-{file_name_part(s)}-p{p}{out.suffix or '.log'}") for s, p in selected]
         for (s, p), path in zip(selected, paths):
             write_benchmark_log(store, s, p, path)
     return paths

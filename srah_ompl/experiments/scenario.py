@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame, cell_centre, cell_of
-from srah_ompl.base.registry import planner_names, validate_planner_entry
+from srah_ompl.base.registry import check_file_name, planner_names, validate_planner_entry
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.worlds.map_files import MapError
 from srah_ompl.worlds.map_world import cached_map
@@ -302,8 +302,11 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
             raise ScenarioError(f"{source}: {where} must be a table")
         _check_keys(source, table, where, valid)
     name = doc.get("name", Path(source).stem)
-    if not isinstance(name, str) or not name:
-        raise ScenarioError(f"{source}: name must be a non-empty string, got {name!r}")
+    try:
+        check_file_name("name", name)  # it names the results folder, results/<name>
+    except ValueError as exc:
+        hint = "" if "name" in doc else " (the file name's stem; set name = \"...\")"
+        raise ScenarioError(f"{source}: {exc}{hint}") from None
     trials = doc.get("trials", 200)
     if not _is_int(trials) or trials < 1:
         raise ScenarioError(f"{source}: trials must be an integer >= 1, got {trials!r}")

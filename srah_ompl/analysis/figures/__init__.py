@@ -50,6 +50,7 @@ from srah_ompl.analysis.figures.results import (
 )
 from srah_ompl.analysis.figures.style import DPI, planner_colour, save_figure
 from srah_ompl.analysis.figures.sweeps import density_figure, sensitivity_figure
+from srah_ompl.base.registry import file_name_part
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = [
@@ -95,7 +96,7 @@ def draw_all(store: ResultStore, out_dir: str | Path, *, gif: bool = True,
             continue
         pts = [p for p, _, _ in store.points(name) if has_trials(store, name, p)]
         for p in pts:
-            stem = f"fig7-planners-{name}" + (f"-p{p}" if len(pts) > 1 else "")
+            stem = f"fig7-planners-{file_name_part(name)}" + (f"-p{p}" if len(pts) > 1 else "")
             save(comparison_figure(store, name, p), stem)
     if main:
         labels = point_labels(store, main, 0)

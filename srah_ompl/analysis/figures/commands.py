@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from srah_ompl.analysis.figures import draw_all, show_trial
+from srah_ompl.base.registry import file_name_part
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["figures_command", "show_trial_command"]
@@ -45,6 +46,13 @@ def show_trial_command(dir: str | Path, planner_label: str, trial: int,
                       if next(iter(store.trials(n, point, planner_label)), None) is not None]
             if not having:
                 valid = sorted({r["label"] for name in names for r in store.trials(name)})
+                points = {n: sorted({r["point"] for r in store.trials(n, label=planner_label)})
+                          for n in names}
+                points = {n: p for n, p in points.items() if p}
+                if points:  # the label exists, the point does not
+                    raise ValueError(f"no point {point} with {planner_label!r} in {db}; --point "
+                                     "may be " + "; ".join(f"{n}: {', '.join(map(str, p))}"
+                                                           for n, p in points.items()))
                 raise ValueError(f"no planner labelled {planner_label!r} in {db}; valid labels: "
                                  f"{', '.join(valid) or 'none (the database holds no trials)'}")
             ranges = {n: [r["trial"] for r in store.trials(n, point, planner_label)] for n in having}
@@ -54,5 +62,6 @@ def show_trial_command(dir: str | Path, planner_label: str, trial: int,
                                  + "; ".join(f"{n} {min(t)}..{max(t)}" for n, t in ranges.items()))
             scenario = with_trial[0]
         if out is None:
-            out = Path(dir) / "figures" / f"trial-{scenario}-{planner_label}-{trial}.png"
+            out = Path(dir) / "figures" / (f"trial-{file_name_part(scenario)}-"
+                                           f"{file_name_part(planner_label)}-{trial}.png")
         return show_trial(store, scenario, planner_label, trial, out, gif=gif, point=point)
