@@ -330,6 +330,10 @@ def _default_label(s: PlannerSpec, out: Mapping[str, Any]) -> str:
 def validate_planner_entry(entry: Mapping[str, Any]) -> dict[str, Any]:
     """The entry as a scenario stores it: the user's keys, checked, with its label."""
     resolved = resolve(entry)
+    if PLANNERS[resolved["name"]].continuous and resolved["planner_params"]:
+        # Checked against the OMPL planner's own parameters now, not inside a trial.
+        ompl_planners = importlib.import_module("srah_ompl.planners.ompl.planners")
+        ompl_planners.check_planner_params(resolved["name"], resolved["planner_params"])
     out = {**entry, "label": resolved["label"]}
     if PLANNERS[resolved["name"]].continuous:
         out.setdefault("objective", resolved["objective"])

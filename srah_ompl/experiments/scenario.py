@@ -18,8 +18,8 @@ from srah_ompl.base.geometry import UNIT_FRAME, MapFrame, cell_centre, cell_of
 from srah_ompl.base.registry import check_file_name, planner_names, validate_planner_entry
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.worlds.map_files import MapError
-from srah_ompl.worlds.map_world import cached_map
-from srah_ompl.worlds.world import World
+from srah_ompl.worlds.map_world import cached_map, map_world
+from srah_ompl.worlds.world import MAX_SIZE, World
 
 __all__ = [
     "Scenario", "ScenarioPoint", "WorldSpec", "ScenarioError", "load_scenario",
@@ -29,6 +29,29 @@ __all__ = [
 
 class ScenarioError(ValueError):
     """A scenario file, or a value in it, is wrong; the message names the file and key."""
+
+
+#: The most trials a scenario may ask for (per point and planner). Each trial is one row of
+#: about 0.5 to 2 KB in results.sqlite (its path and events as JSON), so 10^7 trials of one
+#: planner take 5 to 20 GB of disk, and the run keeps a set of the stored trials (about
+#: 200 bytes each, 2 GB) in memory; at a few ms per trial it would run for days.
+MAX_TRIALS = 10_000_000
+#: Trial seeds (seed + i) are stored as SQLite INTEGERs: signed 64-bit.
+MAX_SEED = 2**63 - 1
+
+
+def check_trials(source: str, trials: Any, seed: Any) -> None:
+    """Refuse a trial count or base seed out of range (before any trial runs)."""
+    if not _is_int(trials) or trials < 1:
+        raise ScenarioError(f"{source}: trials must be an integer >= 1, got {trials!r}")
+    if trials > MAX_TRIALS:
+        raise ScenarioError(f"{source}: trials = {trials} is too many: at most {MAX_TRIALS:,} "
+                            "(each trial is a stored row of up to 2 KB, per planner and point)")
+    if not _is_int(seed) or seed < 0:
+        raise ScenarioError(f"{source}: seed must be an integer >= 0, got {seed!r}")
+    if seed + trials - 1 > MAX_SEED:
+        raise ScenarioError(f"{source}: seed + trials - 1 = {seed + trials - 1} does not fit in "
+                            f"a 64-bit seed (at most 2^63 - 1 = {MAX_SEED}); use a smaller seed")
 
 
 @dataclass(frozen=True)
@@ -89,6 +112,7 @@ class Scenario:
     sweep_keys: tuple[str, ...] = field(default=())
 
     def with_trials(self, trials: int) -> "Scenario":
+        check_trials(self.source or self.name, trials, self.seed)
         return Scenario(self.name, self.description, trials, self.seed, self.planners,
                         self.points, self.source, self.sweep_keys)
 
@@ -225,6 +249,12 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
     elif ends["start"] is not None and ends["goal"] is not None:
         raise ScenarioError(f"{source}: [world] endpoints = \"random\" draws start and goal; "
                             "give at most one of them")
+    else:
+        try:  # a map with no two connected free cells has nothing to draw
+            map_world(grid_map, 0, start=ends["start"], goal=ends["goal"])
+        except ValueError as exc:
+            raise ScenarioError(f"{source}: [world] endpoints = \"random\" on the map "
+                                f"{path.name}: {exc}") from None
     digest = hashlib.sha256(path.read_bytes()).hexdigest()
     return WorldSpec(grid_map.shape[1], 0.0, "file", ends["start"], ends["goal"], goal_radius,
                      str(path), digest, endpoints, unknown_free)
@@ -239,6 +269,9 @@ def _world(source: str, values: dict[str, Any]) -> WorldSpec:
     size = values.get("size", 15)
     if not _is_int(size) or size < 2:
         raise ScenarioError(f"{source}: [world] size must be an integer >= 2, got {size!r}")
+    if size > MAX_SIZE:
+        raise ScenarioError(f"{source}: [world] size {size} is too large: at most {MAX_SIZE} "
+                            "(an N x N map takes about N^2 x 50 bytes while planning)")
     density = values.get("density", 0.2)
     if isinstance(density, bool) or not isinstance(density, (int, float)) or not 0 <= density < 1:
         raise ScenarioError(f"{source}: [world] density must be in [0, 1), got {density!r}")
@@ -308,11 +341,8 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
         hint = "" if "name" in doc else " (the file name's stem; set name = \"...\")"
         raise ScenarioError(f"{source}: {exc}{hint}") from None
     trials = doc.get("trials", 200)
-    if not _is_int(trials) or trials < 1:
-        raise ScenarioError(f"{source}: trials must be an integer >= 1, got {trials!r}")
     seed = doc.get("seed", 0)
-    if not _is_int(seed) or seed < 0:
-        raise ScenarioError(f"{source}: seed must be an integer >= 0, got {seed!r}")
+    check_trials(source, trials, seed)
 
     axes: list[tuple[str, str, list]] = []  # (table, key, values)
     for key, values in _sweep(doc, ("t_max",)).items():

@@ -65,8 +65,12 @@ validator; the simplified path is kept only when it is valid and no costlier.
 
 from __future__ import annotations
 
+import difflib
+import functools
 import math
+import re
 import time
+from typing import Any
 
 import numpy as np
 from ompl import base as ob
@@ -89,7 +93,8 @@ from srah_ompl.planners.ompl.query import (
 from srah_ompl.planners.ompl.roadmap import Roadmap
 from srah_ompl.planners.ompl.space import RasterSpace
 
-__all__ = ["OmplPlanner", "solve_once", "new_planner", "plan_points", "ompl_class"]
+__all__ = ["OmplPlanner", "solve_once", "new_planner", "plan_points", "ompl_class",
+           "check_planner_params", "planner_setters"]
 
 
 def ompl_class(name: str) -> str:
@@ -99,6 +104,151 @@ def ompl_class(name: str) -> str:
         known = ", ".join(n for n, x in PLANNERS.items() if x.continuous)
         raise ValueError(f"unknown OMPL planner {name!r}; known: {known}")
     return s.fixed["ompl_class"]
+
+
+# ------------------------------------------------------------------ planner_params checks
+#
+# The Python bindings of OMPL 2.0.1 do not expose a planner's ParamSet (``planner.params()``
+# cannot convert its return value), but ``printSettings()`` lists the declared parameters.
+# A setter is accepted when it sets one of them: ``setGoalBias`` -> ``goal_bias`` by its name
+# in snake case, or by the aliases below where OMPL names the two differently. The value
+# rules follow the ranges OMPL declares (``declareParam(..., "low:step:high")``), read as
+# hard limits where a value outside makes no sense (a goal bias is a probability, a range
+# and a count are positive).
+
+#: Setters whose parameter name is not their own name in snake case.
+_SETTER_ALIASES = {
+    "setDelayCC": "delay_collision_checking",
+    "setKNearest": "use_k_nearest",
+    "setUseKNearest": "use_k_nearest",
+    "setNearestK": "use_k_nearest",
+    "setBatchSize": "ordering_batch_size",
+    "setNumSamplingAttempts": "number_sampling_attempts",
+    "setAdmissibleCostToCome": "use_admissible_heuristic",
+    "setPruning": "use_graph_pruning",
+    "setPruneThresholdFraction": "prune_threshold_as_fractional_cost_change",
+    "setDelayRewiringUntilInitialSolution": "delay_rewiring_to_first_solution",
+    "setDropSamplesOnPrune": "drop_unconnected_samples_on_prune",
+    "setJustInTimeSampling": "use_just_in_time_sampling",
+    "setStopOnSolnImprovement": "stop_on_each_solution_improvement",
+    "setStrictQueueOrdering": "use_strict_queue_ordering",
+    "setConsiderApproximateSolutions": "find_approximate_solutions",
+    "setExtendedFMT": "extended_fmt",
+    "setCacheCC": "cache_cc",
+}
+#: Setters accepted although the planner does not declare their parameter: Informed RRT*
+#: hides tree_pruning, which this module turns off under the risk objective (see above).
+_EXTRA_SETTERS = {"InformedRRTstar": {"setTreePruning": "tree_pruning"}}
+_BOOLEAN = {"delay_collision_checking", "focus_search", "informed_sampling",
+            "new_state_rejection", "ordered_sampling", "pruned_measure", "sample_rejection",
+            "tree_pruning", "use_admissible_heuristic", "use_k_nearest",
+            "delay_rewiring_to_first_solution", "drop_unconnected_samples_on_prune",
+            "find_approximate_solutions", "stop_on_each_solution_improvement",
+            "use_graph_pruning", "use_just_in_time_sampling", "use_strict_queue_ordering",
+            "cache_cc", "extended_fmt", "heuristics", "intermediate_states"}
+#: Integer parameters and their least value.
+_INTEGER = {"number_sampling_attempts": 1, "ordering_batch_size": 1, "samples_per_batch": 1,
+            "num_samples": 1}
+#: Real parameters: (low, high, whether low itself is allowed).
+_REAL = {"goal_bias": (0.0, 1.0, True), "range": (0.0, math.inf, False),
+         "rewire_factor": (1.0, math.inf, True), "prune_threshold": (0.0, 1.0, True),
+         "prune_threshold_as_fractional_cost_change": (0.0, 1.0, True),
+         "radius_multiplier": (0.0, math.inf, False)}
+
+
+def _snake(camel: str) -> str:
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])", "_", camel).lower()
+
+
+@functools.lru_cache(maxsize=None)
+def _declared(kind: str) -> tuple[str, ...]:
+    """The parameter names OMPL planner ``kind`` declares (built once on a 2 x 2 map)."""
+    lines = _quiet(lambda: _scratch_planner(kind).printSettings()).splitlines()[1:]
+    return tuple(line.split(" = ")[0].strip() for line in lines if " = " in line)
+
+
+@functools.lru_cache(maxsize=None)
+def planner_setters(name: str) -> dict[str, str]:
+    """The ``planner_params`` setters of a registered OMPL planner: setter -> parameter."""
+    kind = ompl_class(name)
+    if kind == "PRMstar":
+        return {}  # its roadmap is grown and queried by our own code (roadmap.py)
+    declared = set(_declared(kind))
+    out = {}
+    for attr in dir(getattr(og, kind)):
+        if attr.startswith("set") and attr[3:4].isupper():
+            param = _SETTER_ALIASES.get(attr, _snake(attr[3:]))
+            if param in declared:
+                out[attr] = param
+    out.update(_EXTRA_SETTERS.get(kind, {}))
+    return dict(sorted(out.items()))
+
+
+def _scratch_planner(kind: str) -> ob.Planner:
+    return getattr(og, kind)(RasterSpace(np.zeros((2, 2), dtype=bool)).si)
+
+
+def _quiet(thunk):
+    """``thunk()`` with OMPL's console messages off (BIT*'s deprecated setters warn)."""
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        return thunk()
+    finally:
+        ou.setLogLevel(level)
+
+
+def _param_value(where: str, param: str, v: Any) -> Any:
+    if param in _BOOLEAN:
+        if not isinstance(v, bool):
+            raise ValueError(f"{where} must be true or false, got {v!r}")
+        return v
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ValueError(f"{where} must be a finite number, got {v!r}")
+    if param in _INTEGER:
+        if not isinstance(v, int) or v < _INTEGER[param]:
+            raise ValueError(f"{where} must be an integer >= {_INTEGER[param]}, got {v!r}")
+        return v
+    low, high, closed = _REAL.get(param, (-math.inf, math.inf, True))
+    if not ((low <= v if closed else low < v) and v <= high):
+        bound = (f"in [{low:g}, {high:g}]" if high < math.inf
+                 else f"{'>=' if closed else '>'} {low:g}")
+        raise ValueError(f"{where} must be {bound}, got {v!r}")
+    return float(v)
+
+
+def check_planner_params(name: str, params: dict | None) -> dict:
+    """``planner_params`` checked against OMPL planner ``name``'s own parameters.
+
+    Each key must be a setter of a parameter the planner declares (e.g. ``setRange`` for
+    ``range``), each value of that parameter's type and range; the setters are then applied
+    once to a planner, so that nothing fails later inside a trial. Returns the checked
+    table; ValueError naming the key otherwise.
+    """
+    kind = ompl_class(name)
+    params = dict(params or {})
+    setters = planner_setters(name)
+    out = {}
+    for key, value in params.items():
+        where = f"planner_params.{key}"
+        if key not in setters:
+            if not setters:
+                raise ValueError(f"{where}: OMPL {kind} takes no planner_params here "
+                                 "(its roadmap is built and queried by this package)")
+            near = difflib.get_close_matches(str(key), list(setters), n=1, cutoff=0.5)
+            hint = f"did you mean {near[0]!r}? " if near else ""
+            raise ValueError(f"{where}: not a parameter setter of OMPL {kind}; {hint}"
+                             f"valid: {', '.join(setters)}")
+        out[key] = _param_value(f"{where} (OMPL's {setters[key]})", setters[key], value)
+    if out:
+        planner = _scratch_planner(kind)
+        for key, value in out.items():
+            try:
+                _quiet(lambda: getattr(planner, key)(value))
+            except Exception as exc:  # noqa: BLE001 - reported as the key's error
+                raise ValueError(f"planner_params.{key} = {value!r}: OMPL refuses it: "
+                                 f"{exc}") from None
+    return out
 
 
 def _finish(points: list[tuple[float, float]], goal_xy, space: RasterSpace):
@@ -281,7 +431,7 @@ class OmplPlanner(Planner):
         self.hang_guard_s = float(hang_guard_s)
         self.rewiring = p["rewiring"]
         self.planner_params = _rewiring_params(name, self.rewiring)
-        self.planner_params.update(p["planner_params"])
+        self.planner_params.update(check_planner_params(name, p["planner_params"]))
         self.risk = p["risk"]
         self._risk_model = risk_model_of(p)
         self.log_level = ou.LOG_NONE
