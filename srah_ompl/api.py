@@ -87,6 +87,9 @@ def _warm_once() -> None:
 
 def _world(where: World | GridMap | np.ndarray, start, goal, goal_radius) -> World:
     if isinstance(where, np.ndarray):
+        if where.ndim != 2 or 0 in where.shape:
+            raise ValueError(f"plan: world as an array must be a non-empty 2-D blocked array "
+                             f"(rows, cols), got shape {where.shape}")
         where = GridMap(where)
     if isinstance(where, GridMap):
         if start is None or goal is None:
@@ -141,8 +144,19 @@ def plan(
     ...      goal_radius=0.5).path[0].tolist()
     [2.7, 0.3]
     """
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be an integer >= 0, got {type(seed).__name__} {seed!r}")
+    if seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    if not isinstance(planner, str):
+        raise TypeError(f"planner must be a planner name (str), got {type(planner).__name__} "
+                        f"{planner!r}")
+    if objective is not None and objective not in ("risk", "length"):
+        raise ValueError(f"objective must be 'risk' or 'length' (or None: the planner's own), "
+                         f"got {objective!r}")
+    if isinstance(risk_weight, bool) or not isinstance(risk_weight, (int, float)) \
+            or not math.isfinite(risk_weight) or risk_weight < 0:
+        raise ValueError(f"risk_weight must be a finite number >= 0, got {risk_weight!r}")
     w = _world(world, start, goal, goal_radius)
     frame = w.frame
     entry: dict[str, Any] = {"name": planner, **params}
@@ -154,6 +168,9 @@ def plan(
     else:
         if budget is not None:
             raise ValueError(f"budget applies to OMPL planners only, not to {planner!r}")
+        if risk_weight != 1.0:
+            raise ValueError(f"risk_weight applies to OMPL planners only (grid planners weigh "
+                             f"phi by 1), not to {planner!r}")
         if objective is not None and objective != objective_of(resolve(entry)):
             raise ValueError(f"objective {objective!r} is not what grid planner {planner!r} "
                              f"minimises ({objective_of(resolve(entry))!r})")

@@ -21,7 +21,8 @@ from srah_ompl.analysis.report import write_report
 from srah_ompl.analysis.summary import summarise_scenario
 from srah_ompl.analysis.tables import format_params, planner_table
 from srah_ompl.api import plan
-from srah_ompl.base.registry import is_continuous, validate_planner_entry
+from srah_ompl.base.budget import Budget
+from srah_ompl.base.registry import is_continuous, planner_names, validate_planner_entry
 from srah_ompl.experiments.ompl_log import export_ompl
 from srah_ompl.experiments.runner import run_scenario
 from srah_ompl.experiments.scen import JSON_KEYS as SCEN_JSON_KEYS
@@ -31,7 +32,7 @@ from srah_ompl.experiments.store import ResultStore, StoreError
 from srah_ompl.progress import Progress
 from srah_ompl.worlds.map_files import MapError, load_map
 from srah_ompl.worlds.map_world import map_world
-from srah_ompl.worlds.world import GridMap, World, random_world
+from srah_ompl.worlds.world import MAX_SIZE, GridMap, World, random_world
 
 __all__ = ["main"]
 
@@ -85,6 +86,43 @@ def _os_error(exc: OSError) -> str:
     return f"{where}{exc.strerror or exc}"
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors in one line (no usage block): ``srah: error: ...``."""
+
+    def error(self, message: str):
+        command = self.prog.partition(" ")[2]
+        where = f"{command}: " if command else ""
+        self.exit(EXIT_USAGE, f"srah: error: {where}{message} (see {self.prog} --help)\n")
+
+
+#: The largest seed: seeds are stored as SQLite INTEGERs (signed 64-bit).
+MAX_SEED = 2**63 - 1
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer seed, got {text!r}") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"expected a seed in [0, 2^63 - 1], got {value}")
+    return value
+
+
+def _budget(text: str) -> str:
+    try:
+        Budget.parse(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
+
+
+def _ompl_only(budget: str | None, planner: str) -> None:
+    if budget is not None and not is_continuous(planner) and planner in planner_names():
+        omp = ", ".join(n for n in planner_names() if is_continuous(n))
+        raise UsageError(f"--budget applies to OMPL planners ({omp}) only, not to {planner!r}")
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -96,7 +134,7 @@ def _positive_int(text: str) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="srah", description="Risk-aware path planning: the SRAH paper reproduced and extended.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -106,7 +144,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="results folder (default: results/<scenario name>)")
     run.add_argument("--trials", type=_positive_int, help="override the scenario's trial count")
     run.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
-    run.add_argument("--budget", metavar="N|Ts",
+    run.add_argument("--budget", metavar="N|Ts", type=_budget,
                      help="budget of every OMPL planner: iterations (2000) or seconds (0.5s)")
     run.add_argument("--force", action="store_true", help="recompute results already stored")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -137,8 +175,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="draw start and goal from --seed as two connected free cells")
     pl.add_argument("--planner", default="srah", help="planner name (default: srah)")
     pl.add_argument("--objective", choices=("risk", "length"), help="objective J to report (and, for OMPL planners, to optimise)")
-    pl.add_argument("--budget", metavar="N|Ts", help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
-    pl.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")
+    pl.add_argument("--budget", metavar="N|Ts", type=_budget, help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
+    pl.add_argument("--seed", type=_seed, default=0, help="planner seed (default 0)")
     pl.add_argument("--json", action="store_true", help="print path, cost, length, risk, plan_time_ms as JSON")
     pl.add_argument("--plot", metavar="OUT.png", help="draw the map, phi and the path")
 
@@ -154,10 +192,10 @@ def _parser() -> argparse.ArgumentParser:
     show = sub.add_parser("show-trial", help="replay one stored trial as frames (and a GIF)")
     show.add_argument("dir", help="a folder holding results.sqlite")
     show.add_argument("--planner", required=True, metavar="LABEL", help="the planner's label")
-    show.add_argument("--trial", type=int, required=True, metavar="I", help="trial index")
+    show.add_argument("--trial", type=_seed, required=True, metavar="I", help="trial index")
     show.add_argument("--gif", metavar="OUT.gif", help="also write an animated GIF")
     show.add_argument("--scenario", help="scenario name (default: the first holding the trial)")
-    show.add_argument("--point", type=int, default=0, help="sweep point (default 0)")
+    show.add_argument("--point", type=_seed, default=0, help="sweep point (default 0)")
     show.add_argument("--out", metavar="OUT.png", help="frames image (default: DIR/figures/trial-...png)")
 
 
@@ -168,10 +206,10 @@ def _parser() -> argparse.ArgumentParser:
     scen.add_argument("--planner", default="astar", help="any planner name (default astar)")
     scen.add_argument("--connectivity", type=int, choices=(4, 8), default=8,
                       help="grid planners' moves (default 8, the benchmark's)")
-    scen.add_argument("--budget", metavar="N|Ts",
+    scen.add_argument("--budget", metavar="N|Ts", type=_budget,
                       help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
     scen.add_argument("--limit", type=_positive_int, metavar="N", help="a seeded sample of N problems")
-    scen.add_argument("--seed", type=int, default=0, help="the sample's and OMPL's seed (default 0)")
+    scen.add_argument("--seed", type=_seed, default=0, help="the sample's and OMPL's seed (default 0)")
     scen.add_argument("--per-problem", metavar="FILE.csv", help="write one row per problem")
     scen.add_argument("--json", action="store_true", help=f"print {', '.join(SCEN_JSON_KEYS)} as JSON")
 
@@ -222,7 +260,10 @@ def _cmd_run(args) -> int:
     scenario = load_scenario(args.scenario)
     if args.trials:
         scenario = scenario.with_trials(args.trials)
-    if args.budget:
+    if args.budget is not None:
+        if not any(is_continuous(e["name"]) for e in scenario.planners):
+            raise UsageError(f"--budget applies to OMPL planners only; scenario "
+                             f"{scenario.name!r} has none")
         scenario = _with_budget(scenario, args.budget)
     out_dir = Path(args.out or os.path.join("results", scenario.name))
     _run_one(scenario, out_dir, args, args.quiet or args.json)
@@ -292,9 +333,17 @@ def _radius(value: float | None, what: str, *, zero: bool) -> float | None:
 def _random_map(text: str) -> tuple[int, float, int]:
     try:
         n, rho, seed = text.split(",")
-        return int(n), float(rho), int(seed)
+        n, rho, seed = int(n), float(rho), int(seed)
     except ValueError:
         raise UsageError(f"--random must be N,RHO,SEED (e.g. 15,0.2,7), got {text!r}") from None
+    if not 2 <= n <= MAX_SIZE:
+        raise UsageError(f"--random: N must be in [2, {MAX_SIZE}] (an N x N map takes about "
+                         f"N^2 x 50 bytes while planning), got {n}")
+    if not 0 <= rho < 1:  # also refuses nan
+        raise UsageError(f"--random: RHO (the obstacle density) must be in [0, 1), got {rho}")
+    if not 0 <= seed <= MAX_SEED:
+        raise UsageError(f"--random: SEED must be in [0, 2^63 - 1], got {seed}")
+    return n, rho, seed
 
 
 def _world_from_args(args) -> World:
@@ -314,7 +363,10 @@ def _world_from_args(args) -> World:
         else:
             grid_map = load_map(args.map)
         if args.random_endpoints:
-            return map_world(grid_map, args.seed, goal_radius=goal_radius)
+            try:
+                return map_world(grid_map, args.seed, goal_radius=goal_radius)
+            except ValueError as exc:
+                raise UsageError(f"--random-endpoints: {exc}") from None
         return World(grid_map.blocked, _point(args.start, "--start"), _point(args.goal, "--goal"),
                      goal_radius, grid_map.frame)
     except MapError as exc:
@@ -324,6 +376,7 @@ def _world_from_args(args) -> World:
 
 
 def _cmd_plan(args) -> int:
+    _ompl_only(args.budget, args.planner)
     if args.plot:
         _output_file(args.plot, "--plot", _image_formats())
     world = _world_from_args(args)
@@ -403,6 +456,7 @@ def _fmt(v, spec: str) -> str:
 
 
 def _cmd_scen(args) -> int:
+    _ompl_only(args.budget, args.planner)
     if args.per_problem:
         _output_file(args.per_problem, "--per-problem")
     try:
@@ -437,7 +491,10 @@ def _cmd_scen(args) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
-    args = _parser().parse_args(argv)
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a usage error already printed
+        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
                "plan": _cmd_plan, "export-ompl": _cmd_export_ompl, "figures": _cmd_figures,
                "show-trial": _cmd_show_trial, "scen": _cmd_scen}[args.command]

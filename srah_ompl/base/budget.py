@@ -6,7 +6,10 @@ import math
 import re
 from dataclasses import dataclass
 
-__all__ = ["Budget"]
+__all__ = ["Budget", "MAX_ITERATIONS"]
+
+#: The largest iteration budget: FMT* takes it as its sample count, a C++ unsigned int.
+MAX_ITERATIONS = 2**31 - 1
 
 
 @dataclass(frozen=True)
@@ -30,6 +33,9 @@ class Budget:
             raise ValueError(f"budget must be a finite number > 0, got {self.value!r}")
         if self.kind == "iterations" and int(self.value) != self.value:
             raise ValueError(f"an iteration budget must be a whole number, got {self.value!r}")
+        if self.kind == "iterations" and self.value > MAX_ITERATIONS:
+            raise ValueError(f"an iteration budget must be at most {MAX_ITERATIONS} (OMPL "
+                             f"counts samples in 32 bits), got {self.value!r}")
 
     @classmethod
     def parse(cls, spec) -> Budget:

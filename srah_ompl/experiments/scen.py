@@ -144,6 +144,8 @@ def run_scen(
     reference = make_planner("astar", connectivity=connectivity)
     scen_path = Path(scen_path)
     problems = load_scen(scen_path)
+    if not problems:
+        raise MapError(f"{scen_path}: holds no problems (nothing after the version line)")
     if limit is not None:
         if limit < 0:
             raise ValueError(f"limit must be >= 0, got {limit}")

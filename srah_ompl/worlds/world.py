@@ -76,6 +76,17 @@ class World:
     frame: MapFrame = UNIT_FRAME
 
     def __post_init__(self) -> None:
+        b = self.blocked
+        if not isinstance(b, np.ndarray):
+            raise TypeError(f"blocked must be a 2-D numpy array of booleans, got "
+                            f"{type(b).__name__}")
+        if b.ndim != 2 or 0 in b.shape:
+            raise ValueError(f"blocked must be a non-empty 2-D array (rows, cols), got shape "
+                             f"{b.shape}")
+        if b.dtype != bool:
+            if b.dtype.kind not in "biu" or not np.isin(b, (0, 1)).all():
+                raise ValueError(f"blocked must hold booleans (or 0 and 1), got dtype {b.dtype}")
+            object.__setattr__(self, "blocked", b.astype(bool))
         object.__setattr__(self, "start", _point("start", self.start))
         object.__setattr__(self, "goal", _point("goal", self.goal))
         r = self.goal_radius

@@ -1,0 +1,447 @@
+"""Property-based tests of the command line on malformed input.
+
+Hypothesis builds broken scenario files (TOML documents from the valid keys with values of
+the wrong type, NaN and infinities, huge or negative numbers, unknown keys, bad planner
+entries), broken map files (Moving AI .map, ROS .yaml + .pgm), broken .scen files and bad
+argument lists. Each one runs through :func:`srah_ompl.cli.main` in this process (a few
+also in a subprocess) and must end with exit code 2, exactly one line on stderr and no
+traceback. Every generated input is invalid by construction, so no trial ever runs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import itertools
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from srah_ompl.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+FUZZ = settings(max_examples=40, deadline=None,
+                suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                       HealthCheck.too_slow])
+_names = itertools.count()
+
+
+def run_cli(argv: list[str]) -> tuple[int, str]:
+    """``srah argv`` in this process: (exit code, stderr). argparse's SystemExit counts."""
+    err, out = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+        try:
+            code = main(argv)
+        except SystemExit as exc:
+            code = exc.code
+    return code, err.getvalue()
+
+
+def assert_one_line_error(argv: list[str], code: int, err: str) -> None:
+    assert code == 2, f"exit {code} for {argv}; stderr: {err!r}"
+    assert "Traceback" not in err, f"{argv}: {err}"
+    assert err.startswith("srah: error: ") and err.endswith("\n"), f"{argv}: {err!r}"
+    assert err.count("\n") == 1, f"{argv}: more than one line: {err!r}"
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("fuzz")
+    (d / "ok.map").write_text("type octile\nheight 3\nwidth 3\nmap\n...\n...\n...\n")
+    return d
+
+
+def new_file(work: Path, suffix: str, content: str | bytes) -> Path:
+    path = work / f"f{next(_names)}{suffix}"
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content, encoding="utf-8")
+    return path
+
+
+# ---------------------------------------------------------------------------- TOML writer
+
+def toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f'"{k}" = {toml_value(x)}' for k, x in v.items()) + "}"
+    raise TypeError(v)
+
+
+def toml_doc(doc: dict) -> str:
+    lines, tables = [], []
+    for key, v in doc.items():
+        if isinstance(v, dict) and key in ("world", "dynamics"):
+            tables.append(f"[{key}]\n" + "".join(f'"{k}" = {toml_value(x)}\n' for k, x in v.items()))
+        elif key == "planners" and isinstance(v, list) and v and all(isinstance(e, dict) for e in v):
+            for e in v:
+                tables.append("[[planners]]\n" + "".join(f'"{k}" = {toml_value(x)}\n'
+                                                          for k, x in e.items()))
+        else:
+            lines.append(f'"{key}" = {toml_value(v)}')
+    return "\n".join(lines) + "\n" + "\n".join(tables)
+
+
+# ------------------------------------------------------------------ malformed scenario files
+
+NAN, INF = math.nan, math.inf
+JUNK = st.sampled_from([NAN, INF, -INF, "x", "", True, [], [NAN], {"a": 1}, -1, 2**62, 1e308])
+#: For each key, values that are always wrong there.
+BAD_TOP = {
+    "name": ["../../x", "/tmp/abs", ".hidden", "a b", "", "x/y", 5, True, ["n"]],
+    "trials": [0, -1, 10**8, 2.5, NAN, INF, "10", True, [0]],
+    "seed": [-1, 2.5, NAN, "0", True, [-1], 2**63],
+    "t_max": [0, -3, NAN, INF, 2.5, "300", [], [1, NAN], True],
+    "description": None,  # any value is a valid description: not mutated
+}
+BAD_WORLD = {
+    "size": [1, 0, -5, 200_000, 2.5, NAN, INF, "15", True, [], [3, 1]],
+    "density": [-0.1, 1.0, 1.5, NAN, INF, -INF, "0.2", True, [], [0.1, NAN]],
+    "obstacles": ["poisson", 1, True, NAN, []],
+    "start": [[NAN, 0.5], [0.5], [1, 1], "0,0", [0.5, 0.5, 0.5], [INF, 1.0], [-5.5, 0.5], 3],
+    "goal": [[0.5, NAN], [2, 2], "g", [99.5, 0.5], [[]], True],
+    "start_cell": [[0, 0, 0], [0.5, 0], [-1, 0], [100, 0], "a", NAN],
+    "goal_cell": [[NAN, 1], [0], [1, 100], True],
+    "goal_radius": [0, -1, NAN, INF, "1", True, [0]],
+    "endpoints": ["random"],  # needs a map file: always wrong on a random map
+    "unknown_free": [True, 1],  # likewise
+}
+BAD_DYNAMICS = {
+    "p_dyn": [-0.1, 1.5, NAN, INF, -INF, "0.06", True, [], [0.1, NAN]],
+    "neighbourhood": [6, 0, NAN, "8", True, 4.0, []],
+    "persistent": [1, "yes", NAN],
+    "goal_exempt": [0, "no", INF],
+    "timing": ["during", 1, NAN, True, []],
+}
+BAD_PLANNERS = [
+    {"name": "nope"}, {"name": 5}, {"label": "x"}, {"name": "srah", "weight": NAN},
+    {"name": "srah", "weight": -1}, {"name": "srah", "weight": INF}, {"name": "srah", "connectivity": 6},
+    {"name": "srah", "replans": 1}, {"name": "srah", "unknown_key": 1},
+    {"name": "srah", "phi_values": [NAN]}, {"name": "srah", "phi_thresholds": [1.5]},
+    {"name": "shut-in", "shut_in_q": 2.0}, {"name": "srah", "risk": "lava"},
+    {"name": "bfs", "label": "x/../../../lab"}, {"name": "bfs", "label": ""}, {"name": "bfs", "label": 3},
+    {"name": "bfs", "label": ".dot"}, {"name": "rrtstar", "budget": 0}, {"name": "rrtstar", "budget": "abc"},
+    {"name": "rrtstar", "budget": NAN}, {"name": "rrtstar", "budget": INF}, {"name": "rrtstar", "budget": -5},
+    {"name": "rrtstar", "budget": 2**40}, {"name": "rrtstar", "budget": ""}, {"name": "rrtstar", "objective": "speed"},
+    {"name": "rrtstar", "risk_weight": -1}, {"name": "rrtstar", "goal_threshold": 0.5},
+    {"name": "rrtstar", "robot_radius": NAN}, {"name": "rrtstar", "inflation_factor": 500},
+    {"name": "rrtstar", "inflation_factor": 0}, {"name": "rrtstar", "rewiring": "all"},
+    {"name": "rrtstar", "risk": "none"}, {"name": "rrtstar", "planner_params": {"setFoo": 1.0}},
+    {"name": "rrtstar", "planner_params": {"getRange": 1}}, {"name": "rrtstar", "planner_params": {"solve": 1}},
+    {"name": "rrtstar", "planner_params": {"setGoalBias": 5.0}}, {"name": "rrtconnect", "planner_params": {"setRange": -1}},
+    {"name": "bitstar", "planner_params": {"setSamplesPerBatch": 0}}, {"name": "fmt", "planner_params": {"setNumSamples": NAN}},
+    {"name": "rrtstar", "planner_params": {"setKNearest": "yes"}}, {"name": "prmstar", "planner_params": {"setRange": 1.0}},
+    {"name": "rrtstar", "planner_params": 5}, {"name": "srah", "planner_params": {}},
+]
+
+
+@st.composite
+def bad_scenarios(draw) -> str:
+    doc = {"name": "fz", "trials": 1, "t_max": 20, "world": {"size": 4, "density": 0.0},
+           "dynamics": {"p_dyn": 0.0}, "planners": [{"name": "bfs"}]}
+    kinds = draw(st.lists(st.sampled_from(["top", "world", "dynamics", "planner", "unknown",
+                                           "structure"]), min_size=1, max_size=3))
+    for kind in kinds:
+        if kind == "top":
+            key = draw(st.sampled_from([k for k, v in BAD_TOP.items() if v]))
+            doc[key] = draw(st.sampled_from(BAD_TOP[key]))
+            if key == "seed" and doc[key] == 2**63:
+                doc[key] = 2**63 - 1
+                doc["trials"] = 2
+        elif kind in ("world", "dynamics"):
+            table = BAD_WORLD if kind == "world" else BAD_DYNAMICS
+            key = draw(st.sampled_from(sorted(table)))
+            if not isinstance(doc[kind], dict):
+                doc[kind] = {}
+            doc[kind][key] = draw(st.sampled_from(table[key]))
+        elif kind == "planner":
+            entry = dict(draw(st.sampled_from(BAD_PLANNERS)))
+            if draw(st.booleans()) and isinstance(doc["planners"], list):
+                doc["planners"] = doc["planners"] + [entry]
+            else:
+                doc["planners"] = [entry]
+        elif kind == "unknown":
+            where = draw(st.sampled_from(["", "world", "dynamics", "planner"]))
+            key = draw(st.sampled_from(["sizee", "trails", "p_dyn2", "planner", "weigth", "x"]))
+            value = draw(JUNK)
+            if where == "":
+                doc[key] = value
+            elif where == "planner" and isinstance(doc["planners"], list) and doc["planners"] \
+                    and isinstance(doc["planners"][0], dict):
+                doc["planners"][0] = {**doc["planners"][0], key: value}
+            elif isinstance(doc.get(where), dict):
+                doc[where][key] = value
+            else:
+                doc[key] = value
+        else:
+            what = draw(st.sampled_from(["world", "dynamics", "planners", "dup"]))
+            if what == "dup":
+                doc["planners"] = [{"name": "bfs"}, {"name": "bfs"}]
+            elif what == "planners":
+                doc["planners"] = draw(st.sampled_from([[], "bfs", [5], [[]], {"name": "bfs"}]))
+            else:
+                doc[what] = draw(st.sampled_from([5, "x", [1, 2], True]))
+    return toml_doc(doc)
+
+
+@FUZZ
+@given(text=bad_scenarios())
+def test_malformed_scenarios_exit_2_in_one_line(work, text):
+    path = new_file(work, ".toml", text)
+    argv = ["run", str(path), "--out", str(work / "out"), "--quiet", "--workers", "1"]
+    code, err = run_cli(argv)
+    assert_one_line_error(argv + [text], code, err)
+
+
+@FUZZ
+@given(data=st.one_of(
+    st.binary(max_size=200).map(lambda b: b"\x00" + b),
+    st.text(max_size=200).map(lambda t: "[[[" + t),
+    st.sampled_from(["trials = ", "a = 1\na = 2\n", "[world]\n[world]\n", "x = nan nan",
+                     '"planners" = [{name = "bfs"}]\n[[planners]]\nname = "bfs"\n'])))
+def test_files_that_are_not_toml_exit_2_in_one_line(work, data):
+    path = new_file(work, ".toml", data)
+    argv = ["run", str(path), "--out", str(work / "out"), "--quiet"]
+    code, err = run_cli(argv)
+    assert_one_line_error(argv, code, err)
+
+
+# ----------------------------------------------------------------------- malformed map files
+
+GOOD_ROWS = ["...", ".@.", "..."]
+
+
+@st.composite
+def bad_moving_ai_maps(draw) -> str | bytes:
+    header = ["type octile", "height 3", "width 3", "map"]
+    rows = list(GOOD_ROWS)
+    corrupt = draw(st.sampled_from(["type", "height", "width", "mapline", "row", "char",
+                                    "extra", "binary", "empty", "missing_rows", "huge"]))
+    if corrupt == "type":
+        header[0] = draw(st.sampled_from(["type hex", "type", "typ octile", ""]))
+    elif corrupt in ("height", "width"):
+        i = 1 if corrupt == "height" else 2
+        header[i] = f"{corrupt} " + draw(st.sampled_from(["0", "-3", "nan", "inf", "3.5", "x",
+                                                           "", "99999999999999999999"]))
+    elif corrupt == "mapline":
+        header[3] = draw(st.sampled_from(["mapp", "", "map x"]))
+    elif corrupt == "row":
+        rows[draw(st.integers(0, 2))] = draw(st.sampled_from(["..", "....", ""]))
+    elif corrupt == "char":
+        rows[draw(st.integers(0, 2))] = draw(st.sampled_from([".x.", ".\t.", "..\u00e9"]))
+    elif corrupt == "extra":
+        rows.append(draw(st.sampled_from(["...", "junk"])))
+    elif corrupt == "binary":
+        return b"type octile\nheight 3\nwidth 3\nmap\n\xff\xfe\x00\n...\n...\n"
+    elif corrupt == "empty":
+        return ""
+    elif corrupt == "missing_rows":
+        rows = rows[:draw(st.integers(0, 2))]
+    else:
+        header[1], header[2] = "height 100000", "width 100000"
+    return "\n".join(header + rows) + "\n"
+
+
+@FUZZ
+@given(content=bad_moving_ai_maps())
+def test_malformed_moving_ai_maps_exit_2_in_one_line(work, content):
+    path = new_file(work, ".map", content)
+    # start == goal is refused too, so even a map that happens to parse ends in exit 2
+    argv = ["plan", "--map", str(path), "--start", "0.5,0.5", "--goal", "0.5,0.5"]
+    code, err = run_cli(argv)
+    assert_one_line_error(argv, code, err)
+
+
+def _pgm(w: int, h: int, maxval: int = 255, data: bytes | None = None, magic=b"P5") -> bytes:
+    if data is None:
+        data = bytes([254]) * (w * h)
+    return magic + f"\n{w} {h}\n{maxval}\n".encode() + data
+
+
+BAD_YAML_VALUES = {
+    "resolution": ["0", "-0.05", "nan", ".inf", "abc", "[1]", ""],
+    "origin": ["[0, 0]", "[nan, 0, 0]", "[0, 0, .inf]", "abc", "[a, b, c]", "5"],
+    "negate": ["2", "-1", "yes2", "0.5", "nan"],
+    "occupied_thresh": ["1.5", "-0.1", "nan", "x"],
+    "free_thresh": ["2", "-1", ".nan", "[]"],
+    "mode": ["sideways", "1", "[]"],
+    "image": ["missing.pgm", '""', "[a]", "/nonexistent/x.pgm"],
+}
+
+
+@st.composite
+def bad_ros_maps(draw) -> tuple[str, bytes]:
+    fields = {"image": "IMG", "resolution": "0.05", "origin": "[0.0, 0.0, 0.0]", "negate": "0",
+              "occupied_thresh": "0.65", "free_thresh": "0.196"}
+    pgm = _pgm(3, 3)
+    corrupt = draw(st.sampled_from(["value", "missing", "unknown", "pgm", "yaml"]))
+    if corrupt == "value":
+        key = draw(st.sampled_from(sorted(BAD_YAML_VALUES)))
+        fields[key] = draw(st.sampled_from(BAD_YAML_VALUES[key]))
+    elif corrupt == "missing":
+        del fields[draw(st.sampled_from(["image", "resolution", "origin"]))]
+    elif corrupt == "unknown":
+        fields[draw(st.sampled_from(["resolutoin", "imag", "x"]))] = "1"
+        fields["free_thresh"] = "0.9"  # and above occupied_thresh: wrong either way
+    elif corrupt == "pgm":
+        pgm = draw(st.sampled_from([
+            b"", b"P6\n3 3\n255\n" + bytes(27), b"P5\n3 3\n", _pgm(0, 3), _pgm(3, 3, 0),
+            _pgm(3, 3, 70000), _pgm(3, 3, data=bytes(4)), _pgm(100000, 100000, data=bytes(9)),
+            b"P5\nx 3\n255\n" + bytes(9), _pgm(2, 2, 10, b"1 2 3 99", b"P2"),
+            _pgm(2, 2, 10, b"1 2 a 3", b"P2"), b"\x89PNG\r\n\x1a\n" + bytes(20)]))
+    else:
+        return draw(st.sampled_from(["", "image: [", "- a\n- b\n", "a: b: c", "{", "\t\x00"])), pgm
+    text = "".join(f"{k}: {v}\n" for k, v in fields.items())
+    return text, pgm
+
+
+@FUZZ
+@given(case=bad_ros_maps())
+def test_malformed_ros_maps_exit_2_in_one_line(work, case):
+    text, pgm = case
+    image = new_file(work, ".pgm", pgm)
+    path = new_file(work, ".yaml", text.replace("IMG", image.name))
+    argv = ["plan", "--map", str(path), "--start", "0.01,0.01", "--goal", "0.01,0.01"]
+    code, err = run_cli(argv)
+    assert_one_line_error(argv, code, err)
+
+
+# ----------------------------------------------------------------------- malformed .scen files
+
+@st.composite
+def bad_scen_files(draw) -> str:
+    fields = ["0", "ok.map", "3", "3", "0", "0", "2", "2", "2.82842712"]
+    corrupt = draw(st.sampled_from(["version", "field", "count", "empty", "binary"]))
+    first = "version 1"
+    if corrupt == "version":
+        first = draw(st.sampled_from(["version 2", "versio 1", "", "version", "version x"]))
+    elif corrupt == "field":
+        i = draw(st.integers(2, 8))
+        fields[i] = draw(st.sampled_from(["x", "nan", "-1", "1.5", "inf", "", "99999"]
+                                         if i < 8 else ["x", "nan", "inf", "-1", ""]))
+        if i >= 4 and fields[i] in ("-1", "99999"):
+            pass  # off the 3 x 3 map
+        elif i in (2, 3) and fields[i] == "99999":
+            fields[i] = "0"  # width or height must be positive and the map's
+    elif corrupt == "count":
+        fields = fields[:draw(st.integers(0, 8))]
+    elif corrupt == "empty":
+        return ""
+    else:
+        return "version 1\n\x00\xff\n"
+    return first + "\n" + "\t".join(fields) + "\n"
+
+
+@FUZZ
+@given(content=bad_scen_files())
+def test_malformed_scen_files_exit_2_in_one_line(work, content):
+    path = new_file(work, ".scen", content)
+    argv = ["scen", str(path), "--map", str(work / "ok.map")]
+    code, err = run_cli(argv)
+    assert_one_line_error(argv + [content], code, err)
+
+
+# --------------------------------------------------------------------- bad argument lists
+
+BAD_NUMBERS = ["nan", "inf", "-inf", "-1", "abc", "", "1e999", "0x10", "99999999999999999999999"]
+
+
+@st.composite
+def bad_argument_lists(draw) -> list[str]:
+    command = draw(st.sampled_from(["plan", "run", "scen", "show-trial", "export-ompl",
+                                    "figures", "report", "reproduce", "top"]))
+    if command == "plan":
+        base = ["plan", "--random", "6,0.1,1", "--random-endpoints"]
+        bad = draw(st.sampled_from([
+            ["--random", draw(st.sampled_from(["6,nan,1", "100000,0.2,0", "6,0.2", "a,b,c",
+                                                "6,1.5,1", "6,0.2,-1", "1,0.2,0", "6,inf,1"]))],
+            ["--budget", draw(st.sampled_from(["abc", "", "0", "-5", "nan", "1e9", "0s", "99999999999"]))],
+            ["--budget", "100"],  # with the grid planner srah
+            ["--seed", draw(st.sampled_from(BAD_NUMBERS))],
+            ["--goal-radius", draw(st.sampled_from(["nan", "inf", "0", "-1", "x"]))],
+            ["--robot-radius", draw(st.sampled_from(["nan", "inf", "-1", "x"]))],
+            ["--planner", draw(st.sampled_from(["nope", "", "rrtstr", "SRAH"]))],
+            ["--objective", "speed"], ["--start", "0.5,0.5"],
+            ["--plot", draw(st.sampled_from(["/nonexistent/dir/a.png", "a.xyz", "noext", "/proc/a.png"]))],
+        ]))
+        if bad[0] == "--start":
+            return ["plan", "--random", "6,0.1,1", "--start", "0.5,0.5"]  # no --goal
+        if bad[0] == "--random":
+            return ["plan", "--random", bad[1], "--random-endpoints"]
+        return base + bad
+    if command == "run":
+        bad = draw(st.sampled_from([
+            ["--trials", draw(st.sampled_from(BAD_NUMBERS + ["0", "100000000"]))],
+            ["--workers", draw(st.sampled_from(["0", "x", "-2"]))],
+            ["--budget", draw(st.sampled_from(["abc", "", "nan", "0"]))],
+            ["--budget", "100"],  # paper-table1 has grid planners only
+            ["--out", "/proc/srah-fuzz"],
+        ]))
+        scenario = draw(st.sampled_from(["paper-table1", "missing-scenario", "/nonexistent.toml"]))
+        return ["run", scenario] + bad
+    if command == "scen":
+        bad = draw(st.sampled_from([
+            ["--budget", "abc"], ["--budget", "100"], ["--seed", "-1"], ["--limit", "0"],
+            ["--connectivity", "6"], ["--planner", "nope"],
+            ["--per-problem", "/nonexistent/dir/x.csv"]]))
+        return ["scen", "/nonexistent/a.scen"] + bad
+    if command == "show-trial":
+        return ["show-trial", "/nonexistent/dir", "--planner", "bfs", "--trial",
+                draw(st.sampled_from(["0", "x", "-1", "nan"]))] + draw(st.sampled_from(
+                    [[], ["--point", "-1"], ["--point", "x"], ["--gif", "a.png"],
+                     ["--out", "a.xyz"], ["--out", "/proc/x.png"]]))
+    if command == "export-ompl":
+        return ["export-ompl", draw(st.sampled_from(["/nonexistent/dir", "."])),
+                draw(st.sampled_from(["/nonexistent/dir/x.log", "/proc/x.log"]))]
+    if command in ("figures", "report"):
+        return [command, draw(st.sampled_from(["/nonexistent/dir", "/proc/self"]))]
+    if command == "reproduce":
+        return ["reproduce", "--out", "/proc/srah-fuzz", "--quick",
+                draw(st.sampled_from(["--quiet", "--workers=0", "--bogus"]))]
+    return draw(st.sampled_from([[], ["frobnicate"], ["--bogus"], ["run"], ["plan"],
+                                 ["show-trial", "d"], ["export-ompl", "d"]]))
+
+
+@FUZZ
+@given(argv=bad_argument_lists())
+def test_bad_argument_lists_exit_2_in_one_line(work, argv):
+    cwd = os.getcwd()
+    os.chdir(work)  # relative outputs (a.xyz, noext) land in the scratch folder
+    try:
+        code, err = run_cli(argv)
+    finally:
+        os.chdir(cwd)
+    assert_one_line_error(argv, code, err)
+
+
+# --------------------------------------------------------------- a few in a real process
+
+@pytest.mark.parametrize("argv, needle", [
+    (["plan", "--random", "6,nan,1", "--random-endpoints"], "--random: RHO"),
+    (["plan", "--random", "6,0.1,1", "--random-endpoints", "--budget", "abc"], "--budget"),
+    (["run", "paper-table1", "--trials", "100000000"], "too many"),
+    (["plan", "--random", "6,0.1,1", "--random-endpoints", "--plot", "a.xyz"], "unknown file type"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_in_a_subprocess_too(tmp_path, argv, needle):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    r = subprocess.run([sys.executable, "-m", "srah_ompl", *argv], capture_output=True,
+                       text=True, timeout=120, env=env, cwd=tmp_path)
+    assert_one_line_error(argv, r.returncode, r.stderr)
+    assert needle in r.stderr
