@@ -109,6 +109,16 @@ def _seed(text: str) -> int:
     return value
 
 
+def _index(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"expected an integer in [0, 2^63 - 1], got {value}")
+    return value
+
+
 def _budget(text: str) -> str:
     try:
         Budget.parse(text)
@@ -192,10 +202,10 @@ def _parser() -> argparse.ArgumentParser:
     show = sub.add_parser("show-trial", help="replay one stored trial as frames (and a GIF)")
     show.add_argument("dir", help="a folder holding results.sqlite")
     show.add_argument("--planner", required=True, metavar="LABEL", help="the planner's label")
-    show.add_argument("--trial", type=_seed, required=True, metavar="I", help="trial index")
+    show.add_argument("--trial", type=_index, required=True, metavar="I", help="trial index")
     show.add_argument("--gif", metavar="OUT.gif", help="also write an animated GIF")
     show.add_argument("--scenario", help="scenario name (default: the first holding the trial)")
-    show.add_argument("--point", type=_seed, default=0, help="sweep point (default 0)")
+    show.add_argument("--point", type=_index, default=0, help="sweep point (default 0)")
     show.add_argument("--out", metavar="OUT.png", help="frames image (default: DIR/figures/trial-...png)")
 
 

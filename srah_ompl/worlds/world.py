@@ -84,7 +84,7 @@ class World:
             raise ValueError(f"blocked must be a non-empty 2-D array (rows, cols), got shape "
                              f"{b.shape}")
         if b.dtype != bool:
-            if b.dtype.kind not in "biu" or not np.isin(b, (0, 1)).all():
+            if b.dtype.kind not in "biuf" or not np.isin(b, (0, 1)).all():
                 raise ValueError(f"blocked must hold booleans (or 0 and 1), got dtype {b.dtype}")
             object.__setattr__(self, "blocked", b.astype(bool))
         object.__setattr__(self, "start", _point("start", self.start))
