@@ -43,7 +43,10 @@ def open_client(scheduler: str | None = None, local_workers: int | None = None) 
     of a LocalCluster of ``local_workers`` single-threaded worker processes on 127.0.0.1,
     closed (with the cluster) on exit."""
     require()
-    from distributed import Client, LocalCluster  # an optional extra: imported when used
+    from distributed import (  # an optional extra: imported when used
+        Client,
+        LocalCluster,
+    )
 
     cluster = None
     try:

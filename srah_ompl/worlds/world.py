@@ -77,13 +77,17 @@ class World:
     _raster_points: tuple = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        blocked = self.blocked
-        if not isinstance(blocked, np.ndarray) or blocked.ndim != 2 or blocked.dtype != bool:
-            blocked = np.asarray(blocked)
-            if blocked.ndim != 2 or blocked.size == 0 or blocked.dtype.kind not in "biu":
-                raise ValueError(f"blocked must be a non-empty 2-D bool array, got shape "
-                                 f"{blocked.shape} and dtype {blocked.dtype}")
-            object.__setattr__(self, "blocked", blocked.astype(bool))
+        b = self.blocked
+        if not isinstance(b, np.ndarray):
+            raise TypeError(f"blocked must be a 2-D numpy array of booleans, got "
+                            f"{type(b).__name__}")
+        if b.ndim != 2 or 0 in b.shape:
+            raise ValueError(f"blocked must be a non-empty 2-D array (rows, cols), got shape "
+                             f"{b.shape}")
+        if b.dtype != bool:
+            if b.dtype.kind not in "biuf" or not np.isin(b, (0, 1)).all():
+                raise ValueError(f"blocked must hold booleans (or 0 and 1), got dtype {b.dtype}")
+            object.__setattr__(self, "blocked", b.astype(bool))
         if not isinstance(self.frame, MapFrame):
             raise TypeError(f"frame must be a MapFrame, got {type(self.frame).__name__}")
         object.__setattr__(self, "start", _point("start", self.start))
