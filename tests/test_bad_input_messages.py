@@ -46,7 +46,7 @@ def doc(**overrides):
     ({"dynamics": {"p_dyn": math.nan}}, "p_dyn must be in [0, 1], got nan"),
     ({"world": {"density": math.inf}}, "density must be in [0, 1), got inf"),
     ({"world": {"goal_radius": math.nan}}, "goal_radius must be a finite number > 0"),
-    ({"planners": [{"name": "rrtstar", "inflation_factor": 500}]}, "inflation_factor must be"),
+    ({"planners": [{"name": "rrtstar", "inflation_factor": 500}]}, "inflation_factor is gone"),
     ({"planners": [{"name": "rrtstar", "planner_params": {"setFoo": 1.0}}]},
      "setFoo: not a parameter setter of OMPL RRTstar; did you mean"),
     ({"planners": [{"name": "rrtstar", "planner_params": {"getRange": 1}}]},

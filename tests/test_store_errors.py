@@ -83,7 +83,7 @@ def test_invalid_json_in_a_trial_names_the_file_and_row(tmp_path):
     db.close()
     with ResultStore(path) as store, pytest.raises(StoreError) as err:
         list(store.trials("small", with_paths=True))
-    assert str(path) in str(err.value) and "label 'srah', trial 0" in str(err.value)
+    assert str(path) in str(err.value) and "label 'srah', stream 0, trial 0" in str(err.value)
     assert "column events" in str(err.value)
 
 
