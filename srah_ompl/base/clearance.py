@@ -7,6 +7,8 @@ import math
 import numba
 import numpy as np
 
+from srah_ompl.base.raster import check_point
+
 __all__ = ["segment_clearance", "CLEARANCE_CAP"]
 
 #: Clearance is searched within this many cells of the segment and capped there.
@@ -89,16 +91,7 @@ def _check_segment(blocked, p, q, cap):
     h, w = blocked.shape
     out = []
     for name, pt in (("p", p), ("q", q)):
-        try:
-            x, y = pt
-            if isinstance(x, (str, bytes, complex, np.complexfloating)) or isinstance(
-                y, (str, bytes, complex, np.complexfloating)
-            ):
-                raise TypeError
-            x = float(x)
-            y = float(y)
-        except (TypeError, ValueError):
-            raise TypeError(f"{fn}: {name} must be an (x, y) pair of real numbers, got {pt!r}") from None
+        x, y = check_point(pt, fn, name)
         if not (0.0 <= x <= w and 0.0 <= y <= h):
             raise ValueError(f"{fn}: {name} must be a finite point of the map [0, {w}] x [0, {h}], "
                              f"got {pt!r}")

@@ -117,8 +117,8 @@ def _check_shape(shape, fn: str) -> tuple[int, int]:
     return height, width
 
 
-def _check_point(p, fn: str, name: str) -> tuple[float, float]:
-    """A finite point (x, y) as floats."""
+def check_point(p, fn: str, name: str) -> tuple[float, float]:
+    """A finite point (x, y) as floats; TypeError or ValueError naming ``fn`` and ``name``."""
     try:
         x, y = p
         if not (type(x) is float and type(y) is float):  # floats, the common case, as they are
@@ -346,8 +346,8 @@ def traverse(
     [(0, 0, 0.5), (0, 1, 1.0), (0, 2, 0.5)]
     """
     height, width = _check_shape(shape, "traverse")
-    x0, y0 = _check_point(p, "traverse", "p")
-    x1, y1 = _check_point(q, "traverse", "q")
+    x0, y0 = check_point(p, "traverse", "p")
+    x1, y1 = check_point(q, "traverse", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
         raise ValueError(f"traverse: segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]")
     length = math.hypot(x1 - x0, y1 - y0)
@@ -363,8 +363,8 @@ def segment_vertices(
 ) -> list[tuple[int, int]]:
     """The grid vertices (x, y), both integers, that the closed segment p -> q contains."""
     height, width = _check_shape(shape, "segment_vertices")
-    x0, y0 = _check_point(p, "segment_vertices", "p")
-    x1, y1 = _check_point(q, "segment_vertices", "q")
+    x0, y0 = check_point(p, "segment_vertices", "p")
+    x1, y1 = check_point(q, "segment_vertices", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
         raise ValueError(
             f"segment_vertices: segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]"
@@ -652,8 +652,8 @@ def segment_valid(blocked: np.ndarray, p: tuple[float, float], q: tuple[float, f
     """
     blocked = _check_grid(blocked, "segment_valid", "blocked", "biu")
     height, width = blocked.shape
-    x0, y0 = _check_point(p, "segment_valid", "p")
-    x1, y1 = _check_point(q, "segment_valid", "q")
+    x0, y0 = check_point(p, "segment_valid", "p")
+    x1, y1 = check_point(q, "segment_valid", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
         return False
     for item in _walk(x0, y0, x1, y1, width, height):
@@ -676,8 +676,8 @@ def segment_cost(cost: np.ndarray, p: tuple[float, float], q: tuple[float, float
     """
     cost = _check_grid(cost, "segment_cost", "cost")
     height, width = cost.shape
-    x0, y0 = _check_point(p, "segment_cost", "p")
-    x1, y1 = _check_point(q, "segment_cost", "q")
+    x0, y0 = check_point(p, "segment_cost", "p")
+    x1, y1 = check_point(q, "segment_cost", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
         raise ValueError(
             f"segment_cost: segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]"
