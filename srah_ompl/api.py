@@ -82,16 +82,17 @@ _WARM = False
 _CACHE: dict[str, Any] = {}
 
 
-def _planner(entry: dict[str, Any]):
-    """The planner of an entry, built once per process and reset for every plan."""
+def _planner(entry: dict[str, Any]) -> tuple[Any, str]:
+    """The planner of an entry and the objective it minimises, built once per process (the
+    planner is reset for every plan)."""
     try:
         key = json.dumps(entry, sort_keys=True, allow_nan=False)
     except (TypeError, ValueError):
-        return make_planner(entry)
+        return make_planner(entry), objective_of(resolve(entry))
     if key not in _CACHE:
         if len(_CACHE) > 64:
             _CACHE.clear()
-        _CACHE[key] = make_planner(entry)
+        _CACHE[key] = (make_planner(entry), objective_of(resolve(entry)))
     return _CACHE[key]
 
 
@@ -189,10 +190,9 @@ def plan(
         if risk_weight != 1.0:
             raise ValueError(f"risk_weight applies to OMPL planners only (grid planners weigh "
                              f"phi by 1), not to {planner!r}")
-        own = objective_of(resolve(entry))
-        if objective is not None and objective != own:
+        if objective is not None and objective != objective_of(resolve(entry)):
             raise ValueError(f"objective {objective!r} is not what grid planner {planner!r} "
-                             f"minimises ({own!r})")
+                             f"minimises ({objective_of(resolve(entry))!r})")
     if robot_radius is not None:
         if isinstance(robot_radius, bool) or not isinstance(robot_radius, (int, float)) \
                 or not math.isfinite(robot_radius) or robot_radius < 0:
@@ -205,8 +205,7 @@ def plan(
                     raise ValueError(f"{name} {getattr(w, name)} is in collision for a robot "
                                      f"of radius {robot_radius:g} (the disc meets an obstacle "
                                      "or the map border)")
-    impl = _planner(entry)
-    kind = objective_of(resolve(entry))
+    impl, kind = _planner(entry)
     if not continuous:
         _warm_once()
     impl.reset(w.blocked.copy(), seed)

@@ -807,6 +807,10 @@ def motions_valid(a: np.ndarray, b: np.ndarray, blocked: np.ndarray, width: int,
 
 @numba.njit(cache=True, nogil=True)
 def _cell_path_integral(cells, phi):
+    h, w = phi.shape
+    for i in range(cells.shape[0]):
+        if not (0 <= cells[i, 0] < h and 0 <= cells[i, 1] < w):
+            raise ValueError("cell_path_integral: a cell lies outside phi")
     length = 0.0
     risk = 0.0
     for i in range(cells.shape[0] - 1):
@@ -832,8 +836,7 @@ def cell_path_integral(cells: np.ndarray, phi: np.ndarray) -> tuple[float, float
     phi = np.ascontiguousarray(phi, dtype=np.float64)
     if cells.ndim != 2 or cells.shape[1] != 2:
         raise ValueError(f"cell_path_integral: cells must have shape (k, 2), got {cells.shape}")
-    if phi.ndim != 2 or cells.size and (cells.min() < 0 or (cells[:, 0] >= phi.shape[0]).any()
-                                        or (cells[:, 1] >= phi.shape[1]).any()):
-        raise ValueError("cell_path_integral: a cell lies outside phi")
+    if phi.ndim != 2:
+        raise ValueError(f"cell_path_integral: phi must be 2-D, got shape {phi.shape}")
     length, risk = _cell_path_integral(cells, phi)
     return float(length), float(risk)
