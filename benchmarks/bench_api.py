@@ -12,7 +12,6 @@ at most 2). A first untimed call loads the compiled kernels.
 from __future__ import annotations
 
 import argparse
-import platform
 import statistics
 import sys
 import time
@@ -22,6 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from machine import describe  # noqa: E402
 from srah_ompl import plan, random_world  # noqa: E402
 
 
@@ -38,9 +38,7 @@ def main() -> None:
         r = plan(w, planner=args.planner)
         total.append((time.perf_counter() - t0) * 1e3)
         own.append(r.plan_time_ms)
-    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")
-                if line.startswith("model name")), platform.processor())
-    print(f"machine: {cpu}, Python {platform.python_version()}")
+    print(f"machine: {describe()}")
     print(f"{args.planner} on {args.maps} paper maps: plan() {statistics.median(total) * 1e3:.1f} us, "
           f"the planner's own {statistics.median(own) * 1e3:.1f} us (medians); "
           f"ratio {statistics.median(total) / statistics.median(own):.2f} (target <= 2)")

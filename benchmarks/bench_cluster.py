@@ -14,30 +14,15 @@ R runs of each. The rows of the three runs are checked to be identical (but for 
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import tempfile
 import time
 from pathlib import Path
 
 from srah_ompl.experiments.cluster import open_client
 from srah_ompl.experiments.runner import _warm_up, run_scenario
+from machine import describe  # noqa: E402
 from srah_ompl.experiments.scenario import load_scenario
 from srah_ompl.experiments.store import ResultStore
-
-
-def machine() -> str:
-    model = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    load = " ".join(f"{v:.1f}" for v in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
-    return f"{model}, {os.cpu_count()} cores ({usable} usable), load average {load}"
 
 
 def timed_run(scenario, folder: Path, **where) -> tuple[float, float, list]:
@@ -67,7 +52,7 @@ def main() -> None:
     if args.trials:
         scenario = scenario.with_trials(args.trials)
     n_trials = scenario.trials * len(scenario.points) * len(scenario.planners)
-    print(f"machine: {machine()}")
+    print(f"machine: {describe()}")
     print(f"scenario: {scenario.name}, {n_trials} trials ({len(scenario.planners)} planners)")
     _warm_up(scenario)  # compile (or load) the kernels once, outside every measurement
     tmp = Path(tempfile.mkdtemp(prefix="srah-bench-cluster-"))

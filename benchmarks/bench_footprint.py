@@ -40,6 +40,7 @@ if str(ROOT) not in sys.path:
 
 from ompl import util as ou  # noqa: E402
 
+from machine import cpu_model  # noqa: E402
 from srah_ompl.base.footprint import DiscFootprint, GridFootprint, centre_blocked  # noqa: E402
 from srah_ompl.base.planner import MapView  # noqa: E402
 from srah_ompl.planners.ompl.planners import OmplPlanner  # noqa: E402
@@ -52,14 +53,7 @@ DEFAULT_MAP = "ros/turtlebot3_world/map.yaml"
 
 
 def machine() -> str:
-    cpu = platform.processor() or "unknown cpu"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_model()
     import numba
     import shapely
     return (f"{cpu}; {os.cpu_count()} cores visible; {platform.system()} {platform.release()}; "

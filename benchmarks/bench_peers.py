@@ -66,6 +66,7 @@ for folder in (ROOT, ROOT / "benchmarks"):
         sys.path.insert(0, str(folder))
 
 import grid  # noqa: E402
+from machine import cpu_model  # noqa: E402
 from bench_grid import DEFAULT_MAP, _in_map_path, far_endpoints, paper_maps  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
 from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
@@ -114,14 +115,7 @@ def machine() -> dict:
         nx_version = networkx.__version__
     except ImportError:
         nx_version = "absent"
-    cpu = platform.processor() or "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_model()
     return {
         "cpu": cpu,
         "cores": os.cpu_count(),
