@@ -1,7 +1,5 @@
 """`python -m srah_ompl` runs the `srah` command."""
 
-import sys
+from srah_ompl.cli import run
 
-from srah_ompl.cli import main
-
-sys.exit(main())
+run()

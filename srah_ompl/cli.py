@@ -670,5 +670,21 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILED
 
 
+def run() -> None:
+    """The `srah` executable: :func:`main`, then exit with its code.
+
+    After an interrupt (Ctrl-C, SIGTERM) the workers have been killed and every finished
+    trial is committed; the process then ends at once (``os._exit``), because a process
+    pool whose workers were killed can leave a thread that the interpreter would wait for
+    at exit.
+    """
+    code = main()
+    if code in (130, 143):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -1,6 +1,7 @@
 """Running scenarios: determinism across runs and workers, resume, --force, stored rows."""
 
 import concurrent.futures as cf
+from pathlib import Path
 
 import pytest
 from conftest import small_scenario
@@ -174,10 +175,14 @@ def _start_run(tmp_path, *args):
 def _stored(db) -> int:
     import sqlite3
 
+    if not Path(db).is_file():
+        return 0
+    # Read-write: after a SIGKILL mid-commit the file has a hot journal, which only a
+    # connection that may write can roll back (a read-only one fails and would count 0).
     try:
-        with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=1) as con:
+        with sqlite3.connect(db, timeout=5) as con:
             return con.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
-    except sqlite3.Error:  # not created yet
+    except sqlite3.Error:  # created, but no table yet
         return 0
 
 
