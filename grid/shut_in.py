@@ -47,6 +47,8 @@ import math
 import numba
 import numpy as np
 
+from grid._checks import _int, _map
+
 __all__ = [
     "DEFAULT_P_MAX",
     "DEFAULT_Q",
@@ -198,10 +200,13 @@ def _shut_in_kernel(blocked, gr, gc, q, ring_dr, ring_dc, d4r, d4c, orth_mask, o
 
 
 def _check(blocked: np.ndarray, goal) -> tuple[np.ndarray, int, int]:
-    blocked = np.ascontiguousarray(blocked, dtype=np.bool_)
-    if blocked.ndim != 2:
-        raise ValueError(f"blocked must be a 2-D array, got shape {blocked.shape}")
-    gr, gc = int(goal[0]), int(goal[1])
+    # The goal may be blocked (by a dynamic obstacle when it is not exempt): only its place
+    # in the map is checked.
+    blocked = _map(blocked, "shut_in")
+    try:
+        gr, gc = (_int(v, "shut_in", "goal") for v in goal)
+    except (TypeError, ValueError):
+        raise ValueError(f"shut_in: goal must be a (row, col) pair of ints, got {goal!r}") from None
     h, w = blocked.shape
     if not (0 <= gr < h and 0 <= gc < w):
         raise ValueError(f"goal {goal} is outside the {h}x{w} map")
