@@ -23,7 +23,9 @@ from grid._kernels import DCOL, DROW, SQRT2
 
 INF = np.int64(1 << 62)
 SEC_OVER = np.int64(1 << 62)
+TB_CAP = np.int64((1 << 20) - 1)  # below the smallest cost unit
 SEC_MID = np.int64(1 << 61)  # below: underconsistent; above: overconsistent
+UNREACHABLE = np.int64(1 << 60)  # the probe's bound for a cell the start cannot reach
 
 # state slots
 S_HEAP = 0  # entries in the heap
@@ -32,7 +34,9 @@ S_START = 2  # the current start
 S_LAST = 3  # the start of the previous plan, -1 before the first
 S_GOAL = 4
 S_KM_LIMIT = 5  # km above this: the queue is re-keyed with km = 0
-S_SIZE = 6
+S_TRIGGER = 6  # a search probes after expanding this many vertices; 0: never
+S_BUDGET = 7  # cells the probe settles
+S_SIZE = 8
 
 
 @numba.njit(cache=True, inline="always")
@@ -189,21 +193,22 @@ def _set_key(u, k1, sec, hk1, hsec, hu, pos, state):
 
 
 @numba.njit(cache=True, inline="always")
-def _key(gu, ru, hsu, km):
-    # (k1, sec) of an inconsistent vertex; hsu = h(start, u).
+def _key(gu, ru, hsu, km, ur, uc, sr, sc, gr, gc):
+    # (k1, sec) of an inconsistent vertex; hsu = h(start, u), (sr, sc) the start.
     if gu < ru:
         return gu + hsu + km, gu
-    return ru + hsu + km, SEC_OVER - ru
+    return ru + hsu + km, SEC_OVER - ru + min(abs((ur - sr) * (gc - sc) - (uc - sc) * (gr - sr)), TB_CAP)
 
 
 @numba.njit(cache=True, inline="always")
 def _update_vertex(u, ur, uc, sr, sc, km, g, rhs, hk1, hsec, hu, pos, state, unit, h_diag,
-                   diagonal):
+                   diagonal, gr, gc):
     # (sr, sc): the start's cell; (ur, uc): u's.
     gu = g[u]
     ru = rhs[u]
     if gu != ru:
-        k1, sec = _key(gu, ru, _h(ur, uc, sr, sc, unit, h_diag, diagonal), km)
+        k1, sec = _key(gu, ru, _h(ur, uc, sr, sc, unit, h_diag, diagonal), km, ur, uc, sr, sc,
+                       gr, gc)
         _set_key(u, k1, sec, hk1, hsec, hu, pos, state)
     elif pos[u] >= 0:
         _remove(u, hk1, hsec, hu, pos, state)
@@ -251,7 +256,8 @@ def rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal):
     sc = start % w
     for i in range(n):
         u = hu[i]
-        k1, sec = _key(g[u], rhs[u], _h(u // w, u % w, sr, sc, unit, h_diag, diagonal), 0)
+        k1, sec = _key(g[u], rhs[u], _h(u // w, u % w, sr, sc, unit, h_diag, diagonal), 0,
+                       u // w, u % w, sr, sc, state[S_GOAL] // w, state[S_GOAL] % w)
         hk1[i] = k1
         hsec[i] = sec
     for i in range(n // 2 - 1, -1, -1):
@@ -260,7 +266,7 @@ def rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal):
 
 @numba.njit(cache=True)
 def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
-            g, rhs, hk1, hsec, hu, pos, state):
+            g, rhs, hk1, hsec, hu, pos, state, pd, ps, touched, qd, qv, fr, ulist, mark):
     """ComputeShortestPath: expand until the start's rhs and the path from it are settled.
 
     It stops when the start is not underconsistent and the top key is not below the
@@ -268,13 +274,22 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
     :mod:`grid.dstar_lite`). Returns the vertices expanded.
     """
     use_phi = orth.shape[0] > 0
+    ties = not use_phi and not diagonal
     n_moves = 8 if diagonal else 4
     start = state[S_START]
     str_ = start // w
     stc = start % w
     goal = state[S_GOAL]
+    gr_ = goal // w
+    gc_ = goal % w
     km = state[S_KM]
+    trigger = state[S_TRIGGER]
     expanded = 0
+    probing = False
+    n_touched = 0
+    n_fr = 0
+    n_up = 0
+    pk = np.empty(13, dtype=np.int64)
     while state[S_HEAP] > 0:
         gs = g[start]
         rs = rhs[start]
@@ -288,15 +303,39 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
         ru = rhs[u]
         ur = u // w
         uc = u % w
-        n1, nsec = _key(gu, ru, _h(ur, uc, str_, stc, unit, h_diag, diagonal), km)
+        hsu = _h(ur, uc, str_, stc, unit, h_diag, diagonal)
+        mu = gu if gu < ru else ru
+        if probing and (ties or ks1 - (mu + hsu + km) <= pk[12]):
+            # The probe's bound where it defers u past the start; and on 4-connected unit
+            # costs, where near-optimal routes tie and the order among them decides the
+            # work, where it defers u by a cell's cost at least. Elsewhere that would cost
+            # a heap move for little, and only vertices whose key is within the frontier's
+            # largest excess of the start's are looked at.
+            hp = _h_probe(u, ur, uc, str_, stc, pd, ps, fr, n_fr, pk, unit, h_diag,
+                          diagonal)
+            if mu + hp + km >= ks1:
+                hsu = hp
+            elif ties and hp - hsu >= unit:
+                hsu = hp
+        n1, nsec = _key(gu, ru, hsu, km, ur, uc, str_, stc, gr_, gc_)
         if _before(k1, sec, u, n1, nsec, u):
-            # An outdated lower bound (the start moved): queue it with its key now.
+            # An outdated lower bound (the start moved, or the probe knows better): queue
+            # it with its key now.
             hk1[0] = n1
             hsec[0] = nsec
             _sift_down(0, state[S_HEAP], hk1, hsec, hu, pos)
+            if probing and mark[u] == 0:
+                mark[u] = 1
+                ulist[n_up] = u
+                n_up += 1
             continue
         _pop(hk1, hsec, hu, pos, state)
         expanded += 1
+        if expanded == trigger:
+            n_touched, n_fr = probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w,
+                                    diagonal, state[S_BUDGET], pd, ps, touched, qd, qv, fr)
+            probe_bounds(fr, n_fr, str_, stc, unit, h_diag, diagonal, pk)
+            probing = True
         if gu > ru:
             # Overconsistent: settle g, then offer the cheaper way to the predecessors.
             g[u] = ru
@@ -321,7 +360,7 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
                 if t < rhs[s]:
                     rhs[s] = t
                     _update_vertex(s, sr, sc, str_, stc, km, g, rhs, hk1, hsec, hu, pos, state,
-                                   unit, h_diag, diagonal)
+                                   unit, h_diag, diagonal, gr_, gc_)
         else:
             # Underconsistent: raise g to inf, re-derive rhs of u and of the predecessors
             # whose best move went into u.
@@ -329,7 +368,7 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
             if u != goal:
                 rhs[u] = _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)[0]
             _update_vertex(u, ur, uc, str_, stc, km, g, rhs, hk1, hsec, hu, pos, state, unit,
-                           h_diag, diagonal)
+                           h_diag, diagonal, gr_, gc_)
             if gu >= INF:
                 continue
             into_orth = (orth[u] if use_phi else unit) + gu
@@ -347,13 +386,24 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
                     continue
                 rhs[s] = _best_move(s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)[0]
                 _update_vertex(s, sr, sc, str_, stc, km, g, rhs, hk1, hsec, hu, pos, state,
-                               unit, h_diag, diagonal)
+                               unit, h_diag, diagonal, gr_, gc_)
+    if probing:
+        # Keys from the probe hold for this start and map only: back to the plain ones.
+        for i in range(n_up):
+            u = ulist[i]
+            mark[u] = 0
+            if pos[u] >= 0:
+                k1, sec = _key(g[u], rhs[u], _h(u // w, u % w, str_, stc, unit, h_diag,
+                                                diagonal), km, u // w, u % w, str_, stc, gr_, gc_)
+                _set_key(u, k1, sec, hk1, hsec, hu, pos, state)
+        unprobe(n_touched, touched, pd, ps)
     return expanded
 
 
 @numba.njit(cache=True)
 def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
-         g, rhs, hk1, hsec, hu, pos, state, s, path):
+         g, rhs, hk1, hsec, hu, pos, state, s, path, pd, ps, touched, qd, qv, fr, ulist,
+         mark):
     """Move the start to s (km grows), search, and write the path into ``path``.
 
     Returns ``(expanded, cells, cost)``: ``cells`` is the (k, 2) int64 path of (row, col),
@@ -370,7 +420,8 @@ def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
     state[S_LAST] = s
     state[S_START] = s
     expanded = compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
-                       g, rhs, hk1, hsec, hu, pos, state)
+                       g, rhs, hk1, hsec, hu, pos, state, pd, ps, touched, qd, qv, fr, ulist,
+                       mark)
     if g[s] >= INF and rhs[s] >= INF:
         return expanded, np.empty((0, 2), dtype=np.int64), np.inf
     use_phi = phi.shape[0] > 0
@@ -458,6 +509,8 @@ def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max
     start = state[S_START]
     str_ = start // w
     stc = start % w
+    gr_ = goal // w
+    gc_ = goal % w
     km = state[S_KM]
     for i in range(n_aff):
         u = affected[i]
@@ -465,7 +518,7 @@ def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max
         if u != goal:
             rhs[u] = _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)[0]
         _update_vertex(u, u // w, u % w, str_, stc, km, g, rhs, hk1, hsec, hu, pos, state, unit,
-                       h_diag, diagonal)
+                       h_diag, diagonal, gr_, gc_)
     return 0
 
 
@@ -494,3 +547,219 @@ def init(blocked, phi_in, units_f, max_phi, free, g, rhs, pos, phi, orth, diag):
                 orth[v] = np.int64(np.ceil((1.0 + p) * units_f))
                 diag[v] = np.int64(np.ceil(SQRT2 * (1.0 + p) * units_f))
     return -1
+
+
+# ---------------------------------------------------------------- the probe (see "Probe")
+
+
+@numba.njit(cache=True)
+def _heap_push(qd, qv, nq, t, v):
+    i = nq
+    while i > 0:
+        up = (i - 1) >> 1
+        if qd[up] <= t:
+            break
+        qd[i] = qd[up]
+        qv[i] = qv[up]
+        i = up
+    qd[i] = t
+    qv[i] = v
+
+
+@numba.njit(cache=True)
+def _heap_pop(qd, qv, nq):
+    # nq: the size after the pop
+    ld = qd[nq]
+    lv = qv[nq]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= nq:
+            break
+        if c + 1 < nq and qd[c + 1] < qd[c]:
+            c += 1
+        if qd[c] >= ld:
+            break
+        qd[i] = qd[c]
+        qv[i] = qv[c]
+        i = c
+    qd[i] = ld
+    qv[i] = lv
+
+
+@numba.njit(cache=True)
+def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, budget,
+          pd, ps, touched, qd, qv, fr):
+    """Dijkstra forwards from the start until ``budget`` cells are settled.
+
+    Leaves ``pd[v]`` the exact cost from the start of every settled v (``ps[v] = 1``) and
+    writes the frontier into ``fr`` (rows: row, col, cost): the settled cells with a move
+    into an unsettled free cell, without those another frontier cell dominates
+    (``d(x') + h(x', x) <= d(x)``). Returns ``(cells touched, frontier size)``; the touched
+    cells are listed in ``touched`` for :func:`unprobe`.
+    """
+    use_phi = orth.shape[0] > 0
+    n_moves = 8 if diagonal else 4
+    n_touched = 1
+    touched[0] = start
+    pd[start] = 0
+    qd[0] = 0
+    qv[0] = start
+    nq = 1
+    settled = 0
+    while nq > 0 and settled < budget:
+        d = qd[0]
+        u = qv[0]
+        nq -= 1
+        if nq > 0:
+            _heap_pop(qd, qv, nq)
+        if ps[u] or d > pd[u]:
+            continue
+        ps[u] = 1
+        settled += 1
+        ur = u // w
+        uc = u % w
+        for m in range(n_moves):
+            vr = ur + DROW[m]
+            vc = uc + DCOL[m]
+            if vr < 0 or vr >= h_ or vc < 0 or vc >= w:
+                continue
+            v = vr * w + vc
+            if not free[v] or ps[v]:
+                continue
+            if m >= 4:
+                if not (free[vr * w + uc] and free[ur * w + vc]):
+                    continue
+                t = d + (diag[v] if use_phi else unit_diag)
+            else:
+                t = d + (orth[v] if use_phi else unit)
+            if t < pd[v]:
+                if pd[v] >= INF:
+                    touched[n_touched] = v
+                    n_touched += 1
+                pd[v] = t
+                _heap_push(qd, qv, nq, t, v)
+                nq += 1
+    n_fr = 0
+    for j in range(n_touched):
+        x = touched[j]
+        if not ps[x]:
+            continue
+        xr = x // w
+        xc = x % w
+        for m in range(n_moves):
+            vr = xr + DROW[m]
+            vc = xc + DCOL[m]
+            if vr < 0 or vr >= h_ or vc < 0 or vc >= w:
+                continue
+            v = vr * w + vc
+            if not free[v] or ps[v]:
+                continue
+            if m >= 4 and not (free[vr * w + xc] and free[xr * w + vc]):
+                continue
+            fr[n_fr, 0] = xr
+            fr[n_fr, 1] = xc
+            fr[n_fr, 2] = pd[x]
+            n_fr += 1
+            break
+    kept = 0
+    for i in range(n_fr):
+        xr = fr[i, 0]
+        xc = fr[i, 1]
+        dx = fr[i, 2]
+        dominated = False
+        for j in range(n_fr):
+            if j != i:
+                b = fr[j, 2] + _h(fr[j, 0], fr[j, 1], xr, xc, unit, h_diag, diagonal)
+                if b < dx or (b == dx and j < i):
+                    dominated = True
+                    break
+        if not dominated:
+            fr[kept, 0] = xr
+            fr[kept, 1] = xc
+            fr[kept, 2] = dx
+            kept += 1
+    return n_touched, kept
+
+
+@numba.njit(cache=True)
+def unprobe(n_touched, touched, pd, ps):
+    for j in range(n_touched):
+        v = touched[j]
+        pd[v] = INF
+        ps[v] = 0
+
+
+@numba.njit(cache=True)
+def probe_bounds(fr, n_fr, sr0, sc0, unit, h_diag, diagonal, pk):
+    """Into ``pk``: the frontier's bounding box (0-3), for each sign pair and axis order the
+    constant of the linear lower bound of ``d(x) + h(x, u)`` (4-11, see :func:`_h_probe`)
+    and the least excess ``d(x) - h(start, x)`` of a frontier cell (12)."""
+    a = unit
+    b = h_diag if diagonal else unit
+    pk[0] = pk[2] = INF
+    pk[1] = pk[3] = -INF
+    for k in range(4, 12):
+        pk[k] = INF
+    pk[12] = 0
+    for i in range(n_fr):
+        xr = fr[i, 0]
+        xc = fr[i, 1]
+        d = fr[i, 2]
+        pk[12] = max(pk[12], d - _h(xr, xc, sr0, sc0, unit, h_diag, diagonal))
+        pk[0] = min(pk[0], xr)
+        pk[1] = max(pk[1], xr)
+        pk[2] = min(pk[2], xc)
+        pk[3] = max(pk[3], xc)
+        k = 4
+        for sr in (1, -1):
+            for sc in (1, -1):
+                pk[k] = min(pk[k], d - a * sr * xr - b * sc * xc)
+                pk[k + 1] = min(pk[k + 1], d - b * sr * xr - a * sc * xc)
+                k += 2
+
+
+@numba.njit(cache=True, inline="always")
+def _h_probe(u, ur, uc, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal):
+    """A lower bound on the cost from the start to u: exact for a settled cell, else at
+    least h(start, u) and ``min over frontier cells x of d(x) + h(x, u)``.
+
+    h(x, u) is ``a max(|dr|, |dc|) + b min(|dr|, |dc|)`` (a = b = unit 4-connected), at
+    least ``a sr dr + b sc dc`` and ``b sr dr + a sc dc`` for any signs sr, sc; so the
+    minimum is at least the largest of these linear bounds, whose constants
+    :func:`probe_bounds` took over the frontier once, and equals it (4-connected) when u
+    lies beyond the frontier's box on both axes. Elsewhere the frontier is scanned.
+    """
+    if ps[u]:
+        return pd[u]
+    hs = _h(ur, uc, sr, sc, unit, h_diag, diagonal)
+    if n_fr == 0:
+        return UNREACHABLE  # the start's whole region was settled, without u
+    if ur >= pk[1]:
+        qr = 1
+    elif ur <= pk[0]:
+        qr = -1
+    else:
+        qr = 0
+    if uc >= pk[3]:
+        qc = 1
+    elif uc <= pk[2]:
+        qc = -1
+    else:
+        qc = 0
+    if qr != 0 and qc != 0:
+        a = unit
+        b = h_diag if diagonal else unit
+        k = 4 + (0 if qr > 0 else 4) + (0 if qc > 0 else 2)
+        best = a * qr * ur + b * qc * uc + pk[k]
+        if diagonal:
+            other = b * qr * ur + a * qc * uc + pk[k + 1]
+            if other > best:
+                best = other
+    else:
+        best = INF
+        for i in range(n_fr):
+            t = fr[i, 2] + _h(fr[i, 0], fr[i, 1], ur, uc, unit, h_diag, diagonal)
+            if t < best:
+                best = t
+    return best if best > hs else hs

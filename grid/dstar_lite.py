@@ -110,7 +110,13 @@ PHI_MAX = 15.0
 MIN_UNIT_BITS = 20
 #: Every finite g plus every heuristic value stays at most this (see "Exact keys").
 G_LIMIT = 1 << 60
+#: A search probes forwards from the start after expanding this many vertices (see "Probe").
+PROBE_AFTER = 64
+#: Cells the probe settles.
+PROBE_CELLS = 256
 _NO_COSTS = np.zeros(0, dtype=np.int64)
+_NO_PROBE = (_NO_COSTS, np.zeros(0, dtype=np.int8), _NO_COSTS, _NO_COSTS, _NO_COSTS,
+             np.zeros((0, 3), dtype=np.int64), _NO_COSTS)
 _NO_PHI = np.zeros(0, dtype=np.float64)
 _NO_PHI_2D = np.zeros((0, 0), dtype=np.float64)
 
@@ -120,14 +126,21 @@ _NO_PHI_2D = np.zeros((0, 0), dtype=np.float64)
 # as much as a search (as for grid.search's shared buffers). One spare array per name.
 _REUSE_CELLS = 1 << 20
 _POOLED = ("free", "g", "rhs", "pos", "hk1", "hsec", "hu", "path", "mark", "phi", "orth", "diag")
+_PROBE_POOLED = ("pd", "ps", "touched", "qd", "qv", "fr", "ulist")
 _pool: dict[str, np.ndarray] = {}
 
 
-def _take(name: str, n: int, dtype) -> np.ndarray:
+def _take(name: str, shape, dtype, fill=None) -> np.ndarray:
+    """A pooled array of this shape, or a new one. ``fill``: the value a new array starts
+    with; a pooled array of such a name is taken as the kernels left it (they leave
+    ``mark``, ``pd`` and ``ps`` as they found them)."""
+    shape = (shape,) if isinstance(shape, int) else tuple(shape)
     arr = _pool.pop(name, None)
-    if arr is None or arr.shape[0] != n or arr.dtype != dtype:
-        arr = np.empty(n, dtype=dtype)
-    return arr
+    if arr is not None and arr.shape == shape and arr.dtype == dtype:
+        return arr
+    if fill is None:
+        return np.empty(shape, dtype=dtype)
+    return np.full(shape, fill, dtype=dtype)
 
 
 def _give(bufs: dict[str, np.ndarray]) -> None:
@@ -156,6 +169,17 @@ def _index(v) -> int:
             raise ValueError(v)
         return int(v)
     return operator.index(v)
+
+
+def _count(value, name: str, least: int) -> int:
+    """An int >= least, from an int-like value."""
+    try:
+        value = operator.index(value)
+    except TypeError:
+        raise TypeError(f"{name} must be an int, got {value!r}") from None
+    if value < least:
+        raise ValueError(f"{name} must be >= {least}, got {value!r}")
+    return value
 
 
 def _as_map(blocked, name: str) -> np.ndarray:
@@ -225,6 +249,8 @@ class DStarLite:
         connectivity: int = 4,
         *,
         max_phi: float = PHI_MAX,
+        probe_after: int = PROBE_AFTER,
+        probe_cells: int = PROBE_CELLS,
     ) -> None:
         blocked = _as_map(blocked, "blocked")
         if connectivity not in (4, 8):
@@ -241,6 +267,8 @@ class DStarLite:
         if not 0.0 <= max_phi < math.inf:
             raise ValueError(f"max_phi must be finite and >= 0, got {max_phi!r}")
         self._max_phi = max_phi
+        probe_after = _count(probe_after, "probe_after", 0)
+        probe_cells = min(_count(probe_cells, "probe_cells", 1), self._h * self._w)
         bits = unit_bits(self._h, self._w, max_phi, self._diagonal)
         if bits < MIN_UNIT_BITS:
             raise ValueError(
@@ -272,8 +300,7 @@ class DStarLite:
         self._hsec = take("hsec", n, np.int64)
         self._hu = take("hu", n, np.int64)
         self._path = take("path", n, np.int64)
-        self._mark = take("mark", n, np.int8)
-        self._mark.fill(0)
+        self._mark = take("mark", n, np.int8, 0)
         if phi is None:
             self._phi = _NO_PHI
             self._orth = self._diag = _NO_COSTS
@@ -282,6 +309,15 @@ class DStarLite:
             self._orth = take("orth", n, np.int64)
             self._diag = take("diag", n, np.int64)
         bufs = {name: getattr(self, "_" + name) for name in _POOLED}
+        if probe_after:
+            room = 8 * probe_cells + 1
+            self._probe = (take("pd", n, np.int64, _k.INF), take("ps", n, np.int8, 0),
+                           take("touched", room, np.int64), take("qd", room, np.int64),
+                           take("qv", room, np.int64), take("fr", (room, 3), np.int64),
+                           take("ulist", n, np.int64))
+            bufs.update(zip(_PROBE_POOLED, self._probe))
+        else:
+            self._probe = _NO_PROBE
         weakref.finalize(self, _give, bufs)
         bad = _k.init(blocked, phi_in, float(self.units), max_phi, self._free, self._g,
                       self._rhs, self._pos, self._phi, self._orth, self._diag)
@@ -295,6 +331,8 @@ class DStarLite:
         self._state[_k.S_LAST] = -1
         self._state[_k.S_GOAL] = goal_v
         self._state[_k.S_KM_LIMIT] = G_LIMIT
+        self._state[_k.S_TRIGGER] = probe_after
+        self._state[_k.S_BUDGET] = probe_cells
         self.expanded_total = 0
         # The goal is queued with the key (0, overconsistent) of rhs = 0.
         self._rhs[goal_v] = 0
@@ -378,7 +416,7 @@ class DStarLite:
         expanded, cells, cost = _k.plan(
             self._free, self._orth, self._diag, self._phi, self._unit, self._unit_diag,
             self._h_diag, self._h, self._w, self._diagonal, self._g, self._rhs, self._hk1,
-            self._hsec, self._hu, self._pos, self._state, s, self._path)
+            self._hsec, self._hu, self._pos, self._state, s, self._path, *self._probe, self._mark)
         self.expanded_total += expanded
         if len(cells) == 0:
             return Plan(None, INF, expanded)

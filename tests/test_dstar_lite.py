@@ -197,8 +197,8 @@ def test_replans_expand_less_than_fresh_searches(connectivity):
     blocked[start] = blocked[goal] = False
     d = DStarLite(blocked, goal, connectivity=connectivity)
     plan = d.plan(start)
-    incremental = fresh = 0
-    for _ in range(15):
+    incremental = fresh = events = 0
+    for _ in range(30):
         if not plan.found or len(plan.cells) < 4:
             break
         here, ahead = (tuple(int(v) for v in plan.cells[i]) for i in (2, 3))
@@ -208,16 +208,24 @@ def test_replans_expand_less_than_fresh_searches(connectivity):
         around = [(r + dr, c + dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)
                   if 0 <= r + dr < 64 and 0 <= c + dc < 64 and (dr, dc) != (0, 0)
                   and not blocked[r + dr, c + dc] and (r + dr, c + dc) not in (goal, ahead)]
-        changed = [ahead] + around[:2]
-        for cell in changed:
-            blocked[cell] = True
+        for extra in (2, 1, 0):  # as many cells as still leave a way to the goal
+            changed = [ahead] + around[:extra]
+            trial = blocked.copy()
+            trial[tuple(np.transpose(changed))] = True
+            if grid.astar(trial, here, goal, connectivity=connectivity).found:
+                break
+        else:  # any obstacle on the next step walls the agent in: it walks on
+            plan = d.plan(here)
+            continue
+        blocked = trial
         d.update(changed, blocked)
         plan = d.plan(here)
         ref = DStarLite(blocked, goal, connectivity=connectivity).plan(here)
         assert plan.cost == pytest.approx(ref.cost)
         incremental += plan.expanded
         fresh += ref.expanded
-    assert fresh > 0 and 1.2 * incremental < fresh
+        events += 1
+    assert events >= 10 and 1.2 * incremental < fresh
 
 
 # ----------------------------------------------------------------- the engine's planner

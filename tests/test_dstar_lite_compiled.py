@@ -51,10 +51,15 @@ def _risk(kind, blocked, rng_field):
     return grid.phi(blocked) * rng_field
 
 
-@settings(max_examples=150, deadline=None)
+# (probe_after, probe_cells): the default, a probe at the first expansion settling one cell,
+# a few cells, or more cells than small maps have (an empty frontier), and no probe.
+PROBES = [(64, 256), (1, 1), (1, 3), (2, 20), (1, 200), (0, 1)]
+
+
+@settings(max_examples=200, deadline=None)
 @given(histories(), st.sampled_from([4, 8]), st.sampled_from(["none", "phi", "field"]),
-       st.sampled_from([None, 0, 3]))
-def test_random_histories_cost_what_dijkstra_costs(case, connectivity, kind, km_limit):
+       st.sampled_from([None, 0, 3]), st.sampled_from(PROBES))
+def test_random_histories_cost_what_dijkstra_costs(case, connectivity, kind, km_limit, probe):
     """After every change and agent move, the plan costs what a fresh Dijkstra finds; with
     a small km limit the queue is re-keyed at (almost) every move."""
     h, w, density, seed, start, goal, steps = case
@@ -63,7 +68,8 @@ def test_random_histories_cost_what_dijkstra_costs(case, connectivity, kind, km_
     field = 0.5 + 3.0 * rng.random((h, w))
     blocked[start] = blocked[goal] = False
     risk = _risk(kind, blocked, field)
-    d = DStarLite(blocked, goal, phi=risk, connectivity=connectivity)
+    d = DStarLite(blocked, goal, phi=risk, connectivity=connectivity, probe_after=probe[0],
+                  probe_cells=probe[1])
     if km_limit is not None:
         d._state[kernels.S_KM_LIMIT] = km_limit * d.units
     for changes, k, jump in steps:
@@ -115,16 +121,124 @@ def test_cell_arrays_and_lists_update_alike(seed, connectivity, use_phi):
             assert all(np.array_equal(plans[0].cells, p.cells) for p in plans[1:])
 
 
-def test_first_search_stops_at_the_start_on_ties():
+@pytest.mark.parametrize("start", [(0, 0), (0, 39), (25, 3), (39, 0)])
+@pytest.mark.parametrize("goal", [(39, 39), (5, 39), (2, 20)])
+def test_first_search_stops_at_the_start_on_ties(start, goal):
     """On an open 4-connected map nearly every cell ties the start's key; overconsistent
-    ties go towards the start, so the search expands about one path, not the rectangle."""
+    ties go towards the start, nearest the start-goal line first, so the search expands
+    the cells of one path and nothing else."""
     blocked = np.zeros((40, 40), bool)
-    d = DStarLite(blocked, (39, 39))
-    plan = d.plan((0, 0))
-    assert plan.cost == 78.0
-    assert plan.expanded <= 2 * 79
-    ref = grid.astar(blocked, (0, 0), (39, 39))
-    assert plan.expanded <= 2 * ref.expanded
+    plan = DStarLite(blocked, goal).plan(start)
+    steps = abs(start[0] - goal[0]) + abs(start[1] - goal[1])
+    assert plan.cost == steps
+    assert plan.expanded <= steps
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([4, 8]), st.booleans(),
+       st.integers(1, 40), st.sampled_from([0.0, 0.2, 0.35]))
+def test_probe_bounds_are_lower_bounds(seed, connectivity, use_phi, budget, density):
+    """The probe's bound on the cost from the start to every cell is at most the true cost
+    (networkx's Dijkstra on the planner's own integer costs), and equal to it for every
+    cell it settled."""
+    import networkx as nx
+
+    rng = np.random.default_rng(seed)
+    h_, w = 9, 11
+    blocked = rng.random((h_, w)) < density
+    start = (int(rng.integers(h_)), int(rng.integers(w)))
+    blocked[start] = False
+    phi = grid.phi(blocked) if use_phi else None
+    d = DStarLite(blocked, start, phi=phi, connectivity=connectivity, probe_cells=budget)
+    pd, ps, touched, qd, qv, fr, _ = d._probe
+    graph = nx.DiGraph()
+    moves = [(1, 0), (0, 1), (-1, 0), (0, -1)]
+    if connectivity == 8:
+        moves += [(1, 1), (1, -1), (-1, -1), (-1, 1)]
+    for r in range(h_):
+        for c in range(w):
+            for dr, dc in moves:
+                vr, vc = r + dr, c + dc
+                if not (0 <= vr < h_ and 0 <= vc < w) or blocked[r, c] or blocked[vr, vc]:
+                    continue
+                diagonal = dr and dc
+                if diagonal and (blocked[vr, c] or blocked[r, vc]):
+                    continue
+                v = vr * w + vc
+                if phi is not None:
+                    cost = int(d._diag[v] if diagonal else d._orth[v])
+                else:
+                    cost = d._unit_diag if diagonal else d._unit
+                graph.add_edge(r * w + c, v, weight=cost)
+    s = start[0] * w + start[1]
+    graph.add_node(s)
+    dist = nx.single_source_dijkstra_path_length(graph, s)
+    n_touched, n_fr = kernels.probe(s, d._free, d._orth, d._diag, d._unit, d._unit_diag,
+                                    d._h_diag, h_, w, d._diagonal, budget, pd, ps, touched,
+                                    qd, qv, fr)
+    assert 0 < n_touched <= 8 * budget + 1
+    pk = np.empty(13, dtype=np.int64)
+    kernels.probe_bounds(fr, n_fr, start[0], start[1], d._unit, d._h_diag, d._diagonal, pk)
+
+    def h(ar, ac, br, bc):
+        return kernels._h(ar, ac, br, bc, d._unit, d._h_diag, d._diagonal)
+
+    for r in range(h_):
+        for c in range(w):
+            u = r * w + c
+            if blocked[r, c]:
+                continue
+            bound = kernels._h_probe(u, r, c, start[0], start[1], pd, ps, fr, n_fr, pk,
+                                     d._unit, d._h_diag, d._diagonal)
+            if ps[u]:
+                assert bound == dist[u]
+                continue
+            if u in dist:
+                assert bound <= dist[u]
+            else:
+                assert bound <= kernels.UNREACHABLE
+            if n_fr:
+                # The frontier scan, by brute force: the bound never exceeds it, and
+                # 4-connected (where the linear bounds are exact) it is the bound.
+                scan = max(h(r, c, *start), min(int(x[2]) + h(int(x[0]), int(x[1]), r, c)
+                                                for x in fr[:n_fr]))
+                assert bound <= scan
+                if connectivity == 4:
+                    assert bound == scan
+    assert sum(ps) == min(budget, len(dist))
+    kernels.unprobe(n_touched, touched, pd, ps)
+    assert not ps.any() and (pd == kernels.INF).all()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([4, 8]), st.booleans(),
+       st.sampled_from([(1, 1), (1, 6), (8, 60), (64, 256)]))
+def test_walls_near_the_agent_cost_what_dijkstra_costs(seed, connectivity, use_phi, probe):
+    """Obstacles appear on and around the plan just ahead of a walking agent on 24 x 24
+    maps (the case the probe is for): every replan costs what a fresh Dijkstra finds."""
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((24, 24)) < 0.2
+    start, goal = (0, 0), (23, 23)
+    blocked[start] = blocked[goal] = False
+    phi = grid.phi(blocked) if use_phi else None
+    d = DStarLite(blocked, goal, phi=phi, connectivity=connectivity, probe_after=probe[0],
+                  probe_cells=probe[1])
+    plan = d.plan(start)
+    for _ in range(8):
+        if not plan.found or len(plan.cells) < 6:
+            break
+        start = tuple(int(v) for v in plan.cells[2])
+        r, c = (int(v) for v in plan.cells[4])
+        changed = [(rr, cc) for rr in range(r - 1, r + 2) for cc in range(c - 1, c + 2)
+                   if 0 <= rr < 24 and 0 <= cc < 24 and (rr, cc) not in (start, goal)
+                   and rng.random() < 0.6]
+        for cell in changed:
+            blocked[cell] = True
+        if use_phi:
+            phi = grid.phi(blocked)
+        d.update(changed, blocked, phi)
+        plan = d.plan(start)
+        _same(plan, grid.dijkstra(blocked, start, goal, phi=phi, connectivity=connectivity))
 
 
 def test_reused_arrays_start_clean():
@@ -331,3 +445,14 @@ def test_every_cell_changed_at_once_with_a_wide_phi_radius():
     d.update(cells, new, grid.phi(new), phi_radius=50)
     _same(d.plan((0, 0)), grid.dijkstra(new, (0, 0), (19, 19), phi=grid.phi(new),
                                         connectivity=8))
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"probe_after": -1}, ValueError, "probe_after must be >= 0"),
+    ({"probe_after": 2.5}, TypeError, "probe_after must be an int"),
+    ({"probe_cells": 0}, ValueError, "probe_cells must be >= 1"),
+    ({"probe_cells": "8"}, TypeError, "probe_cells must be an int"),
+])
+def test_bad_probe_settings(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        DStarLite(np.zeros((3, 3), bool), (2, 2), **kwargs)
