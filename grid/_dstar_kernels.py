@@ -36,7 +36,20 @@ S_GOAL = 4
 S_KM_LIMIT = 5  # km above this: the queue is re-keyed with km = 0
 S_TRIGGER = 6  # a search probes after expanding this many vertices; 0: never
 S_BUDGET = 7  # cells the probe settles
-S_SIZE = 8
+S_UNIT = 8  # the cost of an orthogonal unit-cost move
+S_UNIT_DIAG = 9  # of a diagonal one
+S_H_DIAG = 10  # the octile heuristic's weight of the shorter axis
+S_ROWS = 11
+S_COLS = 12
+S_DIAGONAL = 13  # 1: 8-connected
+S_SIZE = 14
+
+# rows of the int64 block ``ib`` (one entry per vertex each); ORTH and DIAG only with phi
+R_G, R_RHS, R_POS, R_HK1, R_HSEC, R_HU, R_PATH, R_PD, R_ULIST, R_ORTH, R_DIAG = range(11)
+# rows of the int8 block ``bb``
+B_FREE, B_MARK, B_PS = range(3)
+# rows of the int64 probe block ``pb`` (8 * budget + 1 entries each)
+P_TOUCHED, P_QD, P_QV = range(3)
 
 
 @numba.njit(cache=True, inline="always")
@@ -763,3 +776,52 @@ def _h_probe(u, ur, uc, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal):
             if t < best:
                 best = t
     return best if best > hs else hs
+
+
+# ---------------------------------------------------------------- entry points
+# The planner's arrays travel in a few blocks and its constants in ``state``: a call from
+# Python pays for every argument, which on small maps costs as much as a replan.
+
+
+@numba.njit(cache=True, inline="always")
+def _costs(ib):
+    if ib.shape[0] > R_ORTH:
+        return ib[R_ORTH], ib[R_DIAG]
+    return ib[R_G, :0], ib[R_G, :0]
+
+
+@numba.njit(cache=True)
+def plan_blocks(ib, bb, phi, pb, fr, state, s):
+    """:func:`plan` on the planner's blocks."""
+    orth, diag = _costs(ib)
+    return plan(bb[B_FREE], orth, diag, phi, state[S_UNIT], state[S_UNIT_DIAG],
+                state[S_H_DIAG], state[S_ROWS], state[S_COLS], state[S_DIAGONAL] != 0,
+                ib[R_G], ib[R_RHS], ib[R_HK1], ib[R_HSEC], ib[R_HU], ib[R_POS], state, s,
+                ib[R_PATH], ib[R_PD], bb[B_PS], pb[P_TOUCHED], pb[P_QD], pb[P_QV], fr,
+                ib[R_ULIST], bb[B_MARK])
+
+
+@numba.njit(cache=True)
+def update_blocks(cells, blocked, phi_new, rad, ib, bb, phi, units_f, phi_max, state):
+    """:func:`update` on the planner's blocks."""
+    orth, diag = _costs(ib)
+    return update(cells, blocked, phi_new, rad, bb[B_FREE], orth, diag, phi, units_f,
+                  phi_max, state[S_UNIT], state[S_UNIT_DIAG], state[S_H_DIAG], state[S_ROWS],
+                  state[S_COLS], state[S_DIAGONAL] != 0, ib[R_G], ib[R_RHS], ib[R_HK1],
+                  ib[R_HSEC], ib[R_HU], ib[R_POS], state, bb[B_MARK])
+
+
+@numba.njit(cache=True)
+def init_blocks(blocked, phi_in, units_f, max_phi, ib, bb, phi, goal):
+    """:func:`init` on the planner's blocks, then the goal queued with the key
+    (0, overconsistent) of rhs = 0."""
+    orth, diag = _costs(ib)
+    bad = init(blocked, phi_in, units_f, max_phi, bb[B_FREE], ib[R_G], ib[R_RHS], ib[R_POS],
+               phi, orth, diag)
+    if bad < 0:
+        ib[R_RHS, goal] = 0
+        ib[R_HK1, 0] = 0
+        ib[R_HSEC, 0] = SEC_OVER
+        ib[R_HU, 0] = goal
+        ib[R_POS, goal] = 0
+    return bad

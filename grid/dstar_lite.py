@@ -114,38 +114,30 @@ G_LIMIT = 1 << 60
 PROBE_AFTER = 64
 #: Cells the probe settles.
 PROBE_CELLS = 256
-_NO_COSTS = np.zeros(0, dtype=np.int64)
-_NO_PROBE = (_NO_COSTS, np.zeros(0, dtype=np.int8), _NO_COSTS, _NO_COSTS, _NO_COSTS,
-             np.zeros((0, 3), dtype=np.int64), _NO_COSTS)
 _NO_PHI = np.zeros(0, dtype=np.float64)
 _NO_PHI_2D = np.zeros((0, 0), dtype=np.float64)
+_NO_PROBE = np.zeros((3, 0), dtype=np.int64)
+_NO_FRONTIER = np.zeros((0, 3), dtype=np.int64)
 
 
 # The arrays of a planner that is garbage collected are kept for the next one of the same
-# size (up to this many cells): on large maps, first-touch page faults on fresh arrays cost
+# shape (up to this many cells): on large maps, first-touch page faults on fresh arrays cost
 # as much as a search (as for grid.search's shared buffers). One spare array per name.
 _REUSE_CELLS = 1 << 20
-_POOLED = ("free", "g", "rhs", "pos", "hk1", "hsec", "hu", "path", "mark", "phi", "orth", "diag")
-_PROBE_POOLED = ("pd", "ps", "touched", "qd", "qv", "fr", "ulist")
 _pool: dict[str, np.ndarray] = {}
 
 
-def _take(name: str, shape, dtype, fill=None) -> np.ndarray:
-    """A pooled array of this shape, or a new one. ``fill``: the value a new array starts
-    with; a pooled array of such a name is taken as the kernels left it (they leave
-    ``mark``, ``pd`` and ``ps`` as they found them)."""
-    shape = (shape,) if isinstance(shape, int) else tuple(shape)
+def _take(name: str, shape: tuple[int, int], dtype) -> np.ndarray | None:
+    """The pooled array of this name, if it has this shape and dtype."""
     arr = _pool.pop(name, None)
     if arr is not None and arr.shape == shape and arr.dtype == dtype:
         return arr
-    if fill is None:
-        return np.empty(shape, dtype=dtype)
-    return np.full(shape, fill, dtype=dtype)
+    return None
 
 
 def _give(bufs: dict[str, np.ndarray]) -> None:
     for name, arr in bufs.items():
-        if 0 < arr.shape[0] <= _REUSE_CELLS:
+        if 0 < arr.shape[-1] <= _REUSE_CELLS:
             _pool[name] = arr
 
 
@@ -291,56 +283,58 @@ class DStarLite:
             phi_in = _as_phi(phi, (self._h, self._w))
         if not blocked.flags.c_contiguous:
             blocked = np.ascontiguousarray(blocked)
-        take = _take
-        self._free = take("free", n, np.bool_)
-        self._g = take("g", n, np.int64)
-        self._rhs = take("rhs", n, np.int64)
-        self._pos = take("pos", n, np.int64)
-        self._hk1 = take("hk1", n, np.int64)
-        self._hsec = take("hsec", n, np.int64)
-        self._hu = take("hu", n, np.int64)
-        self._path = take("path", n, np.int64)
-        self._mark = take("mark", n, np.int8, 0)
+        rows = _k.R_DIAG + 1 if phi is not None else _k.R_ULIST + 1
+        # The kernels leave the probe's costs at INF and the marks at 0 (B_MARK, B_PS),
+        # so pooled blocks need no clearing.
+        ib = _take(f"ib{rows}", (rows, n), np.int64)
+        if ib is None:
+            ib = np.empty((rows, n), dtype=np.int64)
+            ib[_k.R_PD].fill(_k.INF)
+        bb = _take("bb", (3, n), np.int8)
+        if bb is None:
+            bb = np.zeros((3, n), dtype=np.int8)
+        self._ib, self._bb = ib, bb
+        bufs = {f"ib{rows}": ib, "bb": bb}
         if phi is None:
             self._phi = _NO_PHI
-            self._orth = self._diag = _NO_COSTS
         else:
-            self._phi = take("phi", n, np.float64)
-            self._orth = take("orth", n, np.int64)
-            self._diag = take("diag", n, np.int64)
-        bufs = {name: getattr(self, "_" + name) for name in _POOLED}
+            self._phi = _take("phi", (n,), np.float64)
+            if self._phi is None:
+                self._phi = np.empty(n, dtype=np.float64)
+            bufs["phi"] = self._phi
         if probe_after:
             room = 8 * probe_cells + 1
-            self._probe = (take("pd", n, np.int64, _k.INF), take("ps", n, np.int8, 0),
-                           take("touched", room, np.int64), take("qd", room, np.int64),
-                           take("qv", room, np.int64), take("fr", (room, 3), np.int64),
-                           take("ulist", n, np.int64))
-            bufs.update(zip(_PROBE_POOLED, self._probe))
+            self._pb = _take("pb", (3, room), np.int64)
+            if self._pb is None:
+                self._pb = np.empty((3, room), dtype=np.int64)
+            self._fr = np.empty((room, 3), dtype=np.int64)
+            bufs["pb"] = self._pb
         else:
-            self._probe = _NO_PROBE
+            self._pb, self._fr = _NO_PROBE, _NO_FRONTIER
         weakref.finalize(self, _give, bufs)
-        bad = _k.init(blocked, phi_in, float(self.units), max_phi, self._free, self._g,
-                      self._rhs, self._pos, self._phi, self._orth, self._diag)
+        goal_v = gr * self._w + gc
+        bad = _k.init_blocks(blocked, phi_in, float(self.units), max_phi, ib, bb, self._phi,
+                             goal_v)
         if bad >= 0:
             r, c = divmod(bad, self._w)
             raise ValueError(f"phi must be finite, >= 0 and <= max_phi = {max_phi:g} "
                              f"everywhere, got {phi_in[r, c]!r} at {(r, c)}")
-        goal_v = gr * self._w + gc
-        self._state = np.zeros(_k.S_SIZE, dtype=np.int64)
-        self._state[_k.S_START] = goal_v
-        self._state[_k.S_LAST] = -1
-        self._state[_k.S_GOAL] = goal_v
-        self._state[_k.S_KM_LIMIT] = G_LIMIT
-        self._state[_k.S_TRIGGER] = probe_after
-        self._state[_k.S_BUDGET] = probe_cells
+        state = np.zeros(_k.S_SIZE, dtype=np.int64)
+        state[_k.S_HEAP] = 1  # the goal
+        state[_k.S_START] = goal_v
+        state[_k.S_LAST] = -1
+        state[_k.S_GOAL] = goal_v
+        state[_k.S_KM_LIMIT] = G_LIMIT
+        state[_k.S_TRIGGER] = probe_after
+        state[_k.S_BUDGET] = probe_cells
+        state[_k.S_UNIT] = self._unit
+        state[_k.S_UNIT_DIAG] = self._unit_diag
+        state[_k.S_H_DIAG] = self._h_diag
+        state[_k.S_ROWS] = self._h
+        state[_k.S_COLS] = self._w
+        state[_k.S_DIAGONAL] = self._diagonal
+        self._state = state
         self.expanded_total = 0
-        # The goal is queued with the key (0, overconsistent) of rhs = 0.
-        self._rhs[goal_v] = 0
-        self._hk1[0] = 0
-        self._hsec[0] = _k.SEC_OVER
-        self._hu[0] = goal_v
-        self._pos[goal_v] = 0
-        self._state[_k.S_HEAP] = 1
 
     # ------------------------------------------------------------------ validation
 
@@ -411,12 +405,10 @@ class DStarLite:
         """
         sr, sc = self._check_cell(start, "start")
         s = sr * self._w + sc
-        if not self._free[s]:
+        if not self._bb[_k.B_FREE, s]:
             raise ValueError(f"start {(sr, sc)} is blocked")
-        expanded, cells, cost = _k.plan(
-            self._free, self._orth, self._diag, self._phi, self._unit, self._unit_diag,
-            self._h_diag, self._h, self._w, self._diagonal, self._g, self._rhs, self._hk1,
-            self._hsec, self._hu, self._pos, self._state, s, self._path, *self._probe, self._mark)
+        expanded, cells, cost = _k.plan_blocks(self._ib, self._bb, self._phi, self._pb,
+                                               self._fr, self._state, s)
         self.expanded_total += expanded
         if len(cells) == 0:
             return Plan(None, INF, expanded)
@@ -478,11 +470,8 @@ class DStarLite:
             phi = _NO_PHI_2D
         if not blocked.flags.c_contiguous:
             blocked = np.ascontiguousarray(blocked)
-        status = _k.update(
-            cells, blocked, phi, rad, self._free, self._orth, self._diag, self._phi,
-            float(self.units), self._max_phi, self._unit, self._unit_diag, self._h_diag, h, w,
-            self._diagonal, self._g, self._rhs, self._hk1, self._hsec, self._hu, self._pos,
-            self._state, self._mark)
+        status = _k.update_blocks(cells, blocked, phi, rad, self._ib, self._bb, self._phi,
+                                  float(self.units), self._max_phi, self._state)
         if status < 0:
             r, c = divmod(-status - 1, w)
             raise ValueError(f"phi must be finite, >= 0 and <= max_phi = {self._max_phi:g}, "
@@ -494,5 +483,5 @@ class DStarLite:
         rounding of "Exact keys"); inf when unknown or unreachable."""
         r, c = self._check_cell(cell, "cell")
         v = r * self._w + c
-        g = int(min(self._g[v], self._rhs[v]))
+        g = int(min(self._ib[_k.R_G, v], self._ib[_k.R_RHS, v]))
         return INF if g >= _k.INF else g / self.units

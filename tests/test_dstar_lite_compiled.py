@@ -150,7 +150,11 @@ def test_probe_bounds_are_lower_bounds(seed, connectivity, use_phi, budget, dens
     blocked[start] = False
     phi = grid.phi(blocked) if use_phi else None
     d = DStarLite(blocked, start, phi=phi, connectivity=connectivity, probe_cells=budget)
-    pd, ps, touched, qd, qv, fr, _ = d._probe
+    pd, ps = d._ib[kernels.R_PD], d._bb[kernels.B_PS]
+    touched, qd, qv = d._pb
+    fr = d._fr
+    free = d._bb[kernels.B_FREE]
+    orth, diag = kernels._costs(d._ib)
     graph = nx.DiGraph()
     moves = [(1, 0), (0, 1), (-1, 0), (0, -1)]
     if connectivity == 8:
@@ -166,14 +170,14 @@ def test_probe_bounds_are_lower_bounds(seed, connectivity, use_phi, budget, dens
                     continue
                 v = vr * w + vc
                 if phi is not None:
-                    cost = int(d._diag[v] if diagonal else d._orth[v])
+                    cost = int(diag[v] if diagonal else orth[v])
                 else:
                     cost = d._unit_diag if diagonal else d._unit
                 graph.add_edge(r * w + c, v, weight=cost)
     s = start[0] * w + start[1]
     graph.add_node(s)
     dist = nx.single_source_dijkstra_path_length(graph, s)
-    n_touched, n_fr = kernels.probe(s, d._free, d._orth, d._diag, d._unit, d._unit_diag,
+    n_touched, n_fr = kernels.probe(s, free, orth, diag, d._unit, d._unit_diag,
                                     d._h_diag, h_, w, d._diagonal, budget, pd, ps, touched,
                                     qd, qv, fr)
     assert 0 < n_touched <= 8 * budget + 1
