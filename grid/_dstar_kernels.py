@@ -21,6 +21,13 @@ import numpy as np
 
 from grid._kernels import DCOL, DROW, SQRT2
 
+def _jit(**options):
+    # Without NRT reference counting: these kernels allocate nothing and keep no array
+    # past a call, and counting every array passed between the small helpers made a heap
+    # operation about 8 times slower.
+    return numba.njit(cache=True, _nrt=False, **options)
+
+
 INF = np.int64(1 << 62)
 SEC_OVER = np.int64(1 << 62)
 TB_CAP = np.int64((1 << 20) - 1)  # below the smallest cost unit
@@ -42,7 +49,8 @@ S_H_DIAG = 10  # the octile heuristic's weight of the shorter axis
 S_ROWS = 11
 S_COLS = 12
 S_DIAGONAL = 13  # 1: 8-connected
-S_SIZE = 14
+S_PK = 14  # 13 slots: the probe's constants (see probe_bounds)
+S_SIZE = 27
 
 # rows of the int64 block ``ib`` (one entry per vertex each); ORTH and DIAG only with phi
 R_G, R_RHS, R_POS, R_HK1, R_HSEC, R_HU, R_PATH, R_PD, R_ULIST, R_ORTH, R_DIAG = range(11)
@@ -52,7 +60,7 @@ B_FREE, B_MARK, B_PS = range(3)
 P_TOUCHED, P_QD, P_QV = range(3)
 
 
-@numba.njit(cache=True, inline="always")
+@_jit(inline="always")
 def _h(ar, ac, br, bc, unit, h_diag, diagonal):
     dr = abs(ar - br)
     dc = abs(ac - bc)
@@ -63,7 +71,7 @@ def _h(ar, ac, br, bc, unit, h_diag, diagonal):
     return unit * (dr + dc)
 
 
-@numba.njit(cache=True, inline="always")
+@_jit(inline="always")
 def _before(k1a, sa, ua, k1b, sb, ub):
     if k1a != k1b:
         return k1a < k1b
@@ -72,7 +80,7 @@ def _before(k1a, sa, ua, k1b, sb, ub):
     return ua < ub
 
 
-@numba.njit(cache=True)
+@_jit()
 def _sift_up(i, hk1, hsec, hu, pos):
     k1 = hk1[i]
     s = hsec[i]
@@ -92,7 +100,7 @@ def _sift_up(i, hk1, hsec, hu, pos):
     pos[u] = i
 
 
-@numba.njit(cache=True)
+@_jit()
 def _sift_down(i, n, hk1, hsec, hu, pos):
     k1 = hk1[i]
     s = hsec[i]
@@ -117,7 +125,7 @@ def _sift_down(i, n, hk1, hsec, hu, pos):
     pos[u] = i
 
 
-@numba.njit(cache=True)
+@_jit()
 def _remove(u, hk1, hsec, hu, pos, state):
     i = pos[u]
     pos[u] = -1
@@ -136,7 +144,7 @@ def _remove(u, hk1, hsec, hu, pos, state):
         _sift_down(i, n, hk1, hsec, hu, pos)
 
 
-@numba.njit(cache=True)
+@_jit()
 def _pop(hk1, hsec, hu, pos, state):
     """Remove the root. As in :func:`grid._kernels.best_first`, the hole moves down to a leaf
     along the smaller children, then the last entry sifts up from there: it usually belongs
@@ -181,7 +189,7 @@ def _pop(hk1, hsec, hu, pos, state):
     pos[u] = i
 
 
-@numba.njit(cache=True, inline="always")
+@_jit(inline="always")
 def _set_key(u, k1, sec, hk1, hsec, hu, pos, state):
     """Queue u with key (k1, sec), or move it there if it is queued already."""
     i = pos[u]
@@ -205,7 +213,7 @@ def _set_key(u, k1, sec, hk1, hsec, hu, pos, state):
         _sift_down(i, state[S_HEAP], hk1, hsec, hu, pos)
 
 
-@numba.njit(cache=True, inline="always")
+@_jit(inline="always")
 def _key(gu, ru, hsu, km, ur, uc, sr, sc, gr, gc):
     # (k1, sec) of an inconsistent vertex; hsu = h(start, u), (sr, sc) the start.
     if gu < ru:
@@ -213,7 +221,7 @@ def _key(gu, ru, hsu, km, ur, uc, sr, sc, gr, gc):
     return ru + hsu + km, SEC_OVER - ru + min(abs((ur - sr) * (gc - sc) - (uc - sc) * (gr - sr)), TB_CAP)
 
 
-@numba.njit(cache=True, inline="always")
+@_jit(inline="always")
 def _update_vertex(u, ur, uc, sr, sc, km, g, rhs, hk1, hsec, hu, pos, state, unit, h_diag,
                    diagonal, gr, gc):
     # (sr, sc): the start's cell; (ur, uc): u's.
@@ -227,7 +235,7 @@ def _update_vertex(u, ur, uc, sr, sc, km, g, rhs, hk1, hsec, hu, pos, state, uni
         _remove(u, hk1, hsec, hu, pos, state)
 
 
-@numba.njit(cache=True)
+@_jit()
 def _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
     """(min over moves out of u of cost + g(target), that target or -1): the first minimum in
     the fixed neighbour order; INF when u is blocked or has no move."""
@@ -259,7 +267,7 @@ def _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
     return best, best_v
 
 
-@numba.njit(cache=True)
+@_jit()
 def rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal):
     """Recompute every queued key for the current start with km = 0, then rebuild the heap."""
     state[S_KM] = 0
@@ -277,7 +285,7 @@ def rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal):
         _sift_down(i, n, hk1, hsec, hu, pos)
 
 
-@numba.njit(cache=True)
+@_jit()
 def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
             g, rhs, hk1, hsec, hu, pos, state, pd, ps, touched, qd, qv, fr, ulist, mark):
     """ComputeShortestPath: expand until the start's rhs and the path from it are settled.
@@ -302,7 +310,7 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
     n_touched = 0
     n_fr = 0
     n_up = 0
-    pk = np.empty(13, dtype=np.int64)
+    pk = state[S_PK:S_PK + 13]
     while state[S_HEAP] > 0:
         gs = g[start]
         rs = rhs[start]
@@ -413,14 +421,14 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
     return expanded
 
 
-@numba.njit(cache=True)
+@_jit()
 def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
          g, rhs, hk1, hsec, hu, pos, state, s, path, pd, ps, touched, qd, qv, fr, ulist,
          mark):
     """Move the start to s (km grows), search, and write the path into ``path``.
 
-    Returns ``(expanded, cells, cost)``: ``cells`` is the (k, 2) int64 path of (row, col),
-    start first, empty when there is none; ``cost`` is the float sum of its true move costs.
+    Returns ``(expanded, k, cost)``: the path is ``path[:k]``, start first (k = 0 when there
+    is none); ``cost`` is the float sum of its true move costs.
     """
     last = state[S_LAST]
     if last >= 0 and s != last:
@@ -436,7 +444,7 @@ def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
                        g, rhs, hk1, hsec, hu, pos, state, pd, ps, touched, qd, qv, fr, ulist,
                        mark)
     if g[s] >= INF and rhs[s] >= INF:
-        return expanded, np.empty((0, 2), dtype=np.int64), np.inf
+        return expanded, 0, np.inf
     use_phi = phi.shape[0] > 0
     goal = state[S_GOAL]
     n = path.shape[0]
@@ -447,26 +455,24 @@ def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
         best, v = _best_move(s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
         if v < 0 or best >= INF or k >= n:
             # No move, or a walk longer than the map (a loop): no path.
-            return expanded, np.empty((0, 2), dtype=np.int64), np.inf
+            return expanded, 0, np.inf
         length = SQRT2 if (v // w != s // w and v % w != s % w) else 1.0
         cost += length * (1.0 + phi[v]) if use_phi else length
         s = v
         path[k] = s
         k += 1
-    cells = np.empty((k, 2), dtype=np.int64)
-    for i in range(k):
-        cells[i, 0] = path[i] // w
-        cells[i, 1] = path[i] % w
-    return expanded, cells, cost
+    return expanded, k, cost
 
 
-@numba.njit(cache=True)
+@_jit()
 def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max,
-           unit, unit_diag, h_diag, h_, w, diagonal, g, rhs, hk1, hsec, hu, pos, state, mark):
+           unit, unit_diag, h_diag, h_, w, diagonal, g, rhs, hk1, hsec, hu, pos, state, mark,
+           affected):
     """Apply map changes at ``cells`` ((k, 2) int64, on the map): their blocked state from
     ``blocked``, and phi from ``phi_new`` within ``rad`` of them (when the planner has phi).
 
-    ``mark`` is a zeroed int8 array of one entry per vertex, left zeroed. Returns 0, or
+    ``mark`` is a zeroed int8 array of one entry per vertex, left zeroed; ``affected`` one
+    of int64 for scratch. Returns 0, or
     ``-(1 + index)`` of the first cell (row * W + col) whose new phi is negative, NaN or
     above ``phi_max``; then nothing is changed.
     """
@@ -484,8 +490,6 @@ def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max
                         return -(1 + rr * w + cc)
     # Vertices whose outgoing edges may change, collected once each (so at most all).
     n_aff = 0
-    room = k * 9 + (k * (2 * rad + 1) ** 2 * 9 if use_phi else 0)
-    affected = np.empty(min(room, h_ * w), np.int64)
     goal = state[S_GOAL]
     for i in range(k):
         r = cells[i, 0]
@@ -535,7 +539,7 @@ def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max
     return 0
 
 
-@numba.njit(cache=True)
+@_jit()
 def init(blocked, phi_in, units_f, max_phi, free, g, rhs, pos, phi, orth, diag):
     """Fill a new planner's arrays: free cells, g = rhs = INF, nothing queued, and with
     phi (``phi_in`` non-empty) the copy of phi and the move costs into each cell.
@@ -565,7 +569,7 @@ def init(blocked, phi_in, units_f, max_phi, free, g, rhs, pos, phi, orth, diag):
 # ---------------------------------------------------------------- the probe (see "Probe")
 
 
-@numba.njit(cache=True)
+@_jit()
 def _heap_push(qd, qv, nq, t, v):
     i = nq
     while i > 0:
@@ -579,7 +583,7 @@ def _heap_push(qd, qv, nq, t, v):
     qv[i] = v
 
 
-@numba.njit(cache=True)
+@_jit()
 def _heap_pop(qd, qv, nq):
     # nq: the size after the pop
     ld = qd[nq]
@@ -600,7 +604,7 @@ def _heap_pop(qd, qv, nq):
     qv[i] = lv
 
 
-@numba.njit(cache=True)
+@_jit()
 def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, budget,
           pd, ps, touched, qd, qv, fr):
     """Dijkstra forwards from the start until ``budget`` cells are settled.
@@ -695,7 +699,7 @@ def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, bud
     return n_touched, kept
 
 
-@numba.njit(cache=True)
+@_jit()
 def unprobe(n_touched, touched, pd, ps):
     for j in range(n_touched):
         v = touched[j]
@@ -703,7 +707,7 @@ def unprobe(n_touched, touched, pd, ps):
         ps[v] = 0
 
 
-@numba.njit(cache=True)
+@_jit()
 def probe_bounds(fr, n_fr, sr0, sc0, unit, h_diag, diagonal, pk):
     """Into ``pk``: the frontier's bounding box (0-3), for each sign pair and axis order the
     constant of the linear lower bound of ``d(x) + h(x, u)`` (4-11, see :func:`_h_probe`)
@@ -732,7 +736,7 @@ def probe_bounds(fr, n_fr, sr0, sc0, unit, h_diag, diagonal, pk):
                 k += 2
 
 
-@numba.njit(cache=True, inline="always")
+@_jit(inline="always")
 def _h_probe(u, ur, uc, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal):
     """A lower bound on the cost from the start to u: exact for a settled cell, else at
     least h(start, u) and ``min over frontier cells x of d(x) + h(x, u)``.
@@ -783,14 +787,14 @@ def _h_probe(u, ur, uc, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal):
 # Python pays for every argument, which on small maps costs as much as a replan.
 
 
-@numba.njit(cache=True, inline="always")
+@_jit(inline="always")
 def _costs(ib):
     if ib.shape[0] > R_ORTH:
         return ib[R_ORTH], ib[R_DIAG]
     return ib[R_G, :0], ib[R_G, :0]
 
 
-@numba.njit(cache=True)
+@_jit()
 def plan_blocks(ib, bb, phi, pb, fr, state, s):
     """:func:`plan` on the planner's blocks."""
     orth, diag = _costs(ib)
@@ -801,17 +805,17 @@ def plan_blocks(ib, bb, phi, pb, fr, state, s):
                 ib[R_ULIST], bb[B_MARK])
 
 
-@numba.njit(cache=True)
+@_jit()
 def update_blocks(cells, blocked, phi_new, rad, ib, bb, phi, units_f, phi_max, state):
     """:func:`update` on the planner's blocks."""
     orth, diag = _costs(ib)
     return update(cells, blocked, phi_new, rad, bb[B_FREE], orth, diag, phi, units_f,
                   phi_max, state[S_UNIT], state[S_UNIT_DIAG], state[S_H_DIAG], state[S_ROWS],
                   state[S_COLS], state[S_DIAGONAL] != 0, ib[R_G], ib[R_RHS], ib[R_HK1],
-                  ib[R_HSEC], ib[R_HU], ib[R_POS], state, bb[B_MARK])
+                  ib[R_HSEC], ib[R_HU], ib[R_POS], state, bb[B_MARK], ib[R_ULIST])
 
 
-@numba.njit(cache=True)
+@_jit()
 def init_blocks(blocked, phi_in, units_f, max_phi, ib, bb, phi, goal):
     """:func:`init` on the planner's blocks, then the goal queued with the key
     (0, overconsistent) of rhs = 0."""
@@ -825,3 +829,13 @@ def init_blocks(blocked, phi_in, units_f, max_phi, ib, bb, phi, goal):
         ib[R_HU, 0] = goal
         ib[R_POS, goal] = 0
     return bad
+
+
+@numba.njit(cache=True)
+def cells_of(path, k, w):
+    """The (k, 2) int64 (row, col) array of the first k vertices of ``path``."""
+    cells = np.empty((k, 2), dtype=np.int64)
+    for i in range(k):
+        cells[i, 0] = path[i] // w
+        cells[i, 1] = path[i] % w
+    return cells

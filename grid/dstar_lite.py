@@ -407,11 +407,12 @@ class DStarLite:
         s = sr * self._w + sc
         if not self._bb[_k.B_FREE, s]:
             raise ValueError(f"start {(sr, sc)} is blocked")
-        expanded, cells, cost = _k.plan_blocks(self._ib, self._bb, self._phi, self._pb,
-                                               self._fr, self._state, s)
+        expanded, k, cost = _k.plan_blocks(self._ib, self._bb, self._phi, self._pb, self._fr,
+                                           self._state, s)
         self.expanded_total += expanded
-        if len(cells) == 0:
+        if k == 0:
             return Plan(None, INF, expanded)
+        cells = _k.cells_of(self._ib[_k.R_PATH], k, self._w)
         cells.flags.writeable = False
         return Plan(cells, float(cost), expanded)
 

@@ -154,7 +154,9 @@ def test_probe_bounds_are_lower_bounds(seed, connectivity, use_phi, budget, dens
     touched, qd, qv = d._pb
     fr = d._fr
     free = d._bb[kernels.B_FREE]
-    orth, diag = kernels._costs(d._ib)
+    no_costs = np.zeros(0, dtype=np.int64)
+    orth = d._ib[kernels.R_ORTH] if use_phi else no_costs
+    diag = d._ib[kernels.R_DIAG] if use_phi else no_costs
     graph = nx.DiGraph()
     moves = [(1, 0), (0, 1), (-1, 0), (0, -1)]
     if connectivity == 8:
