@@ -6,6 +6,11 @@ Run from the repository root::
     python benchmarks/bench_peers.py --quick      # fewer maps, events and repeats
     python benchmarks/bench_peers.py --markdown   # the tables as Markdown (as in README.md)
     python benchmarks/bench_peers.py --json
+    python benchmarks/bench_peers.py --save benchmarks/results/peers.json
+    python benchmarks/bench_peers.py --readme benchmarks/results/peers.json README.md
+
+The README shows the committed run (``benchmarks/results/peers.json``) as written by
+``--readme``; a test checks that the two agree.
 
 What is timed (``time.perf_counter``; every figure is the median over repeated calls after
 one untimed warm-up call):
@@ -69,9 +74,12 @@ import grid  # noqa: E402
 from machine import cpu_model  # noqa: E402
 from bench_grid import DEFAULT_MAP, _in_map_path, far_endpoints, paper_maps  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
+from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
 from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
 
 SRAH_WEIGHT = 1.2
+BLOCK = "peers"  # the README block (between <!-- results:peers --> markers)
+RESULTS = ROOT / "benchmarks" / "results" / "peers.json"  # the committed run
 SQRT2 = math.sqrt(2.0)
 TOL = 1e-9
 STEPS = 3  # the agent's steps between events
@@ -660,8 +668,68 @@ def markdown(report: dict) -> str:
     return "\n".join(out)
 
 
+def _span(values: list[float], digits: int = 2) -> str:
+    lo, hi = min(values), max(values)
+    return f"{lo:.{digits}f}" if lo == hi else f"{lo:.{digits}f}-{hi:.{digits}f}"
+
+
+def summary(report: dict) -> str:
+    """The paragraph under the tables, its figures taken from the report."""
+    rows = report["targets"]
+    scored = [r for r in rows if target_met(r)["replan"] is not None]
+    firsts = [r["first_ratio"] for r in rows]
+    first_missed = [r for r in rows if not target_met(r)["first"]]
+    big = [v["speedup"] for r in scored if r["map"] != "64x64" for v in r["replans"].values()]
+    small = [v["speedup"] for r in scored if r["map"] == "64x64" for v in r["replans"].values()]
+    missed = [f"{r['map']} {r['connectivity']}-connected {r['cost']} k = {k} "
+              f"({v['speedup']:.2f}x)"
+              for r in scored for k, v in r["replans"].items()
+              if v["speedup"] < (1.0 if r["map"] == "64x64" else 5.0)]
+    g = report["growth"]
+    out = [f"What the D\\* Lite rows show (figures from this run). Its first search costs "
+           f"{_span(firsts)} times our A\\*'s"
+           + ("" if not first_missed else ", above the 1.5 target on "
+              + ", ".join(f"{r['map']} {r['connectivity']}-connected {r['cost']}"
+                          for r in first_missed))
+           + f". A replan after 1 to 20 new obstacles next to the agent costs "
+           f"{_span(big, 1)} times less than A\\* from scratch on 256 x 256 and 512 x 512 "
+           f"(target 5) and {_span(small, 1)} times less on 64 x 64 (target 1)"
+           + ("; every target is met." if not missed and not first_missed else
+              "; below target: " + "; ".join(missed) + "." if missed else "."),
+           "Two choices make that (see \"Ties\" and \"Probe\" in `grid/dstar_lite.py`): ties "
+           "between overconsistent vertices go towards the start and then nearest the "
+           "start-goal line, so on 4-connected unit costs, where most routes tie, a search "
+           "follows one route instead of a band (our A\\* breaks ties by h and insertion "
+           "order only, so there it expands more than D\\* Lite); and a small Dijkstra "
+           "forwards from the start bounds the keys of the vertices behind obstacles next to "
+           "the start, which a search from the goal would otherwise have to expand. On "
+           "64 x 64 a replan takes tens of microseconds, a good part of them in the calls "
+           "from Python, as does A\\* from scratch, so the ratios there are small. The "
+           f"replan grows as cells^{g['dstar_replan_exponent']:.2f} against A\\*'s "
+           f"cells^{g['astar_exponent']:.2f}."]
+    return "\n\n".join(out)
+
+
+def readme_block(report: dict) -> str:
+    """The README block: the machine, the tables and the summary."""
+    return markdown(report) + "\n\n" + summary(report)
+
+
 def text(report: dict) -> str:
     return markdown(report).replace("|", " ").replace("---", "")
+
+
+def write_readme(json_path: str, readme: str) -> int:
+    """Write the ``peers`` block of ``readme`` from results saved with ``--save``."""
+    report = json.loads(Path(json_path).read_text(encoding="utf-8"))
+    path = Path(readme)
+    try:
+        text_ = update_readme(path.read_text(encoding="utf-8"), {BLOCK: readme_block(report)})
+    except ReadmeError as exc:
+        print(f"bench_peers: {readme}: {exc}", file=sys.stderr)
+        return 2
+    path.write_text(text_, encoding="utf-8")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -670,7 +738,13 @@ def main(argv: list[str] | None = None) -> int:
     out = parser.add_mutually_exclusive_group()
     out.add_argument("--json", action="store_true", help="print the results as JSON")
     out.add_argument("--markdown", action="store_true", help="print the tables as Markdown")
+    parser.add_argument("--save", metavar="FILE",
+                        help="also write the results as JSON to FILE")
+    parser.add_argument("--readme", nargs=2, metavar=("JSON", "README"),
+                        help="only write the README block from saved results, and exit")
     args = parser.parse_args(argv)
+    if args.readme:
+        return write_readme(*args.readme)
     cfg = Settings.make(args.quick)
 
     path = find_berlin()
@@ -690,6 +764,8 @@ def main(argv: list[str] | None = None) -> int:
     except Mismatch as exc:
         print(f"bench_peers: path costs differ, aborting: {exc}", file=sys.stderr)
         return 1
+    if args.save:
+        Path(args.save).write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
     if args.json:
         print(json.dumps(report, indent=2))
     elif args.markdown:

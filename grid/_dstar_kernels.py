@@ -7,11 +7,16 @@ infinity and every finite value stays below ``2**61``, so no sum overflows.
 The queue is an indexed binary heap in arrays of one entry per vertex: ``hk1``, ``hsec``,
 ``hu`` hold the entries' first key, second key and vertex, ``pos[u]`` the entry of u (-1 when
 u is not queued). Entries are ordered by (k1, sec, u). ``sec`` encodes the second key and
-the kind of the vertex: ``m`` for an underconsistent vertex (g < rhs), ``SEC_OVER - m`` for
-an overconsistent one, with ``m = min(g, rhs)``; so on equal k1 underconsistent vertices
-come first (smaller g first) and overconsistent ones after them, larger g first.
+the kind of the vertex: ``m`` for an underconsistent vertex (g < rhs), ``SEC_OVER - m + t``
+for an overconsistent one, with ``m = min(g, rhs)`` and ``t`` the distance tie-break of
+"Ties" in :mod:`grid.dstar_lite` (below ``TB_CAP``, under one cost unit); so on equal k1
+underconsistent vertices come first (smaller g first) and overconsistent ones after them,
+larger g first, then nearer the start-goal line.
 
-``state`` holds the scalars: see the ``S_*`` indices.
+``state`` holds the scalars and the planner's constants: see the ``S_*`` indices. The
+planner's per-vertex arrays are the rows of two blocks (``R_*`` of the int64 ``ib``, ``B_*``
+of the int8 ``bb``), the probe's the rows of ``pb`` (``P_*``), and the entry points
+(``*_blocks``) take those, so that a call from Python passes few arguments.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import numba
 import numpy as np
 
 from grid._kernels import DCOL, DROW, SQRT2
+
 
 def _jit(**options):
     # Without NRT reference counting: these kernels allocate nothing and keep no array
@@ -218,7 +224,8 @@ def _key(gu, ru, hsu, km, ur, uc, sr, sc, gr, gc):
     # (k1, sec) of an inconsistent vertex; hsu = h(start, u), (sr, sc) the start.
     if gu < ru:
         return gu + hsu + km, gu
-    return ru + hsu + km, SEC_OVER - ru + min(abs((ur - sr) * (gc - sc) - (uc - sc) * (gr - sr)), TB_CAP)
+    off_line = abs((ur - sr) * (gc - sc) - (uc - sc) * (gr - sr))
+    return ru + hsu + km, SEC_OVER - ru + min(off_line, TB_CAP)
 
 
 @_jit(inline="always")
@@ -235,6 +242,28 @@ def _update_vertex(u, ur, uc, sr, sc, km, g, rhs, hk1, hsec, hu, pos, state, uni
         _remove(u, hk1, hsec, hu, pos, state)
 
 
+@_jit(inline="always")
+def _target(ur, uc, m, free, h_, w):
+    """The free cell that move m leads to from (ur, uc), or -1: off the map, blocked, or a
+    diagonal that cuts a blocked corner."""
+    vr = ur + DROW[m]
+    vc = uc + DCOL[m]
+    if vr < 0 or vr >= h_ or vc < 0 or vc >= w:
+        return -1
+    v = vr * w + vc
+    if not free[v] or (m >= 4 and not (free[vr * w + uc] and free[ur * w + vc])):
+        return -1
+    return v
+
+
+@_jit(inline="always")
+def _move_cost(v, m, orth, diag, unit, unit_diag):
+    """The cost of move m into v."""
+    if orth.shape[0] > 0:
+        return diag[v] if m >= 4 else orth[v]
+    return unit_diag if m >= 4 else unit
+
+
 @_jit()
 def _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
     """(min over moves out of u of cost + g(target), that target or -1): the first minimum in
@@ -243,24 +272,13 @@ def _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
     best_v = -1
     if not free[u]:
         return best, best_v
-    use_phi = orth.shape[0] > 0
     ur = u // w
     uc = u % w
-    n_moves = 8 if diagonal else 4
-    for m in range(n_moves):
-        vr = ur + DROW[m]
-        vc = uc + DCOL[m]
-        if vr < 0 or vr >= h_ or vc < 0 or vc >= w:
+    for m in range(8 if diagonal else 4):
+        v = _target(ur, uc, m, free, h_, w)
+        if v < 0:
             continue
-        v = vr * w + vc
-        if not free[v]:
-            continue
-        if m >= 4:
-            if not (free[vr * w + uc] and free[ur * w + vc]):
-                continue
-            t = (diag[v] if use_phi else unit_diag) + g[v]
-        else:
-            t = (orth[v] if use_phi else unit) + g[v]
+        t = _move_cost(v, m, orth, diag, unit, unit_diag) + g[v]
         if t < best:
             best = t
             best_v = v
@@ -615,7 +633,6 @@ def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, bud
     (``d(x') + h(x', x) <= d(x)``). Returns ``(cells touched, frontier size)``; the touched
     cells are listed in ``touched`` for :func:`unprobe`.
     """
-    use_phi = orth.shape[0] > 0
     n_moves = 8 if diagonal else 4
     n_touched = 1
     touched[0] = start
@@ -637,19 +654,10 @@ def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, bud
         ur = u // w
         uc = u % w
         for m in range(n_moves):
-            vr = ur + DROW[m]
-            vc = uc + DCOL[m]
-            if vr < 0 or vr >= h_ or vc < 0 or vc >= w:
+            v = _target(ur, uc, m, free, h_, w)
+            if v < 0 or ps[v]:
                 continue
-            v = vr * w + vc
-            if not free[v] or ps[v]:
-                continue
-            if m >= 4:
-                if not (free[vr * w + uc] and free[ur * w + vc]):
-                    continue
-                t = d + (diag[v] if use_phi else unit_diag)
-            else:
-                t = d + (orth[v] if use_phi else unit)
+            t = d + _move_cost(v, m, orth, diag, unit, unit_diag)
             if t < pd[v]:
                 if pd[v] >= INF:
                     touched[n_touched] = v
@@ -665,14 +673,8 @@ def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, bud
         xr = x // w
         xc = x % w
         for m in range(n_moves):
-            vr = xr + DROW[m]
-            vc = xc + DCOL[m]
-            if vr < 0 or vr >= h_ or vc < 0 or vc >= w:
-                continue
-            v = vr * w + vc
-            if not free[v] or ps[v]:
-                continue
-            if m >= 4 and not (free[vr * w + xc] and free[xr * w + vc]):
+            v = _target(xr, xc, m, free, h_, w)
+            if v < 0 or ps[v]:
                 continue
             fr[n_fr, 0] = xr
             fr[n_fr, 1] = xc
@@ -770,16 +772,12 @@ def _h_probe(u, ur, uc, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal):
         k = 4 + (0 if qr > 0 else 4) + (0 if qc > 0 else 2)
         best = a * qr * ur + b * qc * uc + pk[k]
         if diagonal:
-            other = b * qr * ur + a * qc * uc + pk[k + 1]
-            if other > best:
-                best = other
+            best = max(best, b * qr * ur + a * qc * uc + pk[k + 1])
     else:
         best = INF
         for i in range(n_fr):
-            t = fr[i, 2] + _h(fr[i, 0], fr[i, 1], ur, uc, unit, h_diag, diagonal)
-            if t < best:
-                best = t
-    return best if best > hs else hs
+            best = min(best, fr[i, 2] + _h(fr[i, 0], fr[i, 1], ur, uc, unit, h_diag, diagonal))
+    return max(best, hs)
 
 
 # ---------------------------------------------------------------- entry points

@@ -53,22 +53,55 @@ Ties
     The queue is ordered by k1, then underconsistent vertices (g < rhs) before
     overconsistent ones; underconsistent ones by the smaller second key, as in the paper,
     but overconsistent ones by the *larger* (towards the start, like A*'s tie-break on the
-    smaller h), then by vertex index. A search stops when the start is not underconsistent
-    and the top key is not below the start's k1, or equals it on an overconsistent vertex.
-    The paper's order would expand every vertex whose k1 ties the start's before stopping,
-    which on 4-connected unit-cost maps, where almost all vertices on near-optimal routes
-    tie, is up to 7 times more than A*. The result is still exact: if rhs(start) were above
-    the optimum, an overconsistent vertex on an optimal path would be queued with k1
-    strictly below the start's; if it were below, following the best moves from the start
-    through vertices whose g is not above their rhs leads to an underconsistent vertex
-    whose k1 is at most the start's, and underconsistent vertices on a tie come first. The
-    same argument, applied along the path, shows that the path followed from the start
-    (best moves on g) is optimal. The tied vertices left in the queue are not saved, only
-    put off: a later replan whose optimum is longer must expand them (on 4-connected
-    maps, a band along the whole route; A* from the agent does not pay for it).
+    smaller h), then by the distance from the line through the start and the goal (the
+    magnitude of the cross product, capped below one cost unit so it never outweighs the
+    second key), then by vertex index. A search stops when the start is not
+    underconsistent and the top key is not below the start's k1, or equals it on an
+    overconsistent vertex. The paper's order would expand every vertex whose k1 ties the
+    start's before stopping, which on 4-connected unit-cost maps, where almost all
+    vertices on near-optimal routes tie, is up to 7 times more than A*; with the line as
+    the last tie-break, a search on an open 4-connected map expands the cells of one path
+    and nothing else. The result is exact for any order among overconsistent ties: if
+    rhs(start) were above the optimum, an overconsistent vertex on an optimal path would be
+    queued with k1 strictly below the start's; if it were below, following the best moves
+    from the start through vertices whose g is not above their rhs leads to an
+    underconsistent vertex whose k1 is at most the start's, and underconsistent vertices
+    on a tie come first. The same argument, applied along the path, shows that the path
+    followed from the start (best moves on g) is optimal. Both steps use only that the
+    heuristic is a lower bound (admissible), which the probe below relies on.
+
+Probe
+    A search from the goal pays where the start's side is the hard one: when obstacles
+    near the start (new ones next to the agent, or a pocket it starts in) lengthen every
+    route, the heuristic ``h(start, u)`` still promises the old length for every vertex
+    on the goal's side, and the search must expand all of them (on 4-connected unit
+    costs, where every route of the old length ties, a band along the whole route) before
+    it may stop; an A* from the start meets the obstacles at once. So after
+    ``probe_after`` expansions (``PROBE_AFTER``, 32; 0: never) a search runs a Dijkstra
+    forwards from the start until ``probe_cells`` cells (``PROBE_CELLS``, 64) are settled.
+    Every path from the start to an unsettled cell u leaves the settled set through a
+    frontier cell x (settled, with a move to an unsettled cell), so ``d(x) + h(x, u)``,
+    minimised over the frontier, is a lower bound on the cost from the start to u at
+    least as large as ``h(start, u)``; for a settled cell the exact ``d(u)`` is used. The
+    minimum is taken in O(1) for cells beyond the frontier's bounding box on both axes,
+    from linear lower bounds whose constants are computed once per probe
+    (``_dstar_kernels.probe_bounds``; exact 4-connected), and by scanning the frontier
+    elsewhere. The bound is applied lazily: a popped vertex whose bound puts its key at or
+    past the start's, or (4-connected unit costs, where the order among ties decides the
+    work) raises its key by a cell's cost, is queued again with that key instead of
+    expanded. Those keys hold for this start and map only, so at the end of the search
+    they are lowered back to the plain ones (stored keys must stay lower bounds for the
+    next search's km). On random 512 x 512 maps this turns a replan after obstacles next to
+    the agent from several times the work of A* from scratch into a small fraction of it
+    (measured by ``benchmarks/bench_peers.py``). With phi the bound is looked at only for vertices
+    whose key is within the frontier's largest excess over h of the start's key, so that
+    it costs little where it cannot help.
 
 Compiled with numba (:mod:`grid._dstar_kernels`): an indexed binary heap in arrays, one
-entry per vertex, so memory is fixed (about 80 bytes per cell with phi).
+entry per vertex, so memory is fixed (about 75 bytes per cell, 99 with phi). The kernels
+allocate nothing and run without numba's reference counting (it made each heap
+operation about 8 times slower); the planner's arrays travel in two blocks and its
+constants in one state array, so that a call from Python passes seven arguments.
 
 Examples
 --------
@@ -96,7 +129,8 @@ import numpy as np
 from grid import _dstar_kernels as _k
 from grid.search import Plan
 
-__all__ = ["MIN_UNIT_BITS", "PHI_MAX", "UNITS", "DStarLite", "unit_bits"]
+__all__ = ["MIN_UNIT_BITS", "PHI_MAX", "PROBE_AFTER", "PROBE_CELLS", "UNITS", "DStarLite",
+           "unit_bits"]
 
 Cell = tuple[int, int]
 INF = math.inf
@@ -111,9 +145,9 @@ MIN_UNIT_BITS = 20
 #: Every finite g plus every heuristic value stays at most this (see "Exact keys").
 G_LIMIT = 1 << 60
 #: A search probes forwards from the start after expanding this many vertices (see "Probe").
-PROBE_AFTER = 64
-#: Cells the probe settles.
-PROBE_CELLS = 256
+PROBE_AFTER = 32
+#: Cells the probe settles (see "Probe").
+PROBE_CELLS = 64
 _NO_PHI = np.zeros(0, dtype=np.float64)
 _NO_PHI_2D = np.zeros((0, 0), dtype=np.float64)
 _NO_PROBE = np.zeros((3, 0), dtype=np.int64)
@@ -214,15 +248,23 @@ class DStarLite:
     max_phi : float
         The largest phi this planner accepts, now and in :meth:`update` (it sets the cost
         unit, see "Exact keys"); ``PHI_MAX`` (15) by default.
+    probe_after : int
+        A search probes forwards from the start after expanding this many vertices (see
+        "Probe"); 0: never. ``PROBE_AFTER`` (32) by default. Plans cost the same either
+        way; only the work differs.
+    probe_cells : int
+        Cells the probe settles, >= 1; ``PROBE_CELLS`` (64) by default.
 
     Raises
     ------
     ValueError
         If the goal is off the map or blocked, phi has another shape or a negative, NaN,
-        infinite or too large value, connectivity is not 4 or 8, the map is empty, or the
-        map is too large for exact integer keys (see "Exact keys").
+        infinite or too large value, connectivity is not 4 or 8, the map is empty, the
+        map is too large for exact integer keys (see "Exact keys"), probe_after is
+        negative or probe_cells below 1.
     TypeError
-        If blocked is not a boolean or integer array, or phi not a real array.
+        If blocked is not a boolean or integer array, phi not a real array, or
+        probe_after or probe_cells not an int.
 
     Attributes
     ----------
@@ -352,12 +394,17 @@ class DStarLite:
     def _check_cells(self, cells, name: str) -> np.ndarray:
         """Changed cells as a (k, 2) int64 array on the map."""
         if isinstance(cells, (list, tuple)) and len(cells) <= 64:
-            # A few cells: checked one by one, faster than through numpy.
+            # A few cells: checked one by one, faster than through numpy; pairs of plain
+            # ints on the map (the usual case) first, anything else by _check_cell.
+            h, w = self._h, self._w
             flat = []
             for cell in cells:
-                r, c = self._check_cell(cell, name)
-                flat.append(r)
-                flat.append(c)
+                if type(cell) is tuple and len(cell) == 2:
+                    r, c = cell
+                    if type(r) is int and type(c) is int and 0 <= r < h and 0 <= c < w:
+                        flat += cell
+                        continue
+                flat += self._check_cell(cell, name)
             return np.array(flat, dtype=np.int64).reshape(-1, 2)
         if not isinstance(cells, np.ndarray):
             cells = list(cells)

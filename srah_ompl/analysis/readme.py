@@ -28,7 +28,7 @@ from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["results_document", "render_blocks", "update_readme", "write_readme_tables",
-           "BLOCKS", "ReadmeError"]
+           "readme_block", "BLOCKS", "ReadmeError"]
 
 #: The generated blocks, by marker name.
 BLOCKS = ("table1", "claims", "replications", "ours", "continuous")
@@ -266,13 +266,19 @@ def update_readme(text: str, blocks: dict[str, str]) -> str:
     return text
 
 
+def readme_block(text: str, name: str) -> str | None:
+    """The text between the markers of block ``name`` in README ``text``, or None."""
+    m = _marker_re(name).search(text)
+    return None if m is None else m.group(2).rstrip("\n")
+
+
 def readme_blocks(text: str) -> dict[str, str]:
     """The text between each pair of markers of README ``text`` (for comparison)."""
     out = {}
     for name in BLOCKS:
-        m = _marker_re(name).search(text)
-        if m:
-            out[name] = m.group(2).rstrip("\n")
+        body = readme_block(text, name)
+        if body is not None:
+            out[name] = body
     return out
 
 
