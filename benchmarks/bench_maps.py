@@ -110,7 +110,7 @@ def bench_scen(folder: Path) -> list[dict]:
     if not scen.is_file():
         return []
     t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, "-m", "srah_ompl.experiments.scen", str(scen), "--json"],
+    out = subprocess.run([sys.executable, "-m", "srah_ompl", "scen", str(scen), "--json"],
                          capture_output=True, text=True, cwd=ROOT, check=True)
     whole = time.perf_counter() - t0
     doc = json.loads(out.stdout)
