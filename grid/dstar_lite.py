@@ -93,9 +93,9 @@ Probe
     they are lowered back to the plain ones (stored keys must stay lower bounds for the
     next search's km). On random 512 x 512 maps this turns a replan after obstacles next to
     the agent from several times the work of A* from scratch into a small fraction of it
-    (measured by ``benchmarks/bench_peers.py``). With phi the bound is looked at only for vertices
-    whose key is within the frontier's largest excess over h of the start's key, so that
-    it costs little where it cannot help.
+    (measured by ``benchmarks/bench_peers.py``). With phi the bound is looked at only for
+    vertices whose key is within the frontier's largest excess over h of the start's key,
+    so that it costs little where it cannot help.
 
 Compiled with numba (:mod:`grid._dstar_kernels`): an indexed binary heap in arrays, one
 entry per vertex, so memory is fixed (about 75 bytes per cell, 99 with phi). The kernels
