@@ -37,6 +37,8 @@ def _jit(**options):
 INF = np.int64(1 << 62)
 SEC_OVER = np.int64(1 << 62)
 TB_CAP = np.int64((1 << 20) - 1)  # below the smallest cost unit
+# the move opposite to each of grid._kernels' DROW/DCOL moves
+OPPOSITE = np.array([2, 3, 0, 1, 6, 7, 4, 5], dtype=np.int64)
 SEC_MID = np.int64(1 << 61)  # below: underconsistent; above: overconsistent
 UNREACHABLE = np.int64(1 << 60)  # the probe's bound for a cell the start cannot reach
 
@@ -383,23 +385,15 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
             into_orth = (orth[u] if use_phi else unit) + ru
             into_diag = (diag[u] if use_phi else unit_diag) + ru
             for m in range(n_moves):
-                sr = ur - DROW[m]
-                sc = uc - DCOL[m]
-                if sr < 0 or sr >= h_ or sc < 0 or sc >= w:
+                # s, the cell that move m from it leads into u (the opposite move from u)
+                s = _target(ur, uc, OPPOSITE[m], free, h_, w)
+                if s < 0 or s == goal:
                     continue
-                s = sr * w + sc
-                if s == goal or not free[s]:
-                    continue
-                if m >= 4:
-                    if not (free[ur * w + sc] and free[sr * w + uc]):
-                        continue
-                    t = into_diag
-                else:
-                    t = into_orth
+                t = into_diag if m >= 4 else into_orth
                 if t < rhs[s]:
                     rhs[s] = t
-                    _update_vertex(s, sr, sc, str_, stc, km, g, rhs, hk1, hsec, hu, pos, state,
-                                   unit, h_diag, diagonal, gr_, gc_)
+                    _update_vertex(s, ur - DROW[m], uc - DCOL[m], str_, stc, km, g, rhs, hk1,
+                                   hsec, hu, pos, state, unit, h_diag, diagonal, gr_, gc_)
         else:
             # Underconsistent: raise g to inf, re-derive rhs of u and of the predecessors
             # whose best move went into u.
@@ -413,19 +407,15 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
             into_orth = (orth[u] if use_phi else unit) + gu
             into_diag = (diag[u] if use_phi else unit_diag) + gu
             for m in range(n_moves):
-                sr = ur - DROW[m]
-                sc = uc - DCOL[m]
-                if sr < 0 or sr >= h_ or sc < 0 or sc >= w:
-                    continue
-                s = sr * w + sc
-                if s == goal:
+                s = _target(ur, uc, OPPOSITE[m], free, h_, w)
+                if s < 0 or s == goal:
                     continue
                 # rhs(s) <= the cost through u always; only an equality can change.
                 if rhs[s] != (into_diag if m >= 4 else into_orth):
                     continue
                 rhs[s] = _best_move(s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)[0]
-                _update_vertex(s, sr, sc, str_, stc, km, g, rhs, hk1, hsec, hu, pos, state,
-                               unit, h_diag, diagonal, gr_, gc_)
+                _update_vertex(s, ur - DROW[m], uc - DCOL[m], str_, stc, km, g, rhs, hk1, hsec,
+                               hu, pos, state, unit, h_diag, diagonal, gr_, gc_)
     if probing:
         # Keys from the probe hold for this start and map only: back to the plain ones.
         for i in range(n_up):

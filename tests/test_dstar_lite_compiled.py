@@ -462,3 +462,11 @@ def test_every_cell_changed_at_once_with_a_wide_phi_radius():
 def test_bad_probe_settings(kwargs, error, match):
     with pytest.raises(error, match=match):
         DStarLite(np.zeros((3, 3), bool), (2, 2), **kwargs)
+
+
+def test_opposite_moves():
+    from grid._kernels import DCOL, DROW
+
+    for m in range(8):
+        o = kernels.OPPOSITE[m]
+        assert (DROW[o], DCOL[o]) == (-DROW[m], -DCOL[m]) and (o >= 4) == (m >= 4)
