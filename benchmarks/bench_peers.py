@@ -719,9 +719,18 @@ def text(report: dict) -> str:
     return markdown(report).replace("|", " ").replace("---", "")
 
 
+def load_report(json_path: str | Path) -> dict:
+    """Results saved with ``--save``, with the replans keyed by k again (JSON keeps
+    strings)."""
+    report = json.loads(Path(json_path).read_text(encoding="utf-8"))
+    for row in report["targets"]:
+        row["replans"] = {int(k): v for k, v in row["replans"].items()}
+    return report
+
+
 def write_readme(json_path: str, readme: str) -> int:
     """Write the ``peers`` block of ``readme`` from results saved with ``--save``."""
-    report = json.loads(Path(json_path).read_text(encoding="utf-8"))
+    report = load_report(json_path)
     path = Path(readme)
     try:
         text_ = update_readme(path.read_text(encoding="utf-8"), {BLOCK: readme_block(report)})

@@ -31,7 +31,7 @@ def bench():
 
 @pytest.fixture(scope="module")
 def report(bench):
-    return json.loads(bench.RESULTS.read_text(encoding="utf-8"))
+    return bench.load_report(bench.RESULTS)
 
 
 def test_readme_block_is_the_committed_run(bench, report):
@@ -46,7 +46,17 @@ def test_readme_block_is_the_committed_run(bench, report):
 def test_the_committed_run_is_a_full_one_that_checked_every_cost(report):
     assert report["quick"] is False
     assert {r["map"] for r in report["targets"]} >= {"64x64", "256x256", "512x512"}
+    assert all(set(r["replans"]) == {1, 5, 20} for r in report["targets"])
     assert len(report["growth"]["sizes"]) == 5
+
+
+def test_every_replan_cell_is_filled(bench, report):
+    """Each target row shows its three replans (saved JSON keys k as strings)."""
+    table = bench.markdown(report).split("D* Lite against our A*")[1].split("Growth")[0]
+    rows = [line for line in table.splitlines()
+            if line.startswith("| ") and not line.startswith("| map ")]
+    assert len(rows) == len(report["targets"])
+    assert all(line.count("x) |") == 3 for line in rows)
 
 
 def _row(side, first, speedups):
