@@ -162,39 +162,23 @@ def _pop(hk1, hsec, hu, pos, state):
     state[S_HEAP] = n
     if n == 0:
         return
-    k1 = hk1[n]
-    s = hsec[n]
-    u = hu[n]
     i = 0
     while True:
         c = 2 * i + 1
         if c >= n:
             break
         d = c + 1
-        if d < n:
-            kc = hk1[c]
-            kd = hk1[d]
-            if kd < kc or (kd == kc and (hsec[d] < hsec[c]
-                                         or (hsec[d] == hsec[c] and hu[d] < hu[c]))):
-                c = d
+        if d < n and _before(hk1[d], hsec[d], hu[d], hk1[c], hsec[c], hu[c]):
+            c = d
         hk1[i] = hk1[c]
         hsec[i] = hsec[c]
         hu[i] = hu[c]
         pos[hu[i]] = i
         i = c
-    while i > 0:
-        up = (i - 1) >> 1
-        if not _before(k1, s, u, hk1[up], hsec[up], hu[up]):
-            break
-        hk1[i] = hk1[up]
-        hsec[i] = hsec[up]
-        hu[i] = hu[up]
-        pos[hu[i]] = i
-        i = up
-    hk1[i] = k1
-    hsec[i] = s
-    hu[i] = u
-    pos[u] = i
+    hk1[i] = hk1[n]
+    hsec[i] = hsec[n]
+    hu[i] = hu[n]
+    _sift_up(i, hk1, hsec, hu, pos)
 
 
 @_jit(inline="always")
