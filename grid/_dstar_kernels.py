@@ -57,11 +57,15 @@ S_H_DIAG = 10  # the octile heuristic's weight of the shorter axis
 S_ROWS = 11
 S_COLS = 12
 S_DIAGONAL = 13  # 1: 8-connected
-S_PK = 14  # 13 slots: the probe's constants (see probe_bounds)
-S_SIZE = 27
+S_STALE = 14  # 1: queued keys may be the probe's, above the plain ones (see plan)
+S_REKEY_MAX = 15  # a queue of at most this many entries takes the probe's keys at once
+S_LOOSE = 16  # 1: a cell was freed or a cost fell since the last plan
+S_PK = 17  # 13 slots: the probe's constants (see probe_bounds)
+S_SIZE = 31
 
 # rows of the int64 block ``ib`` (one entry per vertex each); ORTH and DIAG only with phi
-R_G, R_RHS, R_POS, R_HK1, R_HSEC, R_HU, R_PATH, R_PD, R_ULIST, R_ORTH, R_DIAG = range(11)
+# (PATH and ULIST adjacent: a path is written into both as (row, col) pairs)
+R_G, R_RHS, R_POS, R_HK1, R_HSEC, R_HU, R_PD, R_PATH, R_ULIST, R_ORTH, R_DIAG = range(11)
 # rows of the int8 block ``bb``
 B_FREE, B_MARK, B_PS = range(3)
 # rows of the int64 probe block ``pb`` (8 * budget + 1 entries each)
@@ -250,16 +254,14 @@ def _move_cost(v, m, orth, diag, unit, unit_diag):
     return unit_diag if m >= 4 else unit
 
 
-@_jit()
-def _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
-    """(min over moves out of u of cost + g(target), that target or -1): the first minimum in
-    the fixed neighbour order; INF when u is blocked or has no move."""
+@_jit(inline="always")
+def _best_from(ur, uc, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
+    """(min over moves out of the free cell (ur, uc) of cost + g(target), that move, its
+    target): the first minimum in the fixed neighbour order; (INF, -1, -1) without a
+    move."""
     best = INF
+    best_m = -1
     best_v = -1
-    if not free[u]:
-        return best, best_v
-    ur = u // w
-    uc = u % w
     for m in range(8 if diagonal else 4):
         v = _target(ur, uc, m, free, h_, w)
         if v < 0:
@@ -267,8 +269,18 @@ def _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
         t = _move_cost(v, m, orth, diag, unit, unit_diag) + g[v]
         if t < best:
             best = t
+            best_m = m
             best_v = v
-    return best, best_v
+    return best, best_m, best_v
+
+
+@_jit()
+def _rhs(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
+    """rhs of u != goal: its best move's cost + g of the target; INF when u is blocked or
+    has no move."""
+    if not free[u]:
+        return INF
+    return _best_from(u // w, u % w, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)[0]
 
 
 @_jit()
@@ -311,6 +323,7 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
     trigger = state[S_TRIGGER]
     expanded = 0
     probing = False
+    stale = state[S_STALE] != 0  # queued keys may be probe keys: no list of them is kept
     n_touched = 0
     n_fr = 0
     n_up = 0
@@ -329,19 +342,9 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
         ur = u // w
         uc = u % w
         hsu = _h(ur, uc, str_, stc, unit, h_diag, diagonal)
-        mu = gu if gu < ru else ru
-        if probing and (ties or ks1 - (mu + hsu + km) <= pk[12]):
-            # The probe's bound where it defers u past the start; and on 4-connected unit
-            # costs, where near-optimal routes tie and the order among them decides the
-            # work, where it defers u by a cell's cost at least. Elsewhere that would cost
-            # a heap move for little, and only vertices whose key is within the frontier's
-            # largest excess of the start's are looked at.
-            hp = _h_probe(u, ur, uc, str_, stc, pd, ps, fr, n_fr, pk, unit, h_diag,
-                          diagonal)
-            if mu + hp + km >= ks1:
-                hsu = hp
-            elif ties and hp - hsu >= unit:
-                hsu = hp
+        if probing:
+            hsu = _probe_h(u, ur, uc, gu, ru, hsu, km, ks1, ties, str_, stc, pd, ps, fr, n_fr,
+                           pk, unit, h_diag, diagonal)
         n1, nsec = _key(gu, ru, hsu, km, ur, uc, str_, stc, gr_, gc_)
         if _before(k1, sec, u, n1, nsec, u):
             # An outdated lower bound (the start moved, or the probe knows better): queue
@@ -349,7 +352,7 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
             hk1[0] = n1
             hsec[0] = nsec
             _sift_down(0, state[S_HEAP], hk1, hsec, hu, pos)
-            if probing and mark[u] == 0:
+            if probing and not stale and mark[u] == 0:
                 mark[u] = 1
                 ulist[n_up] = u
                 n_up += 1
@@ -361,6 +364,15 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
                                     diagonal, state[S_BUDGET], pd, ps, touched, qd, qv, fr)
             probe_bounds(fr, n_fr, str_, stc, unit, h_diag, diagonal, pk)
             probing = True
+            if state[S_HEAP] <= state[S_REKEY_MAX]:
+                # A small queue takes the probe's keys at once, in one heapify, rather
+                # than one by one as its entries come to the top; its keys stay above
+                # the plain ones until the next plan re-keys it in full.
+                gs = g[start]
+                rs = rhs[start]
+                probe_rekey(g, rhs, hk1, hsec, hu, pos, state, (gs if gs < rs else rs) + km,
+                            ties, pd, ps, fr, n_fr, pk, w, unit, h_diag, diagonal)
+                stale = True
         if gu > ru:
             # Overconsistent: settle g, then offer the cheaper way to the predecessors.
             g[u] = ru
@@ -383,7 +395,7 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
             # whose best move went into u.
             g[u] = INF
             if u != goal:
-                rhs[u] = _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)[0]
+                rhs[u] = _rhs(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
             _update_vertex(u, ur, uc, str_, stc, km, g, rhs, hk1, hsec, hu, pos, state, unit,
                            h_diag, diagonal, gr_, gc_)
             if gu >= INF:
@@ -397,10 +409,17 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
                 # rhs(s) <= the cost through u always; only an equality can change.
                 if rhs[s] != (into_diag if m >= 4 else into_orth):
                     continue
-                rhs[s] = _best_move(s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)[0]
+                rhs[s] = _rhs(s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
                 _update_vertex(s, ur - DROW[m], uc - DCOL[m], str_, stc, km, g, rhs, hk1, hsec,
                                hu, pos, state, unit, h_diag, diagonal, gr_, gc_)
-    if probing:
+    if stale and state[S_HEAP] > state[S_REKEY_MAX]:
+        # The queue outgrew the size that a plan re-keys in full when the probe keys stop
+        # holding (see plan): plain keys now, once, after a search at least as long.
+        rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal)
+        state[S_STALE] = 0
+    elif stale:
+        state[S_STALE] = 1
+    elif probing:
         # Keys from the probe hold for this start and map only: back to the plain ones.
         for i in range(n_up):
             u = ulist[i]
@@ -409,27 +428,59 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
                 k1, sec = _key(g[u], rhs[u], _h(u // w, u % w, str_, stc, unit, h_diag,
                                                 diagonal), km, u // w, u % w, str_, stc, gr_, gc_)
                 _set_key(u, k1, sec, hk1, hsec, hu, pos, state)
+    if probing:
         unprobe(n_touched, touched, pd, ps)
     return expanded
+
+
+@_jit()
+def _walk(a, b, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
+    """The cost of the walk from a to b along best moves on g (as a plan's path is
+    followed), or -1 when it does not reach b within ``2 (|dr| + |dc|) + 8`` moves."""
+    if not free[a]:
+        return -1
+    ar = a // w
+    ac = a % w
+    cost = 0
+    for _ in range(2 * (abs(ar - b // w) + abs(ac - b % w)) + 8):
+        best, m, v = _best_from(ar, ac, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
+        if m < 0 or best >= INF:
+            return -1
+        cost += _move_cost(v, m, orth, diag, unit, unit_diag)
+        if v == b:
+            return cost
+        ar += DROW[m]
+        ac += DCOL[m]
+    return -1
 
 
 @_jit()
 def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
          g, rhs, hk1, hsec, hu, pos, state, s, path, pd, ps, touched, qd, qv, fr, ulist,
          mark):
-    """Move the start to s (km grows), search, and write the path into ``path``.
+    """Move the start to s (km grows, or the queue is re-keyed: see "Probe" in
+    :mod:`grid.dstar_lite`), search, and write the path into ``path``.
 
-    Returns ``(expanded, k, cost)``: the path is ``path[:k]``, start first (k = 0 when there
-    is none); ``cost`` is the float sum of its true move costs.
+    Returns ``(expanded, k, cost)``: the path is the first k (row, col) pairs of ``path``
+    (2 entries per vertex), start first (k = 0 when there is none); ``cost`` is the float
+    sum of its true move costs.
     """
     last = state[S_LAST]
-    if last >= 0 and s != last:
-        dh = _h(last // w, last % w, s // w, s % w, unit, h_diag, diagonal)
+    moved = last >= 0 and s != last
+    stale = state[S_STALE] != 0
+    if moved or stale:
+        dk = _h(last // w, last % w, s // w, s % w, unit, h_diag, diagonal) if moved else 0
+        # Probe keys kept from earlier searches hold while nothing got cheaper, with km
+        # grown by the cost of a walk from the last start (see "Probe").
+        if stale and moved and not state[S_LOOSE]:
+            dk = _walk(last, s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
         state[S_START] = s
-        if state[S_KM] + dh > state[S_KM_LIMIT]:
+        if (stale and (state[S_LOOSE] or dk < 0)) or state[S_KM] + dk > state[S_KM_LIMIT]:
             rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal)
+            state[S_STALE] = 0
         else:
-            state[S_KM] += dh
+            state[S_KM] += dk
+    state[S_LOOSE] = 0
     state[S_LAST] = s
     state[S_START] = s
     expanded = compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
@@ -439,19 +490,24 @@ def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
         return expanded, 0, np.inf
     use_phi = phi.shape[0] > 0
     goal = state[S_GOAL]
-    n = path.shape[0]
+    n = h_ * w
+    sr = s // w
+    sc = s % w
+    path[0] = sr
+    path[1] = sc
     k = 1
-    path[0] = s
     cost = 0.0
     while s != goal:
-        best, v = _best_move(s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
-        if v < 0 or best >= INF or k >= n:
+        best, m, s = _best_from(sr, sc, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
+        if m < 0 or best >= INF or k >= n:
             # No move, or a walk longer than the map (a loop): no path.
             return expanded, 0, np.inf
-        length = SQRT2 if (v // w != s // w and v % w != s % w) else 1.0
-        cost += length * (1.0 + phi[v]) if use_phi else length
-        s = v
-        path[k] = s
+        length = SQRT2 if m >= 4 else 1.0
+        cost += length * (1.0 + phi[s]) if use_phi else length
+        sr += DROW[m]
+        sc += DCOL[m]
+        path[2 * k] = sr
+        path[2 * k + 1] = sc
         k += 1
     return expanded, k, cost
 
@@ -460,16 +516,21 @@ def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
 def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max,
            unit, unit_diag, h_diag, h_, w, diagonal, g, rhs, hk1, hsec, hu, pos, state, mark,
            affected):
-    """Apply map changes at ``cells`` ((k, 2) int64, on the map): their blocked state from
+    """Apply map changes at ``cells`` ((k, 2) int64): their blocked state from
     ``blocked``, and phi from ``phi_new`` within ``rad`` of them (when the planner has phi).
 
     ``mark`` is a zeroed int8 array of one entry per vertex, left zeroed; ``affected`` one
-    of int64 for scratch. Returns 0, or
-    ``-(1 + index)`` of the first cell (row * W + col) whose new phi is negative, NaN or
-    above ``phi_max``; then nothing is changed.
+    of int64 for scratch. Returns 0; ``1 + i`` when ``cells[i]`` is the first off the map;
+    or ``-(1 + index)`` of the first cell (row * W + col) whose new phi is negative, NaN or
+    above ``phi_max``. Nothing is changed in the last two cases.
     """
     use_phi = phi.shape[0] > 0
     k = cells.shape[0]
+    for i in range(k):
+        r = cells[i, 0]
+        c = cells[i, 1]
+        if r < 0 or r >= h_ or c < 0 or c >= w:
+            return 1 + i
     if use_phi:
         # Check every phi value that will be read before changing anything.
         for i in range(k):
@@ -486,9 +547,13 @@ def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max
     for i in range(k):
         r = cells[i, 0]
         c = cells[i, 1]
+        if not free[r * w + c] and not blocked[r, c]:
+            state[S_LOOSE] = 1
         free[r * w + c] = not blocked[r, c]
         for rr in range(max(r - 1, 0), min(r + 2, h_)):
             for cc in range(max(c - 1, 0), min(c + 2, w)):
+                if not diagonal and rr != r and cc != c:
+                    continue  # 4-connected: no edge of a diagonal neighbour meets the cell
                 v = rr * w + cc
                 if mark[v] == 0:
                     mark[v] = 1
@@ -504,12 +569,16 @@ def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max
                     p = phi_new[vr, vc]
                     if p == phi[v]:
                         continue
+                    if p < phi[v]:
+                        state[S_LOOSE] = 1
                     phi[v] = p
                     orth[v] = np.int64(np.ceil((1.0 + p) * units_f))
                     diag[v] = np.int64(np.ceil(SQRT2 * (1.0 + p) * units_f))
                     # Edges into v changed: their sources are v's neighbours.
                     for rr in range(max(vr - 1, 0), min(vr + 2, h_)):
                         for cc in range(max(vc - 1, 0), min(vc + 2, w)):
+                            if not diagonal and rr != vr and cc != vc:
+                                continue
                             s = rr * w + cc
                             if mark[s] == 0:
                                 mark[s] = 1
@@ -525,7 +594,7 @@ def update(cells, blocked, phi_new, rad, free, orth, diag, phi, units_f, phi_max
         u = affected[i]
         mark[u] = 0
         if u != goal:
-            rhs[u] = _best_move(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)[0]
+            rhs[u] = _rhs(u, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
         _update_vertex(u, u // w, u % w, str_, stc, km, g, rhs, hk1, hsec, hu, pos, state, unit,
                        h_diag, diagonal, gr_, gc_)
     return 0
@@ -599,7 +668,8 @@ def _heap_pop(qd, qv, nq):
 @_jit()
 def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, budget,
           pd, ps, touched, qd, qv, fr):
-    """Dijkstra forwards from the start until ``budget`` cells are settled.
+    """Dijkstra forwards from the start until ``budget`` cells are settled (breadth-first
+    where every move costs one unit).
 
     Leaves ``pd[v]`` the exact cost from the start of every settled v (``ps[v] = 1``) and
     writes the frontier into ``fr`` (rows: row, col, cost): the settled cells with a move
@@ -611,6 +681,10 @@ def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, bud
     n_touched = 1
     touched[0] = start
     pd[start] = 0
+    if not diagonal and orth.shape[0] == 0:
+        n_touched = _bfs(start, free, unit, h_, w, budget, pd, ps, touched)
+        return n_touched, _frontier(n_touched, free, h_, w, n_moves, unit, h_diag, diagonal,
+                                    pd, ps, touched, fr)
     qd[0] = 0
     qv[0] = start
     nq = 1
@@ -639,6 +713,35 @@ def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, bud
                 pd[v] = t
                 _heap_push(qd, qv, nq, t, v)
                 nq += 1
+    return n_touched, _frontier(n_touched, free, h_, w, n_moves, unit, h_diag, diagonal, pd, ps,
+                                touched, fr)
+
+
+@_jit()
+def _bfs(start, free, unit, h_, w, budget, pd, ps, touched):
+    """:func:`probe`'s Dijkstra where every move costs ``unit`` (4-connected, no phi): a
+    breadth-first search, ``touched`` its queue. Returns the cells touched."""
+    n_touched = 1
+    head = 0
+    while head < n_touched and head < budget:
+        u = touched[head]
+        head += 1
+        ps[u] = 1
+        d = pd[u] + unit
+        ur = u // w
+        uc = u % w
+        for m in range(4):
+            v = _target(ur, uc, m, free, h_, w)
+            if v >= 0 and pd[v] >= INF:
+                pd[v] = d
+                touched[n_touched] = v
+                n_touched += 1
+    return n_touched
+
+
+@_jit()
+def _frontier(n_touched, free, h_, w, n_moves, unit, h_diag, diagonal, pd, ps, touched, fr):
+    """Write :func:`probe`'s frontier into ``fr``; returns its size."""
     n_fr = 0
     for j in range(n_touched):
         x = touched[j]
@@ -672,7 +775,7 @@ def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, bud
             fr[kept, 1] = xc
             fr[kept, 2] = dx
             kept += 1
-    return n_touched, kept
+    return kept
 
 
 @_jit()
@@ -754,6 +857,47 @@ def _h_probe(u, ur, uc, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal):
     return max(best, hs)
 
 
+@_jit(inline="always")
+def _probe_h(u, ur, uc, gu, ru, hsu, km, ks1, ties, sr, sc, pd, ps, fr, n_fr, pk, unit,
+             h_diag, diagonal):
+    """The heuristic u is keyed with once the probe ran: the probe's bound where it puts
+    u's key at or past the start's k1 ``ks1``, and on 4-connected unit costs (``ties``),
+    where near-optimal routes tie and the order among them decides the work, where it
+    raises u's key by a cell's cost at least; else the plain ``hsu``. Elsewhere a raise
+    would cost a heap move for little, and with phi or diagonals the bound is only looked
+    at for vertices whose key is within the frontier's largest excess of the start's."""
+    mu = gu if gu < ru else ru
+    if not (ties or ks1 - (mu + hsu + km) <= pk[12]):
+        return hsu
+    hp = _h_probe(u, ur, uc, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal)
+    if mu + hp + km >= ks1 or (ties and hp - hsu >= unit):
+        return hp
+    return hsu
+
+
+@_jit()
+def probe_rekey(g, rhs, hk1, hsec, hu, pos, state, ks1, ties, pd, ps, fr, n_fr, pk, w, unit,
+                h_diag, diagonal):
+    """Key every queued vertex with :func:`_probe_h` (the start's k1 is ``ks1``), then
+    rebuild the heap."""
+    km = state[S_KM]
+    n = state[S_HEAP]
+    start = state[S_START]
+    sr = start // w
+    sc = start % w
+    gr = state[S_GOAL] // w
+    gc = state[S_GOAL] % w
+    for i in range(n):
+        u = hu[i]
+        ur = u // w
+        uc = u % w
+        hsu = _probe_h(u, ur, uc, g[u], rhs[u], _h(ur, uc, sr, sc, unit, h_diag, diagonal),
+                       km, ks1, ties, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal)
+        hk1[i], hsec[i] = _key(g[u], rhs[u], hsu, km, ur, uc, sr, sc, gr, gc)
+    for i in range(n // 2 - 1, -1, -1):
+        _sift_down(i, n, hk1, hsec, hu, pos)
+
+
 # ---------------------------------------------------------------- entry points
 # The planner's arrays travel in a few blocks and its constants in ``state``: a call from
 # Python pays for every argument, which on small maps costs as much as a replan.
@@ -768,13 +912,15 @@ def _costs(ib):
 
 @_jit()
 def plan_blocks(ib, bb, phi, pb, fr, state, s):
-    """:func:`plan` on the planner's blocks."""
+    """:func:`plan` on the planner's blocks; ``(-1, 0, inf)`` when s is blocked."""
+    if not bb[B_FREE, s]:
+        return -1, 0, np.inf
     orth, diag = _costs(ib)
     return plan(bb[B_FREE], orth, diag, phi, state[S_UNIT], state[S_UNIT_DIAG],
                 state[S_H_DIAG], state[S_ROWS], state[S_COLS], state[S_DIAGONAL] != 0,
                 ib[R_G], ib[R_RHS], ib[R_HK1], ib[R_HSEC], ib[R_HU], ib[R_POS], state, s,
-                ib[R_PATH], ib[R_PD], bb[B_PS], pb[P_TOUCHED], pb[P_QD], pb[P_QV], fr,
-                ib[R_ULIST], bb[B_MARK])
+                ib[R_PATH:R_ULIST + 1].reshape(-1), ib[R_PD], bb[B_PS], pb[P_TOUCHED],
+                pb[P_QD], pb[P_QV], fr, ib[R_ULIST], bb[B_MARK])
 
 
 @_jit()
@@ -801,13 +947,3 @@ def init_blocks(blocked, phi_in, units_f, max_phi, ib, bb, phi, goal):
         ib[R_HU, 0] = goal
         ib[R_POS, goal] = 0
     return bad
-
-
-@numba.njit(cache=True)
-def cells_of(path, k, w):
-    """The (k, 2) int64 (row, col) array of the first k vertices of ``path``."""
-    cells = np.empty((k, 2), dtype=np.int64)
-    for i in range(k):
-        cells[i, 0] = path[i] // w
-        cells[i, 1] = path[i] % w
-    return cells

@@ -4,8 +4,8 @@ The optimised version of S. Koenig and M. Likhachev, "D* Lite", AAAI 2002 (their
 with the key modifier km). The search runs backwards from the goal, so ``g(s)`` estimates the
 cost from ``s`` to the goal and the start may move between plans: the priority of a vertex
 is the key ``[min(g, rhs) + h(start, s) + km, min(g, rhs)]``, and ``km`` grows by the
-heuristic distance the start has moved, which keeps the keys in the queue lower bounds
-without reordering it.
+heuristic distance the start has moved (or by the cost of the walk, see "Probe"), which
+keeps the keys in the queue lower bounds without reordering it.
 
 Moves and costs are those of :mod:`grid.search` with heuristic weight 1: 4-connected moves,
 or 8-connected with diagonals of length sqrt(2) and no corner cutting; a move into cell t
@@ -19,8 +19,8 @@ Changes
     :meth:`DStarLite.update` takes the cells whose blocked state changed and the new map and
     phi. An edge's cost depends on its two end cells, on the two cells a diagonal passes
     and on phi of its target, so the vertices whose outgoing edges can change are the
-    changed cells and their 8 neighbours, and the neighbours of every cell whose phi
-    changed. phi is compared before and after around the changed cells only (within
+    changed cells and their 8 neighbours (4 when 4-connected), and the neighbours of every
+    cell whose phi changed. phi is compared before and after around the changed cells only (within
     ``phi_radius``, 1 for :func:`grid.phi`, whose value depends on the 3 x 3 neighbourhood).
     For each affected vertex ``rhs`` is recomputed from its successors, the simple and
     exact form of the paper's edge-by-edge update.
@@ -77,25 +77,38 @@ Probe
     on the goal's side, and the search must expand all of them (on 4-connected unit
     costs, where every route of the old length ties, a band along the whole route) before
     it may stop; an A* from the start meets the obstacles at once. So after
-    ``probe_after`` expansions (``PROBE_AFTER``, 32; 0: never) a search runs a Dijkstra
-    forwards from the start until ``probe_cells`` cells (``PROBE_CELLS``, 64) are settled.
-    Every path from the start to an unsettled cell u leaves the settled set through a
-    frontier cell x (settled, with a move to an unsettled cell), so ``d(x) + h(x, u)``,
-    minimised over the frontier, is a lower bound on the cost from the start to u at
-    least as large as ``h(start, u)``; for a settled cell the exact ``d(u)`` is used. The
-    minimum is taken in O(1) for cells beyond the frontier's bounding box on both axes,
-    from linear lower bounds whose constants are computed once per probe
-    (``_dstar_kernels.probe_bounds``; exact 4-connected), and by scanning the frontier
-    elsewhere. The bound is applied lazily: a popped vertex whose bound puts its key at or
-    past the start's, or (4-connected unit costs, where the order among ties decides the
-    work) raises its key by a cell's cost, is queued again with that key instead of
-    expanded. Those keys hold for this start and map only, so at the end of the search
-    they are lowered back to the plain ones (stored keys must stay lower bounds for the
-    next search's km). On random 512 x 512 maps this turns a replan after obstacles next to
-    the agent from several times the work of A* from scratch into a small fraction of it
-    (measured by ``benchmarks/bench_peers.py``). With phi the bound is looked at only for
-    vertices whose key is within the frontier's largest excess over h of the start's key,
-    so that it costs little where it cannot help.
+    ``probe_after`` expansions (``PROBE_AFTER``, 16; 0: never) a search runs a Dijkstra
+    forwards from the start (breadth-first on 4-connected unit costs) until
+    ``probe_cells`` cells (``PROBE_CELLS``, 64) are settled. Every path from the start to
+    an unsettled cell u leaves the settled set through a frontier cell x (settled, with a
+    move to an unsettled cell), so ``d(x) + h(x, u)``, minimised over the frontier, is a
+    lower bound on the cost from the start to u at least as large as ``h(start, u)``; for
+    a settled cell the exact ``d(u)`` is used. The minimum is taken in O(1) for cells
+    beyond the frontier's bounding box on both axes, from linear lower bounds whose
+    constants are computed once per probe (``_dstar_kernels.probe_bounds``; exact
+    4-connected), and by scanning the frontier elsewhere. A vertex takes the bound where
+    it puts its key at or past the start's, or (4-connected unit costs, where the order
+    among ties decides the work) raises its key by a cell's cost; with phi the bound is
+    looked at only for vertices whose key is within the frontier's largest excess over h
+    of the start's key, so that it costs little where it cannot help.
+
+    A queue of at most ``REKEY_MAX`` (1024) vertices takes the bounds at once, in one
+    heapify; on a larger queue they are applied lazily, a popped vertex queued again with
+    its new key instead of expanded. The bounds hold for this start and map. On a large
+    queue the raised keys are lowered back to the plain ones at the end of the search
+    (stored keys must stay lower bounds for the next search's km). A small queue keeps
+    them while they hold, which spares the next searches from deferring the same band
+    again: while no cell is freed and no cost falls, distances only grow, and if the new
+    start s' is reached from the old one s by following best moves on g (as the agent
+    follows its plan) within ``2 (|dr| + |dc|) + 8`` moves, a bound b(u) on the cost from
+    s gives ``cost(s', u) >= b(u) - cost(s, s')`` by the triangle inequality, so km grows
+    by the cost of that walk instead of ``h(s, s')`` (which it is at least, so plain keys
+    stay lower bounds too). Otherwise the next plan re-keys the queue in full with plain
+    keys, as does a search whose queue outgrew ``REKEY_MAX``, at its end. On random
+    512 x 512 maps the probe turns a replan after obstacles next to the agent from several
+    times the work of A* from scratch into a small fraction of it, and on 64 x 64 maps
+    (where the fixed costs of a call count) keeping the keys makes such replans cheaper
+    than A* (measured by ``benchmarks/bench_peers.py``).
 
 Compiled with numba (:mod:`grid._dstar_kernels`): an indexed binary heap in arrays, one
 entry per vertex, so memory is fixed (about 75 bytes per cell, 99 with phi). The kernels
@@ -122,6 +135,7 @@ from __future__ import annotations
 import math
 import operator
 import weakref
+from array import array
 from collections.abc import Iterable
 
 import numpy as np
@@ -129,8 +143,8 @@ import numpy as np
 from grid import _dstar_kernels as _k
 from grid.search import Plan
 
-__all__ = ["MIN_UNIT_BITS", "PHI_MAX", "PROBE_AFTER", "PROBE_CELLS", "UNITS", "DStarLite",
-           "unit_bits"]
+__all__ = ["MIN_UNIT_BITS", "PHI_MAX", "PROBE_AFTER", "PROBE_CELLS", "REKEY_MAX", "UNITS",
+           "DStarLite", "unit_bits"]
 
 Cell = tuple[int, int]
 INF = math.inf
@@ -145,9 +159,12 @@ MIN_UNIT_BITS = 20
 #: Every finite g plus every heuristic value stays at most this (see "Exact keys").
 G_LIMIT = 1 << 60
 #: A search probes forwards from the start after expanding this many vertices (see "Probe").
-PROBE_AFTER = 32
+PROBE_AFTER = 16
 #: Cells the probe settles (see "Probe").
 PROBE_CELLS = 64
+#: A queue of at most this many vertices takes the probe's bounds at once and keeps them
+#: while they hold (see "Probe").
+REKEY_MAX = 1024
 _NO_PHI = np.zeros(0, dtype=np.float64)
 _NO_PHI_2D = np.zeros((0, 0), dtype=np.float64)
 _NO_PROBE = np.zeros((3, 0), dtype=np.int64)
@@ -208,7 +225,12 @@ def _count(value, name: str, least: int) -> int:
     return value
 
 
+_BOOL = np.dtype(np.bool_)
+
+
 def _as_map(blocked, name: str) -> np.ndarray:
+    if type(blocked) is np.ndarray and blocked.dtype is _BOOL and blocked.ndim == 2:
+        return blocked  # the usual case, without numpy's conversions
     arr = np.asarray(blocked)
     if arr.dtype != np.bool_:
         if arr.dtype.kind not in "iu":
@@ -250,7 +272,7 @@ class DStarLite:
         unit, see "Exact keys"); ``PHI_MAX`` (15) by default.
     probe_after : int
         A search probes forwards from the start after expanding this many vertices (see
-        "Probe"); 0: never. ``PROBE_AFTER`` (32) by default. Plans cost the same either
+        "Probe"); 0: never. ``PROBE_AFTER`` (16) by default. Plans cost the same either
         way; only the work differs.
     probe_cells : int
         Cells the probe settles, >= 1; ``PROBE_CELLS`` (64) by default.
@@ -310,6 +332,7 @@ class DStarLite:
                 f"for exact integer keys (costs would need units coarser than "
                 f"2^-{MIN_UNIT_BITS}); lower max_phi or split the map")
         self.units = 1 << bits
+        self._units_f = float(self.units)
         self._unit = self.units
         self._unit_diag = math.ceil(SQRT2 * self.units)
         self._h_diag = math.floor((SQRT2 - 1.0) * self.units)
@@ -336,6 +359,7 @@ class DStarLite:
         if bb is None:
             bb = np.zeros((3, n), dtype=np.int8)
         self._ib, self._bb = ib, bb
+        self._pairs = ib[_k.R_PATH:_k.R_ULIST + 1].reshape(n, 2)  # a plan's cells
         bufs = {f"ib{rows}": ib, "bb": bb}
         if phi is None:
             self._phi = _NO_PHI
@@ -367,6 +391,7 @@ class DStarLite:
         state[_k.S_LAST] = -1
         state[_k.S_GOAL] = goal_v
         state[_k.S_KM_LIMIT] = G_LIMIT
+        state[_k.S_REKEY_MAX] = REKEY_MAX
         state[_k.S_TRIGGER] = probe_after
         state[_k.S_BUDGET] = probe_cells
         state[_k.S_UNIT] = self._unit
@@ -392,20 +417,22 @@ class DStarLite:
         return r, c
 
     def _check_cells(self, cells, name: str) -> np.ndarray:
-        """Changed cells as a (k, 2) int64 array on the map."""
+        """Changed cells as a (k, 2) int64 array; on the map, except for a short list of pairs
+        of ints, whose bounds the update kernel checks."""
         if isinstance(cells, (list, tuple)) and len(cells) <= 64:
-            # A few cells: checked one by one, faster than through numpy; pairs of plain
-            # ints on the map (the usual case) first, anything else by _check_cell.
-            h, w = self._h, self._w
-            flat = []
-            for cell in cells:
-                if type(cell) is tuple and len(cell) == 2:
-                    r, c = cell
-                    if type(r) is int and type(c) is int and 0 <= r < h and 0 <= c < w:
-                        flat += cell
-                        continue
-                flat += self._check_cell(cell, name)
-            return np.array(flat, dtype=np.int64).reshape(-1, 2)
+            # A few cells (the usual case): pairs of ints straight into a buffer, which
+            # refuses anything else (then the checks below); the kernel checks the bounds.
+            flat = array("q")
+            try:
+                for r, c in cells:
+                    flat.append(r)
+                    flat.append(c)
+            except (TypeError, ValueError, OverflowError):
+                pass
+            else:
+                return np.frombuffer(flat, dtype=np.int64).reshape(-1, 2)
+            cells = [self._check_cell(cell, name) for cell in cells]
+            return np.array(cells, dtype=np.int64).reshape(-1, 2)
         if not isinstance(cells, np.ndarray):
             cells = list(cells)
             if not cells:
@@ -437,7 +464,7 @@ class DStarLite:
         """A cheapest path from ``start`` to the goal on the current map.
 
         The start may differ from the previous call's (the agent moved); ``km`` grows by
-        the heuristic distance between the two.
+        the heuristic distance between the two (or the cost of the walk, see "Probe").
 
         Returns
         -------
@@ -450,17 +477,20 @@ class DStarLite:
         ValueError
             If start is off the map or blocked.
         """
-        sr, sc = self._check_cell(start, "start")
-        s = sr * self._w + sc
-        if not self._bb[_k.B_FREE, s]:
-            raise ValueError(f"start {(sr, sc)} is blocked")
+        if (type(start) is tuple and len(start) == 2 and type(start[0]) is int
+                and type(start[1]) is int and 0 <= start[0] < self._h and 0 <= start[1] < self._w):
+            sr, sc = start  # the usual case, checked without _check_cell's conversions
+        else:
+            sr, sc = self._check_cell(start, "start")
         expanded, k, cost = _k.plan_blocks(self._ib, self._bb, self._phi, self._pb, self._fr,
-                                           self._state, s)
+                                           self._state, sr * self._w + sc)
+        if expanded < 0:
+            raise ValueError(f"start {(sr, sc)} is blocked")
         self.expanded_total += expanded
         if k == 0:
             return Plan(None, INF, expanded)
-        cells = _k.cells_of(self._ib[_k.R_PATH], k, self._w)
-        cells.flags.writeable = False
+        cells = self._pairs[:k].copy()
+        cells.setflags(write=False)
         return Plan(cells, float(cost), expanded)
 
     def update(
@@ -502,7 +532,7 @@ class DStarLite:
             raise ValueError(f"blocked has shape {blocked.shape}, the map {(h, w)}")
         cells = self._check_cells(changed_cells, "changed cell")
         try:
-            rad = operator.index(phi_radius)
+            rad = phi_radius if type(phi_radius) is int else operator.index(phi_radius)
         except TypeError:
             raise TypeError(f"phi_radius must be an int, got {phi_radius!r}") from None
         if rad < 0:
@@ -519,7 +549,10 @@ class DStarLite:
         if not blocked.flags.c_contiguous:
             blocked = np.ascontiguousarray(blocked)
         status = _k.update_blocks(cells, blocked, phi, rad, self._ib, self._bb, self._phi,
-                                  float(self.units), self._max_phi, self._state)
+                                  self._units_f, self._max_phi, self._state)
+        if status > 0:
+            r, c = (int(v) for v in cells[status - 1])
+            raise ValueError(f"changed cell {(r, c)} is outside the {h} x {w} map")
         if status < 0:
             r, c = divmod(-status - 1, w)
             raise ValueError(f"phi must be finite, >= 0 and <= max_phi = {self._max_phi:g}, "

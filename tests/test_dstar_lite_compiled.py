@@ -12,7 +12,15 @@ from hypothesis import strategies as st
 
 import grid
 from grid import _dstar_kernels as kernels
-from grid.dstar_lite import G_LIMIT, MIN_UNIT_BITS, DStarLite, unit_bits
+from grid.dstar_lite import (
+    G_LIMIT,
+    MIN_UNIT_BITS,
+    PROBE_AFTER,
+    PROBE_CELLS,
+    REKEY_MAX,
+    DStarLite,
+    unit_bits,
+)
 
 SQRT2 = math.sqrt(2.0)
 
@@ -53,13 +61,18 @@ def _risk(kind, blocked, rng_field):
 
 # (probe_after, probe_cells): the default, a probe at the first expansion settling one cell,
 # a few cells, or more cells than small maps have (an empty frontier), and no probe.
-PROBES = [(64, 256), (1, 1), (1, 3), (2, 20), (1, 200), (0, 1)]
+PROBES = [(PROBE_AFTER, PROBE_CELLS), (1, 1), (1, 3), (2, 20), (1, 200), (0, 1)]
+# The largest queue that takes the probe's keys at once and keeps them while they hold
+# (see "Probe"): none (each deferred key is lowered back at the end of the search), one
+# that small maps outgrow during a search, and the default.
+REKEY = [0, 8, REKEY_MAX]
 
 
 @settings(max_examples=200, deadline=None)
 @given(histories(), st.sampled_from([4, 8]), st.sampled_from(["none", "phi", "field"]),
-       st.sampled_from([None, 0, 3]), st.sampled_from(PROBES))
-def test_random_histories_cost_what_dijkstra_costs(case, connectivity, kind, km_limit, probe):
+       st.sampled_from([None, 0, 3]), st.sampled_from(PROBES), st.sampled_from(REKEY))
+def test_random_histories_cost_what_dijkstra_costs(case, connectivity, kind, km_limit, probe,
+                                                   rekey_max):
     """After every change and agent move, the plan costs what a fresh Dijkstra finds; with
     a small km limit the queue is re-keyed at (almost) every move."""
     h, w, density, seed, start, goal, steps = case
@@ -72,6 +85,7 @@ def test_random_histories_cost_what_dijkstra_costs(case, connectivity, kind, km_
                   probe_cells=probe[1])
     if km_limit is not None:
         d._state[kernels.S_KM_LIMIT] = km_limit * d.units
+    d._state[kernels.S_REKEY_MAX] = rekey_max
     for changes, k, jump in steps:
         if not blocked[start]:
             plan = d.plan(start)
@@ -134,6 +148,34 @@ def test_first_search_stops_at_the_start_on_ties(start, goal):
     assert plan.expanded <= steps
 
 
+def _cost_graph(d, blocked, phi):
+    """networkx's graph of the planner's moves on ``blocked``, weighted by its integer costs
+    (a move into v costs what the planner charges)."""
+    import networkx as nx
+
+    h_, w = blocked.shape
+    graph = nx.DiGraph()
+    moves = [(1, 0), (0, 1), (-1, 0), (0, -1)]
+    if d.connectivity == 8:
+        moves += [(1, 1), (1, -1), (-1, -1), (-1, 1)]
+    for r in range(h_):
+        for c in range(w):
+            for dr, dc in moves:
+                vr, vc = r + dr, c + dc
+                if not (0 <= vr < h_ and 0 <= vc < w) or blocked[r, c] or blocked[vr, vc]:
+                    continue
+                diagonal = dr and dc
+                if diagonal and (blocked[vr, c] or blocked[r, vc]):
+                    continue
+                v = vr * w + vc
+                if phi is not None:
+                    cost = int(d._ib[kernels.R_DIAG if diagonal else kernels.R_ORTH, v])
+                else:
+                    cost = d._unit_diag if diagonal else d._unit
+                graph.add_edge(r * w + c, v, weight=cost)
+    return graph
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 2**31 - 1), st.sampled_from([4, 8]), st.booleans(),
        st.integers(1, 40), st.sampled_from([0.0, 0.2, 0.35]))
@@ -157,25 +199,7 @@ def test_probe_bounds_are_lower_bounds(seed, connectivity, use_phi, budget, dens
     no_costs = np.zeros(0, dtype=np.int64)
     orth = d._ib[kernels.R_ORTH] if use_phi else no_costs
     diag = d._ib[kernels.R_DIAG] if use_phi else no_costs
-    graph = nx.DiGraph()
-    moves = [(1, 0), (0, 1), (-1, 0), (0, -1)]
-    if connectivity == 8:
-        moves += [(1, 1), (1, -1), (-1, -1), (-1, 1)]
-    for r in range(h_):
-        for c in range(w):
-            for dr, dc in moves:
-                vr, vc = r + dr, c + dc
-                if not (0 <= vr < h_ and 0 <= vc < w) or blocked[r, c] or blocked[vr, vc]:
-                    continue
-                diagonal = dr and dc
-                if diagonal and (blocked[vr, c] or blocked[r, vc]):
-                    continue
-                v = vr * w + vc
-                if phi is not None:
-                    cost = int(diag[v] if diagonal else orth[v])
-                else:
-                    cost = d._unit_diag if diagonal else d._unit
-                graph.add_edge(r * w + c, v, weight=cost)
+    graph = _cost_graph(d, blocked, phi)
     s = start[0] * w + start[1]
     graph.add_node(s)
     dist = nx.single_source_dijkstra_path_length(graph, s)
@@ -218,8 +242,9 @@ def test_probe_bounds_are_lower_bounds(seed, connectivity, use_phi, budget, dens
 
 @settings(max_examples=40, deadline=None)
 @given(st.integers(0, 2**31 - 1), st.sampled_from([4, 8]), st.booleans(),
-       st.sampled_from([(1, 1), (1, 6), (8, 60), (64, 256)]))
-def test_walls_near_the_agent_cost_what_dijkstra_costs(seed, connectivity, use_phi, probe):
+       st.sampled_from([(1, 1), (1, 6), (8, 60), (64, 256)]), st.sampled_from(REKEY))
+def test_walls_near_the_agent_cost_what_dijkstra_costs(seed, connectivity, use_phi, probe,
+                                                       rekey_max):
     """Obstacles appear on and around the plan just ahead of a walking agent on 24 x 24
     maps (the case the probe is for): every replan costs what a fresh Dijkstra finds."""
     rng = np.random.default_rng(seed)
@@ -229,6 +254,7 @@ def test_walls_near_the_agent_cost_what_dijkstra_costs(seed, connectivity, use_p
     phi = grid.phi(blocked) if use_phi else None
     d = DStarLite(blocked, goal, phi=phi, connectivity=connectivity, probe_after=probe[0],
                   probe_cells=probe[1])
+    d._state[kernels.S_REKEY_MAX] = rekey_max
     plan = d.plan(start)
     for _ in range(8):
         if not plan.found or len(plan.cells) < 6:
@@ -246,6 +272,93 @@ def test_walls_near_the_agent_cost_what_dijkstra_costs(seed, connectivity, use_p
         plan = d.plan(start)
         _same(plan, grid.dijkstra(blocked, start, goal, phi=phi, connectivity=connectivity))
 
+
+
+def _keys_history(seed, connectivity, density, use_phi=False, rekey_max=REKEY_MAX,
+                  p_jump=0.0, p_free=0.0, p_drop=0.0):
+    """A 16 x 16 history for the key tests below: after every plan it costs what Dijkstra
+    finds, and each queued key's k1 - km is at most min(g, rhs) plus the true cost from the
+    start (networkx's Dijkstra on the planner's integer costs). Between plans the agent
+    walks part of its plan, obstacles appear around it, and with the given chances it
+    jumps to a free cell, a blocked cell near it is freed, or (with phi) the risk around
+    it falls."""
+    import networkx as nx
+
+    rng = np.random.default_rng(seed)
+    n = 16
+    blocked = rng.random((n, n)) < density
+    start, goal = (0, 0), (n - 1, n - 1)
+    blocked[start] = blocked[goal] = False
+    scale = np.ones((n, n))
+    phi = grid.phi(blocked) * scale if use_phi else None
+    d = DStarLite(blocked, goal, phi=phi, connectivity=connectivity, probe_after=2,
+                  probe_cells=int(rng.integers(4, 40)))
+    d._state[kernels.S_REKEY_MAX] = rekey_max
+    for _ in range(12):
+        plan = d.plan(start)
+        _same(plan, grid.dijkstra(blocked, start, goal, phi=phi, connectivity=connectivity))
+        graph = _cost_graph(d, blocked, phi)
+        graph.add_node(start[0] * n + start[1])
+        dist = nx.single_source_dijkstra_path_length(graph, start[0] * n + start[1])
+        g = np.minimum(d._ib[kernels.R_G], d._ib[kernels.R_RHS])
+        km = int(d._state[kernels.S_KM])
+        for i in range(int(d._state[kernels.S_HEAP])):
+            u = int(d._ib[kernels.R_HU, i])
+            if u in dist and g[u] < kernels.INF:
+                assert int(d._ib[kernels.R_HK1, i]) - km <= int(g[u]) + dist[u]
+        if not plan.found or len(plan.cells) < 8:
+            break
+        steps = int(rng.integers(1, len(plan.cells) - 3))
+        start = tuple(int(v) for v in plan.cells[steps])
+        if p_jump and rng.random() < p_jump:
+            start = tuple(int(v) for v in rng.choice(np.argwhere(~blocked)))
+        r, c = (int(v) for v in plan.cells[steps + 2])
+        changed = [(rr, cc) for rr in range(r - 1, r + 2) for cc in range(c - 1, c + 2)
+                   if 0 <= rr < n and 0 <= cc < n and (rr, cc) not in (start, goal)
+                   and not blocked[rr, cc] and rng.random() < 0.4]
+        near = np.argwhere(blocked)
+        near = near[np.abs(near - start).max(axis=1) <= 3]  # where it opens shortcuts
+        if p_free and rng.random() < p_free and len(near):
+            changed.append(tuple(int(v) for v in rng.choice(near)))
+        for cell in changed:
+            blocked[cell] = not blocked[cell]
+        radius = 1
+        if use_phi and p_drop and rng.random() < p_drop:
+            r, c = start
+            scale[max(r - 3, 0):r + 4, max(c - 3, 0):c + 4] *= 0.2
+            changed.append(start)  # its state is unchanged: phi is compared around it
+            radius = 3
+        if use_phi:
+            phi = grid.phi(blocked) * scale
+        d.update(changed, blocked, phi, phi_radius=radius)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([4, 8]), st.sampled_from([0.25, 0.35]),
+       st.booleans(), st.sampled_from(REKEY), st.sampled_from([0.0, 0.3]))
+def test_queued_keys_stay_lower_bounds(seed, connectivity, density, use_phi, rekey_max,
+                                       p_change):
+    """Probe keys kept across plans stay lower bounds while obstacles only appear and the
+    agent walks its plan, and plain keys replace them when a cell is freed, phi falls or
+    the agent jumps (see "Probe")."""
+    _keys_history(seed, connectivity, density, use_phi, rekey_max, p_jump=0.15,
+                  p_free=p_change, p_drop=p_change)
+
+
+@pytest.mark.parametrize("seed, connectivity, density", [
+    (4, 8, 0.35), (26, 4, 0.25), (28, 8, 0.25)])
+def test_km_covers_walks_longer_than_the_heuristic(seed, connectivity, density):
+    """Histories where km grown by the heuristic distance alone (instead of the cost of the
+    walk) would leave kept probe keys above the true ones."""
+    _keys_history(seed, connectivity, density)
+
+
+@pytest.mark.parametrize("seed, connectivity, density, p_free", [
+    (36, 8, 0.25, 1.0), (117, 8, 0.25, 0.5), (170, 8, 0.35, 0.5)])
+def test_freed_cells_replace_kept_probe_keys(seed, connectivity, density, p_free):
+    """Histories where probe keys kept past a freed cell next to the agent (a shortcut)
+    would be above the true ones."""
+    _keys_history(seed, connectivity, density, p_free=p_free)
 
 def test_reused_arrays_start_clean():
     """A planner's arrays go to the next planner of the same size; it must not see the old

@@ -4,7 +4,7 @@ import concurrent.futures as cf
 from pathlib import Path
 
 import pytest
-from conftest import small_scenario
+from conftest import run_isolated, small_scenario
 
 from srah_ompl.experiments.runner import run_scenario
 from srah_ompl.experiments.scenario import ScenarioError
@@ -285,6 +285,32 @@ def test_sigterm_is_handled_as_ctrl_c(tmp_path):
     assert 0 < _stored(db) < 3000 * 2
     assert not (tmp_path / "o" / ".lock").exists()
 
+
+
+def test_a_worker_ends_quietly_on_sigterm_under_the_clis_handler():
+    """A worker forked while the CLI's SIGTERM handler is installed dies on SIGTERM (as the
+    executor ends the others after one died) instead of raising that handler's exception
+    and printing a traceback."""
+    out = run_isolated("""
+        import os, signal
+        from concurrent.futures.process import BrokenProcessPool
+        from srah_ompl import cli
+        from srah_ompl.experiments.pool import WorkerPool
+
+        def task():
+            os.kill(os.getpid(), signal.SIGTERM)
+            return "survived"
+
+        with cli._sigterm_as_interrupt():
+            with WorkerPool(1) as pool:
+                try:
+                    print(pool.submit(task).result())
+                except BrokenProcessPool:
+                    print("died")
+    """)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "died"
+    assert "Traceback" not in out.stderr
 
 def test_a_lock_held_elsewhere_is_refused_and_a_dead_holders_lock_is_taken_over(
         tmp_path, monkeypatch):

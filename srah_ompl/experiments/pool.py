@@ -50,10 +50,15 @@ def _watch_parent(parent: int) -> None:
 
 
 def _init_worker(parent: int, pids: Any, initializer: Callable[[], None] | None) -> None:
-    """Initialiser of every worker: report the pid, follow the parent, ignore Ctrl-C."""
+    """Initialiser of every worker: report the pid, follow the parent, ignore Ctrl-C, and
+    end at once on SIGTERM."""
     # Ctrl-C at a terminal reaches the whole process group; the main process handles it
     # and stops the workers, which must not die half-way through sending a result.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # A fork inherits the main process's Python SIGTERM handler (the CLI's, which raises
+    # to stop the run): in a worker it would print a traceback when the executor ends the
+    # workers after another one died. A worker ends quietly instead.
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent()
     if os.getppid() != parent:  # the parent died before the kernel was told to watch it
         os._exit(1)
