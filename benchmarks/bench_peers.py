@@ -702,9 +702,11 @@ def summary(report: dict) -> str:
            "follows one route instead of a band (our A\\* breaks ties by h and insertion "
            "order only, so there it expands more than D\\* Lite); and a small Dijkstra "
            "forwards from the start bounds the keys of the vertices behind obstacles next to "
-           "the start, which a search from the goal would otherwise have to expand. On "
-           "64 x 64 a replan takes tens of microseconds, a good part of them in the calls "
-           "from Python, as does A\\* from scratch, so the ratios there are small. The "
+           "the start, which a search from the goal would otherwise have to expand (a replan "
+           "that goes on probes again, further, and the raised keys are kept from one "
+           "replan to the next while they hold). On 64 x 64 a replan takes tens of "
+           "microseconds, a good part of them in the calls from Python, as does A\\* from "
+           "scratch, so the ratios there are small. The "
            f"replan grows as cells^{g['dstar_replan_exponent']:.2f} against A\\*'s "
            f"cells^{g['astar_exponent']:.2f}."]
     return "\n\n".join(out)

@@ -41,6 +41,8 @@ TB_CAP = np.int64((1 << 20) - 1)  # below the smallest cost unit
 OPPOSITE = np.array([2, 3, 0, 1, 6, 7, 4, 5], dtype=np.int64)
 SEC_MID = np.int64(1 << 61)  # below: underconsistent; above: overconsistent
 UNREACHABLE = np.int64(1 << 60)  # the probe's bound for a cell the start cannot reach
+PROBE_GROWTH = 4  # each later probe of a search settles this many times more cells
+SCAN_MAX = 48  # a larger frontier is neither pruned nor scanned (see _h_probe)
 
 # state slots
 S_HEAP = 0  # entries in the heap
@@ -50,24 +52,27 @@ S_LAST = 3  # the start of the previous plan, -1 before the first
 S_GOAL = 4
 S_KM_LIMIT = 5  # km above this: the queue is re-keyed with km = 0
 S_TRIGGER = 6  # a search probes after expanding this many vertices; 0: never
-S_BUDGET = 7  # cells the probe settles
+S_BUDGET = 7  # cells the first probe of a search settles
 S_UNIT = 8  # the cost of an orthogonal unit-cost move
 S_UNIT_DIAG = 9  # of a diagonal one
 S_H_DIAG = 10  # the octile heuristic's weight of the shorter axis
 S_ROWS = 11
 S_COLS = 12
 S_DIAGONAL = 13  # 1: 8-connected
-S_STALE = 14  # 1: queued keys may be the probe's, above the plain ones (see plan)
+S_N_RAISED = 14  # vertices in the raised list (queued keys that may be the probe's)
 S_REKEY_MAX = 15  # a queue of at most this many entries takes the probe's keys at once
 S_LOOSE = 16  # 1: a cell was freed or a cost fell since the last plan
-S_PK = 17  # 13 slots: the probe's constants (see probe_bounds)
+S_BUDGET_MAX = 17  # the most cells a later probe of the same search settles
+S_PK = 18  # 13 slots: the probe's constants (see probe_bounds)
 S_SIZE = 31
 
 # rows of the int64 block ``ib`` (one entry per vertex each); ORTH and DIAG only with phi
-# (PATH and ULIST adjacent: a path is written into both as (row, col) pairs)
-R_G, R_RHS, R_POS, R_HK1, R_HSEC, R_HU, R_PD, R_PATH, R_ULIST, R_ORTH, R_DIAG = range(11)
-# rows of the int8 block ``bb``
-B_FREE, B_MARK, B_PS = range(3)
+# (PATH and ULIST adjacent: a path is written into both as (row, col) pairs; RAISED lists
+# the vertices whose queued key may be above the plain one, see "Probe")
+R_G, R_RHS, R_POS, R_HK1, R_HSEC, R_HU, R_PD, R_RAISED, R_PATH, R_ULIST, R_ORTH, R_DIAG = \
+    range(12)
+# rows of the int8 block ``bb`` (RAISED: 1 for the vertices on that list)
+B_FREE, B_MARK, B_PS, B_RAISED = range(4)
 # rows of the int64 probe block ``pb`` (8 * budget + 1 entries each)
 P_TOUCHED, P_QD, P_QV = range(3)
 
@@ -303,12 +308,14 @@ def rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal):
 
 @_jit()
 def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
-            g, rhs, hk1, hsec, hu, pos, state, pd, ps, touched, qd, qv, fr, ulist, mark):
+            g, rhs, hk1, hsec, hu, pos, state, pd, ps, touched, qd, qv, fr, raised, braised,
+            budget_max):
     """ComputeShortestPath: expand until the start's rhs and the path from it are settled.
 
     It stops when the start is not underconsistent and the top key is not below the
     start's ``(min(g, rhs) + km)``, or equals it on an overconsistent vertex (see "Ties" in
-    :mod:`grid.dstar_lite`). Returns the vertices expanded.
+    :mod:`grid.dstar_lite`). Probes (see "Probe") settle ``state[S_BUDGET]`` cells, then
+    ``PROBE_GROWTH`` times more each, up to ``budget_max``. Returns the vertices expanded.
     """
     use_phi = orth.shape[0] > 0
     ties = not use_phi and not diagonal
@@ -321,12 +328,11 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
     gc_ = goal % w
     km = state[S_KM]
     trigger = state[S_TRIGGER]
+    budget = state[S_BUDGET]
     expanded = 0
     probing = False
-    stale = state[S_STALE] != 0  # queued keys may be probe keys: no list of them is kept
     n_touched = 0
     n_fr = 0
-    n_up = 0
     pk = state[S_PK:S_PK + 13]
     while state[S_HEAP] > 0:
         gs = g[start]
@@ -341,9 +347,10 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
         ru = rhs[u]
         ur = u // w
         uc = u % w
-        hsu = _h(ur, uc, str_, stc, unit, h_diag, diagonal)
+        hs = _h(ur, uc, str_, stc, unit, h_diag, diagonal)
+        hsu = hs
         if probing:
-            hsu = _probe_h(u, ur, uc, gu, ru, hsu, km, ks1, ties, str_, stc, pd, ps, fr, n_fr,
+            hsu = _probe_h(u, ur, uc, gu, ru, hs, km, ks1, ties, str_, stc, pd, ps, fr, n_fr,
                            pk, unit, h_diag, diagonal)
         n1, nsec = _key(gu, ru, hsu, km, ur, uc, str_, stc, gr_, gc_)
         if _before(k1, sec, u, n1, nsec, u):
@@ -352,27 +359,31 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
             hk1[0] = n1
             hsec[0] = nsec
             _sift_down(0, state[S_HEAP], hk1, hsec, hu, pos)
-            if probing and not stale and mark[u] == 0:
-                mark[u] = 1
-                ulist[n_up] = u
-                n_up += 1
+            if hsu != hs:
+                _list_raised(u, raised, braised, state)
             continue
         _pop(hk1, hsec, hu, pos, state)
         expanded += 1
         if expanded == trigger:
+            # A search that goes on probes again, further: each probe costs about as
+            # much as the expansions before it.
+            if probing:
+                unprobe(n_touched, touched, pd, ps)
             n_touched, n_fr = probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w,
-                                    diagonal, state[S_BUDGET], pd, ps, touched, qd, qv, fr)
+                                    diagonal, budget, pd, ps, touched, qd, qv, fr)
             probe_bounds(fr, n_fr, str_, stc, unit, h_diag, diagonal, pk)
             probing = True
+            if budget < budget_max:
+                budget = min(budget * PROBE_GROWTH, budget_max)
+                trigger += budget
             if state[S_HEAP] <= state[S_REKEY_MAX]:
                 # A small queue takes the probe's keys at once, in one heapify, rather
-                # than one by one as its entries come to the top; its keys stay above
-                # the plain ones until the next plan re-keys it in full.
+                # than one by one as its entries come to the top.
                 gs = g[start]
                 rs = rhs[start]
                 probe_rekey(g, rhs, hk1, hsec, hu, pos, state, (gs if gs < rs else rs) + km,
-                            ties, pd, ps, fr, n_fr, pk, w, unit, h_diag, diagonal)
-                stale = True
+                            ties, pd, ps, fr, n_fr, pk, w, unit, h_diag, diagonal, raised,
+                            braised)
         if gu > ru:
             # Overconsistent: settle g, then offer the cheaper way to the predecessors.
             g[u] = ru
@@ -412,22 +423,6 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
                 rhs[s] = _rhs(s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
                 _update_vertex(s, ur - DROW[m], uc - DCOL[m], str_, stc, km, g, rhs, hk1, hsec,
                                hu, pos, state, unit, h_diag, diagonal, gr_, gc_)
-    if stale and state[S_HEAP] > state[S_REKEY_MAX]:
-        # The queue outgrew the size that a plan re-keys in full when the probe keys stop
-        # holding (see plan): plain keys now, once, after a search at least as long.
-        rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal)
-        state[S_STALE] = 0
-    elif stale:
-        state[S_STALE] = 1
-    elif probing:
-        # Keys from the probe hold for this start and map only: back to the plain ones.
-        for i in range(n_up):
-            u = ulist[i]
-            mark[u] = 0
-            if pos[u] >= 0:
-                k1, sec = _key(g[u], rhs[u], _h(u // w, u % w, str_, stc, unit, h_diag,
-                                                diagonal), km, u // w, u % w, str_, stc, gr_, gc_)
-                _set_key(u, k1, sec, hk1, hsec, hu, pos, state)
     if probing:
         unprobe(n_touched, touched, pd, ps)
     return expanded
@@ -456,8 +451,8 @@ def _walk(a, b, free, g, orth, diag, unit, unit_diag, h_, w, diagonal):
 
 @_jit()
 def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
-         g, rhs, hk1, hsec, hu, pos, state, s, path, pd, ps, touched, qd, qv, fr, ulist,
-         mark):
+         g, rhs, hk1, hsec, hu, pos, state, s, path, pd, ps, touched, qd, qv, fr, raised,
+         braised):
     """Move the start to s (km grows, or the queue is re-keyed: see "Probe" in
     :mod:`grid.dstar_lite`), search, and write the path into ``path``.
 
@@ -467,25 +462,36 @@ def plan(free, orth, diag, phi, unit, unit_diag, h_diag, h_, w, diagonal,
     """
     last = state[S_LAST]
     moved = last >= 0 and s != last
-    stale = state[S_STALE] != 0
-    if moved or stale:
-        dk = _h(last // w, last % w, s // w, s % w, unit, h_diag, diagonal) if moved else 0
+    n_raised = state[S_N_RAISED]
+    if moved or n_raised:
+        dh = _h(last // w, last % w, s // w, s % w, unit, h_diag, diagonal) if moved else 0
         # Probe keys kept from earlier searches hold while nothing got cheaper, with km
-        # grown by the cost of a walk from the last start (see "Probe").
-        if stale and moved and not state[S_LOOSE]:
+        # grown by the cost of a walk from the last start (see "Probe"); otherwise they
+        # are lowered to the plain keys.
+        dk = dh
+        if n_raised and moved and not state[S_LOOSE]:
             dk = _walk(last, s, free, g, orth, diag, unit, unit_diag, h_, w, diagonal)
+        keep = n_raised == 0 or (not state[S_LOOSE] and dk >= 0)
         state[S_START] = s
-        if (stale and (state[S_LOOSE] or dk < 0)) or state[S_KM] + dk > state[S_KM_LIMIT]:
+        if state[S_KM] + (dk if keep else dh) > state[S_KM_LIMIT]:
             rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal)
-            state[S_STALE] = 0
-        else:
+            for i in range(n_raised):
+                braised[raised[i]] = 0
+            state[S_N_RAISED] = 0
+        elif keep:
             state[S_KM] += dk
+        else:
+            state[S_KM] += dh
+            lower_raised(g, rhs, hk1, hsec, hu, pos, state, raised, braised, w, unit, h_diag,
+                         diagonal)
     state[S_LOOSE] = 0
     state[S_LAST] = s
     state[S_START] = s
+    # A first search probes once: on random maps further probes cost it more than they
+    # save, while a replan whose repair spreads (costs that rose around the agent) gains.
     expanded = compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
-                       g, rhs, hk1, hsec, hu, pos, state, pd, ps, touched, qd, qv, fr, ulist,
-                       mark)
+                       g, rhs, hk1, hsec, hu, pos, state, pd, ps, touched, qd, qv, fr, raised,
+                       braised, state[S_BUDGET_MAX] if last >= 0 else state[S_BUDGET])
     if g[s] >= INF and rhs[s] >= INF:
         return expanded, 0, np.inf
     use_phi = phi.shape[0] > 0
@@ -758,6 +764,8 @@ def _frontier(n_touched, free, h_, w, n_moves, unit, h_diag, diagonal, pd, ps, t
             fr[n_fr, 2] = pd[x]
             n_fr += 1
             break
+    if n_fr > SCAN_MAX:
+        return n_fr  # not scanned, so not pruned: the linear bounds do not need it
     kept = 0
     for i in range(n_fr):
         xr = fr[i, 0]
@@ -843,13 +851,23 @@ def _h_probe(u, ur, uc, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal):
         qc = -1
     else:
         qc = 0
+    a = unit
+    b = h_diag if diagonal else unit
     if qr != 0 and qc != 0:
-        a = unit
-        b = h_diag if diagonal else unit
         k = 4 + (0 if qr > 0 else 4) + (0 if qc > 0 else 2)
         best = a * qr * ur + b * qc * uc + pk[k]
         if diagonal:
             best = max(best, b * qr * ur + a * qc * uc + pk[k + 1])
+    elif n_fr > SCAN_MAX:
+        # Every linear bound holds everywhere; the best of them, without a scan.
+        best = -INF
+        k = 4
+        for sr_ in (1, -1):
+            for sc_ in (1, -1):
+                best = max(best, a * sr_ * ur + b * sc_ * uc + pk[k])
+                if diagonal:
+                    best = max(best, b * sr_ * ur + a * sc_ * uc + pk[k + 1])
+                k += 2
     else:
         best = INF
         for i in range(n_fr):
@@ -875,11 +893,42 @@ def _probe_h(u, ur, uc, gu, ru, hsu, km, ks1, ties, sr, sc, pd, ps, fr, n_fr, pk
     return hsu
 
 
+@_jit(inline="always")
+def _list_raised(u, raised, braised, state):
+    if not braised[u]:
+        braised[u] = 1
+        raised[state[S_N_RAISED]] = u
+        state[S_N_RAISED] += 1
+
+
+@_jit()
+def lower_raised(g, rhs, hk1, hsec, hu, pos, state, raised, braised, w, unit, h_diag,
+                 diagonal):
+    """Give every listed vertex still queued its plain key for the current start and km,
+    and empty the list."""
+    start = state[S_START]
+    sr = start // w
+    sc = start % w
+    gr = state[S_GOAL] // w
+    gc = state[S_GOAL] % w
+    km = state[S_KM]
+    for i in range(state[S_N_RAISED]):
+        u = raised[i]
+        braised[u] = 0
+        if pos[u] >= 0:
+            ur = u // w
+            uc = u % w
+            k1, sec = _key(g[u], rhs[u], _h(ur, uc, sr, sc, unit, h_diag, diagonal), km, ur, uc,
+                           sr, sc, gr, gc)
+            _set_key(u, k1, sec, hk1, hsec, hu, pos, state)
+    state[S_N_RAISED] = 0
+
+
 @_jit()
 def probe_rekey(g, rhs, hk1, hsec, hu, pos, state, ks1, ties, pd, ps, fr, n_fr, pk, w, unit,
-                h_diag, diagonal):
-    """Key every queued vertex with :func:`_probe_h` (the start's k1 is ``ks1``), then
-    rebuild the heap."""
+                h_diag, diagonal, raised, braised):
+    """Key every queued vertex with :func:`_probe_h` (the start's k1 is ``ks1``), list
+    those whose key rose, then rebuild the heap."""
     km = state[S_KM]
     n = state[S_HEAP]
     start = state[S_START]
@@ -891,8 +940,11 @@ def probe_rekey(g, rhs, hk1, hsec, hu, pos, state, ks1, ties, pd, ps, fr, n_fr, 
         u = hu[i]
         ur = u // w
         uc = u % w
-        hsu = _probe_h(u, ur, uc, g[u], rhs[u], _h(ur, uc, sr, sc, unit, h_diag, diagonal),
-                       km, ks1, ties, sr, sc, pd, ps, fr, n_fr, pk, unit, h_diag, diagonal)
+        hs = _h(ur, uc, sr, sc, unit, h_diag, diagonal)
+        hsu = _probe_h(u, ur, uc, g[u], rhs[u], hs, km, ks1, ties, sr, sc, pd, ps, fr, n_fr,
+                       pk, unit, h_diag, diagonal)
+        if hsu != hs:
+            _list_raised(u, raised, braised, state)
         hk1[i], hsec[i] = _key(g[u], rhs[u], hsu, km, ur, uc, sr, sc, gr, gc)
     for i in range(n // 2 - 1, -1, -1):
         _sift_down(i, n, hk1, hsec, hu, pos)
@@ -920,7 +972,7 @@ def plan_blocks(ib, bb, phi, pb, fr, state, s):
                 state[S_H_DIAG], state[S_ROWS], state[S_COLS], state[S_DIAGONAL] != 0,
                 ib[R_G], ib[R_RHS], ib[R_HK1], ib[R_HSEC], ib[R_HU], ib[R_POS], state, s,
                 ib[R_PATH:R_ULIST + 1].reshape(-1), ib[R_PD], bb[B_PS], pb[P_TOUCHED],
-                pb[P_QD], pb[P_QV], fr, ib[R_ULIST], bb[B_MARK])
+                pb[P_QD], pb[P_QV], fr, ib[R_RAISED], bb[B_RAISED])
 
 
 @_jit()

@@ -86,32 +86,39 @@ Probe
     a settled cell the exact ``d(u)`` is used. The minimum is taken in O(1) for cells
     beyond the frontier's bounding box on both axes, from linear lower bounds whose
     constants are computed once per probe (``_dstar_kernels.probe_bounds``; exact
-    4-connected), and by scanning the frontier elsewhere. A vertex takes the bound where
-    it puts its key at or past the start's, or (4-connected unit costs, where the order
-    among ties decides the work) raises its key by a cell's cost; with phi the bound is
-    looked at only for vertices whose key is within the frontier's largest excess over h
-    of the start's key, so that it costs little where it cannot help.
+    4-connected), and by scanning the frontier elsewhere (or, for a frontier of more than
+    ``_dstar_kernels.SCAN_MAX`` cells, from the best linear bound, valid everywhere). A
+    vertex takes the bound where it puts its key at or past the start's, or (4-connected
+    unit costs, where the order among ties decides the work) raises its key by a cell's
+    cost; with phi the bound is looked at only for vertices whose key is within the
+    frontier's largest excess over h of the start's key, so that it costs little where it
+    cannot help. A replan that goes on probes again, each time 4 times further (up to
+    ``PROBE_MAX_CELLS``, 4096, or the map), after as many more expansions as the new probe
+    settles, so that probing costs about what the expansions between probes cost: where
+    costs rose around the agent (phi near new obstacles), 64 cells are too few to refute
+    the old routes, and on Berlin_1_256 with 1 + phi a replan expanded up to 8 times more
+    vertices than A* from scratch. A first search probes once (on random maps more probes
+    cost it more than they saved).
 
-    A queue of at most ``REKEY_MAX`` (1024) vertices takes the bounds at once, in one
-    heapify; on a larger queue they are applied lazily, a popped vertex queued again with
-    its new key instead of expanded. The bounds hold for this start and map. On a large
-    queue the raised keys are lowered back to the plain ones at the end of the search
-    (stored keys must stay lower bounds for the next search's km). A small queue keeps
-    them while they hold, which spares the next searches from deferring the same band
-    again: while no cell is freed and no cost falls, distances only grow, and if the new
-    start s' is reached from the old one s by following best moves on g (as the agent
-    follows its plan) within ``2 (|dr| + |dc|) + 8`` moves, a bound b(u) on the cost from
-    s gives ``cost(s', u) >= b(u) - cost(s, s')`` by the triangle inequality, so km grows
-    by the cost of that walk instead of ``h(s, s')`` (which it is at least, so plain keys
-    stay lower bounds too). Otherwise the next plan re-keys the queue in full with plain
-    keys, as does a search whose queue outgrew ``REKEY_MAX``, at its end. On random
-    512 x 512 maps the probe turns a replan after obstacles next to the agent from several
-    times the work of A* from scratch into a small fraction of it, and on 64 x 64 maps
-    (where the fixed costs of a call count) keeping the keys makes such replans cheaper
-    than A* (measured by ``benchmarks/bench_peers.py``).
+    A queue of at most ``REKEY_MAX`` (1024) vertices takes a probe's bounds at once, in
+    one heapify; on a larger queue they are applied lazily, a popped vertex queued again
+    with its new key instead of expanded. The bounds hold for this start and map; the
+    vertices whose queued key rose are listed, and the keys are kept after the search
+    while they stay lower bounds, which spares the next searches from deferring the same
+    vertices again: while no cell is freed and no cost falls, distances only grow, and if
+    the new start s' is reached from the old one s by following best moves on g (as the
+    agent follows its plan) within ``2 (|dr| + |dc|) + 8`` moves, a bound b(u) on the cost
+    from s gives ``cost(s', u) >= b(u) - cost(s, s')`` by the triangle inequality, so km
+    grows by the cost of that walk instead of ``h(s, s')`` (which it is at least, so plain
+    keys stay lower bounds too). Otherwise the next plan lowers the listed keys to the
+    plain ones. On random 512 x 512 maps the probe turns a replan after obstacles next to
+    the agent from several times the work of A* from scratch into a small fraction of it,
+    and on 64 x 64 maps (where the fixed costs of a call count) keeping the keys makes
+    such replans cheaper than A* (measured by ``benchmarks/bench_peers.py``).
 
 Compiled with numba (:mod:`grid._dstar_kernels`): an indexed binary heap in arrays, one
-entry per vertex, so memory is fixed (about 75 bytes per cell, 99 with phi). The kernels
+entry per vertex, so memory is fixed: 84 bytes per cell (108 with phi), and for the probes
+384 bytes per cell the largest one may settle (1.6 MB from 4,096 cells up). The kernels
 allocate nothing and run without numba's reference counting (it made each heap
 operation about 8 times slower); the planner's arrays travel in two blocks and its
 constants in one state array, so that a call from Python passes seven arguments.
@@ -143,8 +150,8 @@ import numpy as np
 from grid import _dstar_kernels as _k
 from grid.search import Plan
 
-__all__ = ["MIN_UNIT_BITS", "PHI_MAX", "PROBE_AFTER", "PROBE_CELLS", "REKEY_MAX", "UNITS",
-           "DStarLite", "unit_bits"]
+__all__ = ["MIN_UNIT_BITS", "PHI_MAX", "PROBE_AFTER", "PROBE_CELLS", "PROBE_MAX_CELLS",
+           "REKEY_MAX", "UNITS", "DStarLite", "unit_bits"]
 
 Cell = tuple[int, int]
 INF = math.inf
@@ -160,10 +167,11 @@ MIN_UNIT_BITS = 20
 G_LIMIT = 1 << 60
 #: A search probes forwards from the start after expanding this many vertices (see "Probe").
 PROBE_AFTER = 16
-#: Cells the probe settles (see "Probe").
+#: Cells the first probe of a search settles (see "Probe").
 PROBE_CELLS = 64
-#: A queue of at most this many vertices takes the probe's bounds at once and keeps them
-#: while they hold (see "Probe").
+#: Later probes of a search settle up to this many cells (see "Probe").
+PROBE_MAX_CELLS = 4096
+#: A queue of at most this many vertices takes a probe's bounds at once (see "Probe").
 REKEY_MAX = 1024
 _NO_PHI = np.zeros(0, dtype=np.float64)
 _NO_PHI_2D = np.zeros((0, 0), dtype=np.float64)
@@ -275,7 +283,9 @@ class DStarLite:
         "Probe"); 0: never. ``PROBE_AFTER`` (16) by default. Plans cost the same either
         way; only the work differs.
     probe_cells : int
-        Cells the probe settles, >= 1; ``PROBE_CELLS`` (64) by default.
+        Cells the first probe of a search settles, >= 1; ``PROBE_CELLS`` (64) by default.
+        Later probes of a replan settle up to ``max(probe_cells, min(PROBE_MAX_CELLS,
+        cells))``.
 
     Raises
     ------
@@ -350,14 +360,16 @@ class DStarLite:
             blocked = np.ascontiguousarray(blocked)
         rows = _k.R_DIAG + 1 if phi is not None else _k.R_ULIST + 1
         # The kernels leave the probe's costs at INF and the marks at 0 (B_MARK, B_PS),
-        # so pooled blocks need no clearing.
+        # so pooled blocks need no clearing but for the raised list's marks.
         ib = _take(f"ib{rows}", (rows, n), np.int64)
         if ib is None:
             ib = np.empty((rows, n), dtype=np.int64)
             ib[_k.R_PD].fill(_k.INF)
-        bb = _take("bb", (3, n), np.int8)
+        bb = _take("bb", (4, n), np.int8)
         if bb is None:
-            bb = np.zeros((3, n), dtype=np.int8)
+            bb = np.zeros((4, n), dtype=np.int8)
+        else:
+            bb[_k.B_RAISED].fill(0)
         self._ib, self._bb = ib, bb
         self._pairs = ib[_k.R_PATH:_k.R_ULIST + 1].reshape(n, 2)  # a plan's cells
         bufs = {f"ib{rows}": ib, "bb": bb}
@@ -368,13 +380,17 @@ class DStarLite:
             if self._phi is None:
                 self._phi = np.empty(n, dtype=np.float64)
             bufs["phi"] = self._phi
+        budget_max = max(probe_cells, min(PROBE_MAX_CELLS, self._h * self._w))
         if probe_after:
-            room = 8 * probe_cells + 1
+            room = 8 * budget_max + 1
             self._pb = _take("pb", (3, room), np.int64)
             if self._pb is None:
                 self._pb = np.empty((3, room), dtype=np.int64)
-            self._fr = np.empty((room, 3), dtype=np.int64)
+            self._fr = _take("fr", (room, 3), np.int64)
+            if self._fr is None:
+                self._fr = np.empty((room, 3), dtype=np.int64)
             bufs["pb"] = self._pb
+            bufs["fr"] = self._fr
         else:
             self._pb, self._fr = _NO_PROBE, _NO_FRONTIER
         weakref.finalize(self, _give, bufs)
@@ -394,6 +410,7 @@ class DStarLite:
         state[_k.S_REKEY_MAX] = REKEY_MAX
         state[_k.S_TRIGGER] = probe_after
         state[_k.S_BUDGET] = probe_cells
+        state[_k.S_BUDGET_MAX] = budget_max
         state[_k.S_UNIT] = self._unit
         state[_k.S_UNIT_DIAG] = self._unit_diag
         state[_k.S_H_DIAG] = self._h_diag

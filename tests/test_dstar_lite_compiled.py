@@ -62,9 +62,9 @@ def _risk(kind, blocked, rng_field):
 # (probe_after, probe_cells): the default, a probe at the first expansion settling one cell,
 # a few cells, or more cells than small maps have (an empty frontier), and no probe.
 PROBES = [(PROBE_AFTER, PROBE_CELLS), (1, 1), (1, 3), (2, 20), (1, 200), (0, 1)]
-# The largest queue that takes the probe's keys at once and keeps them while they hold
-# (see "Probe"): none (each deferred key is lowered back at the end of the search), one
-# that small maps outgrow during a search, and the default.
+# The largest queue that takes a probe's keys at once (see "Probe"): none (every key is
+# raised lazily, at pop time), one that small maps outgrow during a search, and the
+# default.
 REKEY = [0, 8, REKEY_MAX]
 
 
@@ -178,15 +178,17 @@ def _cost_graph(d, blocked, phi):
 
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 2**31 - 1), st.sampled_from([4, 8]), st.booleans(),
-       st.integers(1, 40), st.sampled_from([0.0, 0.2, 0.35]))
-def test_probe_bounds_are_lower_bounds(seed, connectivity, use_phi, budget, density):
+       st.sampled_from([(9, 11, 40), (30, 34, 600)]), st.integers(1, 600),
+       st.sampled_from([0.0, 0.2, 0.35]))
+def test_probe_bounds_are_lower_bounds(seed, connectivity, use_phi, size, budget, density):
     """The probe's bound on the cost from the start to every cell is at most the true cost
     (networkx's Dijkstra on the planner's own integer costs), and equal to it for every
-    cell it settled."""
+    cell it settled; on the larger map the frontier can be too large to scan."""
     import networkx as nx
 
     rng = np.random.default_rng(seed)
-    h_, w = 9, 11
+    h_, w, most = size
+    budget = min(budget, most)
     blocked = rng.random((h_, w)) < density
     start = (int(rng.integers(h_)), int(rng.integers(w)))
     blocked[start] = False
@@ -229,13 +231,14 @@ def test_probe_bounds_are_lower_bounds(seed, connectivity, use_phi, budget, dens
                 assert bound <= kernels.UNREACHABLE
             if n_fr:
                 # The frontier scan, by brute force: the bound never exceeds it, and
-                # 4-connected (where the linear bounds are exact) it is the bound.
+                # 4-connected (where the linear bounds are exact) it is the bound,
+                # unless the frontier is too large to scan.
                 scan = max(h(r, c, *start), min(int(x[2]) + h(int(x[0]), int(x[1]), r, c)
                                                 for x in fr[:n_fr]))
                 assert bound <= scan
-                if connectivity == 4:
+                if connectivity == 4 and n_fr <= kernels.SCAN_MAX:
                     assert bound == scan
-    assert sum(ps) == min(budget, len(dist))
+    assert np.count_nonzero(ps) == min(budget, len(dist))
     kernels.unprobe(n_touched, touched, pd, ps)
     assert not ps.any() and (pd == kernels.INF).all()
 
@@ -297,15 +300,25 @@ def _keys_history(seed, connectivity, density, use_phi=False, rekey_max=REKEY_MA
     for _ in range(12):
         plan = d.plan(start)
         _same(plan, grid.dijkstra(blocked, start, goal, phi=phi, connectivity=connectivity))
+        # the scratch rows are left clean (pooled arrays rely on it)
+        assert not d._bb[kernels.B_MARK].any() and not d._bb[kernels.B_PS].any()
+        assert (d._ib[kernels.R_PD] == kernels.INF).all()
         graph = _cost_graph(d, blocked, phi)
         graph.add_node(start[0] * n + start[1])
         dist = nx.single_source_dijkstra_path_length(graph, start[0] * n + start[1])
         g = np.minimum(d._ib[kernels.R_G], d._ib[kernels.R_RHS])
         km = int(d._state[kernels.S_KM])
+        listed = d._ib[kernels.R_RAISED, :int(d._state[kernels.S_N_RAISED])]
+        assert sorted(listed) == list(np.flatnonzero(d._bb[kernels.B_RAISED]))
         for i in range(int(d._state[kernels.S_HEAP])):
             u = int(d._ib[kernels.R_HU, i])
+            k1 = int(d._ib[kernels.R_HK1, i])
             if u in dist and g[u] < kernels.INF:
-                assert int(d._ib[kernels.R_HK1, i]) - km <= int(g[u]) + dist[u]
+                assert k1 - km <= int(g[u]) + dist[u]
+            # a key above the plain one is listed, to be lowered if it stops holding
+            plain = int(g[u]) + kernels._h(u // n, u % n, *start, d._unit, d._h_diag,
+                                           d._diagonal) + km
+            assert k1 <= plain or d._bb[kernels.B_RAISED, u]
         if not plan.found or len(plan.cells) < 8:
             break
         steps = int(rng.integers(1, len(plan.cells) - 3))
