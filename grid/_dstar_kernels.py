@@ -73,7 +73,7 @@ R_G, R_RHS, R_POS, R_HK1, R_HSEC, R_HU, R_PD, R_RAISED, R_PATH, R_ULIST, R_ORTH,
     range(12)
 # rows of the int8 block ``bb`` (RAISED: 1 for the vertices on that list)
 B_FREE, B_MARK, B_PS, B_RAISED = range(4)
-# rows of the int64 probe block ``pb`` (8 * budget + 1 entries each)
+# rows of the int64 probe block ``pb`` (8 times the largest probe's cells, plus 1, each)
 P_TOUCHED, P_QD, P_QV = range(3)
 
 
@@ -916,11 +916,8 @@ def lower_raised(g, rhs, hk1, hsec, hu, pos, state, raised, braised, w, unit, h_
         u = raised[i]
         braised[u] = 0
         if pos[u] >= 0:
-            ur = u // w
-            uc = u % w
-            k1, sec = _key(g[u], rhs[u], _h(ur, uc, sr, sc, unit, h_diag, diagonal), km, ur, uc,
-                           sr, sc, gr, gc)
-            _set_key(u, k1, sec, hk1, hsec, hu, pos, state)
+            _update_vertex(u, u // w, u % w, sr, sc, km, g, rhs, hk1, hsec, hu, pos, state,
+                           unit, h_diag, diagonal, gr, gc)
     state[S_N_RAISED] = 0
 
 
