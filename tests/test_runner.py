@@ -286,7 +286,6 @@ def test_sigterm_is_handled_as_ctrl_c(tmp_path):
     assert not (tmp_path / "o" / ".lock").exists()
 
 
-
 def test_a_worker_ends_quietly_on_sigterm_under_the_clis_handler():
     """A worker forked while the CLI's SIGTERM handler is installed dies on SIGTERM (as the
     executor ends the others after one died) instead of raising that handler's exception
@@ -311,6 +310,45 @@ def test_a_worker_ends_quietly_on_sigterm_under_the_clis_handler():
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "died"
     assert "Traceback" not in out.stderr
+
+
+@linux_only
+def test_stopping_a_worker_half_way_through_sending_a_result_does_not_hang_the_pool():
+    """A worker killed by stop() while its result is half sent leaves a partial message in
+    the result pipe; the executor's reader must see the pipe end instead of waiting for the
+    rest of it for ever. The worker freezes itself (SIGSTOP) after half the body, so the kill
+    lands mid-message every time."""
+    out = run_isolated("""
+        import multiprocessing as mp, os, signal
+        from multiprocessing import connection
+        from srah_ompl.experiments.pool import WorkerPool
+
+        sending = mp.get_context().Event()
+
+        def big_result():
+            # In the worker: the result's body goes out half, then the worker freezes.
+            send = connection.Connection._send
+
+            def half_then_freeze(self, buf, *args):
+                if len(buf) > 1 << 20:
+                    send(self, memoryview(buf)[:len(buf) // 2], *args)
+                    sending.set()
+                    os.kill(os.getpid(), signal.SIGSTOP)
+                send(self, buf, *args)
+
+            connection.Connection._send = half_then_freeze
+            return b"x" * (64 << 20)
+
+        pool = WorkerPool(1)
+        future = pool.submit(big_result)
+        assert sending.wait(30), "the worker never started sending"
+        pool.stop()
+        pool.shutdown()
+        print(type(future.exception(timeout=5)).__name__)
+    """, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "BrokenProcessPool"
+
 
 def test_a_lock_held_elsewhere_is_refused_and_a_dead_holders_lock_is_taken_over(
         tmp_path, monkeypatch):

@@ -3,10 +3,12 @@
 :class:`WorkerPool` wraps a :class:`concurrent.futures.ProcessPoolExecutor` and keeps its
 own record of the worker processes (each worker reports its pid when it starts), so that
 :meth:`WorkerPool.stop` ends them at once, tasks in flight included, without reaching into
-the executor's private state. Each worker also watches its parent: when the main process
-dies, however it dies (SIGKILL included), the workers exit instead of running on as
-orphans. On Linux the kernel sends them SIGKILL (``PR_SET_PDEATHSIG``); elsewhere, and as
-a second line on Linux, a daemon thread notices the parent pid change.
+the executor's list of processes. (It does close the executor's result pipe for writing,
+so that a result half sent by a killed worker cannot leave the executor waiting for ever.)
+Each worker also watches its parent: when the main process dies, however it dies (SIGKILL
+included), the workers exit instead of running on as orphans. On Linux the kernel sends
+them SIGKILL (``PR_SET_PDEATHSIG``); elsewhere, and as a second line on Linux, a daemon
+thread notices the parent pid change.
 """
 
 from __future__ import annotations
@@ -113,6 +115,23 @@ class WorkerPool:
                     os.kill(pid, signal.SIGKILL)
                 except ProcessLookupError:
                     pass
+        self._close_result_writer()
+
+    def _close_result_writer(self) -> None:
+        """Close this process's end for writing of the executor's result pipe.
+
+        A worker killed half-way through sending a result leaves part of a message in the
+        pipe, and the executor's thread waits for the rest of it for ever, as long as any
+        process holds the pipe open for writing: this one does (it forked the workers with
+        it) but never writes to it. Closed here, the dead workers' ends close with them and
+        the thread reads end-of-file, marks the pool broken and ends, so shutdown() returns.
+        This reaches into the executor (CPython names the queue ``_result_queue``); without
+        that attribute it does nothing.
+        """
+        queue = getattr(self.executor, "_result_queue", None)
+        writer = getattr(queue, "_writer", None)
+        if writer is not None:
+            writer.close()
 
     def shutdown(self) -> None:
         """Wait for the workers to exit (after the tasks in flight, unless stopped)."""
