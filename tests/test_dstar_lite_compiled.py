@@ -277,6 +277,31 @@ def test_walls_near_the_agent_cost_what_dijkstra_costs(seed, connectivity, use_p
 
 
 
+def _assert_keys_are_lower_bounds(d, blocked, phi, start):
+    """Each queued key's k1 - km is at most min(g, rhs) plus the true cost from the start
+    (networkx's Dijkstra on the planner's integer costs), and a key above the plain one is
+    listed as raised."""
+    import networkx as nx
+
+    w = blocked.shape[1]
+    graph = _cost_graph(d, blocked, phi)
+    graph.add_node(start[0] * w + start[1])
+    dist = nx.single_source_dijkstra_path_length(graph, start[0] * w + start[1])
+    g = np.minimum(d._ib[kernels.R_G], d._ib[kernels.R_RHS])
+    km = int(d._state[kernels.S_KM])
+    listed = d._ib[kernels.R_RAISED, :int(d._state[kernels.S_N_RAISED])]
+    assert sorted(listed) == list(np.flatnonzero(d._bb[kernels.B_RAISED]))
+    for i in range(int(d._state[kernels.S_HEAP])):
+        u = int(d._ib[kernels.R_HU, i])
+        k1 = int(d._ib[kernels.R_HK1, i])
+        if u in dist and g[u] < kernels.INF:
+            assert k1 - km <= int(g[u]) + dist[u], f"the key of {divmod(u, w)} is too high"
+        # a key above the plain one is listed, to be lowered if it stops holding
+        plain = int(g[u]) + kernels._h(u // w, u % w, *start, d._unit, d._h_diag,
+                                       d._diagonal) + km
+        assert k1 <= plain or d._bb[kernels.B_RAISED, u]
+
+
 def _keys_history(seed, connectivity, density, use_phi=False, rekey_max=REKEY_MAX,
                   p_jump=0.0, p_free=0.0, p_drop=0.0):
     """A 16 x 16 history for the key tests below: after every plan it costs what Dijkstra
@@ -285,8 +310,6 @@ def _keys_history(seed, connectivity, density, use_phi=False, rekey_max=REKEY_MA
     walks part of its plan, obstacles appear around it, and with the given chances it
     jumps to a free cell, a blocked cell near it is freed, or (with phi) the risk around
     it falls."""
-    import networkx as nx
-
     rng = np.random.default_rng(seed)
     n = 16
     blocked = rng.random((n, n)) < density
@@ -303,22 +326,7 @@ def _keys_history(seed, connectivity, density, use_phi=False, rekey_max=REKEY_MA
         # the scratch rows are left clean (pooled arrays rely on it)
         assert not d._bb[kernels.B_MARK].any() and not d._bb[kernels.B_PS].any()
         assert (d._ib[kernels.R_PD] == kernels.INF).all()
-        graph = _cost_graph(d, blocked, phi)
-        graph.add_node(start[0] * n + start[1])
-        dist = nx.single_source_dijkstra_path_length(graph, start[0] * n + start[1])
-        g = np.minimum(d._ib[kernels.R_G], d._ib[kernels.R_RHS])
-        km = int(d._state[kernels.S_KM])
-        listed = d._ib[kernels.R_RAISED, :int(d._state[kernels.S_N_RAISED])]
-        assert sorted(listed) == list(np.flatnonzero(d._bb[kernels.B_RAISED]))
-        for i in range(int(d._state[kernels.S_HEAP])):
-            u = int(d._ib[kernels.R_HU, i])
-            k1 = int(d._ib[kernels.R_HK1, i])
-            if u in dist and g[u] < kernels.INF:
-                assert k1 - km <= int(g[u]) + dist[u]
-            # a key above the plain one is listed, to be lowered if it stops holding
-            plain = int(g[u]) + kernels._h(u // n, u % n, *start, d._unit, d._h_diag,
-                                           d._diagonal) + km
-            assert k1 <= plain or d._bb[kernels.B_RAISED, u]
+        _assert_keys_are_lower_bounds(d, blocked, phi, start)
         if not plan.found or len(plan.cells) < 8:
             break
         steps = int(rng.integers(1, len(plan.cells) - 3))
@@ -372,6 +380,37 @@ def test_freed_cells_replace_kept_probe_keys(seed, connectivity, density, p_free
     """Histories where probe keys kept past a freed cell next to the agent (a shortcut)
     would be above the true ones."""
     _keys_history(seed, connectivity, density, p_free=p_free)
+
+@pytest.mark.parametrize("change, loose", [
+    ("block", False), ("risk up", False), ("free", True), ("risk down", True),
+    ("risk down elsewhere", False)])
+def test_only_cheaper_moves_mark_kept_probe_keys_for_lowering(change, loose):
+    """Kept probe keys stay lower bounds while costs only rise; update() marks them to be
+    lowered at the next plan when a cell is freed or phi falls within ``phi_radius`` of a
+    changed cell (histories rarely keep a key that a fall would make too high, so this is
+    checked here directly)."""
+    blocked = np.zeros((8, 8), bool)
+    blocked[2, 2] = True
+    phi = np.full((8, 8), 2.0)
+    d = DStarLite(blocked, (7, 7), phi=phi, connectivity=8)
+    d.plan((0, 0))
+    cell = (4, 4)
+    if change == "block":
+        blocked[cell] = True
+    elif change == "free":
+        blocked[2, 2] = False
+        cell = (2, 2)
+    elif change == "risk up":
+        phi[3:6, 3:6] = 3.0
+    else:
+        phi[3:6, 3:6] = 1.0
+        if change == "risk down elsewhere":
+            cell = (0, 7)  # the fall is beyond phi_radius of it: not looked at
+    d.update([cell], blocked, phi, phi_radius=1)
+    assert d._state[kernels.S_LOOSE] == loose
+    d.plan((0, 0))
+    assert d._state[kernels.S_LOOSE] == 0
+
 
 def test_reused_arrays_start_clean():
     """A planner's arrays go to the next planner of the same size; it must not see the old
