@@ -13,13 +13,14 @@ The README shows the committed run (``benchmarks/results/peers.json``) as writte
 ``--readme``; a test checks that the two agree.
 
 What is timed (``time.perf_counter``; every figure is the median over repeated calls after
-one untimed warm-up call):
+one untimed warm-up call; D* Lite's first search and A* alternate call by call, so that a
+burst of load on the shared machine falls on both):
 
 1. Peers, 4-connected, on the paper's 15 x 15 maps (random, density 0.2, start (0, 0), goal
    (14, 14), the solvable ones of seeds 0..N-1; times summed over the maps), a 64 x 64 random
    map, Berlin_1_256 (Moving AI; looked up in the folders of SRAH_MAP_PATH, and skipped
-   with a note when absent) and a 512 x 512 random map (density 0.2; endpoints: the free cells of the largest
-   region nearest two opposite corners). Ours: ``grid.astar`` on unit costs; SRAH
+   with a note when absent) and a 512 x 512 random map (density 0.2; endpoints: the free
+   cells of the largest region nearest two opposite corners). Ours: ``grid.astar`` on unit costs; SRAH
    (``grid.phi`` + ``grid.astar(weight=1.2, phi=...)``); D* Lite's first search (building
    the planner included) and its replans after 5 new obstacles, on unit costs and on
    ``length * (1 + phi)``. Peers: (a) ``scipy.sparse.csgraph.dijkstra`` from the start on a
@@ -29,7 +30,9 @@ one untimed warm-up call):
    heapq A* runs SRAH's weighted search; for a replan each peer searches the updated map
    from scratch. A ratio is the peer's time over ours (above 1: ours is faster).
 2. D* Lite against our A* on random 64 x 64, 256 x 256, 512 x 512 maps (density 0.2, seeds
-   0..S-1, times summed over the seeds) and Berlin_1_256, 4- and 8-connected, both costs:
+   0..S-1, times summed over the seeds; S = 12 on 64 x 64, where a map costs little and
+   most draws of 20 obstacles wall the agent in, so that k = 20 rests on more than a few
+   events there, and 3 otherwise) and Berlin_1_256, 4- and 8-connected, both costs:
    the first search over A*'s (target <= 1.5), and A*'s time from scratch over a replan
    after k = 1, 5, 20 new obstacles (target >= 5 on 256 x 256 and 512 x 512, >= 1 on
    64 x 64).
@@ -111,6 +114,25 @@ def timed(call: Callable[[], object], repeat: int, budget: float = 1.0) -> float
         call()
         samples.append(time.perf_counter() - t0)
     return statistics.median(samples)
+
+
+def timed_pair(call_a: Callable[[], object], call_b: Callable[[], object], repeat: int,
+               budget: float = 1.0) -> tuple[float, float]:
+    """:func:`timed` for two calls at once, alternated call by call, so that a burst of load
+    on the machine falls on both sides of their ratio."""
+    firsts = []
+    for call in (call_a, call_b):
+        t0 = time.perf_counter()
+        call()
+        firsts.append(time.perf_counter() - t0)
+    n = max(1, min(repeat, int(budget / max(sum(firsts), 1e-9))))
+    samples: tuple[list[float], list[float]] = ([], [])
+    for _ in range(n):
+        for call, out in zip((call_a, call_b), samples):
+            t0 = time.perf_counter()
+            call()
+            out.append(time.perf_counter() - t0)
+    return statistics.median(samples[0]), statistics.median(samples[1])
 
 
 def machine() -> dict:
@@ -329,7 +351,8 @@ def record(blocked0, start, goal, k, use_phi, connectivity, events, seed=0) -> H
             d.update(changed, blocked, phi)
             continue
         plan = new
-        hist.events.append(Event(changed, here, blocked.copy(), None if phi is None else phi.copy()))
+        hist.events.append(Event(changed, here, blocked.copy(),
+                                 None if phi is None else phi.copy()))
     return hist
 
 
@@ -367,6 +390,7 @@ class Settings:
     quick: bool
     paper_maps: int
     seeds: int  # maps per size in the D* Lite targets
+    small_seeds: int  # the same on 64 x 64
     events: int
     peer_events: int  # events the slow peers are timed on
     repeat: int
@@ -375,9 +399,10 @@ class Settings:
     @classmethod
     def make(cls, quick: bool) -> Settings:
         if quick:
-            return cls(True, paper_maps=10, seeds=1, events=3, peer_events=1, repeat=3,
-                       replays=1)
-        return cls(False, paper_maps=40, seeds=3, events=8, peer_events=3, repeat=7, replays=3)
+            return cls(True, paper_maps=10, seeds=1, small_seeds=1, events=3, peer_events=1,
+                       repeat=3, replays=1)
+        return cls(False, paper_maps=40, seeds=3, small_seeds=12, events=8, peer_events=3,
+                   repeat=7, replays=3)
 
 
 def random_map(side: int, seed: int = 0, density: float = 0.2) -> np.ndarray:
@@ -527,10 +552,12 @@ def target_rows(name: str, blocks: list[np.ndarray], cfg: Settings) -> list[dict
                 check(f"{name} first search", ref.cost, first.cost)
                 expanded_a += ref.expanded
                 expanded_d += first.expanded
-                first_a += timed(lambda: grid.astar(blocked, s, g, phi=phi,
-                                                    connectivity=connectivity), cfg.repeat)
-                first_d += timed(lambda: DStarLite(blocked, g, phi=phi,
-                                                   connectivity=connectivity).plan(s), cfg.repeat)
+                ta, td = timed_pair(
+                    lambda: grid.astar(blocked, s, g, phi=phi, connectivity=connectivity),
+                    lambda: DStarLite(blocked, g, phi=phi, connectivity=connectivity).plan(s),
+                    cfg.repeat)
+                first_a += ta
+                first_d += td
                 for k in (1, 5, 20):
                     hist = record(blocked, s, g, k, use_phi, connectivity, cfg.events)
                     if not hist.events:
@@ -563,8 +590,9 @@ def target_rows(name: str, blocks: list[np.ndarray], cfg: Settings) -> list[dict
 def targets_part(cfg: Settings, berlin: np.ndarray | None) -> list[dict]:
     rows = []
     for side in (64, 256, 512):
+        seeds = cfg.small_seeds if side == 64 else cfg.seeds
         rows += target_rows(f"{side}x{side}", [random_map(side, seed)
-                                               for seed in range(cfg.seeds)], cfg)
+                                               for seed in range(seeds)], cfg)
     if berlin is not None:
         rows += target_rows("Berlin_1_256", [berlin], cfg)
     return rows
