@@ -101,38 +101,30 @@ def check(label: str, ours: float, theirs: float) -> None:
 # ----------------------------------------------------------------------- timing
 
 
-def timed(call: Callable[[], object], repeat: int, budget: float = 1.0) -> float:
-    """The median seconds per call over up to ``repeat`` calls after one warm-up call; fewer
-    calls (at least 1) when they would take more than ``budget`` seconds together."""
-    t0 = time.perf_counter()
-    call()
-    first = time.perf_counter() - t0
-    n = max(1, min(repeat, int(budget / max(first, 1e-9))))
-    samples = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        call()
-        samples.append(time.perf_counter() - t0)
-    return statistics.median(samples)
-
-
-def timed_pair(call_a: Callable[[], object], call_b: Callable[[], object], repeat: int,
-               budget: float = 1.0) -> tuple[float, float]:
-    """:func:`timed` for two calls at once, alternated call by call, so that a burst of load
-    on the machine falls on both sides of their ratio."""
+def timed_calls(calls: list[Callable[[], object]], repeat: int,
+                budget: float = 1.0) -> list[float]:
+    """The median seconds per call of each of ``calls`` over up to ``repeat`` rounds after
+    one warm-up round; fewer rounds (at least 1) when they would take more than ``budget``
+    seconds together. Within a round the calls alternate, so that a burst of load on the
+    machine falls on all of them."""
     firsts = []
-    for call in (call_a, call_b):
+    for call in calls:
         t0 = time.perf_counter()
         call()
         firsts.append(time.perf_counter() - t0)
     n = max(1, min(repeat, int(budget / max(sum(firsts), 1e-9))))
-    samples: tuple[list[float], list[float]] = ([], [])
+    samples: list[list[float]] = [[] for _ in calls]
     for _ in range(n):
-        for call, out in zip((call_a, call_b), samples):
+        for call, out in zip(calls, samples):
             t0 = time.perf_counter()
             call()
             out.append(time.perf_counter() - t0)
-    return statistics.median(samples[0]), statistics.median(samples[1])
+    return [statistics.median(out) for out in samples]
+
+
+def timed(call: Callable[[], object], repeat: int, budget: float = 1.0) -> float:
+    """:func:`timed_calls` of one call."""
+    return timed_calls([call], repeat, budget)[0]
 
 
 def machine() -> dict:
@@ -552,9 +544,9 @@ def target_rows(name: str, blocks: list[np.ndarray], cfg: Settings) -> list[dict
                 check(f"{name} first search", ref.cost, first.cost)
                 expanded_a += ref.expanded
                 expanded_d += first.expanded
-                ta, td = timed_pair(
+                ta, td = timed_calls([
                     lambda: grid.astar(blocked, s, g, phi=phi, connectivity=connectivity),
-                    lambda: DStarLite(blocked, g, phi=phi, connectivity=connectivity).plan(s),
+                    lambda: DStarLite(blocked, g, phi=phi, connectivity=connectivity).plan(s)],
                     cfg.repeat)
                 first_a += ta
                 first_d += td
