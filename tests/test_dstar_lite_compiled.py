@@ -276,7 +276,6 @@ def test_walls_near_the_agent_cost_what_dijkstra_costs(seed, connectivity, use_p
         _same(plan, grid.dijkstra(blocked, start, goal, phi=phi, connectivity=connectivity))
 
 
-
 def _assert_keys_are_lower_bounds(d, blocked, phi, start):
     """Each queued key's k1 - km is at most min(g, rhs) plus the true cost from the start
     (networkx's Dijkstra on the planner's integer costs), and a key above the plain one is
@@ -380,6 +379,7 @@ def test_freed_cells_replace_kept_probe_keys(seed, connectivity, density, p_free
     """Histories where probe keys kept past a freed cell next to the agent (a shortcut)
     would be above the true ones."""
     _keys_history(seed, connectivity, density, p_free=p_free)
+
 
 @pytest.mark.parametrize("change, loose", [
     ("block", False), ("risk up", False), ("free", True), ("risk down", True),
