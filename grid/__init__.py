@@ -1,7 +1,10 @@
 """Discrete reference planners over boolean occupancy grids (no I/O, no OMPL)."""
 
-from grid.phi import phi, risk_table, update_phi
-from grid.search import Plan, astar, bfs, dijkstra, greedy_best_first, greedy_walk
+from grid._numba_cache import use_user_cache_when_installed
+
+use_user_cache_when_installed()  # before any kernel is decorated
+from grid.phi import phi, risk_table, update_phi  # noqa: E402
+from grid.search import Plan, astar, bfs, dijkstra, greedy_best_first, greedy_walk  # noqa: E402
 
 __all__ = [
     "phi",

@@ -15,6 +15,7 @@ interface and registry), :mod:`srah_ompl.worlds`, :mod:`srah_ompl.sim` (the tria
 
 from importlib.metadata import PackageNotFoundError, version
 
+import grid  # noqa: F401  (first: it chooses numba's cache folder before any kernel exists)
 from srah_ompl.api import PlanResult, plan
 from srah_ompl.base.geometry import MapFrame
 from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner
