@@ -52,7 +52,7 @@ ten times slower, and at equal planning time the radius rule reaches lower risk 
 ``planner_params`` are applied after these settings, so ``{"setPruning": True}`` (BIT*) or
 ``{"setTreePruning": True}`` (Informed RRT*) restores OMPL's behaviour.
 
-Seeding: before each planner is constructed, ``ou.RNG.setSeed`` is called with a seed
+Seeding: before each planner is constructed, OMPL is seeded (:func:`seed_ompl`) with a seed
 derived from the trial's seed and the index of the plan within the trial
 (:func:`derive_seed`), which makes the run repeat exactly.
 
@@ -87,6 +87,8 @@ from srah_ompl.planners.ompl.query import (
     PlanOutcome,
     derive_seed,
     path_cost,
+    quiet,
+    seed_ompl,
     state_xy,
     termination,
 )
@@ -163,7 +165,7 @@ def _snake(camel: str) -> str:
 @functools.lru_cache(maxsize=None)
 def _declared(kind: str) -> tuple[str, ...]:
     """The parameter names OMPL planner ``kind`` declares (built once on a 2 x 2 map)."""
-    lines = _quiet(lambda: _scratch_planner(kind).printSettings()).splitlines()[1:]
+    lines = quiet(lambda: _scratch_planner(kind).printSettings()).splitlines()[1:]
     return tuple(line.split(" = ")[0].strip() for line in lines if " = " in line)
 
 
@@ -186,16 +188,6 @@ def planner_setters(name: str) -> dict[str, str]:
 
 def _scratch_planner(kind: str) -> ob.Planner:
     return getattr(og, kind)(RasterSpace(np.zeros((2, 2), dtype=bool)).si)
-
-
-def _quiet(thunk):
-    """``thunk()`` with OMPL's console messages off (BIT*'s deprecated setters warn)."""
-    level = ou.getLogLevel()
-    ou.setLogLevel(ou.LOG_NONE)
-    try:
-        return thunk()
-    finally:
-        ou.setLogLevel(level)
 
 
 def _param_value(where: str, param: str, v: Any) -> Any:
@@ -244,7 +236,7 @@ def check_planner_params(name: str, params: dict | None) -> dict:
         planner = _scratch_planner(kind)
         for key, value in out.items():
             try:
-                _quiet(lambda: getattr(planner, key)(value))
+                quiet(lambda: getattr(planner, key)(value))
             except Exception as exc:  # noqa: BLE001 - reported as the key's error
                 raise ValueError(f"planner_params.{key} = {value!r}: OMPL refuses it: "
                                  f"{exc}") from None
@@ -294,7 +286,7 @@ def solve_once(
             else math.dist(start_xy, goal_xy) <= goal_radius):
         pts = np.array([start_xy, goal_xy])
         return PlanOutcome(pts, path_cost(pts, objective, field), 0)
-    ou.RNG.setSeed(int(seed))
+    seed_ompl(seed)
     planner = new_planner(name, objective, space.si, budget, planner_params)
     pdef = ob.ProblemDefinition(space.si)
     s, g = space.make_state(*start_xy), space.make_state(*goal_xy)

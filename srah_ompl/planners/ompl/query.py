@@ -1,5 +1,5 @@
 """What every OMPL query shares: its outcome, its termination condition, its seed, the
-exact cost of the path it returns."""
+exact cost of the path it returns, OMPL's console kept quiet."""
 
 from __future__ import annotations
 
@@ -9,12 +9,14 @@ from dataclasses import dataclass
 
 import numpy as np
 from ompl import base as ob
+from ompl import util as ou
 
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.raster import path_length
 from srah_ompl.base.risk import RiskField
 
-__all__ = ["PlanOutcome", "termination", "derive_seed", "path_cost", "state_xy"]
+__all__ = ["PlanOutcome", "termination", "derive_seed", "seed_ompl", "quiet", "path_cost",
+           "state_xy"]
 
 
 def derive_seed(trial_seed: int, plan_index: int = 0) -> int:
@@ -24,6 +26,30 @@ def derive_seed(trial_seed: int, plan_index: int = 0) -> int:
     z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) % 2**64
     z ^= z >> 31
     return 1 + z % (2**31 - 2)
+
+
+def quiet(thunk):
+    """``thunk()`` with OMPL's console messages off."""
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        return thunk()
+    finally:
+        ou.setLogLevel(level)
+
+
+def seed_ompl(seed: int) -> None:
+    """Seed OMPL's random numbers for the planners constructed next (``ou.RNG.setSeed``).
+
+    Each planner and sampler draws the seed of its own generator when it is made, so a
+    planner made after this call repeats exactly, even when OMPL has drawn random numbers
+    before in the same process. OMPL then logs "Random number generation already started"
+    (a warning about generators made before the call); it is silenced for this call only.
+    ``seed`` must be in [1, 2^32 - 1] (OMPL ignores 0): pass one from :func:`derive_seed`.
+    """
+    if not 1 <= int(seed) < 2**32:
+        raise ValueError(f"an OMPL seed must be in [1, 2^32 - 1], got {seed!r}")
+    quiet(lambda: ou.RNG.setSeed(int(seed)))
 
 
 class _Termination:

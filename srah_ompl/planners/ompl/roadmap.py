@@ -5,7 +5,7 @@ is a Python subclass (PRM checks for solutions in a second C++ thread that needs
 holding the roadmap lock). So ``solve()`` is never called. Instead:
 
 1. ``og.PRMstar`` grows the roadmap in the calling thread with ``growRoadmapPtc`` under a
-   counting termination condition (deterministic after ``ou.RNG.setSeed``; the time-based
+   counting termination condition (deterministic after ``seed_ompl``; the time-based
    ``growRoadmap(seconds)`` is not). Milestones and edges are validated by OMPL with the
    project's exact validity checker and motion validator. PRM*'s roadmap does not depend on
    the objective (k-nearest connections by distance, k = e (1 + 1/d) log n), so it is grown
@@ -33,13 +33,12 @@ from collections.abc import Iterable
 import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
-from ompl import util as ou
 
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.raster import motion_cost_compiled
 from srah_ompl.base.risk import RiskField
 from srah_ompl.planners.ompl.objective import length_objective
-from srah_ompl.planners.ompl.query import PlanOutcome, path_cost, termination
+from srah_ompl.planners.ompl.query import PlanOutcome, path_cost, seed_ompl, termination
 from srah_ompl.planners.ompl.space import RasterSpace
 
 __all__ = ["Roadmap"]
@@ -85,7 +84,7 @@ class Roadmap:
     def grow(self, budget: Budget) -> None:
         """Grow the OMPL roadmap by ``budget`` and re-import it."""
         if self._planner is None:
-            ou.RNG.setSeed(self.seed)
+            seed_ompl(self.seed)
             self._planner = og.PRMstar(self.space.si)
             self._pdef = ob.ProblemDefinition(self.space.si)
             self._pdef.setOptimizationObjective(length_objective(self.space.si))

@@ -6,6 +6,9 @@ its frame), a robot radius, a risk model and its weight. It holds the
 risk objective J = integral of (1 + risk_weight * risk) ds, and makes ``og.SimpleSetup``
 objects for a start and a goal region, so the map is handed over once and the checker and
 the objective can never disagree about it (:meth:`RiskSetup.apply_changes` updates both).
+:meth:`RiskSetup.seed` seeds OMPL as :func:`srah_ompl.api.plan` does: call it before you
+make each planner, and with an iteration budget (:meth:`RiskSetup.iterations`) a run
+repeats exactly.
 
 OMPL's states are in raster units (cells: x along columns, y along rows, the map being
 [0, W] x [0, H]); the object converts at its boundary: starts, goals and radii go in, and
@@ -17,6 +20,7 @@ Examples
 >>> from ompl import geometric as og
 >>> from srah_ompl.worlds.world import GridMap
 >>> rs = RiskSetup(GridMap(np.zeros((10, 10), bool)))
+>>> rs.seed(1)
 >>> ss = rs.simple_setup((0.5, 0.5), (9.5, 9.5), goal_radius=0.2)
 >>> ss.setPlanner(og.RRTstar(rs.si))
 >>> ss.solve(rs.iterations(500)) and ss.haveExactSolutionPath()
@@ -37,7 +41,7 @@ from ompl import geometric as og
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.risk import RiskField, RiskModel
 from srah_ompl.planners.ompl.objective import make_objective
-from srah_ompl.planners.ompl.query import state_xy, termination
+from srah_ompl.planners.ompl.query import derive_seed, seed_ompl, state_xy, termination
 from srah_ompl.planners.ompl.space import RasterSpace
 from srah_ompl.worlds.world import GridMap
 
@@ -114,9 +118,18 @@ class RiskSetup:
             setter(s, g, self.frame.length_to_raster(goal_radius))
 
     @staticmethod
+    def seed(seed: int, plan_index: int = 0) -> None:
+        """Seed OMPL's random numbers for the planners made next, as ``plan(seed=seed)``
+        seeds its ``plan_index``-th plan (:func:`~srah_ompl.planners.ompl.query.derive_seed`,
+        so any integer will do, 0 included); again in the same process without OMPL's
+        "Random number generation already started" message, which does not apply to a
+        planner made after the call."""
+        seed_ompl(derive_seed(seed, plan_index))
+
+    @staticmethod
     def iterations(n: int) -> ob.PlannerTerminationCondition:
         """A termination condition that stops after ``n`` planner iterations (repeatable
-        after ``ou.RNG.setSeed``), unlike a time limit."""
+        after :meth:`seed`), unlike a time limit."""
         return termination(Budget("iterations", n), hang_guard_s=600.0).ptc()
 
     def path_to_map(self, path: og.PathGeometric) -> np.ndarray:
