@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import io
+import re
 
-from srah_ompl.cli import _progress_callback
+from srah_ompl.cli import _progress_callback, main
 from srah_ompl.progress import Progress
 
 
@@ -24,12 +25,29 @@ def test_bar_on_a_terminal_shows_count_and_time_left():
     assert text.endswith("\n") and bar.done == 4
 
 
-def test_silent_off_a_terminal_and_when_disabled():
-    for stream, enabled in ((io.StringIO(), None), (Terminal(), False)):
-        bar = Progress(3, "demo", enabled=enabled, stream=stream)
-        bar.update(3)
-        bar.close()
-        assert stream.getvalue() == "" and bar.done == 3
+def test_off_a_terminal_one_closing_line_and_silent_when_disabled():
+    off = io.StringIO()
+    bar = Progress(3, "demo", stream=off)
+    bar.update(3)
+    assert off.getvalue() == ""  # no bar, no line per trial
+    bar.close()
+    bar.close()
+    assert re.fullmatch(r"demo: 3/3 trial runs in \d+ s\n", off.getvalue()) and bar.done == 3
+    quiet = Terminal()
+    bar = Progress(3, "demo", enabled=False, stream=quiet)
+    bar.update(3)
+    bar.close()
+    assert quiet.getvalue() == "" and bar.done == 3
+
+
+def test_srah_run_off_a_terminal_writes_a_line_per_finished_scenario(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text('name = "tiny"\ntrials = 4\n[world]\nsize = 8\ndensity = 0.2\n'
+                    '[dynamics]\np_dyn = 0.06\n[[planners]]\nname = "bfs"\n', encoding="utf-8")
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--workers", "1"]) == 0
+    assert re.search(r"^tiny: 4/4 trial runs in \d+ s$", capsys.readouterr().err, re.M)
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--workers", "1"]) == 0
+    assert re.search(r"^tiny: 0/0 trial runs in \d+ s$", capsys.readouterr().err, re.M)
 
 
 def test_quiet_callback_draws_nothing(capsys):
