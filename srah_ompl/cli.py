@@ -47,7 +47,7 @@ from srah_ompl.worlds.map_files import MapError, load_map
 from srah_ompl.worlds.map_world import map_world
 from srah_ompl.worlds.world import MAX_SIZE, GridMap, World, random_world
 
-__all__ = ["main"]
+__all__ = ["main", "join_negative_points"]
 
 EXIT_USAGE = 2
 EXIT_FAILED = 1
@@ -208,7 +208,10 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--force", action="store_true", help="recompute results already stored")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
 
-    pl = sub.add_parser("plan", help="plan once on a map and print cost, length, risk and time")
+    pl = sub.add_parser("plan", help="plan once on a map and print cost, length, risk and time",
+                        epilog="exit status: 0 with a path; 1 without one (no path exists, or "
+                               "an OMPL planner's budget ran out), --json or not; 2 on a usage "
+                               "error")
     src = pl.add_mutually_exclusive_group(required=True)
     src.add_argument("--map", help="a map file: Moving AI .map or ROS map_server .yaml")
     src.add_argument("--random", metavar="N,RHO,SEED", help="the paper's random N x N map")
@@ -498,7 +501,7 @@ def _cmd_plan(args) -> int:
               f"{result.length:.4f}, risk {result.risk:.4f}, {len(result.path)} points, "
               f"{result.plan_time_ms:.3f} ms")
         print("path (x, y): " + " ".join(f"({x:.4f}, {y:.4f})" for x, y in result.path))
-    return 0
+    return 0 if result.path is not None else EXIT_FAILED
 
 
 def _cmd_export_ompl(args) -> int:
@@ -613,24 +616,36 @@ _POINT_FLAGS = ("--start", "--goal")
 _NEGATIVE = re.compile(r"-[\d.]")
 
 
-def _join_negative_points(argv: list[str]) -> list[str]:
-    """``--start -1.8,-0.5`` as ``--start=-1.8,-0.5``: argparse would read a value that
-    starts with a minus sign as an option (map-frame coordinates are often negative)."""
+def join_negative_points(argv: list[str], flags: tuple[str, ...] = _POINT_FLAGS) -> list[str]:
+    """``--start -1.8,-0.5`` as ``--start=-1.8,-0.5``, for any argparse parser.
+
+    argparse reads a value that starts with a minus sign, and is not a plain number, as an
+    option, though map-frame coordinates are often negative. Each of ``flags``, or an
+    abbreviation of it that argparse would accept (``--sta``), is joined to a following
+    value that starts with ``-`` and a digit or a point.
+
+    Examples
+    --------
+    >>> join_negative_points(["plan", "--sta", "-1.8,-0.5", "--goal", "1,2", "--json"])
+    ['plan', '--sta=-1.8,-0.5', '--goal', '1,2', '--json']
+    """
     out: list[str] = []
     i = 0
     while i < len(argv):
-        if argv[i] in _POINT_FLAGS and i + 1 < len(argv) and _NEGATIVE.match(argv[i + 1]):
-            out.append(f"{argv[i]}={argv[i + 1]}")
+        arg = argv[i]
+        is_flag = arg.startswith("--") and len(arg) > 2 and any(f.startswith(arg) for f in flags)
+        if is_flag and i + 1 < len(argv) and _NEGATIVE.match(argv[i + 1]):
+            out.append(f"{arg}={argv[i + 1]}")
             i += 2
             continue
-        out.append(argv[i])
+        out.append(arg)
         i += 1
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
-    argv = _join_negative_points(list(sys.argv[1:] if argv is None else argv))
+    argv = join_negative_points(list(sys.argv[1:] if argv is None else argv))
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exc:  # --help, --version, or a usage error already printed

@@ -167,3 +167,20 @@ def test_scen_runs_an_ompl_planner_and_writes_one_row_per_problem(tmp_path):
 def test_negative_map_frame_coordinates_are_values_not_options():
     r = srah("plan", "--random", "15,0.2,1", "--start", "-1.5,-0.5", "--goal", "5.5,5.5")
     assert r.returncode == 2 and "start (-1.5, -0.5) is outside the map" in r.stderr
+
+
+def test_srah_plan_exits_1_without_a_path_and_0_with_one(tmp_path, capsys):
+    from conftest import path_exists
+
+    from srah_ompl.cli import main
+
+    (tmp_path / "wall.map").write_text("type octile\nheight 3\nwidth 3\nmap\n.@.\n.@.\n.@.\n")
+    blocked = load_movingai_map(tmp_path / "wall.map")
+    assert not path_exists(blocked, (0, 0), (2, 2))  # the oracle: the wall cuts the map
+    args = ["plan", "--map", str(tmp_path / "wall.map"), "--start", "0.5,0.5", "--planner", "bfs"]
+    assert main([*args, "--goal", "2.5,2.5"]) == 1
+    assert "bfs: no path: no path exists" in capsys.readouterr().out
+    assert main([*args, "--goal", "2.5,2.5", "--json"]) == 1
+    assert json.loads(capsys.readouterr().out)["failure"] == "no_path"
+    assert main([*args, "--goal", "0.5,2.5"]) == 0
+    assert "bfs: cost J" in capsys.readouterr().out
