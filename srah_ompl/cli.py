@@ -391,10 +391,26 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _refuse_empty(dir: str) -> None:
+    """Refuse a results database without a stored trial (an empty file included) before
+    anything is drawn or reported from it; an empty file is not opened at all."""
+    db = Path(dir) / "results.sqlite"
+    if not db.is_file():
+        return  # the command itself says there is none
+    empty = db.stat().st_size == 0
+    if not empty:
+        with ResultStore(db) as store:
+            empty = not any(next(iter(store.trials(n)), None) for n in store.scenario_names())
+    if empty:
+        raise UsageError(f"{db}: holds no trials yet (run `srah reproduce --out {dir}` or "
+                         f"`srah run SCENARIO --out {dir}` first)")
+
+
 def _cmd_report(args) -> int:
     db = Path(args.dir) / "results.sqlite"
     if not db.is_file():
         raise UsageError(f"{args.dir}: no results.sqlite in this folder")
+    _refuse_empty(args.dir)
     with ResultStore(db) as store:
         quick = store.get_meta("quick") == "1"
     print(f"wrote {write_report(args.dir, quick=quick)}")
@@ -522,6 +538,7 @@ def _cmd_figures(args) -> int:
         figures_command,  # matplotlib loads only for drawing
     )
 
+    _refuse_empty(args.dir)
     try:
         paths = figures_command(args.dir, gif=not args.no_gif)
     except ValueError as exc:

@@ -164,3 +164,21 @@ def test_a_worker_that_dies_gives_a_message_not_a_traceback(tmp_path):
     assert out.returncode == 1, out.stderr
     assert "a worker process died" in out.stderr and "Traceback" not in out.stderr
     assert main(["run", path, "--out", str(out_dir), "--workers", "1", "--quiet"]) == 0
+
+
+@pytest.mark.parametrize("command", ["figures", "report"])
+def test_figures_and_report_refuse_a_database_without_trials(tmp_path, capsys, command):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "results.sqlite").write_bytes(b"")
+    assert main([command, str(empty)]) == 2
+    assert f"{empty / 'results.sqlite'}: holds no trials yet" in capsys.readouterr().err
+    assert (empty / "results.sqlite").stat().st_size == 0  # not written into
+    assert sorted(p.name for p in empty.iterdir()) == ["results.sqlite"]
+    from srah_ompl.experiments.store import ResultStore
+
+    with ResultStore(tmp_path / "schema" / "results.sqlite"):  # the schema, no trial
+        pass
+    assert main([command, str(tmp_path / "schema")]) == 2
+    assert "holds no trials yet" in capsys.readouterr().err
+    assert not (tmp_path / "schema" / "figures").exists()
