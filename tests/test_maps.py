@@ -95,6 +95,41 @@ def test_run_scen_risk_planner_and_sample():
     assert again["mean_ratio"] == r["mean_ratio"]
 
 
+@pytest.mark.parametrize("planner", ["astar", "srah"])
+def test_run_scen_totals_are_those_of_its_rows(tmp_path, planner):
+    from srah_ompl.worlds.world import random_world
+
+    blocked = random_world(16, 0.25, 3).blocked
+    _write_map(tmp_path / "m.map", blocked)
+    free = np.argwhere(~blocked)
+    rng = np.random.default_rng(0)
+    lines = ["version 1"]
+    for _ in range(25):
+        (r0, c0), (r1, c1) = free[rng.choice(len(free), 2, replace=False)]
+        best = grid.astar(blocked, (int(r0), int(c0)), (int(r1), int(c1)), connectivity=8)
+        if best.found:
+            (x0, y0), (x1, y1) = cell_to_movingai((r0, c0), 16), cell_to_movingai((r1, c1), 16)
+            lines.append(f"0\tm.map\t16\t16\t{x0}\t{y0}\t{x1}\t{y1}\t{best.cost:.8f}")
+    (tmp_path / "m.scen").write_text("\n".join(lines) + "\n")
+    r = run_scen(tmp_path / "m.scen", planner=planner)
+    rows = r["problems"]
+    solved = [row for row in rows if row["solved"]]
+    assert r["n"] == len(rows) == len(lines) - 1 and r["solved"] == len(solved)
+    assert r["within_tolerance"] == sum(row["within_tolerance"] for row in rows)
+    times = sorted(row["ms"] for row in rows)
+    assert r["p95_ms"] == times[math.ceil(0.95 * len(times)) - 1]  # nearest rank, by hand
+    if planner == "astar":
+        assert r["max_abs_error"] == max(abs(row["cost"] - row["optimal"]) for row in solved)
+        assert r["within_tolerance"] == len(solved) and r["mean_ratio"] is None
+    else:
+        ratios = [row["length"] / row["optimal"] for row in solved if row["optimal"] > 0]
+        assert r["mean_ratio"] == pytest.approx(np.mean(ratios), rel=1e-12)
+        risk = sum(row["risk_exposure"] for row in solved)
+        ref = sum(row["astar_risk_exposure"] for row in solved)
+        assert r["risk_reduction"] == pytest.approx(1 - risk / ref, rel=1e-12)
+        assert r["max_abs_error"] is None
+
+
 @needs_shared
 def test_scen_command_json(capsys):
     assert srah(["scen", str(MOVINGAI / "arena.map.scen"), "--planner", "dstar-lite",

@@ -3,8 +3,10 @@
 :class:`WorkerPool` wraps a :class:`concurrent.futures.ProcessPoolExecutor` and keeps its
 own record of the worker processes (each worker reports its pid when it starts), so that
 :meth:`WorkerPool.stop` ends them at once, tasks in flight included, without reaching into
-the executor's list of processes. (It does close the executor's result pipe for writing,
-so that a result half sent by a killed worker cannot leave the executor waiting for ever.)
+the executor's list of processes (from Python 3.14 the executor's own ``kill_workers()``
+does it). (It does close the executor's result pipe for writing, so that a result half
+sent by a killed worker cannot leave the executor waiting for ever; ``tests/test_pool.py``
+fails when the private attribute this needs is gone.)
 Each worker also watches its parent: when the main process dies, however it dies (SIGKILL
 included), the workers exit instead of running on as orphans. On Linux the kernel sends
 them SIGKILL (``PR_SET_PDEATHSIG``); elsewhere, and as a second line on Linux, a daemon
@@ -109,12 +111,16 @@ class WorkerPool:
 
     def stop(self) -> None:
         """Kill every worker now; pending tasks are cancelled."""
-        for pid in self.pids():
-            if _is_child(pid):
-                try:
-                    os.kill(pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
+        kill_workers = getattr(self.executor, "kill_workers", None)  # Python 3.14+
+        if kill_workers is not None:
+            kill_workers()
+        else:
+            for pid in self.pids():
+                if _is_child(pid):
+                    try:
+                        os.kill(pid, signal.SIGKILL)
+                    except ProcessLookupError:
+                        pass
         self._close_result_writer()
 
     def _close_result_writer(self) -> None:
@@ -125,8 +131,9 @@ class WorkerPool:
         process holds the pipe open for writing: this one does (it forked the workers with
         it) but never writes to it. Closed here, the dead workers' ends close with them and
         the thread reads end-of-file, marks the pool broken and ends, so shutdown() returns.
-        This reaches into the executor (CPython names the queue ``_result_queue``); without
-        that attribute it does nothing.
+        This reaches into the executor (CPython names the queue ``_result_queue``, and its
+        end for writing ``_writer``); without them it does nothing, and
+        ``tests/test_pool.py`` fails.
         """
         queue = getattr(self.executor, "_result_queue", None)
         writer = getattr(queue, "_writer", None)

@@ -36,7 +36,6 @@ Examples
 from __future__ import annotations
 
 import csv
-import math
 import statistics
 import time
 from pathlib import Path
@@ -121,7 +120,9 @@ def run_scen(
         ``astar_risk_exposure`` and ``risk_reduction`` (risk planners), ``median_ms``,
         ``p95_ms``, ``planner``, ``connectivity``, ``scen``, ``maps``, and ``problems``:
         one dict per problem (``line``, ``start``, ``goal``, ``optimal``, ``solved``,
-        ``cost``, ``length``, ``ms``).
+        ``cost``, ``length``, ``ms``, and those the totals are computed from: ``error``,
+        ``within_tolerance``, ``ratio``, ``risk_exposure``, ``astar_risk_exposure``; None
+        where they do not apply).
 
     Raises
     ------
@@ -157,13 +158,6 @@ def run_scen(
     compare_optimum = connectivity == 8 or is_continuous(planner)
 
     maps: dict[Path, tuple[np.ndarray, np.ndarray]] = {}
-    times: list[float] = []
-    solved = 0
-    within = 0
-    max_err = 0.0
-    ratios: list[float] = []
-    risk_sum = 0.0
-    ref_risk_sum = 0.0
     warmed = False
     rows: list[dict[str, Any]] = []
     for p in problems:
@@ -187,53 +181,66 @@ def run_scen(
         t0 = time.perf_counter()
         plan = _query(impl, blocked, p.start, p.goal)
         ms = (time.perf_counter() - t0) * 1000.0
-        times.append(ms)
-        row = {"line": p.line, "start": list(p.start), "goal": list(p.goal),
-               "optimal": p.optimal, "solved": plan is not None, "cost": None, "length": None,
-               "ms": ms}
-        rows.append(row)
-        if plan is None:
-            continue
-        solved += 1
-        length = path_length(_points(plan))
-        row.update(cost=float(plan.cost), length=length)
-        if kind == "optimal":
-            err = abs(plan.cost - p.optimal)
-            max_err = max(max_err, err)
-            within += err <= p.tolerance
-        else:
-            if p.optimal > 0:
-                ratios.append(length / p.optimal)
-            elif length == 0:
-                ratios.append(1.0)
-            ref = _query(reference, blocked, p.start, p.goal)
-            if ref is not None:
-                risk_sum += _exposure(phi, plan)
-                ref_risk_sum += _exposure(phi, ref)
-            within += abs(length - p.optimal) <= p.tolerance
-    sorted_t = sorted(times)
-    # p95 by the nearest-rank method
-    p95 = sorted_t[max(0, math.ceil(0.95 * len(sorted_t)) - 1)] if times else None
-    reduction = None
-    if kind == "risk" and ref_risk_sum > 0:
-        reduction = 1.0 - risk_sum / ref_risk_sum
+        ref = _query(reference, blocked, p.start, p.goal) if plan and kind == "risk" else None
+        rows.append(_row(p, plan, ms, kind, phi, ref))
     return {
         "scen": str(scen_path),
         "maps": [str(m) for m in maps],
         "planner": planner,
         "connectivity": connectivity,
-        "n": len(problems),
-        "solved": solved,
-        "within_tolerance": within,
-        "max_abs_error": max_err if kind == "optimal" and solved and compare_optimum else None,
+        **_totals(rows, kind, compare_optimum),
+        "problems": rows,
+    }
+
+
+def _row(p: ScenProblem, plan: PlannedPath | None, ms: float, kind: str, phi: np.ndarray,
+         ref: PlannedPath | None) -> dict[str, Any]:
+    """One problem's row: what the report lists, and what its totals are computed from."""
+    row = {"line": p.line, "start": list(p.start), "goal": list(p.goal), "optimal": p.optimal,
+           "solved": plan is not None, "cost": None, "length": None, "ms": ms, "error": None,
+           "within_tolerance": False, "ratio": None, "risk_exposure": None,
+           "astar_risk_exposure": None}
+    if plan is None:
+        return row
+    length = path_length(_points(plan))
+    row.update(cost=float(plan.cost), length=length)
+    if kind == "optimal":
+        row["error"] = abs(plan.cost - p.optimal)
+        row["within_tolerance"] = bool(row["error"] <= p.tolerance)
+        return row
+    if p.optimal > 0:
+        row["ratio"] = length / p.optimal
+    elif length == 0:
+        row["ratio"] = 1.0
+    if ref is not None:
+        row.update(risk_exposure=_exposure(phi, plan), astar_risk_exposure=_exposure(phi, ref))
+    row["within_tolerance"] = bool(abs(length - p.optimal) <= p.tolerance)
+    return row
+
+
+def _totals(rows: list[dict[str, Any]], kind: str, compare_optimum: bool) -> dict[str, Any]:
+    """The report's totals over its rows (see :func:`run_scen`)."""
+    solved = [r for r in rows if r["solved"]]
+    times = [r["ms"] for r in rows]
+    ratios = [r["ratio"] for r in solved if r["ratio"] is not None]
+    both = [r for r in solved if r["astar_risk_exposure"] is not None]
+    risk = sum(r["risk_exposure"] for r in both)
+    ref_risk = sum(r["astar_risk_exposure"] for r in both)
+    optimal = kind == "optimal"
+    return {
+        "n": len(rows),
+        "solved": len(solved),
+        "within_tolerance": sum(r["within_tolerance"] for r in rows),
+        "max_abs_error": (max([0.0] + [r["error"] for r in solved])
+                          if optimal and solved and compare_optimum else None),
         "optima_comparable": compare_optimum,
         "mean_ratio": statistics.fmean(ratios) if ratios else None,
-        "risk_exposure": risk_sum if kind == "risk" else None,
-        "astar_risk_exposure": ref_risk_sum if kind == "risk" else None,
-        "risk_reduction": reduction,
+        "risk_exposure": risk if not optimal else None,
+        "astar_risk_exposure": ref_risk if not optimal else None,
+        "risk_reduction": 1.0 - risk / ref_risk if not optimal and ref_risk > 0 else None,
         "median_ms": statistics.median(times) if times else None,
-        "p95_ms": p95,
-        "problems": rows,
+        # the nearest-rank p95 (the smallest time with at least 95% of the times at or below)
+        "p95_ms": float(np.percentile(times, 95, method="inverted_cdf")) if times else None,
     }
 
 
