@@ -27,7 +27,6 @@ import argparse
 import json
 import os
 import platform
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -41,6 +40,7 @@ if str(ROOT) not in sys.path:
 from ompl import util as ou  # noqa: E402
 
 from machine import cpu_model  # noqa: E402
+from timing import median_s  # noqa: E402
 from srah_ompl.base.footprint import DiscFootprint, GridFootprint, centre_blocked  # noqa: E402
 from srah_ompl.base.planner import MapView  # noqa: E402
 from srah_ompl.planners.ompl.planners import OmplPlanner  # noqa: E402
@@ -61,27 +61,12 @@ def machine() -> str:
             f"{numba.__version__}, shapely {shapely.__version__}")
 
 
-def median_s(fn, repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
 def per_call_us(fn, args: list, repeat: int = 5) -> float:
     """Median over ``repeat`` passes of the mean time per call of fn(*a) over ``args``."""
-    for a in args[:100]:
-        fn(*a)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
+    def one_pass():
         for a in args:
             fn(*a)
-        times.append((time.perf_counter() - t0) / len(args))
-    return statistics.median(times) * 1e6
+    return median_s(one_pass, repeat) / len(args) * 1e6
 
 
 def motions(rng, lo, hi, length: float, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -28,6 +28,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from grid import astar, dijkstra, phi, update_phi  # noqa: E402
+from timing import samples  # noqa: E402
 from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
 from srah_ompl.base.registry import PLANNERS  # noqa: E402
 from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
@@ -87,13 +88,7 @@ def far_endpoints(blocked: np.ndarray) -> tuple[tuple[int, int], tuple[int, int]
 
 def timed(call: Callable[[], object], repeat: int) -> list[float]:
     """Seconds per call, one sample per call, after one warm-up call."""
-    call()
-    samples = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        call()
-        samples.append(time.perf_counter() - t0)
-    return samples
+    return samples([call], repeat)[0]
 
 
 def srah(blocked: np.ndarray, start, goal, risk: np.ndarray | None = None):

@@ -43,6 +43,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import grid  # noqa: E402
+from timing import samples  # noqa: E402
 from grid.components import label_components  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
 from srah_ompl.experiments.scen import run_scen  # noqa: E402
@@ -77,13 +78,7 @@ def far_endpoints(blocked: np.ndarray) -> tuple[tuple[int, int], tuple[int, int]
 
 
 def timed(call, repeat: int) -> list[float]:
-    call()
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        call()
-        out.append(time.perf_counter() - t0)
-    return out
+    return samples([call], repeat)[0]
 
 
 def row(name: str, seconds: list[float], note: str = "") -> dict:

@@ -75,6 +75,7 @@ for folder in (ROOT, ROOT / "benchmarks"):
 
 import grid  # noqa: E402
 from machine import cpu_model  # noqa: E402
+from timing import median_s, medians  # noqa: E402
 from bench_grid import DEFAULT_MAP, _in_map_path, far_endpoints, paper_maps  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
 from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
@@ -103,28 +104,14 @@ def check(label: str, ours: float, theirs: float) -> None:
 
 def timed_calls(calls: list[Callable[[], object]], repeat: int,
                 budget: float = 1.0) -> list[float]:
-    """The median seconds per call of each of ``calls`` over up to ``repeat`` rounds after
-    one warm-up round; fewer rounds (at least 1) when they would take more than ``budget``
-    seconds together. Within a round the calls alternate, so that a burst of load on the
-    machine falls on all of them."""
-    firsts = []
-    for call in calls:
-        t0 = time.perf_counter()
-        call()
-        firsts.append(time.perf_counter() - t0)
-    n = max(1, min(repeat, int(budget / max(sum(firsts), 1e-9))))
-    samples: list[list[float]] = [[] for _ in calls]
-    for _ in range(n):
-        for call, out in zip(calls, samples):
-            t0 = time.perf_counter()
-            call()
-            out.append(time.perf_counter() - t0)
-    return [statistics.median(out) for out in samples]
+    """The median seconds per call of each of ``calls``, alternated, in at most about
+    ``budget`` seconds (:func:`timing.medians`)."""
+    return medians(calls, repeat, budget)
 
 
 def timed(call: Callable[[], object], repeat: int, budget: float = 1.0) -> float:
     """:func:`timed_calls` of one call."""
-    return timed_calls([call], repeat, budget)[0]
+    return median_s(call, repeat, budget)
 
 
 def machine() -> dict:
