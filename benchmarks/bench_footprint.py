@@ -118,27 +118,16 @@ def run(path: str, radii: list[float], repeat: int, plan_iters: int, seed: int,
         # Incremental update: block then free 200 free cells, one at a time.
         live = blocked.copy()
         fp, gf = space.footprint, GridFootprint(blocked, r)
-        for c in flips[:1]:  # warm-up (loads the compiled kernels)
-            for v in (True, False):
-                live[c] = v
-                space.apply_changes(live, [c])
-                gf.apply_changes(live, [c])
-        t0 = time.perf_counter()
-        for c in flips:
-            live[c] = True
-            space.apply_changes(live, [c])
-        for c in flips:
-            live[c] = False
-            space.apply_changes(live, [c])
-        res["update_space_us_per_cell"] = (time.perf_counter() - t0) / (2 * len(flips)) * 1e6
-        t0 = time.perf_counter()
-        for c in flips:
-            live[c] = True
-            gf.apply_changes(live, [c])
-        for c in flips:
-            live[c] = False
-            gf.apply_changes(live, [c])
-        res["update_grid_us_per_cell"] = (time.perf_counter() - t0) / (2 * len(flips)) * 1e6
+
+        def flip_all(apply) -> None:  # every cell of flips blocked, then freed again
+            for value in (True, False):
+                for c in flips:
+                    live[c] = value
+                    apply(live, [c])
+
+        per_cell = 2 * len(flips)
+        res["update_space_us_per_cell"] = median_s(lambda: flip_all(space.apply_changes), 1) / per_cell * 1e6
+        res["update_grid_us_per_cell"] = median_s(lambda: flip_all(gf.apply_changes), 1) / per_cell * 1e6
 
         # Connectivity: the first query builds the components, later ones are cached.
         centres = np.argwhere(~centre_blocked(blocked, r))
