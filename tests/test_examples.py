@@ -6,12 +6,13 @@ import doctest
 import importlib.util
 import json
 import math
+import re
 
 import numpy as np
 
 from conftest import ROOT, run_isolated
 from srah_ompl.base.geometry import cell_of
-from srah_ompl.cli import join_negative_points
+from srah_ompl.cli import join_negative_points, main
 from srah_ompl.worlds.map_files import load_map
 
 ROOM = ROOT / "examples" / "maps" / "room.yaml"
@@ -73,3 +74,17 @@ def test_the_readmes_first_screen_plans_on_the_shipped_map(monkeypatch):
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
     runner.run(test)
     assert runner.summarize(verbose=False) == (0, len(test.examples)) and test.examples
+
+
+def test_the_readmes_first_command_line_plans_the_same_path(monkeypatch, capsys):
+    from srah_ompl.api import plan
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    head = readme[:readme.index("\n## Quick start")]
+    command = re.search(r"`(srah plan [^`]+)`", head).group(1).split()
+    monkeypatch.chdir(ROOT)
+    assert main([*command[1:], "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    r = plan(load_map(ROOM), start=(-1.8, -0.5), goal=(1.5, 0.4), planner="rrtstar",
+             robot_radius=0.1, goal_radius=0.1, budget=2000, seed=0)
+    assert doc["path"] == r.path.tolist() and doc["cost"] == r.cost
