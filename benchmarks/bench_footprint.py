@@ -27,7 +27,6 @@ import argparse
 import json
 import os
 import platform
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -41,6 +40,7 @@ if str(ROOT) not in sys.path:
 from ompl import util as ou  # noqa: E402
 
 from machine import cpu_model  # noqa: E402
+from timing import median_s  # noqa: E402
 from srah_ompl.base.footprint import DiscFootprint, GridFootprint, centre_blocked  # noqa: E402
 from srah_ompl.base.planner import MapView  # noqa: E402
 from srah_ompl.planners.ompl.planners import OmplPlanner  # noqa: E402
@@ -61,27 +61,12 @@ def machine() -> str:
             f"{numba.__version__}, shapely {shapely.__version__}")
 
 
-def median_s(fn, repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
 def per_call_us(fn, args: list, repeat: int = 5) -> float:
     """Median over ``repeat`` passes of the mean time per call of fn(*a) over ``args``."""
-    for a in args[:100]:
-        fn(*a)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
+    def one_pass():
         for a in args:
             fn(*a)
-        times.append((time.perf_counter() - t0) / len(args))
-    return statistics.median(times) * 1e6
+    return median_s(one_pass, repeat) / len(args) * 1e6
 
 
 def motions(rng, lo, hi, length: float, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -133,27 +118,16 @@ def run(path: str, radii: list[float], repeat: int, plan_iters: int, seed: int,
         # Incremental update: block then free 200 free cells, one at a time.
         live = blocked.copy()
         fp, gf = space.footprint, GridFootprint(blocked, r)
-        for c in flips[:1]:  # warm-up (loads the compiled kernels)
-            for v in (True, False):
-                live[c] = v
-                space.apply_changes(live, [c])
-                gf.apply_changes(live, [c])
-        t0 = time.perf_counter()
-        for c in flips:
-            live[c] = True
-            space.apply_changes(live, [c])
-        for c in flips:
-            live[c] = False
-            space.apply_changes(live, [c])
-        res["update_space_us_per_cell"] = (time.perf_counter() - t0) / (2 * len(flips)) * 1e6
-        t0 = time.perf_counter()
-        for c in flips:
-            live[c] = True
-            gf.apply_changes(live, [c])
-        for c in flips:
-            live[c] = False
-            gf.apply_changes(live, [c])
-        res["update_grid_us_per_cell"] = (time.perf_counter() - t0) / (2 * len(flips)) * 1e6
+
+        def flip_all(apply) -> None:  # every cell of flips blocked, then freed again
+            for value in (True, False):
+                for c in flips:
+                    live[c] = value
+                    apply(live, [c])
+
+        per_cell = 2 * len(flips)
+        res["update_space_us_per_cell"] = median_s(lambda: flip_all(space.apply_changes), 1) / per_cell * 1e6
+        res["update_grid_us_per_cell"] = median_s(lambda: flip_all(gf.apply_changes), 1) / per_cell * 1e6
 
         # Connectivity: the first query builds the components, later ones are cached.
         centres = np.argwhere(~centre_blocked(blocked, r))
