@@ -7,17 +7,23 @@ for one step of the event process: each free cell of the ring of 8 cells around 
 goal excepted) becomes blocked independently with probability ``q``; ``P(s)`` is the
 probability that afterwards no 4-connected path of free cells joins ``s`` to the goal.
 
-Computation
-    For each free cell ``s`` the free cells outside its 3 x 3 box are split into
-    4-connected components once. Every edge of the 4-connected grid that touches the box is
-    then one of: ``s`` to an orthogonal ring cell, a ring cell to the next one around the ring,
-    or a ring cell to an outside component. So ``s`` reaches the goal after a subset of the
-    ring is blocked iff a fixpoint over at most 8 ring cells (bit masks) reaches a ring cell
-    that is the goal or touches the goal's component. All ``2**n`` subsets of the ``n <= 8``
-    blockable ring cells are enumerated with their probability ``q**k (1 - q)**(n - k)``.
-    Cost: O(H W) per cell for the components, O(H W (H W + 2**8)) for the map; the raster
-    depends on the whole map, so a change anywhere can change it and :meth:`ShutInRisk.update`
-    recomputes it in full.
+Computation (the argument is in docs/design.md, "The shut-in hazard in linear time")
+    Every edge of the 4-connected grid that touches the 3 x 3 box of ``s`` is one of: ``s``
+    to an orthogonal ring cell, a ring cell to the next one around the ring, or a ring cell
+    to one of the 12 "outer" cells at distance 2. So ``s`` reaches the goal after a subset of
+    the ring is blocked iff a fixpoint over at most 8 ring cells (bit masks) reaches a ring
+    cell that is the goal or joins the goal outside the box, given which outer cells are
+    joined outside the box. All ``2**n`` subsets of the ``n <= 8`` blockable ring cells are
+    enumerated with their probability ``q**k (1 - q)**(n - k)`` (once per ring pattern: the
+    values are kept). The outside connectivity comes from two structures built once per map:
+    the boundary walks of the faces of the free grid (:mod:`grid.face_walks`; outer cells
+    are joined outside the box iff linked by the pieces of walks between visits to the box)
+    and the breadth-first tree from the goal (the parent of the box's cell nearest the goal is
+    an outer cell in the goal's component). O(H W) for the map, with O(1) work per cell.
+    :func:`update_shut_in_risk` recomputes after a change only the cells whose hazard can
+    change. :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per
+    cell (O((H W)^2)), is the first implementation, kept as the test oracle: the two agree
+    to the last bit.
 
 Risk
     The risk raster used as ``phi`` (a move into ``s`` costs ``1 + risk(s)``) is
@@ -47,7 +53,10 @@ import math
 import numba
 import numpy as np
 
-from grid._checks import _int, _map
+
+from grid._checks import _cells, _int, _map
+from grid.clairvoyant import _goal_distance
+from grid.face_walks import EDGE_DC, EDGE_DR, _face_walks_kernel
 
 __all__ = [
     "DEFAULT_P_MAX",
@@ -56,6 +65,7 @@ __all__ = [
     "ShutInRisk",
     "shut_in_probability",
     "shut_in_risk",
+    "update_shut_in_risk",
 ]
 
 #: The blocking probability of each ring cell the model assumes for one step. Larger than
@@ -76,127 +86,433 @@ _D4R = np.array([1, 0, -1, 0], dtype=np.int64)
 _D4C = np.array([0, 1, 0, -1], dtype=np.int64)
 
 
+# The 12 cells at Chebyshev distance 2 that are 4-adjacent to a ring cell ("outer cells"):
+# outer cell j is the neighbour of ring cell _OUT_RING[j] in direction _OUT_DIR[j]
+# (grid.face_walks' directions); the 5 x 5 box's corners touch no ring cell.
+_OUT_RING = np.array([k for k in range(8) for d in range(4)
+                      if max(abs(_RING_DR[k] + EDGE_DR[d]), abs(_RING_DC[k] + EDGE_DC[d])) == 2],
+                     dtype=np.int64)
+_OUT_DIR = np.array([d for k in range(8) for d in range(4)
+                     if max(abs(_RING_DR[k] + EDGE_DR[d]), abs(_RING_DC[k] + EDGE_DC[d])) == 2],
+                    dtype=np.int64)
+# _OUT_OF[dr + 2, dc + 2]: the outer cell at offset (dr, dc) from the centre, -1 elsewhere.
+_OUT_OF = np.full((5, 5), -1, dtype=np.int64)
+for _j in range(12):
+    _OUT_OF[_RING_DR[_OUT_RING[_j]] + EDGE_DR[_OUT_DIR[_j]] + 2,
+            _RING_DC[_OUT_RING[_j]] + EDGE_DC[_OUT_DIR[_j]] + 2] = _j
+
+
 @numba.njit(cache=True)
-def _shut_in_kernel(blocked, gr, gc, q, ring_dr, ring_dc, d4r, d4c, orth_mask, out):
+def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
+    """P(cut off) of a ring: sum over the blocked subsets of ``blockable`` of their probability
+    when the fixpoint from the centre over free ring cells (cyclic neighbours and ``via``,
+    the ring cells that share an outside component) meets no cell of ``goal_ring``."""
+    nb = 0
+    for k in range(8):
+        if (blockable >> k) & 1:
+            nb += 1
+    weight = np.empty(9)
+    for kb in range(nb + 1):
+        weight[kb] = q ** kb * (1.0 - q) ** (nb - kb)
+    via_of = np.zeros(256, dtype=np.int64)  # via_of[m]: the union of via[k] over k in m
+    for m in range(1, 256):
+        low = m & -m
+        k = 0
+        while (low >> k) != 1:
+            k += 1
+        via_of[m] = via_of[m ^ low] | via[k]
+    p_cut = 0.0
+    sub = blockable
+    while True:
+        free_now = open_mask & ~sub
+        reach = free_now & orth_mask
+        while True:
+            nxt = reach | ((((reach << 1) | (reach >> 7)) & 0xFF) & free_now)
+            nxt |= (((reach >> 1) | (reach << 7)) & 0xFF) & free_now
+            nxt |= via_of[reach] & free_now
+            if nxt == reach:
+                break
+            reach = nxt
+        if (reach & goal_ring) == 0:
+            kb = 0
+            s = sub
+            while s:
+                s &= s - 1
+                kb += 1
+            p_cut += weight[kb]
+        if sub == 0:
+            break
+        sub = (sub - 1) & blockable
+    return min(p_cut, 1.0)
+
+
+# The 16 cells at Chebyshev distance 2 in cyclic order (consecutive ones are 4-adjacent), and
+# the loop slot of each outer cell.
+_LOOP_DR = np.array([-2, -2, -2, -2, -2, -1, 0, 1, 2, 2, 2, 2, 2, 1, 0, -1], dtype=np.int64)
+_LOOP_DC = np.array([-2, -1, 0, 1, 2, 2, 2, 2, 2, 1, 0, -1, -2, -2, -2, -2], dtype=np.int64)
+_OUT_SLOT = np.array([[s for s in range(16) if _LOOP_DR[s] == _RING_DR[_OUT_RING[j]] + EDGE_DR[_OUT_DIR[j]]
+                       and _LOOP_DC[s] == _RING_DC[_OUT_RING[j]] + EDGE_DC[_OUT_DIR[j]]][0]
+                      for j in range(12)], dtype=np.int64)
+# The tables the kernel reads, in one tuple.
+_TABLES = (_RING_DR, _RING_DC, _OUT_RING, _OUT_DIR, _OUT_OF, _OUT_SLOT, _LOOP_DR, _LOOP_DC,
+           EDGE_DR, EDGE_DC)
+
+
+@numba.njit(cache=True, inline="always")
+def _find(parent, j):
+    while parent[j] != j:
+        parent[j] = parent[parent[j]]
+        j = parent[j]
+    return j
+
+
+@numba.njit(cache=True, inline="always")
+def _union(parent, a, b):
+    a = _find(parent, a)
+    b = _find(parent, b)
+    if a != b:
+        parent[a] = b
+
+
+@numba.njit(cache=True, inline="always")
+def _free(blocked, r, c):
     h, w = blocked.shape
-    label = np.empty((h, w), dtype=np.int64)
-    stack = np.empty(h * w, dtype=np.int64)
-    ring_r = np.empty(8, dtype=np.int64)
-    ring_c = np.empty(8, dtype=np.int64)
-    lab_of_ring = np.empty((8, 4), dtype=np.int64)
-    n_lab_ring = np.empty(8, dtype=np.int64)
+    return 0 <= r < h and 0 <= c < w and not blocked[r, c]
+
+
+@numba.njit(cache=True, inline="always")
+def _memo_slot(keys, key1, key2):
+    """The slot of (key1, key2) in the open-addressing table ``keys``, or of the empty slot
+    where it would go."""
+    mask = keys.shape[0] - 1
+    x = key2 * -7046029254386353131 + key1  # a 64-bit mix (splitmix64's constants)
+    x ^= x >> 31
+    x *= -4658895280553007687
+    x ^= x >> 29
+    i = x & mask
+    while keys[i, 0] >= 0 and (keys[i, 0] != key1 or keys[i, 1] != key2):
+        i = (i + 1) & mask
+    return i
+
+
+@numba.njit(cache=True, inline="always")
+def _cell_probability(blocked, r, c, gr, gc, q, walk, pos, length, depth, keys, values,
+                      count, tables, orth_mask, present, ent_walk, ent_pos, parent, root,
+                      comp_ring, via):
+    """P(r, c) from the face walks (outside connectivity) and the goal's BFS depths."""
+    ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc = tables
+    w = blocked.shape[1]
+    open_mask = 0
+    blockable = 0
+    goal_ring = 0
+    for k in range(8):
+        rr = r + ring_dr[k]
+        cc = c + ring_dc[k]
+        if _free(blocked, rr, cc):
+            open_mask |= 1 << k
+            if rr == gr and cc == gc:
+                goal_ring |= 1 << k
+            else:
+                blockable |= 1 << k
+    # The outer cells joined to D (the free cells of the box) by an edge, and the outside
+    # connectivity among them: first along the loop of cells at distance 2 ...
+    for t in range(16):
+        parent[t] = t
+    prev_free = _free(blocked, r + loop_dr[15], c + loop_dc[15])
+    for t in range(16):
+        now_free = _free(blocked, r + loop_dr[t], c + loop_dc[t])
+        if now_free and prev_free:
+            _union(parent, t, (t + 15) & 15)
+        prev_free = now_free
+    m = 0
+    one_class = True
+    for j in range(12):
+        k = out_ring[j]
+        if (open_mask >> k) & 1:
+            d = out_dir[j]
+            if _free(blocked, r + ring_dr[k] + edge_dr[d], c + ring_dc[k] + edge_dc[d]):
+                present[m] = j
+                if _find(parent, out_slot[j]) != _find(parent, out_slot[present[0]]):
+                    one_class = False
+                m += 1
+    goal_in_box = abs(gr - r) <= 1 and abs(gc - c) <= 1
+    goal_slot = -1
+    if not one_class:
+        # ... then along the face walks: a walk that leaves D to outer cell j next enters D
+        # from some outer cell i, and j and i are joined outside D. These links generate the
+        # components of the outside (the argument is in docs/design.md).
+        for t in range(m):
+            j = present[t]
+            k = out_ring[j]
+            d = out_dir[j]
+            e_in = ((r + ring_dr[k] + edge_dr[d]) * w + (c + ring_dc[k] + edge_dc[d])) * 4 \
+                + ((d + 2) & 3)
+            ent_walk[t] = walk[e_in]
+            ent_pos[t] = pos[e_in]
+        for t in range(m):
+            j = present[t]
+            k = out_ring[j]
+            e_out = ((r + ring_dr[k]) * w + (c + ring_dc[k])) * 4 + out_dir[j]
+            f = walk[e_out]
+            n_f = length[f]
+            if n_f == 4:
+                continue  # a unit square: it joins cells adjacent on the loop, joined already
+            p0 = pos[e_out]
+            best = -1
+            best_d = n_f
+            for i in range(m):
+                if ent_walk[i] == f:
+                    dd = ent_pos[i] - p0
+                    if dd < 0:
+                        dd += n_f
+                    if dd < best_d:
+                        best_d = dd
+                        best = i
+            if best >= 0:
+                _union(parent, out_slot[j], out_slot[present[best]])
+        # the goal's component: the one of the parent (towards the goal) of D's cell
+        # nearest the goal, which is an outer cell
+        if not goal_in_box:
+            best_depth = depth[r, c]
+            br = r
+            bc = c
+            for k in range(8):
+                if (open_mask >> k) & 1:
+                    dk = depth[r + ring_dr[k], c + ring_dc[k]]
+                    if dk >= 0 and (best_depth < 0 or dk < best_depth):
+                        best_depth = dk
+                        br = r + ring_dr[k]
+                        bc = c + ring_dc[k]
+            if best_depth > 0:
+                for d in range(4):
+                    pr = br + edge_dr[d]
+                    pc = bc + edge_dc[d]
+                    if _free(blocked, pr, pc) and depth[pr, pc] == best_depth - 1:
+                        goal_slot = out_slot[out_of[pr - r + 2, pc - c + 2]]
+                        break
+    elif not goal_in_box and m > 0:
+        # one component: it holds the goal iff D is connected to the goal at all
+        j = present[0]
+        k = out_ring[j]
+        d = out_dir[j]
+        if depth[r + ring_dr[k] + edge_dr[d], c + ring_dc[k] + edge_dc[d]] >= 0:
+            goal_slot = out_slot[j]
+    goal_root = _find(parent, goal_slot) if goal_slot >= 0 else -1
+    # via[k]: the ring cells that share an outside component with ring cell k
+    for t in range(16):
+        comp_ring[t] = 0
+    for t in range(m):
+        j = present[t]
+        root[t] = _find(parent, out_slot[j])
+        comp_ring[root[t]] |= 1 << out_ring[j]
+        if root[t] == goal_root:
+            goal_ring |= 1 << out_ring[j]
+    for k in range(8):
+        via[k] = 0
+    for t in range(m):
+        via[out_ring[present[t]]] |= comp_ring[root[t]]
+    key2 = 0
+    for k in range(8):
+        key2 |= via[k] << (8 * k)
+    key1 = open_mask | (blockable << 8) | (goal_ring << 16)
+    i = _memo_slot(keys, key1, key2)
+    if keys[i, 0] >= 0:
+        return values[i], one_class
+    p = _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask)
+    if 2 * count[0] < keys.shape[0]:
+        keys[i, 0] = key1
+        keys[i, 1] = key2
+        values[i] = p
+        count[0] += 1
+    return p, one_class
+
+
+@numba.njit(cache=True, inline="always")
+def _pattern_slot(keys, key):
+    mask = keys.shape[0] - 1
+    x = key * -7046029254386353131
+    x ^= x >> 31
+    i = x & mask
+    while keys[i] >= 0 and keys[i] != key:
+        i = (i + 1) & mask
+    return i
+
+
+@numba.njit(cache=True)
+def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, count,
+                 pattern_keys, pattern_values, pattern_count, cells, out, tables, orth_mask):
+    """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty).
+
+    Where the free cells at distance 2 join every outer cell of a box along their loop (one
+    outside component), P depends on the 5 x 5 pattern of free cells, the goal's place in the
+    box and whether the cell reaches the goal alone: such P are kept by that key."""
+    h, w = blocked.shape
+    present = np.empty(12, dtype=np.int64)
+    ent_walk = np.empty(12, dtype=np.int64)
+    ent_pos = np.empty(12, dtype=np.int64)
+    root = np.empty(12, dtype=np.int64)
+    parent = np.empty(16, dtype=np.int64)
+    comp_ring = np.empty(16, dtype=np.int64)
     via = np.empty(8, dtype=np.int64)
+    # window[r + 2, c]: the free cells of columns c - 2 .. c + 2 of row r, 5 bits
+    window = np.zeros((h + 4, w), dtype=np.int64)
+    for r in range(h):
+        bits = 0
+        for c in range(w + 2):
+            bits = (bits << 1) & 31
+            if c < w and not blocked[r, c]:
+                bits |= 1
+            if c >= 2:
+                window[r + 2, c - 2] = bits
+    n = cells.shape[0] if cells.shape[0] > 0 else h * w
+    for t in range(n):
+        v = cells[t] if cells.shape[0] > 0 else t
+        r = v // w
+        c = v % w
+        if blocked[r, c] or (r == gr and c == gc):
+            out[r, c] = 0.0
+            continue
+        key = (window[r, c] | (window[r + 1, c] << 5) | (window[r + 2, c] << 10)
+               | (window[r + 3, c] << 15) | (window[r + 4, c] << 20))
+        goal_at = 9
+        if abs(gr - r) <= 1 and abs(gc - c) <= 1:
+            goal_at = (gr - r + 1) * 3 + (gc - c + 1)
+        key |= goal_at << 25
+        if depth[r, c] >= 0:
+            key |= 1 << 29
+        i = _pattern_slot(pattern_keys, key)
+        if pattern_keys[i] >= 0 and pattern_values[i] >= 0.0:
+            out[r, c] = pattern_values[i]
+            continue
+        p, one_class = _cell_probability(blocked, r, c, gr, gc, q, walk, pos, length, depth,
+                                         keys, values, count, tables, orth_mask, present,
+                                         ent_walk, ent_pos, parent, root, comp_ring, via)
+        out[r, c] = p
+        if pattern_keys[i] < 0 and 2 * pattern_count[0] < pattern_keys.shape[0]:
+            pattern_keys[i] = key
+            pattern_values[i] = p if one_class else -1.0
+            pattern_count[0] += 1
+
+
+@numba.njit(cache=True)
+def _affected_kernel(blocked, rc, gr, gc, mark):
+    """Mark every cell whose P can differ between two maps that differ at most at ``rc``:
+    the cells within Chebyshev distance 2 of an 8-connected obstacle component (of the map
+    with every cell of ``rc`` blocked, the outside of the map counted as one obstacle) that
+    holds a cell of ``rc``, and the cells that reach the goal with every cell of ``rc`` free
+    but not with every one blocked. Returns the number of marked cells."""
+    h, w = blocked.shape
+    with_all = blocked.copy()
+    without = blocked.copy()
+    for k in range(rc.shape[0]):
+        with_all[rc[k, 0], rc[k, 1]] = True
+        without[rc[k, 0], rc[k, 1]] = False
+    # the obstacle components of the changed cells, by 8-connected flood fill
+    seen = np.zeros((h, w), dtype=np.bool_)
+    stack = np.empty(h * w, dtype=np.int64)
+    top = 0
+    for k in range(rc.shape[0]):
+        v = rc[k, 0] * w + rc[k, 1]
+        if not seen[rc[k, 0], rc[k, 1]]:
+            seen[rc[k, 0], rc[k, 1]] = True
+            stack[top] = v
+            top += 1
+    frame = False
+    while top > 0:
+        top -= 1
+        v = stack[top]
+        r = v // w
+        c = v % w
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                rr = r + dr
+                cc = c + dc
+                if rr < 0 or rr >= h or cc < 0 or cc >= w:
+                    if not frame:  # the outside: every obstacle on the border joins
+                        frame = True
+                        for i in range(h):
+                            for j in range(w):
+                                if (i == 0 or j == 0 or i == h - 1 or j == w - 1) \
+                                        and with_all[i, j] and not seen[i, j]:
+                                    seen[i, j] = True
+                                    stack[top] = i * w + j
+                                    top += 1
+                    continue
+                if with_all[rr, cc] and not seen[rr, cc]:
+                    seen[rr, cc] = True
+                    stack[top] = rr * w + cc
+                    top += 1
     for r in range(h):
         for c in range(w):
-            if blocked[r, c] or (r == gr and c == gc):
-                out[r, c] = 0.0
-                continue
-            # components of the free cells outside the 3 x 3 box of (r, c)
-            for i in range(h):
-                for j in range(w):
-                    label[i, j] = -1
-            nlab = 0
-            for i in range(h):
-                for j in range(w):
-                    if blocked[i, j] or label[i, j] >= 0:
-                        continue
-                    if abs(i - r) <= 1 and abs(j - c) <= 1:
-                        continue
-                    label[i, j] = nlab
-                    top = 0
-                    stack[top] = i * w + j
-                    top += 1
-                    while top > 0:
-                        top -= 1
-                        v = stack[top]
-                        vi = v // w
-                        vj = v % w
-                        for k in range(4):
-                            ni = vi + d4r[k]
-                            nj = vj + d4c[k]
-                            if ni < 0 or ni >= h or nj < 0 or nj >= w:
-                                continue
-                            if blocked[ni, nj] or label[ni, nj] >= 0:
-                                continue
-                            if abs(ni - r) <= 1 and abs(nj - c) <= 1:
-                                continue
-                            label[ni, nj] = nlab
-                            stack[top] = ni * w + nj
-                            top += 1
-                    nlab += 1
-            goal_lab = -1
-            if abs(gr - r) > 1 or abs(gc - c) > 1:
-                goal_lab = label[gr, gc]
-            # the ring: free cells, blockable ones, goal-reaching ones, outside components
-            open_mask = 0
-            blockable = 0
-            goal_ring = 0
-            for k in range(8):
-                rr = r + ring_dr[k]
-                cc = c + ring_dc[k]
-                ring_r[k] = rr
-                ring_c[k] = cc
-                n_lab_ring[k] = 0
-                if rr < 0 or rr >= h or cc < 0 or cc >= w or blocked[rr, cc]:
-                    continue
-                open_mask |= 1 << k
-                if rr == gr and cc == gc:
-                    goal_ring |= 1 << k
-                else:
-                    blockable |= 1 << k
-                for d in range(4):
-                    ni = rr + d4r[d]
-                    nj = cc + d4c[d]
-                    if ni < 0 or ni >= h or nj < 0 or nj >= w or blocked[ni, nj]:
-                        continue
-                    if abs(ni - r) <= 1 and abs(nj - c) <= 1:
-                        continue
-                    lb = label[ni, nj]
-                    lab_of_ring[k, n_lab_ring[k]] = lb
-                    n_lab_ring[k] += 1
-                    if lb == goal_lab:
-                        goal_ring |= 1 << k
-            # via[k]: ring cells that share an outside component with ring cell k
-            for k in range(8):
-                m = 0
-                for k2 in range(8):
-                    shared = False
-                    for a in range(n_lab_ring[k]):
-                        for b in range(n_lab_ring[k2]):
-                            if lab_of_ring[k, a] == lab_of_ring[k2, b]:
-                                shared = True
-                    if shared:
-                        m |= 1 << k2
-                via[k] = m
-            # enumerate the blocked subsets of the blockable ring cells
-            nb = 0
-            for k in range(8):
-                if (blockable >> k) & 1:
-                    nb += 1
-            p_cut = 0.0
-            sub = blockable
-            while True:
-                free_now = open_mask & ~sub
-                reach = free_now & orth_mask
-                while True:
-                    nxt = reach | ((((reach << 1) | (reach >> 7)) & 0xFF) & free_now)
-                    nxt |= (((reach >> 1) | (reach << 7)) & 0xFF) & free_now
-                    for k in range(8):
-                        if (reach >> k) & 1:
-                            nxt |= via[k] & free_now
-                    if nxt == reach:
-                        break
-                    reach = nxt
-                if (reach & goal_ring) == 0:
-                    kb = 0
-                    for k in range(8):
-                        if (sub >> k) & 1:
-                            kb += 1
-                    p_cut += q ** kb * (1.0 - q) ** (nb - kb)
-                if sub == 0:
-                    break
-                sub = (sub - 1) & blockable
-            out[r, c] = min(p_cut, 1.0)
+            if seen[r, c] or (frame and (r < 2 or c < 2 or r >= h - 2 or c >= w - 2)):
+                for rr in range(max(r - 2, 0), min(r + 3, h)):
+                    for cc in range(max(c - 2, 0), min(c + 3, w)):
+                        mark[rr, cc] = True
+    # the cells whose connection to the goal can change
+    near = np.empty((h, w), dtype=np.int64)
+    far = np.empty((h, w), dtype=np.int64)
+    _goal_distance(without, gr, gc, near)
+    if not with_all[gr, gc]:
+        _goal_distance(with_all, gr, gc, far)
+    else:
+        far[:, :] = -1
+    count = 0
+    for r in range(h):
+        for c in range(w):
+            if near[r, c] >= 0 and far[r, c] < 0:
+                mark[r, c] = True
+            if mark[r, c]:
+                count += 1
+    return count
+
+
+def update_shut_in_risk(
+    risk: np.ndarray,
+    blocked: np.ndarray,
+    cells,
+    goal,
+    q: float = DEFAULT_Q,
+    scale: float = DEFAULT_SCALE,
+    p_max: float = DEFAULT_P_MAX,
+) -> np.ndarray:
+    """Update ``risk`` (from :func:`shut_in_risk`) in place after ``cells`` changed state.
+
+    Only the cells whose hazard can change are recomputed (see :func:`_affected_kernel` and
+    docs/design.md): those within distance 2 of an obstacle component that a changed cell
+    joins or splits, and those whose connection to the goal can change. The face walks and
+    the goal's distances are rebuilt (two linear passes). The result equals
+    ``shut_in_risk(blocked, goal, q, scale, p_max)`` to the last bit. Returns ``risk``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> b = np.zeros((6, 6), bool)
+    >>> risk = shut_in_risk(b, (5, 5))
+    >>> b[2, 1:5] = True
+    >>> risk = update_shut_in_risk(risk, b, [(2, c) for c in range(1, 5)], (5, 5))
+    >>> np.array_equal(risk, shut_in_risk(b, (5, 5)))
+    True
+    """
+    blocked, gr, gc = _check(blocked, goal)
+    _check_risk_parameters(q, scale, p_max)
+    if not (isinstance(risk, np.ndarray) and risk.dtype == np.float64 and risk.shape == blocked.shape):
+        raise ValueError(f"update_shut_in_risk: risk must be a float64 array of shape "
+                         f"{blocked.shape}, got {getattr(risk, 'dtype', type(risk).__name__)} "
+                         f"{getattr(risk, 'shape', '')}")
+    rc = _cells(cells, blocked.shape, "update_shut_in_risk")
+    if rc is None:
+        return risk
+    if blocked[gr, gc]:
+        risk[...] = shut_in_risk(blocked, goal, q, scale, p_max)
+        return risk
+    mark = np.zeros(blocked.shape, dtype=np.bool_)
+    _affected_kernel(blocked, rc, gr, gc, mark)
+    todo = np.flatnonzero(mark)
+    p = np.zeros(blocked.shape, dtype=np.float64)
+    _evaluate(blocked, gr, gc, float(q), _structure(blocked, gr, gc), todo, p)
+    flat = risk.reshape(-1)
+    flat[todo] = scale * -np.log1p(-np.minimum(p.reshape(-1)[todo], p_max))
+    return risk
 
 
 def _check(blocked: np.ndarray, goal) -> tuple[np.ndarray, int, int]:
@@ -247,8 +563,54 @@ def shut_in_probability(blocked: np.ndarray, goal, q: float = DEFAULT_Q) -> np.n
     if blocked[gr, gc]:
         out[~blocked] = 1.0
         return out
-    _shut_in_kernel(blocked, gr, gc, float(q), _RING_DR, _RING_DC, _D4R, _D4C, _ORTH_MASK, out)
+    _evaluate(blocked, gr, gc, float(q), _structure(blocked, gr, gc), _NO_CELLS, out)
     return out
+
+
+_NO_CELLS = np.zeros(0, dtype=np.int64)
+# P of a ring depends only on its pattern (free, blockable and goal-reaching cells, shared
+# outside components) and q: one memo per q, kept across maps, an open-addressing table of
+# (key1, key2) -> P that stops taking entries when half full.
+_MEMO_SLOTS = 1 << 17
+_MEMOS: dict[float, tuple[np.ndarray, ...]] = {}
+
+
+def _memo(q: float) -> tuple[np.ndarray, ...]:
+    memo = _MEMOS.get(q)
+    if memo is None:
+        memo = (np.full((_MEMO_SLOTS, 2), -1, dtype=np.int64), np.zeros(_MEMO_SLOTS),
+                np.zeros(1, dtype=np.int64), np.full(2 * _MEMO_SLOTS, -1, dtype=np.int64),
+                np.zeros(2 * _MEMO_SLOTS), np.zeros(1, dtype=np.int64))
+        _MEMOS[q] = memo
+    return memo
+
+
+def _structure(blocked: np.ndarray, gr: int, gc: int) -> tuple[np.ndarray, ...]:
+    """The face walks of the free grid and the BFS depth of every cell from the goal."""
+    h, w = blocked.shape
+    n = 4 * h * w
+    walk = np.full(n, -1, dtype=np.int64)
+    pos = np.empty(n, dtype=np.int64)
+    length = np.empty(n, dtype=np.int64)
+    _face_walks_kernel(blocked, walk, pos, length, EDGE_DR, EDGE_DC)
+    depth = np.empty((h, w), dtype=np.int64)
+    _goal_distance(blocked, gr, gc, depth)
+    return walk, pos, length, depth
+
+
+def _evaluate(blocked, gr, gc, q, structure, cells, out) -> None:
+    walk, pos, length, depth = structure
+    _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, *_memo(q), cells, out, _TABLES,
+                 _ORTH_MASK)
+
+
+def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:
+    if not 0.0 <= q <= 1.0:
+        raise ValueError(f"q must be in [0, 1], got {q}")
+    if scale < 0 or not math.isfinite(scale):
+        raise ValueError(f"scale must be finite and >= 0, got {scale}")
+    if not 0.0 <= p_max < 1.0:
+        raise ValueError(f"p_max must be in [0, 1), got {p_max}")
 
 
 def shut_in_risk(
@@ -285,10 +647,7 @@ def shut_in_risk(
     >>> round(float(r[1, 2]), 6) == round(-math.log(0.9), 6)
     True
     """
-    if scale < 0 or not math.isfinite(scale):
-        raise ValueError(f"scale must be finite and >= 0, got {scale}")
-    if not 0.0 <= p_max < 1.0:
-        raise ValueError(f"p_max must be in [0, 1), got {p_max}")
+    _check_risk_parameters(q, scale, p_max)
     p = shut_in_probability(blocked, goal, q)
     return scale * -np.log1p(-np.minimum(p, p_max))
 
@@ -333,7 +692,6 @@ class ShutInRisk:
         return shut_in_risk(blocked, self.goal, self.q, self.scale, self.p_max)
 
     def update(self, risk: np.ndarray, blocked: np.ndarray, cells) -> np.ndarray:
-        """Update ``risk`` in place after ``cells`` changed (a full recompute); returns it."""
-        if len(list(cells)):
-            risk[...] = self.full(blocked)
-        return risk
+        """Update ``risk`` in place after ``cells`` changed (:func:`update_shut_in_risk`)."""
+        return update_shut_in_risk(risk, blocked, cells, self.goal, self.q, self.scale,
+                                   self.p_max)

@@ -1,4 +1,5 @@
-"""The shut-in hazard against an independent brute force over networkx graphs."""
+"""The shut-in hazard against an independent brute force over networkx graphs, and the
+linear-time algorithm and its incremental update against the first implementation."""
 
 from itertools import product
 
@@ -9,7 +10,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from grid.shut_in import ShutInRisk, shut_in_probability, shut_in_risk
+from grid.shut_in import (
+    ShutInRisk,
+    _affected_kernel,
+    shut_in_probability,
+    shut_in_risk,
+    update_shut_in_risk,
+)
+from grid.shut_in_reference import shut_in_probability_reference
+from srah_ompl.base.risk import RiskModel
 
 
 def _free_graph(blocked):
@@ -121,3 +130,108 @@ def test_rejects_bad_arguments():
         shut_in_probability(np.zeros((3, 3), bool), (5, 0))
     with pytest.raises(ValueError):
         shut_in_risk(np.zeros((3, 3), bool), (0, 0), scale=-1.0)
+
+
+# --- the linear-time algorithm against the first implementation (one labelling per cell) ---
+
+def _kind_map(kind: str, h: int, w: int, seed: int, density: float) -> np.ndarray:
+    """A random map of one kind: scattered obstacles, rooms with doors, or corridors."""
+    rng = np.random.default_rng(seed)
+    if kind == "random":
+        return rng.random((h, w)) < density
+    b = np.zeros((h, w), bool)
+    if kind == "rooms":  # walls every few cells, each wall with a door or two
+        for r in range(int(rng.integers(1, 4)), h, int(rng.integers(2, 5))):
+            b[r, :] = True
+            b[r, rng.integers(0, w, size=int(rng.integers(0, 3)))] = False
+        for c in range(int(rng.integers(1, 4)), w, int(rng.integers(2, 5))):
+            b[:, c] = True
+            b[rng.integers(0, h, size=int(rng.integers(0, 3))), c] = False
+    else:  # corridors: blocked everywhere but a few random walks
+        b[:] = True
+        for _ in range(int(rng.integers(1, 4))):
+            r, c = int(rng.integers(h)), int(rng.integers(w))
+            for _ in range(int(rng.integers(1, 3 * (h + w)))):
+                b[r, c] = False
+                dr, dc = ((1, 0), (-1, 0), (0, 1), (0, -1))[int(rng.integers(4))]
+                r, c = min(max(r + dr, 0), h - 1), min(max(c + dc, 0), w - 1)
+    return b | (rng.random((h, w)) < density / 4)
+
+
+kinded_maps = st.builds(_kind_map, st.sampled_from(["random", "rooms", "corridors"]),
+                        st.integers(1, 14), st.integers(1, 14), st.integers(0, 2**32 - 1),
+                        st.sampled_from([0.0, 0.1, 0.2, 0.35, 0.5]))
+
+
+@settings(max_examples=300, deadline=None)
+@given(kinded_maps, st.integers(0, 195), st.sampled_from([0.2, 0.06, 0.3, 0.5, 1.0, 0.0]),
+       st.sampled_from(["free", "walled in", "blocked"]))
+def test_linear_time_hazard_equals_the_reference_to_the_bit(blocked, goal_index, q, goal_kind):
+    h, w = blocked.shape
+    goal = divmod(goal_index % (h * w), w)
+    blocked = blocked.copy()
+    blocked[goal] = goal_kind == "blocked"
+    if goal_kind == "walled in":  # the goal cut off from every other cell
+        for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            if 0 <= goal[0] + dr < h and 0 <= goal[1] + dc < w:
+                blocked[goal[0] + dr, goal[1] + dc] = True
+    np.testing.assert_array_equal(shut_in_probability(blocked, goal, q),
+                                  shut_in_probability_reference(blocked, goal, q))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_linear_time_hazard_equals_the_reference_on_larger_maps(seed):
+    rng = np.random.default_rng(seed)
+    for kind in ("random", "rooms", "corridors"):
+        b = _kind_map(kind, 24, 31, int(rng.integers(2**32)), 0.25)
+        goal = (int(rng.integers(24)), int(rng.integers(31)))
+        b[goal] = False
+        np.testing.assert_array_equal(shut_in_probability(b, goal),
+                                      shut_in_probability_reference(b, goal))
+
+
+@settings(max_examples=150, deadline=None)
+@given(kinded_maps, st.integers(0, 195), st.integers(0, 2**32 - 1), st.integers(1, 6))
+def test_incremental_hazard_equals_the_full_one_after_random_events(blocked, goal_index,
+                                                                    seed, events):
+    h, w = blocked.shape
+    goal = divmod(goal_index % (h * w), w)
+    blocked = blocked.copy()
+    blocked[goal] = False
+    rng = np.random.default_rng(seed)
+    model = ShutInRisk(goal)
+    risk = model.full(blocked)
+    for _ in range(events):
+        cells = [(int(rng.integers(h)), int(rng.integers(w))) for _ in range(int(rng.integers(1, 4)))]
+        for cell in cells:
+            if cell != goal and rng.random() < 0.9:  # some listed cells keep their state
+                blocked[cell] = not blocked[cell]
+        model.update(risk, blocked, cells)
+        np.testing.assert_array_equal(risk, shut_in_risk(blocked, goal))
+
+
+def test_incremental_update_recomputes_little_for_an_event_in_the_open():
+    b = np.zeros((40, 40), bool)
+    b[20, 20] = True
+    mark = np.zeros(b.shape, bool)
+    count = _affected_kernel(b, np.array([[20, 20]]), 39, 39, mark)
+    assert count == 25 and mark[18:23, 18:23].all()  # the 5 x 5 box around the new obstacle
+
+
+def test_risk_model_updates_the_shut_in_raster_incrementally():
+    b = _kind_map("rooms", 12, 12, 7, 0.1)
+    b[11, 11] = False
+    model = RiskModel("shut-in")
+    risk = model.full(b, (11, 11))
+    b[3, 4] = not b[3, 4]
+    model.update(risk, b, [(3, 4)], (11, 11))
+    np.testing.assert_array_equal(risk, shut_in_risk(b, (11, 11)))
+    with pytest.raises(ValueError, match="goal"):
+        model.update(risk, b, [(3, 4)])
+
+
+def test_update_rejects_a_raster_of_another_shape():
+    with pytest.raises(ValueError, match="update_shut_in_risk: risk"):
+        update_shut_in_risk(np.zeros((2, 2)), np.zeros((3, 3), bool), [(0, 0)], (2, 2))
+    with pytest.raises(ValueError, match="outside"):
+        update_shut_in_risk(np.zeros((3, 3)), np.zeros((3, 3), bool), [(5, 0)], (2, 2))

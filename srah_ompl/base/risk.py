@@ -30,7 +30,7 @@ import numpy as np
 import grid
 from grid.inflation_cost import InflationParams, inflation_phi, update_inflation_phi
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
-from grid.shut_in import DEFAULT_Q, DEFAULT_SCALE, shut_in_risk
+from grid.shut_in import DEFAULT_Q, DEFAULT_SCALE, shut_in_risk, update_shut_in_risk
 from srah_ompl.base.raster import (
     cell_of,
     flatten,
@@ -117,8 +117,10 @@ class RiskModel:
             return grid.update_phi(risk, blocked, cells, table=self._table,
                                    outside_blocked=self._outside)
         if self.model == "shut-in":
-            risk[...] = self.full(blocked, goal)
-            return risk
+            if goal is None:
+                raise ValueError("the shut-in risk needs the goal cell")
+            q, scale = self._shut_in
+            return update_shut_in_risk(risk, blocked, cells, goal, q=q, scale=scale)
         return update_inflation_phi(risk, blocked, cells, self._inflation)
 
 
