@@ -395,6 +395,34 @@ def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, cou
 
 
 @numba.njit(cache=True)
+def _joined_around(blocked, r, c):
+    """Whether the free 4-neighbours of (r, c) all lie in one run of free cells around its
+    ring, so that blocking (r, c) cuts no other cell off."""
+    h, w = blocked.shape
+    start = -1
+    for k in range(8):
+        rr = r + _RING_DR[k]
+        cc = c + _RING_DC[k]
+        if not (0 <= rr < h and 0 <= cc < w) or blocked[rr, cc]:
+            start = k
+    if start < 0:
+        return True  # the whole ring is free
+    runs = 0
+    has_orth = False
+    for t in range(1, 9):
+        k = (start + t) % 8
+        rr = r + _RING_DR[k]
+        cc = c + _RING_DC[k]
+        if 0 <= rr < h and 0 <= cc < w and not blocked[rr, cc]:
+            has_orth = has_orth or (k & 1) == 1
+        else:
+            if has_orth:
+                runs += 1
+            has_orth = False
+    return runs <= 1
+
+
+@numba.njit(cache=True)
 def _affected_kernel(blocked, rc, gr, gc, mark):
     """Mark every cell whose P can differ between two maps that differ at most at ``rc``:
     the cells within Chebyshev distance 2 of an 8-connected obstacle component (of the map
@@ -448,7 +476,22 @@ def _affected_kernel(blocked, rc, gr, gc, mark):
                 for rr in range(max(r - 2, 0), min(r + 3, h)):
                     for cc in range(max(c - 2, 0), min(c + 3, w)):
                         mark[rr, cc] = True
-    # the cells whose connection to the goal can change
+    # the cells whose connection to the goal can change: none but the changed cells when
+    # each changed cell, far from the others, joins its free 4-neighbours around itself
+    local = True
+    for k in range(rc.shape[0]):
+        for k2 in range(k):
+            if abs(rc[k, 0] - rc[k2, 0]) <= 1 and abs(rc[k, 1] - rc[k2, 1]) <= 1:
+                local = False
+        if local and not _joined_around(with_all, rc[k, 0], rc[k, 1]):
+            local = False
+    if local:
+        count = 0
+        for r in range(h):
+            for c in range(w):
+                if mark[r, c]:
+                    count += 1
+        return count
     near = np.empty((h, w), dtype=np.int64)
     far = np.empty((h, w), dtype=np.int64)
     _goal_distance(without, gr, gc, near)
@@ -569,19 +612,47 @@ def shut_in_probability(blocked: np.ndarray, goal, q: float = DEFAULT_Q) -> np.n
 
 _NO_CELLS = np.zeros(0, dtype=np.int64)
 # P of a ring depends only on its pattern (free, blockable and goal-reaching cells, shared
-# outside components) and q: one memo per q, kept across maps, an open-addressing table of
-# (key1, key2) -> P that stops taking entries when half full.
-_MEMO_SLOTS = 1 << 17
-_MEMOS: dict[float, tuple[np.ndarray, ...]] = {}
+# outside components) and q, and P of a cell whose loop joins all its outer cells on its
+# 5 x 5 pattern: both are kept per q across maps, in open-addressing tables that stop taking
+# entries when half full and are doubled between calls when a quarter full (small tables
+# stay in the cache).
+_MEMO_SLOTS = 1 << 12
+_MEMOS: dict[float, list[np.ndarray]] = {}
 
 
-def _memo(q: float) -> tuple[np.ndarray, ...]:
+@numba.njit(cache=True)
+def _grow(keys, values, pattern_keys, pattern_values, new_keys, new_values, new_pattern_keys,
+          new_pattern_values):
+    for i in range(keys.shape[0]):
+        if keys[i, 0] >= 0:
+            j = _memo_slot(new_keys, keys[i, 0], keys[i, 1])
+            new_keys[j, 0] = keys[i, 0]
+            new_keys[j, 1] = keys[i, 1]
+            new_values[j] = values[i]
+    for i in range(pattern_keys.shape[0]):
+        if pattern_keys[i] >= 0:
+            j = _pattern_slot(new_pattern_keys, pattern_keys[i])
+            new_pattern_keys[j] = pattern_keys[i]
+            new_pattern_values[j] = pattern_values[i]
+
+
+def _tables(slots: int) -> list[np.ndarray]:
+    return [np.full((slots, 2), -1, dtype=np.int64), np.zeros(slots),
+            np.zeros(1, dtype=np.int64), np.full(slots, -1, dtype=np.int64),
+            np.zeros(slots), np.zeros(1, dtype=np.int64)]
+
+
+def _memo(q: float) -> list[np.ndarray]:
     memo = _MEMOS.get(q)
     if memo is None:
-        memo = (np.full((_MEMO_SLOTS, 2), -1, dtype=np.int64), np.zeros(_MEMO_SLOTS),
-                np.zeros(1, dtype=np.int64), np.full(2 * _MEMO_SLOTS, -1, dtype=np.int64),
-                np.zeros(2 * _MEMO_SLOTS), np.zeros(1, dtype=np.int64))
-        _MEMOS[q] = memo
+        memo = _MEMOS[q] = _tables(_MEMO_SLOTS)
+    slots = memo[0].shape[0]
+    if 4 * max(int(memo[2][0]), int(memo[5][0])) >= slots:
+        bigger = _tables(2 * slots)
+        _grow(memo[0], memo[1], memo[3], memo[4], bigger[0], bigger[1], bigger[3], bigger[4])
+        bigger[2][0] = memo[2][0]
+        bigger[5][0] = memo[5][0]
+        memo = _MEMOS[q] = bigger
     return memo
 
 
