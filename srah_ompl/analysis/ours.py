@@ -16,6 +16,7 @@ from __future__ import annotations
 from typing import Any
 
 from srah_ompl.analysis.paper import BFS, SHUT_IN, SRAH, TUNED_PHI
+from srah_ompl.analysis.stats import mcnemar_exact
 from srah_ompl.analysis.summary import oriented_pair, summarise_scenario
 from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
@@ -83,6 +84,28 @@ def _vs(pair: dict[str, Any], b: str) -> str:
             f"{pair['p_value']:.2g})")
 
 
+def _pooled_by_kind(rob: list[dict[str, Any]]) -> str:
+    """Where the model helps: the robustness pairs pooled over the densities, by obstacle
+    kind (the discordant pairs summed, an exact McNemar test on the sums)."""
+    parts = []
+    for persistent in (True, False):
+        pairs = [x["pair"] for x in rob if x["params"].get("persistent", True) == persistent]
+        if not pairs:
+            continue
+        a = sum(x["a_only"] for x in pairs)
+        b = sum(x["b_only"] for x in pairs)
+        n = sum(x["n"] for x in pairs)
+        p = mcnemar_exact(a, b)
+        kind = "persistent" if persistent else "transient"
+        verdict = ("a significant gain" if p < 0.05 and a > b else
+                   "a significant loss" if p < 0.05 else "no significant gain")
+        parts.append(f"{kind} obstacles {100 * (a - b) / n:+.2f} pp (only {MODEL} solved {a:,}, "
+                     f"only {SRAH} {b:,}; exact McNemar p = {p:.2g}): {verdict}")
+    return ("- Where it helps, pooled over the densities 0.1-0.3 (the same pairs): "
+            + "; ".join(parts) + ". The hazard models obstacles that stay; obstacles that "
+            "vanish again rarely shut the agent in for good.")
+
+
 def ours_markdown(doc: dict[str, Any] | None) -> str:
     """The README / report text on our risk model."""
     if not doc:
@@ -127,6 +150,7 @@ def ours_markdown(doc: dict[str, Any] | None) -> str:
                      "(`scenarios/shut-in-robustness.toml`, pp): " + "; ".join(parts) + ". "
                      + ("Not significantly worse anywhere." if not worse else
                         f"Significantly worse at {len(worse)} setting(s)."))
+        lines.append(_pooled_by_kind(rob))
     c = doc.get("ceiling")
     if c:
         cp = c["planners"]
