@@ -154,8 +154,11 @@ _OUT_SLOT = np.array([[s for s in range(16) if _LOOP_DR[s] == _RING_DR[_OUT_RING
                        and _LOOP_DC[s] == _RING_DC[_OUT_RING[j]] + EDGE_DC[_OUT_DIR[j]]][0]
                       for j in range(12)], dtype=np.int64)
 # The tables the kernel reads, in one tuple.
+# The bit of the cell at offset (dr, dc) in a 5 x 5 pattern: (dr + 2) * 5 + 2 - dc.
+_RING_BIT = (_RING_DR + 2) * 5 + 2 - _RING_DC
+_LOOP_BIT = (_LOOP_DR + 2) * 5 + 2 - _LOOP_DC
 _TABLES = (_RING_DR, _RING_DC, _OUT_RING, _OUT_DIR, _OUT_OF, _OUT_SLOT, _LOOP_DR, _LOOP_DC,
-           EDGE_DR, EDGE_DC)
+           EDGE_DR, EDGE_DC, _RING_BIT, _LOOP_BIT)
 
 
 @numba.njit(cache=True, inline="always")
@@ -196,45 +199,53 @@ def _memo_slot(keys, key1, key2):
 
 
 @numba.njit(cache=True, inline="always")
-def _cell_probability(blocked, r, c, gr, gc, q, walk, pos, length, depth, keys, values,
+def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, keys, values,
                       count, tables, orth_mask, present, ent_walk, ent_pos, parent, root,
                       comp_ring, via):
-    """P(r, c) from the face walks (outside connectivity) and the goal's BFS depths."""
-    ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc = tables
+    """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity) and the
+    goal's BFS depths."""
+    (ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc,
+     ring_bit, loop_bit) = tables
     w = blocked.shape[1]
     open_mask = 0
     blockable = 0
     goal_ring = 0
     for k in range(8):
-        rr = r + ring_dr[k]
-        cc = c + ring_dc[k]
-        if _free(blocked, rr, cc):
+        if (pat >> ring_bit[k]) & 1:
             open_mask |= 1 << k
-            if rr == gr and cc == gc:
+            if r + ring_dr[k] == gr and c + ring_dc[k] == gc:
                 goal_ring |= 1 << k
             else:
                 blockable |= 1 << k
     # The outer cells joined to D (the free cells of the box) by an edge, and the outside
-    # connectivity among them: first along the loop of cells at distance 2 ...
+    # connectivity among them: first along the loop of cells at distance 2 (each run of
+    # free loop cells one set, its first cell the root) ...
+    start = -1
     for t in range(16):
         parent[t] = t
-    prev_free = _free(blocked, r + loop_dr[15], c + loop_dc[15])
-    for t in range(16):
-        now_free = _free(blocked, r + loop_dr[t], c + loop_dc[t])
-        if now_free and prev_free:
-            _union(parent, t, (t + 15) & 15)
-        prev_free = now_free
+        if not (pat >> loop_bit[t]) & 1:
+            start = t
+    if start < 0:
+        for t in range(16):
+            parent[t] = 0
+    else:
+        run_root = -1
+        for i in range(1, 16):
+            t = (start + i) & 15
+            if (pat >> loop_bit[t]) & 1:
+                if run_root < 0:
+                    run_root = t
+                parent[t] = run_root
+            else:
+                run_root = -1
     m = 0
     one_class = True
     for j in range(12):
-        k = out_ring[j]
-        if (open_mask >> k) & 1:
-            d = out_dir[j]
-            if _free(blocked, r + ring_dr[k] + edge_dr[d], c + ring_dc[k] + edge_dc[d]):
-                present[m] = j
-                if _find(parent, out_slot[j]) != _find(parent, out_slot[present[0]]):
-                    one_class = False
-                m += 1
+        if (open_mask >> out_ring[j]) & 1 and (pat >> loop_bit[out_slot[j]]) & 1:
+            present[m] = j
+            if parent[out_slot[j]] != parent[out_slot[present[0]]]:
+                one_class = False
+            m += 1
     goal_in_box = abs(gr - r) <= 1 and abs(gc - c) <= 1
     goal_slot = -1
     if not one_class:
@@ -384,7 +395,7 @@ def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, cou
         if pattern_keys[i] >= 0 and pattern_values[i] >= 0.0:
             out[r, c] = pattern_values[i]
             continue
-        p, one_class = _cell_probability(blocked, r, c, gr, gc, q, walk, pos, length, depth,
+        p, one_class = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, depth,
                                          keys, values, count, tables, orth_mask, present,
                                          ent_walk, ent_pos, parent, root, comp_ring, via)
         out[r, c] = p
