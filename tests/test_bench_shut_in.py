@@ -1,0 +1,42 @@
+"""The README's shut-in benchmark block is the committed run, rendered."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from srah_ompl.analysis.readme import readme_block
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def bench():
+    folder = str(ROOT / "benchmarks")
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    spec = importlib.util.spec_from_file_location("bench_shut_in", ROOT / "benchmarks" /
+                                                  "bench_shut_in.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_readme_block_is_the_committed_run(bench):
+    report = json.loads(bench.RESULTS.read_text(encoding="utf-8"))
+    found = readme_block((ROOT / "README.md").read_text(encoding="utf-8"), bench.BLOCK)
+    assert found is not None, "README.md lacks the <!-- results:shut-in-bench --> markers"
+    assert found == bench.markdown(report).rstrip("\n"), (
+        "the README's shut-in benchmark differs from benchmarks/results/shut_in.json: run "
+        "`python benchmarks/bench_shut_in.py --readme benchmarks/results/shut_in.json README.md`")
+
+
+def test_the_committed_run_is_a_full_one(bench):
+    report = json.loads(bench.RESULTS.read_text(encoding="utf-8"))
+    assert report["quick"] is False
+    assert [r["map"] for r in report["plans"]] == ["15x15", "64x64"]
+    assert report["growth"]["sizes"] == [64, 128, 256, 512]
