@@ -339,6 +339,42 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, k
 
 
 @numba.njit(cache=True, inline="always")
+def _one_class(pat, tables):
+    """Whether the free loop cells of the 5 x 5 pattern ``pat`` join all its outer cells
+    that have an edge to the box (they lie in one run around the loop)."""
+    ring_bit = tables[10]
+    loop_bit = tables[11]
+    out_ring = tables[2]
+    out_slot = tables[5]
+    loop = 0
+    for t in range(16):
+        loop |= ((pat >> loop_bit[t]) & 1) << t
+    if loop == 0xFFFF:
+        return True
+    held = 0
+    for j in range(12):
+        t = out_slot[j]
+        held |= ((pat >> ring_bit[out_ring[j]]) & (loop >> t) & 1) << t
+    if held == 0:
+        return True
+    z = 0
+    while (loop >> z) & 1:
+        z += 1
+    # rotate so that the blocked slot z is the top bit: runs no longer wrap around
+    shift = (z + 1) & 15
+    loop = ((loop >> shift) | (loop << (16 - shift))) & 0xFFFF
+    held = ((held >> shift) | (held << (16 - shift))) & 0xFFFF
+    lo = 0
+    while not (held >> lo) & 1:
+        lo += 1
+    hi = 15
+    while not (held >> hi) & 1:
+        hi -= 1
+    span = (1 << (hi - lo + 1)) - 1
+    return ((loop >> lo) & span) == span
+
+
+@numba.njit(cache=True, inline="always")
 def _pattern_slot(keys, key):
     mask = keys.shape[0] - 1
     x = key * -7046029254386353131
@@ -355,8 +391,9 @@ def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, cou
     """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty).
 
     Where the free cells at distance 2 join every outer cell of a box along their loop (one
-    outside component), P depends on the 5 x 5 pattern of free cells, the goal's place in the
-    box and whether the cell reaches the goal alone: such P are kept by that key."""
+    outside component, :func:`_one_class`), P depends on the 5 x 5 pattern of free cells, the
+    goal's place in the box and whether the cell reaches the goal alone: such P are kept by
+    that key."""
     h, w = blocked.shape
     present = np.empty(12, dtype=np.int64)
     ent_walk = np.empty(12, dtype=np.int64)
@@ -391,17 +428,18 @@ def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, cou
         key |= goal_at << 25
         if depth[r, c] >= 0:
             key |= 1 << 29
-        i = _pattern_slot(pattern_keys, key)
-        if pattern_keys[i] >= 0 and pattern_values[i] >= 0.0:
+        one = _one_class(key, tables)
+        i = _pattern_slot(pattern_keys, key) if one else -1
+        if one and pattern_keys[i] >= 0:
             out[r, c] = pattern_values[i]
             continue
-        p, one_class = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, depth,
-                                         keys, values, count, tables, orth_mask, present,
-                                         ent_walk, ent_pos, parent, root, comp_ring, via)
+        p, _ = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, depth,
+                                 keys, values, count, tables, orth_mask, present, ent_walk,
+                                 ent_pos, parent, root, comp_ring, via)
         out[r, c] = p
-        if pattern_keys[i] < 0 and 2 * pattern_count[0] < pattern_keys.shape[0]:
+        if one and 2 * pattern_count[0] < pattern_keys.shape[0]:
             pattern_keys[i] = key
-            pattern_values[i] = p if one_class else -1.0
+            pattern_values[i] = p
             pattern_count[0] += 1
 
 

@@ -235,3 +235,27 @@ def test_update_rejects_a_raster_of_another_shape():
         update_shut_in_risk(np.zeros((2, 2)), np.zeros((3, 3), bool), [(0, 0)], (2, 2))
     with pytest.raises(ValueError, match="outside"):
         update_shut_in_risk(np.zeros((3, 3)), np.zeros((3, 3), bool), [(5, 0)], (2, 2))
+
+
+def test_one_component_shortcut_agrees_with_the_full_computation():
+    """Cells whose 5 x 5 pattern alone shows one outside component are looked up by pattern:
+    the test on the pattern must agree with what the full computation finds."""
+    import grid.shut_in as s
+
+    rng = np.random.default_rng(3)
+    work = [np.empty(n, np.int64) for n in (12, 12, 12, 16, 12, 16, 8)]
+    for _ in range(40):
+        h, w = (int(v) for v in rng.integers(3, 12, 2))
+        b = rng.random((h, w)) < rng.uniform(0, 0.5)
+        goal = (int(rng.integers(h)), int(rng.integers(w)))
+        b[goal] = False
+        structure = s._structure(b, *goal)
+        memo = s._memo(0.2)
+        pad = np.ones((h + 4, w + 4), bool)
+        pad[2:-2, 2:-2] = b
+        for r, c in zip(*np.nonzero(~b)):
+            pat = sum(1 << ((dr + 2) * 5 + 2 - dc) for dr in range(-2, 3) for dc in range(-2, 3)
+                      if not pad[r + 2 + dr, c + 2 + dc])
+            _, one = s._cell_probability(b, r, c, pat, *goal, 0.2, *structure, *memo[:3],
+                                         s._TABLES, s._ORTH_MASK, *work)
+            assert s._one_class(pat, s._TABLES) == one
