@@ -272,6 +272,11 @@ def _parser() -> argparse.ArgumentParser:
     rt.add_argument("--readme", default="README.md", help="the README to update (default README.md)")
     rt.add_argument("--json", default="docs/results.json",
                     help="the results summary to write (default docs/results.json)")
+    sub.add_parser("ros-node", help="run the ROS 2 planning node srah_planner (the ros extra)",
+                   description="Run the ROS 2 node srah_planner: maps from /map, plans at "
+                   "/srah_planner/get_plan and on /plan. Everything after ros-node goes to "
+                   "ROS, e.g. srah ros-node --ros-args -p planner:=srah -p robot_radius:=0.2 "
+                   "(docs/ros.md).")
     return parser
 
 
@@ -630,7 +635,11 @@ def _join_negative_points(argv: list[str]) -> list[str]:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
-    argv = _join_negative_points(list(sys.argv[1:] if argv is None else argv))
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["ros-node"] and not set(argv[1:2]) & {"-h", "--help"}:
+        from srah_ompl.ros.node import main as ros_node  # ROS arguments are not ours to parse
+        return ros_node(argv[1:])
+    argv = _join_negative_points(argv)
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exc:  # --help, --version, or a usage error already printed

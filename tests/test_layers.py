@@ -3,7 +3,7 @@
 Layers, bottom first: ``grid`` (depends on nothing of ours), ``srah_ompl.base``,
 ``srah_ompl.worlds``, ``srah_ompl.sim``, ``srah_ompl.planners``, ``srah_ompl.experiments``,
 ``srah_ompl.analysis``, then the top modules (``api``, ``cli``, ``progress``, ``__main__``,
-``__init__``). Only ``srah_ompl.planners.ompl`` may import ``ompl``. Imports inside functions
+``__init__``, and ``ros``, the ROS 2 node beside the command line). Only ``srah_ompl.planners.ompl`` may import ``ompl``. Imports inside functions
 count too (a deliberately lazy import still has to go down).
 """
 

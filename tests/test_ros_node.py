@@ -1,0 +1,292 @@
+"""The ROS 2 node on the real middleware: `srah ros-node` in a subprocess, a client here.
+
+Each node runs on its own ROS_DOMAIN_ID with discovery on localhost only; every wait is
+bounded. The client publishes the TurtleBot3 map (from ../shared) as an OccupancyGrid and
+calls /srah_planner/get_plan; paths are checked against the map with shapely (exact
+distances from the path to the blocked cells' squares), independent of the planners'
+collision checks. Skipped without rclpy (the `ros` extra) or without the shared maps.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+rclpy = pytest.importorskip("rclpy", reason="the ROS 2 wheels (srah-ompl[ros]) are not installed")
+from geometry_msgs.msg import PoseStamped  # noqa: E402
+from nav_msgs.msg import OccupancyGrid  # noqa: E402
+from nav_msgs.srv import GetPlan  # noqa: E402
+from rcl_interfaces.srv import SetParameters, SetParametersAtomically  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+
+from srah_ompl.worlds.map_files import load_ros_map  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+TB3 = ROOT.parent / "shared" / "data" / "maps" / "ros" / "turtlebot3_world" / "map.yaml"
+pytestmark = pytest.mark.skipif(not TB3.is_file(), reason="shared ROS maps not available")
+
+RADIUS = 0.2  # m
+SPACING = 0.1  # m
+START, GOAL, TOLERANCE = (-1.9, -0.5), (1.7, 0.6), 0.25  # m, in the TurtleBot3 world
+WAIT = 120.0  # s: the most any one wait may take (the node's first plan compiles kernels)
+
+
+def _domain(k: int) -> int:
+    """A ROS domain for this run (10..99), distinct for each k: runs in parallel do not meet."""
+    return 10 + (os.getpid() * 7 + k) % 90
+
+
+def _env(domain: int) -> dict[str, str]:
+    return {**os.environ, "PYTHONPATH": str(ROOT), "ROS_DOMAIN_ID": str(domain),
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "RCUTILS_COLORIZED_OUTPUT": "0",
+            "RCUTILS_LOGGING_BUFFERED_STREAM": "0"}
+
+
+class Client:
+    """A client node in its own context: publishes maps, calls get_plan and set_parameters."""
+
+    def __init__(self, domain: int):
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node("srah_test_client", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.maps = self.node.create_publisher(OccupancyGrid, "/map", latched)
+        self.get_plan = self.node.create_client(GetPlan, "/srah_planner/get_plan")
+        self.set_params = self.node.create_client(SetParameters,
+                                                  "/srah_planner/set_parameters")
+        self.set_together = self.node.create_client(
+            SetParametersAtomically, "/srah_planner/set_parameters_atomically")
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    def call(self, client, request, timeout: float = WAIT):
+        assert client.wait_for_service(timeout_sec=timeout), "service not up"
+        future = client.call_async(request)
+        self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+        assert future.done(), f"no answer within {timeout} s"
+        return future.result()
+
+    def plan(self, start=START, goal=GOAL, tolerance=TOLERANCE, frame="map", goal_yaw=0.0):
+        req = GetPlan.Request()
+        for ps, (x, y), yaw in ((req.start, start, 0.0), (req.goal, goal, goal_yaw)):
+            ps.header.frame_id = frame
+            ps.pose.position.x, ps.pose.position.y = float(x), float(y)
+            ps.pose.orientation.z, ps.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        req.tolerance = float(tolerance)
+        return self.call(self.get_plan, req).plan
+
+    def set(self, **values):
+        """Set parameters together (one result: all applied, or none)."""
+        req = SetParametersAtomically.Request()
+        req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
+        return self.call(self.set_together, req).result
+
+    def set_one_by_one(self, **values):
+        req = SetParameters.Request()
+        req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
+        return self.call(self.set_params, req).results
+
+    def publish_map(self, m, blocked=None) -> None:
+        occ = m.occupancy.copy()
+        if blocked is not None:
+            occ[blocked] = 100
+        msg = OccupancyGrid()
+        msg.header.frame_id = "map"
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        msg.info.resolution = m.resolution
+        msg.info.height, msg.info.width = occ.shape
+        msg.info.origin.position.x, msg.info.origin.position.y = m.origin[:2]
+        msg.info.origin.orientation.w = 1.0
+        msg.data = occ.ravel().tolist()
+        self.maps.publish(msg)
+
+    def plan_until(self, done, what: str):
+        """Call get_plan until ``done(path)`` holds (the node has taken a new map)."""
+        deadline = time.monotonic() + WAIT
+        while time.monotonic() < deadline:
+            path = self.plan()
+            if done(path):
+                return path
+        pytest.fail(f"no {what} within {WAIT} s")
+
+
+def _points(path) -> np.ndarray:
+    return np.array([(p.pose.position.x, p.pose.position.y) for p in path.poses]).reshape(-1, 2)
+
+
+def _start_node(domain: int, log: Path, *params: str) -> subprocess.Popen:
+    args = [x for p in params for x in ("-p", p)]
+    return subprocess.Popen([sys.executable, "-m", "srah_ompl", "ros-node", "--ros-args", *args],
+                            env=_env(domain), stdout=subprocess.DEVNULL,
+                            stderr=log.open("w"), cwd=ROOT)
+
+
+def _stop(proc: subprocess.Popen) -> int:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+    try:
+        return proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=30)
+        pytest.fail("the node did not end within 30 s of SIGINT")
+
+
+def assert_collision_free(points: np.ndarray, m, blocked: np.ndarray, r: float) -> None:
+    """The disc of radius r swept along the polyline keeps out of every blocked cell square
+    and inside the map: exact shapely distances, in metres."""
+    line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
+    (ox, oy, _), res = m.origin, m.resolution
+    h, w = blocked.shape
+    inner = shapely.box(ox + r, oy + r, ox + w * res - r, oy + h * res - r)
+    assert inner.covers(line), "the path leaves the map or comes within r of its border"
+    x0, y0, x1, y1 = line.bounds
+    c0, c1 = max(0, int((x0 - r - ox) / res) - 1), min(w, int((x1 + r - ox) / res) + 2)
+    r0, r1 = max(0, int((y0 - r - oy) / res) - 1), min(h, int((y1 + r - oy) / res) + 2)
+    rows, cols = np.nonzero(blocked[r0:r1, c0:c1])
+    rows, cols = rows + r0, cols + c0
+    squares = shapely.box(ox + cols * res, oy + rows * res, ox + (cols + 1) * res,
+                          oy + (rows + 1) * res)
+    d = shapely.distance(squares, line)
+    assert d.min() >= r - 1e-9, f"the path comes {d.min():.4f} m from a blocked cell (r = {r})"
+
+
+def assert_valid(path, m, blocked, start=START, goal=GOAL, tol=TOLERANCE) -> np.ndarray:
+    pts = _points(path)
+    assert len(pts) >= 2, "empty path"
+    assert path.header.frame_id == "map" and path.header.stamp.sec > 0
+    assert all(p.header.frame_id == "map" for p in path.poses)
+    # grid planners start at the centre of the start's cell: within half its diagonal
+    assert np.hypot(*(pts[0] - start)) <= m.resolution * math.sqrt(0.5) + 1e-9
+    assert np.hypot(*(pts[-1] - goal)) <= tol + 1e-9
+    steps = np.hypot(*np.diff(pts, axis=0).T)
+    assert steps.max() <= SPACING + 1e-9  # poses at most `spacing` apart, in metres
+    length, direct = steps.sum(), math.dist(start, goal)
+    assert direct - tol <= length <= 2 * direct  # metres: in cells it would be 20 times more
+    assert_collision_free(pts, m, blocked, RADIUS)
+    return pts
+
+
+@pytest.fixture(scope="module")
+def tb3():
+    return load_ros_map(TB3)
+
+
+@pytest.fixture(scope="module")
+def node(tmp_path_factory, tb3):
+    """One node for the module (radius 0.2 m, spacing 0.1 m), with the TurtleBot3 map
+    published; yields (client, log file)."""
+    domain = _domain(0)
+    log = tmp_path_factory.mktemp("ros") / "node.log"
+    proc = _start_node(domain, log, f"robot_radius:={RADIUS}", f"spacing:={SPACING}")
+    client = Client(domain)
+    try:
+        client.publish_map(tb3)
+        client.plan_until(lambda p: len(p.poses) > 0, "path on the published map")
+        yield client, log
+    finally:
+        client.close()
+        code = _stop(proc)
+        assert code == 0, log.read_text()
+
+
+def test_a_plan_on_the_turtlebot3_map(node, tb3):
+    client, _ = node
+    path = client.plan(goal_yaw=1.0)
+    assert_valid(path, tb3, tb3.blocked)
+    q = path.poses[-1].pose.orientation
+    assert math.isclose(2 * math.atan2(q.z, q.w), 1.0, abs_tol=1e-9)  # the goal's heading
+
+
+def test_bad_requests_give_empty_paths_and_the_node_answers_the_next(node, tb3):
+    client, log = node
+    bad = {"expected the map's frame": dict(frame="odom"),
+           "must be finite": dict(goal=(math.nan, 0.6)),
+           "outside the map": dict(goal=(50.0, 50.0)),
+           "blocked cell": dict(start=(-8.0, -8.0)),
+           "in collision for a robot of radius": dict(start=(-1.9, -1.5)),
+           "tolerance must be": dict(tolerance=-1.0)}
+    for kwargs in bad.values():
+        assert len(client.plan(**kwargs).poses) == 0, kwargs
+    assert_valid(client.plan(), tb3, tb3.blocked)
+    text = log.read_text()
+    for reason in bad:
+        assert "get_plan: empty path: " in text and reason in text, reason
+    assert "Traceback" not in text
+
+
+def test_parameters_are_checked_and_applied(node, tb3):
+    client, log = node
+    refused = client.set(budget="2000")  # not a key of grid planner srah
+    assert not refused.successful and "budget" in refused.reason
+    assert not client.set(connectivity=6).successful  # the descriptor's range: 0, 4, 8
+    assert not client.set(planner="nope").successful
+    assert not client.set(robot_radius=math.nan).successful
+    # one by one, each change is checked against the settings in force
+    first, second = client.set_one_by_one(budget="1500", planner="rrtstar")
+    assert not first.successful and second.successful
+    assert client.set(planner="srah").successful
+    assert client.set(planner="rrtstar", budget="1500").successful
+    try:
+        path = client.plan()
+        pts = _points(path)
+        assert np.allclose(pts[0], START)  # continuous planners start at the start itself
+        assert np.hypot(*(pts[-1] - GOAL)) <= TOLERANCE + 1e-9
+        assert_collision_free(pts, tb3, tb3.blocked, RADIUS)
+    finally:
+        assert client.set(planner="srah", budget="").successful
+    assert "parameter change refused: budget" in log.read_text()
+
+
+def test_a_map_update_that_blocks_the_path_gives_a_path_around_it(node, tb3):
+    client, _ = node
+    old = _points(client.plan())
+    # block a disc of 0.3 m around the old path's middle pose
+    mid = old[len(old) // 2]
+    rows, cols = np.indices(tb3.blocked.shape)
+    (ox, oy, _), res = tb3.origin, tb3.resolution
+    wall = np.hypot(ox + (cols + 0.5) * res - mid[0], oy + (rows + 0.5) * res - mid[1]) < 0.3
+    client.publish_map(tb3, wall)
+    try:
+        path = client.plan_until(lambda p: len(p.poses) > 0 and not np.array_equal(
+            _points(p), old), "new path after the map update")
+        pts = assert_valid(path, tb3, tb3.blocked | wall)
+        assert shapely.LineString(pts).distance(shapely.Point(mid)) >= 0.3 + RADIUS - res
+    finally:
+        client.publish_map(tb3)
+        client.plan_until(lambda p: np.array_equal(_points(p), old), "old path back")
+
+
+def test_sigint_ends_a_node_without_a_map_cleanly(tmp_path):
+    domain = _domain(1)
+    log = tmp_path / "node.log"
+    proc = _start_node(domain, log)
+    client = Client(domain)
+    try:
+        assert len(client.plan().poses) == 0  # no map yet: an empty path, the node lives on
+        assert proc.poll() is None
+    finally:
+        client.close()
+        code = _stop(proc)
+    text = log.read_text()
+    assert code == 0, text
+    assert "no map received on /map yet" in text and "Traceback" not in text
+    assert "shut down" in text
