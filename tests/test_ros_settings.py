@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -130,3 +131,12 @@ def test_ros_node_without_the_wheels_is_a_one_line_error(monkeypatch, capsys):
 def test_ros_node_help_is_ours(capsys):
     assert main(["ros-node", "--help"]) == 0
     assert "--ros-args -p planner:=srah" in capsys.readouterr().out
+
+
+def test_the_docs_table_lists_every_parameter_with_its_default():
+    text = (Path(__file__).resolve().parents[1] / "docs" / "ros.md").read_text()
+    for s in SETTINGS:
+        default = str(s.default).lower() if isinstance(s.default, bool) else s.default
+        shown = f'`"{default}"`' if default == "" else f"`{default}`"
+        assert f"| `{s.name}` | " in text and shown in text.split(f"| `{s.name}` | ")[1] \
+            .split("\n")[0], s.name
