@@ -34,7 +34,6 @@ from srah_ompl.worlds.map_files import load_ros_map  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TB3 = ROOT.parent / "shared" / "data" / "maps" / "ros" / "turtlebot3_world" / "map.yaml"
-pytestmark = pytest.mark.skipif(not TB3.is_file(), reason="shared ROS maps not available")
 
 RADIUS = 0.2  # m
 SPACING = 0.1  # m
@@ -187,6 +186,8 @@ def assert_valid(path, m, blocked, start=START, goal=GOAL, tol=TOLERANCE) -> np.
 
 @pytest.fixture(scope="module")
 def tb3():
+    if not TB3.is_file():
+        pytest.skip("shared ROS maps not available")
     return load_ros_map(TB3)
 
 
@@ -290,3 +291,16 @@ def test_sigint_ends_a_node_without_a_map_cleanly(tmp_path):
     assert code == 0, text
     assert "no map received on /map yet" in text and "Traceback" not in text
     assert "shut down" in text
+
+
+@pytest.mark.parametrize("param, reason", [
+    ("planner:=nope", "parameter planner: must be one of"),
+    ("robot_radius:=0", "parameter robot_radius: Trying to set parameter 'robot_radius' to '0'"),
+])
+def test_a_bad_parameter_at_start_up_is_a_one_line_error(param, reason):
+    done = subprocess.run([sys.executable, "-m", "srah_ompl", "ros-node", "--ros-args", "-p",
+                           param], env=_env(_domain(2)), capture_output=True, text=True,
+                          timeout=WAIT, cwd=ROOT)
+    assert done.returncode == 2
+    assert done.stderr.startswith(f"srah: error: ros-node: {reason}")
+    assert len(done.stderr.strip().splitlines()) == 1

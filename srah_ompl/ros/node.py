@@ -61,6 +61,7 @@ def import_ros() -> SimpleNamespace:
             ParameterType,
             SetParametersResult,
         )
+        from rclpy.exceptions import InvalidParameterTypeException
         from rclpy.executors import ExternalShutdownException
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     except ImportError as exc:  # also a wheel whose shared libraries do not load
@@ -96,12 +97,14 @@ class PlannerNode:
         self.ros = ros
         self.node = ros.rclpy.create_node(NODE_NAME, **node_options)
         self.log = self.node.get_logger()
-        try:
-            for s in SETTINGS:
+        for s in SETTINGS:
+            try:
                 self.node.declare_parameter(s.name, s.default, _descriptor(ros, s))
-        except Exception as exc:  # rclpy's type and range errors for a -p override
-            self.node.destroy_node()
-            raise ValueError(f"parameter {_first_line(exc)}") from None
+            except Exception as exc:  # rclpy's type and range errors for a -p override
+                self.node.destroy_node()
+                hint = _HINTS.get(s.name, _HINTS.get(type(s.default), "")) \
+                    if isinstance(exc, ros.InvalidParameterTypeException) else ""
+                raise ValueError(f"parameter {s.name}: {_first_line(exc)}{hint}") from None
         values = {s.name: self.node.get_parameter(s.name).value for s in SETTINGS}
         try:
             self.settings = check(values)
@@ -227,6 +230,11 @@ class PlannerNode:
             out.append(ps)
         msg.poses = out
         return msg
+
+
+#: What to write when ROS reads a -p value as another type than the parameter's.
+_HINTS = {float: " (a double: write it with a decimal point, e.g. 0.0)",
+          "budget": " (write 2000it for iterations, 0.5s for seconds)"}
 
 
 def _first_line(exc: BaseException) -> str:
