@@ -22,14 +22,7 @@ import pytest
 import shapely
 
 rclpy = pytest.importorskip("rclpy", reason="the ROS 2 wheels (srah-ompl[ros]) are not installed")
-from geometry_msgs.msg import PoseStamped  # noqa: E402
-from nav_msgs.msg import OccupancyGrid  # noqa: E402
-from nav_msgs.srv import GetPlan  # noqa: E402
-from rcl_interfaces.srv import SetParameters, SetParametersAtomically  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-
+from srah_ompl.ros.client import PlanClient, path_points  # noqa: E402
 from srah_ompl.worlds.map_files import load_ros_map  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,70 +45,25 @@ def _env(domain: int) -> dict[str, str]:
             "RCUTILS_LOGGING_BUFFERED_STREAM": "0"}
 
 
-class Client:
-    """A client node in its own context: publishes maps, calls get_plan and set_parameters."""
+class Client(PlanClient):
+    """The test's client: the map of an OccupancyMap, bounded waits of WAIT seconds."""
 
     def __init__(self, domain: int):
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("srah_test_client", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.maps = self.node.create_publisher(OccupancyGrid, "/map", latched)
-        self.get_plan = self.node.create_client(GetPlan, "/srah_planner/get_plan")
-        self.set_params = self.node.create_client(SetParameters,
-                                                  "/srah_planner/set_parameters")
-        self.set_together = self.node.create_client(
-            SetParametersAtomically, "/srah_planner/set_parameters_atomically")
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
-    def call(self, client, request, timeout: float = WAIT):
-        assert client.wait_for_service(timeout_sec=timeout), "service not up"
-        future = client.call_async(request)
-        self.executor.spin_until_future_complete(future, timeout_sec=timeout)
-        assert future.done(), f"no answer within {timeout} s"
-        return future.result()
+        super().__init__(domain, "srah_test_client")
 
     def plan(self, start=START, goal=GOAL, tolerance=TOLERANCE, frame="map", goal_yaw=0.0):
-        req = GetPlan.Request()
-        for ps, (x, y), yaw in ((req.start, start, 0.0), (req.goal, goal, goal_yaw)):
-            ps.header.frame_id = frame
-            ps.pose.position.x, ps.pose.position.y = float(x), float(y)
-            ps.pose.orientation.z, ps.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-        req.tolerance = float(tolerance)
-        return self.call(self.get_plan, req).plan
+        return super().plan(start, goal, tolerance, frame=frame, goal_yaw=goal_yaw,
+                            timeout=WAIT)
 
     def set(self, **values):
-        """Set parameters together (one result: all applied, or none)."""
-        req = SetParametersAtomically.Request()
-        req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
-        return self.call(self.set_together, req).result
+        return self.set_parameters(WAIT, **values)
 
-    def set_one_by_one(self, **values):
-        req = SetParameters.Request()
-        req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
-        return self.call(self.set_params, req).results
-
-    def publish_map(self, m, blocked=None) -> None:
+    def publish(self, m, blocked=None) -> None:
         occ = m.occupancy.copy()
         if blocked is not None:
             occ[blocked] = 100
-        msg = OccupancyGrid()
-        msg.header.frame_id = "map"
-        msg.header.stamp = self.node.get_clock().now().to_msg()
-        msg.info.resolution = m.resolution
-        msg.info.height, msg.info.width = occ.shape
-        msg.info.origin.position.x, msg.info.origin.position.y = m.origin[:2]
-        msg.info.origin.orientation.w = 1.0
-        msg.data = occ.ravel().tolist()
-        self.maps.publish(msg)
+        self.publish_map(occ, m.resolution, m.origin)
 
     def plan_until(self, done, what: str):
         """Call get_plan until ``done(path)`` holds (the node has taken a new map)."""
@@ -127,8 +75,7 @@ class Client:
         pytest.fail(f"no {what} within {WAIT} s")
 
 
-def _points(path) -> np.ndarray:
-    return np.array([(p.pose.position.x, p.pose.position.y) for p in path.poses]).reshape(-1, 2)
+_points = path_points
 
 
 def _start_node(domain: int, log: Path, *params: str) -> subprocess.Popen:
@@ -200,7 +147,7 @@ def node(tmp_path_factory, tb3):
     proc = _start_node(domain, log, f"robot_radius:={RADIUS}", f"spacing:={SPACING}")
     client = Client(domain)
     try:
-        client.publish_map(tb3)
+        client.publish(tb3)
         client.plan_until(lambda p: len(p.poses) > 0, "path on the published map")
         yield client, log
     finally:
@@ -242,7 +189,7 @@ def test_parameters_are_checked_and_applied(node, tb3):
     assert not client.set(planner="nope").successful
     assert not client.set(robot_radius=math.nan).successful
     # one by one, each change is checked against the settings in force
-    first, second = client.set_one_by_one(budget="1500", planner="rrtstar")
+    first, second = client.set_parameters_one_by_one(WAIT, budget="1500", planner="rrtstar")
     assert not first.successful and second.successful
     assert client.set(planner="srah").successful
     assert client.set(planner="rrtstar", budget="1500").successful
@@ -265,14 +212,14 @@ def test_a_map_update_that_blocks_the_path_gives_a_path_around_it(node, tb3):
     rows, cols = np.indices(tb3.blocked.shape)
     (ox, oy, _), res = tb3.origin, tb3.resolution
     wall = np.hypot(ox + (cols + 0.5) * res - mid[0], oy + (rows + 0.5) * res - mid[1]) < 0.3
-    client.publish_map(tb3, wall)
+    client.publish(tb3, wall)
     try:
         path = client.plan_until(lambda p: len(p.poses) > 0 and not np.array_equal(
             _points(p), old), "new path after the map update")
         pts = assert_valid(path, tb3, tb3.blocked | wall)
         assert shapely.LineString(pts).distance(shapely.Point(mid)) >= 0.3 + RADIUS - res
     finally:
-        client.publish_map(tb3)
+        client.publish(tb3)
         client.plan_until(lambda p: np.array_equal(_points(p), old), "old path back")
 
 
@@ -293,14 +240,12 @@ def test_sigint_ends_a_node_without_a_map_cleanly(tmp_path):
     assert "shut down" in text
 
 
-@pytest.mark.parametrize("param, reason", [
-    ("planner:=nope", "parameter planner: must be one of"),
-    ("robot_radius:=0", "parameter robot_radius: Trying to set parameter 'robot_radius' to '0'"),
-])
-def test_a_bad_parameter_at_start_up_is_a_one_line_error(param, reason):
+def test_a_parameter_of_the_wrong_type_at_start_up_is_a_one_line_error():
+    # (values of the right type are checked by srah_ompl.ros.settings.check, tested apart)
     done = subprocess.run([sys.executable, "-m", "srah_ompl", "ros-node", "--ros-args", "-p",
-                           param], env=_env(_domain(2)), capture_output=True, text=True,
-                          timeout=WAIT, cwd=ROOT)
+                           "robot_radius:=0"], env=_env(_domain(2)), capture_output=True,
+                          text=True, timeout=WAIT, cwd=ROOT)
     assert done.returncode == 2
-    assert done.stderr.startswith(f"srah: error: ros-node: {reason}")
+    assert done.stderr.startswith("srah: error: ros-node: parameter robot_radius: ")
+    assert "write it with a decimal point" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
