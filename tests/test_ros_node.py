@@ -80,9 +80,10 @@ _points = path_points
 
 def _start_node(domain: int, log: Path, *params: str) -> subprocess.Popen:
     args = [x for p in params for x in ("-p", p)]
-    return subprocess.Popen([sys.executable, "-m", "srah_ompl", "ros-node", "--ros-args", *args],
-                            env=_env(domain), stdout=subprocess.DEVNULL,
-                            stderr=log.open("w"), cwd=ROOT)
+    with log.open("w") as err:  # the node writes its log to its own copy of the file
+        return subprocess.Popen([sys.executable, "-m", "srah_ompl", "ros-node", "--ros-args",
+                                 *args], env=_env(domain), stdout=subprocess.DEVNULL,
+                                stderr=err, cwd=ROOT)
 
 
 def _stop(proc: subprocess.Popen) -> int:
@@ -111,7 +112,7 @@ def assert_collision_free(points: np.ndarray, m, blocked: np.ndarray, r: float) 
     rows, cols = rows + r0, cols + c0
     squares = shapely.box(ox + cols * res, oy + rows * res, ox + (cols + 1) * res,
                           oy + (rows + 1) * res)
-    d = shapely.distance(squares, line)
+    d = np.append(shapely.distance(squares, line), np.inf)
     assert d.min() >= r - 1e-9, f"the path comes {d.min():.4f} m from a blocked cell (r = {r})"
 
 
