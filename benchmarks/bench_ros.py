@@ -14,7 +14,9 @@ one GetPlan call through the node (the request and answer over the middleware, t
 plan() call, the poses and the Path message) and one direct `plan()` call on the same map
 and settings, alternating which goes first, after an untimed warm-up of each. Reported:
 the median latency of each (ms), requests per second of one client calling in sequence (1 /
-mean latency) and the ratio node / direct of the medians (the cost of going through ROS).
+mean latency), the ratio node / direct of the medians (the cost of going through ROS), and
+the median time the node itself spent per request (its debug log: plan(), the poses and
+the Path message), which leaves the rest to the middleware and the client.
 """
 
 from __future__ import annotations
@@ -22,9 +24,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -45,6 +49,7 @@ from srah_ompl.worlds.world import GridMap  # noqa: E402
 MAPS = {"turtlebot3_world": "ros/turtlebot3_world/map.yaml",
         "nav2_warehouse": "ros/nav2_warehouse/warehouse.yaml"}
 RADIUS, SPACING, TOLERANCE, CLEARANCE = 0.2, 0.05, 0.25, 0.3  # m
+ANSWERED = re.compile(r"get_plan answered in ([0-9.]+) ms")
 
 
 def endpoints(m, n: int, seed: int) -> list[tuple[tuple[float, float], tuple[float, float]]]:
@@ -77,9 +82,11 @@ def run_map(name: str, path: Path, requests: int, domain: int) -> dict:
     env = {**os.environ, "PYTHONPATH": str(ROOT), "ROS_DOMAIN_ID": str(domain),
            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    log = tempfile.TemporaryFile("w+")
     node = subprocess.Popen([sys.executable, "-m", "srah_ompl", "ros-node", "--ros-args",
-                             "-p", f"robot_radius:={RADIUS}", "-p", f"spacing:={SPACING}"],
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             "-p", f"robot_radius:={RADIUS}", "-p", f"spacing:={SPACING}",
+                             "--log-level", "srah_planner:=debug"],
+                            env=env, stdout=subprocess.DEVNULL, stderr=log)
     client = PlanClient(domain, "srah_bench_client")
     try:
         client.publish_map(m.occupancy, m.resolution, m.origin)
@@ -116,6 +123,9 @@ def run_map(name: str, path: Path, requests: int, domain: int) -> dict:
             node.wait(timeout=30)
         except subprocess.TimeoutExpired:
             node.kill()
+    log.seek(0)
+    # the node's own time per request (plan(), poses, messages): the last len(via_node)
+    handler = [float(x) for x in ANSWERED.findall(log.read())][-len(via_node):]
     h, w = m.blocked.shape
     med_node, med_direct = statistics.median(via_node), statistics.median(direct)
     return {"map": name, "cells": f"{w} x {h}", "resolution_m": m.resolution,
@@ -123,7 +133,8 @@ def run_map(name: str, path: Path, requests: int, domain: int) -> dict:
             "direct_median_ms": round(med_direct, 2),
             "node_requests_per_s": round(1e3 / statistics.mean(via_node), 2),
             "direct_requests_per_s": round(1e3 / statistics.mean(direct), 2),
-            "ratio_node_over_direct": round(med_node / med_direct, 3)}
+            "ratio_node_over_direct": round(med_node / med_direct, 3),
+            "node_handler_median_ms": round(statistics.median(handler), 2)}
 
 
 def main() -> int:
@@ -142,11 +153,12 @@ def main() -> int:
               "spacing_m": SPACING, "tolerance_m": TOLERANCE, "rows": rows,
               "skipped": skipped}
     print(f"machine: {report['machine']}")
-    print("| map | cells | node median ms | plan() median ms | node requests/s | "
-          "plan() requests/s | node / plan() |")
-    print("|---|---|---|---|---|---|---|")
+    print("| map | cells | node median ms | of it in the node's handler, ms | plan() median ms "
+          "| node requests/s | plan() requests/s | node / plan() |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['map']} | {r['cells']} | {r['node_median_ms']} | {r['direct_median_ms']} | "
+        print(f"| {r['map']} | {r['cells']} | {r['node_median_ms']} | "
+              f"{r['node_handler_median_ms']} | {r['direct_median_ms']} | "
               f"{r['node_requests_per_s']} | {r['direct_requests_per_s']} | "
               f"{r['ratio_node_over_direct']} |")
     for note in skipped:
