@@ -205,6 +205,21 @@ def test_parameters_are_checked_and_applied(node, tb3):
     assert "parameter change refused: budget" in log.read_text()
 
 
+def test_unknown_free_reads_the_map_again(node, tb3):
+    client, _ = node
+    outside = dict(start=(-8.0, -8.0), goal=(-6.0, -7.0), tolerance=0.25)  # unknown cells
+    assert tb3.occupancy[tb3.world_to_cell(-8.0, -8.0)] == -1
+    assert len(client.plan(**outside).poses) == 0
+    assert client.set(unknown="free").successful
+    try:
+        path = client.plan(**outside)
+        unknown_free = tb3.occupancy >= 65
+        assert_valid(path, tb3, unknown_free, outside["start"], outside["goal"])
+    finally:
+        assert client.set(unknown="blocked").successful
+    assert len(client.plan(**outside).poses) == 0
+
+
 def test_a_map_update_that_blocks_the_path_gives_a_path_around_it(node, tb3):
     client, _ = node
     old = _points(client.plan())

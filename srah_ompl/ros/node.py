@@ -246,6 +246,14 @@ def main(ros_args: list[str]) -> int:
     """Run the node until SIGINT or SIGTERM (exit 0); 2 with a one-line message for a bad
     parameter or ROS argument, or without the ROS wheels."""
     try:
+        return _run(ros_args)
+    except KeyboardInterrupt:  # before ROS took over SIGINT (while starting up)
+        print(f"[{NODE_NAME}] interrupted while starting", file=sys.stderr)
+        return 130
+
+
+def _run(ros_args: list[str]) -> int:
+    try:
         ros = import_ros()
     except RosUnavailable as exc:
         print(f"srah: error: {exc}", flush=True, file=sys.stderr)
