@@ -221,7 +221,7 @@ def test_unknown_free_reads_the_map_again(node, tb3):
 
 
 def test_a_map_update_that_blocks_the_path_gives_a_path_around_it(node, tb3):
-    client, _ = node
+    client, log = node
     old = _points(client.plan())
     # block a disc of 0.3 m around the old path's middle pose
     mid = old[len(old) // 2]
@@ -233,6 +233,7 @@ def test_a_map_update_that_blocks_the_path_gives_a_path_around_it(node, tb3):
         path = client.plan_until(lambda p: len(p.poses) > 0 and not np.array_equal(
             _points(p), old), "new path after the map update")
         pts = assert_valid(path, tb3, tb3.blocked | wall)
+        assert f"map update: {int((wall & ~tb3.blocked).sum())} cells changed" in log.read_text()
         assert shapely.LineString(pts).distance(shapely.Point(mid)) >= 0.3 + RADIUS - res
     finally:
         client.publish(tb3)

@@ -156,8 +156,14 @@ class PlannerNode:
         except ValueError as exc:
             self.log.warning(f"map on /map ignored, the previous one is kept: {exc}")
             return
+        old = self.map
         self.map, self._grid = new, grid
         self.map_frame = msg.header.frame_id or "map"
+        if old is not None and old.frame == new.frame and old.shape == new.shape:
+            changed = int((old.blocked != new.blocked).sum())
+            self.log.info(f"map update: {changed} cells changed, "
+                          f"{int(new.blocked.sum())} cells blocked")
+            return
         self.log.info(f"map {info.width} x {info.height} cells of {info.resolution:g} m in "
                       f"frame {self.map_frame!r}, origin ({origin[0]:g}, {origin[1]:g}) m, "
                       f"{int(new.blocked.sum())} cells blocked")
