@@ -32,6 +32,7 @@ RADIUS = 0.2  # m
 SPACING = 0.1  # m
 START, GOAL, TOLERANCE = (-1.9, -0.5), (1.7, 0.6), 0.25  # m, in the TurtleBot3 world
 WAIT = 120.0  # s: the most any one wait may take (the node's first plan compiles kernels)
+EPS = 1e-6  # m: rounding of coordinates (the message's float32 resolution, float64 sums)
 
 
 def _domain(k: int) -> int:
@@ -113,7 +114,7 @@ def assert_collision_free(points: np.ndarray, m, blocked: np.ndarray, r: float) 
     squares = shapely.box(ox + cols * res, oy + rows * res, ox + (cols + 1) * res,
                           oy + (rows + 1) * res)
     d = np.append(shapely.distance(squares, line), np.inf)
-    assert d.min() >= r - 1e-9, f"the path comes {d.min():.4f} m from a blocked cell (r = {r})"
+    assert d.min() >= r - EPS, f"the path comes {d.min():.4f} m from a blocked cell (r = {r})"
 
 
 def assert_valid(path, m, blocked, start=START, goal=GOAL, tol=TOLERANCE) -> np.ndarray:
@@ -122,10 +123,10 @@ def assert_valid(path, m, blocked, start=START, goal=GOAL, tol=TOLERANCE) -> np.
     assert path.header.frame_id == "map" and path.header.stamp.sec > 0
     assert all(p.header.frame_id == "map" for p in path.poses)
     # grid planners start at the centre of the start's cell: within half its diagonal
-    assert np.hypot(*(pts[0] - start)) <= m.resolution * math.sqrt(0.5) + 1e-9
-    assert np.hypot(*(pts[-1] - goal)) <= tol + 1e-9
+    assert np.hypot(*(pts[0] - start)) <= m.resolution * math.sqrt(0.5) + EPS
+    assert np.hypot(*(pts[-1] - goal)) <= tol + EPS
     steps = np.hypot(*np.diff(pts, axis=0).T)
-    assert steps.max() <= SPACING + 1e-9  # poses at most `spacing` apart, in metres
+    assert steps.max() <= SPACING + EPS  # poses at most `spacing` apart, in metres
     length, direct = steps.sum(), math.dist(start, goal)
     assert direct - tol <= length <= 2 * direct  # metres: in cells it would be 20 times more
     assert_collision_free(pts, m, blocked, RADIUS)
@@ -160,7 +161,9 @@ def node(tmp_path_factory, tb3):
 def test_a_plan_on_the_turtlebot3_map(node, tb3):
     client, _ = node
     path = client.plan(goal_yaw=1.0)
-    assert_valid(path, tb3, tb3.blocked)
+    pts = assert_valid(path, tb3, tb3.blocked)
+    # the map's origin and resolution kept: the path starts at the start cell's centre
+    assert np.allclose(pts[0], tb3.cell_to_world(*tb3.world_to_cell(*START)), atol=1e-12)
     q = path.poses[-1].pose.orientation
     assert math.isclose(2 * math.atan2(q.z, q.w), 1.0, abs_tol=1e-9)  # the goal's heading
 
@@ -198,7 +201,7 @@ def test_parameters_are_checked_and_applied(node, tb3):
         path = client.plan()
         pts = _points(path)
         assert np.allclose(pts[0], START)  # continuous planners start at the start itself
-        assert np.hypot(*(pts[-1] - GOAL)) <= TOLERANCE + 1e-9
+        assert np.hypot(*(pts[-1] - GOAL)) <= TOLERANCE + EPS
         assert_collision_free(pts, tb3, tb3.blocked, RADIUS)
     finally:
         assert client.set(planner="srah", budget="").successful

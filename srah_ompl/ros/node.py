@@ -149,8 +149,11 @@ class PlannerNode:
         info = msg.info
         q = info.origin.orientation
         origin = (info.origin.position.x, info.origin.position.y, yaw_of(q.x, q.y, q.z, q.w))
-        grid = (np.asarray(msg.data, dtype=np.int8), info.width, info.height,
-                info.resolution, origin)
+        # info.resolution is a float32: 0.05 from a map's yaml arrives as 0.0500000007. Its
+        # shortest decimal gives the yaml's value back, so cells sit where map_server put them.
+        resolution = float(str(np.float32(info.resolution)))
+        grid = (np.asarray(msg.data, dtype=np.int8), info.width, info.height, resolution,
+                origin)
         try:
             new = grid_map_of(*grid, unknown=self.settings["unknown"])
         except ValueError as exc:
