@@ -1,6 +1,6 @@
 """Plans through the ROS 2 node against `srah_ompl.plan` called directly, on the same map.
 
-    SRAH_MAP_PATH=DIR python benchmarks/bench_ros.py [--requests 20] [--save benchmarks/results/ros.json]
+    SRAH_MAP_PATH=DIR python benchmarks/bench_ros.py [--requests 20] [--save FILE.json]
 
 Needs the ``ros`` extra. The maps are not shipped: ``ros/turtlebot3_world/map.yaml`` and
 ``ros/nav2_warehouse/warehouse.yaml`` are looked up in the folders of SRAH_MAP_PATH, as

@@ -66,6 +66,18 @@ class Client(PlanClient):
             occ[blocked] = 100
         self.publish_map(occ, m.resolution, m.origin)
 
+    def last_plan(self):
+        """The last path on /plan (transient local: a late subscriber gets it too)."""
+        got = []
+        sub = self.node.create_subscription(self.ros.Path, "/plan", got.append,
+                                            self.maps.qos_profile)
+        deadline = time.monotonic() + WAIT
+        while not got and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.5)
+        self.node.destroy_subscription(sub)
+        assert got, f"nothing on /plan within {WAIT} s"
+        return got[-1]
+
     def plan_until(self, done, what: str):
         """Call get_plan until ``done(path)`` holds (the node has taken a new map)."""
         deadline = time.monotonic() + WAIT
@@ -164,6 +176,7 @@ def test_a_plan_on_the_turtlebot3_map(node, tb3):
     pts = assert_valid(path, tb3, tb3.blocked)
     # the map's origin and resolution kept: the path starts at the start cell's centre
     assert np.allclose(pts[0], tb3.cell_to_world(*tb3.world_to_cell(*START)), atol=1e-12)
+    assert np.array_equal(_points(client.last_plan()), pts)  # the plan, published on /plan
     q = path.poses[-1].pose.orientation
     assert math.isclose(2 * math.atan2(q.z, q.w), 1.0, abs_tol=1e-9)  # the goal's heading
 
