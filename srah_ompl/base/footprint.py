@@ -90,6 +90,9 @@ import numpy as np
 import shapely
 
 from grid.components import label_components
+from grid.segments import point_free as _point_free
+from grid.segments import row_prefix as _row_prefix
+from grid.segments import segment_free as _segment_free
 from srah_ompl.base import raster
 from srah_ompl.base.geometry import cell_of
 
@@ -123,171 +126,6 @@ def check_radius(radius) -> float:
 
 # ------------------------------------------------------------------------------ kernels
 
-@numba.njit(cache=True, nogil=True, inline="always")
-def _pt_box_d2(x, y, bx, by):
-    """Squared distance from (x, y) to the closed square [bx, bx + 1] x [by, by + 1]."""
-    dx = bx - x
-    if dx < 0.0:
-        dx = x - (bx + 1.0)
-        if dx < 0.0:
-            dx = 0.0
-    dy = by - y
-    if dy < 0.0:
-        dy = y - (by + 1.0)
-        if dy < 0.0:
-            dy = 0.0
-    return dx * dx + dy * dy
-
-
-@numba.njit(cache=True, nogil=True, inline="always")
-def _pt_seg_d2(px, py, x0, y0, dx, dy, l2):
-    """Squared distance from (px, py) to the segment (x0, y0) + t (dx, dy), t in [0, 1]."""
-    ex = px - x0
-    ey = py - y0
-    if l2 > 0.0:
-        t = (ex * dx + ey * dy) / l2
-        if t < 0.0:
-            t = 0.0
-        elif t > 1.0:
-            t = 1.0
-        ex = px - (x0 + t * dx)
-        ey = py - (y0 + t * dy)
-    return ex * ex + ey * ey
-
-
-@numba.njit(cache=True, nogil=True)
-def _seg_box_near(x0, y0, x1, y1, bx, by, r2):
-    """Whether the segment comes closer than sqrt(r2) to the unit square at (bx, by)."""
-    if _pt_box_d2(x0, y0, bx, by) < r2 or _pt_box_d2(x1, y1, bx, by) < r2:
-        return True
-    dx = x1 - x0
-    dy = y1 - y0
-    l2 = dx * dx + dy * dy
-    bx1 = bx + 1.0
-    by1 = by + 1.0
-    if (_pt_seg_d2(bx, by, x0, y0, dx, dy, l2) < r2 or _pt_seg_d2(bx1, by, x0, y0, dx, dy, l2) < r2
-            or _pt_seg_d2(bx, by1, x0, y0, dx, dy, l2) < r2
-            or _pt_seg_d2(bx1, by1, x0, y0, dx, dy, l2) < r2):
-        return True
-    # Disjoint unless they intersect (distance 0): separating axes x, y and the normal.
-    if max(x0, x1) < bx or min(x0, x1) > bx1 or max(y0, y1) < by or min(y0, y1) > by1:
-        return False
-    s0 = dx * (by - y0) - dy * (bx - x0)
-    s1 = dx * (by - y0) - dy * (bx1 - x0)
-    s2 = dx * (by1 - y0) - dy * (bx - x0)
-    s3 = dx * (by1 - y0) - dy * (bx1 - x0)
-    if s0 > 0.0 and s1 > 0.0 and s2 > 0.0 and s3 > 0.0:
-        return False
-    if s0 < 0.0 and s1 < 0.0 and s2 < 0.0 and s3 < 0.0:
-        return False
-    return True
-
-
-@numba.njit(cache=True, nogil=True)
-def _point_free(x, y, blocked, prefix, width, height, radius):
-    """Disc validity of (x, y) (r > 0); ``prefix`` holds per-row prefix sums, W + 1 a row."""
-    if not (radius <= x <= width - radius and radius <= y <= height - radius):
-        return False
-    r2 = radius * radius
-    j0 = int(math.floor(y - radius)) - 1
-    j1 = int(math.floor(y + radius)) + 1
-    c0 = int(math.floor(x - radius)) - 1
-    c1 = int(math.floor(x + radius)) + 1
-    if j0 < 0:
-        j0 = 0
-    if j1 > height - 1:
-        j1 = height - 1
-    if c0 < 0:
-        c0 = 0
-    if c1 > width - 1:
-        c1 = width - 1
-    w1 = width + 1
-    for j in range(j0, j1 + 1):
-        base = j * w1
-        if prefix[base + c1 + 1] == prefix[base + c0]:
-            continue
-        dy = j - y
-        if dy < 0.0:
-            dy = y - (j + 1.0)
-            if dy < 0.0:
-                dy = 0.0
-        dy2 = dy * dy
-        if dy2 >= r2:
-            continue
-        row = j * width
-        for c in range(c0, c1 + 1):
-            if blocked[row + c]:
-                dx = c - x
-                if dx < 0.0:
-                    dx = x - (c + 1.0)
-                    if dx < 0.0:
-                        dx = 0.0
-                if dx * dx + dy2 < r2:
-                    return False
-    return True
-
-
-@numba.njit(cache=True, nogil=True)
-def _segment_free(x0, y0, x1, y1, blocked, prefix, width, height, radius):
-    """Disc validity of the motion (x0, y0) -> (x1, y1) (r > 0)."""
-    if not (radius <= x0 <= width - radius and radius <= y0 <= height - radius
-            and radius <= x1 <= width - radius and radius <= y1 <= height - radius):
-        return False
-    if x0 == x1 and y0 == y1:
-        return _point_free(x0, y0, blocked, prefix, width, height, radius)
-    r2 = radius * radius
-    dx = x1 - x0
-    dy = y1 - y0
-    ylo = min(y0, y1)
-    yhi = max(y0, y1)
-    j0 = int(math.floor(ylo - radius)) - 1
-    j1 = int(math.floor(yhi + radius)) + 1
-    if j0 < 0:
-        j0 = 0
-    if j1 > height - 1:
-        j1 = height - 1
-    reach = radius + 1e-9 * (1.0 + width + height)
-    w1 = width + 1
-    for j in range(j0, j1 + 1):
-        lo = j - reach
-        hi = j + 1.0 + reach
-        if dy == 0.0:
-            if y0 < lo or y0 > hi:
-                continue
-            xa = min(x0, x1)
-            xb = max(x0, x1)
-        else:
-            ta = (lo - y0) / dy
-            tb = (hi - y0) / dy
-            if ta > tb:
-                ta, tb = tb, ta
-            if ta < 0.0:
-                ta = 0.0
-            if tb > 1.0:
-                tb = 1.0
-            if ta > tb:
-                continue
-            xa = x0 + dx * ta
-            xb = x0 + dx * tb
-            if xa > xb:
-                xa, xb = xb, xa
-        c0 = int(math.floor(xa - radius)) - 1
-        c1 = int(math.floor(xb + radius)) + 1
-        if c0 < 0:
-            c0 = 0
-        if c1 > width - 1:
-            c1 = width - 1
-        base = j * w1
-        if prefix[base + c1 + 1] == prefix[base + c0]:
-            continue
-        row = j * width
-        fj = float(j)
-        for c in range(c0, c1 + 1):
-            if blocked[row + c] and _seg_box_near(x0, y0, x1, y1, float(c), fj, r2):
-                return False
-    return True
-
-
 @numba.njit(cache=True, nogil=True)
 def _points_free(pts, blocked, prefix, width, height, radius):
     out = np.empty(pts.shape[0], dtype=np.bool_)
@@ -303,17 +141,6 @@ def _segments_free(a, b, blocked, prefix, width, height, radius):
         out[i] = _segment_free(a[i, 0], a[i, 1], b[i, 0], b[i, 1], blocked, prefix, width,
                                height, radius)
     return out
-
-
-@numba.njit(cache=True, nogil=True)
-def _row_prefix(blocked, prefix, width, height):
-    for j in range(height):
-        acc = 0
-        base = j * (width + 1)
-        prefix[base] = 0
-        for c in range(width):
-            acc += blocked[j * width + c]
-            prefix[base + c + 1] = acc
 
 
 @numba.njit(cache=True, nogil=True)

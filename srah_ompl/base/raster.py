@@ -47,7 +47,9 @@ very same source compiled by numba, over flat numpy arrays; the OMPL callbacks u
 (through :data:`valid_code_entry` / :data:`motion_cost_entry`, which skip numba's type
 dispatch). Measured on a three-cell segment called from Python: about 1.0 / 1.4 million
 calls per second interpreted against 2.5 / 3.0 million compiled, and the gap grows with the
-number of cells. The array-based helpers (:func:`segment_valid`, :func:`segment_cost`,
+number of cells. The walks of :func:`motion_cost` and of the validity code behind
+:func:`motion_valid` are defined once, in :mod:`grid.segments`, and imported here (the grid
+package's any-angle planner uses the same code). The array-based helpers (:func:`segment_valid`, :func:`segment_cost`,
 :func:`path_valid`, :func:`path_cost`) are for callers outside the planning loop.
 """
 
@@ -60,6 +62,9 @@ from fractions import Fraction
 import numba
 import numpy as np
 
+from grid.segments import motion_cost, motion_cost_compiled
+from grid.segments import valid_code as _valid_code
+from grid.segments import valid_code_compiled as _valid_code_compiled
 from srah_ompl.base.geometry import cell_of
 
 __all__ = [
@@ -389,111 +394,6 @@ def segment_vertices(
     return out
 
 
-def _valid_code(x0, y0, x1, y1, blocked, width, height):
-    """Motion validity without exact arithmetic: 1 valid, 0 invalid, 2 undecided.
-
-    2 means two grid-line crossings are too close to order in floats (the segment passes
-    through or within rounding of a grid vertex); the caller then decides exactly. Written
-    in the subset of Python that numba compiles, so the same code runs interpreted on flat
-    lists and compiled on numpy arrays. Raises ValueError unless ``blocked`` holds
-    ``width * height`` cells (the compiled code indexes without bounds checks).
-    """
-    if width < 1 or height < 1 or len(blocked) != width * height:
-        raise ValueError("motion_valid: blocked must hold width * height cells, width and "
-                         "height >= 1; got (len(blocked), width, height) =",
-                         len(blocked), width, height)
-    if not (0.0 <= x0 <= width and 0.0 <= y0 <= height and 0.0 <= x1 <= width and 0.0 <= y1 <= height):
-        return 0
-    c0 = int(x0)
-    r0 = int(y0)
-    c1 = int(x1)
-    r1 = int(y1)
-    pc0 = c0 if c0 < width else width - 1
-    pr0 = r0 if r0 < height else height - 1
-    pc1 = c1 if c1 < width else width - 1
-    pr1 = r1 if r1 < height else height - 1
-    if blocked[pr0 * width + pc0] or blocked[pr1 * width + pc1]:
-        return 0
-    if x0 == c0 and y0 == r0 and 0 < c0 < width and 0 < r0 < height:
-        if blocked[(r0 - 1) * width + c0] and blocked[r0 * width + c0 - 1]:
-            return 0
-    if x1 == c1 and y1 == r1 and 0 < c1 < width and 0 < r1 < height:
-        if blocked[(r1 - 1) * width + c1] and blocked[r1 * width + c1 - 1]:
-            return 0
-    if pc0 == pc1 and pr0 == pr1:
-        return 1  # a cell is convex: the whole segment lies in it
-    dx = x1 - x0
-    dy = y1 - y0
-    if dx > 0.0:
-        cx = pc0
-        nx = (c1 - 1 if x1 == c1 else c1) - cx
-        xb = cx + 1
-        sx = 1
-    elif dx < 0.0:
-        cx = c0 - 1 if x0 == c0 else pc0
-        nx = cx - c1
-        xb = cx
-        sx = -1
-    else:
-        cx = pc0
-        nx = 0
-        xb = 0
-        sx = 0
-    if dy > 0.0:
-        cy = pr0
-        ny = (r1 - 1 if y1 == r1 else r1) - cy
-        yb = cy + 1
-        sy = 1
-    elif dy < 0.0:
-        cy = r0 - 1 if y0 == r0 else pr0
-        ny = cy - r1
-        yb = cy
-        sy = -1
-    else:
-        cy = pr0
-        ny = 0
-        yb = 0
-        sy = 0
-    k = cy * width + cx
-    if blocked[k]:
-        return 0
-    sk = sy * width
-    if nx and ny:
-        tx = (xb - x0) / dx
-        ty = (yb - y0) / dy
-        while True:
-            diff = tx - ty
-            if diff <= -1e-12:
-                k += sx
-                nx -= 1
-                if blocked[k]:
-                    return 0
-                if not nx:
-                    break
-                xb += sx
-                tx = (xb - x0) / dx
-            elif diff >= 1e-12:
-                k += sk
-                ny -= 1
-                if blocked[k]:
-                    return 0
-                if not ny:
-                    break
-                yb += sy
-                ty = (yb - y0) / dy
-            else:
-                return 2
-    for _ in range(nx):
-        k += sx
-        if blocked[k]:
-            return 0
-    for _ in range(ny):
-        k += sk
-        if blocked[k]:
-            return 0
-    return 1
-
-
 def valid_exact(x0, y0, x1, y1, blocked, width, height) -> bool:
     """Motion validity by the exact walk (:func:`_walk`) on a flat raster."""
     for item in _walk(x0, y0, x1, y1, width, height):
@@ -520,128 +420,6 @@ def motion_valid(
     if code == 2:
         return valid_exact(x0, y0, x1, y1, blocked, width, height)
     return code == 1
-
-
-def motion_cost(x0: float, y0: float, x1: float, y1: float, cost, width: int, height: int) -> float:
-    """The exact integral of the cell cost field along (x0, y0) -> (x1, y1).
-
-    ``cost`` is the cost of every cell as a flat row-major list. Both endpoints must lie in
-    the map, and ``cost`` must hold ``width * height`` cells (ValueError otherwise; a few
-    comparisons, also in the compiled twins). Blocked cells count with whatever cost the
-    field gives them; validity is :func:`motion_valid`'s business.
-    """
-    if not (0.0 <= x0 <= width and 0.0 <= y0 <= height and 0.0 <= x1 <= width and 0.0 <= y1 <= height):
-        raise ValueError("motion_cost: an endpoint is not finite or lies outside the map "
-                         "[0, width] x [0, height]; got (x0, y0, x1, y1, width, height) =",
-                         x0, y0, x1, y1, width, height)
-    if width < 1 or height < 1 or len(cost) != width * height:
-        raise ValueError("motion_cost: cost must hold width * height cells, width and height "
-                         ">= 1; got (len(cost), width, height) =", len(cost), width, height)
-    dx = x1 - x0
-    dy = y1 - y0
-    length = math.hypot(dx, dy)
-    c0 = int(x0)
-    r0 = int(y0)
-    c1 = int(x1)
-    r1 = int(y1)
-    pc0 = c0 if c0 < width else width - 1
-    pr0 = r0 if r0 < height else height - 1
-    pc1 = c1 if c1 < width else width - 1
-    pr1 = r1 if r1 < height else height - 1
-    if pc0 == pc1 and pr0 == pr1:
-        return cost[pr0 * width + pc0] * length
-    if dx > 0.0:
-        cx = pc0
-        nx = (c1 - 1 if x1 == c1 else c1) - cx
-        xb = cx + 1
-        sx = 1
-    elif dx < 0.0:
-        cx = c0 - 1 if x0 == c0 else pc0
-        nx = cx - c1
-        xb = cx
-        sx = -1
-    else:
-        cx = pc0
-        nx = 0
-        xb = sx = 0
-    if dy > 0.0:
-        cy = pr0
-        ny = (r1 - 1 if y1 == r1 else r1) - cy
-        yb = cy + 1
-        sy = 1
-    elif dy < 0.0:
-        cy = r0 - 1 if y0 == r0 else pr0
-        ny = cy - r1
-        yb = cy
-        sy = -1
-    else:
-        cy = pr0
-        ny = 0
-        yb = sy = 0
-    k = cy * width + cx
-    if not ny:
-        if not nx:
-            return cost[k] * length
-        # Horizontal run: breakpoints at the vertical lines.
-        acc = 0.0
-        t_prev = 0.0
-        for _ in range(nx):
-            t = (xb - x0) / dx
-            acc += cost[k] * (t - t_prev)
-            t_prev = t
-            xb += sx
-            k += sx
-        return (acc + cost[k] * (1.0 - t_prev)) * length
-    if not nx:
-        acc = 0.0
-        t_prev = 0.0
-        sk = sy * width
-        for _ in range(ny):
-            t = (yb - y0) / dy
-            acc += cost[k] * (t - t_prev)
-            t_prev = t
-            yb += sy
-            k += sk
-        return (acc + cost[k] * (1.0 - t_prev)) * length
-    sk = sy * width
-    acc = 0.0
-    t_prev = 0.0
-    tx = (xb - x0) / dx
-    ty = (yb - y0) / dy
-    while nx and ny:
-        if tx <= ty:
-            acc += cost[k] * (tx - t_prev)
-            t_prev = tx
-            k += sx
-            xb += sx
-            nx -= 1
-            if nx:
-                tx = (xb - x0) / dx
-        else:
-            acc += cost[k] * (ty - t_prev)
-            t_prev = ty
-            k += sk
-            yb += sy
-            ny -= 1
-            if ny:
-                ty = (yb - y0) / dy
-    while nx:
-        acc += cost[k] * (tx - t_prev)
-        t_prev = tx
-        k += sx
-        xb += sx
-        nx -= 1
-        if nx:
-            tx = (xb - x0) / dx
-    while ny:
-        acc += cost[k] * (ty - t_prev)
-        t_prev = ty
-        k += sk
-        yb += sy
-        ny -= 1
-        if ny:
-            ty = (yb - y0) / dy
-    return (acc + cost[k] * (1.0 - t_prev)) * length
 
 
 def segment_valid(blocked: np.ndarray, p: tuple[float, float], q: tuple[float, float]) -> bool:
@@ -717,13 +495,10 @@ def path_length(points: np.ndarray) -> float:
 # --------------------------------------------------------------------------------------------
 # Compiled twins of the hot paths (the same source, compiled by numba for numpy arrays).
 # Called from OMPL's callbacks, numba's dispatch (~0.25 us) beats the interpreted walk
-# (~0.8 us for three cells, ~0.15 us per further cell).
+# (~0.8 us for three cells, ~0.15 us per further cell). The walks themselves live in
+# grid.segments (plain Python in numba's subset, and their compiled twins), so that the
+# grid package's any-angle planner integrates and validates with exactly this code.
 # --------------------------------------------------------------------------------------------
-
-_valid_code_compiled = numba.njit(cache=True, nogil=True)(_valid_code)
-
-#: :func:`motion_cost` compiled; ``cost`` must be a flat float64 numpy array.
-motion_cost_compiled = numba.njit(cache=True, nogil=True)(motion_cost)
 
 
 def motion_valid_compiled(
