@@ -80,6 +80,7 @@ FAMILY_CLASSES = {
     "dstar": "srah_ompl.planners.dstar_planner:DStarLitePlanner",
     "ompl": "srah_ompl.planners.ompl.planners:OmplPlanner",
     "oracle": "srah_ompl.planners.oracle:ClairvoyantPlanner",
+    "anyangle": "srah_ompl.planners.theta_planner:ThetaPlanner",
 }
 
 
@@ -144,6 +145,11 @@ PLANNERS: dict[str, PlannerSpec] = {s.name: s for s in (
     _ompl("fmt", "FMT", 1000, "OMPL FMT* (the budget is its sample count)"),
     _ompl("prmstar", "PRMstar", 2000, "OMPL PRM* roadmap with our own query"),
     _ompl("rrtconnect", "RRTConnect", 2000, "OMPL RRT-Connect (feasibility only)"),
+    PlannerSpec("theta-risk", "anyangle", "Theta*, exact cost 1 + phi along each segment, "
+                "w = 1, replans (a polyline path)", "risk", defaults={"weight": 1.0}),
+    PlannerSpec("theta-srah", "anyangle", "Theta*, exact cost 1 + phi along each segment, "
+                "w = 1.2 (SRAH's weight), replans (a polyline path)", "risk",
+                defaults={"weight": 1.2}),
     PlannerSpec("clairvoyant", "oracle",
                 "knows the event field in advance and searches every trajectory: an upper "
                 "bound on what any planner can reach, not a robot", "length",
@@ -244,6 +250,7 @@ FAMILY_KEYS: dict[str, tuple[str, ...]] = {
     "grid": ("weight", "connectivity", "replans", "robot_radius") + _RISK_KEYS,
     "dstar": ("connectivity", "robot_radius") + _RISK_KEYS,
     "oracle": ("budget",),
+    "anyangle": ("weight", "robot_radius", "risk_weight") + _RISK_KEYS,
     "ompl": ("objective", "budget", "risk_weight", "simplify", "goal_threshold", "robot_radius",
              "reuse_roadmap", "rewiring", "planner_params") + _RISK_KEYS,
 }
@@ -253,6 +260,7 @@ _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
              "robot_radius": 0.0},
     "dstar": {"connectivity": 4, "robot_radius": 0.0},
     "oracle": {},
+    "anyangle": {"robot_radius": 0.0, "risk_weight": 1.0, "risk": "phi"},
     "ompl": {"objective": "risk", "risk_weight": 1.0, "simplify": False, "goal_threshold": 0.0,
              "robot_radius": 0.0, "reuse_roadmap": True,
              "rewiring": "radius", "planner_params": {}, "risk": "phi"},
