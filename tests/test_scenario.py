@@ -163,3 +163,23 @@ def test_real_map_scenarios_run_with_the_map_path(name, monkeypatch, tmp_path):
         rows = list(store.trials(name))
     assert len(rows) == 2 * len(s.planners)
     assert all(r["failure"] != "no_path_start" for r in rows)  # endpoints are connected
+
+
+def test_a_planner_may_run_fewer_of_the_same_trials(tmp_path):
+    from srah_ompl.experiments.runner import run_scenario
+    from srah_ompl.experiments.store import ResultStore
+
+    s = small_scenario(planners=[{"name": "srah"}, {"name": "theta-risk", "trials": 5}])
+    assert (s.trials_of("srah"), s.trials_of("theta-risk")) == (12, 5)
+    assert [p["label"] for p in s.planners] == ["srah", "theta-risk"]
+    assert s.with_trials(3).trials_of("theta-risk") == 3
+    with ResultStore(tmp_path / "results.sqlite") as store:
+        run_scenario(s, store, workers=1)
+        rows = list(store.trials("small"))
+    counts = {lb: sorted(r["trial"] for r in rows if r["label"] == lb) for lb in ("srah", "theta-risk")}
+    assert counts == {"srah": list(range(12)), "theta-risk": list(range(5))}
+    with pytest.raises(ScenarioError, match=r"planners\[0\]: trials = 13 is more than the "
+                                            r"scenario's trials = 12"):
+        small_scenario(planners=[{"name": "srah", "trials": 13}])
+    with pytest.raises(ScenarioError, match=r"planners\[0\]: trials must be an integer >= 1"):
+        small_scenario(planners=[{"name": "srah", "trials": 0}])

@@ -95,7 +95,7 @@ def _pending(scenario: Scenario, store: ResultStore) -> list[tuple[ScenarioPoint
     for point in scenario.points:
         for entry in scenario.planners:
             work = [(t, scenario.seed + t, k) for k in range(scenario.replications)
-                    for t in range(scenario.trials)
+                    for t in range(scenario.trials_of(entry["label"]))
                     if (point.index, entry["label"], k, t) not in done]
             size = CHUNK_CONTINUOUS if is_continuous(entry["name"]) else CHUNK
             out.extend((point, entry, work[i:i + size]) for i in range(0, len(work), size))

@@ -131,10 +131,19 @@ class Scenario:
     sweep_keys: tuple[str, ...] = field(default=())
     replications: int = 1
     independent_maps: bool = False
+    #: Trials of the planners whose entry sets its own ``trials`` (by label); the others
+    #: run ``trials``. Trial i is the same trial for every planner, so planners with fewer
+    #: trials are paired with the others on their first ones.
+    planner_trials: dict[str, int] = field(default_factory=dict)
 
     def with_trials(self, trials: int) -> "Scenario":
+        """The scenario with ``trials`` trials of every planner (own counts dropped)."""
         check_trials(self.source or self.name, trials, self.seed)
-        return replace(self, trials=trials)
+        return replace(self, trials=trials, planner_trials={})
+
+    def trials_of(self, label: str) -> int:
+        """How many trials the planner ``label`` runs."""
+        return self.planner_trials.get(label, self.trials)
 
     def with_replications(self, replications: int) -> "Scenario":
         return replace(self, replications=replications)
@@ -407,11 +416,20 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
             f"{source}: planners must be a non-empty array of tables ([[planners]]), "
             f"each with a name among {', '.join(planner_names())}"
         )
-    planners, labels = [], set()
+    planners, labels, planner_trials = [], set(), {}
     for i, entry in enumerate(entries):
         where = f"planners[{i}]"
         if not isinstance(entry, dict):
             raise ScenarioError(f"{source}: {where} must be a table")
+        own_trials = None
+        if "trials" in entry:  # a planner's own trial count, not a planner parameter
+            entry = dict(entry)
+            own_trials = entry.pop("trials")
+            check_trials(f"{source}: {where}", own_trials, seed)
+            if own_trials > trials:
+                raise ScenarioError(f"{source}: {where}: trials = {own_trials} is more than "
+                                    f"the scenario's trials = {trials}; a planner may run "
+                                    "fewer trials, not more")
         try:
             entry = validate_planner_entry(entry)
         except ValueError as exc:
@@ -421,6 +439,8 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
                 f"{source}: {where}: label {entry['label']!r} is used twice; give each entry its own label"
             )
         labels.add(entry["label"])
+        if own_trials is not None:
+            planner_trials[entry["label"]] = own_trials
         if PLANNERS[entry["name"]].family == "oracle":
             for p in points:
                 if not p.dynamics.persistent or p.dynamics.timing != "before":
@@ -429,7 +449,7 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
                                         "([dynamics] persistent = true, timing = \"before\")")
         planners.append(entry)
     return Scenario(name, str(doc.get("description", "")), trials, seed, planners, points,
-                    source, sweep_keys, replications, independent_maps)
+                    source, sweep_keys, replications, independent_maps, planner_trials)
 
 
 def bundled_scenarios() -> dict[str, Any]:
