@@ -272,6 +272,9 @@ def _parser() -> argparse.ArgumentParser:
     rt.add_argument("--readme", default="README.md", help="the README to update (default README.md)")
     rt.add_argument("--json", default="docs/results.json",
                     help="the results summary to write (default docs/results.json)")
+    rt.add_argument("--only", choices=("continuous",),
+                    help="rewrite only this block (and its part of the summary), from a DIR "
+                         "that holds only its scenarios")
     return parser
 
 
@@ -400,7 +403,7 @@ def _cmd_report(args) -> int:
 
 def _cmd_readme_tables(args) -> int:
     try:
-        paths = write_readme_tables(args.dir, args.readme, args.json)
+        paths = write_readme_tables(args.dir, args.readme, args.json, args.only)
     except (ReadmeError, OSError) as exc:
         raise UsageError(str(exc)) from None
     for path in paths:

@@ -3,12 +3,15 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from conftest import run_isolated
 
 from srah_ompl.base.registry import is_continuous
 from srah_ompl.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
 
 PLANNER_KEYS = {"n", "successes", "success_rate", "ci_low", "ci_high", "steps_mean",
                 "steps_std", "plan_time_ms_mean", "plan_time_ms_std", "replans_mean", "failures"}
@@ -124,6 +127,19 @@ def test_budget_on_the_command_line_sets_every_ompl_planner(tmp_path, capsys):
     with ResultStore(out / "results.sqlite") as store:
         specs = store.planner_specs("continuous-vs-grid", 0)
     assert {s["budget"] for s in specs.values() if is_continuous(s["name"])} == {"300"}
+    readme, summary = tmp_path / "README.md", tmp_path / "results.json"
+    readme.write_text((ROOT / "README.md").read_text(encoding="utf-8"), encoding="utf-8")
+    summary.write_text((ROOT / "docs" / "results.json").read_text(encoding="utf-8"),
+                       encoding="utf-8")
+    assert main(["readme-tables", str(out), "--only", "continuous", "--readme", str(readme),
+                 "--json", str(summary)]) == 0
+    capsys.readouterr()
+    old, new = (json.loads((ROOT / "docs" / "results.json").read_text(encoding="utf-8")),
+                json.loads(summary.read_text(encoding="utf-8")))
+    assert {k: v for k, v in new.items() if k != "continuous"} == \
+        {k: v for k, v in old.items() if k != "continuous"}
+    assert new["continuous"]["planners"]["theta-risk"]["n"] == 2
+    assert "| `theta-risk` | 2 |" in readme.read_text(encoding="utf-8")
     assert main(["run", "continuous-vs-grid", "--budget", "lots", "--out", str(out)]) == 2
     assert "--budget: not a budget: 'lots'" in capsys.readouterr().err
 

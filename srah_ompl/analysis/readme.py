@@ -28,6 +28,7 @@ from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["results_document", "render_blocks", "update_readme", "write_readme_tables",
+           "continuous_only",
            "readme_block", "BLOCKS", "ReadmeError"]
 
 #: The generated blocks, by marker name.
@@ -193,12 +194,12 @@ def _continuous_document(store: ResultStore, summaries: dict[str, Any]) -> dict[
     if "continuous-vs-grid" not in summaries:
         return None
     point = summaries["continuous-vs-grid"][0]
-    out: dict[str, Any] = {"n": next(iter(point["planners"].values()))["n"], "planners": {}}
+    out: dict[str, Any] = {"n": max(s["n"] for s in point["planners"].values()), "planners": {}}
     for label, s in point["planners"].items():
         pair = oriented_pair(point, label, SRAH) if label != SRAH else None
         fails = s["failures"]
         out["planners"][label] = {
-            "success_rate": s["success_rate"], "ci_low": s["ci_low"], "ci_high": s["ci_high"],
+            "n": s["n"], "success_rate": s["success_rate"], "ci_low": s["ci_low"], "ci_high": s["ci_high"],
             "plan_time_ms_mean": s["plan_time_ms_mean"],
             "budget_failures": sum(fails.get(k, 0) for k in _BUDGET),
             "map_failures": sum(v for k, v in fails.items() if k not in _BUDGET),
@@ -216,25 +217,27 @@ def _continuous(doc: dict[str, Any]) -> str:
     if not c:
         return "No continuous results here: `srah reproduce --continuous` runs them."
     static = c.get("static", {})
-    lines = [f"`continuous-vs-grid`: {c['n']} trials of Table 1's setting; `continuous-static`: "
-             "the same maps without dynamic obstacles. Failures are split into those where no "
-             "path existed (map) and those where a sampling planner's budget ran out although "
-             "one did (budget).", "",
-             "| planner | success %, dynamic [95% CI] | vs grid `srah` (only it / only srah, "
-             "McNemar p) | failures: map / budget | static: J / J(astar-risk) [95% CI] | "
-             "static: length ratio | static: risk | plan ms per trial, dynamic |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [f"`continuous-vs-grid`: up to {c['n']:,} trials of Table 1's setting (n per planner "
+             "below; a planner with fewer trials ran the first ones, and is compared with "
+             "`srah` on those); `continuous-static`: the same maps without dynamic obstacles. "
+             "Failures are split into those where no path existed (map) and those where a "
+             "sampling planner's budget ran out although one did (budget).", "",
+             "| planner | n, dynamic | success %, dynamic [95% CI] | vs grid `srah` (only it / "
+             "only srah, McNemar p) | failures: map / budget | static: J / J(astar-risk) "
+             "[95% CI] | static: length ratio | static: risk | plan ms per trial, dynamic |",
+             "|---|---|---|---|---|---|---|---|---|"]
     labels = c["order"]
     for label in labels:
         p, q = c["planners"].get(label), static.get(label)
         cells = [f"`{label}`"]
         if p:
             vs = p["vs_srah"]
-            cells += [f"{100 * p['success_rate']:.1f} [{100 * p['ci_low']:.1f}, {100 * p['ci_high']:.1f}]",
+            cells += [f"{p.get('n', c['n']):,}",
+                      f"{100 * p['success_rate']:.1f} [{100 * p['ci_low']:.1f}, {100 * p['ci_high']:.1f}]",
                       "-" if vs is None else f"{vs['a_only']} / {vs['b_only']}, p = {vs['p_value']:.2g}",
                       f"{p['map_failures']} / {p['budget_failures']}"]
         else:
-            cells += ["-", "-", "-"]
+            cells += ["-", "-", "-", "-"]
         if q:
             cells += [f"{q['cost_ratio']:.3f} [{q['cost_ratio_ci'][0]:.3f}, {q['cost_ratio_ci'][1]:.3f}]",
                       f"{q['length_ratio']:.3f}", f"{q['risk']:.2f}"]
@@ -282,17 +285,45 @@ def readme_blocks(text: str) -> dict[str, str]:
     return out
 
 
+def continuous_only(store: ResultStore, doc: dict[str, Any]) -> dict[str, Any]:
+    """``doc`` (a committed :func:`results_document`) with its continuous part recomputed from
+    ``store``, which needs to hold only the continuous scenarios."""
+    names = [n for n in store.scenario_names() if n in ("continuous-vs-grid", "continuous-static")]
+    summaries = {n: summarise_scenario(store, n) for n in names}
+    part = _continuous_document(store, summaries)
+    if part is None:
+        raise ReadmeError(f"{store.path}: no continuous-vs-grid run")
+    return json.loads(json.dumps({**doc, "continuous": part}))
+
+
 def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md",
-                        json_path: str | Path = "docs/results.json") -> tuple[Path, Path]:
-    """Write ``json_path`` from DIR/results.sqlite and the README blocks from it."""
+                        json_path: str | Path = "docs/results.json",
+                        only: str | None = None) -> tuple[Path, Path]:
+    """Write ``json_path`` from DIR/results.sqlite and the README blocks from it.
+
+    With ``only = "continuous"`` just that part of ``json_path`` and that README block are
+    rewritten, from a DIR that holds the continuous scenarios' runs alone.
+    """
     db = Path(results_dir) / "results.sqlite"
     if not db.is_file():
         raise ReadmeError(f"{results_dir}: no results.sqlite in this folder")
+    if only not in (None, "continuous"):
+        raise ReadmeError(f"only must be 'continuous', got {only!r}")
     with ResultStore(db) as store:
-        doc = results_document(store)
+        if only:
+            try:
+                old = json.loads(Path(json_path).read_text(encoding="utf-8"))
+            except (OSError, ValueError) as exc:
+                raise ReadmeError(f"{json_path}: cannot read the committed results: {exc}") from None
+            doc = continuous_only(store, old)
+        else:
+            doc = results_document(store)
     json_path, readme = Path(json_path), Path(readme)
     json_path.parent.mkdir(parents=True, exist_ok=True)
     json_path.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n", encoding="utf-8")
     text = readme.read_text(encoding="utf-8")
-    readme.write_text(update_readme(text, render_blocks(doc)), encoding="utf-8")
+    blocks = render_blocks(doc)
+    if only:
+        blocks = {only: blocks[only]}
+    readme.write_text(update_readme(text, blocks), encoding="utf-8")
     return json_path, readme
