@@ -275,3 +275,19 @@ def test_planner_with_a_radius_returns_valid_disc_paths_after_map_changes():
     if again is not None:
         assert DiscFootprint(view.blocked, 0.3).path_valid(again.points)
         assert shapely_valid(view.blocked, np.asarray(again.points), 0.3)
+
+
+def test_srah_plan_command_plans_with_theta_risk(capsys):
+    import json
+
+    from srah_ompl.cli import main
+
+    assert main(["plan", "--random", "15,0.2,3", "--random-endpoints", "--planner",
+                 "theta-risk", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    pts = np.asarray(out["path"])
+    world = random_world(15, 0.2, 3)
+    cost = 1.0 + grid.phi(world.blocked)
+    assert out["objective"] == "risk" and out["failure"] is None
+    assert abs(out["cost"] - breakpoint_integral(cost, pts)) <= 1e-6 * out["length"]
+    assert shapely_valid(world.blocked, pts)
