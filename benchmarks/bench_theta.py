@@ -17,7 +17,8 @@ What is measured:
 2. Plan time per trial on `continuous-vs-grid`'s trials (Table 1: p_dyn = 0.06, t_max =
    300): the trial engine's summed plan time (risk field included), the planners run on
    the same trial one after the other, their order alternating from trial to trial;
-   ratio of means against srah (target <= 5).
+   ratios of the means and of the medians against srah (target <= 5; on a loaded machine
+   a few trials that wait for the processor dominate the means).
 3. One plan on Berlin_1_256 (Moving AI, problems of its .scen from the longest buckets;
    looked up in SRAH_MAP_PATH, skipped with a note when absent) and on random 512 x 512 maps
    (density 0.2, endpoints the free cells of the largest region nearest two opposite
@@ -135,6 +136,8 @@ def trial_times(trials: int) -> dict:
            "mean_ms": {n: float(np.mean(t)) for n, t in times.items()},
            "median_ms": {n: float(np.median(t)) for n, t in times.items()}}
     out["ratio_vs_srah"] = {n: out["mean_ms"][n] / out["mean_ms"]["srah"] for n in ANY_ANGLE}
+    out["median_ratio_vs_srah"] = {n: out["median_ms"][n] / out["median_ms"]["srah"]
+                                   for n in ANY_ANGLE}
     return out
 
 
@@ -212,8 +215,9 @@ def main(argv=None) -> int:
     doc["trial_times"] = t = trial_times(trials)
     print(f"2. plan ms per trial, {t['trials']} dynamic trials (mean; median): " + ", ".join(
         f"{n} {t['mean_ms'][n]:.3f}; {t['median_ms'][n]:.3f}" for n in t["mean_ms"])
-          + "; ratio of means vs srah: " + ", ".join(
-              f"{n} {v:.2f}" for n, v in t["ratio_vs_srah"].items()))
+          + "; ratio vs srah (of means; of medians): " + ", ".join(
+              f"{n} {v:.2f}; {t['median_ratio_vs_srah'][n]:.2f}"
+              for n, v in t["ratio_vs_srah"].items()))
     doc["large_maps"] = big = large_maps(problems, repeat, sizes)
     for note in big["notes"]:
         print("   " + note)

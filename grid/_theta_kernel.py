@@ -187,8 +187,9 @@ def theta_search(flat, prefix, radius, cost, width, height, sx, sy, gr, gc, weig
                 continue
             best = gu + motion_cost_compiled(ux, uy, vx, vy, cost, width, height)
             via = u
-            if p != u:
-                # The shortcut from u's parent costs at least its length (density >= 1).
+            if p != u and not (state[v] == 1 and parent[v] == p):
+                # The shortcut from u's parent costs at least its length (density >= 1);
+                # an open v whose parent is already p holds that shortcut's cost.
                 bound = gp + math.hypot(vx - px, vy - py)
                 if bound <= best and (state[v] != 1 or bound < g[v]):
                     if segment_ok(px, py, vx, vy, flat, prefix, width, height, radius, p != n):
