@@ -19,14 +19,14 @@ Validity
     cells), for a disc of radius r > 0 when the disc swept along it meets no blocked square and
     stays in the map (:func:`grid.segments.segment_free`).
 
-Theta* with an exact shortcut test (Nash, Daniel, Koenig and Felner, "Theta*: Any-Angle Path
-Planning on Grids", AAAI 2007)
-    When vertex u (parent p) is expanded, each unclosed neighbour v gets the better of two
+Theta* with an exact shortcut test
+    Theta* (Nash, Daniel, Koenig and Felner, "Theta*: Any-Angle Path Planning on Grids",
+    AAAI 2007), changed in one test. When vertex u (parent p) is expanded, each unclosed neighbour v gets the better of two
     paths: through u (g(u) + J(u, v), if the move u -> v is valid) and, when the segment
     p -> v is valid, the shortcut g(p) + J(p, v). Under path length the shortcut never costs
     more (triangle inequality) and Theta* takes it whenever p sees v; under a risk density
     it can, so it is taken only when its exact cost is no larger. A shortcut is not tried when
-    its lower bound g(p) + |p v| already loses. Priority f = g + weight * h, ties broken by
+    its lower bound, g(p) plus the length of p -> v, already loses. Priority f = g + weight * h, ties broken by
     the smaller h, then first in, first out; closed vertices are never reopened.
 
 Optimality
