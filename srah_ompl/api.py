@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 
-import grid
 from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.base.planner import MapView, PlannedPath
 from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
@@ -28,6 +27,8 @@ from srah_ompl.base.registry import (
     objective_of,
     resolve,
 )
+from srah_ompl.base.risk import RiskModel, risk_model_of
+from srah_ompl.base.units import entry_in_cells, unit_name
 from srah_ompl.planners.grid_planner import warm_up
 from srah_ompl.worlds.world import GridMap, World
 
@@ -42,8 +43,10 @@ class PlanResult:
     None when no path was found; then ``failure`` says why: "no_path" (none exists) or
     "budget_exhausted" (a sampling planner gave up although one exists). ``cost`` is J under
     ``objective`` (the integral of 1 + risk_weight * phi along the path for "risk", the length
-    for "length"), ``length`` the Euclidean length, ``risk`` the integral of phi, all in map
-    units (None without a path); ``plan_time_ms`` the planning time (phi included).
+    for "length"), ``length`` the Euclidean length, ``risk`` the integral of the risk under
+    the planner's risk model (phi at the robot's scale unless it minimises another, e.g.
+    Nav2's inflation cost), all in map units (None without a path); ``unit`` names them
+    ("m" or "cells"); ``plan_time_ms`` the planning time (phi included).
     """
 
     path: np.ndarray | None
@@ -53,12 +56,13 @@ class PlanResult:
     plan_time_ms: float
     objective: str
     failure: str | None = None
+    unit: str = "cells"
 
     def to_json(self) -> dict[str, Any]:
         """A dict that :func:`json.dumps` writes as valid JSON (``null`` without a path)."""
         return {"path": None if self.path is None else self.path.tolist(), "cost": self.cost,
                 "length": self.length, "risk": self.risk, "plan_time_ms": self.plan_time_ms,
-                "objective": self.objective, "failure": self.failure}
+                "objective": self.objective, "failure": self.failure, "unit": self.unit}
 
 
 def measure(phi: np.ndarray, path: PlannedPath, risk_weight: float = 1.0) -> tuple[float, float, float]:
@@ -144,8 +148,10 @@ def plan(
     cell units) with ``start`` and ``goal``. ``budget`` (OMPL planners): an iteration count
     (int or "2000") or seconds (float or "0.5s"); the same seed and iteration budget give the
     same path. ``objective`` defaults to the planner's own. ``goal_radius`` and
-    ``robot_radius`` are in map units; other keyword parameters are the planner's keys
-    (:mod:`srah_ompl.base.registry`).
+    ``robot_radius`` are in map units, and so are the planner's length keys among the other
+    keyword parameters (``risk_cell``, ``inscribed_radius``, ``inflation_radius``; Nav2's
+    ``cost_scaling_factor`` per map unit; :mod:`srah_ompl.base.units`,
+    :mod:`srah_ompl.base.registry`).
 
     Raises
     ------
@@ -197,7 +203,9 @@ def plan(
         if isinstance(robot_radius, bool) or not isinstance(robot_radius, (int, float)) \
                 or not math.isfinite(robot_radius) or robot_radius < 0:
             raise ValueError(f"robot_radius must be a finite number >= 0, got {robot_radius!r}")
-        entry["robot_radius"] = frame.length_to_raster(robot_radius)
+        entry["robot_radius"] = robot_radius
+    entry = dict(entry_in_cells(entry, frame))
+    if robot_radius is not None:
         if robot_radius > 0:
             disc = DiscFootprint(w.blocked, entry["robot_radius"])
             for name in ("start", "goal"):
@@ -216,11 +224,22 @@ def plan(
     if path is None:
         return PlanResult(None, None, None, None, ms, kind,
                           "budget_exhausted" if impl.exhausted else "no_path")
-    j, length, risk = measure(grid.phi(w.blocked), path, risk_weight if continuous else 1.0)
+    j, length, risk = measure(_risk_of(entry).full(w.blocked, w.goal_cell), path,
+                              risk_weight if continuous else 1.0)
     points = path.points if path.is_continuous else np.asarray(path.cells)[:, ::-1] + 0.5
     scale = frame.resolution
     points = frame.points_to_map(points)
     if path.is_continuous:
         points[0] = w.start  # where it starts, exactly, not a round trip through cells
     return PlanResult(points, (j if kind == "risk" else length) * scale,
-                      length * scale, risk * scale, ms, kind)
+                      length * scale, risk * scale, ms, kind, unit=unit_name(frame))
+
+
+def _risk_of(entry: dict[str, Any]) -> RiskModel:
+    """The risk model a plan is measured under: the planner's own, or phi at its robot's
+    scale for a planner without one (lengths in cells)."""
+    p = resolve(entry)
+    if p.get("risk", "none") != "none":
+        return risk_model_of(p)
+    return RiskModel("phi", robot_radius=p.get("robot_radius", 0.0),
+                     risk_cell=p.get("risk_cell"))

@@ -100,6 +100,7 @@ __all__ = [
     "point_entry",
     "segment_entry",
     "centre_blocked",
+    "centre_blocked_window",
     "QUAD_SEGS",
     "CONNECT_EPS",
     "free_geometry",
@@ -645,3 +646,30 @@ class GridFootprint:
 def centre_blocked(blocked: np.ndarray, radius: float) -> np.ndarray:
     """The planning map of a grid planner with a disc robot (see :class:`GridFootprint`)."""
     return GridFootprint(blocked, radius).blocked
+
+
+def centre_blocked_window(blocked: np.ndarray, radius: float, rows: tuple[int, int],
+                          cols: tuple[int, int]) -> np.ndarray:
+    """``centre_blocked(blocked, radius)[r0:r1, c0:c1]`` for ``rows = (r0, r1)`` and
+    ``cols = (c0, c1)`` (clipped to the map), computed from the cells near the window only.
+
+    Examples
+    --------
+    >>> b = np.zeros((9, 9), bool); b[4, 4] = True
+    >>> np.array_equal(centre_blocked_window(b, 1.5, (2, 7), (0, 9)), centre_blocked(b, 1.5)[2:7])
+    True
+    """
+    radius = check_radius(radius)
+    h, w = np.shape(blocked)
+    r0, r1 = max(rows[0], 0), min(rows[1], h)
+    c0, c1 = max(cols[0], 0), min(cols[1], w)
+    if radius == 0.0:
+        return np.array(blocked[r0:r1, c0:c1], dtype=bool)
+    stencil = _stencil(radius)
+    k = int(np.abs(stencil).max()) if stencil.size else 0
+    pr0, pr1, pc0, pc1 = max(r0 - k, 0), min(r1 + k, h), max(c0 - k, 0), min(c1 + k, w)
+    count = np.zeros((pr1 - pr0, pc1 - pc0), dtype=np.int32)
+    rr, cc = np.nonzero(np.asarray(blocked[pr0:pr1, pc0:pc1], dtype=bool))
+    _stamp(count, rr.astype(np.int64), cc.astype(np.int64), stencil, 1)
+    inner = count[r0 - pr0:r1 - pr0, c0 - pc0:c1 - pc0] > 0
+    return inner | _border_mask((h, w), radius)[r0:r1, c0:c1]

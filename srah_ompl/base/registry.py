@@ -36,7 +36,7 @@ from grid.inflation_cost import InflationParams
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 from grid.shut_in import DEFAULT_Q, DEFAULT_SCALE
 from srah_ompl.base.budget import Budget
-from srah_ompl.base.risk import RISK_MODEL_NAMES
+from srah_ompl.base.risk import RISK_MODEL_NAMES, default_risk_cell, inflation_defaults
 
 __all__ = [
     "PlannerSpec",
@@ -209,6 +209,18 @@ def _cells(key: str, v: Any) -> float:
     return _finite(key, v)
 
 
+def _derived(check: Callable[[str, Any], Any]) -> Callable[[str, Any], Any]:
+    """``check``, or None for a value derived from the robot (:mod:`srah_ompl.base.risk`)."""
+    return lambda k, v: None if v is None else check(k, v)
+
+
+def _positive(key: str, v: Any) -> float:
+    v = _finite(key, v)
+    if not v > 0:
+        raise ValueError(f"{key} must be a finite number > 0, got {v!r}")
+    return v
+
+
 #: The error for entries that still set the old rasterised disc robot's resolution.
 INFLATION_FACTOR_GONE = "inflation_factor is gone: the disc robot is now exact; remove it"
 
@@ -221,9 +233,10 @@ PARAMS: dict[str, Callable[[str, Any], Any]] = {
     "phi_thresholds": _int_list,
     "phi_values": _number_list,
     "outside_blocked": _boolean,
-    "inscribed_radius": _cells,
-    "inflation_radius": _cells,
-    "cost_scaling_factor": _cells,
+    "inscribed_radius": _derived(_cells),
+    "inflation_radius": _derived(_cells),
+    "cost_scaling_factor": _derived(_cells),
+    "risk_cell": _derived(_positive),
     "shut_in_q": lambda k, v: _finite(k, v, 0.0, 1.0),
     "shut_in_scale": lambda k, v: _finite(k, v),
     "objective": _choice("risk", "length"),
@@ -238,7 +251,8 @@ PARAMS: dict[str, Callable[[str, Any], Any]] = {
 }
 
 _RISK_KEYS = ("risk", "phi_thresholds", "phi_values", "outside_blocked", "inscribed_radius",
-              "inflation_radius", "cost_scaling_factor", "shut_in_q", "shut_in_scale")
+              "inflation_radius", "cost_scaling_factor", "shut_in_q", "shut_in_scale",
+              "risk_cell")
 #: The keys each family accepts (besides ``name`` and ``label``).
 FAMILY_KEYS: dict[str, tuple[str, ...]] = {
     "grid": ("weight", "connectivity", "replans", "robot_radius") + _RISK_KEYS,
@@ -258,9 +272,9 @@ _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
              "rewiring": "radius", "planner_params": {}, "risk": "phi"},
 }
 _RISK_DEFAULTS = {"phi_thresholds": PAPER_THRESHOLDS, "phi_values": PAPER_VALUES,
-                  "outside_blocked": False, "inscribed_radius": 1.0, "inflation_radius": 3.0,
-                  "cost_scaling_factor": 1.0, "shut_in_q": DEFAULT_Q,
-                  "shut_in_scale": DEFAULT_SCALE}
+                  "outside_blocked": False, "inscribed_radius": None, "inflation_radius": None,
+                  "cost_scaling_factor": None, "shut_in_q": DEFAULT_Q,
+                  "shut_in_scale": DEFAULT_SCALE, "risk_cell": None}
 
 
 def planner_names() -> list[str]:
@@ -293,7 +307,11 @@ def objective_of(entry: Mapping[str, Any]) -> str:
 
 def _check_risk_model(out: dict[str, Any]) -> None:
     grid.risk_table(out["phi_thresholds"], out["phi_values"])  # raises with the reason
-    InflationParams(out["inscribed_radius"], out["inflation_radius"], out["cost_scaling_factor"])
+    radius = out.get("robot_radius") or 0.0
+    cell = out["risk_cell"] if out["risk_cell"] is not None else default_risk_cell(radius)
+    inflation = inflation_defaults(radius, cell)
+    inflation.update({k: out[k] for k in inflation if out[k] is not None})
+    InflationParams(**inflation)
 
 
 _RESOLVED: dict[str, dict[str, Any]] = {}

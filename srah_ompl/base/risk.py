@@ -8,6 +8,16 @@ A :class:`RiskModel` computes the risk of a whole map and updates it in place af
 changes, and says how far one cell's change reaches (``radius``), which an incremental
 planner needs to know which cells' risk to compare (:meth:`grid.dstar_lite.DStarLite.update`).
 
+The robot's scale (docs/design.md, "Risk at the robot's scale"): with a robot radius r
+(cells) and a risk cell of side s (cells), phi is SRAH's blocked-neighbour count over a
+lattice of risk cells (:func:`grid.phi_lattice.phi_lattice` with ``step = max(1, round(s))``)
+taken on the robot's configuration map, the cells whose centre the disc cannot occupy
+(:func:`srah_ompl.base.footprint.centre_blocked`). The default risk cell is the robot's
+diameter 2r, or one map cell for a point robot; with r = 0 and s = 1 it is the paper's phi,
+computed by :func:`grid.phi` itself. The inflation model's defaults follow the same scale:
+inscribed radius r (one risk cell for a point robot), inflation radius the inscribed radius
+plus two risk cells, cost scaling factor 1 per risk cell; on the paper's maps 1, 3 and 1.
+
 Examples
 --------
 >>> import numpy as np
@@ -22,6 +32,7 @@ True
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -30,7 +41,9 @@ import numpy as np
 import grid
 from grid.inflation_cost import InflationParams, inflation_phi, update_inflation_phi
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
+from grid.phi_lattice import lattice_reach, phi_lattice
 from grid.shut_in import DEFAULT_Q, DEFAULT_SCALE, shut_in_risk
+from srah_ompl.base.footprint import centre_blocked, centre_blocked_window, check_radius
 from srah_ompl.base.raster import (
     cell_of,
     flatten,
@@ -39,10 +52,34 @@ from srah_ompl.base.raster import (
     motion_costs,
 )
 
-__all__ = ["RiskModel", "RISK_MODEL_NAMES", "risk_model_of", "RiskField"]
+__all__ = ["RiskModel", "RISK_MODEL_NAMES", "risk_model_of", "RiskField", "default_risk_cell",
+           "inflation_defaults"]
 
 #: "phi": the paper's blocked-neighbour count (Eq. 1); "inflation": Nav2's inflation cost.
 RISK_MODEL_NAMES = ("phi", "inflation", "shut-in")
+
+
+def default_risk_cell(robot_radius: float) -> float:
+    """The default side of a risk cell: the robot's diameter, one cell for a point robot
+    (any unit, as long as both are in it; 1 is one map cell).
+
+    >>> default_risk_cell(4.0), default_risk_cell(0.0)
+    (8.0, 1.0)
+    """
+    return 2.0 * robot_radius if robot_radius > 0 else 1.0
+
+
+def inflation_defaults(robot_radius: float, risk_cell: float) -> dict[str, float]:
+    """The inflation parameters used when none are given, in the unit of the arguments
+    (module docs): inscribed = robot radius (one risk cell for a point robot), inflation
+    radius = inscribed + 2 risk cells, cost scaling factor = 1 / risk cell.
+
+    >>> inflation_defaults(0.0, 1.0)
+    {'inscribed_radius': 1.0, 'inflation_radius': 3.0, 'cost_scaling_factor': 1.0}
+    """
+    inscribed = robot_radius if robot_radius > 0 else risk_cell
+    return {"inscribed_radius": inscribed, "inflation_radius": inscribed + 2.0 * risk_cell,
+            "cost_scaling_factor": 1.0 / risk_cell}
 
 
 class RiskModel:
@@ -55,10 +92,16 @@ class RiskModel:
         The phi model's parameters (see :func:`grid.phi`).
     inflation : dict or InflationParams, optional
         The inflation model's parameters (inscribed_radius, inflation_radius,
-        cost_scaling_factor, quantise, scale_max; see :mod:`grid.inflation_cost`).
+        cost_scaling_factor, quantise, scale_max; see :mod:`grid.inflation_cost`), in cells;
+        missing ones take :func:`inflation_defaults`.
     shut_in_q, shut_in_scale
         The shut-in hazard's parameters (:mod:`grid.shut_in`). It is the one model that
         depends on the goal: :meth:`full` and :meth:`update` then need ``goal``.
+    robot_radius : float
+        The disc robot's radius in cells (0: a point).
+    risk_cell : float, optional
+        The side of a risk cell in cells (default :func:`default_risk_cell`); the phi
+        model rounds it to a whole number of cells, at least 1.
     """
 
     def __init__(
@@ -71,17 +114,44 @@ class RiskModel:
         inflation: dict[str, Any] | InflationParams | None = None,
         shut_in_q: float = DEFAULT_Q,
         shut_in_scale: float = DEFAULT_SCALE,
+        robot_radius: float = 0.0,
+        risk_cell: float | None = None,
     ) -> None:
         if model not in RISK_MODEL_NAMES:
             raise ValueError(f"risk model must be one of {', '.join(RISK_MODEL_NAMES)}, got {model!r}")
         self.model = model
         self._table = grid.risk_table(phi_thresholds, phi_values)
         self._outside = bool(outside_blocked)
+        self.robot_radius = check_radius(robot_radius)
+        if risk_cell is None:
+            risk_cell = default_risk_cell(self.robot_radius)
+        if isinstance(risk_cell, bool) or not isinstance(risk_cell, (int, float)) \
+                or not 0 < risk_cell < math.inf:
+            raise ValueError(f"risk_cell must be a finite number > 0, got {risk_cell!r}")
+        self.risk_cell = float(risk_cell)
+        #: The phi model's lattice step in cells; 1 with a point robot is the paper's phi.
+        self.step = max(1, int(round(self.risk_cell)))
         if isinstance(inflation, InflationParams):
             self._inflation = inflation
         else:
-            self._inflation = InflationParams(**(inflation or {}))
+            given = {k: v for k, v in (inflation or {}).items() if v is not None}
+            self._inflation = InflationParams(
+                **{**inflation_defaults(self.robot_radius, self.risk_cell), **given})
         self._shut_in = (float(shut_in_q), float(shut_in_scale))
+
+    @property
+    def inflation(self) -> InflationParams:
+        """The inflation model's parameters (in cells)."""
+        return self._inflation
+
+    @property
+    def paper_scale(self) -> bool:
+        """Whether phi is the paper's: a point robot and risk cells of one cell."""
+        return self.robot_radius == 0.0 and self.step == 1
+
+    def _config_reach(self) -> int:
+        """How far (cells) a map change moves the configuration map (the disc's stencil)."""
+        return int(math.ceil(self.robot_radius + 0.5)) if self.robot_radius > 0 else 0
 
     @property
     def needs_goal(self) -> bool:
@@ -92,7 +162,7 @@ class RiskModel:
     def radius(self) -> int:
         """How far (Chebyshev, in cells) a change of one cell can change the risk."""
         if self.model == "phi":
-            return 1
+            return 1 if self.paper_scale else self._config_reach() + lattice_reach(self.step)
         if self.model == "shut-in":
             return 1 << 30  # connectivity is global: any change can change any cell
         return max(self._inflation.reach, 1)
@@ -100,7 +170,10 @@ class RiskModel:
     def full(self, blocked: np.ndarray, goal: tuple[int, int] | None = None) -> np.ndarray:
         """The risk of every cell of ``blocked`` (float64, 0 on blocked cells)."""
         if self.model == "phi":
-            return grid.phi(blocked, table=self._table, outside_blocked=self._outside)
+            if self.paper_scale:
+                return grid.phi(blocked, table=self._table, outside_blocked=self._outside)
+            config = centre_blocked(blocked, self.robot_radius) if self.robot_radius > 0 else blocked
+            return phi_lattice(config, self.step, table=self._table, outside_blocked=self._outside)
         if self.model == "shut-in":
             if goal is None:
                 raise ValueError("the shut-in risk needs the goal cell")
@@ -114,25 +187,48 @@ class RiskModel:
     ) -> np.ndarray:
         """Update ``risk`` in place after ``cells`` changed state; returns it."""
         if self.model == "phi":
-            return grid.update_phi(risk, blocked, cells, table=self._table,
-                                   outside_blocked=self._outside)
+            if self.paper_scale:
+                return grid.update_phi(risk, blocked, cells, table=self._table,
+                                       outside_blocked=self._outside)
+            return self._update_lattice(risk, blocked, cells)
         if self.model == "shut-in":
             risk[...] = self.full(blocked, goal)
             return risk
         return update_inflation_phi(risk, blocked, cells, self._inflation)
 
 
+    def _update_lattice(self, risk: np.ndarray, blocked: np.ndarray,
+                        cells: Iterable[tuple[int, int]]) -> np.ndarray:
+        """phi at the robot's scale, recomputed on the box of cells a change can reach."""
+        rc = np.asarray(list(cells) if not isinstance(cells, np.ndarray) else cells, dtype=np.int64)
+        if rc.size == 0:
+            return risk
+        h, w = blocked.shape
+        lat = lattice_reach(self.step)
+        grow = self._config_reach() + lat
+        (lo_r, lo_c), (hi_r, hi_c) = rc.reshape(-1, 2).min(axis=0), rc.reshape(-1, 2).max(axis=0)
+        b0, b1 = max(int(lo_r) - grow, 0), min(int(hi_r) + grow + 1, h)
+        d0, d1 = max(int(lo_c) - grow, 0), min(int(hi_c) + grow + 1, w)
+        w0, w1 = max(b0 - lat, 0), min(b1 + lat, h)
+        v0, v1 = max(d0 - lat, 0), min(d1 + lat, w)
+        config = centre_blocked_window(blocked, self.robot_radius, (w0, w1), (v0, v1))
+        sub = phi_lattice(config, self.step, table=self._table, outside_blocked=self._outside)
+        risk[b0:b1, d0:d1] = sub[b0 - w0:b1 - w0, d0 - v0:d1 - v0]
+        return risk
+
+
 def risk_model_of(params: Mapping[str, Any]) -> RiskModel | None:
-    """The risk model of a resolved planner entry (:func:`srah_ompl.base.registry.resolve`);
-    None for ``risk = "none"``."""
+    """The risk model of a resolved planner entry (:func:`srah_ompl.base.registry.resolve`,
+    lengths in cells); None for ``risk = "none"``."""
     if params["risk"] == "none":
         return None
     return RiskModel(params["risk"], phi_thresholds=params["phi_thresholds"],
                      phi_values=params["phi_values"], outside_blocked=params["outside_blocked"],
-                     inflation=InflationParams(params["inscribed_radius"],
-                                               params["inflation_radius"],
-                                               params["cost_scaling_factor"]),
-                     shut_in_q=params["shut_in_q"], shut_in_scale=params["shut_in_scale"])
+                     inflation={k: params.get(k) for k in
+                                ("inscribed_radius", "inflation_radius", "cost_scaling_factor")},
+                     shut_in_q=params["shut_in_q"], shut_in_scale=params["shut_in_scale"],
+                     robot_radius=params.get("robot_radius", 0.0),
+                     risk_cell=params.get("risk_cell"))
 
 
 class RiskField:

@@ -10,7 +10,9 @@ from dataclasses import asdict, replace
 from functools import partial
 from typing import Any
 
+from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
 from srah_ompl.base.registry import is_continuous, make_planner
+from srah_ompl.base.units import entry_in_cells
 from srah_ompl.experiments import cluster
 from srah_ompl.experiments.pool import WorkerPool
 from srah_ompl.experiments.scenario import (
@@ -24,7 +26,7 @@ from srah_ompl.experiments.store import ResultStore
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.sim.engine import run_trial
 from srah_ompl.sim.events import stream_seed
-from srah_ompl.worlds.map_world import map_world
+from srah_ompl.worlds.map_world import cached_map, map_world
 from srah_ompl.worlds.world import World, random_world
 
 __all__ = ["run_scenario", "run_chunk", "world_for", "trial_seeds", "CHUNK", "TrialsFailed"]
@@ -62,6 +64,13 @@ def world_for(w: WorldSpec, seed: int) -> World:
                         goal=w.goal, goal_radius=w.goal_radius)
 
 
+def frame_of(w: WorldSpec) -> MapFrame:
+    """The map frame of a scenario's world (the unit frame for random maps)."""
+    if w.map is None:
+        return UNIT_FRAME
+    return cached_map(w.map, unknown_free=w.unknown_free).frame
+
+
 def run_chunk(
     scenario: str, point: ScenarioPoint, entry: dict[str, Any], work: list[tuple[int, ...]],
 ) -> list[dict[str, Any]]:
@@ -71,9 +80,9 @@ def run_chunk(
     being the trial's seed (base seed + trial index); :func:`trial_seeds` gives the map and
     event seeds. Every planner of a trial sees the same world and the same event field, so a
     row depends only on (point, planner entry, seed, stream): the same whatever process runs
-    it.
+    it. The entry's lengths are in map units (:func:`srah_ompl.base.units.entry_in_cells`).
     """
-    planner = make_planner(entry)
+    planner = make_planner(entry_in_cells(entry, frame_of(point.world)))
     rows = []
     for item in work:
         trial, seed = item[0], item[1]

@@ -21,6 +21,7 @@ from srah_ompl.base.registry import (
     planner_names,
     validate_planner_entry,
 )
+from srah_ompl.base.units import INVERSE_LENGTH_KEYS, LENGTH_KEYS, unit_name
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.worlds.map_files import MapError
 from srah_ompl.worlds.map_world import cached_map, map_world
@@ -141,7 +142,7 @@ class Scenario:
 
 
 _TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "replications",
-             "independent_maps", "world", "dynamics", "planners")
+             "independent_maps", "world", "dynamics", "planners", "length_unit")
 _WORLD_KEYS = ("size", "density", "obstacles", "start", "goal", "start_cell", "goal_cell",
                "goal_radius", "map", "endpoints", "unknown_free")
 _POINT_KEYS = ("start", "goal", "start_cell", "goal_cell")
@@ -428,8 +429,41 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
                                         "persistent obstacles drawn before the move "
                                         "([dynamics] persistent = true, timing = \"before\")")
         planners.append(entry)
+    _check_length_unit(source, doc.get("length_unit"), points, planners)
     return Scenario(name, str(doc.get("description", "")), trials, seed, planners, points,
                     source, sweep_keys, replications, independent_maps)
+
+
+def _check_length_unit(source: str, unit: Any, points: list[ScenarioPoint],
+                       planners: list[dict[str, Any]]) -> None:
+    """Planner lengths are in map units. ``length_unit`` ("m" or "cells") says so; it must
+    match the map, and it is required when planners give lengths on a map in metres, whose
+    lengths were read in cells before (such a file would now mean something else)."""
+    if unit is not None and unit not in ("m", "cells"):
+        raise ScenarioError(f"{source}: length_unit must be \"m\" or \"cells\", got {unit!r}")
+    for p in points:
+        if p.world.map is None:
+            frame = UNIT_FRAME
+        else:
+            frame = cached_map(p.world.map, unknown_free=p.world.unknown_free).frame
+        own = unit_name(frame)
+        where = Path(p.world.map).name if p.world.map else "a random map"
+        if unit is not None and unit != own:
+            raise ScenarioError(f"{source}: length_unit = {unit!r} but lengths on {where} are "
+                                f"in {own}")
+        if unit is not None or own == "cells":
+            continue
+        for i, entry in enumerate(planners):
+            for key in LENGTH_KEYS + INVERSE_LENGTH_KEYS:
+                if key in entry:
+                    v, res = entry[key], frame.resolution
+                    now = v / res if key in INVERSE_LENGTH_KEYS else v * res
+                    per = "per metre" if key in INVERSE_LENGTH_KEYS else "metres"
+                    raise ScenarioError(
+                        f"{source}: planners[{i}]: {key} = {v!r} was read in cells; lengths "
+                        f"are now in map units ({per} on {where}, whose cells are {res:g} m): "
+                        f"write {key} = {now:g} to keep its meaning, and add "
+                        f"length_unit = \"m\" at the top of the file")
 
 
 def bundled_scenarios() -> dict[str, Any]:

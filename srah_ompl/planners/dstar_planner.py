@@ -66,6 +66,7 @@ class DStarLitePlanner(Planner):
         self.risk: str = p["risk"]
         self._field = risk_model_of(p)
         self.robot_radius: float = p["robot_radius"]
+        self.risk_cell: float | None = p["risk_cell"]  # cells; None: from the robot
         self.reset(np.zeros((0, 0), bool), 0)
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:

@@ -58,6 +58,7 @@ class GridPlanner(Planner):
         self.replans = p["replans"]
         self.risk: str = p["risk"]
         self.robot_radius: float = p["robot_radius"]
+        self.risk_cell: float | None = p["risk_cell"]  # cells; None: from the robot
         self._model = risk_model_of(p)
         self.reset(np.zeros((0, 0), bool), 0)
 

@@ -17,8 +17,12 @@ goal cell (the paper's reading, and always for grid agents), or for a continuous
 exists and "budget exhausted" when a sampling planner ran out of budget although one does
 (:attr:`srah_ompl.base.planner.Planner.exhausted`).
 
-The engine computes in raster units (cells); the executed ``path`` it records is in the
-world's map frame (metres for a ROS map), events are cell indices (row, col).
+The engine computes in raster units (cells); what it records is in the world's map units
+(metres for a ROS map): the executed ``path``, ``distance``, ``risk_integral`` and
+``min_clearance``; events are cell indices (row, col). The risk metrics use phi at the
+planner's scale (its robot radius and risk cell, :class:`srah_ompl.base.risk.RiskModel`):
+the paper's phi for a point robot with one-cell risk cells, whatever risk model the planner
+itself minimises, so that every planner of a trial is measured alike.
 """
 
 from __future__ import annotations
@@ -27,11 +31,11 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import grid
 from srah_ompl.base.clearance import CLEARANCE_CAP, segment_clearance
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import GoalRegion, MapView, Planner
 from srah_ompl.base.raster import segment_cost
+from srah_ompl.base.risk import RiskModel
 from srah_ompl.sim.dynamics import Dynamics, spawn_events
 from srah_ompl.sim.motion import make_cursor
 from srah_ompl.worlds.world import World
@@ -51,7 +55,8 @@ class TrialResult:
     ``risk_exposure`` sums phi over the cells occupied at t = 0..steps; ``risk_integral`` is
     the integral of phi along the executed path (exact over the raster, phi as it was when
     each step was taken); ``min_clearance`` the smallest distance from the executed path to a
-    cell blocked at that time, capped at CLEARANCE_CAP.
+    cell blocked at that time, capped at CLEARANCE_CAP risk cells. ``distance``,
+    ``risk_integral`` and ``min_clearance`` are in map units.
     """
 
     success: bool
@@ -101,8 +106,11 @@ def run_trial(
     region = world.goal_region
     goal = region.cell
     frame = world.frame
-    table = grid.risk_table()
-    phi = grid.phi(blocked, table=table)  # the paper's phi, for the risk-exposure metric
+    # phi at the planner's scale (the paper's for a point robot), for the risk metrics
+    scale = RiskModel("phi", robot_radius=getattr(planner, "robot_radius", 0.0) or 0.0,
+                      risk_cell=getattr(planner, "risk_cell", None))
+    phi = scale.full(blocked)
+    cap = CLEARANCE_CAP * scale.step
     transient: list[Cell] = []
 
     def apply_events(t: int, cell: Cell, out: TrialResult) -> None:
@@ -120,7 +128,7 @@ def run_trial(
             transient.extend(hits)
         if changed:
             view.changes.extend(changed)
-            grid.update_phi(phi, blocked, changed, table=table)
+            scale.update(phi, blocked, changed)
 
     planner.reset(world.blocked.copy(), seed)
     if getattr(planner, "needs_dynamics", False):  # an oracle (an upper bound), not a robot
@@ -129,11 +137,11 @@ def run_trial(
     cell = world.start_cell
     out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
                       path=[list(frame.to_map(*pos))])
-    out.min_clearance = segment_clearance(blocked, pos, pos)
+    out.min_clearance = segment_clearance(blocked, pos, pos, cap)
     cursor = _timed_plan(planner, view, pos, region, out)
     if cursor is None:
         out.failure = "budget_exhausted_start" if planner.exhausted else "no_path_start"
-        return out
+        return _in_map_units(out, frame)
     t = 0
     while not region.contains(pos, cell) and out.steps < t_max:
         if dynamics.timing == "before":
@@ -141,13 +149,13 @@ def run_trial(
         if cursor.next_blocked(blocked):
             if not planner.replans:
                 out.failure = "blocked"
-                return out
+                return _in_map_units(out, frame)
             out.replans += 1
             out.replan_steps.append(out.steps)
             cursor = _timed_plan(planner, view, pos, region, out)
             if cursor is None:
                 out.failure = "budget_exhausted_replan" if planner.exhausted else "no_path_replan"
-                return out
+                return _in_map_units(out, frame)
         stretch = cursor.advance()
         pos = stretch[-1]
         cell = cell_of(pos[0], pos[1], blocked.shape[1], blocked.shape[0])
@@ -155,7 +163,7 @@ def run_trial(
         for p, q in zip(stretch, stretch[1:]):
             out.distance += math.hypot(q[0] - p[0], q[1] - p[1])
             out.risk_integral += segment_cost(phi, p, q)
-            out.min_clearance = min(out.min_clearance, segment_clearance(blocked, p, q))
+            out.min_clearance = min(out.min_clearance, segment_clearance(blocked, p, q, cap))
         out.path.append([round(v, 9) for v in frame.to_map(*pos)])
         out.risk_exposure += float(phi[cell])
         reached = region.contains(pos, cell)
@@ -165,4 +173,14 @@ def run_trial(
     out.success = region.contains(pos, cell)
     if not out.success:
         out.failure = "timeout"
+    return _in_map_units(out, frame)
+
+
+def _in_map_units(out: TrialResult, frame) -> TrialResult:
+    """The result's lengths (computed in cells) in map units; as they are on a unit frame."""
+    if not frame.is_unit:
+        k = frame.resolution
+        out.distance *= k
+        out.risk_integral *= k
+        out.min_clearance *= k
     return out

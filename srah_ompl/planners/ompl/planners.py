@@ -428,6 +428,7 @@ class OmplPlanner(Planner):
         self.simplify = p["simplify"]
         self.goal_threshold = p["goal_threshold"]
         self.robot_radius = p["robot_radius"]
+        self.risk_cell: float | None = p["risk_cell"]  # cells; None: from the robot
         self.reuse_roadmap = p["reuse_roadmap"]
         self.hang_guard_s = float(hang_guard_s)
         self.rewiring = p["rewiring"]
