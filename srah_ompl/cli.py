@@ -19,13 +19,14 @@ from srah_ompl import __version__
 from srah_ompl.analysis.ours import OURS_SCENARIOS
 from srah_ompl.analysis.paper import (
     CONTINUOUS_SCENARIOS,
+    MAP_SCENARIOS,
     PAPER_SCENARIOS,
     QUICK_TRIALS,
 )
 from srah_ompl.analysis.readme import ReadmeError, write_readme_tables
 from srah_ompl.analysis.report import write_report
 from srah_ompl.analysis.summary import summarise_scenario
-from srah_ompl.analysis.tables import format_params, paired_lines, planner_table
+from srah_ompl.analysis.tables import format_params, length_table, paired_lines, planner_table
 from srah_ompl.api import plan
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.registry import (
@@ -34,10 +35,11 @@ from srah_ompl.base.registry import (
     planner_names,
     validate_planner_entry,
 )
+from srah_ompl.base.units import unit_name
 from srah_ompl.experiments import cluster
 from srah_ompl.experiments.lock import FolderBusy, FolderLock
 from srah_ompl.experiments.ompl_log import export_ompl
-from srah_ompl.experiments.runner import TrialsFailed, run_scenario
+from srah_ompl.experiments.runner import TrialsFailed, frame_of, run_scenario
 from srah_ompl.experiments.scen import JSON_KEYS as SCEN_JSON_KEYS
 from srah_ompl.experiments.scen import run_scen, write_per_problem
 from srah_ompl.experiments.scenario import ScenarioError, load_scenario
@@ -201,7 +203,8 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     rep.add_argument("--quick", action="store_true", help="few trials: a smoke test, not evidence")
     rep.add_argument("--continuous", action="store_true",
-                     help="also run the continuous-vs-grid and continuous-static scenarios")
+                     help="also run the continuous-vs-grid, continuous-static and ros-dynamic "
+                          "scenarios (ros-dynamic needs the ROS maps on SRAH_MAP_PATH)")
     rep.add_argument("--ours", action="store_true",
                      help="also run the evaluation of our risk model, the shut-in hazard")
     _add_cluster_options(rep)
@@ -220,8 +223,11 @@ def _parser() -> argparse.ArgumentParser:
                          "default: the goal's cell")
     pl.add_argument("--robot-radius", type=float, metavar="R",
                     help="a disc robot of radius R (map units); default: a point")
+    pl.add_argument("--unknown", choices=("blocked", "free"), default="blocked",
+                    help="unknown cells of a ROS map (default: blocked)")
     pl.add_argument("--random-endpoints", action="store_true",
-                    help="draw start and goal from --seed as two connected free cells")
+                    help="draw start and goal from --seed as two connected free cells "
+                         "(where the robot of --robot-radius fits)")
     pl.add_argument("--planner", default=DEFAULT_PLANNER,
                     help=f"planner name (default: {DEFAULT_PLANNER})")
     pl.add_argument("--objective", choices=("risk", "length"), help="objective J to report (and, for OMPL planners, to optimise)")
@@ -355,8 +361,10 @@ def _cmd_run(args) -> int:
         print(json.dumps(doc, indent=2))
         return 0
     for s in summaries:
+        point = next(p for p in scenario.points if p.params == s["params"])
         print(f"\n{scenario.name}: {format_params(s['params'])}")
         print(planner_table(s))
+        print(length_table(s, unit_name(frame_of(point.world))))
         print(paired_lines(s))
     print(f"\nresults: {out_dir / 'results.sqlite'}")
     return 0
@@ -367,7 +375,14 @@ def _cmd_reproduce(args) -> int:
     out_dir = Path(args.out)
     names = (PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
              + (OURS_SCENARIOS if args.ours else ()))
-    scenarios = [load_scenario(name) for name in names]
+    scenarios = []
+    for name in names:
+        try:
+            scenarios.append(load_scenario(name))
+        except ScenarioError as exc:
+            if name not in MAP_SCENARIOS:
+                raise
+            print(f"skipping {name}: {exc}", file=sys.stderr)  # its maps are not shipped
     if args.quick:
         scenarios = [s.with_trials(min(s.trials, QUICK_TRIALS[s.name])) for s in scenarios]
     with _trial_runner(args, out_dir) as client:
@@ -456,10 +471,12 @@ def _world_from_args(args) -> World:
                 return random_world(n, rho, seed, start=_point(args.start, "--start"),
                                     goal=_point(args.goal, "--goal"), goal_radius=goal_radius)
         else:
-            grid_map = load_map(args.map)
+            grid_map = load_map(args.map, unknown_free=args.unknown == "free")
         if args.random_endpoints:
-            try:
-                return map_world(grid_map, args.seed, goal_radius=goal_radius)
+            radius = _radius(args.robot_radius, "--robot-radius", zero=True) or 0.0
+            try:  # where the robot fits
+                return map_world(grid_map, args.seed, goal_radius=goal_radius,
+                                 robot_radius=radius)
             except ValueError as exc:
                 raise UsageError(f"--random-endpoints: {exc}") from None
         return World(grid_map.blocked, _point(args.start, "--start"), _point(args.goal, "--goal"),
@@ -494,8 +511,9 @@ def _cmd_plan(args) -> int:
                if result.failure == "budget_exhausted" else "no path exists")
         print(f"{args.planner}: no path: {why} ({result.plan_time_ms:.3f} ms)")
     else:
-        print(f"{args.planner}: cost J ({result.objective}) {result.cost:.4f}, length "
-              f"{result.length:.4f}, risk {result.risk:.4f}, {len(result.path)} points, "
+        u = result.unit
+        print(f"{args.planner}: cost J ({result.objective}) {result.cost:.4f} {u}, length "
+              f"{result.length:.4f} {u}, risk {result.risk:.4f} {u}, {len(result.path)} points, "
               f"{result.plan_time_ms:.3f} ms")
         print("path (x, y): " + " ".join(f"({x:.4f}, {y:.4f})" for x, y in result.path))
     return 0

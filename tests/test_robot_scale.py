@@ -307,3 +307,152 @@ def test_trial_lengths_are_in_map_units(tmp_path):
     row = run_chunk("m", sc.points[0], sc.planners[0], [(0, 4)])[0]
     path = np.array(row["path"])
     assert row["distance"] == pytest.approx(np.sum(np.hypot(*np.diff(path, axis=0).T)))
+
+
+# ------------------------------------------------------- unknown space, sampling, endpoints
+
+def test_sampling_bounds_are_the_known_free_box_grown_by_the_robot(tmp_path):
+    from srah_ompl.planners.ompl.space import RasterSpace, sampling_bounds
+
+    paper = random_world(15, 0.3, 2).blocked
+    assert sampling_bounds(paper, 0.0) == ((0.0, 15.0), (0.0, 15.0))  # bit-identical runs
+    b = np.ones((300, 300), bool)  # mostly unknown (blocked)
+    b[100:120, 200:230] = False
+    space = RasterSpace(b, robot_radius=1.5)
+    assert space.bounds == ((198.5, 231.5), (98.5, 121.5))
+    lo, hi = space.space.getBounds().low, space.space.getBounds().high
+    assert (lo[0], hi[0], lo[1], hi[1]) == (198.5, 231.5, 98.5, 121.5)
+    r = plan(GridMap(b), (201.5, 101.5), (228.5, 118.5), planner="rrtstar", budget=500,
+             robot_radius=1.0, goal_radius=1.0)
+    assert r.path is not None
+
+
+def test_unknown_is_blocked_or_free_per_map(tmp_path):
+    b = _room()
+    yaml = _write_ros(tmp_path, "u", b, 0.05)
+    img = tmp_path / "u.pgm"
+    raw = bytearray(img.read_bytes())
+    head = len(raw) - b.size
+    pixels = np.frombuffer(bytes(raw[head:]), np.uint8).reshape(b.shape).copy()
+    pixels[5:10, 5:10] = 205  # unknown
+    img.write_bytes(bytes(raw[:head]) + pixels.tobytes())
+    doc = _scenario(yaml, "m", 0.05, [{"name": "srah"}])
+    doc["world"]["unknown"] = "free"
+    assert parse_scenario(doc, "u.toml").points[0].world.unknown_free
+    doc["world"]["unknown"] = "blocked"
+    assert not parse_scenario(doc, "u.toml").points[0].world.unknown_free
+    doc["world"]["unknown"] = "maybe"
+    with pytest.raises(ScenarioError, match=r"\[world\] unknown must be \"blocked\" or \"free\""):
+        parse_scenario(doc, "u.toml")
+    assert load_map(yaml).blocked.sum() == load_map(yaml, unknown_free=True).blocked.sum() + 25
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_endpoints_are_drawn_where_the_robot_fits(tmp_path, seed, capsys):
+    import json
+
+    from srah_ompl.base.footprint import DiscFootprint
+    from srah_ompl.cli import main
+
+    yaml = _write_ros(tmp_path, "room", _room(), 0.05, (-1.0, -1.0, 0.0))
+    grid_map = load_map(yaml)
+    disc = DiscFootprint(grid_map.blocked, 4.0)
+    assert main(["plan", "--map", str(yaml), "--random-endpoints", "--robot-radius", "0.2",
+                 "--seed", str(seed), "--json"]) == 0
+    path = np.array(json.loads(capsys.readouterr().out)["path"])
+    for p in (path[0], path[-1]):
+        assert disc.point_valid(*grid_map.frame.to_raster(*p))
+
+
+# ------------------------------------------------------- dynamic trials at the robot's scale
+
+PHYSICAL = {"p_dyn": 0.03, "obstacle_radius": 1.5, "spawn_distance": 8.0, "speed": 2.0}
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(0, 50), st.floats(3.0, 60.0), st.floats(3.0, 44.0),
+       st.sampled_from([0.0, 2.0]))
+def test_disc_events_are_near_the_robot_never_on_it_and_common(seed, t, x, y, keep_out):
+    from srah_ompl.sim.dynamics import Dynamics, spawn_discs
+
+    d = Dynamics(p_dyn=0.2, obstacle_radius=1.5, spawn_distance=8.0)
+    b = _room()
+    hits = spawn_discs(d, seed, t, b, (x, y), (60.5, 44.5), keep_out)
+    assert hits == spawn_discs(d, seed, t, b.copy(), (x, y), (60.5, 44.5), keep_out)
+    for r, c in hits:
+        assert not b[r, c]
+        assert math.hypot(c + 0.5 - x, r + 0.5 - y) <= 8.0 + 1.5 + 1e-9
+        assert math.hypot(c + 0.5 - x, r + 0.5 - y) > keep_out  # the robot's disc stays free
+
+
+def test_paper_dynamics_are_stored_as_before():
+    from srah_ompl.sim.dynamics import Dynamics
+
+    assert Dynamics().spec() == {"p_dyn": 0.06, "neighbourhood": 8, "persistent": True,
+                                 "goal_exempt": True, "timing": "before"}
+    point = parse_scenario({"name": "p", "planners": [{"name": "srah"}]}).points[0]
+    assert set(point.spec(0)["dynamics"]) == set(Dynamics().spec())
+    assert "robot_radius" not in point.spec(0)["world"]
+
+
+def test_dynamic_trials_in_metres_and_in_cells_are_the_same(tmp_path):
+    k = 0.25
+    metres = _write_ros(tmp_path, "m", _room(), k, (-3.0, 2.0, 0.0))
+    cells = _write_ros(tmp_path, "c", _room(), 1.0)
+    docs = []
+    for yaml, unit, scale in ((metres, "m", k), (cells, "cells", 1.0)):
+        doc = _scenario(yaml, unit, scale, PLANNERS[:1] + PLANNERS[3:])
+        doc["dynamics"] = {key: v if key == "p_dyn" else v * scale for key, v in PHYSICAL.items()}
+        docs.append(parse_scenario(doc, f"{unit}.toml"))
+    sm, sc = docs
+    frame = MapFrame(k, (-3.0, 2.0, 0.0))
+    events = 0
+    for em, ec in zip(sm.planners, sc.planners):
+        rm = run_chunk("m", sm.points[0], em, [(t, 4 + t) for t in range(3)])
+        rc = run_chunk("c", sc.points[0], ec, [(t, 4 + t) for t in range(3)])
+        for a, b in zip(rm, rc):
+            for key in ("success", "failure", "steps", "replans", "events"):
+                assert a[key] == b[key], (em["label"], key)
+            assert a["distance"] == pytest.approx(b["distance"] * k, rel=1e-9)
+            assert np.allclose(np.array(a["path"]), frame.points_to_map(np.array(b["path"])),
+                               atol=1e-8)
+            events += len(a["events"])
+            if a["success"]:  # the disc kept its radius from what was there at the time
+                assert a["min_clearance"] >= 2.0 * k - 1e-9
+    assert events > 0
+
+
+def test_physical_speed_is_a_risk_cell_per_step_by_default(tmp_path):
+    yaml = _write_ros(tmp_path, "m", _room(), 0.05)
+    doc = _scenario(yaml, "m", 0.05, [{"name": "astar", "robot_radius": 4.0}])
+    doc["dynamics"] = {"p_dyn": 0.0, "obstacle_radius": 0.1, "spawn_distance": 0.5}
+    row = run_chunk("m", parse_scenario(doc, "m.toml").points[0],
+                    parse_scenario(doc, "m.toml").planners[0], [(0, 4)])[0]
+    path = np.array(row["path"])
+    steps = np.abs(np.diff(path, axis=0)).sum(axis=1)  # 4-connected: Manhattan per step
+    assert row["success"] and np.allclose(steps[:-1], 0.4)  # the diameter of a 0.2 m robot
+    with pytest.raises(ScenarioError, match="obstacle_radius and spawn_distance go together"):
+        doc["dynamics"] = {"obstacle_radius": 0.1}
+        parse_scenario(doc, "m.toml")
+
+
+SHARED_MAPS = Path(__file__).resolve().parents[2] / "shared" / "data" / "maps"
+
+
+@pytest.mark.skipif(not (SHARED_MAPS / "ros").is_dir(), reason="shared ROS maps not available")
+def test_ros_dynamic_scenario_describes_the_robot_in_metres(monkeypatch):
+    from srah_ompl.experiments.scenario import load_scenario
+
+    monkeypatch.setenv("SRAH_MAP_PATH", str(SHARED_MAPS))
+    s = load_scenario("ros-dynamic")
+    assert [p.world.robot_radius for p in s.points] == [0.2, 0.2]
+    assert all(p.dynamics.physical and p.dynamics.obstacle_radius == 0.15 for p in s.points)
+    assert {e["name"] for e in s.planners} >= {"bfs", "astar", "srah", "rrtstar"}
+
+
+def test_ros_dynamic_needs_its_maps(monkeypatch):
+    from srah_ompl.experiments.scenario import load_scenario
+
+    monkeypatch.delenv("SRAH_MAP_PATH", raising=False)
+    with pytest.raises(ScenarioError, match="SRAH_MAP_PATH"):
+        load_scenario("ros-dynamic")

@@ -35,9 +35,13 @@ from srah_ompl.analysis.summary import (
 from srah_ompl.analysis.tables import (
     common_solved_table,
     format_params,
+    length_table,
     planner_table,
     pp_ci,
 )
+from srah_ompl.base.units import unit_name
+from srah_ompl.experiments.runner import frame_of
+from srah_ompl.experiments.scenario import WorldSpec
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["write_report", "render_report", "claims", "machine_description", "main_run",
@@ -442,11 +446,24 @@ def _point_table(points: list[dict[str, Any]], keys: list[str]) -> str:
     return "\n".join(lines)
 
 
+def _map_unit(store: ResultStore, name: str, params: dict[str, Any]) -> str:
+    """The length unit of a sweep point's map ("m" for a ROS map, "cells" otherwise)."""
+    spec = next(sp for _, pr, sp in store.points(name) if pr == params)
+    try:
+        return unit_name(frame_of(WorldSpec(**spec["world"])))
+    except (OSError, ValueError, TypeError):
+        return "cells"
+
+
 def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[str]:
     parts = []
     if s["params"]:
         parts += [f"*{format_params(s['params'])}*", ""]
     parts += [planner_table(s, markdown=True), ""]
+    unit = _map_unit(store, name, s["params"])
+    if unit != "cells":  # a map in metres: lengths, named in their unit
+        parts += [f"Lengths over each planner's own successes, in {unit}:", "",
+                  length_table(s, unit, markdown=True), ""]
     if SRAH in s["planners"]:
         rows = [oriented_pair(s, lb, SRAH) for lb in s["planners"] if lb != SRAH]
         parts += ["Paired against grid `srah` on the same trials (exact McNemar):", "",

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["planner_table", "format_params", "paired_lines", "common_solved_table", "pp_ci"]
+__all__ = ["planner_table", "format_params", "paired_lines", "common_solved_table", "pp_ci",
+           "length_table"]
 
 
 def _fmt(x: float | None, spec: str = ".2f") -> str:
@@ -93,3 +94,19 @@ def common_solved_table(summary: dict[str, Any], markdown: bool = False) -> str:
     title = ("  means over the trials every planner solved (the same trials for all; "
              "'own' = each planner's own successes, a selection):")
     return "\n".join([title, "  " + fmt.format(*head)] + ["  " + fmt.format(*r) for r in rows])
+
+
+def length_table(summary: dict[str, Any], unit: str, markdown: bool = False) -> str:
+    """Lengths per planner over its own successes, in ``unit`` ("m" or "cells"): distance
+    travelled, J = integral of (1 + phi) ds, the integral of phi, the least clearance."""
+    head = ["planner", f"distance ({unit})", f"cost J ({unit})", f"risk integral ({unit})",
+            f"least clearance ({unit})"]
+    rows = [[label, _fmt(s["distance_mean"]), _fmt(s["cost_mean"]),
+             _fmt(s["risk_integral_mean"]), _fmt(s["min_clearance_mean"], ".3f")]
+            for label, s in summary["planners"].items()]
+    if markdown:
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
+    widths = [max(len(x) for x in col) for col in zip(head, *rows)]
+    fmt = "  ".join(f"{{:<{w}}}" for w in widths)
+    return "\n".join([fmt.format(*head)] + [fmt.format(*r) for r in rows])

@@ -4,7 +4,8 @@ The log layout is the one OMPL's ``ompl::tools::Benchmark`` writes and its
 ``ompl_benchmark_statistics`` script parses: one experiment per file (here: one sweep point
 of one scenario), one planner per label, one run per trial. Each run carries ``solved`` and
 ``time`` (planning seconds summed over the trial's plans), which Planner Arena's views need,
-plus this project's metrics.
+plus this project's metrics; ``distance`` is in the map's units, named by the experiment
+property ``length_unit`` ("m" on a ROS map, "cells" otherwise).
 """
 
 from __future__ import annotations
@@ -17,6 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from srah_ompl.base.registry import file_name_part
+from srah_ompl.base.units import unit_name
+from srah_ompl.experiments.runner import frame_of
+from srah_ompl.experiments.scenario import WorldSpec
 from srah_ompl.experiments.store import ResultStore
 from srah_ompl.sim.engine import FAILURE_REASONS
 
@@ -46,6 +50,14 @@ def _value(v: Any) -> str:
     return repr(v) if isinstance(v, float) else str(v)
 
 
+def _length_unit(spec: dict[str, Any]) -> str:
+    """The unit of the distances of a stored point: "m" on a ROS map, "cells" otherwise."""
+    try:
+        return unit_name(frame_of(WorldSpec(**spec["world"])))
+    except (OSError, ValueError, TypeError, KeyError):
+        return "cells"
+
+
 def write_benchmark_log(store: ResultStore, scenario: str, point: int, path: str | Path) -> int:
     """Write one sweep point of a stored scenario as an OMPL benchmark log; return its runs."""
     points = {p: (params, spec) for p, params, spec in store.points(scenario)}
@@ -53,12 +65,14 @@ def write_benchmark_log(store: ResultStore, scenario: str, point: int, path: str
     labels = store.labels(scenario, point)
     rows = {lb: list(store.trials(scenario, point, lb)) for lb in labels}
     runs = max((len(v) for v in rows.values()), default=0)
+    unit = _length_unit(spec)
     lines = [
         "OMPL version 2.0.1",
         f"Experiment {scenario}-p{point}",
-        f"{len(params)} experiment properties",
+        f"{len(params) + 1} experiment properties",
         *(f"{k} {'REAL' if isinstance(v, (int, float)) and not isinstance(v, bool) else 'VARCHAR(128)'}"
           f" = {v}" for k, v in params.items()),
+        f"length_unit VARCHAR(128) = {unit}",
         f"Running on {platform.node().split()[0] if platform.node() else 'localhost'}",
         f"Starting at {datetime.datetime.now():%Y-%m-%d %H:%M:%S}",
         "<<<|",

@@ -59,7 +59,7 @@ def world_for(w: WorldSpec, seed: int) -> World:
     """The world of the trial with ``seed`` under a scenario's world spec."""
     if w.map is not None:
         return map_world(w.map, seed, start=w.start, goal=w.goal, goal_radius=w.goal_radius,
-                         unknown_free=w.unknown_free)
+                         unknown_free=w.unknown_free, robot_radius=w.robot_radius)
     return random_world(w.size, w.density, seed, obstacles=w.obstacles, start=w.start,
                         goal=w.goal, goal_radius=w.goal_radius)
 
@@ -82,13 +82,15 @@ def run_chunk(
     row depends only on (point, planner entry, seed, stream): the same whatever process runs
     it. The entry's lengths are in map units (:func:`srah_ompl.base.units.entry_in_cells`).
     """
-    planner = make_planner(entry_in_cells(entry, frame_of(point.world)))
+    frame = frame_of(point.world)
+    planner = make_planner(entry_in_cells(entry, frame))
+    dynamics = point.dynamics.in_cells(frame.resolution)
     rows = []
     for item in work:
         trial, seed = item[0], item[1]
         stream = item[2] if len(item) > 2 else 0
         map_seed, event_seed = trial_seeds(seed, stream, point.independent_maps)
-        result = run_trial(world_for(point.world, map_seed), point.dynamics, planner, event_seed,
+        result = run_trial(world_for(point.world, map_seed), dynamics, planner, event_seed,
                            point.t_max)
         rows.append({"scenario": scenario, "point": point.index, "label": entry["label"],
                      "planner": entry["name"], "trial": trial, "stream": stream, "seed": seed,

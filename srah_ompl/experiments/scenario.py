@@ -22,7 +22,7 @@ from srah_ompl.base.registry import (
     validate_planner_entry,
 )
 from srah_ompl.base.units import INVERSE_LENGTH_KEYS, LENGTH_KEYS, unit_name
-from srah_ompl.sim.dynamics import Dynamics
+from srah_ompl.sim.dynamics import PHYSICAL, Dynamics
 from srah_ompl.worlds.map_files import MapError
 from srah_ompl.worlds.map_world import cached_map, map_world
 from srah_ompl.worlds.world import MAX_SIZE, World
@@ -82,6 +82,9 @@ class WorldSpec:
     map_digest: str | None = None
     endpoints: str = "fixed"
     unknown_free: bool = False
+    #: Random endpoints are drawn where a disc of this radius (map units) fits: the largest
+    #: robot of the scenario's planners.
+    robot_radius: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -105,7 +108,9 @@ class ScenarioPoint:
         if world["map"] is None:
             for key in ("map", "map_digest", "endpoints", "unknown_free"):
                 del world[key]
-        out = {"world": world, "dynamics": self.dynamics.__dict__, "t_max": self.t_max,
+        if not world["robot_radius"]:  # absent unless set, as stored before it existed
+            del world["robot_radius"]
+        out = {"world": world, "dynamics": self.dynamics.spec(), "t_max": self.t_max,
                "seed": seed}
         if self.independent_maps:
             out["independent_maps"] = True
@@ -144,12 +149,13 @@ class Scenario:
 _TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "replications",
              "independent_maps", "world", "dynamics", "planners", "length_unit")
 _WORLD_KEYS = ("size", "density", "obstacles", "start", "goal", "start_cell", "goal_cell",
-               "goal_radius", "map", "endpoints", "unknown_free")
+               "goal_radius", "map", "endpoints", "unknown_free", "unknown")
 _POINT_KEYS = ("start", "goal", "start_cell", "goal_cell")
 
 #: Folders searched for a relative ``world.map`` after the scenario file's own folder.
 MAP_PATH_ENV = "SRAH_MAP_PATH"
-_DYNAMICS_KEYS = ("p_dyn", "neighbourhood", "persistent", "goal_exempt", "timing")
+_DYNAMICS_KEYS = ("p_dyn", "neighbourhood", "persistent", "goal_exempt", "timing", "speed",
+                  "obstacle_radius", "spawn_distance")
 
 
 def _unknown(source: str, key: str, where: str, valid) -> ScenarioError:
@@ -255,6 +261,13 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
     unknown_free = values.get("unknown_free", False)
     if not isinstance(unknown_free, bool):
         raise ScenarioError(f"{source}: [world] unknown_free must be true or false, got {unknown_free!r}")
+    if "unknown" in values:  # Nav2's allow_unknown, per map: "blocked" (default) or "free"
+        if "unknown_free" in values:
+            raise ScenarioError(f"{source}: [world] give unknown or unknown_free, not both")
+        if values["unknown"] not in ("blocked", "free"):
+            raise ScenarioError(f"{source}: [world] unknown must be \"blocked\" or \"free\", "
+                                f"got {values['unknown']!r}")
+        unknown_free = values["unknown"] == "free"
     path = resolve_map_path(source, values["map"])
     try:
         grid_map = cached_map(path, unknown_free=unknown_free)
@@ -288,7 +301,7 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
 def _world(source: str, values: dict[str, Any]) -> WorldSpec:
     if "map" in values:
         return _map_world(source, values)
-    for key in ("endpoints", "unknown_free"):
+    for key in ("endpoints", "unknown_free", "unknown"):
         if key in values:
             raise ScenarioError(f"{source}: [world] {key} needs a map file (world.map)")
     size = values.get("size", 15)
@@ -334,8 +347,19 @@ def _dynamics(source: str, values: dict[str, Any]) -> Dynamics:
         raise ScenarioError(
             f"{source}: [dynamics] timing must be 'before' or 'after', got {timing!r}"
         )
+    physical = {}
+    for key in PHYSICAL:  # map units (metres on a ROS map)
+        v = values.get(key)
+        if v is not None and not (_is_number(v) and math.isfinite(v) and v > 0):
+            raise ScenarioError(f"{source}: [dynamics] {key} must be a finite number > 0 "
+                                f"(map units), got {v!r}")
+        physical[key] = None if v is None else float(v)
+    if (physical["obstacle_radius"] is None) != (physical["spawn_distance"] is None):
+        raise ScenarioError(f"{source}: [dynamics] obstacle_radius and spawn_distance go "
+                            "together: give both (discs near the robot) or neither (the "
+                            "paper's one-cell events)")
     return Dynamics(float(p), hood, values.get("persistent", True),
-                    values.get("goal_exempt", True), timing)
+                    values.get("goal_exempt", True), timing, **physical)
 
 
 def _sweep(table: dict[str, Any], keys, cell_keys=()) -> dict[str, list]:
@@ -430,6 +454,10 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
                                         "([dynamics] persistent = true, timing = \"before\")")
         planners.append(entry)
     _check_length_unit(source, doc.get("length_unit"), points, planners)
+    robot = max(float(e.get("robot_radius", 0.0)) for e in planners)
+    if robot > 0:
+        points = [replace(p, world=replace(p.world, robot_radius=robot))
+                  if p.world.endpoints == "random" else p for p in points]
     return Scenario(name, str(doc.get("description", "")), trials, seed, planners, points,
                     source, sweep_keys, replications, independent_maps)
 

@@ -1,14 +1,19 @@
-"""The dynamic-obstacle process: cells around the agent become blocked with probability p_dyn."""
+"""The dynamic-obstacle process: cells around the agent become blocked with probability p_dyn,
+or, at the robot's scale, discs appear near it (:func:`spawn_discs`)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from srah_ompl.sim.events import cell_u, step_key
 
-__all__ = ["Dynamics", "spawn_events", "NEIGHBOURHOODS"]
+__all__ = ["Dynamics", "spawn_events", "spawn_discs", "NEIGHBOURHOODS", "PHYSICAL"]
+
+#: The physical fields of :class:`Dynamics` (lengths; None: the paper's protocol).
+PHYSICAL = ("speed", "obstacle_radius", "spawn_distance")
 
 Cell = tuple[int, int]
 
@@ -37,6 +42,15 @@ class Dynamics:
     timing : {"before", "after"}
         "before" (default): events happen before the agent's move in a time step; "after":
         after it, around the cell the agent has just entered.
+    speed : float, optional
+        How far the agent moves per time step, in cells here (map units in a scenario):
+        ``round(speed)`` grid moves, or that arc length along continuous waypoints. None
+        (default): the paper's one grid move, 1.0 of arc.
+    obstacle_radius, spawn_distance : float, optional
+        Physical events (:func:`spawn_discs`), in cells here (map units in a scenario): a
+        dynamic obstacle is a disc of ``obstacle_radius`` that appears within
+        ``spawn_distance`` of the agent. None (default): the paper's one-cell events in the
+        neighbourhood of the agent's cell. Give both or neither.
     """
 
     p_dyn: float = 0.06
@@ -44,6 +58,9 @@ class Dynamics:
     persistent: bool = True
     goal_exempt: bool = True
     timing: str = "before"
+    speed: float | None = None
+    obstacle_radius: float | None = None
+    spawn_distance: float | None = None
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.p_dyn <= 1.0:
@@ -52,6 +69,30 @@ class Dynamics:
             raise ValueError(f"neighbourhood must be 4 or 8, got {self.neighbourhood}")
         if self.timing not in ("before", "after"):
             raise ValueError(f"timing must be 'before' or 'after', got {self.timing!r}")
+        for name in PHYSICAL:
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and 0 < v < float("inf")):
+                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        if (self.obstacle_radius is None) != (self.spawn_distance is None):
+            raise ValueError("obstacle_radius and spawn_distance go together: give both "
+                             "(physical events) or neither (the paper's one-cell events)")
+
+    @property
+    def physical(self) -> bool:
+        """Whether events are discs near the agent (:func:`spawn_discs`)."""
+        return self.obstacle_radius is not None
+
+    def spec(self) -> dict:
+        """The fields as stored with results: the physical ones only when set, so that the
+        stored settings of the paper's protocol stay as they were."""
+        return {k: v for k, v in self.__dict__.items() if k not in PHYSICAL or v is not None}
+
+    def in_cells(self, resolution: float) -> "Dynamics":
+        """These dynamics with the physical lengths (map units) in cells."""
+        if resolution == 1.0:
+            return self
+        return replace(self, **{k: round(getattr(self, k) / resolution, 9) for k in PHYSICAL
+                                if getattr(self, k) is not None})
 
 
 def spawn_events(
@@ -75,4 +116,52 @@ def spawn_events(
             continue
         if cell_u(key, r, c) < dynamics.p_dyn:
             hits.append((r, c))
+    return hits
+
+
+def spawn_discs(
+    dynamics: Dynamics, seed: int, t: int, blocked: np.ndarray, pos: tuple[float, float],
+    goal: tuple[float, float], keep_out: float = 0.0,
+) -> list[Cell]:
+    """Cells that a physical event blocks at time ``t`` (lengths in cells).
+
+    The candidate obstacles sit on a fixed lattice of the map, one per ``a`` cells in each
+    direction (``a = max(1, round(2 obstacle_radius))``, the obstacle's diameter), at the
+    centre of cell (a i, a j). A candidate within ``spawn_distance`` of the agent's position
+    ``pos`` appears when u(seed, t, i, j) < p_dyn, the event field of the paper's protocol
+    indexed by lattice site, so that every planner whose agent stands at the same place at
+    the same time meets the same obstacles. It never appears on the robot: its centre is
+    more than ``obstacle_radius + keep_out`` (the robot's radius) from ``pos``, and with
+    ``goal_exempt`` from the goal point. It blocks the free cells whose centre lies within
+    ``obstacle_radius`` of its centre (at least its own cell).
+    """
+    if dynamics.p_dyn <= 0.0:
+        return []
+    h, w = blocked.shape
+    rad, reach = dynamics.obstacle_radius, dynamics.spawn_distance
+    a = max(1, int(round(2.0 * rad)))
+    clear = rad + keep_out
+    key = step_key(seed, t)
+    x, y = pos
+    hits: list[Cell] = []
+    for i in range(max(0, math.ceil((y - 0.5 - reach) / a)), math.floor((y - 0.5 + reach) / a) + 1):
+        for j in range(max(0, math.ceil((x - 0.5 - reach) / a)),
+                       math.floor((x - 0.5 + reach) / a) + 1):
+            r, c = a * i, a * j
+            if r >= h or c >= w:
+                continue
+            cx, cy = c + 0.5, r + 0.5
+            d = math.hypot(cx - x, cy - y)
+            if d > reach or d <= clear:
+                continue
+            if dynamics.goal_exempt and math.hypot(cx - goal[0], cy - goal[1]) <= clear:
+                continue
+            if cell_u(key, i, j) >= dynamics.p_dyn:
+                continue
+            k = int(math.floor(rad))
+            for rr in range(max(r - k, 0), min(r + k + 1, h)):
+                for cc in range(max(c - k, 0), min(c + k + 1, w)):
+                    if not blocked[rr, cc] and (rr - r) ** 2 + (cc - c) ** 2 <= rad * rad \
+                            and (rr, cc) not in hits:
+                        hits.append((rr, cc))
     return hits

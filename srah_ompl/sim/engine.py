@@ -5,11 +5,17 @@ loop"):
 
 1. with ``timing="before"`` (default), events: free cells around the agent's cell become
    blocked where u(seed, t, cell) < p_dyn (transient ones from the previous phase vanish);
+   at the robot's scale (``obstacle_radius`` and ``spawn_distance`` set), discs appear near
+   the agent instead (:func:`srah_ompl.sim.dynamics.spawn_discs`);
 2. if the stretch of the current plan that the next step covers is blocked, a replanning
    planner replans from where the agent stands (one replan), a non-replanning one fails;
 3. the agent moves one step (one grid move, or 1.0 unit of arc length along continuous
-   waypoints, less on the last step); with ``timing="after"`` the events come now, around
-   the cell just entered; t += 1.
+   waypoints, less on the last step; with a ``speed``, round(speed) grid moves or that arc
+   length, and with physical events and no speed, one risk cell of the planner); with
+   ``timing="after"`` the events come now, around the cell just entered; t += 1.
+
+A disc robot (the planner's ``robot_radius`` > 0) checks the next step on its configuration
+map (grid agents) or by the swept disc (continuous agents), as its planner does.
 
 A trial succeeds when the agent enters the world's goal region within ``t_max`` steps: the
 goal cell (the paper's reading, and always for grid agents), or for a continuous agent with a
@@ -32,12 +38,13 @@ import time
 from dataclasses import dataclass, field
 
 from srah_ompl.base.clearance import CLEARANCE_CAP, segment_clearance
+from srah_ompl.base.footprint import DiscFootprint, GridFootprint
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import GoalRegion, MapView, Planner
 from srah_ompl.base.raster import segment_cost
 from srah_ompl.base.risk import RiskModel
-from srah_ompl.sim.dynamics import Dynamics, spawn_events
-from srah_ompl.sim.motion import make_cursor
+from srah_ompl.sim.dynamics import Dynamics, spawn_discs, spawn_events
+from srah_ompl.sim.motion import CellCursor, make_cursor
 from srah_ompl.worlds.world import World
 
 __all__ = ["TrialResult", "run_trial", "FAILURE_REASONS"]
@@ -75,7 +82,34 @@ class TrialResult:
     replan_steps: list[int] = field(default_factory=list)
 
 
-def _timed_plan(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult):
+class _Robot:
+    """The disc robot's view of the map for the engine's own checks (the next step's
+    stretch): grid agents test the cells of their configuration map, continuous agents the
+    swept disc; both kept current with the map's changes. Built when first needed."""
+
+    def __init__(self, blocked, radius: float) -> None:
+        self.blocked, self.radius = blocked, radius
+        self._grid: GridFootprint | None = None
+        self._disc: DiscFootprint | None = None
+
+    def grid_map(self):
+        if self._grid is None:
+            self._grid = GridFootprint(self.blocked, self.radius)
+        return self._grid.blocked
+
+    def valid(self, blocked, p, q) -> bool:
+        if self._disc is None:
+            self._disc = DiscFootprint(self.blocked, self.radius)
+        return self._disc.segment_valid(p, q)
+
+    def apply_changes(self, cells) -> None:
+        for fp in (self._grid, self._disc):
+            if fp is not None:
+                fp.apply_changes(self.blocked, cells)
+
+
+def _timed_plan(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult,
+                speed: float | None = None, robot: _Robot | None = None):
     """Plan from ``pos``, counting the plan and its time in ``out``; a cursor, or None."""
     t0 = time.perf_counter()
     path = planner.plan(view, pos, goal)
@@ -84,7 +118,9 @@ def _timed_plan(planner: Planner, view: MapView, pos, goal: GoalRegion, out: Tri
     if path is None:
         return None
     out.expanded += path.expanded
-    return make_cursor(path, pos)
+    if robot is None:
+        return make_cursor(path, pos, speed)
+    return make_cursor(path, pos, speed, robot.valid)
 
 
 def run_trial(
@@ -113,13 +149,22 @@ def run_trial(
     cap = CLEARANCE_CAP * scale.step
     transient: list[Cell] = []
 
+    radius = float(getattr(planner, "robot_radius", 0.0) or 0.0)
+    robot = _Robot(blocked, radius) if radius > 0 else None
+    speed = dynamics.speed
+    if speed is None and dynamics.physical:  # at the robot's scale: a risk cell per step
+        speed = scale.risk_cell
+
     def apply_events(t: int, cell: Cell, out: TrialResult) -> None:
         changed = []
         for c in transient:
             blocked[c] = False
             changed.append(c)
         transient.clear()
-        hits = spawn_events(dynamics, seed, t, blocked, cell, goal)
+        if dynamics.physical:
+            hits = spawn_discs(dynamics, seed, t, blocked, pos, world.goal_raster, radius)
+        else:
+            hits = spawn_events(dynamics, seed, t, blocked, cell, goal)
         for c in hits:
             blocked[c] = True
             changed.append(c)
@@ -129,6 +174,8 @@ def run_trial(
         if changed:
             view.changes.extend(changed)
             scale.update(phi, blocked, changed)
+            if robot is not None:
+                robot.apply_changes(changed)
 
     planner.reset(world.blocked.copy(), seed)
     if getattr(planner, "needs_dynamics", False):  # an oracle (an upper bound), not a robot
@@ -138,7 +185,7 @@ def run_trial(
     out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
                       path=[list(frame.to_map(*pos))])
     out.min_clearance = segment_clearance(blocked, pos, pos, cap)
-    cursor = _timed_plan(planner, view, pos, region, out)
+    cursor = _timed_plan(planner, view, pos, region, out, speed, robot)
     if cursor is None:
         out.failure = "budget_exhausted_start" if planner.exhausted else "no_path_start"
         return _in_map_units(out, frame)
@@ -146,13 +193,14 @@ def run_trial(
     while not region.contains(pos, cell) and out.steps < t_max:
         if dynamics.timing == "before":
             apply_events(t, cell, out)
-        if cursor.next_blocked(blocked):
+        grid_cursor = robot is not None and isinstance(cursor, CellCursor)
+        if cursor.next_blocked(robot.grid_map() if grid_cursor else blocked):
             if not planner.replans:
                 out.failure = "blocked"
                 return _in_map_units(out, frame)
             out.replans += 1
             out.replan_steps.append(out.steps)
-            cursor = _timed_plan(planner, view, pos, region, out)
+            cursor = _timed_plan(planner, view, pos, region, out, speed, robot)
             if cursor is None:
                 out.failure = "budget_exhausted_replan" if planner.exhausted else "no_path_replan"
                 return _in_map_units(out, frame)

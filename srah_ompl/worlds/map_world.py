@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from grid.components import label_components
+from srah_ompl.base.footprint import centre_blocked
 from srah_ompl.base.geometry import Cell, cell_centre, cell_of
 from srah_ompl.worlds.map_files import load_map
 from srah_ompl.worlds.world import GridMap, World
@@ -38,6 +39,15 @@ def _cached(path: str, unknown_free: bool) -> tuple[GridMap, np.ndarray, np.ndar
     grid_map.blocked.setflags(write=False)
     labels, sizes = label_components(grid_map.blocked)
     return grid_map, labels, sizes
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_config(path: str, unknown_free: bool, radius: float):
+    grid_map = _cached(path, unknown_free)[0]
+    config = centre_blocked(grid_map.blocked, grid_map.frame.length_to_raster(radius))
+    config.setflags(write=False)
+    labels, sizes = label_components(config)
+    return config, labels, sizes
 
 
 def cached_map(path: str | Path, *, unknown_free: bool = False) -> GridMap:
@@ -75,14 +85,17 @@ def random_endpoints(
 def map_world(
     source, seed: int, *, start: tuple[float, float] | None = None,
     goal: tuple[float, float] | None = None, goal_radius: float | None = None,
-    unknown_free: bool = False,
+    unknown_free: bool = False, robot_radius: float = 0.0,
 ) -> World:
     """The world of one trial on a map: given endpoints, or drawn from ``seed`` when None.
 
     ``source`` is a ``blocked`` array, a :class:`GridMap` or a map file (.map, .yaml).
     ``start`` and ``goal`` are points in the map frame; a drawn endpoint is the centre of a
     cell drawn as :func:`random_endpoints` says. With one endpoint given the other is drawn
-    uniformly from the cells connected to its cell. The World holds a fresh copy of the map.
+    uniformly from the cells connected to its cell. With ``robot_radius`` (map units) > 0
+    endpoints are drawn where a disc robot of that radius fits, among the cells connected on
+    its configuration map (:func:`srah_ompl.base.footprint.centre_blocked`); with 0 the draw
+    is the one above. The World holds a fresh copy of the map.
     """
     labels = sizes = None
     if isinstance(source, np.ndarray):
@@ -91,7 +104,27 @@ def map_world(
         grid_map = source
     else:
         grid_map, labels, sizes = _cached(str(Path(source).resolve()), bool(unknown_free))
-    blocked, frame = grid_map.blocked, grid_map.frame
+    if robot_radius > 0:
+        if labels is not None:  # a map file: its configuration map read once per process
+            config, labels, sizes = _cached_config(str(Path(source).resolve()),
+                                                   bool(unknown_free), float(robot_radius))
+        else:
+            config = centre_blocked(grid_map.blocked,
+                                    grid_map.frame.length_to_raster(robot_radius))
+        try:
+            ends = _draw_on(grid_map, config, seed, start, goal, labels, sizes)
+        except ValueError as exc:
+            raise ValueError(f"{exc} where a robot of radius {robot_radius:g} fits") from None
+        return World(np.array(grid_map.blocked, dtype=bool), *ends, goal_radius, grid_map.frame)
+    start, goal = _draw_on(grid_map, grid_map.blocked, seed, start, goal, labels, sizes)
+    return World(np.array(grid_map.blocked, dtype=bool), tuple(start), tuple(goal), goal_radius,
+                 grid_map.frame)
+
+
+def _draw_on(grid_map: GridMap, blocked: np.ndarray, seed: int, start, goal, labels=None,
+             sizes=None) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Start and goal points: as given, or drawn among the free cells of ``blocked``."""
+    frame = grid_map.frame
     if start is None and goal is None:
         cells = random_endpoints(blocked, seed, labels, sizes)
         start, goal = (frame.to_map(*cell_centre(c)) for c in cells)
@@ -100,7 +133,7 @@ def map_world(
         if labels is None:
             labels, sizes = label_components(blocked)
         fixed = start if start is not None else goal
-        cell = _cell_of_point(grid_map, fixed)
+        cell = _cell_of_point(GridMap(blocked, frame), fixed)
         region = np.flatnonzero(labels.ravel() == labels[cell])
         region = region[region != cell[0] * blocked.shape[1] + cell[1]]
         if region.size == 0:
@@ -108,7 +141,7 @@ def map_world(
         k = int(region[np.random.default_rng(seed).integers(region.size)])
         other = frame.to_map(*cell_centre((k // blocked.shape[1], k % blocked.shape[1])))
         start, goal = (fixed, other) if start is not None else (other, fixed)
-    return World(np.array(blocked, dtype=bool), tuple(start), tuple(goal), goal_radius, frame)
+    return tuple(start), tuple(goal)
 
 
 def _cell_of_point(grid_map: GridMap, point) -> Cell:

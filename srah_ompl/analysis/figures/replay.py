@@ -24,6 +24,7 @@ import numpy as np
 from matplotlib.animation import PillowWriter
 from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
+from matplotlib.ticker import FuncFormatter
 
 from srah_ompl.analysis.figures.maps import draw_map
 from srah_ompl.analysis.figures.style import (
@@ -151,10 +152,24 @@ def draw_frame(ax, rep: TrialReplay, k: int, *, title: bool = True) -> list:
     draw_map(ax, rep.blocked, gid_prefix=f"replay-{k}-", static_colour=REPLAY_STATIC)
     ax.set_xlabel("")
     ax.set_ylabel("")
-    ax.set_xticks([])
-    ax.set_yticks([])
+    if rep.frame.is_unit or rep.frame.origin[2] != 0.0:
+        ax.set_xticks([])
+        ax.set_yticks([])
+    else:
+        metre_axes(ax, rep.frame)
     ax.plot(rep.goal[1] + 0.5, rep.goal[0] + 0.5, "*", color="black", ms=10, zorder=5)
     return draw_moment(ax, rep, k, title=title)
+
+
+def metre_axes(ax, frame: MapFrame) -> None:
+    """Label the axes of a raster drawing in the map frame's metres (a map without yaw:
+    x = origin_x + u * resolution, y likewise)."""
+    ox, oy, _ = frame.origin
+    k = frame.resolution
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda u, _: f"{ox + u * k:.1f}"))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{oy + v * k:.1f}"))
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
 
 
 def draw_moment(ax, rep: TrialReplay, k: int, *, title: bool = True) -> list:

@@ -2,7 +2,11 @@
 
 :class:`RasterSpace` builds an ``ob.SpaceInformation`` for a map:
 
-* the state space is ``ob.RealVectorStateSpace(2)`` with bounds [0, W] x [0, H];
+* the state space is ``ob.RealVectorStateSpace(2)`` bounded by the box of the free cells
+  grown by the robot radius (:func:`sampling_bounds`; the whole map [0, W] x [0, H] when
+  free cells touch its four sides, as on the paper's maps, whose start and goal cells are
+  opposite corners): samplers draw only there, so a map that is mostly unknown (blocked)
+  space costs no samples outside what is known;
 * a state is valid when it lies inside the bounds and its cell is free (a plain Python
   callable given to ``si.setStateValidityChecker``);
 * a motion is valid by :func:`srah_ompl.base.raster.motion_valid`: exactly, by walking the cells
@@ -43,7 +47,7 @@ from srah_ompl.base.raster import (
 )
 from srah_ompl.base.registry import INFLATION_FACTOR_GONE
 
-__all__ = ["RasterSpace", "RasterMotionValidator", "DiscMotionValidator"]
+__all__ = ["RasterSpace", "RasterMotionValidator", "DiscMotionValidator", "sampling_bounds"]
 
 
 class RasterMotionValidator(ob.MotionValidator):
@@ -137,6 +141,28 @@ def _disc_checker(footprint: DiscFootprint):
     return is_valid
 
 
+def sampling_bounds(blocked: np.ndarray, radius: float = 0.0) -> tuple[tuple[float, float],
+                                                                       tuple[float, float]]:
+    """((x_min, x_max), (y_min, y_max)): the bounding box of the free cells grown by
+    ``radius`` and clipped to the map, the box OMPL samples (the whole map when no cell is
+    free). Every valid state lies in it: a valid state's cell is free.
+
+    Examples
+    --------
+    >>> b = np.ones((10, 10), bool); b[2:4, 5:8] = False
+    >>> sampling_bounds(b, 0.5)
+    ((4.5, 8.5), (1.5, 4.5))
+    """
+    h, w = blocked.shape
+    rows = np.flatnonzero((~blocked).any(axis=1))
+    cols = np.flatnonzero((~blocked).any(axis=0))
+    if rows.size == 0:
+        return (0.0, float(w)), (0.0, float(h))
+    c0, c1, r0, r1 = (float(v) for v in (cols[0], cols[-1] + 1, rows[0], rows[-1] + 1))
+    return ((max(c0 - radius, 0.0), min(c1 + radius, float(w))),
+            (max(r0 - radius, 0.0), min(r1 + radius, float(h))))
+
+
 class RasterSpace:
     """SpaceInformation, validity checker and motion validator for one map.
 
@@ -162,6 +188,8 @@ class RasterSpace:
         The raster that validity is decided on for a point robot (the map); None for a disc.
     scale : int
         1 (cells of the validity data per map unit; kept for callers that pad by it).
+    bounds : ((x_min, x_max), (y_min, y_max))
+        The box the state space samples (:func:`sampling_bounds`).
     """
 
     def __init__(self, blocked: np.ndarray, *, robot_radius: float = 0.0, **kwargs) -> None:
@@ -186,11 +214,12 @@ class RasterSpace:
             self._flat_list = self.valid_raster.ravel().tolist()  # faster to index from Python
 
         self.space = ob.RealVectorStateSpace(2)
+        (x0, x1), (y0, y1) = self.bounds = sampling_bounds(self.blocked, self.robot_radius)
         bounds = ob.RealVectorBounds(2)
-        bounds.setLow(0, 0.0)
-        bounds.setLow(1, 0.0)
-        bounds.setHigh(0, float(self.width))
-        bounds.setHigh(1, float(self.height))
+        bounds.setLow(0, x0)
+        bounds.setLow(1, y0)
+        bounds.setHigh(0, x1)
+        bounds.setHigh(1, y1)
         self.space.setBounds(bounds)
         self.si = ob.SpaceInformation(self.space)
         if self.robot_radius > 0:
