@@ -223,6 +223,9 @@ def _parser() -> argparse.ArgumentParser:
                          "default: the goal's cell")
     pl.add_argument("--robot-radius", type=float, metavar="R",
                     help="a disc robot of radius R (map units); default: a point")
+    pl.add_argument("--risk-cell", type=float, metavar="S",
+                    help="side of phi's risk cells (map units); default: the robot's diameter, "
+                         "one map cell for a point robot")
     pl.add_argument("--unknown", choices=("blocked", "free"), default="blocked",
                     help="unknown cells of a ROS map (default: blocked)")
     pl.add_argument("--random-endpoints", action="store_true",
@@ -494,8 +497,10 @@ def _cmd_plan(args) -> int:
     world = _world_from_args(args)
     robot_radius = _radius(args.robot_radius, "--robot-radius", zero=True)
     try:
+        extra = {} if args.risk_cell is None else {
+            "risk_cell": _radius(args.risk_cell, "--risk-cell", zero=False)}
         result = plan(world, planner=args.planner, objective=args.objective,
-                      budget=args.budget, seed=args.seed, robot_radius=robot_radius)
+                      budget=args.budget, seed=args.seed, robot_radius=robot_radius, **extra)
     except ValueError as exc:
         raise UsageError(f"{exc}") from None
     if args.plot:

@@ -456,3 +456,16 @@ def test_ros_dynamic_needs_its_maps(monkeypatch):
     monkeypatch.delenv("SRAH_MAP_PATH", raising=False)
     with pytest.raises(ScenarioError, match="SRAH_MAP_PATH"):
         load_scenario("ros-dynamic")
+
+
+def test_plan_names_its_unit_and_takes_a_risk_cell(tmp_path, capsys):
+    from srah_ompl.cli import main
+
+    yaml = _write_ros(tmp_path, "room", _room(), 0.05)
+    assert main(["plan", "--map", str(yaml), "--start", "0.4,0.4", "--goal", "2.8,1.9",
+                 "--robot-radius", "0.2", "--risk-cell", "0.3"]) == 0
+    out = capsys.readouterr().out
+    assert " m, length " in out and " m, risk " in out
+    assert main(["plan", "--map", str(yaml), "--start", "0.4,0.4", "--goal", "2.8,1.9",
+                 "--risk-cell", "-1"]) == 2
+    assert "--risk-cell must be a finite number > 0" in capsys.readouterr().err

@@ -1,0 +1,40 @@
+"""The README's robot-scale block is the committed run of benchmarks/bench_robot_scale.py."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+from srah_ompl.analysis.readme import readme_block
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _bench():
+    folder = str(ROOT / "benchmarks")
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    spec = importlib.util.spec_from_file_location("bench_robot_scale",
+                                                  ROOT / "benchmarks" / "bench_robot_scale.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_readme_block_is_the_committed_run():
+    bench = _bench()
+    report = json.loads(bench.RESULTS.read_text(encoding="utf-8"))
+    found = readme_block((ROOT / "README.md").read_text(encoding="utf-8"), bench.BLOCK)
+    assert found is not None, "README.md lacks the <!-- results:robot_scale --> markers"
+    assert found == bench.readme_block(report).rstrip("\n"), (
+        "the README's robot-scale block differs from benchmarks/results/robot_scale.json: run "
+        "`python benchmarks/bench_robot_scale.py --readme benchmarks/results/robot_scale.json "
+        "README.md`")
+
+
+def test_the_committed_run_covers_both_maps_and_many_pairs():
+    report = json.loads(_bench().RESULTS.read_text(encoding="utf-8"))
+    assert {m["map"] for m in report["maps"]} == {"turtlebot3_world", "nav2_warehouse"}
+    assert all(len(m["pairs"]) >= 20 for m in report["maps"])
