@@ -469,3 +469,12 @@ def test_plan_names_its_unit_and_takes_a_risk_cell(tmp_path, capsys):
     assert main(["plan", "--map", str(yaml), "--start", "0.4,0.4", "--goal", "2.8,1.9",
                  "--risk-cell", "-1"]) == 2
     assert "--risk-cell must be a finite number > 0" in capsys.readouterr().err
+
+
+def test_risk_setup_takes_phi_at_the_robots_scale(tmp_path):
+    from srah_ompl.planners.ompl.setup import RiskSetup
+
+    grid_map = load_map(_write_ros(tmp_path, "room", _room(), 0.05))
+    rs = RiskSetup(grid_map, robot_radius=0.2)
+    assert np.array_equal(rs.field.phi, RiskModel("phi", robot_radius=4.0).full(grid_map.blocked))
+    assert np.array_equal(RiskSetup(grid_map).field.phi, grid.phi(grid_map.blocked))

@@ -54,7 +54,8 @@ class RiskSetup:
     robot_radius : float
         The disc robot's radius in map units (0: a point).
     risk : RiskModel, optional
-        The risk model (default: the paper's phi).
+        The risk model, lengths in cells (default: phi at the robot's scale, risk cells of
+        its diameter on its configuration map; the paper's phi for a point robot).
     risk_weight : float
         lambda in the cost density 1 + lambda * risk.
 
@@ -74,8 +75,10 @@ class RiskSetup:
             raise TypeError(f"grid_map must be a GridMap, got {type(grid_map).__name__}")
         self.map = grid_map
         self.frame = grid_map.frame
-        self.space = RasterSpace(grid_map.blocked,
-                                 robot_radius=self.frame.length_to_raster(robot_radius))
+        radius = self.frame.length_to_raster(robot_radius)
+        self.space = RasterSpace(grid_map.blocked, robot_radius=radius)
+        if risk is None:  # phi at the robot's scale (the paper's for a point robot)
+            risk = RiskModel("phi", robot_radius=radius)
         self.field = RiskField(grid_map.blocked, risk_weight, model=risk)
         self.si = self.space.si
         self.objective = make_objective("risk", self.si, self.field)
