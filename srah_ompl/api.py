@@ -66,7 +66,8 @@ class PlanResult:
 
 
 def measure(phi: np.ndarray, path: PlannedPath, risk_weight: float = 1.0) -> tuple[float, float, float]:
-    """(J = length + risk_weight * risk, length, risk = integral of phi) of a path, in cells.
+    """(J = length + risk_weight * risk, length, risk = integral of ``phi``, the risk field
+    given) of a path, in cells.
 
     A grid path's moves join the centres of two adjacent cells and spend half their length
     in each, so its integral is a closed-form sum; a polyline's is the exact integral over

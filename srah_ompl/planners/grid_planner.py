@@ -44,7 +44,9 @@ class GridPlanner(Planner):
     so they count as planning time. With ``robot_radius`` r > 0 the search runs on the cells
     whose centre is a valid disc configuration (at distance >= r from every blocked square
     and from the map border; :class:`srah_ompl.base.footprint.GridFootprint`), kept up to
-    date from the same change log; the risk stays that of the map itself.
+    date from the same change log, and phi is taken at the robot's scale (risk cells of
+    ``risk_cell``, default its diameter, on that configuration map;
+    :class:`srah_ompl.base.risk.RiskModel`). Lengths here are in cells.
     """
 
     def __init__(self, name: str, **params: Any) -> None:

@@ -24,7 +24,7 @@ import numpy as np
 from matplotlib.animation import PillowWriter
 from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
-from matplotlib.ticker import FuncFormatter
+from matplotlib.ticker import FuncFormatter, MaxNLocator, NullLocator
 
 from srah_ompl.analysis.figures.maps import draw_map
 from srah_ompl.analysis.figures.style import (
@@ -155,17 +155,31 @@ def draw_frame(ax, rep: TrialReplay, k: int, *, title: bool = True) -> list:
     if rep.frame.is_unit or rep.frame.origin[2] != 0.0:
         ax.set_xticks([])
         ax.set_yticks([])
-    else:
+    else:  # a ROS map: the trial's surroundings, axes in metres
         metre_axes(ax, rep.frame)
+        pts = np.vstack([rep.path, [[rep.goal[1] + 0.5, rep.goal[0] + 0.5]]])
+        pad = rep.frame.length_to_raster(TRIAL_MARGIN_M)
+        (x0, y0), (x1, y1) = pts.min(axis=0) - pad, pts.max(axis=0) + pad
+        side = max(x1 - x0, y1 - y0)
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        ax.set_xlim(cx - side / 2, cx + side / 2)
+        ax.set_ylim(cy - side / 2, cy + side / 2)
     ax.plot(rep.goal[1] + 0.5, rep.goal[0] + 0.5, "*", color="black", ms=10, zorder=5)
     return draw_moment(ax, rep, k, title=title)
 
 
+#: How much of a ROS map around a trial's path a replay shows (metres).
+TRIAL_MARGIN_M = 1.5
+
+
 def metre_axes(ax, frame: MapFrame) -> None:
     """Label the axes of a raster drawing in the map frame's metres (a map without yaw:
-    x = origin_x + u * resolution, y likewise)."""
+    x = origin_x + u * resolution, y likewise), a few ticks each."""
     ox, oy, _ = frame.origin
     k = frame.resolution
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(MaxNLocator(5))
+        axis.set_minor_locator(NullLocator())
     ax.xaxis.set_major_formatter(FuncFormatter(lambda u, _: f"{ox + u * k:.1f}"))
     ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{oy + v * k:.1f}"))
     ax.set_xlabel("x (m)")
@@ -226,6 +240,12 @@ def _legend_handles(rep: TrialReplay) -> list[Line2D]:
 def _heading(rep: TrialReplay) -> str:
     d = rep.spec["dynamics"]
     r = rep.row
+    if d.get("obstacle_radius") is not None:  # physical events, in map units
+        u = "m" if not rep.frame.is_unit else "cells"
+        return (f"{rep.scenario}, trial {r['trial']} (seed {r['seed']}), {rep.label}: "
+                f"{rep.outcome()}, {r['replans']} replans\np_dyn = {d['p_dyn']:g} per site, "
+                f"discs of radius {d['obstacle_radius']:g} {u} within {d['spawn_distance']:g} {u}, "
+                f"{'persistent' if d.get('persistent', True) else 'transient'}")
     return (f"{rep.scenario}, trial {r['trial']} (seed {r['seed']}), {rep.label}: {rep.outcome()}, "
             f"{r['replans']} replans\np_dyn = {d['p_dyn']:g}, {d.get('neighbourhood', 8)}-neighbourhood, "
             f"{'persistent' if d.get('persistent', True) else 'transient'}, events "
