@@ -72,8 +72,9 @@ def _thresholds_values(thresholds, values) -> tuple[list[int], list[float]]:
 
 
 @numba.njit(cache=True)
-def _region_kernel(phi_arr, blocked, r0, r1, c0, c1, table, outside_blocked):
-    """phi on rows [r0, r1) and columns [c0, c1), clipped to the map."""
+def _region_kernel(phi_arr, blocked, r0, r1, c0, c1, table, outside_blocked, step):
+    """phi on rows [r0, r1) and columns [c0, c1), clipped to the map, counting the
+    neighbours ``step`` cells away (1: the paper's; :mod:`grid.phi_lattice`)."""
     h, w = blocked.shape
     for r in range(max(r0, 0), min(r1, h)):
         for c in range(max(c0, 0), min(c1, w)):
@@ -85,8 +86,8 @@ def _region_kernel(phi_arr, blocked, r0, r1, c0, c1, table, outside_blocked):
                 for dc in (-1, 0, 1):
                     if dr == 0 and dc == 0:
                         continue
-                    rr = r + dr
-                    cc = c + dc
+                    rr = r + dr * step
+                    cc = c + dc * step
                     if 0 <= rr < h and 0 <= cc < w:
                         a += blocked[rr, cc]
                     elif outside_blocked:
@@ -99,7 +100,7 @@ def _update_kernel(phi_arr, blocked, rc, table, outside_blocked):
     for k in range(rc.shape[0]):
         r = rc[k, 0]
         c = rc[k, 1]
-        _region_kernel(phi_arr, blocked, r - 1, r + 2, c - 1, c + 2, table, outside_blocked)
+        _region_kernel(phi_arr, blocked, r - 1, r + 2, c - 1, c + 2, table, outside_blocked, 1)
 
 
 _PAPER_TABLE = risk_table()
@@ -165,7 +166,7 @@ def phi(
     table = _table(table, "phi")
     h, w = blocked.shape
     out = np.empty((h, w), dtype=np.float64)
-    _region_kernel(out, blocked, 0, h, 0, w, table, bool(outside_blocked))
+    _region_kernel(out, blocked, 0, h, 0, w, table, bool(outside_blocked), 1)
     return out
 
 

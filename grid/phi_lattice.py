@@ -29,11 +29,10 @@ True
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from grid._checks import _int, _map
-from grid.phi import _table
+from grid.phi import _region_kernel, _table
 
 __all__ = ["phi_lattice", "lattice_reach"]
 
@@ -47,28 +46,6 @@ def lattice_reach(step: int) -> int:
     (1, 8)
     """
     return step
-
-
-@numba.njit(cache=True)
-def _region(out, blocked, step, table, outside):
-    h, w = blocked.shape
-    for r in range(h):
-        for c in range(w):
-            if blocked[r, c]:
-                out[r, c] = 0.0
-                continue
-            a = 0
-            for dr in (-1, 0, 1):
-                for dc in (-1, 0, 1):
-                    if dr == 0 and dc == 0:
-                        continue
-                    rr = r + dr * step
-                    cc = c + dc * step
-                    if 0 <= rr < h and 0 <= cc < w:
-                        a += blocked[rr, cc]
-                    elif outside:
-                        a += 1
-            out[r, c] = table[a]
 
 
 def _step(step, fn: str) -> int:
@@ -105,5 +82,5 @@ def phi_lattice(
     table = _table(table, "phi_lattice")
     h, w = blocked.shape
     out = np.empty((h, w), dtype=np.float64)
-    _region(out, blocked, step, table, bool(outside_blocked))
+    _region_kernel(out, blocked, 0, h, 0, w, table, bool(outside_blocked), step)
     return out
