@@ -215,10 +215,9 @@ def _derived(check: Callable[[str, Any], Any]) -> Callable[[str, Any], Any]:
 
 
 def _positive(key: str, v: Any) -> float:
-    v = _finite(key, v)
-    if not v > 0:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf:
         raise ValueError(f"{key} must be a finite number > 0, got {v!r}")
-    return v
+    return float(v)
 
 
 #: The error for entries that still set the old rasterised disc robot's resolution.
