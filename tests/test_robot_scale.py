@@ -478,3 +478,18 @@ def test_risk_setup_takes_phi_at_the_robots_scale(tmp_path):
     rs = RiskSetup(grid_map, robot_radius=0.2)
     assert np.array_equal(rs.field.phi, RiskModel("phi", robot_radius=4.0).full(grid_map.blocked))
     assert np.array_equal(RiskSetup(grid_map).field.phi, grid.phi(grid_map.blocked))
+
+
+def test_results_and_ompl_logs_name_the_unit(tmp_path):
+    from srah_ompl.experiments.ompl_log import export_ompl
+    from srah_ompl.experiments.runner import run_scenario
+    from srah_ompl.experiments.store import ResultStore
+
+    yaml = _write_ros(tmp_path, "m", _room(), 0.05)
+    doc = _scenario(yaml, "m", 0.05, [{"name": "astar", "robot_radius": 4.0}])
+    doc["trials"] = 1
+    scenario = parse_scenario(doc, "m.toml")
+    with ResultStore(tmp_path / "results.sqlite") as store:
+        run_scenario(scenario, store, workers=1)
+    log = export_ompl(tmp_path, tmp_path / "out.log")[0].read_text()
+    assert "length_unit VARCHAR(128) = m" in log
