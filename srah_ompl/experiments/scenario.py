@@ -21,7 +21,8 @@ from srah_ompl.base.registry import (
     planner_names,
     validate_planner_entry,
 )
-from srah_ompl.sim.dynamics import Dynamics
+from srah_ompl.base.units import INVERSE_LENGTH_KEYS, LENGTH_KEYS, unit_name
+from srah_ompl.sim.dynamics import PHYSICAL, Dynamics
 from srah_ompl.worlds.map_files import MapError
 from srah_ompl.worlds.map_world import cached_map, map_world
 from srah_ompl.worlds.world import MAX_SIZE, World
@@ -81,6 +82,9 @@ class WorldSpec:
     map_digest: str | None = None
     endpoints: str = "fixed"
     unknown_free: bool = False
+    #: Random endpoints are drawn where a disc of this radius (map units) fits: the largest
+    #: robot of the scenario's planners.
+    robot_radius: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -104,7 +108,9 @@ class ScenarioPoint:
         if world["map"] is None:
             for key in ("map", "map_digest", "endpoints", "unknown_free"):
                 del world[key]
-        out = {"world": world, "dynamics": self.dynamics.__dict__, "t_max": self.t_max,
+        if not world["robot_radius"]:  # absent unless set, as stored before it existed
+            del world["robot_radius"]
+        out = {"world": world, "dynamics": self.dynamics.spec(), "t_max": self.t_max,
                "seed": seed}
         if self.independent_maps:
             out["independent_maps"] = True
@@ -150,14 +156,15 @@ class Scenario:
 
 
 _TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "replications",
-             "independent_maps", "world", "dynamics", "planners")
+             "independent_maps", "world", "dynamics", "planners", "length_unit")
 _WORLD_KEYS = ("size", "density", "obstacles", "start", "goal", "start_cell", "goal_cell",
-               "goal_radius", "map", "endpoints", "unknown_free")
+               "goal_radius", "map", "endpoints", "unknown_free", "unknown")
 _POINT_KEYS = ("start", "goal", "start_cell", "goal_cell")
 
 #: Folders searched for a relative ``world.map`` after the scenario file's own folder.
 MAP_PATH_ENV = "SRAH_MAP_PATH"
-_DYNAMICS_KEYS = ("p_dyn", "neighbourhood", "persistent", "goal_exempt", "timing")
+_DYNAMICS_KEYS = ("p_dyn", "neighbourhood", "persistent", "goal_exempt", "timing", "speed",
+                  "obstacle_radius", "spawn_distance")
 
 
 def _unknown(source: str, key: str, where: str, valid) -> ScenarioError:
@@ -263,6 +270,13 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
     unknown_free = values.get("unknown_free", False)
     if not isinstance(unknown_free, bool):
         raise ScenarioError(f"{source}: [world] unknown_free must be true or false, got {unknown_free!r}")
+    if "unknown" in values:  # Nav2's allow_unknown, per map: "blocked" (default) or "free"
+        if "unknown_free" in values:
+            raise ScenarioError(f"{source}: [world] give unknown or unknown_free, not both")
+        if values["unknown"] not in ("blocked", "free"):
+            raise ScenarioError(f"{source}: [world] unknown must be \"blocked\" or \"free\", "
+                                f"got {values['unknown']!r}")
+        unknown_free = values["unknown"] == "free"
     path = resolve_map_path(source, values["map"])
     try:
         grid_map = cached_map(path, unknown_free=unknown_free)
@@ -296,7 +310,7 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
 def _world(source: str, values: dict[str, Any]) -> WorldSpec:
     if "map" in values:
         return _map_world(source, values)
-    for key in ("endpoints", "unknown_free"):
+    for key in ("endpoints", "unknown_free", "unknown"):
         if key in values:
             raise ScenarioError(f"{source}: [world] {key} needs a map file (world.map)")
     size = values.get("size", 15)
@@ -342,8 +356,19 @@ def _dynamics(source: str, values: dict[str, Any]) -> Dynamics:
         raise ScenarioError(
             f"{source}: [dynamics] timing must be 'before' or 'after', got {timing!r}"
         )
+    physical = {}
+    for key in PHYSICAL:  # map units (metres on a ROS map)
+        v = values.get(key)
+        if v is not None and not (_is_number(v) and math.isfinite(v) and v > 0):
+            raise ScenarioError(f"{source}: [dynamics] {key} must be a finite number > 0 "
+                                f"(map units), got {v!r}")
+        physical[key] = None if v is None else float(v)
+    if (physical["obstacle_radius"] is None) != (physical["spawn_distance"] is None):
+        raise ScenarioError(f"{source}: [dynamics] obstacle_radius and spawn_distance go "
+                            "together: give both (discs near the robot) or neither (the "
+                            "paper's one-cell events)")
     return Dynamics(float(p), hood, values.get("persistent", True),
-                    values.get("goal_exempt", True), timing)
+                    values.get("goal_exempt", True), timing, **physical)
 
 
 def _sweep(table: dict[str, Any], keys, cell_keys=()) -> dict[str, list]:
@@ -448,8 +473,45 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
                                         "persistent obstacles drawn before the move "
                                         "([dynamics] persistent = true, timing = \"before\")")
         planners.append(entry)
+    _check_length_unit(source, doc.get("length_unit"), points, planners)
+    robot = max(float(e.get("robot_radius", 0.0)) for e in planners)
+    if robot > 0:
+        points = [replace(p, world=replace(p.world, robot_radius=robot))
+                  if p.world.endpoints == "random" else p for p in points]
     return Scenario(name, str(doc.get("description", "")), trials, seed, planners, points,
                     source, sweep_keys, replications, independent_maps, planner_trials)
+
+
+def _check_length_unit(source: str, unit: Any, points: list[ScenarioPoint],
+                       planners: list[dict[str, Any]]) -> None:
+    """Planner lengths are in map units. ``length_unit`` ("m" or "cells") says so; it must
+    match the map, and it is required when planners give lengths on a map in metres, whose
+    lengths were read in cells before (such a file would now mean something else)."""
+    if unit is not None and unit not in ("m", "cells"):
+        raise ScenarioError(f"{source}: length_unit must be \"m\" or \"cells\", got {unit!r}")
+    for p in points:
+        if p.world.map is None:
+            frame = UNIT_FRAME
+        else:
+            frame = cached_map(p.world.map, unknown_free=p.world.unknown_free).frame
+        own = unit_name(frame)
+        where = Path(p.world.map).name if p.world.map else "a random map"
+        if unit is not None and unit != own:
+            raise ScenarioError(f"{source}: length_unit = {unit!r} but lengths on {where} are "
+                                f"in {own}")
+        if unit is not None or own == "cells":
+            continue
+        for i, entry in enumerate(planners):
+            for key in LENGTH_KEYS + INVERSE_LENGTH_KEYS:
+                if key in entry:
+                    v, res = entry[key], frame.resolution
+                    now = v / res if key in INVERSE_LENGTH_KEYS else v * res
+                    per = "per metre" if key in INVERSE_LENGTH_KEYS else "metres"
+                    raise ScenarioError(
+                        f"{source}: planners[{i}]: {key} = {v!r} was read in cells; lengths "
+                        f"are now in map units ({per} on {where}, whose cells are {res:g} m): "
+                        f"write {key} = {now:g} to keep its meaning, and add "
+                        f"length_unit = \"m\" at the top of the file")
 
 
 def bundled_scenarios() -> dict[str, Any]:

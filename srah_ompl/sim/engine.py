@@ -5,11 +5,17 @@ loop"):
 
 1. with ``timing="before"`` (default), events: free cells around the agent's cell become
    blocked where u(seed, t, cell) < p_dyn (transient ones from the previous phase vanish);
+   at the robot's scale (``obstacle_radius`` and ``spawn_distance`` set), discs appear near
+   the agent instead (:func:`srah_ompl.sim.dynamics.spawn_discs`);
 2. if the stretch of the current plan that the next step covers is blocked, a replanning
    planner replans from where the agent stands (one replan), a non-replanning one fails;
 3. the agent moves one step (one grid move, or 1.0 unit of arc length along continuous
-   waypoints, less on the last step); with ``timing="after"`` the events come now, around
-   the cell just entered; t += 1.
+   waypoints, less on the last step; with a ``speed``, round(speed) grid moves or that arc
+   length, and with physical events and no speed, one risk cell of the planner); with
+   ``timing="after"`` the events come now, around the cell just entered; t += 1.
+
+A disc robot (the planner's ``robot_radius`` > 0) checks the next step on its configuration
+map (grid agents) or by the swept disc (continuous agents), as its planner does.
 
 A trial succeeds when the agent enters the world's goal region within ``t_max`` steps: the
 goal cell (the paper's reading, and always for grid agents), or for a continuous agent with a
@@ -17,8 +23,12 @@ goal cell (the paper's reading, and always for grid agents), or for a continuous
 exists and "budget exhausted" when a sampling planner ran out of budget although one does
 (:attr:`srah_ompl.base.planner.Planner.exhausted`).
 
-The engine computes in raster units (cells); the executed ``path`` it records is in the
-world's map frame (metres for a ROS map), events are cell indices (row, col).
+The engine computes in raster units (cells); what it records is in the world's map units
+(metres for a ROS map): the executed ``path``, ``distance``, ``risk_integral`` and
+``min_clearance``; events are cell indices (row, col). The risk metrics use phi at the
+planner's scale (its robot radius and risk cell, :class:`srah_ompl.base.risk.RiskModel`):
+the paper's phi for a point robot with one-cell risk cells, whatever risk model the planner
+itself minimises, so that every planner of a trial is measured alike.
 """
 
 from __future__ import annotations
@@ -27,13 +37,14 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import grid
 from srah_ompl.base.clearance import CLEARANCE_CAP, segment_clearance
+from srah_ompl.base.footprint import DiscFootprint, GridFootprint
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import GoalRegion, MapView, Planner
 from srah_ompl.base.raster import segment_cost
-from srah_ompl.sim.dynamics import Dynamics, spawn_events
-from srah_ompl.sim.motion import make_cursor
+from srah_ompl.base.risk import RiskModel
+from srah_ompl.sim.dynamics import Dynamics, spawn_discs, spawn_events
+from srah_ompl.sim.motion import CellCursor, make_cursor
 from srah_ompl.worlds.world import World
 
 __all__ = ["TrialResult", "run_trial", "FAILURE_REASONS"]
@@ -51,7 +62,8 @@ class TrialResult:
     ``risk_exposure`` sums phi over the cells occupied at t = 0..steps; ``risk_integral`` is
     the integral of phi along the executed path (exact over the raster, phi as it was when
     each step was taken); ``min_clearance`` the smallest distance from the executed path to a
-    cell blocked at that time, capped at CLEARANCE_CAP.
+    cell blocked at that time, capped at CLEARANCE_CAP risk cells. ``distance``,
+    ``risk_integral`` and ``min_clearance`` are in map units.
     """
 
     success: bool
@@ -70,7 +82,34 @@ class TrialResult:
     replan_steps: list[int] = field(default_factory=list)
 
 
-def _timed_plan(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult):
+class _Robot:
+    """The disc robot's view of the map for the engine's own checks (the next step's
+    stretch): grid agents test the cells of their configuration map, continuous agents the
+    swept disc; both kept current with the map's changes. Built when first needed."""
+
+    def __init__(self, blocked, radius: float) -> None:
+        self.blocked, self.radius = blocked, radius
+        self._grid: GridFootprint | None = None
+        self._disc: DiscFootprint | None = None
+
+    def grid_map(self):
+        if self._grid is None:
+            self._grid = GridFootprint(self.blocked, self.radius)
+        return self._grid.blocked
+
+    def valid(self, blocked, p, q) -> bool:
+        if self._disc is None:
+            self._disc = DiscFootprint(self.blocked, self.radius)
+        return self._disc.segment_valid(p, q)
+
+    def apply_changes(self, cells) -> None:
+        for fp in (self._grid, self._disc):
+            if fp is not None:
+                fp.apply_changes(self.blocked, cells)
+
+
+def _timed_plan(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult,
+                speed: float | None = None, robot: _Robot | None = None):
     """Plan from ``pos``, counting the plan and its time in ``out``; a cursor, or None."""
     t0 = time.perf_counter()
     path = planner.plan(view, pos, goal)
@@ -79,7 +118,9 @@ def _timed_plan(planner: Planner, view: MapView, pos, goal: GoalRegion, out: Tri
     if path is None:
         return None
     out.expanded += path.expanded
-    return make_cursor(path, pos)
+    if robot is None:
+        return make_cursor(path, pos, speed)
+    return make_cursor(path, pos, speed, robot.valid)
 
 
 def run_trial(
@@ -101,9 +142,18 @@ def run_trial(
     region = world.goal_region
     goal = region.cell
     frame = world.frame
-    table = grid.risk_table()
-    phi = grid.phi(blocked, table=table)  # the paper's phi, for the risk-exposure metric
+    # phi at the planner's scale (the paper's for a point robot), for the risk metrics
+    scale = RiskModel("phi", robot_radius=getattr(planner, "robot_radius", 0.0) or 0.0,
+                      risk_cell=getattr(planner, "risk_cell", None))
+    phi = scale.full(blocked)
+    cap = CLEARANCE_CAP * scale.step
     transient: list[Cell] = []
+
+    radius = float(getattr(planner, "robot_radius", 0.0) or 0.0)
+    robot = _Robot(blocked, radius) if radius > 0 else None
+    speed = dynamics.speed
+    if speed is None and dynamics.physical:  # at the robot's scale: a risk cell per step
+        speed = scale.risk_cell
 
     def apply_events(t: int, cell: Cell, out: TrialResult) -> None:
         changed = []
@@ -111,7 +161,10 @@ def run_trial(
             blocked[c] = False
             changed.append(c)
         transient.clear()
-        hits = spawn_events(dynamics, seed, t, blocked, cell, goal)
+        if dynamics.physical:
+            hits = spawn_discs(dynamics, seed, t, blocked, pos, world.goal_raster, radius)
+        else:
+            hits = spawn_events(dynamics, seed, t, blocked, cell, goal)
         for c in hits:
             blocked[c] = True
             changed.append(c)
@@ -120,7 +173,9 @@ def run_trial(
             transient.extend(hits)
         if changed:
             view.changes.extend(changed)
-            grid.update_phi(phi, blocked, changed, table=table)
+            scale.update(phi, blocked, changed)
+            if robot is not None:
+                robot.apply_changes(changed)
 
     planner.reset(world.blocked.copy(), seed)
     if getattr(planner, "needs_dynamics", False):  # an oracle (an upper bound), not a robot
@@ -129,25 +184,26 @@ def run_trial(
     cell = world.start_cell
     out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
                       path=[list(frame.to_map(*pos))])
-    out.min_clearance = segment_clearance(blocked, pos, pos)
-    cursor = _timed_plan(planner, view, pos, region, out)
+    out.min_clearance = segment_clearance(blocked, pos, pos, cap)
+    cursor = _timed_plan(planner, view, pos, region, out, speed, robot)
     if cursor is None:
         out.failure = "budget_exhausted_start" if planner.exhausted else "no_path_start"
-        return out
+        return _in_map_units(out, frame)
     t = 0
     while not region.contains(pos, cell) and out.steps < t_max:
         if dynamics.timing == "before":
             apply_events(t, cell, out)
-        if cursor.next_blocked(blocked):
+        grid_cursor = robot is not None and isinstance(cursor, CellCursor)
+        if cursor.next_blocked(robot.grid_map() if grid_cursor else blocked):
             if not planner.replans:
                 out.failure = "blocked"
-                return out
+                return _in_map_units(out, frame)
             out.replans += 1
             out.replan_steps.append(out.steps)
-            cursor = _timed_plan(planner, view, pos, region, out)
+            cursor = _timed_plan(planner, view, pos, region, out, speed, robot)
             if cursor is None:
                 out.failure = "budget_exhausted_replan" if planner.exhausted else "no_path_replan"
-                return out
+                return _in_map_units(out, frame)
         stretch = cursor.advance()
         pos = stretch[-1]
         cell = cell_of(pos[0], pos[1], blocked.shape[1], blocked.shape[0])
@@ -155,7 +211,7 @@ def run_trial(
         for p, q in zip(stretch, stretch[1:]):
             out.distance += math.hypot(q[0] - p[0], q[1] - p[1])
             out.risk_integral += segment_cost(phi, p, q)
-            out.min_clearance = min(out.min_clearance, segment_clearance(blocked, p, q))
+            out.min_clearance = min(out.min_clearance, segment_clearance(blocked, p, q, cap))
         out.path.append([round(v, 9) for v in frame.to_map(*pos)])
         out.risk_exposure += float(phi[cell])
         reached = region.contains(pos, cell)
@@ -165,4 +221,14 @@ def run_trial(
     out.success = region.contains(pos, cell)
     if not out.success:
         out.failure = "timeout"
+    return _in_map_units(out, frame)
+
+
+def _in_map_units(out: TrialResult, frame) -> TrialResult:
+    """The result's lengths (computed in cells) in map units; as they are on a unit frame."""
+    if not frame.is_unit:
+        k = frame.resolution
+        out.distance *= k
+        out.risk_integral *= k
+        out.min_clearance *= k
     return out
