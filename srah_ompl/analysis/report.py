@@ -38,6 +38,7 @@ from srah_ompl.analysis.tables import (
     planner_table,
     pp_ci,
 )
+from srah_ompl.base.files import write_replacing
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["write_report", "render_report", "claims", "machine_description", "main_run",
@@ -558,5 +559,5 @@ def write_report(out_dir: str | Path, *, quick: bool = False, trials_note: str =
     with ResultStore(out_dir / "results.sqlite") as store:
         text = render_report(store, quick=quick, trials_note=trials_note, out_dir=out_dir)
     path = out_dir / "REPRODUCTION.md"
-    path.write_text(text, encoding="utf-8")
+    write_replacing(path, text)
     return path

@@ -16,6 +16,8 @@ import socket
 import time
 from pathlib import Path
 
+from srah_ompl.base.files import open_nofollow, read_regular
+
 try:
     import fcntl
 except ImportError:  # not POSIX: the pid in the file decides
@@ -58,7 +60,7 @@ class FolderLock:
     def holder(self) -> dict:
         """What the lock file says about its holder (empty when unreadable)."""
         try:
-            return json.loads(self.path.read_text(encoding="utf-8"))
+            return json.loads(read_regular(self.path, 4096).decode("utf-8"))
         except (OSError, ValueError):
             return {}
 
@@ -69,7 +71,7 @@ class FolderLock:
             raise OSError(exc.errno, f"cannot create the results folder: "
                                      f"{exc.strerror or exc}", str(self.folder)) from None
         while True:
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            fd = open_nofollow(self.path, os.O_RDWR | os.O_CREAT, 0o644)
             try:
                 if not self._lock(fd):
                     raise FolderBusy(

@@ -16,6 +16,7 @@ import platform
 from pathlib import Path
 from typing import Any
 
+from srah_ompl.base.files import write_replacing
 from srah_ompl.base.registry import file_name_part
 from srah_ompl.experiments.store import ResultStore
 from srah_ompl.sim.engine import FAILURE_REASONS
@@ -83,7 +84,7 @@ def write_benchmark_log(store: ResultStore, scenario: str, point: int, path: str
                   f"{len(rows[label])} runs"]
         lines += ["".join(f"{_value(get(r))}; " for _, _, get in RUN_PROPERTIES) for r in rows[label]]
         lines.append(".")
-    Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_replacing(path, "\n".join(lines) + "\n")
     return sum(len(v) for v in rows.values())
 
 

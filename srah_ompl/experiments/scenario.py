@@ -14,6 +14,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from srah_ompl.base import limits
+from srah_ompl.base.files import read_regular, read_text
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame, cell_centre, cell_of
 from srah_ompl.base.registry import (
     PLANNERS,
@@ -21,6 +23,7 @@ from srah_ompl.base.registry import (
     planner_names,
     validate_planner_entry,
 )
+from srah_ompl.experiments import guards
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.worlds.map_files import MapError
 from srah_ompl.worlds.map_world import cached_map, map_world
@@ -40,7 +43,7 @@ class ScenarioError(ValueError):
 #: about 0.5 to 2 KB in results.sqlite (its path and events as JSON), so 10^7 trials of one
 #: planner take 5 to 20 GB of disk, and the run keeps a set of the stored trials (about
 #: 200 bytes each, 2 GB) in memory; at a few ms per trial it would run for days.
-MAX_TRIALS = 10_000_000
+MAX_TRIALS = limits.MAX_TRIALS
 #: Trial seeds (seed + i) are stored as SQLite INTEGERs: signed 64-bit.
 MAX_SEED = 2**63 - 1
 
@@ -134,10 +137,35 @@ class Scenario:
 
     def with_trials(self, trials: int) -> "Scenario":
         check_trials(self.source or self.name, trials, self.seed)
+        _check_run_size(self.source or self.name, trials, self.replications, len(self.points),
+                        len(self.planners))
         return replace(self, trials=trials)
 
     def with_replications(self, replications: int) -> "Scenario":
+        _check_replications(self.source or self.name, replications)
+        _check_run_size(self.source or self.name, self.trials, replications, len(self.points),
+                        len(self.planners))
         return replace(self, replications=replications)
+
+
+def _guarded(source: str, check, *args) -> None:
+    """Run a check of :mod:`srah_ompl.experiments.guards`; its ValueError names the file."""
+    try:
+        check(*args)
+    except ValueError as exc:
+        raise ScenarioError(f"{source}: {exc}") from None
+
+
+def _check_run_size(source: str, trials: int, replications: int, points: int,
+                    planners: int) -> None:
+    _guarded(source, guards.check_run_size, trials, replications, points, planners)
+
+
+def _check_replications(source: str, replications: Any) -> None:
+    if not _is_int(replications) or replications < 1:
+        raise ScenarioError(
+            f"{source}: replications must be an integer >= 1, got {replications!r}")
+    _guarded(source, guards.check_replications, replications)
 
 
 _TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "replications",
@@ -261,6 +289,8 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
         raise ScenarioError(f"{source}: [world] map: {exc}") from None
     ends = _endpoints(source, values, grid_map.shape, grid_map.frame)
     goal_radius = _goal_radius(source, values)
+    _guarded(f"{source}: [world]", guards.check_goal_radius, goal_radius, grid_map.shape,
+             grid_map.frame.resolution)
     if endpoints == "fixed":
         for key in ends:
             if ends[key] is None:
@@ -279,7 +309,10 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
         except ValueError as exc:
             raise ScenarioError(f"{source}: [world] endpoints = \"random\" on the map "
                                 f"{path.name}: {exc}") from None
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    try:
+        digest = hashlib.sha256(read_regular(path, limits.MAX_DATA_BYTES)).hexdigest()
+    except OSError as exc:
+        raise ScenarioError(f"{source}: [world] map: {exc.filename}: {exc.strerror}") from None
     return WorldSpec(grid_map.shape[1], 0.0, "file", ends["start"], ends["goal"], goal_radius,
                      str(path), digest, endpoints, unknown_free)
 
@@ -313,6 +346,8 @@ def _world(source: str, values: dict[str, Any]) -> WorldSpec:
                                 f"{size}x{size} map")
     start = ends["start"] or (0.5, 0.5)
     goal = ends["goal"] or (size - 0.5, size - 0.5)
+    _guarded(f"{source}: [world]", guards.check_goal_radius, goal_radius, (size, size), 1.0,
+             start, goal)
     if cell_of(*start, size, size) == cell_of(*goal, size, size) and goal_radius is None:
         raise ScenarioError(f"{source}: [world] start and goal are in the same cell")
     return WorldSpec(size, float(density), obstacles, ends["start"], ends["goal"], goal_radius)
@@ -368,9 +403,7 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
     seed = doc.get("seed", 0)
     check_trials(source, trials, seed)
     replications = doc.get("replications", 1)
-    if not _is_int(replications) or replications < 1:
-        raise ScenarioError(
-            f"{source}: replications must be an integer >= 1, got {replications!r}")
+    _check_replications(source, replications)
     independent_maps = doc.get("independent_maps", False)
     if not isinstance(independent_maps, bool):
         raise ScenarioError(
@@ -387,6 +420,10 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
         if not values:
             raise ScenarioError(f"{source}: {key} is an empty list; a sweep needs at least one value")
     sweep_keys = tuple(key for _, key, values in axes if len(values) > 1)
+    _guarded(source, guards.check_sweep, axes)
+    entries = doc.get("planners")
+    if isinstance(entries, list):
+        _check_run_size(source, trials, replications, guards.sweep_points(axes), len(entries))
 
     points = []
     for index, combo in enumerate(itertools.product(*(values for _, _, values in axes))):
@@ -428,8 +465,24 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
                                         "persistent obstacles drawn before the move "
                                         "([dynamics] persistent = true, timing = \"before\")")
         planners.append(entry)
+    for p in points:
+        shape, resolution = _map_extent(p.world)
+        for i, entry in enumerate(planners):
+            try:
+                guards.check_planner_on_map(entry, shape, resolution)
+            except ValueError as exc:
+                at = f" at the sweep point {p.params}" if p.params else ""
+                raise ScenarioError(f"{source}: planners[{i}]: {exc}{at}") from None
     return Scenario(name, str(doc.get("description", "")), trials, seed, planners, points,
                     source, sweep_keys, replications, independent_maps)
+
+
+def _map_extent(world: WorldSpec) -> tuple[tuple[int, int], float]:
+    """The shape (cells) and resolution (map units per cell) of a point's maps."""
+    if world.map is None:
+        return (world.size, world.size), 1.0
+    grid_map = cached_map(world.map, unknown_free=world.unknown_free)
+    return grid_map.shape, grid_map.frame.resolution
 
 
 def bundled_scenarios() -> dict[str, Any]:
@@ -460,11 +513,20 @@ def load_scenario(name_or_path: str) -> Scenario:
     """Read, validate and expand a scenario file (or a bundled scenario by name)."""
     path = resolve_scenario_path(name_or_path)
     try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+        doc = tomllib.loads(read_text(path, limits.MAX_TEXT_BYTES))
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{name_or_path}: not valid TOML: {exc}") from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except OSError as exc:
+        raise ScenarioError(f"{name_or_path}: cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
         raise ScenarioError(f"{name_or_path}: cannot read: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{name_or_path}: not valid TOML: lists or tables nested more than "
+                            f"{limits.MAX_NESTING} deep") from None
+    except ValueError as exc:  # e.g. an integer of more digits than Python converts
+        raise ScenarioError(f"{name_or_path}: not valid TOML: {limits.shown(str(exc), 100)}") \
+            from None
+    _guarded(str(name_or_path), limits.check_nesting, doc, "the document")
     return parse_scenario(doc, str(name_or_path))
 
 

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import os
 import sqlite3
 import time
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
+
+from srah_ompl.base.files import open_nofollow, refuse_link
 
 __all__ = ["ResultStore", "StoreError", "TRIAL_COLUMNS", "SCHEMA", "BUSY_TIMEOUT_S"]
 
@@ -78,6 +81,8 @@ TRIAL_COLUMNS = (
     "events", "replan_steps",
 )
 _JSON_COLUMNS = ("path", "events", "replan_steps")
+#: The database and the files SQLite keeps beside it.
+_SIDE_FILES = ("", "-journal", "-wal", "-shm")
 #: The trials table's CREATE statement alone (for rebuilding it in a migration).
 _TRIALS_DDL = "CREATE TABLE IF NOT EXISTS trials" + SCHEMA.split(
     "CREATE TABLE IF NOT EXISTS trials", 1)[1].strip().rstrip(";")
@@ -104,7 +109,7 @@ class ResultStore:
     def __init__(self, path: str | Path, *, timeout: float = BUSY_TIMEOUT_S) -> None:
         self.path = Path(path)
         self.timeout = float(timeout)
-        if self.path.exists() and not self.path.is_file():
+        if self.path.is_dir():
             raise StoreError(f"{self.path}: is not a file (a results database is a file; "
                              "remove what is there or choose another folder)")
         try:
@@ -112,6 +117,12 @@ class ResultStore:
         except OSError as exc:
             raise StoreError(f"{self.path.parent}: cannot create the results folder: "
                              f"{exc.strerror or exc}") from None
+        try:  # SQLite follows links: the database and its journals must not be links
+            for suffix in _SIDE_FILES:
+                refuse_link(f"{self.path}{suffix}")
+            os.close(open_nofollow(self.path, os.O_RDWR | os.O_CREAT, 0o644))
+        except OSError as exc:
+            raise StoreError(f"{exc.filename}: {exc.strerror or exc}") from None
         try:
             self._db = sqlite3.connect(self.path, timeout=self.timeout)
         except sqlite3.Error as exc:

@@ -55,7 +55,16 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from srah_ompl.base.files import read_regular, read_text
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
+from srah_ompl.base.limits import (
+    MAX_DATA_BYTES,
+    MAX_HEADER_DIGITS,
+    MAX_NESTING,
+    MAX_TEXT_BYTES,
+    check_pixels,
+    shown,
+)
 from srah_ompl.worlds.world import GridMap
 
 __all__ = [
@@ -120,11 +129,23 @@ def cell_to_movingai(cell: Cell, height: int) -> tuple[int, int]:
     return (int(c), int(height) - 1 - int(r))
 
 
-def _read_lines(path: Path) -> list[str]:
+def _read(path: Path) -> bytes:
+    """The bytes of a map, image or .scen file: a regular file of at most MAX_DATA_BYTES."""
     try:
-        data = path.read_bytes()
+        return read_regular(path, MAX_DATA_BYTES)
     except OSError as exc:
         raise MapError(f"{path}: cannot read: {exc.strerror or exc}") from None
+
+
+def _check_size(path: Path, width: int, height: int) -> None:
+    try:
+        check_pixels(width, height, str(path))
+    except ValueError as exc:
+        raise MapError(str(exc)) from None
+
+
+def _read_lines(path: Path) -> list[str]:
+    data = _read(path)
     try:
         text = data.decode("ascii")
     except UnicodeDecodeError as exc:
@@ -172,20 +193,20 @@ def load_movingai_map(path: str | Path) -> np.ndarray:
         got = lines[i] if i < len(lines) else None
         parts = got.split() if got is not None else []
         if len(parts) != 2 or parts[0] != key:
-            shown = "the end of the file" if got is None else repr(got)
-            raise MapError(f"{path}:{i + 1}: expected '{key} <value>', got {shown}")
+            what = "the end of the file" if got is None else shown(got)
+            raise MapError(f"{path}:{i + 1}: expected '{key} <value>', got {what}")
         header[key] = parts[1]
     if header["type"] != "octile":
-        raise MapError(f"{path}:1: map type must be 'octile', got {header['type']!r}")
+        raise MapError(f"{path}:1: map type must be 'octile', got {shown(header['type'])}")
     size = {}
     for i, key in ((1, "height"), (2, "width")):
-        try:
-            size[key] = int(header[key])
-        except ValueError:
-            size[key] = -1
+        text = header[key]
+        size[key] = int(text) if text.isdigit() and len(text) <= MAX_HEADER_DIGITS else -1
         if size[key] < 1:
-            raise MapError(f"{path}:{i + 1}: {key} must be a positive integer, got {header[key]!r}")
+            raise MapError(f"{path}:{i + 1}: {key} must be a positive integer of at most "
+                           f"{MAX_HEADER_DIGITS} digits, got {shown(text, 30)}")
     h, w = size["height"], size["width"]
+    _check_size(path, w, h)
     if len(lines) < 4 or lines[3].strip() != "map":
         got = repr(lines[3]) if len(lines) > 3 else "the end of the file"
         raise MapError(f"{path}:4: expected 'map', got {got}")
@@ -312,14 +333,14 @@ def load_scen(path: str | Path) -> list[ScenProblem]:
             try:
                 ints.append(int(text))
             except ValueError:
-                raise MapError(f"{path}:{i}: {name} must be an integer, got {text!r}") from None
+                raise MapError(f"{path}:{i}: {name} must be an integer, got {shown(text)}") from None
         bucket, width, height, sx, sy, gx, gy = ints
         try:
             optimal = float(fields[8])
         except ValueError:
-            raise MapError(f"{path}:{i}: optimal length must be a number, got {fields[8]!r}") from None
+            raise MapError(f"{path}:{i}: optimal length must be a number, got {shown(fields[8])}") from None
         if not (optimal >= 0.0 and math.isfinite(optimal)):
-            raise MapError(f"{path}:{i}: optimal length must be finite and >= 0, got {fields[8]!r}")
+            raise MapError(f"{path}:{i}: optimal length must be finite and >= 0, got {shown(fields[8])}")
         if width < 1 or height < 1:
             raise MapError(f"{path}:{i}: width and height must be positive, got {width} x {height}")
         for what, x, y in (("start", sx, sy), ("goal", gx, gy)):
@@ -357,6 +378,29 @@ def _yaml_error(path: Path, exc: yaml.YAMLError) -> MapError:
     return MapError(f"{where}: not valid YAML: {problem}")
 
 
+class _MapYamlLoader(yaml.SafeLoader):
+    """PyYAML's safe loader without aliases (a map's YAML never needs them, and nested
+    aliases expand exponentially) and with lists and mappings nested at most MAX_NESTING deep."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.composer.ComposerError(
+                None, None, "aliases (*name) are not allowed in a map's YAML file",
+                event.start_mark)
+        self._depth += 1
+        try:
+            if self._depth > MAX_NESTING:
+                raise yaml.composer.ComposerError(
+                    None, None, f"lists or mappings nested more than {MAX_NESTING} deep",
+                    self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
 def parse_map_yaml(path: str | Path) -> dict[str, tuple[object, int]]:
     """Read a map's YAML file with ``yaml.safe_load``: ``{key: (value, line)}``.
 
@@ -380,16 +424,22 @@ def parse_map_yaml(path: str | Path) -> dict[str, tuple[object, int]]:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path, MAX_TEXT_BYTES)
     except (OSError, UnicodeDecodeError) as exc:
         raise MapError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
     try:
         # The node tree gives the line of every key and shows repeated keys, which
         # safe_load silently collapses into the last one.
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        loader = _MapYamlLoader(text)
+        try:
+            root = loader.get_single_node()
+            data = None if root is None else loader.construct_document(root)
+        finally:
+            loader.dispose()
     except yaml.YAMLError as exc:
         raise _yaml_error(path, exc) from None
+    except ValueError as exc:  # e.g. an integer of more digits than Python converts
+        raise MapError(f"{path}: not valid YAML: {shown(str(exc), 100)}") from None
     if root is None:
         raise MapError(f"{path}: the file is empty (expected 'key: value' lines)")
     if not isinstance(root, yaml.MappingNode) or not isinstance(data, dict):
@@ -429,10 +479,7 @@ def read_pgm(path: str | Path) -> tuple[np.ndarray, int]:
         pixels or a value above maxval.
     """
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise MapError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    data = _read(path)
     magic = data[:2]
     if magic not in (b"P5", b"P2"):
         raise MapError(f"{path}: not a PGM image (magic {magic!r}, expected b'P5' or b'P2')")
@@ -455,10 +502,14 @@ def read_pgm(path: str | Path) -> tuple[np.ndarray, int]:
             raise MapError(f"{path}: truncated PGM header")
         if not word.isdigit():
             raise MapError(f"{path}: bad PGM header field {word[:20]!r}")
+        if len(word) > MAX_HEADER_DIGITS:
+            raise MapError(f"{path}: PGM header number of {len(word)} digits: at most "
+                           f"{MAX_HEADER_DIGITS}")
         tokens.append(int(word))
     w, h, maxval = tokens
     if w < 1 or h < 1:
         raise MapError(f"{path}: PGM size {w} x {h} is empty")
+    _check_size(path, w, h)
     if not 1 <= maxval <= 65535:
         raise MapError(f"{path}: PGM maxval must be in [1, 65535], got {maxval}")
     count = w * h
@@ -476,14 +527,20 @@ def read_pgm(path: str | Path) -> tuple[np.ndarray, int]:
         words = data[pos:].split()
         if len(words) < count:
             raise MapError(f"{path}: PGM data truncated: {count} pixels announced, {len(words)} found")
-        try:
-            pixels = np.array([int(v) for v in words[:count]], dtype=np.int64)
-        except ValueError:
-            raise MapError(f"{path}: PGM (P2) pixel values must be integers") from None
-        pixels = pixels.astype(np.uint16)
+        words = words[:count]
+        if not all(v.isdigit() for v in words):
+            raise MapError(f"{path}: PGM (P2) pixel values must be integers")
+        for v in words:
+            if len(v) > 5 or int(v) > maxval:  # 5 digits: maxval is at most 65535
+                value = v.decode() if len(v) <= 20 else f"of {len(v)} digits"
+                raise MapError(f"{path}: PGM pixel value {value} exceeds maxval {maxval}")
+        pixels = np.array([int(v) for v in words], dtype=np.uint16)
     if pixels.max(initial=0) > maxval:
         raise MapError(f"{path}: PGM pixel value {int(pixels.max())} exceeds maxval {maxval}")
     return pixels.reshape(h, w), maxval
+
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 def _image_channels(path: Path) -> np.ndarray:
@@ -491,10 +548,17 @@ def _image_channels(path: Path) -> np.ndarray:
     if path.suffix.lower() in (".pgm", ".pnm"):
         pixels, maxval = read_pgm(path)
         return (pixels.astype(np.float64) / maxval)[:, :, None]
+    import io
+
     import matplotlib.image  # only for PNG maps: matplotlib is slow to import
 
+    data = _read(path)
+    if data[:8] == _PNG_SIGNATURE and data[12:16] == b"IHDR":  # matplotlib skips Pillow's
+        _check_size(path, int.from_bytes(data[16:20], "big"),  # bomb check on PNG files
+                    int.from_bytes(data[20:24], "big"))
     try:
-        img = np.asarray(matplotlib.image.imread(path))
+        img = np.asarray(matplotlib.image.imread(io.BytesIO(data),
+                                                 format=path.suffix.lower().lstrip(".") or None))
     except Exception as exc:  # matplotlib/Pillow raise many kinds for a bad file
         raise MapError(f"{path}: cannot read the image: {exc}") from None
     if img.dtype.kind in "ui":
@@ -620,16 +684,16 @@ def _get(doc, path: Path, key: str, kinds, what: str, default=None, required=Tru
     if float in kinds:
         number = _as_number(value)
         if number is None:
-            raise MapError(f"{path}:{line}: key {key!r} must be {what}, got {value!r}")
+            raise MapError(f"{path}:{line}: key {key!r} must be {what}, got {shown(value)}")
         if not math.isfinite(number):
-            raise MapError(f"{path}:{line}: key {key!r} must be a finite number, got {value!r}")
+            raise MapError(f"{path}:{line}: key {key!r} must be a finite number, got {shown(value)}")
         return number, line
     if isinstance(value, bool) and bool not in kinds:
         ok = False
     else:
         ok = isinstance(value, kinds)
     if not ok:
-        raise MapError(f"{path}:{line}: key {key!r} must be {what}, got {value!r}")
+        raise MapError(f"{path}:{line}: key {key!r} must be {what}, got {shown(value)}")
     return value, line
 
 
@@ -666,22 +730,22 @@ def load_ros_map(
         raise MapError(f"{path}:{image_line}: key 'image' is empty")
     resolution, line = _get(doc, path, "resolution", num, "a number (metres per pixel)")
     if not (resolution > 0 and math.isfinite(resolution)):
-        raise MapError(f"{path}:{line}: key 'resolution' must be > 0, got {resolution!r}")
+        raise MapError(f"{path}:{line}: key 'resolution' must be > 0, got {shown(resolution)}")
     origin, line = _get(doc, path, "origin", (list,), "a list [x, y, yaw]")
     if len(origin) != 3 or any(_as_number(v) is None for v in origin):
-        raise MapError(f"{path}:{line}: key 'origin' must be three numbers [x, y, yaw], got {origin!r}")
+        raise MapError(f"{path}:{line}: key 'origin' must be three numbers [x, y, yaw], got {shown(origin)}")
     origin = [_as_number(v) for v in origin]
     if not all(math.isfinite(v) for v in origin):
-        raise MapError(f"{path}:{line}: key 'origin' must be three finite numbers, got {origin!r}")
+        raise MapError(f"{path}:{line}: key 'origin' must be three finite numbers, got {shown(origin)}")
     negate, line = _get(doc, path, "negate", (int, bool), "0 or 1")
     if negate not in (0, 1):
-        raise MapError(f"{path}:{line}: key 'negate' must be 0 or 1, got {negate!r}")
+        raise MapError(f"{path}:{line}: key 'negate' must be 0 or 1, got {shown(negate)}")
     occ_t, occ_line = _get(doc, path, "occupied_thresh", num, "a number in [0, 1]")
     free_t, free_line = _get(doc, path, "free_thresh", num, "a number in [0, 1]")
     if not 0.0 <= occ_t <= 1.0:
-        raise MapError(f"{path}:{occ_line}: key 'occupied_thresh' must lie in [0, 1], got {occ_t!r}")
+        raise MapError(f"{path}:{occ_line}: key 'occupied_thresh' must lie in [0, 1], got {shown(occ_t)}")
     if not 0.0 <= free_t <= 1.0:
-        raise MapError(f"{path}:{free_line}: key 'free_thresh' must lie in [0, 1], got {free_t!r}")
+        raise MapError(f"{path}:{free_line}: key 'free_thresh' must lie in [0, 1], got {shown(free_t)}")
     if not free_t < occ_t:
         raise MapError(
             f"{path}:{free_line}: key 'free_thresh' ({free_t}) must be below 'occupied_thresh' ({occ_t})"
@@ -689,7 +753,7 @@ def load_ros_map(
     mode, line = _get(doc, path, "mode", (str,), "trinary, scale or raw", "trinary", required=False)
     mode = mode.lower()
     if mode not in MODES:
-        raise MapError(f"{path}:{line}: key 'mode' must be one of {', '.join(MODES)}, got {mode!r}")
+        raise MapError(f"{path}:{line}: key 'mode' must be one of {', '.join(MODES)}, got {shown(mode)}")
 
     image = Path(image_name)
     if not image.is_absolute():

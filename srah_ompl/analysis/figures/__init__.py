@@ -51,6 +51,7 @@ from srah_ompl.analysis.figures.results import (
 from srah_ompl.analysis.figures.style import DPI, planner_colour, save_figure
 from srah_ompl.analysis.figures.sweeps import density_figure, sensitivity_figure
 from srah_ompl.analysis.paper import BFS, SRAH
+from srah_ompl.base.files import make_folder, replacing
 from srah_ompl.base.registry import file_name_part
 from srah_ompl.experiments.store import ResultStore
 
@@ -121,8 +122,9 @@ def show_trial(store: ResultStore, scenario: str, label: str, trial: int,
     ValueError when the scenario, point, label or trial does not exist."""
     fig = trial_strip_figure(store, scenario, label, trial, point)
     out_png = Path(out_png)
-    out_png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out_png, dpi=DPI)
+    make_folder(out_png.parent)
+    with replacing(out_png) as f:
+        fig.savefig(f, dpi=DPI, format=out_png.suffix.lstrip(".").lower() or "png")
     written = [out_png]
     if gif is not None:
         written.append(write_trial_gif(store, scenario, label, trial, gif, point))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -10,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import grid  # noqa: E402
+from srah_ompl.base.files import replacing  # noqa: E402
 
 __all__ = ["plot_plan"]
 
@@ -32,5 +35,6 @@ def plot_plan(world, result, out: str, title: str = "") -> None:
     ax.set_xlabel("column (cells)")
     ax.set_ylabel("row (cells)")
     ax.set_title(title)
-    fig.savefig(out, dpi=150, bbox_inches="tight")
+    with replacing(out) as f:
+        fig.savefig(f, dpi=150, bbox_inches="tight", format=Path(out).suffix.lstrip(".").lower())
     plt.close(fig)

@@ -33,6 +33,7 @@ from srah_ompl.analysis.figures.style import (
     styled,
 )
 from srah_ompl.analysis.paper import SRAH
+from srah_ompl.base.files import make_folder, replacing_path
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
 from srah_ompl.experiments.runner import world_for
 from srah_ompl.experiments.scenario import WorldSpec
@@ -243,7 +244,7 @@ def write_trial_gif(store: ResultStore, scenario: str, label: str, trial: int,
     """An animated GIF of one trial, one frame per time step (the last held ``hold`` frames)."""
     rep = load_trial(store, scenario, label, trial, point)
     out_gif = Path(out_gif)
-    out_gif.parent.mkdir(parents=True, exist_ok=True)
+    make_folder(out_gif.parent)
     fig, ax = new_figure(4.6, 5.4)
     fig.suptitle(_heading(rep), fontsize=7)
     bottom_legend(fig, _legend_handles(rep), ncol=2)
@@ -251,7 +252,7 @@ def write_trial_gif(store: ResultStore, scenario: str, label: str, trial: int,
     fig.canvas.draw()
     fig.set_layout_engine("none")  # fix the layout so that frames do not jitter
     writer = PillowWriter(fps=fps)
-    with writer.saving(fig, str(out_gif), dpi):
+    with replacing_path(out_gif) as tmp, writer.saving(fig, str(tmp), dpi):
         for k in range(rep.frames):
             if k:
                 for art in arts:

@@ -26,6 +26,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from srah_ompl.analysis.paper import BFS, GREEDY, GREEDY_WALK, RRTSTAR, SRAH  # noqa: E402
+from srah_ompl.base.files import make_folder, replacing  # noqa: E402
 
 __all__ = [
     "OKABE_ITO", "PLANNER_COLOURS", "RISK_COLOUR", "PAPER_COLOUR", "STATIC_GREY",
@@ -170,12 +171,13 @@ def save_figure(fig: Figure, out_dir: str | Path, stem: str,
                 formats: Iterable[str] = ("png", "svg")) -> list[Path]:
     """Save ``fig`` as ``out_dir/stem.png`` (150 dpi) and ``out_dir/stem.svg``; return paths."""
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_folder(out_dir)
     paths = []
     with matplotlib.rc_context(_RC):
         for fmt in formats:
             path = out_dir / f"{stem}.{fmt}"
-            fig.savefig(path, dpi=DPI, format=fmt,
-                        metadata={"Date": None} if fmt == "svg" else None)
+            with replacing(path) as f:
+                fig.savefig(f, dpi=DPI, format=fmt,
+                            metadata={"Date": None} if fmt == "svg" else None)
             paths.append(path)
     return paths
