@@ -28,6 +28,7 @@ from srah_ompl.analysis.summary import summarise_scenario
 from srah_ompl.analysis.tables import format_params, paired_lines, planner_table
 from srah_ompl.api import plan
 from srah_ompl.base.budget import Budget
+from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
 from srah_ompl.base.registry import (
     DEFAULT_PLANNER,
     is_continuous,
@@ -166,14 +167,26 @@ def _local_cluster(text: str) -> int:
     except ValueError:
         value = 0
     if kind != "local" or value < 1:
-        raise argparse.ArgumentTypeError(f"expected local:K (K worker processes), got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected local:K (K worker processes), got "
+                                         f"{shown(text)}")
+    if value > MAX_CLUSTER_WORKERS:
+        raise argparse.ArgumentTypeError(f"local:{value} is too many workers: at most "
+                                         f"{MAX_CLUSTER_WORKERS} (each one a process of about "
+                                         "150 MB)")
     return value
+
+
+def _scheduler_address(text: str) -> str:
+    try:
+        return cluster.check_address(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _add_cluster_options(cmd: argparse.ArgumentParser) -> None:
     where = cmd.add_mutually_exclusive_group()
     where.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
-    where.add_argument("--scheduler", metavar="ADDRESS",
+    where.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler_address,
                        help="run the trials on the Dask cluster of this scheduler, e.g. "
                             f"tcp://10.0.0.5:8786 (default: ${SCHEDULER_ENV}, if set)")
     where.add_argument("--cluster", metavar="local:K", type=_local_cluster,
@@ -297,6 +310,11 @@ def _trial_runner(args, out_dir: Path):
     scheduler = args.scheduler
     if scheduler is None and args.cluster is None and args.workers is None:
         scheduler = os.environ.get(SCHEDULER_ENV) or None
+        if scheduler is not None:
+            try:
+                cluster.check_address(scheduler)
+            except ValueError as exc:
+                raise UsageError(f"${SCHEDULER_ENV}: {exc}") from None
     if scheduler is not None or args.cluster is not None:
         try:
             cluster.require()

@@ -13,8 +13,11 @@ from __future__ import annotations
 import contextlib
 import io
 import itertools
+import json
 import math
 import os
+import random
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -445,3 +448,215 @@ def test_in_a_subprocess_too(tmp_path, argv, needle):
                        text=True, timeout=120, env=env, cwd=tmp_path)
     assert_one_line_error(argv, r.returncode, r.stderr)
     assert needle in r.stderr
+
+
+# ------------------------------------------------- hostile files, under memory and time limits
+#
+# Each class of hostile input runs in one subprocess that imports the package, then limits
+# its own address space to what it uses plus HOSTILE_MB (RLIMIT_AS) and runs every case of
+# the class through main() under a CPU-time limit (SIGPROF) and a wall-clock guard against
+# hangs (SIGALRM). Every case lives in its own folder; nothing in it outside the results
+# folder ``out`` may change.
+
+HOSTILE_MB = 500
+HOSTILE_CPU_S = 5
+HOSTILE_HANG_S = 60
+
+HOSTILE_CHILD = r"""
+import contextlib, io, json, os, resource, signal, sys, time
+import matplotlib.image, numpy  # loaded before the limit, as a user's first command would
+from srah_ompl.cli import main
+
+class Hang(BaseException):
+    pass
+
+def stop(signum, frame):
+    raise Hang("cpu" if signum == signal.SIGPROF else "wall")
+
+signal.signal(signal.SIGPROF, stop)
+signal.signal(signal.SIGALRM, stop)
+cases, limit_mb, cpu_s, hang_s = json.load(sys.stdin)
+vm = next(int(line.split()[1]) * 1024 for line in open("/proc/self/status")
+          if line.startswith("VmSize:"))
+resource.setrlimit(resource.RLIMIT_AS, (vm + limit_mb * 2**20, resource.RLIM_INFINITY))
+for case in cases:
+    os.chdir(case["cwd"])
+    err, out = io.StringIO(), io.StringIO()
+    cpu = time.process_time()
+    signal.setitimer(signal.ITIMER_PROF, cpu_s)
+    signal.alarm(hang_s)
+    try:
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+            code = main(case["argv"])
+    except Hang as exc:
+        code = f"over the {exc} time limit"
+    except SystemExit as exc:
+        code = exc.code
+    except BaseException as exc:
+        code = f"{type(exc).__name__}: {exc}"[:500]
+    finally:
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.alarm(0)
+    print(json.dumps({"code": code, "err": err.getvalue()[-3000:],
+                      "cpu_s": time.process_time() - cpu}), flush=True)
+"""
+
+TINY = ('name = "tiny"\ntrials = 2\nt_max = 20\n[world]\nsize = 5\ndensity = 0.0\n'
+        '[dynamics]\np_dyn = 0.0\n[[planners]]\nname = "bfs"\n')
+
+
+def _tree(root: Path) -> dict[str, tuple]:
+    """Every entry under ``root`` but the results folders ``out``: kind, size, content."""
+    found = {}
+    for folder, dirs, files in os.walk(root):
+        dirs[:] = [d for d in dirs if d != "out"]
+        for name in dirs + files:
+            p = Path(folder, name)
+            st = p.lstat()
+            if p.is_symlink():
+                found[str(p)] = ("link", os.readlink(p))
+            elif p.is_file():
+                found[str(p)] = ("file", st.st_size, st.st_mtime_ns)
+            else:
+                found[str(p)] = ("other", st.st_mode)
+    return found
+
+
+class Hostile:
+    """The cases of one class: each in its own folder under ``root``."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+        self.cases: list[dict] = []
+
+    def folder(self) -> Path:
+        d = self.root / f"c{len(self.cases)}"
+        d.mkdir()
+        (d / "outside").mkdir()
+        (d / "outside" / "keep.txt").write_text("untouched\n")
+        return d
+
+    def add(self, d: Path, argv: list[str], needle: str | None, *, may_succeed=False,
+            what: str = "") -> None:
+        """``srah argv`` in folder ``d`` must exit 2 with one line holding ``needle`` (or,
+        with ``may_succeed``, exit 0)."""
+        self.cases.append({"cwd": str(d), "argv": [str(a) for a in argv], "needle": needle,
+                           "may_succeed": may_succeed, "what": what or " ".join(map(str, argv))})
+
+    def run(self) -> None:
+        before = _tree(self.root)
+        env = {**os.environ, "PYTHONPATH": str(ROOT), "SRAH_MAP_PATH": ""}
+        payload = json.dumps([self.cases, HOSTILE_MB, HOSTILE_CPU_S, HOSTILE_HANG_S])
+        proc = subprocess.run([sys.executable, "-c", HOSTILE_CHILD], input=payload,
+                              capture_output=True, text=True, env=env, cwd=self.root,
+                              timeout=HOSTILE_HANG_S * 2 + 30 * len(self.cases))
+        results = [json.loads(line) for line in proc.stdout.splitlines() if line.startswith("{")]
+        assert len(results) == len(self.cases), (
+            f"the subprocess ended with code {proc.returncode} after {len(results)} of "
+            f"{len(self.cases)} cases; stderr:\n{proc.stderr[-3000:]}")
+        failures = []
+        for case, got in zip(self.cases, results):
+            code, err = got["code"], got["err"]
+            if case["may_succeed"] and code == 0:
+                continue
+            ok = (code == 2 and "Traceback" not in err and err.startswith("srah: error: ")
+                  and err.count("\n") == 1 and (case["needle"] is None or case["needle"] in err))
+            if not ok:
+                failures.append(f"{case['what'][:200]}: exit {code!r}, stderr {err[:400]!r}")
+        after = _tree(self.root)
+        changed = sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))
+        failures += [f"changed outside the results folder: {k}" for k in changed]
+        assert not failures, f"{len(failures)} of {len(self.cases)} cases failed:\n" + \
+            "\n".join(failures)
+
+
+@pytest.fixture
+def hostile(tmp_path) -> Hostile:
+    return Hostile(tmp_path)
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory) -> Path:
+    """A results folder of a finished tiny run, copied into cases that read one."""
+    d = tmp_path_factory.mktemp("finished") / "out"
+    scenario = d.parent / "tiny.toml"
+    scenario.write_text(TINY)
+    code, err = run_cli(["run", str(scenario), "--out", str(d), "--quiet", "--workers", "1"])
+    assert code == 0, err
+    return d
+
+
+RESULT_FILES = [".lock", "results.sqlite", "results.sqlite-journal", "results.sqlite-wal",
+                "REPRODUCTION.md", "figures"]
+
+
+def test_links_in_the_results_folder_are_never_followed(hostile, finished_run):
+    rng = random.Random(1)
+    for name in RESULT_FILES:
+        for kind in ("dangling", "file", "folder"):
+            for command in rng.sample(["run", "report", "figures"], 2):
+                d = hostile.folder()
+                out = d / "out"
+                if command == "run":
+                    out.mkdir()
+                    (d / "tiny.toml").write_text(TINY)
+                else:
+                    shutil.copytree(finished_run, out)
+                target = {"dangling": d / "outside" / "new",
+                          "file": d / "outside" / "keep.txt", "folder": d / "outside"}[kind]
+                link = out / name
+                if link.is_dir():
+                    shutil.rmtree(link)
+                elif link.exists():
+                    link.unlink()
+                link.symlink_to(target)
+                argv = {"run": ["run", d / "tiny.toml", "--out", out, "--quiet", "--workers", "1"],
+                        "report": ["report", out], "figures": ["figures", out]}[command]
+                # A file written whole replaces the link; report and figures take no lock,
+                # only figures writes figures/: exit 0 is right for those. A refusal names
+                # the link, or the folder when a link makes its results.sqlite missing.
+                may_succeed = name == "REPRODUCTION.md" or (
+                    name == ".lock" and command != "run") or (
+                    name == "figures" and command != "figures")
+                hostile.add(d, argv, str(out), may_succeed=may_succeed,
+                            what=f"{command} with {name} -> {kind}")
+    hostile.run()
+
+
+def test_inputs_that_are_not_regular_files_are_refused(hostile, work):
+    rng = random.Random(2)
+    specials = ["/dev/zero", "/dev/urandom", "fifo", "folder", "link-to-zero"]
+    for special in specials:
+        d = hostile.folder()
+        path = {"fifo": d / "in.fifo", "folder": d / "in.dir",
+                "link-to-zero": d / "zero.map"}.get(special, Path(special))
+        if special == "fifo":
+            os.mkfifo(path)
+        elif special == "folder":
+            path.mkdir()
+        elif special == "link-to-zero":
+            path.symlink_to("/dev/zero")
+        map_path = d / "m.map" if special in ("fifo", "folder") else path
+        if special in ("fifo", "folder"):
+            if special == "fifo":
+                os.mkfifo(map_path)
+            else:
+                map_path.mkdir()
+        (d / "s.toml").write_text(TINY.replace('density = 0.0\n', f'map = "{map_path}"\n'
+                                               'start = [0.5, 0.5]\ngoal = [2.5, 2.5]\n')
+                                  .replace("size = 5\n", ""))
+        (d / "p.scen").write_text(f"version 1\n0\t{map_path}\t3\t3\t0\t0\t2\t2\t2.83\n")
+        (d / "r.yaml").write_text(f"image: {path}\nresolution: 0.05\norigin: [0, 0, 0]\n"
+                                  "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
+        out = d / "out"
+        cases = [(["run", path, "--out", out, "--quiet"], str(path)),
+                 (["run", d / "s.toml", "--out", out, "--quiet"], str(map_path)),
+                 (["plan", "--map", map_path, "--start", "0.5,0.5", "--goal", "2.5,2.5"],
+                  str(map_path)),
+                 (["scen", path, "--map", work / "ok.map"], str(path)),
+                 (["scen", d / "p.scen"], str(d / map_path.name)),  # looked for beside it
+                 (["plan", "--map", d / "r.yaml", "--start", "0.01,0.01", "--goal", "0.1,0.1"],
+                  str(path))]
+        for argv, needle in rng.sample(cases, 4):
+            hostile.add(d, argv, needle)
+    hostile.run()

@@ -77,14 +77,14 @@ def read_regular(path: str | Path, limit: int) -> bytes:
     """
     fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     try:
-        _check_regular(fd, path, limit)
+        size = _check_regular(fd, path, limit).st_size
         os.set_blocking(fd, True)
         with os.fdopen(fd, "rb", closefd=False) as f:
-            data = f.read(limit + 1)
+            data = f.read(size + 1)  # never a buffer larger than the file
     finally:
         os.close(fd)
-    if len(data) > limit:  # it grew after the check
-        raise _refused(path, errno.EFBIG, f"the file is larger than {limit:,} bytes")
+    if len(data) > size:
+        raise _refused(path, errno.EAGAIN, "the file grew while it was read")
     return data
 
 

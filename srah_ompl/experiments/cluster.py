@@ -11,10 +11,12 @@ package works as before, and only ``--scheduler`` / ``--cluster`` fail, with one
 from __future__ import annotations
 
 import contextlib
+import re
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-__all__ = ["DaskMissing", "ClusterError", "require", "open_client", "worker_count",
+__all__ = ["DaskMissing", "ClusterError", "require", "check_address", "open_client",
+           "worker_count",
            "warm_workers", "run_tasks", "describe_failure", "INSTALL_HINT"]
 
 INSTALL_HINT = 'pip install "srah-ompl[cluster]"'
@@ -27,6 +29,40 @@ class DaskMissing(ImportError):
 
 class ClusterError(RuntimeError):
     """The scheduler cannot be reached, or the connection to it was lost."""
+
+
+#: The protocols of a Dask scheduler address.
+SCHEMES = ("tcp", "tls", "ucx", "ws", "wss")
+_HOST_PORT = re.compile(r"^(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
+
+
+def check_address(address: str) -> str:
+    """A scheduler address ``[PROTOCOL://]HOST:PORT``, checked before Dask sees it.
+
+    Raises ValueError naming the address and what is wrong.
+
+    Examples
+    --------
+    >>> check_address("tcp://10.0.0.5:8786")
+    'tcp://10.0.0.5:8786'
+    >>> check_address("foo://bar")
+    Traceback (most recent call last):
+    ...
+    ValueError: scheduler address 'foo://bar': unknown protocol 'foo' (use tcp, tls, ucx, ws or wss)
+    """
+    text = str(address)
+    shown = repr(text) if len(text) <= 80 else repr(text[:79] + "…")
+    scheme, sep, rest = text.partition("://")
+    if not sep:
+        scheme, rest = "tcp", text
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheduler address {shown}: unknown protocol {scheme[:20]!r} (use "
+                         f"{', '.join(SCHEMES[:-1])} or {SCHEMES[-1]})")
+    m = _HOST_PORT.match(rest)
+    if m is None or not 1 <= int(m.group(2)) <= 65535:
+        raise ValueError(f"scheduler address {shown}: expected {scheme}://HOST:PORT with a "
+                         "port in [1, 65535]")
+    return text
 
 
 def require() -> None:
