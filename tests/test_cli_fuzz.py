@@ -26,7 +26,19 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from srah_ompl.base.limits import (
+    MAX_CLUSTER_WORKERS,
+    MAX_MAP_PIXELS,
+    MAX_NESTING,
+    MAX_PLANNERS,
+    MAX_REPLICATIONS,
+    MAX_SWEEP_POINTS,
+    MAX_TEXT_BYTES,
+    MAX_TOTAL_TRIALS,
+    MAX_TRIALS,
+)
 from srah_ompl.cli import main
+from srah_ompl.experiments.guards import MAX_RISK
 
 ROOT = Path(__file__).resolve().parents[1]
 FUZZ = settings(max_examples=40, deadline=None,
@@ -659,4 +671,195 @@ def test_inputs_that_are_not_regular_files_are_refused(hostile, work):
                   str(path))]
         for argv, needle in rng.sample(cases, 4):
             hostile.add(d, argv, needle)
+    hostile.run()
+
+
+def _png_header(width: int, height: int) -> bytes:
+    """A PNG signature and IHDR chunk declaring width x height 8-bit grey, then a tiny IDAT."""
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(
+            ">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr)
+            + chunk(b"IDAT", zlib.compress(b"\x00" * 1000)) + chunk(b"IEND", b""))
+
+
+def _ros_yaml(d: Path, image: str, **fields: str) -> Path:
+    doc = {"image": image, "resolution": "0.05", "origin": "[0.0, 0.0, 0.0]", "negate": "0",
+           "occupied_thresh": "0.65", "free_thresh": "0.196", **fields}
+    path = d / f"m{len(list(d.iterdir()))}.yaml"
+    path.write_text("".join(f"{k}: {v}\n" for k, v in doc.items()))
+    return path
+
+
+def _plan_map(path: Path) -> list:
+    return ["plan", "--map", path, "--start", "0.01,0.01", "--goal", "0.11,0.11"]
+
+
+def _big_side_pairs(rng: random.Random, n: int) -> list[tuple[int, int]]:
+    """Declared map sizes above the pixel bound: (width, height), each side <= 12 digits."""
+    out = [(25_000, 25_000), (10**12, 1), (1, 10**12), (20_001, 20_000)]
+    while len(out) < n:
+        w = rng.randint(1, 10**rng.randint(1, 12))
+        h = MAX_MAP_PIXELS // w + rng.randint(1, 10**6)
+        if h < 10**12:
+            out.append((w, h))
+    return out
+
+
+def test_counts_and_sizes_above_their_bounds_are_refused_before_allocation(hostile, work):
+    rng = random.Random(3)
+    d = hostile.folder()
+    out = d / "out"
+
+    def scenario(text: str) -> Path:
+        path = d / f"s{len(hostile.cases)}.toml"
+        path.write_text(text)
+        return path
+
+    # run size: replications, trials x replications, sweep points, planners, --trials, --cluster
+    for reps in [MAX_REPLICATIONS + 1, 10**7, 10**12, 10**30] + [
+            rng.randint(MAX_REPLICATIONS + 1, 10**15) for _ in range(3)]:
+        text = TINY.replace("trials = 2", f"trials = 2\nreplications = {reps}")
+        hostile.add(d, ["run", scenario(text), "--out", out], "replications")
+    for _ in range(4):
+        trials = rng.randint(10**4, MAX_TOTAL_TRIALS)
+        reps = min(MAX_REPLICATIONS, MAX_TOTAL_TRIALS // trials + rng.randint(1, 100))
+        text = TINY.replace("trials = 2", f"trials = {trials}\nreplications = {reps}")
+        hostile.add(d, ["run", scenario(text), "--out", out], "trials x replications")
+    for _ in range(5):
+        lengths = [rng.randint(10, 1000) for _ in range(3)]
+        while math.prod(lengths) <= MAX_SWEEP_POINTS:
+            lengths[rng.randrange(3)] *= 10
+        text = TINY.replace("density = 0.0", "density = [" + ", ".join(
+            f"{i / (2 * lengths[0]):.6f}" for i in range(lengths[0])) + "]")
+        text = text.replace("t_max = 20", "t_max = [" + ", ".join(
+            str(20 + i) for i in range(lengths[1])) + "]")
+        text = text.replace("p_dyn = 0.0", "p_dyn = [" + ", ".join(
+            f"{i / lengths[2]:.6f}" for i in range(lengths[2])) + "]")
+        hostile.add(d, ["run", scenario(text), "--out", out], "sweep")
+    many = TINY + "".join(f'[[planners]]\nname = "bfs"\nlabel = "b{i}"\n'
+                          for i in range(MAX_PLANNERS))
+    hostile.add(d, ["run", scenario(many), "--out", out], "planners")
+    sweep = TINY.replace("density = 0.0", "density = [0.0, 0.1]")
+    hostile.add(d, ["run", scenario(sweep), "--out", out, "--trials", str(MAX_TRIALS)],
+                "trials x replications")
+    for k in [MAX_CLUSTER_WORKERS + 1, 100_000, 10**30, rng.randint(257, 10**9)]:
+        hostile.add(d, ["run", scenario(TINY), "--out", out, "--cluster", f"local:{k}"],
+                    "--cluster")
+    # map pixels declared in headers: PGM (P5, P2), PNG, Moving AI
+    for i, (w, h) in enumerate(_big_side_pairs(rng, 12)):
+        kind = ["P5", "P2", "png", "map"][i % 4]
+        if kind == "png" and max(w, h) >= 2**31:  # PNG sides are below 2^31
+            w, h = 25_000 + i, 25_000
+        if kind == "map":
+            path = d / f"big{i}.map"
+            path.write_text(f"type octile\nheight {h}\nwidth {w}\nmap\n...\n")
+            hostile.add(d, ["plan", "--map", path, "--start", "0.5,0.5", "--goal", "1.5,0.5"],
+                        str(path))
+            continue
+        image = d / (f"big{i}.png" if kind == "png" else f"big{i}.pgm")
+        image.write_bytes(_png_header(w, h) if kind == "png"
+                          else _pgm(w, h, data=b"0 " * 8 if kind == "P2" else bytes(8),
+                                    magic=kind.encode()))
+        hostile.add(d, _plan_map(_ros_yaml(d, image.name)), str(image))
+    # file sizes
+    padding = "# " + "x" * 1000 + "\n"
+    big = scenario(TINY + padding * ((MAX_TEXT_BYTES // len(padding)) + rng.randint(1, 50)))
+    hostile.add(d, ["run", big, "--out", out], str(big))
+    yaml_big = _ros_yaml(d, "m.pgm")
+    yaml_big.write_text(yaml_big.read_text() + padding * (MAX_TEXT_BYTES // len(padding) + 1))
+    hostile.add(d, _plan_map(yaml_big), str(yaml_big))
+    # nesting depth: TOML, YAML, and YAML aliases that would expand
+    for depth in [MAX_NESTING + 1, 100, 990, 5000, rng.randint(MAX_NESTING + 1, 3000)]:
+        text = TINY.replace("t_max = 20", "t_max = 20\ndescription = " + "[" * depth
+                            + "]" * depth)
+        hostile.add(d, ["run", scenario(text), "--out", out], "nested")
+        nested = _ros_yaml(d, "m.pgm", origin="[" * depth + "0" + "]" * depth)
+        hostile.add(d, _plan_map(nested), str(nested))
+    for levels in [3, 6, 9, rng.randint(4, 12)]:
+        laughs = 'a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]\n' + "".join(
+            f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]\n" for i in range(1, levels))
+        bomb = _ros_yaml(d, "m.pgm", origin=f"*a{levels - 1}")
+        bomb.write_text(laughs + bomb.read_text())
+        hostile.add(d, _plan_map(bomb), str(bomb))
+    hostile.run()
+
+
+def test_scenario_values_that_would_fail_in_a_worker_are_refused_at_load(hostile, work):
+    rng = random.Random(4)
+    d = hostile.folder()
+    out = d / "out"
+
+    def huge(low: float) -> float:
+        return float(f"1e{rng.randint(max(1, int(math.log10(low)) + 1), 308)}")
+
+    def scenario(world: str, planner: str) -> Path:
+        path = d / f"s{len(hostile.cases)}.toml"
+        text = TINY.replace("density = 0.0", world).replace('name = "bfs"', planner)
+        if "map =" in world:  # a map file: the random map's size does not apply
+            text = text.replace("size = 5\n", "")
+        path.write_text(text)
+        return path
+
+    random_map = "density = 0.0"
+    file_map = f'map = "{work / "ok.map"}"\nstart = [0.5, 0.5]\ngoal = [2.5, 2.5]'
+    # (world, start-goal distance, diagonal): a goal disc between the two holds the start
+    for world_text, dist, diagonal in ((random_map, 4 * 2**0.5, 5 * 2**0.5),
+                                       (file_map, 2 * 2**0.5, 3 * 2**0.5)):
+        cases = [
+            (f"{world_text}\ngoal_radius = {huge(10)!r}", 'name = "bfs"', "goal_radius"),
+            (f"{world_text}\ngoal_radius = {rng.uniform(dist + 0.01, diagonal - 0.01):.3f}",
+             'name = "bfs"', "goal region"),
+            (world_text, f'name = "srah"\nrobot_radius = {huge(10)!r}', "robot_radius"),
+            (world_text, f'name = "dstar-lite"\nrobot_radius = {huge(10)!r}', "robot_radius"),
+            (world_text, f'name = "rrtstar"\nbudget = 50\nrobot_radius = {huge(10)!r}',
+             "robot_radius"),
+            (world_text, f'name = "shut-in"\nshut_in_scale = {huge(MAX_RISK)!r}', "shut_in_scale"),
+            (world_text, f'name = "srah"\nphi_values = [{huge(MAX_RISK)!r}, 1.0]', "phi_values"),
+            (world_text, f'name = "dstar-lite-srah"\nphi_values = [{rng.uniform(16, MAX_RISK)!r}, '
+                         '1.0]', "phi_values: D* Lite"),
+            (world_text, f'name = "rrtstar"\nbudget = 50\nrisk_weight = {huge(MAX_RISK)!r}',
+             "risk_weight"),
+            (world_text, f'name = "srah"\nweight = {huge(MAX_RISK)!r}', "weight"),
+        ]
+        for world, planner, needle in cases:
+            hostile.add(d, ["run", scenario(world, planner), "--out", out, "--quiet",
+                            "--workers", "1"], needle)
+    hostile.run()
+
+
+def test_numbers_of_too_many_digits_are_refused_in_one_line(hostile, work):
+    rng = random.Random(5)
+    d = hostile.folder()
+    for n in [6, 20, 25, rng.randint(6, 19)]:  # a P2 sample above 65535
+        image = d / f"s{n}.pgm"
+        image.write_bytes(_pgm(2, 1, 255, b"1 " + str(10**(n - 1) + 7).encode(), b"P2"))
+        hostile.add(d, _plan_map(_ros_yaml(d, image.name)), str(image))
+    for n in [13, 40, 4301, 5000, rng.randint(13, 6000)]:  # header numbers
+        number = "9" * n
+        for field in range(3):
+            image = d / f"h{n}-{field}.pgm"
+            header = ["3", "3", "255"]
+            header[field] = number
+            image.write_bytes(b"P5\n" + " ".join(header).encode() + b"\n" + bytes(9))
+            hostile.add(d, _plan_map(_ros_yaml(d, image.name)), str(image))
+        path = d / f"w{n}.map"
+        path.write_text(f"type octile\nheight 3\nwidth {number}\nmap\n...\n...\n...\n")
+        hostile.add(d, ["plan", "--map", path, "--start", "0.5,0.5", "--goal", "1.5,0.5"],
+                    str(path))
+        scen = d / f"p{n}.scen"
+        scen.write_text(f"version 1\n0\tok.map\t3\t3\t{number}\t0\t2\t2\t2.83\n")
+        hostile.add(d, ["scen", scen, "--map", work / "ok.map"], str(scen))
+        toml = d / f"t{n}.toml"
+        toml.write_text(TINY.replace("trials = 2", f"trials = {number}"))
+        hostile.add(d, ["run", toml, "--out", d / "out"], str(toml))
+        hostile.add(d, _plan_map(_ros_yaml(d, "m.pgm", resolution=number)), ".yaml")
+        if n >= 20:  # above 2^63 - 1
+            hostile.add(d, ["plan", "--random", "6,0.1,1", "--random-endpoints", "--seed",
+                            number], "--seed")
     hostile.run()

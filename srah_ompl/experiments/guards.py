@@ -107,8 +107,9 @@ def check_planner_on_map(entry: Mapping[str, Any], shape: tuple[int, int],
         raise ValueError(f"weight = {shown(entry['weight'])} is too large: at most {MAX_RISK:g}, "
                          "so that path costs stay finite")
     if PLANNERS[entry["name"]].family == "dstar" and risk > PHI_MAX:
-        raise ValueError(f"D* Lite takes a risk of at most {PHI_MAX:g} per cell (its exact "
-                         f"integer keys), but the risk model reaches {risk:.3g}")
+        what = {"phi": "phi_values", "shut-in": "shut_in_scale"}.get(entry.get("risk"), "risk")
+        raise ValueError(f"{what}: D* Lite takes a risk of at most {PHI_MAX:g} per cell (its "
+                         f"exact integer keys), but the risk model reaches {risk:.3g}")
 
 
 def check_goal_radius(goal_radius: float | None, shape: tuple[int, int], resolution: float,

@@ -668,7 +668,9 @@ def _as_number(value):
     """``value`` as an int or float, or None when it is not a number (bools are not)."""
     if isinstance(value, bool):
         return None
-    if isinstance(value, (int, float)):
+    if isinstance(value, int):
+        return value if abs(value) < 2**1000 else (math.inf if value > 0 else -math.inf)
+    if isinstance(value, float):
         return value
     if isinstance(value, str) and _NUMBER.match(value.strip()):
         return float(value)
