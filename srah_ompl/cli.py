@@ -368,7 +368,7 @@ def _cmd_run(args) -> int:
     out_dir = Path(args.out or os.path.join("results", scenario.name))
     with _trial_runner(args, out_dir) as client:
         _run_one(scenario, out_dir, args, args.quiet or args.json, client)
-    with ResultStore(out_dir / "results.sqlite") as store:
+    with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
         summaries = summarise_scenario(store, scenario.name, trials=scenario.trials)
     if args.json:
         doc = summaries if scenario.sweep_keys else summaries[0]
@@ -412,7 +412,7 @@ def _cmd_report(args) -> int:
     db = Path(args.dir) / "results.sqlite"
     if not db.is_file():
         raise UsageError(f"{args.dir}: no results.sqlite in this folder")
-    with ResultStore(db) as store:
+    with ResultStore(db, readonly=True) as store:
         quick = store.get_meta("quick") == "1"
     print(f"wrote {write_report(args.dir, quick=quick)}")
     return 0

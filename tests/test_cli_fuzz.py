@@ -18,6 +18,7 @@ import math
 import os
 import random
 import shutil
+import sqlite3
 import subprocess
 import sys
 from pathlib import Path
@@ -863,3 +864,70 @@ def test_numbers_of_too_many_digits_are_refused_in_one_line(hostile, work):
             hostile.add(d, ["plan", "--random", "6,0.1,1", "--random-endpoints", "--seed",
                             number], "--seed")
     hostile.run()
+
+
+def _damage(db: Path, sql: str, args: tuple = ()) -> None:
+    con = sqlite3.connect(db)
+    con.execute(sql, args)
+    con.commit()
+    con.close()
+
+
+def test_damaged_stored_rows_are_named_and_reads_write_nothing(hostile, finished_run):
+    rng = random.Random(6)
+    trial0 = "scenario = 'tiny' AND trial = 0"
+    deep = "[" * 3000 + "]" * 3000
+    commands = {"report": lambda out: ["report", out], "figures": lambda out: ["figures", out],
+                "export": lambda out: ["export-ompl", out, out / "x.log"],
+                "show": lambda out: ["show-trial", out, "--planner", "bfs", "--trial", "0",
+                                     "--out", out / "t.png"]}
+    damages = [  # (SQL, the column the message names, a command that reads it)
+        ("UPDATE points SET params = '[1, 2]'", "column params", "report"),
+        ("UPDATE points SET spec = '{\"world\": [1], \"dynamics\": {}}'", "column spec", "show"),
+        ("UPDATE planners SET spec = '[\"bfs\"]'", "column spec", "export"),
+        ("UPDATE scenarios SET sweep_keys = '{\"a\": 1}'", "column sweep_keys", "report"),
+        (f"UPDATE trials SET steps = 'abc' WHERE {trial0}", "column steps", "report"),
+        (f"UPDATE trials SET success = 7 WHERE {trial0}", "column success", "export"),
+        (f"UPDATE trials SET distance = 'far' WHERE {trial0}", "column distance", "report"),
+        (f"UPDATE trials SET trial = -{rng.randint(1, 10**6)} WHERE {trial0}", "column trial",
+         "figures"),
+        (f"UPDATE trials SET path = '{deep}' WHERE {trial0}", "column path", "show"),
+        (f"UPDATE trials SET path = '[[1, \"x\"]]' WHERE {trial0}", "column path", "show"),
+        (f"UPDATE trials SET events = '[[0, 1]]' WHERE {trial0}", "column events", "show"),
+        (f"UPDATE trials SET replan_steps = '{{\"a\": 1}}' WHERE {trial0}",
+         "column replan_steps", "show"),
+    ]
+    for i, (sql, needle, reader) in enumerate(damages):
+        other = rng.choice(sorted(set(commands) - {reader}))  # may not read the column
+        for name in (reader, other) if i % 3 == 0 else (reader,):
+            d = hostile.folder()
+            shutil.copytree(finished_run, d / "out")
+            _damage(d / "out" / "results.sqlite", sql)
+            hostile.add(d, commands[name](d / "out"), needle, may_succeed=name == other,
+                        what=f"{name} after {sql[:80]}")
+    for _ in range(3):  # events off the 5 x 5 map
+        d = hostile.folder()
+        shutil.copytree(finished_run, d / "out")
+        r, c = rng.choice([(rng.randint(5, 10**9), 0), (0, rng.randint(5, 10**9))])
+        _damage(d / "out" / "results.sqlite",
+                f"UPDATE trials SET events = '[[0, {r}, {c}]]' WHERE {trial0}")
+        hostile.add(d, ["show-trial", d / "out", "--planner", "bfs", "--trial", "0", "--out",
+                        d / "out" / "t.png"], "column events")
+    # A trigger in the file: readers open the database query-only, so it never fires.
+    digests = {}
+    for command in commands.values():
+        d = hostile.folder()
+        shutil.copytree(finished_run, d / "out")
+        db = d / "out" / "results.sqlite"
+        con = sqlite3.connect(db)
+        con.executescript("CREATE TABLE spill (x); CREATE TRIGGER t AFTER INSERT ON meta "
+                          "BEGIN INSERT INTO spill VALUES (1); END;"
+                          "CREATE TRIGGER u AFTER UPDATE ON meta BEGIN INSERT INTO spill "
+                          "VALUES (2); END;")
+        con.close()
+        digests[db] = db.read_bytes()
+        hostile.add(d, command(d / "out"), None, may_succeed=True, what=f"{command(d / 'out')[0]}"
+                    " with a trigger")
+    hostile.run()
+    for db, data in digests.items():
+        assert db.read_bytes() == data, f"{db} was written by a reader"

@@ -288,7 +288,7 @@ def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md
     db = Path(results_dir) / "results.sqlite"
     if not db.is_file():
         raise ReadmeError(f"{results_dir}: no results.sqlite in this folder")
-    with ResultStore(db) as store:
+    with ResultStore(db, readonly=True) as store:
         doc = results_document(store)
     json_path, readme = Path(json_path), Path(readme)
     json_path.parent.mkdir(parents=True, exist_ok=True)

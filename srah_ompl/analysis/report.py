@@ -556,7 +556,7 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
 def write_report(out_dir: str | Path, *, quick: bool = False, trials_note: str = "") -> Path:
     """Render DIR/REPRODUCTION.md from DIR/results.sqlite; return its path."""
     out_dir = Path(out_dir)
-    with ResultStore(out_dir / "results.sqlite") as store:
+    with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
         text = render_report(store, quick=quick, trials_note=trials_note, out_dir=out_dir)
     path = out_dir / "REPRODUCTION.md"
     write_replacing(path, text)

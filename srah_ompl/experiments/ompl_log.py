@@ -99,7 +99,7 @@ def export_ompl(results_dir: str | Path, out: str | Path,
     if not db.is_file():
         raise ValueError(f"{results_dir}: no results.sqlite in this folder")
     out = Path(out)
-    with ResultStore(db) as store:
+    with ResultStore(db, readonly=True) as store:
         names = store.scenario_names()
         if scenario is not None and scenario not in names:
             raise ValueError(f"{db}: no scenario {scenario!r}; it holds {', '.join(names) or 'none'}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import sqlite3
 import time
@@ -11,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from srah_ompl.base.files import open_nofollow, refuse_link
+from srah_ompl.base.limits import MAX_NESTING, MAX_TEXT_BYTES, check_nesting, shown
 
 __all__ = ["ResultStore", "StoreError", "TRIAL_COLUMNS", "SCHEMA", "BUSY_TIMEOUT_S"]
 
@@ -81,6 +83,13 @@ TRIAL_COLUMNS = (
     "events", "replan_steps",
 )
 _JSON_COLUMNS = ("path", "events", "replan_steps")
+_INT_COLUMNS = ("point", "trial", "stream", "seed", "success", "steps", "replans", "plans",
+                "expanded")
+_REAL_COLUMNS = ("distance", "plan_time_ms", "risk_exposure", "risk_integral", "min_clearance")
+#: (column, items per entry (0: a scalar), their type, what the message expects)
+_JSON_SHAPES = (("path", 2, (int, float), "a list of finite [x, y] points"),
+                ("events", 3, int, "a list of [t, row, col] of integers >= 0"),
+                ("replan_steps", 0, int, "a list of integers >= 0"))
 #: The database and the files SQLite keeps beside it.
 _SIDE_FILES = ("", "-journal", "-wal", "-shm")
 #: The trials table's CREATE statement alone (for rebuilding it in a migration).
@@ -106,12 +115,16 @@ def _is_locked(exc: sqlite3.Error) -> bool:
 class ResultStore:
     """A results database in ``DIR/results.sqlite``."""
 
-    def __init__(self, path: str | Path, *, timeout: float = BUSY_TIMEOUT_S) -> None:
+    def __init__(self, path: str | Path, *, timeout: float = BUSY_TIMEOUT_S,
+                 readonly: bool = False) -> None:
         self.path = Path(path)
         self.timeout = float(timeout)
+        self.readonly = bool(readonly)
         if self.path.is_dir():
             raise StoreError(f"{self.path}: is not a file (a results database is a file; "
                              "remove what is there or choose another folder)")
+        if self.readonly and not self.path.exists():
+            raise StoreError(f"{self.path}: no results database here")
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
@@ -120,7 +133,8 @@ class ResultStore:
         try:  # SQLite follows links: the database and its journals must not be links
             for suffix in _SIDE_FILES:
                 refuse_link(f"{self.path}{suffix}")
-            os.close(open_nofollow(self.path, os.O_RDWR | os.O_CREAT, 0o644))
+            flags = os.O_RDONLY if self.readonly else os.O_RDWR | os.O_CREAT
+            os.close(open_nofollow(self.path, flags, 0o644))
         except OSError as exc:
             raise StoreError(f"{exc.filename}: {exc.strerror or exc}") from None
         try:
@@ -129,9 +143,14 @@ class ResultStore:
             raise StoreError(f"{self.path}: cannot open the results database: {exc}") from None
         try:
             self._db.execute(f"PRAGMA busy_timeout = {int(self.timeout * 1000)}")
-            self._migrate()  # an older database: trials gain their stream column first
+            if self.readonly:  # nothing, not even a trigger in the file, writes through it
+                self._db.execute("PRAGMA query_only = ON")
+                self._check_readable()
+            else:
+                self._migrate()  # an older database: trials gain their stream column first
             self._check_schema()
-            self._write(lambda db: db.executescript(SCHEMA))
+            if not self.readonly:
+                self._write(lambda db: db.executescript(SCHEMA))
         except StoreError:
             self._db.close()
             raise
@@ -150,6 +169,17 @@ class ResultStore:
                               f"(waited {self.timeout:g} s, {WRITE_RETRIES} times); "
                               "finished trials are saved, run the same command again")
         return StoreError(f"{self.path}: {exc}")
+
+    def _check_readable(self) -> None:
+        """A reader needs every table: an empty or older database is refused, not changed."""
+        tables = {name for (name,) in self._db.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if not tables:
+            raise StoreError(f"{self.path}: an empty database (no results yet)")
+        cols = [r[1] for r in self._db.execute("PRAGMA table_info(trials)")]
+        if cols and "stream" not in cols:
+            raise StoreError(f"{self.path}: written by an older version; `srah run` on this "
+                             "folder upgrades it")
 
     def _check_schema(self) -> None:
         """Refuse a database that is not a results database (tables or columns missing)."""
@@ -198,11 +228,58 @@ class ResultStore:
         except sqlite3.Error as exc:
             raise self._error(exc) from None
 
-    def _loads(self, text: Any, where: str) -> Any:
+    def _loads(self, text: Any, where: str, kind: type | None = None) -> Any:
+        """A stored JSON value (of type ``kind``, nested at most MAX_NESTING deep)."""
+        if isinstance(text, str) and len(text) > MAX_TEXT_BYTES * 64:
+            raise StoreError(f"{self.path}: {where}: a JSON value of {len(text):,} characters")
         try:
-            return json.loads(text)
+            value = json.loads(text)
+            check_nesting(value, where)
+        except RecursionError:
+            raise StoreError(f"{self.path}: {where}: JSON nested more than {MAX_NESTING} "
+                             "deep") from None
         except (TypeError, ValueError) as exc:
-            raise StoreError(f"{self.path}: invalid JSON in {where}: {exc}") from None
+            raise StoreError(f"{self.path}: invalid JSON in {where}: {shown(str(exc), 100)}") \
+                from None
+        if kind is not None and not isinstance(value, kind):
+            raise StoreError(f"{self.path}: {where}: expected a JSON "
+                             f"{'object' if kind is dict else 'list'}, got {shown(value)}")
+        return value
+
+    def _bad(self, where: str, column: str, expected: str, value: Any) -> StoreError:
+        return StoreError(f"{self.path}: {where}, column {column}: expected {expected}, got "
+                          f"{shown(value)}")
+
+    def _check_trial(self, row: dict[str, Any], where: str) -> None:
+        """Refuse a trial row whose values have the wrong type or range."""
+        for c in _INT_COLUMNS:
+            v = row.get(c, 0)
+            if not (isinstance(v, int) and v >= 0):
+                raise self._bad(where, c, "an integer >= 0", v)
+        if row.get("success", 0) not in (0, 1):
+            raise self._bad(where, "success", "0 or 1", row["success"])
+        for c in _REAL_COLUMNS:
+            v = row.get(c)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))):
+                raise self._bad(where, c, "a number", v)
+        for c in ("scenario", "label", "planner"):
+            if not isinstance(row.get(c, ""), str):
+                raise self._bad(where, c, "text", row[c])
+        if row.get("failure") is not None and not isinstance(row["failure"], str):
+            raise self._bad(where, "failure", "text or NULL", row["failure"])
+        for c, width, kinds, what in _JSON_SHAPES:
+            if c not in row:
+                continue
+            items = row[c]
+            ok = isinstance(items, list) and all(
+                (isinstance(x, list) and len(x) == width if width else True)
+                and all(isinstance(y, kinds) and not isinstance(y, bool) and y >= 0
+                        if kinds is int else isinstance(y, kinds) and not isinstance(y, bool)
+                        and math.isfinite(y)
+                        for y in (x if width else [x]))
+                for x in items)
+            if not ok:
+                raise self._bad(where, c, what, items)
 
     def _migrate(self) -> None:
         """Give a database written before replication streams its ``stream`` column.
@@ -328,15 +405,25 @@ class ResultStore:
             raise KeyError(name)
         source, description, keys = rows[0]
         return {"source": source, "description": description,
-                "sweep_keys": self._loads(keys, f"scenarios row {name!r}, column sweep_keys")}
+                "sweep_keys": self._loads(keys, f"scenarios row {name!r}, column sweep_keys",
+                                          list)}
 
     def points(self, scenario: str) -> list[tuple[int, dict[str, Any], dict[str, Any]]]:
         """(point, params, spec) of a scenario, in sweep order."""
         where = f"points row (scenario {scenario!r}, point {{}}), column {{}}"
-        return [(p, self._loads(a, where.format(p, "params")), self._loads(s, where.format(p, "spec")))
+        return [(p, self._loads(a, where.format(p, "params"), dict),
+                 self._points_spec(s, where.format(p, "spec")))
                 for p, a, s in self._read(
                     "SELECT point, params, spec FROM points WHERE scenario=? ORDER BY point",
                     (scenario,))]
+
+    def _points_spec(self, text: Any, where: str) -> dict[str, Any]:
+        spec = self._loads(text, where, dict)
+        for key in ("world", "dynamics"):
+            if not isinstance(spec.get(key), dict):
+                raise StoreError(f"{self.path}: {where}: {key!r} must be a JSON object, got "
+                                 f"{shown(spec.get(key))}")
+        return spec
 
     def labels(self, scenario: str, point: int) -> list[str]:
         """Planner labels of a point, in the scenario's order."""
@@ -347,7 +434,7 @@ class ResultStore:
     def planner_specs(self, scenario: str, point: int) -> dict[str, dict[str, Any]]:
         """The planner entry of every label of a point, in the scenario's order."""
         return {lb: self._loads(spec, f"planners row (scenario {scenario!r}, point {point}, "
-                                      f"label {lb!r}), column spec")
+                                      f"label {lb!r}), column spec", dict)
                 for lb, spec in self._read(
                     "SELECT label, spec FROM planners WHERE scenario=? AND point=? ORDER BY rowid",
                     (scenario, point))}
@@ -372,12 +459,13 @@ class ResultStore:
             cursor = self._db.execute(sql + " ORDER BY point, label, stream, trial", args)
             for values in cursor:
                 row = dict(zip(cols, values))
+                where = (f"trials row (scenario {shown(row['scenario'])}, point "
+                         f"{shown(row['point'])}, label {shown(row['label'])}, stream "
+                         f"{shown(row.get('stream', 0))}, trial {shown(row['trial'])})")
                 for c in _JSON_COLUMNS:
                     if c in row:
-                        row[c] = self._loads(
-                            row[c], f"trials row (scenario {row['scenario']!r}, point "
-                                    f"{row['point']}, label {row['label']!r}, stream "
-                                    f"{row.get('stream', 0)}, trial {row['trial']}), column {c}")
+                        row[c] = self._loads(row[c], f"{where}, column {c}")
+                self._check_trial(row, where)
                 yield row
         except sqlite3.Error as exc:
             raise self._error(exc) from None

@@ -23,7 +23,7 @@ def figures_command(dir: str | Path, gif: bool = True) -> list[Path]:
     """Draw every figure the results in DIR/results.sqlite allow into DIR/figures/; return
     the written files. ValueError when DIR has no results database."""
     db = _database(dir)
-    with ResultStore(db) as store:
+    with ResultStore(db, readonly=True) as store:
         return draw_all(store, Path(dir) / "figures", gif=gif)
 
 
@@ -39,7 +39,7 @@ def show_trial_command(dir: str | Path, planner_label: str, trial: int,
     trial does not exist.
     """
     db = _database(dir)
-    with ResultStore(db) as store:
+    with ResultStore(db, readonly=True) as store:
         names = store.scenario_names()
         if scenario is None:
             having = [n for n in names

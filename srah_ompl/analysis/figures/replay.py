@@ -34,6 +34,7 @@ from srah_ompl.analysis.figures.style import (
 )
 from srah_ompl.analysis.paper import SRAH
 from srah_ompl.base.files import make_folder, replacing_path
+from srah_ompl.base.limits import shown
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
 from srah_ompl.experiments.runner import world_for
 from srah_ompl.experiments.scenario import WorldSpec
@@ -119,7 +120,18 @@ def load_trial(store: ResultStore, scenario: str, label: str, trial: int,
         raise ValueError(f"no trial {trial} of {label!r} in scenario {scenario!r}; stored "
                          f"trials: {min(idx)}..{max(idx)} ({len(idx)} trials)")
     spec = specs[point]
-    world = world_for(WorldSpec(**spec["world"]), row["seed"])
+    try:
+        world = world_for(WorldSpec(**spec["world"]), row["seed"])
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{store.path}: points row (scenario {scenario!r}, point {point}), "
+                         f"column spec: not a world this version can rebuild: "
+                         f"{shown(str(exc), 100)}") from None
+    h, w = world.blocked.shape
+    for t, r, c in row["events"]:
+        if not (r < h and c < w and t <= row["steps"] + 1):
+            raise ValueError(f"{store.path}: trials row (scenario {scenario!r}, point {point}, "
+                             f"label {label!r}, trial {trial}), column events: the event "
+                             f"{[t, r, c]} lies off the {h} x {w} map or after the trial")
     return TrialReplay(scenario, point, label, row, spec, world.blocked, world.start_cell,
                        world.goal_cell, world.frame)
 
