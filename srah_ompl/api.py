@@ -19,6 +19,7 @@ import numpy as np
 
 import grid
 from srah_ompl.base.footprint import DiscFootprint
+from srah_ompl.base.limits import as_real, shown
 from srah_ompl.base.planner import MapView, PlannedPath
 from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
 from srah_ompl.base.registry import (
@@ -173,9 +174,10 @@ def plan(
     if objective is not None and objective not in ("risk", "length"):
         raise ValueError(f"objective must be 'risk' or 'length' (or None: the planner's own), "
                          f"got {objective!r}")
-    if isinstance(risk_weight, bool) or not isinstance(risk_weight, (int, float)) \
-            or not math.isfinite(risk_weight) or risk_weight < 0:
-        raise ValueError(f"risk_weight must be a finite number >= 0, got {risk_weight!r}")
+    weight = as_real(risk_weight)
+    if weight is None or not math.isfinite(weight) or weight < 0:
+        raise ValueError(f"risk_weight must be a finite number >= 0, got {shown(risk_weight)}")
+    risk_weight = weight
     w = _world(world, start, goal, goal_radius)
     frame = w.frame
     entry: dict[str, Any] = {"name": planner, **params}
@@ -194,9 +196,11 @@ def plan(
             raise ValueError(f"objective {objective!r} is not what grid planner {planner!r} "
                              f"minimises ({objective_of(resolve(entry))!r})")
     if robot_radius is not None:
-        if isinstance(robot_radius, bool) or not isinstance(robot_radius, (int, float)) \
-                or not math.isfinite(robot_radius) or robot_radius < 0:
-            raise ValueError(f"robot_radius must be a finite number >= 0, got {robot_radius!r}")
+        radius = as_real(robot_radius)
+        if radius is None or not math.isfinite(radius) or radius < 0:
+            raise ValueError(f"robot_radius must be a finite number >= 0, got "
+                             f"{shown(robot_radius)}")
+        robot_radius = radius
         entry["robot_radius"] = frame.length_to_raster(robot_radius)
         if robot_radius > 0:
             disc = DiscFootprint(w.blocked, entry["robot_radius"])

@@ -39,6 +39,21 @@ PRELUDE = textwrap.dedent(
 
     V, T = ValueError, TypeError
     VT = (ValueError, TypeError)
+
+    def accepted(label, thunk):  # a call that must succeed (NumPy scalars for numbers)
+        try:
+            thunk()
+        except Exception as exc:  # noqa: BLE001 - reported to the parent
+            ok, got = False, f"{type(exc).__name__}: {exc}"
+        else:
+            ok, got = True, "ok"
+        print(json.dumps({"case": label, "ok": ok, "got": got[:300]}), flush=True)
+
+    def limit_memory(mb=500):  # the address space: what the process holds now plus mb MB
+        import resource
+        vm = next(int(line.split()[1]) * 1024 for line in open("/proc/self/status")
+                  if line.startswith("VmSize:"))
+        resource.setrlimit(resource.RLIMIT_AS, (vm + mb * 2**20, resource.RLIM_INFINITY))
     """
 )
 
@@ -317,12 +332,57 @@ for test in (phi_random, update_phi_random, astar_random, update_phi_valid_or_re
     failures.clear()
 """
 
+# plan() with NumPy scalars wherever a Python number goes, and hostile values for every
+# argument: each must work, or raise ValueError / TypeError naming the argument.
+API = """
+from srah_ompl.api import plan
+from srah_ompl.worlds.world import random_world
+W = random_world(8, 0.0, 1)
+plan(W, planner="rrtstar", budget=50, goal_radius=0.5)  # compile and load OMPL first
+limit_memory()
+reals = [np.float64, np.float32, np.float16, np.int64, np.int32, np.int16, np.uint8, np.uint64]
+for t in reals:
+    n = t.__name__
+    accepted(f"start and goal {n}", lambda t=t: plan(W, start=(t(1), t(1)), goal=(t(6), t(6))))
+    accepted(f"goal_radius {n}", lambda t=t: plan(W, goal_radius=t(1)))
+    accepted(f"robot_radius {n}", lambda t=t: plan(W, robot_radius=t(0)))
+    accepted(f"weight {n}", lambda t=t: plan(W, planner="srah", weight=t(1)))
+    accepted(f"risk_weight {n}", lambda t=t: plan(W, planner="rrtstar", budget=50,
+                                                  goal_radius=0.5, risk_weight=t(1)))
+    if t().dtype.kind in "iu":
+        accepted(f"seed {n}", lambda t=t: plan(W, seed=t(3)))
+        accepted(f"budget {n} (iterations)", lambda t=t: plan(W, planner="rrtstar",
+                                                               budget=t(50), goal_radius=0.5))
+    else:
+        accepted(f"budget {n} (seconds)", lambda t=t: plan(W, planner="rrtstar",
+                                                            budget=t(0.01), goal_radius=0.5))
+hostile = [10**400, -10**400, math.nan, math.inf, -math.inf, np.float64("nan"),
+           np.float32("inf"), "x", "1", 1j, [1, 2], {}, b"1", True, np.bool_(True), -1]
+for v in hostile:
+    r = repr(v)[:20]
+    case(f"start x {r}", lambda v=v: plan(W, start=(v, 0.5)), VT, "start")
+    case(f"goal {r}", lambda v=v: plan(W, goal=(0.5, v)), VT, "goal")
+    case(f"goal_radius {r}", lambda v=v: plan(W, goal_radius=v), VT, "goal_radius")
+    case(f"robot_radius {r}", lambda v=v: plan(W, robot_radius=v), VT, "robot_radius")
+    case(f"risk_weight {r}", lambda v=v: plan(W, planner="rrtstar", risk_weight=v), VT, "risk_weight")
+    case(f"weight {r}", lambda v=v: plan(W, planner="srah", weight=v), VT, "weight")
+    if v != "1":
+        case(f"budget {r}", lambda v=v: plan(W, planner="rrtstar", budget=v), VT, "budget")
+    case(f"planner {r}", lambda v=v: plan(W, planner=v), VT, "planner")
+    case(f"objective {r}", lambda v=v: plan(W, objective=v), VT, "objective")
+    if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
+        case(f"seed {r}", lambda v=v: plan(W, seed=v), VT, "seed")
+case("world None", lambda: plan(None), VT, "world")
+case("world array", lambda: plan(np.zeros((3, 3))), VT, "start")
+"""
+
 GROUPS = {
     "grid_phi": GRID_PHI,
     "grid_search": GRID_SEARCH,
     "grid_inflation": GRID_INFLATION,
     "raster": RASTER,
     "hypothesis": HYPOTHESIS,
+    "api": API,
 }
 
 

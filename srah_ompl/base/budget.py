@@ -6,6 +6,10 @@ import math
 import re
 from dataclasses import dataclass
 
+import numpy as np
+
+from srah_ompl.base.limits import shown
+
 __all__ = ["Budget", "MAX_ITERATIONS"]
 
 #: The largest iteration budget: FMT* takes it as its sample count, a C++ unsigned int.
@@ -28,6 +32,10 @@ class Budget:
     def __post_init__(self) -> None:
         if self.kind not in ("iterations", "seconds"):
             raise ValueError(f"budget kind must be 'iterations' or 'seconds', got {self.kind!r}")
+        if self.kind == "iterations" and isinstance(self.value, int) \
+                and not 0 < self.value <= MAX_ITERATIONS:  # before a float of a huge int
+            raise ValueError(f"an iteration budget must be in [1, {MAX_ITERATIONS}] (OMPL "
+                             f"counts samples in 32 bits), got {shown(self.value)}")
         if not (isinstance(self.value, (int, float)) and math.isfinite(self.value)
                 and self.value > 0):
             raise ValueError(f"budget must be a finite number > 0, got {self.value!r}")
@@ -42,12 +50,12 @@ class Budget:
         """A budget from an int (iterations), a float (seconds), "2000", "2000it", "0.5s"."""
         if isinstance(spec, Budget):
             return spec
-        if isinstance(spec, bool):
+        if isinstance(spec, (bool, np.bool_)):
             raise ValueError(f"not a budget: {spec!r}")
-        if isinstance(spec, int):
-            return cls("iterations", spec)
-        if isinstance(spec, float):
-            return cls("seconds", spec)
+        if isinstance(spec, (int, np.integer)):  # NumPy scalars as the Python numbers
+            return cls("iterations", int(spec))
+        if isinstance(spec, (float, np.floating)):
+            return cls("seconds", float(spec))
         if isinstance(spec, str):
             m = re.fullmatch(r"\s*(\d+)\s*(it|iter|iterations)?\s*", spec)
             if m:

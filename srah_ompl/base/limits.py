@@ -17,13 +17,16 @@ ValueError: trials x replications = 1000000000000 is too many: at most 10,000,00
 
 from __future__ import annotations
 
+import math
 from typing import Any
+
+import numpy as np
 
 __all__ = [
     "MAX_TRIALS", "MAX_TOTAL_TRIALS", "MAX_REPLICATIONS", "MAX_SWEEP_POINTS", "MAX_PLANNERS",
     "MAX_CLUSTER_WORKERS", "MAX_MAP_SIDE", "MAX_MAP_PIXELS", "MAX_TEXT_BYTES",
     "MAX_DATA_BYTES", "MAX_NESTING", "MAX_HEADER_DIGITS", "check_count", "check_nesting",
-    "check_pixels", "shown",
+    "check_pixels", "shown", "as_real",
 ]
 
 #: Trials per planner and sweep point. Each trial is one row of about 0.5 to 2 KB in
@@ -103,3 +106,25 @@ def shown(value: Any, width: int = 60) -> str:
         return f"a number of about {int(value.bit_length() * 0.30103) + 1} digits"
     text = repr(value)
     return text if len(text) <= width else text[: width - 1] + "…"
+
+
+def as_real(value: Any) -> float | None:
+    """``value`` as a float when it is a real number: an int, a float or a NumPy integer or
+    floating scalar (not a bool); an int beyond the float range becomes +-inf. None for
+    anything else.
+
+    Examples
+    --------
+    >>> as_real(np.float32(0.5)), as_real(10**400), as_real(True), as_real("1")
+    (0.5, inf, None, None)
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return None
+    if isinstance(value, (int, np.integer)):
+        try:
+            return float(value)
+        except OverflowError:
+            return math.inf if value > 0 else -math.inf
+    if isinstance(value, (float, np.floating)):
+        return float(value)
+    return None

@@ -36,6 +36,7 @@ from grid.inflation_cost import InflationParams
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 from grid.shut_in import DEFAULT_Q, DEFAULT_SCALE
 from srah_ompl.base.budget import Budget
+from srah_ompl.base.limits import as_real, shown
 from srah_ompl.base.risk import RISK_MODEL_NAMES
 
 __all__ = [
@@ -158,12 +159,13 @@ DEFAULT_PLANNER = "srah"
 
 def _finite(key: str, v: Any, low: float = 0.0, high: float = math.inf, *,
             below: float | None = None) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-            or not low <= v <= high or (below is not None and not v < below):
+    x = as_real(v)
+    if x is None or not math.isfinite(x) or not low <= x <= high \
+            or (below is not None and not x < below):
         bound = f"in [{low:g}, {below:g})" if below is not None else (
             f">= {low:g}" if high == math.inf else f"in [{low:g}, {high:g}]")
-        raise ValueError(f"{key} must be a finite number {bound}, got {v!r}")
-    return float(v)
+        raise ValueError(f"{key} must be a finite number {bound}, got {shown(v)}")
+    return x
 
 
 def _boolean(key: str, v: Any) -> bool:
@@ -188,11 +190,10 @@ def _int_list(key: str, v: Any) -> tuple[int, ...]:
 
 
 def _number_list(key: str, v: Any) -> tuple[float, ...]:
-    if not (isinstance(v, (list, tuple)) and all(
-            isinstance(t, (int, float)) and not isinstance(t, bool) and math.isfinite(t)
-            for t in v)):
-        raise ValueError(f"{key} must be a list of finite numbers, got {v!r}")
-    return tuple(float(t) for t in v)
+    values = [as_real(t) for t in v] if isinstance(v, (list, tuple)) else [None]
+    if not all(t is not None and math.isfinite(t) for t in values):
+        raise ValueError(f"{key} must be a list of finite numbers, got {shown(v)}")
+    return tuple(values)
 
 
 def _budget(key: str, v: Any) -> Budget:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from srah_ompl.base.geometry import UNIT_FRAME, Cell, MapFrame, cell_centre, cell_of
+from srah_ompl.base.limits import as_real, shown
 from srah_ompl.base.planner import GoalRegion
 
 __all__ = ["GridMap", "World", "random_world", "maze", "MAX_SIZE"]
@@ -41,11 +42,13 @@ class GridMap:
 def _point(name: str, p) -> tuple[float, float]:
     try:
         x, y = p
-        x, y = float(x), float(y)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a point (x, y) of two numbers, got {p!r}") from None
+        x = y = None
+    x, y = as_real(x), as_real(y)
+    if x is None or y is None:
+        raise ValueError(f"{name} must be a point (x, y) of two numbers, got {shown(p)}")
     if not (math.isfinite(x) and math.isfinite(y)):
-        raise ValueError(f"{name} must be a finite point (x, y), got {p!r}")
+        raise ValueError(f"{name} must be a finite point (x, y), got {shown(p)}")
     return x, y
 
 
@@ -95,9 +98,11 @@ class World:
         object.__setattr__(self, "_raster_points", (self.frame.to_raster(*self.start),
                                                     self.frame.to_raster(*self.goal)))
         r = self.goal_radius
-        if r is not None and (isinstance(r, bool) or not isinstance(r, (int, float))
-                              or not math.isfinite(r) or r <= 0):
-            raise ValueError(f"goal_radius must be a finite number > 0, got {r!r}")
+        if r is not None:
+            x = as_real(r)
+            if x is None or not math.isfinite(x) or x <= 0:
+                raise ValueError(f"goal_radius must be a finite number > 0, got {shown(r)}")
+            object.__setattr__(self, "goal_radius", x)
         h, w = self.blocked.shape
         for name in ("start", "goal"):
             u, v = self._raster(name)
