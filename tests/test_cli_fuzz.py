@@ -931,3 +931,39 @@ def test_damaged_stored_rows_are_named_and_reads_write_nothing(hostile, finished
     hostile.run()
     for db, data in digests.items():
         assert db.read_bytes() == data, f"{db} was written by a reader"
+
+
+def test_special_files_in_the_results_folder_are_named(hostile):
+    for name in (".lock", "results.sqlite", "results.sqlite-journal"):
+        for kind in ("fifo", "folder"):
+            d = hostile.folder()
+            (d / "tiny.toml").write_text(TINY)
+            (d / "out").mkdir()
+            path = d / "out" / name
+            os.mkfifo(path) if kind == "fifo" else path.mkdir()
+            hostile.add(d, ["run", d / "tiny.toml", "--out", d / "out", "--quiet", "--workers",
+                            "1"], str(path), what=f"{name} as a {kind}")
+    hostile.run()
+
+
+def test_a_lock_wait_message_says_how_long_it_waited(tmp_path, monkeypatch):
+    from srah_ompl.experiments import store as store_module
+    from srah_ompl.experiments.store import ResultStore, StoreError
+
+    db = tmp_path / "results.sqlite"
+    writer = ResultStore(db, timeout=0.01)
+    holder = sqlite3.connect(db)
+    holder.execute("BEGIN EXCLUSIVE")
+    try:
+        monkeypatch.setattr(store_module, "RETRY_PAUSE_S", 0.001)
+        with pytest.raises(StoreError) as read:  # a read waits once
+            ResultStore(db, timeout=0.01, readonly=True)
+        assert "waited 0.01 s)" in str(read.value) and "times" not in str(read.value)
+        with pytest.raises(StoreError) as write:  # a write retries
+            writer.set_meta("k", "v")
+        tries = store_module.WRITE_RETRIES + 1
+        assert f"tried {tries} times, waiting up to 0.01 s each time" in str(write.value)
+    finally:
+        holder.rollback()
+        holder.close()
+        writer.close()

@@ -158,16 +158,21 @@ class ResultStore:
             self._db.close()
             raise self._error(exc) from None
 
-    def _error(self, exc: sqlite3.Error) -> StoreError:
-        """A one-line StoreError for an SQLite error on this database."""
+    def _error(self, exc: sqlite3.Error, tries: int = 1) -> StoreError:
+        """A one-line StoreError for an SQLite error on this database, after ``tries``
+        attempts of a statement (each waiting up to the busy timeout)."""
         if type(exc) is sqlite3.DatabaseError or "not a database" in str(exc) \
                 or "malformed" in str(exc):
             return StoreError(f"{self.path}: not a results database, or a damaged one ({exc}); "
                               "move it away or choose another folder")
         if _is_locked(exc):
+            pauses = sum(RETRY_PAUSE_S * 2**i for i in range(tries - 1))
+            waited = (f"waited {self.timeout:g} s" if tries == 1 else
+                      f"tried {tries} times, waiting up to {self.timeout:g} s each time and "
+                      f"{pauses:g} s between")
             return StoreError(f"{self.path}: the database is locked by another program "
-                              f"(waited {self.timeout:g} s, {WRITE_RETRIES} times); "
-                              "finished trials are saved, run the same command again")
+                              f"({waited}); finished trials are saved, run the same command "
+                              "again")
         return StoreError(f"{self.path}: {exc}")
 
     def _check_readable(self) -> None:
@@ -218,7 +223,7 @@ class ResultStore:
                 except sqlite3.Error:
                     pass
                 if not _is_locked(exc) or attempt == WRITE_RETRIES:
-                    raise self._error(exc) from None
+                    raise self._error(exc, attempt + 1) from None
                 time.sleep(pause)
                 pause *= 2
 
