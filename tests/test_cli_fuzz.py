@@ -967,3 +967,24 @@ def test_a_lock_wait_message_says_how_long_it_waited(tmp_path, monkeypatch):
         holder.rollback()
         holder.close()
         writer.close()
+
+
+def test_the_readme_lists_every_bound_with_its_value():
+    from srah_ompl.base import limits
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8").split("## Bad input", 1)[1]
+    text = text.split("\n## ", 1)[0]
+    bounds = {"MAX_TRIALS": limits.MAX_TRIALS, "MAX_TOTAL_TRIALS": limits.MAX_TOTAL_TRIALS,
+              "MAX_REPLICATIONS": limits.MAX_REPLICATIONS,
+              "MAX_SWEEP_POINTS": limits.MAX_SWEEP_POINTS, "MAX_PLANNERS": limits.MAX_PLANNERS,
+              "MAX_CLUSTER_WORKERS": limits.MAX_CLUSTER_WORKERS,
+              "MAX_MAP_SIDE": limits.MAX_MAP_SIDE, "MAX_MAP_PIXELS": limits.MAX_MAP_PIXELS,
+              "MAX_TEXT_BYTES": limits.MAX_TEXT_BYTES, "MAX_DATA_BYTES": limits.MAX_DATA_BYTES,
+              "MAX_NESTING": limits.MAX_NESTING, "MAX_HEADER_DIGITS": limits.MAX_HEADER_DIGITS,
+              "MAX_RISK": int(MAX_RISK)}
+    assert set(bounds) - {"MAX_RISK"} == {n for n in limits.__all__ if n.startswith("MAX_")}
+    rows = [line.rsplit("|", 2)[1].strip() for line in text.splitlines()
+            if line.startswith("| ") and line.count("|") == 3]
+    for name, value in bounds.items():
+        assert any(r.split()[0] == f"{value:,}" for r in rows if r), f"{name} = {value:,}"
+    assert f"{HOSTILE_MB} MB" in text and f"{HOSTILE_CPU_S} s" in text

@@ -8,13 +8,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from srah_ompl.base.geometry import UNIT_FRAME, Cell, MapFrame, cell_centre, cell_of
-from srah_ompl.base.limits import as_real, shown
+from srah_ompl.base.limits import MAX_MAP_SIDE, as_real, shown
 from srah_ompl.base.planner import GoalRegion
 
 __all__ = ["GridMap", "World", "random_world", "maze", "MAX_SIZE"]
 
 #: The largest side of a random map: 20,000 x 20,000 cells take about 20 GB while planning.
-MAX_SIZE = 20_000
+MAX_SIZE = MAX_MAP_SIDE
 
 
 @dataclass(frozen=True)
