@@ -193,6 +193,20 @@ def _add_cluster_options(cmd: argparse.ArgumentParser) -> None:
                             f"tcp://10.0.0.5:8786 (default: ${SCHEDULER_ENV}, if set)")
     where.add_argument("--cluster", metavar="local:K", type=_local_cluster,
                        help="run the trials on a Dask cluster of K worker processes started here")
+    cmd.add_argument("--worker-timeout", metavar="SECONDS", type=_seconds,
+                     default=cluster.WORKER_TIMEOUT_S,
+                     help="with --scheduler or --cluster: give up when no Dask worker has "
+                          f"joined after this long (default {cluster.WORKER_TIMEOUT_S:g} s)")
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and 0 < value <= 86400):
+        raise argparse.ArgumentTypeError(f"expected seconds in (0, 86400], got {shown(text)}")
+    return value
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -329,7 +343,9 @@ def _trial_runner(args, out_dir: Path):
         if scheduler is None and args.cluster is None:
             yield None
             return
-        with cluster.open_client(scheduler, args.cluster) as client:
+        with cluster.open_client(scheduler, args.cluster,
+                                 worker_timeout=getattr(args, "worker_timeout",
+                                                        cluster.WORKER_TIMEOUT_S)) as client:
             yield client
 
 

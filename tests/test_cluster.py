@@ -192,3 +192,59 @@ def test_srah_run_with_a_local_cluster_writes_the_same_results(tmp_path):
     assert len(stored) == 30 * 2
     assert stored == outcomes(run(tmp_path, "one", load_scenario(str(path)), workers=1), "tiny")
     assert not (tmp_path / "c" / ".lock").exists()
+
+
+def test_a_scheduler_without_workers_times_out_in_one_line(tmp_path):
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY, encoding="utf-8")
+    empty = local_cluster(n_workers=0)
+    try:
+        env = {**os.environ, "PYTHONPATH": str(ROOT)}
+        env.pop("SRAH_SCHEDULER", None)
+        done = subprocess.run(
+            [sys.executable, "-m", "srah_ompl", "run", str(path), "--out", str(tmp_path / "c"),
+             "--quiet", "--scheduler", empty.scheduler_address, "--worker-timeout", "1"],
+            capture_output=True, text=True, timeout=120, env=env)
+    finally:
+        empty.close(timeout=20)
+    assert done.returncode == 1, done.stderr
+    assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, done.stderr
+    assert "no Dask worker joined" in done.stderr and "--worker-timeout" in done.stderr
+
+
+def test_a_lost_scheduler_is_reported_once_without_client_logs(tmp_path, monkeypatch):
+    import logging
+
+    from srah_ompl.experiments import cluster
+
+    records = []
+
+    class Keep(logging.Handler):  # the Dask loggers do not propagate: listen on each
+        def emit(self, record):
+            records.append(record)
+
+    keep = Keep(level=logging.ERROR)
+    for name in cluster._CLIENT_LOGGERS:
+        logging.getLogger(name).addHandler(keep)
+
+    monkeypatch.setattr(runner, "CHUNK", 5)
+    doomed = local_cluster(n_workers=1)
+    closer = threading.Thread(target=doomed.close, kwargs={"timeout": 20})
+
+    def close_the_cluster_after_the_first_task(n, total):
+        if n and closer.ident is None:
+            closer.start()
+
+    store = ResultStore(tmp_path / "c" / "results.sqlite")
+    try:
+        with pytest.raises(ClusterError, match="lost the Dask scheduler"):
+            with cluster.open_client(doomed.scheduler_address, worker_timeout=30) as gone:
+                run_scenario(grid_scenario(trials=80), store, client=gone,
+                             on_progress=close_the_cluster_after_the_first_task)
+    finally:
+        if closer.ident is not None:
+            closer.join(timeout=30)
+        doomed.close(timeout=20)
+        for name in cluster._CLIENT_LOGGERS:
+            logging.getLogger(name).removeHandler(keep)
+    assert not records, [r.getMessage()[:200] for r in records]

@@ -10,12 +10,15 @@ package works as before, and only ``--scheduler`` / ``--cluster`` fail, with one
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
+import logging
 import re
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 __all__ = ["DaskMissing", "ClusterError", "require", "check_address", "open_client",
+           "wait_for_a_worker", "WORKER_TIMEOUT_S",
            "worker_count",
            "warm_workers", "run_tasks", "describe_failure", "INSTALL_HINT"]
 
@@ -73,12 +76,58 @@ def require() -> None:
         raise DaskMissing(f"Dask is not installed: {INSTALL_HINT}") from exc
 
 
+#: Loggers of the Dask client that print tracebacks when the scheduler goes away; the run
+#: reports that in one line (ClusterError) instead.
+_CLIENT_LOGGERS = ("distributed.client", "distributed.core", "distributed.comm",
+                   "distributed.batched", "distributed.utils")
+#: The default of --worker-timeout: how long a run waits for a first worker to join.
+WORKER_TIMEOUT_S = 120.0
+
+
 @contextlib.contextmanager
-def open_client(scheduler: str | None = None, local_workers: int | None = None) -> Iterator[Any]:
+def _quiet_client_logs() -> Iterator[None]:
+    loggers = [logging.getLogger(name) for name in _CLIENT_LOGGERS]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels):
+            lg.setLevel(level)
+
+
+def wait_for_a_worker(client: Any, timeout: float) -> None:
+    """Wait until at least one worker has joined; ClusterError after ``timeout`` seconds."""
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except (TimeoutError, asyncio.TimeoutError):
+        address = getattr(client.scheduler, "address", None) or "?"
+        raise ClusterError(f"no Dask worker joined the scheduler at {address} within "
+                           f"{timeout:g} s (--worker-timeout); start workers with "
+                           f"`dask worker {address}`") from None
+    except OSError as exc:
+        raise ClusterError(f"lost the Dask scheduler while waiting for workers ({exc}); "
+                           f"{RESUME}") from None
+
+
+@contextlib.contextmanager
+def open_client(scheduler: str | None = None, local_workers: int | None = None, *,
+                worker_timeout: float = WORKER_TIMEOUT_S) -> Iterator[Any]:
     """A ``distributed.Client`` of the scheduler at ``scheduler`` (``tcp://host:port``), or
     of a LocalCluster of ``local_workers`` single-threaded worker processes on 127.0.0.1,
-    closed (with the cluster) on exit."""
+    closed (with the cluster) on exit. Waits up to ``worker_timeout`` seconds for a first
+    worker (ClusterError when none joins). The client's own error logs are silenced while
+    it is open: a lost scheduler is reported once, as a ClusterError."""
     require()
+    with _quiet_client_logs():
+        with _open_client(scheduler, local_workers) as client:
+            wait_for_a_worker(client, worker_timeout)
+            yield client
+
+
+@contextlib.contextmanager
+def _open_client(scheduler: str | None, local_workers: int | None) -> Iterator[Any]:
     from distributed import (  # an optional extra: imported when used
         Client,
         LocalCluster,
