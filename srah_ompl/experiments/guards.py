@@ -83,6 +83,11 @@ def max_risk(entry: Mapping[str, Any]) -> float:
     return 0.0
 
 
+def _risk_key(entry: Mapping[str, Any]) -> str:
+    """The key that sets the scale of the entry's risk model, for messages."""
+    return {"phi": "phi_values", "shut-in": "shut_in_scale"}.get(entry.get("risk"), "risk")
+
+
 def check_planner_on_map(entry: Mapping[str, Any], shape: tuple[int, int],
                          resolution: float) -> None:
     """Refuse radii and risk scales of a planner entry that a map of ``shape`` cells of
@@ -97,9 +102,7 @@ def check_planner_on_map(entry: Mapping[str, Any], shape: tuple[int, int],
     risk = max_risk(entry)
     weight = entry.get("risk_weight", 1.0) if PLANNERS[entry["name"]].continuous else 1.0
     if not risk * weight <= MAX_RISK:
-        what = {"phi": "phi_values", "shut-in": "shut_in_scale"}.get(entry.get("risk"), "risk")
-        if risk <= MAX_RISK:
-            what = "risk_weight"
+        what = "risk_weight" if risk <= MAX_RISK else _risk_key(entry)
         raise ValueError(f"{what} gives a cell the risk {risk:.3g}"
                          + (f" (times risk_weight {weight:g})" if weight != 1.0 else "")
                          + f": at most {MAX_RISK:g}, so that path costs stay finite")
@@ -107,8 +110,7 @@ def check_planner_on_map(entry: Mapping[str, Any], shape: tuple[int, int],
         raise ValueError(f"weight = {shown(entry['weight'])} is too large: at most {MAX_RISK:g}, "
                          "so that path costs stay finite")
     if PLANNERS[entry["name"]].family == "dstar" and risk > PHI_MAX:
-        what = {"phi": "phi_values", "shut-in": "shut_in_scale"}.get(entry.get("risk"), "risk")
-        raise ValueError(f"{what}: D* Lite takes a risk of at most {PHI_MAX:g} per cell (its "
+        raise ValueError(f"{_risk_key(entry)}: D* Lite takes a risk of at most {PHI_MAX:g} per cell (its "
                          f"exact integer keys), but the risk model reaches {risk:.3g}")
 
 
