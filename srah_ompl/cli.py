@@ -29,6 +29,7 @@ from srah_ompl.analysis.summary import summarise_scenario
 from srah_ompl.analysis.tables import format_params, length_table, paired_lines, planner_table
 from srah_ompl.api import plan
 from srah_ompl.base.budget import Budget
+from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
 from srah_ompl.base.registry import (
     DEFAULT_PLANNER,
     is_continuous,
@@ -121,9 +122,9 @@ def _seed(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer seed, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected an integer seed, got {shown(text)}") from None
     if not 0 <= value <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"expected a seed in [0, 2^63 - 1], got {value}")
+        raise argparse.ArgumentTypeError(f"expected a seed in [0, 2^63 - 1], got {shown(value)}")
     return value
 
 
@@ -131,9 +132,10 @@ def _index(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {shown(text)}") from None
     if not 0 <= value <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"expected an integer in [0, 2^63 - 1], got {value}")
+        raise argparse.ArgumentTypeError(f"expected an integer in [0, 2^63 - 1], got "
+                                         f"{shown(value)}")
     return value
 
 
@@ -155,9 +157,10 @@ def _positive_int(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {shown(text)}") \
+            from None
     if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {shown(value)}")
     return value
 
 
@@ -168,18 +171,44 @@ def _local_cluster(text: str) -> int:
     except ValueError:
         value = 0
     if kind != "local" or value < 1:
-        raise argparse.ArgumentTypeError(f"expected local:K (K worker processes), got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected local:K (K worker processes), got "
+                                         f"{shown(text)}")
+    if value > MAX_CLUSTER_WORKERS:
+        raise argparse.ArgumentTypeError(f"local:{value} is too many workers: at most "
+                                         f"{MAX_CLUSTER_WORKERS} (each one a process of about "
+                                         "150 MB)")
     return value
+
+
+def _scheduler_address(text: str) -> str:
+    try:
+        return cluster.check_address(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _add_cluster_options(cmd: argparse.ArgumentParser) -> None:
     where = cmd.add_mutually_exclusive_group()
     where.add_argument("--workers", type=_positive_int, help="processes (default: all cores)")
-    where.add_argument("--scheduler", metavar="ADDRESS",
+    where.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler_address,
                        help="run the trials on the Dask cluster of this scheduler, e.g. "
                             f"tcp://10.0.0.5:8786 (default: ${SCHEDULER_ENV}, if set)")
     where.add_argument("--cluster", metavar="local:K", type=_local_cluster,
                        help="run the trials on a Dask cluster of K worker processes started here")
+    cmd.add_argument("--worker-timeout", metavar="SECONDS", type=_seconds,
+                     default=cluster.WORKER_TIMEOUT_S,
+                     help="with --scheduler or --cluster: give up when no Dask worker has "
+                          f"joined after this long (default {cluster.WORKER_TIMEOUT_S:g} s)")
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and 0 < value <= 86400):
+        raise argparse.ArgumentTypeError(f"expected seconds in (0, 86400], got {shown(text)}")
+    return value
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -317,6 +346,11 @@ def _trial_runner(args, out_dir: Path):
     scheduler = args.scheduler
     if scheduler is None and args.cluster is None and args.workers is None:
         scheduler = os.environ.get(SCHEDULER_ENV) or None
+        if scheduler is not None:
+            try:
+                cluster.check_address(scheduler)
+            except ValueError as exc:
+                raise UsageError(f"${SCHEDULER_ENV}: {exc}") from None
     if scheduler is not None or args.cluster is not None:
         try:
             cluster.require()
@@ -329,7 +363,9 @@ def _trial_runner(args, out_dir: Path):
         if scheduler is None and args.cluster is None:
             yield None
             return
-        with cluster.open_client(scheduler, args.cluster) as client:
+        with cluster.open_client(scheduler, args.cluster,
+                                 worker_timeout=getattr(args, "worker_timeout",
+                                                        cluster.WORKER_TIMEOUT_S)) as client:
             yield client
 
 
@@ -368,7 +404,7 @@ def _cmd_run(args) -> int:
     out_dir = Path(args.out or os.path.join("results", scenario.name))
     with _trial_runner(args, out_dir) as client:
         _run_one(scenario, out_dir, args, args.quiet or args.json, client)
-    with ResultStore(out_dir / "results.sqlite") as store:
+    with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
         summaries = summarise_scenario(store, scenario.name, trials=scenario.trials)
     if args.json:
         doc = summaries if scenario.sweep_keys else summaries[0]
@@ -425,7 +461,7 @@ def _refuse_empty(dir: str) -> None:
         return  # the command itself says there is none
     empty = db.stat().st_size == 0
     if not empty:
-        with ResultStore(db) as store:
+        with ResultStore(db, readonly=True) as store:
             empty = not any(next(iter(store.trials(n)), None) for n in store.scenario_names())
     if empty:
         raise UsageError(f"{db}: holds no trials yet (run `srah reproduce --out {dir}` or "
@@ -437,7 +473,7 @@ def _cmd_report(args) -> int:
     if not db.is_file():
         raise UsageError(f"{args.dir}: no results.sqlite in this folder")
     _refuse_empty(args.dir)
-    with ResultStore(db) as store:
+    with ResultStore(db, readonly=True) as store:
         quick = store.get_meta("quick") == "1"
     print(f"wrote {write_report(args.dir, quick=quick)}")
     return 0

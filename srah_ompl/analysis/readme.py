@@ -309,7 +309,7 @@ def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md
         raise ReadmeError(f"{results_dir}: no results.sqlite in this folder")
     if only not in (None, "continuous"):
         raise ReadmeError(f"only must be 'continuous', got {only!r}")
-    with ResultStore(db) as store:
+    with ResultStore(db, readonly=True) as store:
         if only:
             try:
                 old = json.loads(Path(json_path).read_text(encoding="utf-8"))

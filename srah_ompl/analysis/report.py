@@ -42,6 +42,7 @@ from srah_ompl.analysis.tables import (
 from srah_ompl.base.units import unit_name
 from srah_ompl.experiments.runner import frame_of
 from srah_ompl.experiments.scenario import WorldSpec
+from srah_ompl.base.files import write_replacing
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["write_report", "render_report", "claims", "machine_description", "main_run",
@@ -572,8 +573,8 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
 def write_report(out_dir: str | Path, *, quick: bool = False, trials_note: str = "") -> Path:
     """Render DIR/REPRODUCTION.md from DIR/results.sqlite; return its path."""
     out_dir = Path(out_dir)
-    with ResultStore(out_dir / "results.sqlite") as store:
+    with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
         text = render_report(store, quick=quick, trials_note=trials_note, out_dir=out_dir)
     path = out_dir / "REPRODUCTION.md"
-    path.write_text(text, encoding="utf-8")
+    write_replacing(path, text)
     return path

@@ -17,6 +17,7 @@ import platform
 from pathlib import Path
 from typing import Any
 
+from srah_ompl.base.files import write_replacing
 from srah_ompl.base.registry import file_name_part
 from srah_ompl.base.units import unit_name
 from srah_ompl.experiments.runner import frame_of
@@ -97,7 +98,7 @@ def write_benchmark_log(store: ResultStore, scenario: str, point: int, path: str
                   f"{len(rows[label])} runs"]
         lines += ["".join(f"{_value(get(r))}; " for _, _, get in RUN_PROPERTIES) for r in rows[label]]
         lines.append(".")
-    Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_replacing(path, "\n".join(lines) + "\n")
     return sum(len(v) for v in rows.values())
 
 
@@ -112,7 +113,7 @@ def export_ompl(results_dir: str | Path, out: str | Path,
     if not db.is_file():
         raise ValueError(f"{results_dir}: no results.sqlite in this folder")
     out = Path(out)
-    with ResultStore(db) as store:
+    with ResultStore(db, readonly=True) as store:
         names = store.scenario_names()
         if scenario is not None and scenario not in names:
             raise ValueError(f"{db}: no scenario {scenario!r}; it holds {', '.join(names) or 'none'}")

@@ -34,6 +34,8 @@ from srah_ompl.analysis.figures.style import (
     styled,
 )
 from srah_ompl.analysis.paper import SRAH
+from srah_ompl.base.files import make_folder, replacing_path
+from srah_ompl.base.limits import shown
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
 from srah_ompl.experiments.runner import world_for
 from srah_ompl.experiments.scenario import WorldSpec
@@ -119,7 +121,18 @@ def load_trial(store: ResultStore, scenario: str, label: str, trial: int,
         raise ValueError(f"no trial {trial} of {label!r} in scenario {scenario!r}; stored "
                          f"trials: {min(idx)}..{max(idx)} ({len(idx)} trials)")
     spec = specs[point]
-    world = world_for(WorldSpec(**spec["world"]), row["seed"])
+    try:
+        world = world_for(WorldSpec(**spec["world"]), row["seed"])
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{store.path}: points row (scenario {scenario!r}, point {point}), "
+                         f"column spec: not a world this version can rebuild: "
+                         f"{shown(str(exc), 100)}") from None
+    h, w = world.blocked.shape
+    for t, r, c in row["events"]:
+        if not (r < h and c < w and t <= row["steps"] + 1):
+            raise ValueError(f"{store.path}: trials row (scenario {scenario!r}, point {point}, "
+                             f"label {label!r}, trial {trial}), column events: the event "
+                             f"{[t, r, c]} lies off the {h} x {w} map or after the trial")
     return TrialReplay(scenario, point, label, row, spec, world.blocked, world.start_cell,
                        world.goal_cell, world.frame)
 
@@ -278,7 +291,7 @@ def write_trial_gif(store: ResultStore, scenario: str, label: str, trial: int,
     """An animated GIF of one trial, one frame per time step (the last held ``hold`` frames)."""
     rep = load_trial(store, scenario, label, trial, point)
     out_gif = Path(out_gif)
-    out_gif.parent.mkdir(parents=True, exist_ok=True)
+    make_folder(out_gif.parent)
     fig, ax = new_figure(4.6, 5.4)
     fig.suptitle(_heading(rep), fontsize=7)
     bottom_legend(fig, _legend_handles(rep), ncol=2)
@@ -286,7 +299,7 @@ def write_trial_gif(store: ResultStore, scenario: str, label: str, trial: int,
     fig.canvas.draw()
     fig.set_layout_engine("none")  # fix the layout so that frames do not jitter
     writer = PillowWriter(fps=fps)
-    with writer.saving(fig, str(out_gif), dpi):
+    with replacing_path(out_gif) as tmp, writer.saving(fig, str(tmp), dpi):
         for k in range(rep.frames):
             if k:
                 for art in arts:
