@@ -20,6 +20,7 @@ import numpy as np
 import grid
 from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.base.planner import MapView, PlannedPath
+from srah_ompl.base.poses import poses_along
 from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
 from srah_ompl.base.registry import (
     DEFAULT_PLANNER,
@@ -28,6 +29,7 @@ from srah_ompl.base.registry import (
     objective_of,
     resolve,
 )
+from srah_ompl.base.shortcut import segment_rules, shortcut
 from srah_ompl.planners.grid_planner import warm_up
 from srah_ompl.worlds.world import GridMap, World
 
@@ -39,7 +41,9 @@ class PlanResult:
     """A plan measured in the map frame.
 
     ``path`` is (k, 2) points (x, y) in the map frame (cell centres for grid planners), or
-    None when no path was found; then ``failure`` says why: "no_path" (none exists) or
+    None when no path was found; ``poses`` the (m, 3) poses (x, y, yaw) along it
+    (:func:`srah_ompl.base.poses.poses_along`: every vertex, more at ``spacing``, yaw in
+    radians in the map frame ``frame_id``); then ``failure`` says why: "no_path" (none exists) or
     "budget_exhausted" (a sampling planner gave up although one exists). ``cost`` is J under
     ``objective`` (the integral of 1 + risk_weight * phi along the path for "risk", the length
     for "length"), ``length`` the Euclidean length, ``risk`` the integral of phi, all in map
@@ -53,12 +57,17 @@ class PlanResult:
     plan_time_ms: float
     objective: str
     failure: str | None = None
+    poses: np.ndarray | None = None
+    frame_id: str = "map"
 
     def to_json(self) -> dict[str, Any]:
         """A dict that :func:`json.dumps` writes as valid JSON (``null`` without a path)."""
         return {"path": None if self.path is None else self.path.tolist(), "cost": self.cost,
                 "length": self.length, "risk": self.risk, "plan_time_ms": self.plan_time_ms,
-                "objective": self.objective, "failure": self.failure}
+                "objective": self.objective, "failure": self.failure,
+                "frame_id": self.frame_id,
+                "poses": None if self.poses is None else [
+                    {"x": float(x), "y": float(y), "yaw": float(t)} for x, y, t in self.poses]}
 
 
 def measure(phi: np.ndarray, path: PlannedPath, risk_weight: float = 1.0) -> tuple[float, float, float]:
@@ -104,24 +113,56 @@ def _warm_once() -> None:
         _WARM = True
 
 
-def _world(where: World | GridMap | np.ndarray, start, goal, goal_radius) -> World:
+def _world(where: World | GridMap | np.ndarray, start, goal, goal_radius,
+           goal_yaw_tolerance=None) -> World:
     if isinstance(where, np.ndarray):
         if where.ndim != 2 or 0 in where.shape:
             raise ValueError(f"plan: world as an array must be a non-empty 2-D blocked array "
                              f"(rows, cols), got shape {where.shape}")
         where = GridMap(where)
+    tol = {} if goal_yaw_tolerance is None else {"goal_yaw_tolerance": goal_yaw_tolerance}
     if isinstance(where, GridMap):
         if start is None or goal is None:
             raise ValueError("plan on a map needs start=(x, y) and goal=(x, y)")
-        return World(where.blocked, start, goal, goal_radius, where.frame)
+        return World(where.blocked, start, goal, goal_radius, where.frame, **tol)
     if not isinstance(where, World):
         raise TypeError(f"plan: world must be a World, a GridMap or a blocked array, "
                         f"got {type(where).__name__}")
-    if start is None and goal is None and goal_radius is None:
+    if start is None and goal is None and goal_radius is None and not tol:
         return where
+    kept = {"start_yaw": where.start_yaw if start is None else None,
+            "goal_yaw": where.goal_yaw if goal is None else None,
+            "goal_yaw_tolerance": where.goal_yaw_tolerance, **tol}
     return World(where.blocked, where.start if start is None else start,
                  where.goal if goal is None else goal,
-                 where.goal_radius if goal_radius is None else goal_radius, where.frame)
+                 where.goal_radius if goal_radius is None else goal_radius, where.frame, **kept)
+
+
+def _check_spacing(spacing) -> float | None:
+    if spacing is not None and (isinstance(spacing, bool) or not isinstance(spacing, (int, float))
+                                or not math.isfinite(spacing) or spacing <= 0):
+        raise ValueError(f"spacing must be a finite number > 0 (map units) or None, "
+                         f"got {spacing!r}")
+    return spacing
+
+
+def _simplified_grid_path(w: World, path: PlannedPath, robot_radius_cells: float,
+                          kind: str) -> PlannedPath:
+    """A grid plan as the polyline of its cell centres, shortcut under the exact rules of a
+    disc robot (a point for radius 0) and the cost J it is measured by."""
+    points = np.asarray(path.cells, dtype=np.float64)[:, ::-1] + 0.5
+    cost = 1.0 + grid.phi(w.blocked) if kind == "risk" else None
+    valid, segment_cost = segment_rules(w.blocked, robot_radius_cells, cost)
+    return PlannedPath(points=shortcut(points, valid, segment_cost), cost=path.cost,
+                       expanded=path.expanded)
+
+
+def _poses(w: World, path: PlannedPath, points: np.ndarray, spacing) -> np.ndarray:
+    """Poses along a plan in the map frame (the planner's own headings when it has them)."""
+    if path.yaws is not None:
+        yaws = np.asarray(path.yaws, dtype=np.float64) + w.frame.origin[2]
+        return poses_along(np.column_stack([points, yaws]), spacing)
+    return poses_along(points, spacing, w.start_yaw, w.goal_yaw)
 
 
 def plan(
@@ -136,9 +177,20 @@ def plan(
     risk_weight: float = 1.0,
     goal_radius: float | None = None,
     robot_radius: float | None = None,
+    goal_yaw_tolerance: float | None = None,
+    simplify: bool = False,
+    spacing: float | None = None,
     **params: Any,
 ) -> PlanResult:
     """Plan from ``start`` to ``goal`` (points in the map frame; default the world's).
+
+    ``start`` and ``goal`` may be poses (x, y, yaw), yaw in radians in the map frame; the
+    goal yaw is reached within ``goal_yaw_tolerance`` (radians, default 0.1). A disc robot
+    (every planner but a car-like one) turns on the spot at the start and at the goal, so
+    its first and last poses carry the given yaws exactly. ``simplify`` shortcuts any
+    planner's path (:func:`srah_ompl.base.shortcut.shortcut`: never invalid for the robot,
+    never costlier in J); a grid path then becomes a polyline. ``spacing`` (map units) puts
+    the poses of :attr:`PlanResult.poses` at most that far apart along the path.
 
     ``world`` is a :class:`World`, or a map (:class:`GridMap`, or a ``blocked`` array in
     cell units) with ``start`` and ``goal``. ``budget`` (OMPL planners): an iteration count
@@ -162,6 +214,10 @@ def plan(
     >>> plan(random_world(15, 0.0, 1), start=(2.7, 0.3), planner="rrtstar", budget=300,
     ...      goal_radius=0.5).path[0].tolist()
     [2.7, 0.3]
+    >>> r = plan(random_world(15, 0.0, 1), start=(0.5, 0.5, 1.0), goal=(14.5, 14.5, 0.0),
+    ...          planner="astar", simplify=True, spacing=5.0)
+    >>> r.path.tolist(), r.poses[[0, -1], 2].tolist(), len(r.poses)
+    ([[0.5, 0.5], [14.5, 14.5]], [1.0, 0.0], 5)
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer >= 0, got {type(seed).__name__} {seed!r}")
@@ -176,12 +232,17 @@ def plan(
     if isinstance(risk_weight, bool) or not isinstance(risk_weight, (int, float)) \
             or not math.isfinite(risk_weight) or risk_weight < 0:
         raise ValueError(f"risk_weight must be a finite number >= 0, got {risk_weight!r}")
-    w = _world(world, start, goal, goal_radius)
+    if not isinstance(simplify, bool):
+        raise ValueError(f"simplify must be True or False, got {simplify!r}")
+    spacing = _check_spacing(spacing)
+    w = _world(world, start, goal, goal_radius, goal_yaw_tolerance)
     frame = w.frame
     entry: dict[str, Any] = {"name": planner, **params}
     continuous = is_continuous(planner)
     if continuous:
         entry.update(objective=objective or "risk", risk_weight=risk_weight)
+        if simplify:
+            entry["simplify"] = True
         if budget is not None:
             entry["budget"] = budget
     else:
@@ -210,8 +271,11 @@ def plan(
         _warm_once()
     impl.reset(w.blocked.copy(), seed)
     view = MapView(blocked=w.blocked.copy())
+    start_arg = w.start_pose_raster if getattr(impl, "steers_heading", False) else w.start_raster
     t0 = time.perf_counter()
-    path = impl.plan(view, w.start_raster, w.goal_region)
+    path = impl.plan(view, start_arg, w.goal_region)
+    if path is not None and simplify and not continuous:
+        path = _simplified_grid_path(w, path, entry.get("robot_radius", 0.0), kind)
     ms = (time.perf_counter() - t0) * 1000.0
     if path is None:
         return PlanResult(None, None, None, None, ms, kind,
@@ -220,7 +284,8 @@ def plan(
     points = path.points if path.is_continuous else np.asarray(path.cells)[:, ::-1] + 0.5
     scale = frame.resolution
     points = frame.points_to_map(points)
-    if path.is_continuous:
+    if continuous:
         points[0] = w.start  # where it starts, exactly, not a round trip through cells
     return PlanResult(points, (j if kind == "risk" else length) * scale,
-                      length * scale, risk * scale, ms, kind)
+                      length * scale, risk * scale, ms, kind,
+                      poses=_poses(w, path, points, spacing))

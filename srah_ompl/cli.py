@@ -42,6 +42,7 @@ from srah_ompl.experiments.scen import JSON_KEYS as SCEN_JSON_KEYS
 from srah_ompl.experiments.scen import run_scen, write_per_problem
 from srah_ompl.experiments.scenario import ScenarioError, load_scenario
 from srah_ompl.experiments.store import ResultStore, StoreError
+from srah_ompl.path_files import PATH_FORMATS, write_poses
 from srah_ompl.progress import Progress
 from srah_ompl.worlds.map_files import MapError, load_map
 from srah_ompl.worlds.map_world import map_world
@@ -212,9 +213,13 @@ def _parser() -> argparse.ArgumentParser:
     src = pl.add_mutually_exclusive_group(required=True)
     src.add_argument("--map", help="a map file: Moving AI .map or ROS map_server .yaml")
     src.add_argument("--random", metavar="N,RHO,SEED", help="the paper's random N x N map")
-    pl.add_argument("--start", metavar="X,Y",
-                    help="start point in the map frame (metres for a ROS map, cells otherwise)")
-    pl.add_argument("--goal", metavar="X,Y", help="goal point in the map frame")
+    pl.add_argument("--start", metavar="X,Y[,YAW]",
+                    help="start point in the map frame (metres for a ROS map, cells "
+                         "otherwise), optionally with a yaw in radians")
+    pl.add_argument("--goal", metavar="X,Y[,YAW]",
+                    help="goal point (or pose, yaw in radians) in the map frame")
+    pl.add_argument("--goal-yaw-tolerance", type=float, metavar="RAD",
+                    help="how close to the goal yaw a path must end (radians, default 0.1)")
     pl.add_argument("--goal-radius", type=float, metavar="R",
                     help="goal region: the disc of radius R (map units) around the goal; "
                          "default: the goal's cell")
@@ -227,7 +232,23 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--objective", choices=("risk", "length"), help="objective J to report (and, for OMPL planners, to optimise)")
     pl.add_argument("--budget", metavar="N|Ts", type=_budget, help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
     pl.add_argument("--seed", type=_seed, default=0, help="planner seed (default 0)")
-    pl.add_argument("--json", action="store_true", help="print path, cost, length, risk, plan_time_ms as JSON")
+    pl.add_argument("--connectivity", type=int, choices=(4, 8),
+                    help="grid planners: 4- or 8-connected moves (default 4)")
+    pl.add_argument("--risk", help="the risk model: none (grid planners), phi, inflation "
+                                   "or shut-in (default: the planner's own)")
+    pl.add_argument("--motion", choices=("holonomic", "dubins", "reeds-shepp"),
+                    help="OMPL planners: how the robot moves (default holonomic: a disc "
+                         "that turns on the spot)")
+    pl.add_argument("--turning-radius", type=float, metavar="R",
+                    help="the smallest turning radius of a car-like robot (map units)")
+    pl.add_argument("--simplify", action="store_true",
+                    help="shortcut the path (never costlier in J, never in collision)")
+    pl.add_argument("--spacing", type=float, metavar="D",
+                    help="poses at most D apart along the path (map units); default: the "
+                         "path's vertices")
+    pl.add_argument("--path-out", metavar="FILE",
+                    help="write the poses to FILE: .json, .yaml (nav_msgs/Path fields) or .csv")
+    pl.add_argument("--json", action="store_true", help="print path, cost, length, risk, plan_time_ms and the poses (frame_id, x, y, yaw) as JSON")
     pl.add_argument("--plot", metavar="OUT.png", help="draw the map, phi and the path")
 
     exp = sub.add_parser("export-ompl", help="write results as OMPL benchmark logs (Planner Arena)")
@@ -412,11 +433,26 @@ def _point(text: str, what: str) -> tuple[float, float]:
     try:
         x, y = (float(v) for v in text.split(","))
     except ValueError:
-        raise UsageError(f"{what} must be X,Y (two numbers in the map frame, e.g. 0.5,0.5), "
-                         f"got {text!r}") from None
+        raise UsageError(f"{what} must be X,Y or X,Y,YAW (numbers in the map frame, yaw in "
+                         f"radians, e.g. 0.5,0.5), got {text!r}") from None
     if not (math.isfinite(x) and math.isfinite(y)):
         raise UsageError(f"{what} must be finite, got {text!r}")
     return x, y
+
+
+def _pose(text: str, what: str) -> tuple[float, ...]:
+    """X,Y or X,Y,YAW from the command line."""
+    parts = text.split(",")
+    if len(parts) != 3:
+        return _point(text, what)
+    try:
+        x, y, yaw = (float(v) for v in parts)
+    except ValueError:
+        raise UsageError(f"{what} must be X,Y or X,Y,YAW (numbers in the map frame, yaw in "
+                         f"radians, e.g. 0.5,0.5,1.57), got {text!r}") from None
+    if not all(math.isfinite(v) for v in (x, y, yaw)):
+        raise UsageError(f"{what} must be finite, got {text!r}")
+    return x, y, yaw
 
 
 def _radius(value: float | None, what: str, *, zero: bool) -> float | None:
@@ -453,8 +489,10 @@ def _world_from_args(args) -> World:
             if args.random_endpoints:
                 grid_map = GridMap(random_world(n, rho, seed).blocked)
             else:  # the paper's maps keep the cells of their endpoints free
-                return random_world(n, rho, seed, start=_point(args.start, "--start"),
-                                    goal=_point(args.goal, "--goal"), goal_radius=goal_radius)
+                start, goal = _pose(args.start, "--start"), _pose(args.goal, "--goal")
+                w = random_world(n, rho, seed, start=start[:2], goal=goal[:2],
+                                 goal_radius=goal_radius)
+                return World(w.blocked, start, goal, goal_radius, w.frame)
         else:
             grid_map = load_map(args.map)
         if args.random_endpoints:
@@ -462,7 +500,7 @@ def _world_from_args(args) -> World:
                 return map_world(grid_map, args.seed, goal_radius=goal_radius)
             except ValueError as exc:
                 raise UsageError(f"--random-endpoints: {exc}") from None
-        return World(grid_map.blocked, _point(args.start, "--start"), _point(args.goal, "--goal"),
+        return World(grid_map.blocked, _pose(args.start, "--start"), _pose(args.goal, "--goal"),
                      goal_radius, grid_map.frame)
     except MapError as exc:
         raise UsageError(str(exc)) from None
@@ -470,17 +508,46 @@ def _world_from_args(args) -> World:
         raise UsageError(f"--start/--goal: {exc} (points are X,Y in the map frame)") from None
 
 
+def _plan_keys(args) -> dict:
+    """The planner keys the plan command's options set (checked by the registry)."""
+    keys = {}
+    for option, key in (("connectivity", "connectivity"), ("risk", "risk"),
+                        ("motion", "motion")):
+        if getattr(args, option) is not None:
+            keys[key] = getattr(args, option)
+    if args.turning_radius is not None:
+        keys["turning_radius"] = _radius(args.turning_radius, "--turning-radius", zero=False)
+    return keys
+
+
 def _cmd_plan(args) -> int:
     _ompl_only(args.budget, args.planner)
     if args.plot:
         _output_file(args.plot, "--plot", _image_formats())
+    if args.path_out:
+        _output_file(args.path_out, "--path-out", list(PATH_FORMATS))
+    spacing = _radius(args.spacing, "--spacing", zero=False)
+    tolerance = args.goal_yaw_tolerance
+    if tolerance is not None and not (math.isfinite(tolerance) and 0 <= tolerance <= math.pi):
+        raise UsageError(f"--goal-yaw-tolerance must be an angle in [0, pi] radians, got "
+                         f"{tolerance!r}")
     world = _world_from_args(args)
     robot_radius = _radius(args.robot_radius, "--robot-radius", zero=True)
     try:
         result = plan(world, planner=args.planner, objective=args.objective,
-                      budget=args.budget, seed=args.seed, robot_radius=robot_radius)
+                      budget=args.budget, seed=args.seed, robot_radius=robot_radius,
+                      goal_yaw_tolerance=tolerance, simplify=args.simplify, spacing=spacing,
+                      **_plan_keys(args))
     except ValueError as exc:
         raise UsageError(f"{exc}") from None
+    if args.path_out:
+        if result.poses is None:
+            print(f"--path-out {args.path_out}: not written, there is no path", file=sys.stderr)
+        else:
+            try:
+                write_poses(result.poses, args.path_out, result.frame_id)
+            except OSError as exc:
+                raise UsageError(f"--path-out {_os_error(exc)}") from None
     if args.plot:
         from srah_ompl.analysis.figures.plan_plot import (  # matplotlib loads only for drawing
             plot_plan,

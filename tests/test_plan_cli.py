@@ -49,7 +49,8 @@ def test_srah_plan_json_keys_and_determinism():
     a, b = srah(*args), srah(*args)
     assert a.returncode == 0, a.stderr
     da, db = json.loads(a.stdout), json.loads(b.stdout)
-    assert set(da) == {"path", "cost", "length", "risk", "plan_time_ms", "objective", "failure"}
+    assert set(da) == {"path", "cost", "length", "risk", "plan_time_ms", "objective", "failure",
+                       "frame_id", "poses"}
     assert da["path"] == db["path"] and da["cost"] == db["cost"]
     assert da["path"][0] == [0.5, 0.5] and da["path"][-1] == [14.5, 14.5]
 

@@ -22,6 +22,10 @@ class GoalRegion:
     Grid planners plan to ``cell`` whatever the radius (a point snaps to its cell);
     continuous planners plan to ``point`` and stop on entering the disc.
 
+    ``yaw`` (radians, raster axes) is the heading wanted at the goal, to within
+    ``yaw_tolerance``; None accepts any heading. A planner that cannot steer its heading
+    (a disc robot) turns on the spot at the end; a car-like one must arrive with it.
+
     Examples
     --------
     >>> g = GoalRegion.of_cell((2, 3))
@@ -34,6 +38,8 @@ class GoalRegion:
     point: tuple[float, float]
     cell: Cell
     radius: float | None = None
+    yaw: float | None = None
+    yaw_tolerance: float = 0.1
 
     @classmethod
     def of_cell(cls, cell: Cell) -> GoalRegion:
@@ -83,13 +89,15 @@ class PlannedPath:
 
     Exactly one of ``cells`` ((k, 2) int rows of (row, col)) and ``points`` ((k, 2) float
     rows of (x, y)) is set; the first row is where the agent stands, the last the goal.
-    ``cost`` is the path's cost under the planner's own objective.
+    ``cost`` is the path's cost under the planner's own objective. A car-like planner also
+    gives ``yaws`` ((k,) radians, raster axes): the heading at each point.
     """
 
     cells: np.ndarray | None = None
     points: np.ndarray | None = None
     cost: float = 0.0
     expanded: int = 0
+    yaws: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if (self.cells is None) == (self.points is None):

@@ -56,10 +56,15 @@ def trial_seeds(seed: int, stream: int = 0, independent_maps: bool = False) -> t
 def world_for(w: WorldSpec, seed: int) -> World:
     """The world of the trial with ``seed`` under a scenario's world spec."""
     if w.map is not None:
-        return map_world(w.map, seed, start=w.start, goal=w.goal, goal_radius=w.goal_radius,
-                         unknown_free=w.unknown_free)
-    return random_world(w.size, w.density, seed, obstacles=w.obstacles, start=w.start,
-                        goal=w.goal, goal_radius=w.goal_radius)
+        world = map_world(w.map, seed, start=w.start, goal=w.goal, goal_radius=w.goal_radius,
+                          unknown_free=w.unknown_free)
+    else:
+        world = random_world(w.size, w.density, seed, obstacles=w.obstacles, start=w.start,
+                             goal=w.goal, goal_radius=w.goal_radius)
+    if w.start_yaw is None and w.goal_yaw is None and w.goal_yaw_tolerance is None:
+        return world
+    tol = 0.1 if w.goal_yaw_tolerance is None else w.goal_yaw_tolerance
+    return replace(world, start_yaw=w.start_yaw, goal_yaw=w.goal_yaw, goal_yaw_tolerance=tol)
 
 
 def run_chunk(

@@ -69,6 +69,9 @@ class WorldSpec:
     and goal per trial from the seed as two connected free cells of the map. ``start`` and
     ``goal`` are points (x, y) in the map frame (None: the default, or drawn);
     ``goal_radius`` (map units) makes the goal region a disc, None the goal's cell.
+    ``start_yaw`` and ``goal_yaw`` (radians, from ``start = [x, y, yaw]``) are headings;
+    ``goal_yaw_tolerance`` (radians) how close to the goal yaw a path ends (None: 0.1).
+    They enter the spec of a trial only when set, so older results keep their keys.
     """
 
     size: int = 15
@@ -81,6 +84,9 @@ class WorldSpec:
     map_digest: str | None = None
     endpoints: str = "fixed"
     unknown_free: bool = False
+    start_yaw: float | None = None
+    goal_yaw: float | None = None
+    goal_yaw_tolerance: float | None = None
 
 
 @dataclass(frozen=True)
@@ -101,6 +107,9 @@ class ScenarioPoint:
         (and the results stored under them) stay as they were.
         """
         world = dict(self.world.__dict__)
+        for key in ("start_yaw", "goal_yaw", "goal_yaw_tolerance"):
+            if world[key] is None:
+                del world[key]
         if world["map"] is None:
             for key in ("map", "map_digest", "endpoints", "unknown_free"):
                 del world[key]
@@ -143,7 +152,7 @@ class Scenario:
 _TOP_KEYS = ("name", "description", "trials", "seed", "t_max", "replications",
              "independent_maps", "world", "dynamics", "planners")
 _WORLD_KEYS = ("size", "density", "obstacles", "start", "goal", "start_cell", "goal_cell",
-               "goal_radius", "map", "endpoints", "unknown_free")
+               "goal_radius", "map", "endpoints", "unknown_free", "goal_yaw_tolerance")
 _POINT_KEYS = ("start", "goal", "start_cell", "goal_cell")
 
 #: Folders searched for a relative ``world.map`` after the scenario file's own folder.
@@ -284,7 +293,34 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
                      str(path), digest, endpoints, unknown_free)
 
 
+def _headings(source: str, values: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The [world] table without the yaws of ``start = [x, y, yaw]`` and ``goal``, and the
+    yaw keys of :class:`WorldSpec` they give."""
+    values = dict(values)
+    out: dict[str, Any] = {}
+    for key in ("start", "goal"):
+        v = values.get(key)
+        if isinstance(v, list) and len(v) == 3:
+            if not (all(_is_number(x) for x in v) and math.isfinite(v[2])):
+                raise ScenarioError(f"{source}: [world] {key} must be a point [x, y] or a pose "
+                                    f"[x, y, yaw] (yaw in radians) of finite numbers, got {v!r}")
+            values[key] = [float(v[0]), float(v[1])]
+            out[f"{key}_yaw"] = float(v[2])
+    if "goal_yaw_tolerance" in values:
+        tol = values.pop("goal_yaw_tolerance")
+        if not (_is_number(tol) and 0 <= tol <= math.pi):
+            raise ScenarioError(f"{source}: [world] goal_yaw_tolerance must be an angle in "
+                                f"[0, pi] radians, got {tol!r}")
+        out["goal_yaw_tolerance"] = float(tol)
+    return values, out
+
+
 def _world(source: str, values: dict[str, Any]) -> WorldSpec:
+    values, headings = _headings(source, values)
+    return replace(_world_points(source, values), **headings)
+
+
+def _world_points(source: str, values: dict[str, Any]) -> WorldSpec:
     if "map" in values:
         return _map_world(source, values)
     for key in ("endpoints", "unknown_free"):

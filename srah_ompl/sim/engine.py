@@ -130,7 +130,10 @@ def run_trial(
     out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
                       path=[list(frame.to_map(*pos))])
     out.min_clearance = segment_clearance(blocked, pos, pos)
-    cursor = _timed_plan(planner, view, pos, region, out)
+    # A planner that steers its heading (a car) starts from the start pose; replans from
+    # where the agent stands take the heading from the planner's own last path.
+    first = world.start_pose_raster if getattr(planner, "steers_heading", False) else pos
+    cursor = _timed_plan(planner, view, first, region, out)
     if cursor is None:
         out.failure = "budget_exhausted_start" if planner.exhausted else "no_path_start"
         return out

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -49,6 +49,35 @@ def _point(name: str, p) -> tuple[float, float]:
     return x, y
 
 
+def _pose(name: str, p) -> tuple[tuple[float, float], float | None]:
+    """A point (x, y) or a pose (x, y, yaw): the point and the yaw (None without one)."""
+    try:
+        n = len(p)
+    except TypeError:
+        n = 0
+    if n != 3:
+        try:
+            return _point(name, p), None
+        except ValueError:
+            raise ValueError(f"{name} must be a point (x, y) or a pose (x, y, yaw) of finite "
+                             f"numbers, got {p!r}") from None
+    try:
+        x, y, yaw = (float(v) for v in p)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pose (x, y, yaw) of three numbers, got {p!r}") from None
+    if not all(math.isfinite(v) for v in (x, y, yaw)):
+        raise ValueError(f"{name} must be a finite pose (x, y, yaw), got {p!r}")
+    return (x, y), yaw
+
+
+def _yaw(name: str, v) -> float | None:
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ValueError(f"{name} must be a finite angle in radians or None, got {v!r}")
+    return float(v)
+
+
 @dataclass(frozen=True)
 class World:
     """A static map with a start point and a goal region, in the map frame.
@@ -59,6 +88,11 @@ class World:
     makes it the whole cell that holds ``goal``. Grid planners snap both to their cells.
     Use :meth:`from_cells` to give cells instead.
 
+    Either may be a pose (x, y, yaw) instead, yaw in radians in the map frame: the yaw is
+    then kept in ``start_yaw`` / ``goal_yaw`` and the point in ``start`` / ``goal``. A goal
+    yaw is reached within ``goal_yaw_tolerance`` radians (default 0.1). Without a yaw a
+    point keeps its meaning: any heading will do.
+
     Examples
     --------
     >>> import numpy as np
@@ -67,6 +101,9 @@ class World:
     ((0, 0), (2, 2), 0.3)
     >>> World.from_cells(np.zeros((3, 3), bool), (0, 0), (2, 2)).goal
     (2.5, 2.5)
+    >>> v = World(np.zeros((3, 3), bool), start=(0.5, 0.5, 1.0), goal=(2.5, 2.5))
+    >>> v.start, v.start_yaw, v.goal_yaw, v.goal_region.yaw
+    ((0.5, 0.5), 1.0, None, None)
     """
 
     blocked: np.ndarray
@@ -74,6 +111,9 @@ class World:
     goal: tuple[float, float]
     goal_radius: float | None = None
     frame: MapFrame = UNIT_FRAME
+    start_yaw: float | None = None
+    goal_yaw: float | None = None
+    goal_yaw_tolerance: float = 0.1
     _raster_points: tuple = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -90,8 +130,19 @@ class World:
             object.__setattr__(self, "blocked", b.astype(bool))
         if not isinstance(self.frame, MapFrame):
             raise TypeError(f"frame must be a MapFrame, got {type(self.frame).__name__}")
-        object.__setattr__(self, "start", _point("start", self.start))
-        object.__setattr__(self, "goal", _point("goal", self.goal))
+        for name in ("start", "goal"):
+            point, yaw = _pose(name, getattr(self, name))
+            own = _yaw(f"{name}_yaw", getattr(self, f"{name}_yaw"))
+            if yaw is not None and own is not None and yaw != own:
+                raise ValueError(f"{name} is the pose {getattr(self, name)!r} but {name}_yaw "
+                                 f"is {own!r}: give the yaw once")
+            object.__setattr__(self, name, point)
+            object.__setattr__(self, f"{name}_yaw", yaw if yaw is not None else own)
+        tol = self.goal_yaw_tolerance
+        if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not math.isfinite(tol) \
+                or not 0 <= tol <= math.pi:
+            raise ValueError(f"goal_yaw_tolerance must be a finite angle in [0, pi] radians, "
+                             f"got {tol!r}")
         object.__setattr__(self, "_raster_points", (self.frame.to_raster(*self.start),
                                                     self.frame.to_raster(*self.goal)))
         r = self.goal_radius
@@ -150,11 +201,25 @@ class World:
         h, w = self.blocked.shape
         return cell_of(*self.goal_raster, w, h)
 
+    def yaw_to_raster(self, yaw: float | None) -> float | None:
+        """A map-frame yaw as a yaw in raster axes (the frame's own rotation taken off)."""
+        return None if yaw is None else yaw - self.frame.origin[2]
+
+    @property
+    def start_pose_raster(self) -> tuple[float, ...]:
+        """The start in raster units, (u, v) or (u, v, yaw) with a start yaw."""
+        yaw = self.yaw_to_raster(self.start_yaw)
+        return self.start_raster if yaw is None else (*self.start_raster, yaw)
+
     @property
     def goal_region(self) -> GoalRegion:
         """The goal region in raster units, as planners and the trial engine use it."""
         radius = None if self.goal_radius is None else self.frame.length_to_raster(self.goal_radius)
-        return GoalRegion.around(self.goal_raster, self.blocked.shape, radius)
+        region = GoalRegion.around(self.goal_raster, self.blocked.shape, radius)
+        if self.goal_yaw is None:
+            return region
+        return replace(region, yaw=self.yaw_to_raster(self.goal_yaw),
+                       yaw_tolerance=float(self.goal_yaw_tolerance))
 
 
 def random_world(

@@ -59,8 +59,9 @@ derived from the trial's seed and the index of the plan within the trial
 A plan starts at the agent's continuous position and ends at the goal cell's centre. Only an
 exact solution counts (an approximate one is a failure); the returned path is checked with
 the exact motion validator, and its ``cost`` is the path's exact cost under the planner's
-objective. Optional shortcutting with ``og.PathSimplifier`` (off by default) uses the same
-validator; the simplified path is kept only when it is valid and no costlier.
+objective. Optional shortcutting (off by default) is the project's one simplifier,
+:func:`srah_ompl.base.shortcut.shortcut`, under the same validator and the objective's exact
+segment cost, so it never makes a path invalid or costlier.
 """
 
 from __future__ import annotations
@@ -82,6 +83,7 @@ from srah_ompl.base.geometry import Cell
 from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
 from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import RiskField, risk_model_of
+from srah_ompl.base.shortcut import shortcut
 from srah_ompl.planners.ompl.objective import make_objective
 from srah_ompl.planners.ompl.query import (
     PlanOutcome,
@@ -312,14 +314,14 @@ def solve_once(
     if not pdef.hasExactSolution():
         return PlanOutcome(None, math.inf, term.calls)
     path = pdef.getSolutionPath()
-    if simplify:
-        path = _simplified(space, pdef, obj, path, objective, field)
     points = [state_xy(st) for st in path.getStates()]
     if goal_radius is None:
         points = _finish(points, goal_xy, space)
     if points is None or points[0] != start_xy:
         return PlanOutcome(None, math.inf, term.calls)
     pts = np.array(points, dtype=np.float64)
+    if simplify:
+        pts = _simplified(space, field, objective, pts)
     if not space.path_valid(pts):
         return PlanOutcome(None, math.inf, term.calls)
     return PlanOutcome(pts, path_cost(pts, objective, field), term.calls)
@@ -350,21 +352,17 @@ def _same_cell(a, b, space: RasterSpace) -> bool:
     return (min(int(a[0]), w - 1), min(int(a[1]), h - 1)) == (min(int(b[0]), w - 1), min(int(b[1]), h - 1))
 
 
-def _simplified(space, pdef, obj, path, objective, field):
-    """Shortcut ``path`` with OMPL's simplifier; keep it only if valid and no costlier."""
-    before = np.array([state_xy(s) for s in path.getStates()])
-    trial = og.PathGeometric(path)
-    simplifier = og.PathSimplifier(space.si, pdef.getGoal(), obj)
-    simplifier.simplifyMax(trial)
-    after = np.array([state_xy(s) for s in trial.getStates()])
-    if (
-        len(after) >= 2
-        and tuple(after[0]) == tuple(before[0])
-        and space.path_valid(after)
-        and path_cost(after, objective, field) <= path_cost(before, objective, field)
-    ):
-        return trial
-    return path
+def _simplified(space: RasterSpace, field: RiskField, objective: str,
+                points: np.ndarray) -> np.ndarray:
+    """``points`` shortcut by :func:`srah_ompl.base.shortcut.shortcut` under the exact motion
+    validator and the objective's exact segment cost (never costlier, never invalid)."""
+    if objective == "risk":
+        def cost(a, b) -> float:
+            return field.segment_cost(a, b)
+    else:
+        def cost(a, b) -> float:
+            return math.hypot(b[0] - a[0], b[1] - a[1])
+    return shortcut(points, lambda a, b: space.segment_valid(a, b), cost)
 
 
 class OmplPlanner(Planner):
@@ -384,7 +382,8 @@ class OmplPlanner(Planner):
         risk_weight : float
             lambda in the cost density; also used to measure the cost of length paths.
         simplify : bool
-            Shortcut each path with ``og.PathSimplifier`` (kept only if valid and no costlier).
+            Shortcut each path (:func:`srah_ompl.base.shortcut.shortcut`: never invalid,
+            never costlier).
         goal_threshold : float
             Distance to the goal centre within which OMPL counts the goal reached (< 0.5;
             the path is then completed to the centre). 0 means OMPL's default.
