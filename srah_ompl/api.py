@@ -254,6 +254,9 @@ def plan(
         if objective is not None and objective != objective_of(resolve(entry)):
             raise ValueError(f"objective {objective!r} is not what grid planner {planner!r} "
                              f"minimises ({objective_of(resolve(entry))!r})")
+    turning = entry.get("turning_radius")
+    if isinstance(turning, (int, float)) and not isinstance(turning, bool) and turning > 0:
+        entry["turning_radius"] = frame.length_to_raster(turning)  # map units -> cells
     if robot_radius is not None:
         if isinstance(robot_radius, bool) or not isinstance(robot_radius, (int, float)) \
                 or not math.isfinite(robot_radius) or robot_radius < 0:

@@ -227,8 +227,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="a disc robot of radius R (map units); default: a point")
     pl.add_argument("--random-endpoints", action="store_true",
                     help="draw start and goal from --seed as two connected free cells")
-    pl.add_argument("--planner", default=DEFAULT_PLANNER,
-                    help=f"planner name (default: {DEFAULT_PLANNER})")
+    pl.add_argument("--planner",
+                    help=f"planner name (default: {DEFAULT_PLANNER}; {CAR_PLANNER} with a "
+                         "car-like --motion)")
     pl.add_argument("--objective", choices=("risk", "length"), help="objective J to report (and, for OMPL planners, to optimise)")
     pl.add_argument("--budget", metavar="N|Ts", type=_budget, help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
     pl.add_argument("--seed", type=_seed, default=0, help="planner seed (default 0)")
@@ -520,7 +521,13 @@ def _plan_keys(args) -> dict:
     return keys
 
 
+#: The planner of `srah plan` for a car-like --motion when none is named.
+CAR_PLANNER = "rrtstar"
+
+
 def _cmd_plan(args) -> int:
+    if args.planner is None:
+        args.planner = CAR_PLANNER if args.motion in ("dubins", "reeds-shepp") else DEFAULT_PLANNER
     _ompl_only(args.budget, args.planner)
     if args.plot:
         _output_file(args.plot, "--plot", _image_formats())

@@ -209,6 +209,19 @@ def _cells(key: str, v: Any) -> float:
     return _finite(key, v)
 
 
+def _turning_radius(key: str, v: Any) -> float | None:
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{key} must be a finite number > 0 (the smallest turning radius), "
+                         f"got {v!r}")
+    return float(v)
+
+
+#: How a robot moves: a disc that turns on the spot, or a car (forwards; both ways).
+MOTIONS = ("holonomic", "dubins", "reeds-shepp")
+
+
 #: The error for entries that still set the old rasterised disc robot's resolution.
 INFLATION_FACTOR_GONE = "inflation_factor is gone: the disc robot is now exact; remove it"
 
@@ -235,6 +248,8 @@ PARAMS: dict[str, Callable[[str, Any], Any]] = {
     "reuse_roadmap": _boolean,
     "rewiring": _choice("radius", "knearest"),
     "planner_params": _params_table,
+    "motion": _choice(*MOTIONS),
+    "turning_radius": _turning_radius,
 }
 
 _RISK_KEYS = ("risk", "phi_thresholds", "phi_values", "outside_blocked", "inscribed_radius",
@@ -245,7 +260,8 @@ FAMILY_KEYS: dict[str, tuple[str, ...]] = {
     "dstar": ("connectivity", "robot_radius") + _RISK_KEYS,
     "oracle": ("budget",),
     "ompl": ("objective", "budget", "risk_weight", "simplify", "goal_threshold", "robot_radius",
-             "reuse_roadmap", "rewiring", "planner_params") + _RISK_KEYS,
+             "reuse_roadmap", "rewiring", "planner_params", "motion",
+             "turning_radius") + _RISK_KEYS,
 }
 #: Defaults every member of a family shares (a spec's own defaults override them).
 _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
@@ -255,7 +271,8 @@ _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
     "oracle": {},
     "ompl": {"objective": "risk", "risk_weight": 1.0, "simplify": False, "goal_threshold": 0.0,
              "robot_radius": 0.0, "reuse_roadmap": True,
-             "rewiring": "radius", "planner_params": {}, "risk": "phi"},
+             "rewiring": "radius", "planner_params": {}, "risk": "phi",
+             "motion": "holonomic", "turning_radius": None},
 }
 _RISK_DEFAULTS = {"phi_thresholds": PAPER_THRESHOLDS, "phi_values": PAPER_VALUES,
                   "outside_blocked": False, "inscribed_radius": 1.0, "inflation_radius": 3.0,
@@ -342,6 +359,12 @@ def _resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     if s.family == "oracle" and out["budget"].kind != "iterations":
         raise ValueError("the clairvoyant planner's budget is a number of expanded states, "
                          f"got {out['budget']}")
+    if s.family == "ompl" and out["motion"] != "holonomic":
+        if out["turning_radius"] is None:
+            raise ValueError(f"motion {out['motion']!r} needs a turning_radius (> 0)")
+        if s.fixed["ompl_class"] == "PRMstar":
+            raise ValueError(f"motion {out['motion']!r} is not offered for {s.name!r} (its "
+                             "roadmap query joins states by straight segments); use rrtstar")
     if s.family == "ompl" and out["risk"] == "none":
         raise ValueError("risk must be 'phi' or 'inflation' for an OMPL planner "
                          "(use objective = 'length' for no risk), got 'none'")
@@ -357,6 +380,8 @@ def _default_label(s: PlannerSpec, out: Mapping[str, Any]) -> str:
     label = f"{s.name}-{out['objective']}"
     if out["risk"] != "phi" and out["objective"] == "risk":
         label += f"-{out['risk']}"
+    if out.get("motion", "holonomic") != "holonomic":
+        label += f"-{out['motion']}"
     return label
 
 

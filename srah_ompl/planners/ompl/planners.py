@@ -84,7 +84,8 @@ from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as
 from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import RiskField, risk_model_of
 from srah_ompl.base.shortcut import shortcut
-from srah_ompl.planners.ompl.objective import make_objective
+from srah_ompl.planners.ompl.car import CarRiskObjective, CarSpace
+from srah_ompl.planners.ompl.objective import length_objective, make_objective
 from srah_ompl.planners.ompl.query import (
     PlanOutcome,
     derive_seed,
@@ -95,7 +96,7 @@ from srah_ompl.planners.ompl.query import (
 from srah_ompl.planners.ompl.roadmap import Roadmap
 from srah_ompl.planners.ompl.space import RasterSpace
 
-__all__ = ["OmplPlanner", "solve_once", "new_planner", "plan_points", "ompl_class",
+__all__ = ["OmplPlanner", "solve_once", "solve_car", "new_planner", "plan_points", "ompl_class",
            "check_planner_params", "planner_setters"]
 
 
@@ -327,6 +328,92 @@ def solve_once(
     return PlanOutcome(pts, path_cost(pts, objective, field), term.calls)
 
 
+def _goal_tolerance(region: GoalRegion, car: CarSpace) -> float:
+    """How near (in the car's curve length) a state must come to the goal pose: within it
+    the position is within the goal region's radius (or inside the goal cell) and the yaw
+    within its tolerance, as a curve of length d moves at most d and turns at most d / rho."""
+    if region.radius is not None:
+        reach = region.radius
+    else:
+        (x, y), (r, c) = region.point, region.cell
+        reach = max(min(x - c, c + 1 - x, y - r, r + 1 - y), 1e-3)
+    if region.yaw is not None:
+        reach = min(reach, car.rho * region.yaw_tolerance)
+    return max(reach, 1e-6)
+
+
+def _reached(region: GoalRegion, pose) -> bool:
+    x, y, yaw = pose
+    if region.radius is not None:
+        if math.hypot(x - region.point[0], y - region.point[1]) > region.radius + 1e-9:
+            return False
+    elif (min(int(y), 10**9), min(int(x), 10**9)) != region.cell:
+        return False
+    if region.yaw is None:
+        return True
+    return abs(math.remainder(yaw - region.yaw, 2 * math.pi)) <= region.yaw_tolerance + 1e-9
+
+
+def solve_car(car: CarSpace, field: RiskField, name: str, objective: str, budget: Budget,
+              seed: int, start: tuple[float, float, float], region: GoalRegion, *,
+              simplify: bool = False, hang_guard_s: float = 60.0,
+              planner_params: dict | None = None) -> tuple[np.ndarray | None, float, int]:
+    """One car-like OMPL query from the pose ``start`` into ``region`` (raster units).
+
+    Returns ``(poses or None, cost, iterations)``: the sampled curve as (k, 3) poses
+    (:meth:`CarSpace.curve`), its cost under ``objective`` and the iterations used. The goal
+    is OMPL's goal state (the goal yaw, or the heading from the start without one) within
+    :func:`_goal_tolerance`; a path that ends short of the goal pose is completed by the
+    exact curve to it when that is valid, so it ends at the goal pose exactly.
+    """
+    goal_yaw = region.yaw if region.yaw is not None else math.atan2(
+        region.point[1] - start[1], region.point[0] - start[0])
+    s = car.make_state(*start)
+    g = car.make_state(region.point[0], region.point[1], goal_yaw)
+    if not (car.state_valid(s) and car.state_valid(g)):
+        return None, math.inf, 0
+    risk = field if objective == "risk" else None
+    ou.RNG.setSeed(int(seed))
+    kind = ompl_class(name)
+    if car.motion_valid(s, g):
+        states = [s, g]
+        iterations = 0
+    else:
+        planner = new_planner(name, objective, car.si, budget, planner_params)
+        pdef = ob.ProblemDefinition(car.si)
+        pdef.setStartAndGoalStates(s, g, _goal_tolerance(region, car))
+        obj = CarRiskObjective(car, field) if risk is not None else length_objective(car.si)
+        pdef.setOptimizationObjective(obj)
+        planner.setProblemDefinition(pdef)
+        planner.setup()
+        term = termination(budget, hang_guard_s, counted=(kind != "FMT"))
+        planner.solve(term.ptc())
+        iterations = term.calls
+        if not pdef.hasExactSolution():
+            return None, math.inf, iterations
+        states = list(pdef.getSolutionPath().getStates())
+        last = states[-1]
+        if (last.getX(), last.getY(), last.getYaw()) != (g.getX(), g.getY(), g.getYaw()) \
+                and region.yaw is not None and car.motion_valid(last, g):
+            states.append(g)
+    vertices = np.array([[st.getX(), st.getY(), st.getYaw()] for st in states])
+    if simplify:
+        vertices = shortcut(
+            vertices, lambda a, b: car.motion_valid(car.make_state(*a), car.make_state(*b)),
+            lambda a, b: car.curve_cost(car.make_state(*a), car.make_state(*b), risk))
+    states = [car.make_state(*v) for v in vertices]
+    pieces, cost = [], 0.0
+    for a, b in zip(states, states[1:]):
+        poses = car.curve(a, b)[0]
+        pieces.append(poses if not pieces else poses[1:])
+        cost += car.curve_cost(a, b, risk)
+    poses = np.vstack(pieces) if pieces else vertices
+    poses[0] = start
+    if not (car.path_valid(poses) and _reached(region, poses[-1])):
+        return None, math.inf, iterations
+    return poses, cost, iterations
+
+
 def new_planner(name: str, objective: str, si: ob.SpaceInformation, budget: Budget,
                 planner_params: dict | None = None) -> ob.Planner:
     """OMPL planner ``name`` configured for ``objective`` and ``budget`` (not PRM*)."""
@@ -407,6 +494,14 @@ class OmplPlanner(Planner):
             applied after ``rewiring``.
         risk : "phi" or "inflation"
             The risk model in the cost density, with its parameters.
+        motion : "holonomic", "dubins" or "reeds-shepp"
+            A disc that turns on the spot (the default), or a car-like robot on OMPL's
+            Dubins (forwards only) or Reeds-Shepp (forwards and backwards) curves
+            (:mod:`srah_ompl.planners.ompl.car`). A car plans from the start pose (the
+            heading towards the goal without one); a replan takes the heading of the last
+            path at the point nearest the agent.
+        turning_radius : float
+            The car's smallest turning radius (cells); needed with a car-like motion.
     hang_guard_s : float
         Wall-clock cap on every plan, whatever the budget.
     """
@@ -433,6 +528,10 @@ class OmplPlanner(Planner):
         self.planner_params = _rewiring_params(name, self.rewiring)
         self.planner_params.update(check_planner_params(name, p["planner_params"]))
         self.risk = p["risk"]
+        self.motion = p["motion"]
+        self.turning_radius = p["turning_radius"]
+        self.steers_heading = self.motion != "holonomic"
+        self._last_poses: np.ndarray | None = None
         self._risk_model = risk_model_of(p)
         self.log_level = ou.LOG_NONE
         self.last_iterations = 0
@@ -454,9 +553,14 @@ class OmplPlanner(Planner):
         self._cursor = 0
         self._seed = int(seed)
         self._plan_index = 0
+        self._last_poses = None
 
     def _build(self, blocked: np.ndarray, cursor: int) -> None:
-        self._space = RasterSpace(blocked, robot_radius=self.robot_radius)
+        if self.steers_heading:
+            self._space = CarSpace(blocked, self.motion, self.turning_radius,
+                                   robot_radius=self.robot_radius)
+        else:
+            self._space = RasterSpace(blocked, robot_radius=self.robot_radius)
         self._field = RiskField(blocked, self.risk_weight, model=self._risk_model)
         self._roadmap = None
         self._cursor = cursor
@@ -484,6 +588,8 @@ class OmplPlanner(Planner):
         self._field.set_goal(region.cell)
         seed = derive_seed(self._seed, self._plan_index)
         self._plan_index += 1
+        if self.steers_heading:
+            return self._plan_car(self._start_pose(start, region), region, seed)
         if self.ompl_class == "PRMstar":
             if self._roadmap is None or not self.reuse_roadmap:
                 self._roadmap = Roadmap(self._space, self._field, self.objective, seed,
@@ -499,6 +605,30 @@ class OmplPlanner(Planner):
             self.exhausted = self._space.connected(start, goal_xy)
             return None
         return PlannedPath(points=out.points, cost=float(out.cost), expanded=int(out.iterations))
+
+    def _start_pose(self, start, region: GoalRegion) -> tuple[float, float, float]:
+        """The pose a car plans from: the given one, else the heading of its last path at
+        the point nearest ``start``, else the heading towards the goal."""
+        if len(start) == 3:
+            return float(start[0]), float(start[1]), float(start[2])
+        x, y = float(start[0]), float(start[1])
+        if self._last_poses is not None:
+            d = np.hypot(self._last_poses[:, 0] - x, self._last_poses[:, 1] - y)
+            return x, y, float(self._last_poses[int(np.argmin(d)), 2])
+        return x, y, math.atan2(region.point[1] - y, region.point[0] - x)
+
+    def _plan_car(self, start, region: GoalRegion, seed: int) -> PlannedPath | None:
+        poses, cost, iterations = solve_car(
+            self._space, self._field, self.name, self.objective, self.budget, seed, start,
+            region, simplify=self.simplify, hang_guard_s=self.hang_guard_s,
+            planner_params=self.planner_params)
+        self.last_iterations = iterations
+        if poses is None:
+            self.exhausted = self._space.connected(start, region.point)
+            return None
+        self._last_poses = poses
+        return PlannedPath(points=poses[:, :2].copy(), cost=float(cost), expanded=int(iterations),
+                           yaws=poses[:, 2].copy())
 
 
 def _rewiring_params(name: str, rewiring: str) -> dict:
