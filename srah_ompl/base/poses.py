@@ -191,7 +191,7 @@ def curvatures(poses: np.ndarray) -> np.ndarray:
     """The curvature of the circular arc through each pair of consecutive poses.
 
     For a step of straight-line length d over which the yaw turns by t, that is
-    2 sin(|t| / 2) / d: exactly 1 / R for two poses on a circle of radius R (whatever their
+    2 sin(abs(t) / 2) / d: exactly 1 / R for two poses on a circle of radius R (whatever their
     distance), 0 on a straight line. A step of zero length gives inf when the yaw changes
     (a turn on the spot) and 0 when it does not. Poses sampled on a curve whose curvature
     is at most k give at most k for every step within one arc or straight, and for a step

@@ -16,7 +16,7 @@ The check (docs/design.md, "Car-like motion"). The curve between two poses is sa
 ``space.interpolate`` at parameters t_0 = 0 < t_1 < ... < t_n = 1; OMPL parametrises its
 Dubins and Reeds-Shepp curves by arc length, so the piece between t_i and t_{i+1} has length
 d_i = (t_{i+1} - t_i) L, L the curve's length. Every point p of that piece satisfies
-|p - p_i| + |p - p_{i+1}| <= d_i (the piece is a path of length d_i through p), so p lies in
+``|p - p_i| + |p - p_{i+1}| <= d_i`` (the piece is a path of length d_i through p), so p lies in
 the ellipse with foci p_i, p_{i+1} and major axis d_i, whose points are at most
 b_i = sqrt(d_i^2 - c_i^2) / 2 from the chord p_i p_{i+1} of length c_i. This holds for any
 curve, cusps included. Pieces with b_i > margin are split (at the cusp of a Reeds-Shepp
@@ -260,7 +260,8 @@ class CarSpace:
         return float(integrals.sum() * ((length if length is not None else total) / total))
 
     def cost_error_bound(self, poses: np.ndarray, field: RiskField) -> float:
-        """An upper bound on |J of the curve - J of :meth:`poses_cost`| (module docs)."""
+        """An upper bound on the absolute difference between J of the curve and J of
+        :meth:`poses_cost` (module docs)."""
         xy = poses[:, :2]
         dens = field.cost.reshape(self.height, self.width)
         spread = float(dens.max() - dens.min())
