@@ -180,3 +180,21 @@ def test_srah_plan_reeds_shepp_on_a_ros_map_gives_followable_poses():
     raster = grid_map.frame.points_to_raster(p[:, :2])
     swept = shapely.LineString(raster).buffer(0.2 / 0.05, quad_segs=32)
     assert not swept.intersects(blocked_geometry(grid_map.blocked).buffer(-1e-9))
+
+
+def test_car_planners_run_in_the_trial_engine_and_replan_with_their_heading():
+    from srah_ompl.base.registry import make_planner
+    from srah_ompl.sim.dynamics import Dynamics
+    from srah_ompl.sim.engine import run_trial
+
+    blocked = np.zeros((14, 14), bool)
+    blocked[3:11, 6] = True
+    w = World(blocked, (2.5, 2.5, math.pi / 2), (11.5, 11.5, 0.0), goal_radius=0.8)
+    planner = make_planner("rrtstar", motion="reeds-shepp", turning_radius=1.5, budget=300)
+    assert planner.label == "rrtstar-risk-reeds-shepp" and planner.steers_heading
+    r = run_trial(w, Dynamics(p_dyn=0.05), planner, seed=2, t_max=200)
+    assert r.success or r.failure in ("no_path_replan", "budget_exhausted_replan"), r.failure
+    assert r.plans >= 1
+    first = np.array(r.path[:2])
+    # the first step leaves along the start heading (north), forwards or backwards
+    assert abs(first[1, 0] - first[0, 0]) < abs(first[1, 1] - first[0, 1])
