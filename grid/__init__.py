@@ -1,5 +1,6 @@
 """Discrete reference planners over boolean occupancy grids (no I/O, no OMPL)."""
 
+from grid.hybrid_astar import HybridPlan, hybrid_astar
 from grid.phi import phi, risk_table, update_phi
 from grid.search import Plan, astar, bfs, dijkstra, greedy_best_first, greedy_walk
 
@@ -13,4 +14,6 @@ __all__ = [
     "dijkstra",
     "greedy_best_first",
     "greedy_walk",
+    "HybridPlan",
+    "hybrid_astar",
 ]

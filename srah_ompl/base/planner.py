@@ -52,6 +52,18 @@ class GoalRegion:
         return cls((float(point[0]), float(point[1])),
                    cell_of(point[0], point[1], shape[1], shape[0]), radius)
 
+    def reach(self) -> float:
+        """How far from :attr:`point` a position is surely in the region: the radius, or
+        for a cell the distance from the point to the cell's nearest edge (at least 1e-3).
+
+        >>> GoalRegion.of_cell((2, 3)).reach(), GoalRegion((1.0, 1.0), (1, 1), 0.5).reach()
+        (0.5, 0.5)
+        """
+        if self.radius is not None:
+            return float(self.radius)
+        (x, y), (r, c) = self.point, self.cell
+        return max(min(x - c, c + 1 - x, y - r, r + 1 - y), 1e-3)
+
     def contains(self, pos: tuple[float, float], cell: Cell) -> bool:
         """Whether an agent at ``pos``, in ``cell``, has reached the goal."""
         if self.radius is None:

@@ -80,6 +80,7 @@ FAMILY_CLASSES = {
     "dstar": "srah_ompl.planners.dstar_planner:DStarLitePlanner",
     "ompl": "srah_ompl.planners.ompl.planners:OmplPlanner",
     "oracle": "srah_ompl.planners.oracle:ClairvoyantPlanner",
+    "hybrid": "srah_ompl.planners.hybrid_planner:HybridAStarPlanner",
 }
 
 
@@ -144,6 +145,10 @@ PLANNERS: dict[str, PlannerSpec] = {s.name: s for s in (
     _ompl("fmt", "FMT", 1000, "OMPL FMT* (the budget is its sample count)"),
     _ompl("prmstar", "PRMstar", 2000, "OMPL PRM* roadmap with our own query"),
     _ompl("rrtconnect", "RRTConnect", 2000, "OMPL RRT-Connect (feasibility only)"),
+    PlannerSpec("hybrid-astar", "hybrid",
+                "risk-aware Hybrid A*: a car on arcs and straights at turning_radius, binned "
+                "headings, Dubins shots, cost 1 + phi, replans", "risk",
+                defaults={"risk": "phi"}),
     PlannerSpec("clairvoyant", "oracle",
                 "knows the event field in advance and searches every trajectory: an upper "
                 "bound on what any planner can reach, not a robot", "length",
@@ -218,6 +223,12 @@ def _turning_radius(key: str, v: Any) -> float | None:
     return float(v)
 
 
+def _headings(key: str, v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or not 4 <= v <= 720:
+        raise ValueError(f"{key} must be an integer in [4, 720] (heading bins), got {v!r}")
+    return v
+
+
 #: How a robot moves: a disc that turns on the spot, or a car (forwards; both ways).
 MOTIONS = ("holonomic", "dubins", "reeds-shepp")
 
@@ -250,6 +261,7 @@ PARAMS: dict[str, Callable[[str, Any], Any]] = {
     "planner_params": _params_table,
     "motion": _choice(*MOTIONS),
     "turning_radius": _turning_radius,
+    "headings": lambda k, v: _headings(k, v),
 }
 
 _RISK_KEYS = ("risk", "phi_thresholds", "phi_values", "outside_blocked", "inscribed_radius",
@@ -259,6 +271,7 @@ FAMILY_KEYS: dict[str, tuple[str, ...]] = {
     "grid": ("weight", "connectivity", "replans", "robot_radius") + _RISK_KEYS,
     "dstar": ("connectivity", "robot_radius") + _RISK_KEYS,
     "oracle": ("budget",),
+    "hybrid": ("motion", "turning_radius", "headings", "robot_radius") + _RISK_KEYS,
     "ompl": ("objective", "budget", "risk_weight", "simplify", "goal_threshold", "robot_radius",
              "reuse_roadmap", "rewiring", "planner_params", "motion",
              "turning_radius") + _RISK_KEYS,
@@ -269,6 +282,8 @@ _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
              "robot_radius": 0.0},
     "dstar": {"connectivity": 4, "robot_radius": 0.0},
     "oracle": {},
+    "hybrid": {"motion": "dubins", "turning_radius": None, "headings": 72, "robot_radius": 0.0,
+               "risk": "phi"},
     "ompl": {"objective": "risk", "risk_weight": 1.0, "simplify": False, "goal_threshold": 0.0,
              "robot_radius": 0.0, "reuse_roadmap": True,
              "rewiring": "radius", "planner_params": {}, "risk": "phi",
@@ -365,6 +380,11 @@ def _resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
         if s.fixed["ompl_class"] == "PRMstar":
             raise ValueError(f"motion {out['motion']!r} is not offered for {s.name!r} (its "
                              "roadmap query joins states by straight segments); use rrtstar")
+    if s.family == "hybrid":
+        if out["motion"] == "holonomic":
+            raise ValueError(f"{s.name!r} is a car: motion must be 'dubins' or 'reeds-shepp'")
+        if out["turning_radius"] is None:
+            raise ValueError(f"{s.name!r} needs a turning_radius (> 0)")
     if s.family == "ompl" and out["risk"] == "none":
         raise ValueError("risk must be 'phi' or 'inflation' for an OMPL planner "
                          "(use objective = 'length' for no risk), got 'none'")

@@ -332,11 +332,7 @@ def _goal_tolerance(region: GoalRegion, car: CarSpace) -> float:
     """How near (in the car's curve length) a state must come to the goal pose: within it
     the position is within the goal region's radius (or inside the goal cell) and the yaw
     within its tolerance, as a curve of length d moves at most d and turns at most d / rho."""
-    if region.radius is not None:
-        reach = region.radius
-    else:
-        (x, y), (r, c) = region.point, region.cell
-        reach = max(min(x - c, c + 1 - x, y - r, r + 1 - y), 1e-3)
+    reach = region.reach()
     if region.yaw is not None:
         reach = min(reach, car.rho * region.yaw_tolerance)
     return max(reach, 1e-6)

@@ -1,0 +1,499 @@
+"""Risk-aware Hybrid A*: a car-like robot on the grid, with arcs and straights of one length.
+
+Poses
+    (x, y, yaw) in cell units (cell (r, c) is x in [c, c+1), y in [r, r+1)), yaw in radians.
+    The search runs on bins: a cell and one of ``headings`` heading sectors. Each bin keeps
+    the one continuous pose that reached it with the smallest cost so far (Hybrid A*,
+    Dolgov et al. 2008; Nav2's Smac Hybrid-A*).
+
+Motion primitives
+    From a pose, the car drives an arc length L forwards (and, with ``reverse``, backwards):
+    straight, or on a circle of radius ``turning_radius`` to the left or to the right.
+    L = rho dtheta m, dtheta = 2 pi / headings, with m the least integer making L >= sqrt(2)
+    (a primitive leaves its cell and turns by exactly m heading sectors, as in Nav2).
+
+Validity
+    The disc of ``robot_radius`` is checked at points every ``h`` = 0.25 cells of arc length
+    along a primitive, widened to ``robot_radius + h / 2``: every point of the primitive is
+    within h / 2 of a checked point, so no obstacle can hide between checks. The map border
+    counts as an obstacle for a disc (radius > 0 or the widening).
+
+Cost
+    J = integral of (1 + phi) ds along the primitive, by the midpoint rule on the same
+    points (phi is constant per cell, so the rule errs only on the pieces that cross a cell
+    edge). Without ``phi`` the cost is the arc length.
+
+Heuristic
+    The Euclidean distance to the goal disc (distance to the goal point minus
+    ``goal_radius``, at least 0): admissible, since the cost density is >= 1 and no curve is
+    shorter than the straight line. (A Dubins or Reeds-Shepp distance would be tighter but
+    is not a lower bound for reaching a region within tolerances.)
+
+Analytic expansion
+    From every fourth expanded pose (the start first) the shortest collision-free Dubins curve (forwards) to the
+    goal pose (with no goal yaw, to the heading pointing at the goal) is tried; a valid one
+    is a candidate solution of cost g + its J. Reaching the goal region through primitives
+    is a candidate too. The search stops when the smallest f on the open list is no less
+    than the best candidate. The heuristic is consistent (a primitive costs at least its
+    chord, which changes the distance to the goal by at most its length), so with bins that
+    keep every pose apart (``bin_size`` tiny) the result is never costlier than the
+    cheapest primitive path into the goal region: the shots only add candidates. With
+    cell-sized bins it is the usual Hybrid A* approximation.
+
+No path is an ordinary result (``found`` is False).
+
+Examples
+--------
+>>> import numpy as np
+>>> plan = hybrid_astar(np.zeros((10, 10), bool), (1.5, 1.5, 0.0), (8.5, 8.5, np.pi / 2),
+...                     turning_radius=2.0)
+>>> plan.found, plan.poses[0].tolist(), np.round(plan.poses[-1], 6).tolist()
+(True, [1.5, 1.5, 0.0], [8.5, 8.5, 1.570796])
+>>> round(plan.cost, 6)  # the Dubins shot from the start: OMPL's Dubins distance too
+10.21266
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numba import types
+from numba.typed import Dict
+
+__all__ = ["HybridPlan", "hybrid_astar", "dubins_shot", "primitive_length"]
+
+_TWO_PI = 2.0 * math.pi
+#: Arc length between collision and cost samples along a primitive or a shot (cells).
+SAMPLE = 0.25
+#: A Dubins shot is tried from every this many expanded poses (the first one included).
+SHOT_EVERY = 4
+
+
+@dataclass(frozen=True)
+class HybridPlan:
+    """A Hybrid A* result: ``poses`` (k, 3) of (x, y, yaw) from the start into the goal
+    region (None without a path), its ``cost`` J (inf without), nodes ``expanded``, and
+    whether the search ran out of node slots (``exhausted``)."""
+
+    poses: np.ndarray | None
+    cost: float
+    expanded: int
+    exhausted: bool = False
+
+    @property
+    def found(self) -> bool:
+        return self.poses is not None
+
+
+def primitive_length(turning_radius: float, headings: int) -> float:
+    """The arc length L of every primitive (module docs).
+
+    >>> round(primitive_length(2.0, 72), 4)
+    1.5708
+    """
+    dtheta = _TWO_PI / headings
+    m = max(1, math.ceil(math.sqrt(2.0) / (turning_radius * dtheta) - 1e-12))
+    return turning_radius * dtheta * m
+
+
+@numba.njit(cache=True)
+def _mod2pi(a):
+    return a - _TWO_PI * math.floor(a / _TWO_PI)
+
+
+@numba.njit(cache=True)
+def _angle_gap(a, b):
+    """|a - b| as an angle in [0, pi]."""
+    d = _mod2pi(a - b)
+    return min(d, _TWO_PI - d)
+
+
+@numba.njit(cache=True)
+def _at(x, y, th, kappa, u):
+    """The pose after signed arc length u on curvature kappa (0: straight)."""
+    if kappa == 0.0:
+        return x + u * math.cos(th), y + u * math.sin(th), th
+    t = th + kappa * u
+    return (x + (math.sin(t) - math.sin(th)) / kappa,
+            y + (math.cos(th) - math.cos(t)) / kappa, t)
+
+
+@numba.njit(cache=True)
+def _disc_free(x, y, radius, blocked):
+    h, w = blocked.shape
+    if radius <= 0.0:
+        if not (0.0 <= x <= w and 0.0 <= y <= h):
+            return False
+        return not blocked[min(int(y), h - 1), min(int(x), w - 1)]
+    if x < radius or y < radius or x > w - radius or y > h - radius:
+        return False
+    r2 = radius * radius
+    for r in range(max(int(y - radius), 0), min(int(y + radius), h - 1) + 1):
+        for c in range(max(int(x - radius), 0), min(int(x + radius), w - 1) + 1):
+            if blocked[r, c]:
+                dx = max(c - x, 0.0, x - (c + 1))
+                dy = max(r - y, 0.0, y - (r + 1))
+                if dx * dx + dy * dy < r2:
+                    return False
+    return True
+
+
+@numba.njit(cache=True)
+def _piece(x, y, th, kappa, u, blocked, density, radius):
+    """Check and cost the piece of signed arc length u from (x, y, th) on curvature kappa:
+    (valid, J, end x, end y, end th)."""
+    n = max(1, int(math.ceil(abs(u) / SAMPLE)))
+    step = u / n
+    h, w = blocked.shape
+    widened = radius + abs(step) / 2.0
+    cost = 0.0
+    for j in range(n + 1):
+        px, py, _ = _at(x, y, th, kappa, step * j)
+        if not _disc_free(px, py, widened, blocked):
+            return False, 0.0, x, y, th
+        if j < n:
+            mx, my, _ = _at(x, y, th, kappa, step * (j + 0.5))
+            r = min(max(int(my), 0), h - 1)
+            c = min(max(int(mx), 0), w - 1)
+            cost += abs(step) * density[r, c]
+    ex, ey, et = _at(x, y, th, kappa, u)
+    return True, cost, ex, ey, et
+
+
+@numba.njit(cache=True)
+def _dubins_words(x0, y0, t0, x1, y1, t1, rho):
+    """The six Dubins words as rows (length, kind, t, p, q) in cells, kind 0..5 = LSL, RSR,
+    LSR, RSL, RLR, LRL; length inf where a word does not exist."""
+    out = np.full((6, 5), np.inf)
+    dx, dy = x1 - x0, y1 - y0
+    d = math.hypot(dx, dy) / rho
+    theta = _mod2pi(math.atan2(dy, dx)) if d > 0 else 0.0
+    a = _mod2pi(t0 - theta)
+    b = _mod2pi(t1 - theta)
+    sa, sb, ca, cb = math.sin(a), math.sin(b), math.cos(a), math.cos(b)
+    cab = math.cos(a - b)
+    p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb)
+    if p2 >= 0:
+        tmp = math.atan2(cb - ca, d + sa - sb)
+        out[0, 1:] = (0.0, _mod2pi(-a + tmp), math.sqrt(p2), _mod2pi(b - tmp))
+    p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa)
+    if p2 >= 0:
+        tmp = math.atan2(ca - cb, d - sa + sb)
+        out[1, 1:] = (1.0, _mod2pi(a - tmp), math.sqrt(p2), _mod2pi(-b + tmp))
+    p2 = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb)
+    if p2 >= 0:
+        p = math.sqrt(p2)
+        tmp = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, p)
+        out[2, 1:] = (2.0, _mod2pi(-a + tmp), p, _mod2pi(-b + tmp))
+    p2 = -2.0 + d * d + 2.0 * cab - 2.0 * d * (sa + sb)
+    if p2 >= 0:
+        p = math.sqrt(p2)
+        tmp = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, p)
+        out[3, 1:] = (3.0, _mod2pi(a - tmp), p, _mod2pi(b - tmp))
+    tmp = (6.0 - d * d + 2.0 * cab + 2.0 * d * (sa - sb)) / 8.0
+    if abs(tmp) <= 1.0:
+        p = _mod2pi(_TWO_PI - math.acos(tmp))
+        t = _mod2pi(a - math.atan2(ca - cb, d - sa + sb) + p / 2.0)
+        out[4, 1:] = (4.0, t, p, _mod2pi(a - b - t + p))
+    tmp = (6.0 - d * d + 2.0 * cab + 2.0 * d * (-sa + sb)) / 8.0
+    if abs(tmp) <= 1.0:
+        p = _mod2pi(_TWO_PI - math.acos(tmp))
+        t = _mod2pi(-a - math.atan2(ca - cb, d + sa - sb) + p / 2.0)
+        out[5, 1:] = (5.0, t, p, _mod2pi(b - a - t + p))
+    for i in range(6):
+        if math.isfinite(out[i, 2]):
+            out[i, 0] = (out[i, 2] + out[i, 3] + out[i, 4]) * rho
+        out[i, 1] = i
+    return out
+
+
+@numba.njit(cache=True)
+def _word_curvatures(kind, rho):
+    k = 1.0 / rho
+    if kind == 0:
+        return k, 0.0, k
+    if kind == 1:
+        return -k, 0.0, -k
+    if kind == 2:
+        return k, 0.0, -k
+    if kind == 3:
+        return -k, 0.0, k
+    if kind == 4:
+        return -k, k, -k
+    return k, -k, k
+
+
+@numba.njit(cache=True)
+def _shot(x0, y0, t0, x1, y1, t1, rho, blocked, density, radius):
+    """The shortest collision-free Dubins word to (x1, y1, t1) that ends
+    there: (found, J, kind, t, p, q)."""
+    words = _dubins_words(x0, y0, t0, x1, y1, t1, rho)
+    order = np.argsort(words[:, 0])
+    for i in order:
+        length = words[i, 0]
+        if not math.isfinite(length):
+            break
+        kind = int(words[i, 1])
+        k1, k2, k3 = _word_curvatures(kind, rho)
+        x, y, th = x0, y0, t0
+        cost = 0.0
+        ok = True
+        for seg in range(3):
+            kap = k1 if seg == 0 else (k2 if seg == 1 else k3)
+            u = words[i, 2 + seg] * rho
+            if u <= 0.0:
+                continue
+            valid, c, x, y, th = _piece(x, y, th, kap, u, blocked, density, radius)
+            if not valid:
+                ok = False
+                break
+            cost += c
+        if ok and math.hypot(x - x1, y - y1) < 1e-6 and _angle_gap(th, t1) < 1e-6:
+            return True, cost, kind, words[i, 2], words[i, 3], words[i, 4]
+        if ok:
+            continue
+    return False, 0.0, -1, 0.0, 0.0, 0.0
+
+
+@numba.njit(cache=True)
+def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_tol, rho,
+            radius, headings, length, reverse, analytic, max_nodes, bin_size):
+    """The search over bins; node data live in slots handed out as bins are first reached
+    (a dictionary from bin to slot), so memory grows with the nodes seen, not the map."""
+    h, w = blocked.shape
+    g = np.empty(max_nodes)
+    px = np.empty(max_nodes)
+    py = np.empty(max_nodes)
+    pt = np.empty(max_nodes)
+    parent = np.empty(max_nodes, dtype=np.int64)
+    prim = np.empty(max_nodes, dtype=np.int64)
+    closed = np.zeros(max_nodes, dtype=np.bool_)
+    slot_of = Dict.empty(key_type=types.int64, value_type=types.int64)
+    dth = _TWO_PI / headings
+    kappas = np.array([0.0, 1.0 / rho, -1.0 / rho])
+    dirs = np.array([1.0, -1.0]) if reverse else np.array([1.0])
+
+    wb = int(math.ceil(w / bin_size)) + 1
+    hb = int(math.ceil(h / bin_size)) + 1
+
+    def bin_of(x, y, t):
+        r = min(max(int(math.floor(y / bin_size)), 0), hb - 1)
+        c = min(max(int(math.floor(x / bin_size)), 0), wb - 1)
+        k = int(round(_mod2pi(t) / dth)) % headings
+        return (r * wb + c) * headings + k
+
+    def heur(x, y):
+        return max(math.hypot(x - gx, y - gy) - goal_radius, 0.0)
+
+    slot_of[bin_of(sx, sy, st)] = 0
+    g[0], px[0], py[0], pt[0], parent[0], prim[0] = 0.0, sx, sy, st, -1, -1
+    used = 1
+    heap = [(heur(sx, sy), heur(sx, sy), 0, 0)]
+    counter = 1
+    best = np.inf
+    best_slot = -1
+    best_shot = np.zeros(4)  # kind, t, p, q; kind -1: reached by primitives
+    best_shot[0] = -1.0
+    expanded = 0
+    full = False
+    while heap:
+        f, _, _, b = heapq.heappop(heap)
+        if closed[b]:
+            continue
+        if f >= best:
+            break
+        closed[b] = True
+        expanded += 1
+        x, y, t = px[b], py[b], pt[b]
+        in_goal = math.hypot(x - gx, y - gy) <= goal_radius and (
+            not has_yaw or _angle_gap(t, gt) <= yaw_tol)
+        if in_goal and g[b] < best:
+            best = g[b]
+            best_slot = b
+            best_shot[0] = -1.0
+            continue
+        if analytic and (expanded - 1) % SHOT_EVERY == 0:
+            target = gt if has_yaw else math.atan2(gy - y, gx - x)
+            found, c, kind, a1, a2, a3 = _shot(x, y, t, gx, gy, target, rho, blocked, density,
+                                               radius)
+            if found and g[b] + c < best:
+                best = g[b] + c
+                best_slot = b
+                best_shot[0], best_shot[1], best_shot[2], best_shot[3] = kind, a1, a2, a3
+        for di in range(len(dirs)):
+            for ki in range(3):
+                valid, c, nx, ny, nt = _piece(x, y, t, kappas[ki], dirs[di] * length, blocked,
+                                              density, radius)
+                if not valid:
+                    continue
+                nb = bin_of(nx, ny, nt)
+                ng = g[b] + c
+                if nb in slot_of:
+                    ns = slot_of[nb]
+                    if closed[ns] or ng >= g[ns]:
+                        continue
+                else:
+                    if used == max_nodes:
+                        full = True
+                        continue
+                    ns = used
+                    used += 1
+                    slot_of[nb] = ns
+                g[ns], px[ns], py[ns], pt[ns] = ng, nx, ny, nt
+                parent[ns] = b
+                prim[ns] = di * 3 + ki
+                hh = heur(nx, ny)
+                heapq.heappush(heap, (ng + hh, hh, counter, ns))
+                counter += 1
+    return best, best_slot, best_shot, parent, prim, px, py, pt, expanded, full
+
+
+def _sample(x, y, t, kappa, u, out):
+    n = max(1, math.ceil(abs(u) / SAMPLE))
+    for j in range(1, n + 1):
+        out.append(_at(x, y, t, kappa, u * j / n))
+
+
+def _poses(best_bin, shot, parent, prim, px, py, pt, rho, length, start):
+    chain = []
+    b = best_bin
+    while b >= 0:
+        chain.append(b)
+        b = parent[b]
+    chain.reverse()
+    out = [tuple(float(v) for v in start)]
+    kappas = (0.0, 1.0 / rho, -1.0 / rho)
+    for a, b in zip(chain, chain[1:]):
+        p = int(prim[b])
+        u = (1.0 if p < 3 else -1.0) * length
+        _sample(px[a], py[a], pt[a], kappas[p % 3], u, out)
+    if shot[0] >= 0:
+        k = _word_curvatures(int(shot[0]), rho)
+        x, y, t = out[-1]
+        for seg in range(3):
+            u = shot[1 + seg] * rho
+            if u > 0:
+                _sample(x, y, t, k[seg], u, out)
+                x, y, t = out[-1]
+    poses = np.array(out)
+    poses[:, 2] = np.pi - np.mod(np.pi - poses[:, 2], 2 * np.pi)
+    return poses
+
+
+def dubins_shot(start, goal, turning_radius: float, blocked: np.ndarray | None = None,
+                robot_radius: float = 0.0):
+    """The length of the shortest (collision-free, on ``blocked``) Dubins curve from the
+    pose ``start`` to the pose ``goal`` (cells), or inf.
+
+    >>> round(dubins_shot((0.0, 0.0, 0.0), (4.0, 0.0, 0.0), 1.0), 6)
+    4.0
+    """
+    shift = 0.0
+    if blocked is None:  # an empty map around both poses, wide enough for every word
+        shift = max(abs(v) for v in (*start[:2], *goal[:2])) + 4 * turning_radius + 2
+        blocked = np.zeros((int(2 * shift) + 1, int(2 * shift) + 1), bool)
+    density = np.ones(blocked.shape)
+    found, cost, *_ = _shot(start[0] + shift, start[1] + shift, start[2], goal[0] + shift,
+                            goal[1] + shift, goal[2], float(turning_radius), blocked, density,
+                            float(robot_radius))
+    return cost if found else math.inf
+
+
+def hybrid_astar(
+    blocked: np.ndarray,
+    start: tuple[float, float, float],
+    goal: tuple[float, ...],
+    turning_radius: float,
+    *,
+    phi: np.ndarray | None = None,
+    robot_radius: float = 0.0,
+    headings: int = 72,
+    reverse: bool = False,
+    goal_radius: float = 0.5,
+    goal_yaw_tolerance: float = 0.1,
+    analytic: bool = True,
+    max_nodes: int = 500_000,
+    bin_size: float = 1.0,
+) -> HybridPlan:
+    """Hybrid A* from the pose ``start`` into the goal region (module docs).
+
+    Parameters
+    ----------
+    blocked : (H, W) bool array
+    start : (x, y, yaw)
+        Cell units and radians.
+    goal : (x, y) or (x, y, yaw)
+        Without a yaw any heading is accepted.
+    turning_radius : float
+        rho in cells (> 0).
+    phi : (H, W) float array, optional
+        The risk; the cost density is 1 + phi (None: 1).
+    robot_radius : float
+        The disc robot's radius in cells.
+    headings : int
+        Heading sectors (>= 4).
+    reverse : bool
+        Also drive backwards (a Reeds-Shepp car); the analytic shots stay forwards.
+    goal_radius, goal_yaw_tolerance : float
+        The goal region: within ``goal_radius`` cells of the goal point and within the
+        tolerance (radians) of the goal yaw.
+    analytic : bool
+        Try a Dubins shot to the goal from every expanded pose.
+    bin_size : float
+        The side of a position bin (cells; default one cell, as Nav2). A bin keeps one
+        pose, so a pose that reaches an occupied bin at no lower cost is dropped: the price
+        of Hybrid A*'s speed. With a tiny ``bin_size`` (1e-6) every pose of the primitives'
+        lattice is kept apart and the search is exact over that lattice (on small maps).
+    max_nodes : int
+        The most bins the search may reach (memory: about 50 bytes each); when they run out
+        the search goes on without new bins and :attr:`HybridPlan.exhausted` is set.
+
+    Raises
+    ------
+    ValueError
+        For a bad map, pose, radius or count, naming the argument.
+    """
+    blocked = np.asarray(blocked)
+    if blocked.ndim != 2 or 0 in blocked.shape or blocked.dtype != bool:
+        raise ValueError(f"blocked must be a non-empty 2-D bool array, got {blocked.dtype} "
+                         f"{blocked.shape}")
+    h, w = blocked.shape
+    for name, p, n in (("start", start, (3,)), ("goal", goal, (2, 3))):
+        if len(p) not in n or not all(math.isfinite(float(v)) for v in p):
+            raise ValueError(f"{name} must be a pose (x, y, yaw){' or a point (x, y)' if 2 in n else ''} "
+                             f"of finite numbers, got {p!r}")
+        if not (0 <= p[0] <= w and 0 <= p[1] <= h):
+            raise ValueError(f"{name} {tuple(p)} is outside the {h}x{w} map")
+    for name, v in (("turning_radius", turning_radius), ("goal_radius", goal_radius)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+    if not (math.isfinite(robot_radius) and robot_radius >= 0):
+        raise ValueError(f"robot_radius must be a finite number >= 0, got {robot_radius!r}")
+    if not (isinstance(headings, int) and headings >= 4):
+        raise ValueError(f"headings must be an integer >= 4, got {headings!r}")
+    density = np.ones((h, w)) if phi is None else 1.0 + np.asarray(phi, dtype=np.float64)
+    if density.shape != (h, w):
+        raise ValueError(f"phi must have the map's shape {(h, w)}, got {density.shape}")
+    rho = float(turning_radius)
+    length = primitive_length(rho, headings)
+    has_yaw = len(goal) == 3
+    gt = float(goal[2]) if has_yaw else 0.0
+    sx, sy, st = (float(v) for v in start)
+    if not _disc_free(sx, sy, float(robot_radius), blocked):
+        return HybridPlan(None, math.inf, 0)
+    if not (math.isfinite(bin_size) and 1e-9 <= bin_size <= 1e3):
+        raise ValueError(f"bin_size must be a number in [1e-9, 1000] cells, got {bin_size!r}")
+    if not (isinstance(max_nodes, int) and max_nodes >= 1):
+        raise ValueError(f"max_nodes must be an integer >= 1, got {max_nodes!r}")
+    best, best_slot, shot, parent, prim, px, py, pt, expanded, full = _search(
+        blocked, density, sx, sy, st, float(goal[0]), float(goal[1]), gt, has_yaw,
+        float(goal_radius), float(goal_yaw_tolerance), rho, float(robot_radius), headings,
+        length, bool(reverse), bool(analytic), int(max_nodes), float(bin_size))
+    if best_slot < 0:
+        return HybridPlan(None, math.inf, int(expanded), bool(full))
+    poses = _poses(best_slot, shot, parent, prim, px, py, pt, rho, length, (sx, sy, st))
+    return HybridPlan(poses, float(best), int(expanded), bool(full))
