@@ -11,7 +11,7 @@ import numpy as np
 
 from srah_ompl.base.geometry import Cell, cell_centre, cell_of
 
-__all__ = ["MapView", "PlannedPath", "Planner", "GoalRegion", "as_goal"]
+__all__ = ["MapView", "PlannedPath", "Planner", "GoalRegion", "as_goal", "start_pose"]
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,23 @@ class GoalRegion:
         if self.radius is None:
             return cell == self.cell
         return math.hypot(pos[0] - self.point[0], pos[1] - self.point[1]) <= self.radius
+
+
+def start_pose(start, goal: GoalRegion, last: np.ndarray | None) -> tuple[float, float, float]:
+    """The pose a car plans from: ``start`` itself when it has a yaw; else the heading of
+    ``last`` ((k, 3) poses of its previous path) at the point nearest ``start``; else the
+    heading towards the goal.
+
+    >>> start_pose((0.0, 0.0), GoalRegion((0.0, 2.0), (2, 0)), None)[2] == math.pi / 2
+    True
+    """
+    if len(start) == 3:
+        return float(start[0]), float(start[1]), float(start[2])
+    x, y = float(start[0]), float(start[1])
+    if last is not None and len(last):
+        d = np.hypot(last[:, 0] - x, last[:, 1] - y)
+        return x, y, float(last[int(np.argmin(d)), 2])
+    return x, y, math.atan2(goal.point[1] - y, goal.point[0] - x)
 
 
 def as_goal(goal: GoalRegion | Cell) -> GoalRegion:

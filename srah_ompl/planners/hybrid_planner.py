@@ -14,14 +14,20 @@ Examples
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from grid.hybrid_astar import hybrid_astar
 from srah_ompl.base.geometry import Cell
-from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
+from srah_ompl.base.planner import (
+    GoalRegion,
+    MapView,
+    PlannedPath,
+    Planner,
+    as_goal,
+    start_pose,
+)
 from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import risk_model_of
 
@@ -65,22 +71,13 @@ class HybridAStarPlanner(Planner):
     def reset(self, blocked: np.ndarray, seed: int) -> None:
         self._last = None
 
-    def _start(self, start, region: GoalRegion) -> tuple[float, float, float]:
-        if len(start) == 3:
-            return float(start[0]), float(start[1]), float(start[2])
-        x, y = float(start[0]), float(start[1])
-        if self._last is not None:
-            d = np.hypot(self._last[:, 0] - x, self._last[:, 1] - y)
-            return x, y, float(self._last[int(np.argmin(d)), 2])
-        return x, y, math.atan2(region.point[1] - y, region.point[0] - x)
-
     def plan(self, view: MapView, start, goal: GoalRegion | Cell) -> PlannedPath | None:
         region = as_goal(goal)
         if view.blocked[region.cell]:
             return None
         phi = None if self._model is None else self._model.full(view.blocked, region.cell)
         goal_pose = region.point if region.yaw is None else (*region.point, region.yaw)
-        out = hybrid_astar(view.blocked, self._start(start, region), goal_pose,
+        out = hybrid_astar(view.blocked, start_pose(start, region, self._last), goal_pose,
                            self.turning_radius, phi=phi, robot_radius=self.robot_radius,
                            headings=self.headings, reverse=self.motion == "reeds-shepp",
                            goal_radius=region.reach(), goal_yaw_tolerance=region.yaw_tolerance)

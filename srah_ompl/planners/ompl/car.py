@@ -49,6 +49,7 @@ from ompl import base as ob
 
 from srah_ompl.base.footprint import DiscFootprint, check_radius
 from srah_ompl.base.risk import RiskField
+from srah_ompl.planners.ompl.space import map_bounds
 
 __all__ = ["CarSpace", "CarRiskObjective", "DEFAULT_MARGIN"]
 
@@ -110,12 +111,7 @@ class CarSpace:
         self.swept = DiscFootprint(self.blocked, self.robot_radius + self.margin)
         self.space = (ob.DubinsStateSpace(self.rho) if motion == "dubins"
                       else ob.ReedsSheppStateSpace(self.rho))
-        bounds = ob.RealVectorBounds(2)
-        bounds.setLow(0, 0.0)
-        bounds.setLow(1, 0.0)
-        bounds.setHigh(0, float(self.width))
-        bounds.setHigh(1, float(self.height))
-        self.space.setBounds(bounds)
+        self.space.setBounds(map_bounds(self.width, self.height))
         self.si = ob.SpaceInformation(self.space)
         self._scratch = self.space.allocState()
         self._cache: dict[tuple, np.ndarray] = {}

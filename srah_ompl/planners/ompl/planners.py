@@ -80,7 +80,14 @@ from ompl import util as ou
 
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.geometry import Cell
-from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
+from srah_ompl.base.planner import (
+    GoalRegion,
+    MapView,
+    PlannedPath,
+    Planner,
+    as_goal,
+    start_pose,
+)
 from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import RiskField, risk_model_of
 from srah_ompl.base.shortcut import shortcut
@@ -585,7 +592,7 @@ class OmplPlanner(Planner):
         seed = derive_seed(self._seed, self._plan_index)
         self._plan_index += 1
         if self.steers_heading:
-            return self._plan_car(self._start_pose(start, region), region, seed)
+            return self._plan_car(start_pose(start, region, self._last_poses), region, seed)
         if self.ompl_class == "PRMstar":
             if self._roadmap is None or not self.reuse_roadmap:
                 self._roadmap = Roadmap(self._space, self._field, self.objective, seed,
@@ -601,17 +608,6 @@ class OmplPlanner(Planner):
             self.exhausted = self._space.connected(start, goal_xy)
             return None
         return PlannedPath(points=out.points, cost=float(out.cost), expanded=int(out.iterations))
-
-    def _start_pose(self, start, region: GoalRegion) -> tuple[float, float, float]:
-        """The pose a car plans from: the given one, else the heading of its last path at
-        the point nearest ``start``, else the heading towards the goal."""
-        if len(start) == 3:
-            return float(start[0]), float(start[1]), float(start[2])
-        x, y = float(start[0]), float(start[1])
-        if self._last_poses is not None:
-            d = np.hypot(self._last_poses[:, 0] - x, self._last_poses[:, 1] - y)
-            return x, y, float(self._last_poses[int(np.argmin(d)), 2])
-        return x, y, math.atan2(region.point[1] - y, region.point[0] - x)
 
     def _plan_car(self, start, region: GoalRegion, seed: int) -> PlannedPath | None:
         poses, cost, iterations = solve_car(

@@ -43,7 +43,7 @@ from srah_ompl.base.raster import (
 )
 from srah_ompl.base.registry import INFLATION_FACTOR_GONE
 
-__all__ = ["RasterSpace", "RasterMotionValidator", "DiscMotionValidator"]
+__all__ = ["RasterSpace", "RasterMotionValidator", "DiscMotionValidator", "map_bounds"]
 
 
 class RasterMotionValidator(ob.MotionValidator):
@@ -137,6 +137,16 @@ def _disc_checker(footprint: DiscFootprint):
     return is_valid
 
 
+def map_bounds(width: int, height: int) -> ob.RealVectorBounds:
+    """OMPL bounds of the map's rectangle [0, W] x [0, H] (cells)."""
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, 0.0)
+    bounds.setLow(1, 0.0)
+    bounds.setHigh(0, float(width))
+    bounds.setHigh(1, float(height))
+    return bounds
+
+
 class RasterSpace:
     """SpaceInformation, validity checker and motion validator for one map.
 
@@ -186,12 +196,7 @@ class RasterSpace:
             self._flat_list = self.valid_raster.ravel().tolist()  # faster to index from Python
 
         self.space = ob.RealVectorStateSpace(2)
-        bounds = ob.RealVectorBounds(2)
-        bounds.setLow(0, 0.0)
-        bounds.setLow(1, 0.0)
-        bounds.setHigh(0, float(self.width))
-        bounds.setHigh(1, float(self.height))
-        self.space.setBounds(bounds)
+        self.space.setBounds(map_bounds(self.width, self.height))
         self.si = ob.SpaceInformation(self.space)
         if self.robot_radius > 0:
             self.state_valid = _disc_checker(self.footprint)
