@@ -270,6 +270,9 @@ def plan(
                                      f"of radius {robot_radius:g} (the disc meets an obstacle "
                                      "or the map border)")
     impl, kind = _planner(entry)
+    if simplify and not continuous and getattr(impl, "steers_heading", False):
+        raise ValueError(f"simplify is not offered for {planner!r}: its path is made of "
+                         "curves that straight shortcuts would break")
     if not continuous:
         _warm_once()
     impl.reset(w.blocked.copy(), seed)

@@ -127,3 +127,11 @@ def test_registered_and_in_the_trial_engine():
     trial = run_trial(world, Dynamics(p_dyn=0.03), make_planner("hybrid-astar",
                                                                 turning_radius=1.5), seed=4)
     assert trial.success or trial.failure == "no_path_replan"
+
+
+def test_simplify_is_refused_for_hybrid_astar_in_one_line():
+    from srah_ompl.api import plan
+    from srah_ompl.worlds.world import random_world
+
+    with pytest.raises(ValueError, match="simplify is not offered for 'hybrid-astar'"):
+        plan(random_world(15, 0.1, 2), planner="hybrid-astar", turning_radius=1.5, simplify=True)
