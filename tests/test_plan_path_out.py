@@ -78,3 +78,19 @@ def test_path_files_are_written_whole(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "a.yml"]
     with pytest.raises(ValueError, match="unknown path file type"):
         write_poses(poses, tmp_path / "a.txt")
+
+
+def test_a_car_like_motion_without_a_planner_plans_with_rrtstar():
+    from srah_ompl.base.poses import curvatures
+
+    r = srah("plan", "--random", "20,0.0,1", "--start", "2.5,2.5,0", "--goal", "15.5,15.5,1.57",
+             "--motion", "reeds-shepp", "--turning-radius", "2", "--budget", "300",
+             "--spacing", "0.1", "--json")
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    doc = json.loads(r.stdout)
+    poses = np.array([[p["x"], p["y"], p["yaw"]] for p in doc["poses"]])
+    assert poses[0].tolist() == [2.5, 2.5, 0.0] and poses[-1].tolist() == [15.5, 15.5, 1.57]
+    assert curvatures(poses).max() <= 0.5 * (1 + 1e-6)
+    r = srah("plan", "--random", "20,0.0,1", "--start", "2.5,2.5", "--goal", "15.5,15.5",
+             "--planner", "srah", "--motion", "dubins")
+    assert r.returncode == 2 and "unknown key 'motion' for planner 'srah'" in r.stderr

@@ -39,7 +39,7 @@ def test_yaw_is_the_tangent_of_the_segment_ahead(points):
     for i in range(len(points) - 1):
         d = points[i + 1] - points[i]
         if np.hypot(*d) > 0:
-            assert poses[i, 2] == pytest.approx(math.atan2(d[1], d[0]), abs=1e-12)
+            assert abs(wrap_angle(poses[i, 2] - math.atan2(d[1], d[0]))) <= 1e-12
     assert poses[-1, 2] == pytest.approx(0.25)
 
 
