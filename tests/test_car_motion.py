@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from srah_ompl.api import plan
@@ -48,15 +48,19 @@ def _chord_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndar
 
 @settings(max_examples=30)
 @given(st.sampled_from(MOTIONS), poses, poses, st.floats(0.5, 4.0))
+@example("reeds-shepp", (2.0, 2.0, 0.0), (2.0, 2.0, 0.5), 1.0)  # turning on the spot: cusps
 def test_sampled_curve_has_ompls_length_and_stays_within_the_margin(motion, p, q, rho):
     car = CarSpace(np.zeros((20, 20), bool), motion, rho)
     s1, s2 = car.make_state(*p), car.make_state(*q)
     samples, ts = car.curve(s1, s2)
     length = car.space.distance(s1, s2)
     chords = np.hypot(*np.diff(samples[:, :2], axis=0).T)
-    # OMPL's distance is the curve's length: the chords are a little shorter, never longer
+    # OMPL's distance is the curve's length: the chords are never longer, and each is at
+    # least sqrt(d^2 - 4 m^2) for its piece of length d (the bound b <= m of the module docs)
     assert chords.sum() <= length + 1e-9
-    assert chords.sum() >= length * (1 - car.margin / rho) - 1e-9
+    d = np.diff(ts) * length
+    assert (chords <= d + 1e-9).all()
+    assert (chords >= np.sqrt(np.maximum(d * d - 4 * car.margin ** 2, 0.0)) - 1e-9).all()
     assert samples[0, :2] == pytest.approx(p[:2]) and samples[-1, :2] == pytest.approx(q[:2])
     # every point of the curve lies within the margin of the chord of its piece
     dense = _dense(car, s1, s2)
