@@ -20,6 +20,7 @@ import numpy as np
 from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.base.limits import as_real, shown
 from srah_ompl.base.planner import MapView, PlannedPath
+from srah_ompl.base.poses import poses_along
 from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
 from srah_ompl.base.registry import (
     DEFAULT_PLANNER,
@@ -30,6 +31,7 @@ from srah_ompl.base.registry import (
 )
 from srah_ompl.base.risk import RiskModel, risk_model_of
 from srah_ompl.base.units import entry_in_cells, unit_name
+from srah_ompl.base.shortcut import segment_rules, shortcut
 from srah_ompl.planners.grid_planner import warm_up
 from srah_ompl.worlds.world import GridMap, World
 
@@ -41,7 +43,9 @@ class PlanResult:
     """A plan measured in the map frame.
 
     ``path`` is (k, 2) points (x, y) in the map frame (cell centres for grid planners), or
-    None when no path was found; then ``failure`` says why: "no_path" (none exists) or
+    None when no path was found; ``poses`` the (m, 3) poses (x, y, yaw) along it
+    (:func:`srah_ompl.base.poses.poses_along`: every vertex, more at ``spacing``, yaw in
+    radians in the map frame ``frame_id``); then ``failure`` says why: "no_path" (none exists) or
     "budget_exhausted" (a sampling planner gave up although one exists). ``cost`` is J under
     ``objective`` (the integral of 1 + risk_weight * phi along the path for "risk", the length
     for "length"), ``length`` the Euclidean length, ``risk`` the integral of the risk under
@@ -58,12 +62,17 @@ class PlanResult:
     objective: str
     failure: str | None = None
     unit: str = "cells"
+    poses: np.ndarray | None = None
+    frame_id: str = "map"
 
     def to_json(self) -> dict[str, Any]:
         """A dict that :func:`json.dumps` writes as valid JSON (``null`` without a path)."""
         return {"path": None if self.path is None else self.path.tolist(), "cost": self.cost,
                 "length": self.length, "risk": self.risk, "plan_time_ms": self.plan_time_ms,
-                "objective": self.objective, "failure": self.failure, "unit": self.unit}
+                "objective": self.objective, "failure": self.failure, "unit": self.unit,
+                "frame_id": self.frame_id,
+                "poses": None if self.poses is None else [
+                    {"x": float(x), "y": float(y), "yaw": float(t)} for x, y, t in self.poses]}
 
 
 def measure(phi: np.ndarray, path: PlannedPath, risk_weight: float = 1.0) -> tuple[float, float, float]:
@@ -110,24 +119,57 @@ def _warm_once() -> None:
         _WARM = True
 
 
-def _world(where: World | GridMap | np.ndarray, start, goal, goal_radius) -> World:
+def _world(where: World | GridMap | np.ndarray, start, goal, goal_radius,
+           goal_yaw_tolerance=None) -> World:
     if isinstance(where, np.ndarray):
         if where.ndim != 2 or 0 in where.shape:
             raise ValueError(f"plan: world as an array must be a non-empty 2-D blocked array "
                              f"(rows, cols), got shape {where.shape}")
         where = GridMap(where)
+    tol = {} if goal_yaw_tolerance is None else {"goal_yaw_tolerance": goal_yaw_tolerance}
     if isinstance(where, GridMap):
         if start is None or goal is None:
             raise ValueError("plan on a map needs start=(x, y) and goal=(x, y)")
-        return World(where.blocked, start, goal, goal_radius, where.frame)
+        return World(where.blocked, start, goal, goal_radius, where.frame, **tol)
     if not isinstance(where, World):
         raise TypeError(f"plan: world must be a World, a GridMap or a blocked array, "
                         f"got {type(where).__name__}")
-    if start is None and goal is None and goal_radius is None:
+    if start is None and goal is None and goal_radius is None and not tol:
         return where
+    kept = {"start_yaw": where.start_yaw if start is None else None,
+            "goal_yaw": where.goal_yaw if goal is None else None,
+            "goal_yaw_tolerance": where.goal_yaw_tolerance, **tol}
     return World(where.blocked, where.start if start is None else start,
                  where.goal if goal is None else goal,
-                 where.goal_radius if goal_radius is None else goal_radius, where.frame)
+                 where.goal_radius if goal_radius is None else goal_radius, where.frame, **kept)
+
+
+def _check_spacing(spacing) -> float | None:
+    if spacing is not None and (isinstance(spacing, bool) or not isinstance(spacing, (int, float))
+                                or not math.isfinite(spacing) or spacing <= 0):
+        raise ValueError(f"spacing must be a finite number > 0 (map units) or None, "
+                         f"got {spacing!r}")
+    return spacing
+
+
+def _simplified_grid_path(w: World, path: PlannedPath, robot_radius_cells: float,
+                          risk: np.ndarray | None) -> PlannedPath:
+    """A grid plan as the polyline of its cell centres, shortcut under the exact rules of a
+    disc robot (a point for radius 0) and the cost J it is measured by (1 + ``risk``, or the
+    length when ``risk`` is None)."""
+    points = np.asarray(path.cells, dtype=np.float64)[:, ::-1] + 0.5
+    cost = None if risk is None else 1.0 + risk
+    valid, segment_cost = segment_rules(w.blocked, robot_radius_cells, cost)
+    return PlannedPath(points=shortcut(points, valid, segment_cost), cost=path.cost,
+                       expanded=path.expanded)
+
+
+def _poses(w: World, path: PlannedPath, points: np.ndarray, spacing) -> np.ndarray:
+    """Poses along a plan in the map frame (the planner's own headings when it has them)."""
+    if path.yaws is not None:
+        yaws = np.asarray(path.yaws, dtype=np.float64) + w.frame.origin[2]
+        return poses_along(np.column_stack([points, yaws]), spacing)
+    return poses_along(points, spacing, w.start_yaw, w.goal_yaw)
 
 
 def plan(
@@ -142,9 +184,20 @@ def plan(
     risk_weight: float = 1.0,
     goal_radius: float | None = None,
     robot_radius: float | None = None,
+    goal_yaw_tolerance: float | None = None,
+    simplify: bool = False,
+    spacing: float | None = None,
     **params: Any,
 ) -> PlanResult:
     """Plan from ``start`` to ``goal`` (points in the map frame; default the world's).
+
+    ``start`` and ``goal`` may be poses (x, y, yaw), yaw in radians in the map frame; the
+    goal yaw is reached within ``goal_yaw_tolerance`` (radians, default 0.1). A disc robot
+    (every planner but a car-like one) turns on the spot at the start and at the goal, so
+    its first and last poses carry the given yaws exactly. ``simplify`` shortcuts any
+    planner's path (:func:`srah_ompl.base.shortcut.shortcut`: never invalid for the robot,
+    never costlier in J); a grid path then becomes a polyline. ``spacing`` (map units) puts
+    the poses of :attr:`PlanResult.poses` at most that far apart along the path.
 
     ``world`` is a :class:`World`, or a map (:class:`GridMap`, or a ``blocked`` array in
     cell units) with ``start`` and ``goal``. ``budget`` (OMPL planners): an iteration count
@@ -170,6 +223,10 @@ def plan(
     >>> plan(random_world(15, 0.0, 1), start=(2.7, 0.3), planner="rrtstar", budget=300,
     ...      goal_radius=0.5).path[0].tolist()
     [2.7, 0.3]
+    >>> r = plan(random_world(15, 0.0, 1), start=(0.5, 0.5, 1.0), goal=(14.5, 14.5, 0.0),
+    ...          planner="astar", simplify=True, spacing=5.0)
+    >>> r.path.tolist(), r.poses[[0, -1], 2].tolist(), len(r.poses)
+    ([[0.5, 0.5], [14.5, 14.5]], [1.0, 0.0], 5)
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer >= 0, got {type(seed).__name__} {seed!r}")
@@ -185,12 +242,17 @@ def plan(
     if weight is None or not math.isfinite(weight) or weight < 0:
         raise ValueError(f"risk_weight must be a finite number >= 0, got {shown(risk_weight)}")
     risk_weight = weight
-    w = _world(world, start, goal, goal_radius)
+    if not isinstance(simplify, bool):
+        raise ValueError(f"simplify must be True or False, got {simplify!r}")
+    spacing = _check_spacing(spacing)
+    w = _world(world, start, goal, goal_radius, goal_yaw_tolerance)
     frame = w.frame
     entry: dict[str, Any] = {"name": planner, **params}
     continuous = is_continuous(planner)
     if continuous:
         entry.update(objective=objective or "risk", risk_weight=risk_weight)
+        if simplify:
+            entry["simplify"] = True
         if budget is not None:
             entry["budget"] = budget
     else:
@@ -219,25 +281,37 @@ def plan(
                                      f"of radius {robot_radius:g} (the disc meets an obstacle "
                                      "or the map border)")
     impl, kind = _planner(entry)
+    if simplify and not continuous and getattr(impl, "steers_heading", False):
+        raise ValueError(f"simplify is not offered for {planner!r}: its path is made of "
+                         "curves that straight shortcuts would break")
     if not continuous:
         _warm_once()
     impl.reset(w.blocked.copy(), seed)
     view = MapView(blocked=w.blocked.copy())
+    start_arg = w.start_pose_raster if getattr(impl, "steers_heading", False) else w.start_raster
     t0 = time.perf_counter()
-    path = impl.plan(view, w.start_raster, w.goal_region)
+    path = impl.plan(view, start_arg, w.goal_region)
+    field = None
+    if path is not None and simplify and not continuous:
+        field = _risk_of(entry).full(w.blocked, w.goal_cell)
+        path = _simplified_grid_path(w, path, entry.get("robot_radius", 0.0),
+                                     field if kind == "risk" else None)
     ms = (time.perf_counter() - t0) * 1000.0
     if path is None:
         return PlanResult(None, None, None, None, ms, kind,
-                          "budget_exhausted" if impl.exhausted else "no_path")
-    j, length, risk = measure(_risk_of(entry).full(w.blocked, w.goal_cell), path,
-                              risk_weight if continuous else 1.0)
+                          "budget_exhausted" if impl.exhausted else "no_path",
+                          unit=unit_name(frame))
+    if field is None:
+        field = _risk_of(entry).full(w.blocked, w.goal_cell)
+    j, length, risk = measure(field, path, risk_weight if continuous else 1.0)
     points = path.points if path.is_continuous else np.asarray(path.cells)[:, ::-1] + 0.5
     scale = frame.resolution
     points = frame.points_to_map(points)
-    if path.is_continuous:
+    if continuous:
         points[0] = w.start  # where it starts, exactly, not a round trip through cells
     return PlanResult(points, (j if kind == "risk" else length) * scale,
-                      length * scale, risk * scale, ms, kind, unit=unit_name(frame))
+                      length * scale, risk * scale, ms, kind, unit=unit_name(frame),
+                      poses=_poses(w, path, points, spacing))
 
 
 def _risk_of(entry: dict[str, Any]) -> RiskModel:

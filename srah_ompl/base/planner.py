@@ -11,7 +11,7 @@ import numpy as np
 
 from srah_ompl.base.geometry import Cell, cell_centre, cell_of
 
-__all__ = ["MapView", "PlannedPath", "Planner", "GoalRegion", "as_goal"]
+__all__ = ["MapView", "PlannedPath", "Planner", "GoalRegion", "as_goal", "start_pose"]
 
 
 @dataclass(frozen=True)
@@ -21,6 +21,10 @@ class GoalRegion:
 
     Grid planners plan to ``cell`` whatever the radius (a point snaps to its cell);
     continuous planners plan to ``point`` and stop on entering the disc.
+
+    ``yaw`` (radians, raster axes) is the heading wanted at the goal, to within
+    ``yaw_tolerance``; None accepts any heading. A planner that cannot steer its heading
+    (a disc robot) turns on the spot at the end; a car-like one must arrive with it.
 
     Examples
     --------
@@ -34,6 +38,8 @@ class GoalRegion:
     point: tuple[float, float]
     cell: Cell
     radius: float | None = None
+    yaw: float | None = None
+    yaw_tolerance: float = 0.1
 
     @classmethod
     def of_cell(cls, cell: Cell) -> GoalRegion:
@@ -46,11 +52,40 @@ class GoalRegion:
         return cls((float(point[0]), float(point[1])),
                    cell_of(point[0], point[1], shape[1], shape[0]), radius)
 
+    def reach(self) -> float:
+        """How far from :attr:`point` a position is surely in the region: the radius, or
+        for a cell the distance from the point to the cell's nearest edge (at least 1e-3).
+
+        >>> GoalRegion.of_cell((2, 3)).reach(), GoalRegion((1.0, 1.0), (1, 1), 0.5).reach()
+        (0.5, 0.5)
+        """
+        if self.radius is not None:
+            return float(self.radius)
+        (x, y), (r, c) = self.point, self.cell
+        return max(min(x - c, c + 1 - x, y - r, r + 1 - y), 1e-3)
+
     def contains(self, pos: tuple[float, float], cell: Cell) -> bool:
         """Whether an agent at ``pos``, in ``cell``, has reached the goal."""
         if self.radius is None:
             return cell == self.cell
         return math.hypot(pos[0] - self.point[0], pos[1] - self.point[1]) <= self.radius
+
+
+def start_pose(start, goal: GoalRegion, last: np.ndarray | None) -> tuple[float, float, float]:
+    """The pose a car plans from: ``start`` itself when it has a yaw; else the heading of
+    ``last`` ((k, 3) poses of its previous path) at the point nearest ``start``; else the
+    heading towards the goal.
+
+    >>> start_pose((0.0, 0.0), GoalRegion((0.0, 2.0), (2, 0)), None)[2] == math.pi / 2
+    True
+    """
+    if len(start) == 3:
+        return float(start[0]), float(start[1]), float(start[2])
+    x, y = float(start[0]), float(start[1])
+    if last is not None and len(last):
+        d = np.hypot(last[:, 0] - x, last[:, 1] - y)
+        return x, y, float(last[int(np.argmin(d)), 2])
+    return x, y, math.atan2(goal.point[1] - y, goal.point[0] - x)
 
 
 def as_goal(goal: GoalRegion | Cell) -> GoalRegion:
@@ -83,13 +118,15 @@ class PlannedPath:
 
     Exactly one of ``cells`` ((k, 2) int rows of (row, col)) and ``points`` ((k, 2) float
     rows of (x, y)) is set; the first row is where the agent stands, the last the goal.
-    ``cost`` is the path's cost under the planner's own objective.
+    ``cost`` is the path's cost under the planner's own objective. A car-like planner also
+    gives ``yaws`` ((k,) radians, raster axes): the heading at each point.
     """
 
     cells: np.ndarray | None = None
     points: np.ndarray | None = None
     cost: float = 0.0
     expanded: int = 0
+    yaws: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if (self.cells is None) == (self.points is None):

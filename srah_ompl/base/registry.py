@@ -83,6 +83,7 @@ FAMILY_CLASSES = {
     "ompl": "srah_ompl.planners.ompl.planners:OmplPlanner",
     "oracle": "srah_ompl.planners.oracle:ClairvoyantPlanner",
     "anyangle": "srah_ompl.planners.theta_planner:ThetaPlanner",
+    "hybrid": "srah_ompl.planners.hybrid_planner:HybridAStarPlanner",
 }
 
 
@@ -152,6 +153,10 @@ PLANNERS: dict[str, PlannerSpec] = {s.name: s for s in (
     PlannerSpec("theta-srah", "anyangle", "Theta*, exact cost 1 + phi along each segment, "
                 "w = 1.2 (SRAH's weight), replans (a polyline path)", "risk",
                 defaults={"weight": 1.2}),
+    PlannerSpec("hybrid-astar", "hybrid",
+                "risk-aware Hybrid A*: a car on arcs and straights at turning_radius, binned "
+                "headings, Dubins shots, cost 1 + phi, replans", "risk",
+                defaults={"risk": "phi"}),
     PlannerSpec("clairvoyant", "oracle",
                 "knows the event field in advance and searches every trajectory: an upper "
                 "bound on what any planner can reach, not a robot", "length",
@@ -228,6 +233,25 @@ def _positive(key: str, v: Any) -> float:
     return float(v)
 
 
+def _turning_radius(key: str, v: Any) -> float | None:
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{key} must be a finite number > 0 (the smallest turning radius), "
+                         f"got {v!r}")
+    return float(v)
+
+
+def _headings(key: str, v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or not 4 <= v <= 720:
+        raise ValueError(f"{key} must be an integer in [4, 720] (heading bins), got {v!r}")
+    return v
+
+
+#: How a robot moves: a disc that turns on the spot, or a car (forwards; both ways).
+MOTIONS = ("holonomic", "dubins", "reeds-shepp")
+
+
 #: The error for entries that still set the old rasterised disc robot's resolution.
 INFLATION_FACTOR_GONE = "inflation_factor is gone: the disc robot is now exact; remove it"
 
@@ -255,6 +279,9 @@ PARAMS: dict[str, Callable[[str, Any], Any]] = {
     "reuse_roadmap": _boolean,
     "rewiring": _choice("radius", "knearest"),
     "planner_params": _params_table,
+    "motion": _choice(*MOTIONS),
+    "turning_radius": _turning_radius,
+    "headings": lambda k, v: _headings(k, v),
 }
 
 _RISK_KEYS = ("risk", "phi_thresholds", "phi_values", "outside_blocked", "inscribed_radius",
@@ -266,8 +293,10 @@ FAMILY_KEYS: dict[str, tuple[str, ...]] = {
     "dstar": ("connectivity", "robot_radius") + _RISK_KEYS,
     "oracle": ("budget",),
     "anyangle": ("weight", "robot_radius", "risk_weight") + _RISK_KEYS,
+    "hybrid": ("motion", "turning_radius", "headings", "robot_radius") + _RISK_KEYS,
     "ompl": ("objective", "budget", "risk_weight", "simplify", "goal_threshold", "robot_radius",
-             "reuse_roadmap", "rewiring", "planner_params") + _RISK_KEYS,
+             "reuse_roadmap", "rewiring", "planner_params", "motion",
+             "turning_radius") + _RISK_KEYS,
 }
 #: Defaults every member of a family shares (a spec's own defaults override them).
 _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
@@ -276,9 +305,12 @@ _FAMILY_DEFAULTS: dict[str, dict[str, Any]] = {
     "dstar": {"connectivity": 4, "robot_radius": 0.0},
     "oracle": {},
     "anyangle": {"robot_radius": 0.0, "risk_weight": 1.0, "risk": "phi"},
+    "hybrid": {"motion": "dubins", "turning_radius": None, "headings": 72, "robot_radius": 0.0,
+               "risk": "phi"},
     "ompl": {"objective": "risk", "risk_weight": 1.0, "simplify": False, "goal_threshold": 0.0,
              "robot_radius": 0.0, "reuse_roadmap": True,
-             "rewiring": "radius", "planner_params": {}, "risk": "phi"},
+             "rewiring": "radius", "planner_params": {}, "risk": "phi",
+             "motion": "holonomic", "turning_radius": None},
 }
 _RISK_DEFAULTS = {"phi_thresholds": PAPER_THRESHOLDS, "phi_values": PAPER_VALUES,
                   "outside_blocked": False, "inscribed_radius": None, "inflation_radius": None,
@@ -369,6 +401,17 @@ def _resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     if s.family == "oracle" and out["budget"].kind != "iterations":
         raise ValueError("the clairvoyant planner's budget is a number of expanded states, "
                          f"got {out['budget']}")
+    if s.family == "ompl" and out["motion"] != "holonomic":
+        if out["turning_radius"] is None:
+            raise ValueError(f"motion {out['motion']!r} needs a turning_radius (> 0)")
+        if s.fixed["ompl_class"] == "PRMstar":
+            raise ValueError(f"motion {out['motion']!r} is not offered for {s.name!r} (its "
+                             "roadmap query joins states by straight segments); use rrtstar")
+    if s.family == "hybrid":
+        if out["motion"] == "holonomic":
+            raise ValueError(f"{s.name!r} is a car: motion must be 'dubins' or 'reeds-shepp'")
+        if out["turning_radius"] is None:
+            raise ValueError(f"{s.name!r} needs a turning_radius (> 0)")
     if s.family == "ompl" and out["risk"] == "none":
         raise ValueError("risk must be 'phi' or 'inflation' for an OMPL planner "
                          "(use objective = 'length' for no risk), got 'none'")
@@ -384,6 +427,8 @@ def _default_label(s: PlannerSpec, out: Mapping[str, Any]) -> str:
     label = f"{s.name}-{out['objective']}"
     if out["risk"] != "phi" and out["objective"] == "risk":
         label += f"-{out['risk']}"
+    if out.get("motion", "holonomic") != "holonomic":
+        label += f"-{out['motion']}"
     return label
 
 

@@ -34,7 +34,8 @@ __all__ = ["LENGTH_KEYS", "INVERSE_LENGTH_KEYS", "entry_in_cells", "unit_name"]
 _DIGITS = 9
 
 #: Planner keys that are lengths (map units in entries, cells inside planners).
-LENGTH_KEYS = ("robot_radius", "inscribed_radius", "inflation_radius", "risk_cell")
+LENGTH_KEYS = ("robot_radius", "inscribed_radius", "inflation_radius", "risk_cell",
+               "turning_radius")
 #: Planner keys that are inverse lengths (per map unit in entries, per cell inside).
 INVERSE_LENGTH_KEYS = ("cost_scaling_factor",)
 

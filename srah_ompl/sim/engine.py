@@ -185,7 +185,10 @@ def run_trial(
     out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
                       path=[list(frame.to_map(*pos))])
     out.min_clearance = segment_clearance(blocked, pos, pos, cap)
-    cursor = _timed_plan(planner, view, pos, region, out, speed, robot)
+    # A planner that steers its heading (a car) starts from the start pose; replans from
+    # where the agent stands take the heading from the planner's own last path.
+    first = world.start_pose_raster if getattr(planner, "steers_heading", False) else pos
+    cursor = _timed_plan(planner, view, first, region, out, speed, robot)
     if cursor is None:
         out.failure = "budget_exhausted_start" if planner.exhausted else "no_path_start"
         return _in_map_units(out, frame)

@@ -47,7 +47,8 @@ from srah_ompl.base.raster import (
 )
 from srah_ompl.base.registry import INFLATION_FACTOR_GONE
 
-__all__ = ["RasterSpace", "RasterMotionValidator", "DiscMotionValidator", "sampling_bounds"]
+__all__ = ["RasterSpace", "RasterMotionValidator", "DiscMotionValidator", "sampling_bounds",
+           "ompl_bounds"]
 
 
 class RasterMotionValidator(ob.MotionValidator):
@@ -163,6 +164,17 @@ def sampling_bounds(blocked: np.ndarray, radius: float = 0.0) -> tuple[tuple[flo
             (max(r0 - radius, 0.0), min(r1 + radius, float(h))))
 
 
+def ompl_bounds(box: tuple[tuple[float, float], tuple[float, float]]) -> ob.RealVectorBounds:
+    """OMPL bounds of a box ((x_min, x_max), (y_min, y_max)) in cells."""
+    (x0, x1), (y0, y1) = box
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, x0)
+    bounds.setLow(1, y0)
+    bounds.setHigh(0, x1)
+    bounds.setHigh(1, y1)
+    return bounds
+
+
 class RasterSpace:
     """SpaceInformation, validity checker and motion validator for one map.
 
@@ -214,13 +226,8 @@ class RasterSpace:
             self._flat_list = self.valid_raster.ravel().tolist()  # faster to index from Python
 
         self.space = ob.RealVectorStateSpace(2)
-        (x0, x1), (y0, y1) = self.bounds = sampling_bounds(self.blocked, self.robot_radius)
-        bounds = ob.RealVectorBounds(2)
-        bounds.setLow(0, x0)
-        bounds.setLow(1, y0)
-        bounds.setHigh(0, x1)
-        bounds.setHigh(1, y1)
-        self.space.setBounds(bounds)
+        self.bounds = sampling_bounds(self.blocked, self.robot_radius)
+        self.space.setBounds(ompl_bounds(self.bounds))
         self.si = ob.SpaceInformation(self.space)
         if self.robot_radius > 0:
             self.state_valid = _disc_checker(self.footprint)
