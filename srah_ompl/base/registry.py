@@ -348,6 +348,8 @@ def objective_of(entry: Mapping[str, Any]) -> str:
 
 def _check_risk_model(out: dict[str, Any]) -> None:
     grid.risk_table(out["phi_thresholds"], out["phi_values"])  # raises with the reason
+    if out.get("risk") != "inflation":
+        return  # the inflation defaults follow the robot: checked only where they are used
     radius = out.get("robot_radius") or 0.0
     cell = out["risk_cell"] if out["risk_cell"] is not None else default_risk_cell(radius)
     inflation = inflation_defaults(radius, cell)
