@@ -116,7 +116,8 @@ def test_poses_keep_every_vertex_and_are_at_most_spacing_apart(path, spacing):
 
 def test_poses_without_spacing_are_the_vertices():
     poses = poses_along([(0, 0), (3, 4)])
-    assert poses.tolist() == [[0.0, 0.0, math.atan2(4, 3)], [3.0, 4.0, math.atan2(4, 3)]]
+    assert poses[:, :2].tolist() == [[0.0, 0.0], [3.0, 4.0]]
+    assert all(math.isclose(yaw, math.atan2(4, 3), rel_tol=1e-15) for yaw in poses[:, 2])
 
 
 def test_ros_node_without_the_wheels_is_a_one_line_error(monkeypatch, capsys):
