@@ -114,6 +114,10 @@ class Planner(abc.ABC):
     #: Set by :meth:`plan` when it returns None: True when a path exists (decided exactly)
     #: but the planner's budget ran out, False when there is no path.
     exhausted: bool = False
+    #: True for a planner whose plans are chains of grid moves (cells, each adjacent to the
+    #: last) that depend on nothing but its arguments: the trial engine may then run the
+    #: steps between its plans in the compiled loop.
+    grid_moves: bool = False
 
     def reset(self, blocked: np.ndarray, seed: int) -> None:
         """Prepare for a new trial on the static map ``blocked`` with the trial's ``seed``."""

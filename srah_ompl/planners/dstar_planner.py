@@ -55,6 +55,7 @@ class DStarLitePlanner(Planner):
     itself) and the planning cells that changed with them.
     """
 
+    grid_moves = True
     replans = True
 
     def __init__(self, name: str, **params: Any) -> None:

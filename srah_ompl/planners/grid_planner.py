@@ -47,6 +47,8 @@ class GridPlanner(Planner):
     date from the same change log; the risk stays that of the map itself.
     """
 
+    grid_moves = True
+
     def __init__(self, name: str, **params: Any) -> None:
         p = resolve({"name": name, **params})
         if PLANNERS[name].family != "grid":

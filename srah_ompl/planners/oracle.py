@@ -50,6 +50,7 @@ class ClairvoyantPlanner(Planner):
         ``label`` and ``budget`` (states expanded per trial), checked by the registry.
     """
 
+    grid_moves = True
     replans = True
     needs_dynamics = True
 

@@ -17,6 +17,12 @@ goal cell (the paper's reading, and always for grid agents), or for a continuous
 exists and "budget exhausted" when a sampling planner ran out of budget although one does
 (:attr:`srah_ompl.base.planner.Planner.exhausted`).
 
+For planners whose plans are chains of grid moves (every grid planner of the registry) the
+steps between two plans run in the compiled loop of :mod:`srah_ompl.sim.trial_kernel`, which
+gives the same results; this module's Python loop is the reference, and runs every other
+trial (continuous planners, goal discs, map frames other than the unit frame, dynamics
+options the compiled loop does not know).
+
 The engine computes in raster units (cells); the executed ``path`` it records is in the
 world's map frame (metres for a ROS map), events are cell indices (row, col).
 """
@@ -27,16 +33,20 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
+
 import grid
 from srah_ompl.base.clearance import CLEARANCE_CAP, segment_clearance
+from srah_ompl.base.clearance import _clearance as clearance_kernel
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import GoalRegion, MapView, Planner
 from srah_ompl.base.raster import segment_cost
-from srah_ompl.sim.dynamics import Dynamics, spawn_events
+from srah_ompl.sim import trial_kernel as tk
+from srah_ompl.sim.dynamics import NEIGHBOURHOODS, Dynamics, spawn_events
 from srah_ompl.sim.motion import make_cursor
 from srah_ompl.worlds.world import World
 
-__all__ = ["TrialResult", "run_trial", "FAILURE_REASONS"]
+__all__ = ["TrialResult", "run_trial", "compiled_supported", "FAILURE_REASONS"]
 
 #: "could not" (no path exists) kept apart from "gave up" (a sampling planner's budget ran
 #: out while a path exists), "ran out of time" and "did not adapt".
@@ -70,23 +80,36 @@ class TrialResult:
     replan_steps: list[int] = field(default_factory=list)
 
 
-def _timed_plan(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult):
-    """Plan from ``pos``, counting the plan and its time in ``out``; a cursor, or None."""
+def _timed_path(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult):
+    """Plan from ``pos``, counting the plan, its time and expansions in ``out``; the
+    PlannedPath, or None."""
     t0 = time.perf_counter()
     path = planner.plan(view, pos, goal)
     out.plan_time_ms += (time.perf_counter() - t0) * 1000.0
     out.plans += 1
-    if path is None:
-        return None
-    out.expanded += path.expanded
-    return make_cursor(path, pos)
+    if path is not None:
+        out.expanded += path.expanded
+    return path
+
+
+def _timed_plan(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult):
+    """Plan from ``pos``, counting the plan and its time in ``out``; a cursor, or None."""
+    path = _timed_path(planner, view, pos, goal, out)
+    return None if path is None else make_cursor(path, pos)
 
 
 def run_trial(
-    world: World, dynamics: Dynamics, planner: Planner, seed: int, t_max: int = 300
+    world: World, dynamics: Dynamics, planner: Planner, seed: int, t_max: int = 300,
+    *, compiled: bool | None = None,
 ) -> TrialResult:
     """Run one trial of ``planner`` on ``world`` under ``dynamics``; a pure function of its
     inputs except for the measured planning time.
+
+    ``compiled`` chooses the loop: None (default) the compiled one of
+    :mod:`srah_ompl.sim.trial_kernel` whenever it models the trial (:func:`compiled_supported`,
+    and every plan a chain of grid moves), else this Python loop, the reference; False
+    always the reference; True the compiled one, or ValueError where it cannot model the
+    trial. Both loops give the same result but for the measured planning time.
 
     Examples
     --------
@@ -96,6 +119,13 @@ def run_trial(
     >>> r.success, r.steps, r.replans
     (True, 28, 0)
     """
+    if compiled is not False:
+        supported = compiled_supported(world, dynamics, planner)
+        out = _run_compiled(world, dynamics, planner, seed, t_max) if supported else None
+        if out is not None:
+            return out
+        if compiled:
+            raise ValueError(_UNSUPPORTED)
     view = MapView(blocked=world.blocked.copy())
     blocked = view.blocked
     region = world.goal_region
@@ -166,3 +196,127 @@ def run_trial(
     if not out.success:
         out.failure = "timeout"
     return out
+
+
+def compiled_supported(world: World, dynamics: Dynamics, planner: Planner) -> bool:
+    """Whether the compiled loop models this trial: a planner that moves on grid cells
+    (:attr:`Planner.grid_moves`) on a unit-frame map with a goal cell, under a
+    :class:`Dynamics` whose every option is one of the five it knows (any other option at
+    its default)."""
+    return (getattr(planner, "grid_moves", False) and world.goal_radius is None
+            and world.frame.is_unit and type(dynamics) is Dynamics
+            and dynamics == Dynamics(dynamics.p_dyn, dynamics.neighbourhood,
+                                     dynamics.persistent, dynamics.goal_exempt,
+                                     dynamics.timing))
+
+
+_UNSUPPORTED = ("the compiled trial loop models planners whose plans are chains of grid moves, "
+                "on unit-frame maps with a goal cell, under the dynamic-obstacle options "
+                "p_dyn, neighbourhood, persistent, goal_exempt and timing only")
+_OFFSETS = {k: np.array(v, dtype=np.int64) for k, v in NEIGHBOURHOODS.items()}
+_TABLE = grid.risk_table()  # the paper's phi, for the risk-exposure metric
+_SQRT2 = math.hypot(1.0, 1.0)  # the length of a diagonal move, as the reference sums it
+_MASK = (1 << 64) - 1
+
+
+def _grown(a: np.ndarray) -> np.ndarray:
+    out = np.empty((2 * a.shape[0],) + a.shape[1:], dtype=a.dtype)
+    out[:a.shape[0]] = a
+    return out
+
+
+def _run_compiled(world: World, dynamics: Dynamics, planner: Planner, seed: int,
+                  t_max: int) -> TrialResult | None:
+    """:func:`run_trial` with the steps between plans in the compiled loop; None when a plan
+    is not a chain of grid moves (the caller then runs the reference loop)."""
+    view = MapView(blocked=world.blocked.copy())
+    blocked = view.blocked
+    region = world.goal_region
+    goal = region.cell
+    table = _TABLE
+    phi = grid.phi(blocked, table=table)
+    planner.reset(world.blocked.copy(), seed)
+    if getattr(planner, "needs_dynamics", False):
+        planner.attach(dynamics, t_max)
+    pos = world.start_raster
+    cell = world.start_cell
+    out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
+                      path=[list(world.frame.to_map(*pos))])
+    out.min_clearance = float(clearance_kernel(blocked, pos[0], pos[1], pos[0], pos[1],
+                                               CLEARANCE_CAP))
+    path = _timed_cells(planner, view, pos, region, out)
+    if path is None:
+        out.failure = "budget_exhausted_start" if planner.exhausted else "no_path_start"
+        return out
+    if path is False:
+        return None
+    ist = np.array([0, 0, cell[0], cell[1], 0, 0, 0, 0, 0, goal[0], goal[1], t_max,
+                    dynamics.persistent, dynamics.goal_exempt, dynamics.timing == "before",
+                    bool(planner.replans)], dtype=np.int64)
+    fst = np.array([0.0, 0.0, out.risk_exposure, out.min_clearance, dynamics.p_dyn, _SQRT2])
+    offsets = _OFFSETS[dynamics.neighbourhood]
+    events = np.empty((256, 3), dtype=np.int64)
+    changes = np.empty((512, 2), dtype=np.int64)
+    transient = np.empty((offsets.shape[0], 2), dtype=np.int64)
+    cells = np.empty((min(t_max, 1023) + 1, 2), dtype=np.int64)
+    replan_steps = np.empty(min(t_max, 1023) + 1, dtype=np.int64)
+    seed64 = np.uint64(seed & _MASK)
+    logged = 0
+    resume = False
+    while True:
+        code = tk.run_steps(blocked, phi, table, offsets, seed64, path, ist, fst, events,
+                            changes, transient, cells, replan_steps, resume)
+        if code == tk.GROW:
+            events, changes = _grown(events), _grown(changes)
+            cells, replan_steps = _grown(cells), _grown(replan_steps)
+            continue
+        if code == tk.JUMP:
+            return None
+        if code != tk.REPLAN:
+            break
+        n = int(ist[tk.I_CHANGES])
+        view.changes.extend(zip(changes[logged:n, 0].tolist(), changes[logged:n, 1].tolist()))
+        logged = n
+        r, c = int(ist[tk.I_ROW]), int(ist[tk.I_COL])
+        here = pos if ist[tk.I_STEPS] == 0 else (c + 0.5, r + 0.5)
+        path = _timed_cells(planner, view, here, region, out)
+        if path is None or path is False:
+            _copy_out(out, ist, fst, events, cells, replan_steps)
+            if path is False:
+                return None
+            out.failure = "budget_exhausted_replan" if planner.exhausted else "no_path_replan"
+            return out
+        ist[tk.I_CURSOR] = 0
+        resume = True
+    _copy_out(out, ist, fst, events, cells, replan_steps)
+    if code == tk.BLOCKED:
+        out.failure = "blocked"
+        return out
+    out.success = (int(ist[tk.I_ROW]), int(ist[tk.I_COL])) == goal
+    if not out.success:
+        out.failure = "timeout"
+    return out
+
+
+def _timed_cells(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult):
+    """:func:`_timed_path` for the compiled loop: the plan's cells as int64, None for no
+    plan, False for a plan that is not made of cells."""
+    path = _timed_path(planner, view, pos, goal, out)
+    if path is None:
+        return None
+    return False if path.cells is None else np.ascontiguousarray(path.cells, dtype=np.int64)
+
+
+def _copy_out(out: TrialResult, ist: np.ndarray, fst: np.ndarray, events: np.ndarray,
+              cells: np.ndarray, replan_steps: np.ndarray) -> None:
+    """The compiled loop's counts, metrics and records into ``out``."""
+    steps = int(ist[tk.I_STEPS])
+    out.steps = steps
+    out.replans = int(ist[tk.I_REPLANS])
+    out.distance = float(fst[tk.F_DISTANCE])
+    out.risk_integral = float(fst[tk.F_RISK_INTEGRAL])
+    out.risk_exposure = float(fst[tk.F_RISK_EXPOSURE])
+    out.min_clearance = float(fst[tk.F_MIN_CLEARANCE])
+    out.path.extend((cells[1:steps + 1, ::-1] + 0.5).tolist())
+    out.events = events[:int(ist[tk.I_EVENTS])].tolist()
+    out.replan_steps = replan_steps[:out.replans].tolist()

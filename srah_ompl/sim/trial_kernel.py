@@ -1,0 +1,177 @@
+"""The trial loop of a grid agent compiled: events, the replan trigger, the move and metrics.
+
+:func:`run_steps` is the loop of :mod:`srah_ompl.sim.engine` between two plans, in numba:
+per time step the event phase (u(seed, t, cell) as :mod:`srah_ompl.sim.events` computes it,
+transient obstacles freed, phi updated over the 3 x 3 around each changed cell), the check
+of the next cell of the plan, one move and the metrics of the move. It returns whenever the
+engine has to call the planner (a replan) or the trial is over, so the planner itself stays
+behind its Python interface and its planning time is measured exactly as in the reference
+loop. Every number is the reference loop's, operation for operation: a grid move between
+adjacent cell centres spends half its length in each of its two cells (so its phi integral
+is ``phi_a * (L / 2) + phi_b * (L / 2)``, as :func:`srah_ompl.base.raster.segment_cost`
+sums it), its length is 0, 1 or sqrt 2, and its clearance is
+:func:`srah_ompl.base.clearance.segment_clearance`'s kernel itself.
+
+State lives in two arrays owned by the caller: ``ist`` (int64, the ``I_*`` slots) and
+``fst`` (float64, the ``F_*`` slots), with the fixed settings in the ``P_*`` slots of ``ist``
+and ``fst``. Buffers (events, change log, transient cells, the executed cells, replan steps)
+are filled from the counts in ``ist``; :data:`GROW` asks the caller for larger ones.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from grid.phi import _region_kernel
+from srah_ompl.base.clearance import CLEARANCE_CAP, _clearance
+
+__all__ = ["run_steps", "cell_u_compiled", "DONE", "REPLAN", "BLOCKED", "JUMP", "GROW",
+           "I_T", "I_STEPS", "I_ROW", "I_COL", "I_CURSOR", "I_REPLANS", "I_EVENTS",
+           "I_CHANGES", "I_TRANSIENT", "P_GOAL_ROW", "P_GOAL_COL", "P_T_MAX", "P_PERSISTENT",
+           "P_GOAL_EXEMPT", "P_BEFORE", "P_REPLANS", "I_SIZE", "F_DISTANCE", "F_RISK_INTEGRAL",
+           "F_RISK_EXPOSURE", "F_MIN_CLEARANCE", "P_P_DYN", "P_SQRT2", "F_SIZE"]
+
+#: What :func:`run_steps` returns: the loop ended (goal or t_max), a replan is due, the next
+#: cell is blocked for a planner that does not replan, the plan jumps further than one grid
+#: move (the compiled loop does not model it: run the trial in the reference loop), or a
+#: buffer is full (grow it and call again with ``resume=False``).
+DONE, REPLAN, BLOCKED, JUMP, GROW = 0, 1, 2, 3, 4
+
+# int64 state, then fixed settings
+I_T, I_STEPS, I_ROW, I_COL, I_CURSOR, I_REPLANS, I_EVENTS, I_CHANGES, I_TRANSIENT = range(9)
+P_GOAL_ROW, P_GOAL_COL, P_T_MAX, P_PERSISTENT, P_GOAL_EXEMPT, P_BEFORE, P_REPLANS = range(9, 16)
+I_SIZE = 16
+# float64 state, then fixed settings
+F_DISTANCE, F_RISK_INTEGRAL, F_RISK_EXPOSURE, F_MIN_CLEARANCE = range(4)
+P_P_DYN, P_SQRT2 = 4, 5
+F_SIZE = 6
+
+_M1 = np.uint64(0x9E3779B97F4A7C15)
+_M2 = np.uint64(0xBF58476D1CE4E5B9)
+_M3 = np.uint64(0x94D049BB133111EB)
+_S11, _S27, _S30, _S31 = np.uint64(11), np.uint64(27), np.uint64(30), np.uint64(31)
+_TWO_POW_53 = float(1 << 53)
+
+
+@numba.njit(cache=True, nogil=True)
+def _mix(z):
+    """The SplitMix64 finaliser of :mod:`srah_ompl.sim.events` on uint64 (wrapping)."""
+    z = z + _M1
+    z = (z ^ (z >> _S30)) * _M2
+    z = (z ^ (z >> _S27)) * _M3
+    return z ^ (z >> _S31)
+
+
+@numba.njit(cache=True, nogil=True)
+def _step_key(seed, t):
+    return _mix(_mix(seed) ^ np.uint64(t))
+
+
+@numba.njit(cache=True, nogil=True)
+def _cell_u(key, row, col):
+    return np.float64(_mix(_mix(key ^ np.uint64(row)) ^ np.uint64(col)) >> _S11) / _TWO_POW_53
+
+
+@numba.njit(cache=True, nogil=True)
+def cell_u_compiled(seed, t, row, col):
+    """u(seed, t, row, col) of :func:`srah_ompl.sim.events.event_u`, for a uint64 seed
+    (the trial seed modulo 2**64) and t, row, col >= 0."""
+    return _cell_u(_step_key(seed, t), row, col)
+
+
+@numba.njit(cache=True, nogil=True)
+def _events(blocked, phi, table, offsets, seed, t, r0, c0, ist, fst, events, changes,
+            transient):
+    """One event phase around cell (r0, c0) at time t: the reference engine's apply_events."""
+    h, w = blocked.shape
+    first = ist[I_CHANGES]
+    n = first
+    for k in range(ist[I_TRANSIENT]):
+        r, c = transient[k, 0], transient[k, 1]
+        blocked[r, c] = False
+        changes[n, 0], changes[n, 1] = r, c
+        n += 1
+    ist[I_TRANSIENT] = 0
+    p_dyn = fst[P_P_DYN]
+    if p_dyn > 0.0:
+        key = _step_key(seed, t)
+        gr, gc = ist[P_GOAL_ROW], ist[P_GOAL_COL]
+        for k in range(offsets.shape[0]):
+            r, c = r0 + offsets[k, 0], c0 + offsets[k, 1]
+            if not (0 <= r < h and 0 <= c < w) or blocked[r, c]:
+                continue
+            if ist[P_GOAL_EXEMPT] and r == gr and c == gc:
+                continue
+            if _cell_u(key, r, c) < p_dyn:  # each neighbour is tested once: set it at once
+                blocked[r, c] = True
+                changes[n, 0], changes[n, 1] = r, c
+                n += 1
+                e = ist[I_EVENTS]
+                events[e, 0], events[e, 1], events[e, 2] = t, r, c
+                ist[I_EVENTS] = e + 1
+                if not ist[P_PERSISTENT]:
+                    m = ist[I_TRANSIENT]
+                    transient[m, 0], transient[m, 1] = r, c
+                    ist[I_TRANSIENT] = m + 1
+    ist[I_CHANGES] = n
+    for k in range(first, n):
+        r, c = changes[k, 0], changes[k, 1]
+        _region_kernel(phi, blocked, r - 1, r + 2, c - 1, c + 2, table, False)
+
+
+@numba.njit(cache=True, nogil=True)
+def run_steps(blocked, phi, table, offsets, seed, cells, ist, fst, events, changes,
+              transient, path, replan_steps, resume):
+    """Run time steps of a trial from the state in ``ist`` / ``fst`` along ``cells``.
+
+    ``resume`` is True right after a (re)plan made at the top of a step: that step goes
+    straight to its move, as in the reference loop. Returns one of DONE, REPLAN, BLOCKED,
+    JUMP, GROW; on REPLAN the replan is already counted and its step recorded.
+    """
+    assert ist.shape[0] == I_SIZE and fst.shape[0] == F_SIZE  # the slots below exist
+    n_cells = cells.shape[0]
+    gr, gc = ist[P_GOAL_ROW], ist[P_GOAL_COL]
+    t_max = ist[P_T_MAX]
+    width = offsets.shape[0]
+    sqrt2 = fst[P_SQRT2]
+    while not (ist[I_ROW] == gr and ist[I_COL] == gc) and ist[I_STEPS] < t_max:
+        i = ist[I_CURSOR]
+        if not resume:
+            if (ist[I_EVENTS] + width > events.shape[0]
+                    or ist[I_CHANGES] + 2 * width > changes.shape[0]
+                    or ist[I_STEPS] + 1 >= path.shape[0]):
+                return GROW
+            if ist[P_BEFORE]:
+                _events(blocked, phi, table, offsets, seed, ist[I_T], ist[I_ROW], ist[I_COL],
+                        ist, fst, events, changes, transient)
+            if i + 1 < n_cells and blocked[cells[i + 1, 0], cells[i + 1, 1]]:
+                if not ist[P_REPLANS]:
+                    return BLOCKED
+                replan_steps[ist[I_REPLANS]] = ist[I_STEPS]
+                ist[I_REPLANS] += 1
+                return REPLAN
+        resume = False
+        j = min(i + 1, n_cells - 1)
+        r0, c0 = cells[i, 0], cells[i, 1]
+        r1, c1 = cells[j, 0], cells[j, 1]
+        dr, dc = abs(r1 - r0), abs(c1 - c0)
+        if dr > 1 or dc > 1:
+            return JUMP
+        length = sqrt2 if dr + dc == 2 else float(dr + dc)
+        ist[I_CURSOR] = j
+        ist[I_STEPS] += 1
+        x0, y0, x1, y1 = c0 + 0.5, r0 + 0.5, c1 + 0.5, r1 + 0.5
+        fst[F_DISTANCE] += length
+        half = 0.5 * length
+        fst[F_RISK_INTEGRAL] += phi[r0, c0] * half + phi[r1, c1] * half
+        fst[F_MIN_CLEARANCE] = min(fst[F_MIN_CLEARANCE],
+                                   _clearance(blocked, x0, y0, x1, y1, CLEARANCE_CAP))
+        path[ist[I_STEPS], 0], path[ist[I_STEPS], 1] = r1, c1
+        fst[F_RISK_EXPOSURE] += phi[r1, c1]
+        ist[I_ROW], ist[I_COL] = r1, c1
+        if not ist[P_BEFORE] and not (r1 == gr and c1 == gc):
+            _events(blocked, phi, table, offsets, seed, ist[I_T], r1, c1, ist, fst, events,
+                    changes, transient)
+        ist[I_T] += 1
+    return DONE
