@@ -127,9 +127,11 @@ def test_a_run_killed_mid_way_resumes_to_the_same_results(tmp_path):
 
 # -- the local process pool's faults and the folder lock -----------------------------------
 
-LONG_RUN = """
+#: Long enough (tens of seconds of trials) that the run is still going when it is killed.
+LONG_TRIALS = 60_000
+LONG_RUN = f"""
 name = "long"
-trials = 3000
+trials = {LONG_TRIALS}
 [world]
 size = 15
 density = 0.2
@@ -255,7 +257,7 @@ def test_sigkill_ends_the_workers_a_second_run_is_refused_and_the_stale_lock_tak
             proc.kill()
             proc.wait(timeout=30)
     partial = _stored(db)
-    assert 0 < partial < 3000 * 2
+    assert 0 < partial < LONG_TRIALS * 2
     assert (tmp_path / "o" / ".lock").exists()  # left by the killed run: stale, taken over
     again = _srah("run", str(tmp_path / "long.toml"), "--out", str(tmp_path / "o"), "--quiet",
                   "--trials", "50", "--workers", "2")
@@ -282,7 +284,7 @@ def test_sigterm_is_handled_as_ctrl_c(tmp_path):
     assert "srah: interrupted; finished trials are saved" in err
     assert "Traceback" not in err
     assert _wait_until_gone(workers) == set()
-    assert 0 < _stored(db) < 3000 * 2
+    assert 0 < _stored(db) < LONG_TRIALS * 2
     assert not (tmp_path / "o" / ".lock").exists()
 
 
@@ -418,3 +420,24 @@ def test_cluster_flags_without_dask_give_one_line():
     """)
     assert done.returncode == 2
     assert done.stderr == 'srah: error: --cluster needs Dask: pip install "srah-ompl[cluster]"\n'
+
+
+def test_rows_waiting_for_their_commit_are_kept_when_a_run_is_interrupted(tmp_path, monkeypatch):
+    from srah_ompl.experiments import runner
+
+    monkeypatch.setattr(runner, "COMMIT_INTERVAL_S", 1e9)  # only the first task commits at once
+    calls = []
+    real = runner.run_chunk
+
+    def interrupted_third_task(*args):
+        calls.append(1)
+        if len(calls) == 4:  # the warm-up runs one chunk per planner first
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(runner, "run_chunk", interrupted_third_task)
+    store = ResultStore(tmp_path / "w" / "results.sqlite")
+    scenario = small_scenario(trials=3 * runner.CHUNK, planners=[{"name": "bfs"}])
+    with pytest.raises(KeyboardInterrupt):
+        run_scenario(scenario, store, workers=1)
+    assert len(outcomes(store)) == 2 * runner.CHUNK

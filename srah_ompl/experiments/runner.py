@@ -4,9 +4,11 @@ cluster; results stored as they come."""
 from __future__ import annotations
 
 import concurrent.futures as cf
+import math
 import os
+import time
 from collections.abc import Callable
-from dataclasses import asdict, replace
+from dataclasses import fields, replace
 from functools import partial
 from typing import Any
 
@@ -22,7 +24,7 @@ from srah_ompl.experiments.scenario import (
 )
 from srah_ompl.experiments.store import ResultStore
 from srah_ompl.sim.dynamics import Dynamics
-from srah_ompl.sim.engine import run_trial
+from srah_ompl.sim.engine import TrialResult, run_trial
 from srah_ompl.sim.events import stream_seed
 from srah_ompl.worlds.map_world import map_world
 from srah_ompl.worlds.world import World, random_world
@@ -33,6 +35,13 @@ __all__ = ["run_scenario", "run_chunk", "world_for", "trial_seeds", "CHUNK", "Tr
 #: small enough to lose little on an interrupt. OMPL planners take far longer per trial.
 CHUNK = 25
 CHUNK_CONTINUOUS = 4
+
+#: Rows of finished tasks are committed together at most this often (and always at the end
+#: of a run, however it ends): a commit costs a few to tens of milliseconds of disk syncs,
+#: which on a busy disk took more time than the grid trials themselves.
+COMMIT_INTERVAL_S = 1.0
+
+_RESULT_FIELDS = [f.name for f in fields(TrialResult)]
 
 
 def trial_seeds(seed: int, stream: int = 0, independent_maps: bool = False) -> tuple[int, int]:
@@ -83,7 +92,7 @@ def run_chunk(
                            point.t_max)
         rows.append({"scenario": scenario, "point": point.index, "label": entry["label"],
                      "planner": entry["name"], "trial": trial, "stream": stream, "seed": seed,
-                     **asdict(result)})
+                     **{name: getattr(result, name) for name in _RESULT_FIELDS}})
     return rows
 
 
@@ -199,9 +208,11 @@ def run_scenario(
     ``executor`` (any :class:`concurrent.futures.Executor`), or to a process pool of
     ``workers`` processes (default: all cores; never more than there are tasks; 1 runs in
     this process). The pool's workers end when this process ends, however it ends. Rows
-    are committed here as each task finishes, so an interrupted run loses at most the tasks
-    in flight, and the next run resumes from there. ``on_progress(n, total)`` is called with
-    0 when the trials start, then with each task's row count.
+    are committed here as tasks finish (those of the first task at once, then together at
+    most every :data:`COMMIT_INTERVAL_S`, and what is left when the run ends, however it
+    ends), so an interrupted run loses at most the tasks in flight, and the next run resumes
+    from there. ``on_progress(n, total)`` is called with 0 when the trials start, then with
+    the row count of each commit.
 
     Raises ScenarioError when the store holds results of a different scenario under the same
     name (unless ``force``); on a cluster, TrialsFailed after the run when tasks failed there
@@ -228,30 +239,56 @@ def run_scenario(
         if on_progress:
             on_progress(0, total)
 
+    pending: list[dict[str, Any]] = []
+    last_commit = -math.inf
+
+    def flush() -> None:
+        nonlocal added, last_commit
+        if pending:
+            rows = list(pending)
+            store.add_trials(rows)
+            pending.clear()
+            added += len(rows)
+            if on_progress:
+                on_progress(len(rows), total)
+        last_commit = time.monotonic()
+
     def commit(rows: list[dict[str, Any]]) -> None:
-        nonlocal added
-        store.add_trials(rows)
-        added += len(rows)
-        if on_progress:
-            on_progress(len(rows), total)
+        pending.extend(rows)
+        if time.monotonic() - last_commit >= COMMIT_INTERVAL_S:
+            flush()
 
     if not tasks:
         started()
         return 0
+    try:
+        _run_tasks(scenario, tasks, workers, executor, client, commit, started)
+    except BaseException:
+        try:
+            flush()  # what finished before the interrupt or the failure is kept
+        except Exception:  # noqa: BLE001 - the first error is the one to report
+            pass
+        raise
+    flush()
+    return added
+
+
+def _run_tasks(scenario: Scenario, tasks: list, workers: int | None, executor: Any,
+               client: Any, commit: Callable, started: Callable) -> None:
+    """Run ``tasks`` where :func:`run_scenario` was told to, passing their rows to ``commit``."""
     if client is not None:
         _run_on_cluster(client, scenario, tasks, commit, started)
-        return added
+        return
     _warm_up(scenario)  # before the pool forks, so that every worker starts warm
     if executor is not None:
         started()
         _run_on_executor(executor, scenario, tasks, commit, None)
-        return added
+        return
     workers = min(workers or os.cpu_count() or 1, len(tasks))
     started()
     if workers == 1:
         for point, entry, work in tasks:
             commit(run_chunk(scenario.name, point, entry, work))
-        return added
+        return
     with WorkerPool(workers) as pool:
         _run_on_executor(pool, scenario, tasks, commit, pool.stop)
-    return added
