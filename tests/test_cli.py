@@ -99,12 +99,13 @@ def test_reproduce_quick_writes_a_report_that_says_it_is_quick(tmp_path, capsys)
     text = (out / "REPRODUCTION.md").read_text(encoding="utf-8")
     assert "Quick run" in text and "## Table 1" in text and "## Claims" in text
     assert "## Density ablation" in text and "## Sensitivity" in text
+    assert "with transient obstacles (each lasts one time step)" in text
     for verdict in ("**reproduced**", "**cannot hold**"):
         assert verdict in text
     figures = {p.name for p in (out / "figures").iterdir()}
     for stem in ("fig1-success", "fig2-steps", "fig3-overhead", "fig4-example-map",
-                 "fig4b-example-map-continuous", "fig5-density", "fig6-paired", "fig7-planners",
-                 "fig8-replay", "fig9-sensitivity"):
+                 "fig4b-example-map-continuous", "fig5-density", "fig5b-density-transient",
+                 "fig6-paired", "fig7-planners", "fig8-replay", "fig9-sensitivity"):
         assert {f"{stem}.png", f"{stem}.svg"} <= figures, stem
         assert f"figures/{stem}.png" in text
     assert "fig8-replay.gif" in figures

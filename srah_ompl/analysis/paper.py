@@ -31,7 +31,7 @@ TABLE1_SETUP = "200 trials, N = 15, rho = 0.20, p_dyn = 0.06, T_max = 300"
 
 #: The scenarios `srah reproduce` runs, in report order.
 PAPER_SCENARIOS = ("paper-table1", "paper-table1-2000", "paper-table1-replicated",
-                   "paper-density", "sensitivity")
+                   "paper-density", "sensitivity", "paper-density-transient")
 
 #: The Table 1 runs, smallest first; the verdicts rest on the largest one present.
 TABLE1_RUNS = ("paper-table1", "paper-table1-2000", "paper-table1-replicated")
@@ -41,6 +41,6 @@ CONTINUOUS_SCENARIOS = ("continuous-vs-grid", "continuous-static")
 
 #: Trial counts of `srah reproduce --quick` (a smoke test, not evidence).
 QUICK_TRIALS = {"paper-table1": 40, "paper-table1-2000": 100, "paper-table1-replicated": 100,
-                "paper-density": 16,
+                "paper-density": 16, "paper-density-transient": 16,
                 "sensitivity": 20, "continuous-vs-grid": 4, "continuous-static": 4,
                 "shut-in-heldout": 20, "shut-in-robustness": 10, "shut-in-ceiling": 20}

@@ -516,6 +516,10 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
                   "The paper: 80 trials per density, no dynamic obstacles. Both readings are run on "
                   "the same maps.", "",
                   _point_table(summaries["paper-density"], ["p_dyn", "density"])]
+    if "paper-density-transient" in summaries:
+        parts += ["", "The p_dyn = 0.06 reading with transient obstacles (each lasts one time "
+                  "step), on the same maps and events:", "",
+                  _point_table(summaries["paper-density-transient"], ["density"])]
     if "sensitivity" in summaries:
         keys = store.scenario_info("sensitivity")["sweep_keys"]
         parts += ["", "## Sensitivity to the protocol's unstated choices", "",
@@ -534,7 +538,7 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
                   "ring cell. Designed and tuned on map seeds 1,000,000-1,003,999 only.", "",
                   ours_markdown(ours)]
     extra = [n for n in names if n not in (*TABLE1_RUNS, "paper-density", "sensitivity",
-                                            *OURS_SCENARIOS)]
+                                            "paper-density-transient", *OURS_SCENARIOS)]
     for name in extra:
         parts += ["", f"## Scenario `{name}`", "", store.scenario_info(name)["description"], ""]
         for s in summaries[name]:

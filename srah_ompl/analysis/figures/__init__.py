@@ -13,6 +13,7 @@ file stem                                  figure
 ``fig4-example-map``                       12 x 12 map, phi, BFS and SRAH paths (Fig. 4)
 ``fig4b-example-map-continuous``           the same map, RRT* under risk and length
 ``fig5-density``                           success vs density, p_dyn = 0 and 0.06 (Fig. 5)
+``fig5b-density-transient``                the same at p_dyn = 0.06, transient obstacles
 ``fig6-paired``                            SRAH vs BFS trial by trial, McNemar
 ``fig7-planners[-SCENARIO]``               success, path cost, risk, planning time per planner
 ``fig8-replay`` (+ ``.gif``)               one trial replayed: obstacles appearing, replans
@@ -61,7 +62,7 @@ __all__ = [
     "trial_strip_figure", "write_trial_gif", "sensitivity_figure", "save_figure", "example_seed",
 ]
 
-_PAPER = (*TABLE1_SCENARIOS, "paper-density", "sensitivity")
+_PAPER = (*TABLE1_SCENARIOS, "paper-density", "sensitivity", "paper-density-transient")
 
 
 def draw_all(store: ResultStore, out_dir: str | Path, *, gif: bool = True,
@@ -87,6 +88,8 @@ def draw_all(store: ResultStore, out_dir: str | Path, *, gif: bool = True,
         save(continuous_map_figure(), "fig4b-example-map-continuous")
     if has_trials(store, "paper-density"):
         save(density_figure(store), "fig5-density")
+    if has_trials(store, "paper-density-transient"):
+        save(density_figure(store, "paper-density-transient"), "fig5b-density-transient")
     if any(has_trials(store, s, 0) and {SRAH, BFS} <= set(point_labels(store, s, 0))
            for s in TABLE1_SCENARIOS):
         save(paired_figure(store), "fig6-paired")

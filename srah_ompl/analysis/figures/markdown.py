@@ -58,6 +58,12 @@ CAPTIONS: dict[str, tuple[str, str]] = {
         "visible. Without dynamic obstacles BFS and SRAH are both complete, so they succeed "
         "on the same maps and their curves coincide. " + _NO_IMAGE,
     ),
+    "fig5b-density-transient": (
+        "Task success against obstacle density, transient obstacles",
+        "As Fig. 5's right panel (p_dyn = 0.06, the same maps and events), with every dynamic "
+        "obstacle gone after one time step. Success with 95% Wilson intervals per density "
+        "(trials per point in the title).",
+    ),
     "fig6-paired": (
         "SRAH against BFS trial by trial",
         "For the same trials (same map, same dynamic-obstacle events): how often both, only "
