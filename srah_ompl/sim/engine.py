@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import grid
+from grid.phi import _region_kernel as phi_kernel
 from srah_ompl.base.clearance import CLEARANCE_CAP, segment_clearance
 from srah_ompl.base.clearance import _clearance as clearance_kernel
 from srah_ompl.base.geometry import Cell, cell_of
@@ -204,10 +205,28 @@ def compiled_supported(world: World, dynamics: Dynamics, planner: Planner) -> bo
     :class:`Dynamics` whose every option is one of the five it knows (any other option at
     its default)."""
     return (getattr(planner, "grid_moves", False) and world.goal_radius is None
-            and world.frame.is_unit and type(dynamics) is Dynamics
-            and dynamics == Dynamics(dynamics.p_dyn, dynamics.neighbourhood,
-                                     dynamics.persistent, dynamics.goal_exempt,
-                                     dynamics.timing))
+            and world.frame.is_unit and _known_dynamics(dynamics))
+
+
+def _known_dynamics(dynamics: Dynamics) -> bool:
+    """Whether every option of ``dynamics`` is one the compiled loop models (checked once
+    per distinct value)."""
+    try:
+        return _KNOWN[dynamics]
+    except KeyError:
+        pass
+    except TypeError:  # an unhashable option: not one of ours
+        return False
+    known = type(dynamics) is Dynamics and dynamics == Dynamics(
+        dynamics.p_dyn, dynamics.neighbourhood, dynamics.persistent, dynamics.goal_exempt,
+        dynamics.timing)
+    if len(_KNOWN) > 1024:
+        _KNOWN.clear()
+    _KNOWN[dynamics] = known
+    return known
+
+
+_KNOWN: dict[Dynamics, bool] = {}
 
 
 _UNSUPPORTED = ("the compiled trial loop models planners whose plans are chains of grid moves, "
@@ -234,7 +253,8 @@ def _run_compiled(world: World, dynamics: Dynamics, planner: Planner, seed: int,
     region = world.goal_region
     goal = region.cell
     table = _TABLE
-    phi = grid.phi(blocked, table=table)
+    phi = np.empty(blocked.shape)
+    phi_kernel(phi, blocked, 0, blocked.shape[0], 0, blocked.shape[1], table, False)
     planner.reset(world.blocked.copy(), seed)
     if getattr(planner, "needs_dynamics", False):
         planner.attach(dynamics, t_max)

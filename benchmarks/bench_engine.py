@@ -1,0 +1,147 @@
+"""The trial engine's cost beside the planning it drives, compiled loop against the reference.
+
+For SRAH and BFS on the paper's setting (15 x 15, rho = 0.2, p_dyn = 0.06, T_max = 300), each
+trial is run by the Python reference loop and by the compiled loop, alternately, on maps made
+beforehand. A trial's engine overhead is its time in ``run_trial`` minus the time of its
+planner calls: in CPU time (the planner wrapped to add up its own CPU time; a shared machine
+stretches wall time, not CPU time) and in wall time (the ``plan_time_ms`` the trial records,
+the same clock around the same calls in both loops). Then whole trials as a worker runs them (``run_chunk``: map, trial, row) for
+SRAH alone and for the pair SRAH + BFS, in trials per second on one core, beside the paper's
+2.61 ms of SRAH planning per trial (Table 1).
+
+Usage: python benchmarks/bench_engine.py [--trials N] [--json PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import describe  # noqa: E402
+
+from srah_ompl.analysis.paper import TABLE1  # noqa: E402
+from srah_ompl.base.planner import Planner  # noqa: E402
+from srah_ompl.base.registry import make_planner  # noqa: E402
+from srah_ompl.experiments.runner import run_chunk  # noqa: E402
+from srah_ompl.experiments.scenario import load_scenario  # noqa: E402
+from srah_ompl.sim.dynamics import Dynamics  # noqa: E402
+from srah_ompl.sim.engine import run_trial  # noqa: E402
+from srah_ompl.worlds.world import random_world  # noqa: E402
+
+SIZE, DENSITY, P_DYN, T_MAX = 15, 0.2, 0.06, 300
+
+
+class CpuTimed(Planner):
+    """A planner that adds up the CPU time of its plans (a shared machine stretches wall
+    time, not CPU time); the engine sees the planner it wraps."""
+
+    def __init__(self, inner: Planner) -> None:
+        self.inner = inner
+        self.name, self.label, self.replans = inner.name, inner.label, inner.replans
+        self.grid_moves = inner.grid_moves
+        self.cpu_s = 0.0
+
+    @property
+    def exhausted(self) -> bool:
+        return self.inner.exhausted
+
+    def reset(self, blocked, seed) -> None:
+        self.inner.reset(blocked, seed)
+
+    def plan(self, view, start, goal):
+        t0 = time.process_time()
+        path = self.inner.plan(view, start, goal)
+        self.cpu_s += time.process_time() - t0
+        return path
+
+
+def engine_overhead(name: str, trials: int) -> dict:
+    """Per trial: time in run_trial, planning time and their difference (us), for both
+    loops, in wall time (the trials' own plan_time_ms) and in CPU time."""
+    planner = CpuTimed(make_planner(name))
+    dynamics = Dynamics(p_dyn=P_DYN)
+    worlds = [random_world(SIZE, DENSITY, seed) for seed in range(trials)]
+    for compiled in (False, True):  # compile and warm both before timing
+        run_trial(worlds[0], dynamics, planner, 0, T_MAX, compiled=compiled)
+    sums = {(c, k): 0.0 for c in (False, True) for k in ("wall", "plan", "cpu", "plan_cpu")}
+    for seed, world in enumerate(worlds):
+        order = (False, True) if seed % 2 == 0 else (True, False)
+        for compiled in order:
+            planner.cpu_s = 0.0
+            c0, t0 = time.process_time(), time.perf_counter()
+            r = run_trial(world, dynamics, planner, seed, T_MAX, compiled=compiled)
+            sums[compiled, "wall"] += time.perf_counter() - t0
+            sums[compiled, "cpu"] += time.process_time() - c0
+            sums[compiled, "plan"] += r.plan_time_ms / 1000.0
+            sums[compiled, "plan_cpu"] += planner.cpu_s
+    out = {}
+    for compiled, key in ((False, "reference"), (True, "compiled")):
+        us = {k: sums[compiled, k] / trials * 1e6 for k in ("wall", "plan", "cpu", "plan_cpu")}
+        out[key] = {"trial_us": us["wall"], "plan_us": us["plan"],
+                    "overhead_us": us["wall"] - us["plan"],
+                    "overhead_per_plan": (us["wall"] - us["plan"]) / us["plan"],
+                    "trial_cpu_us": us["cpu"], "plan_cpu_us": us["plan_cpu"],
+                    "overhead_cpu_us": us["cpu"] - us["plan_cpu"],
+                    "overhead_per_plan_cpu": (us["cpu"] - us["plan_cpu"]) / us["plan_cpu"]}
+    out["speedup"] = out["reference"]["trial_cpu_us"] / out["compiled"]["trial_cpu_us"]
+    return out
+
+
+def worker_rate(labels: tuple[str, ...], trials: int) -> dict:
+    """Trials per second on one core as a worker runs them: map, trial and row per planner."""
+    scenario = load_scenario("paper-table1")
+    point = scenario.points[0]
+    entries = [e for e in scenario.planners if e["label"] in labels]
+    work = [(t, t) for t in range(trials)]
+    for entry in entries:  # warm
+        run_chunk(scenario.name, point, entry, work[:2])
+    t0 = time.process_time()
+    plan_ms = 0.0
+    for entry in entries:
+        rows = run_chunk(scenario.name, point, entry, work)
+        plan_ms += sum(r["plan_time_ms"] for r in rows if r["label"] == "srah")
+    cpu = time.process_time() - t0
+    return {"trials_per_s": trials / cpu, "ms_per_trial": cpu / trials * 1000.0,
+            "srah_plan_ms_per_trial": plan_ms / trials}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=2000, help="trials per measurement")
+    parser.add_argument("--json", help="also write the results to this JSON file")
+    args = parser.parse_args()
+    machine = describe()
+    print(f"machine: {machine}")
+    print(f"{SIZE} x {SIZE}, rho = {DENSITY}, p_dyn = {P_DYN}, T_max = {T_MAX}, "
+          f"{args.trials} trials each, loops alternated trial by trial")
+    result = {"machine": machine, "trials": args.trials, "engine": {}, "worker": {}}
+    for name in ("srah", "bfs"):
+        r = engine_overhead(name, args.trials)
+        result["engine"][name] = r
+        for key in ("reference", "compiled"):
+            e = r[key]
+            print(f"{name:5s} {key:9s}: CPU {e['trial_cpu_us']:8.1f} us per trial, planning "
+                  f"{e['plan_cpu_us']:7.1f} us, engine overhead {e['overhead_cpu_us']:8.1f} us "
+                  f"= {e['overhead_per_plan_cpu']:5.2f} x planning (wall: "
+                  f"{e['overhead_per_plan']:.2f} x)")
+        print(f"{name:5s} compiled loop {r['speedup']:.1f}x less CPU per trial")
+    paper_ms = TABLE1["srah"]["time_mean"]
+    for key, labels in (("srah", ("srah",)), ("paired", ("srah", "bfs"))):
+        w = worker_rate(labels, args.trials)
+        result["worker"][key] = w
+        what = "SRAH trials" if key == "srah" else "paired trials (SRAH + BFS)"
+        print(f"{what}: {w['trials_per_s']:,.0f} per second per core (CPU time), "
+              f"{w['ms_per_trial']:.3f} ms each, all included; SRAH planning "
+              f"{w['srah_plan_ms_per_trial']:.3f} ms per trial, the paper's {paper_ms} ms")
+    result["paper_srah_plan_ms"] = paper_ms
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+        print(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()
