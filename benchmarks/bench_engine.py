@@ -9,7 +9,13 @@ the same clock around the same calls in both loops). Then whole trials as a work
 SRAH alone and for the pair SRAH + BFS, in trials per second on one core, beside the paper's
 2.61 ms of SRAH planning per trial (Table 1).
 
-Usage: python benchmarks/bench_engine.py [--trials N] [--json PATH]
+Usage::
+
+    python benchmarks/bench_engine.py [--trials N] [--save benchmarks/results/engine.json]
+    python benchmarks/bench_engine.py --readme benchmarks/results/engine.json README.md
+
+The README's ``engine`` block is the committed run, rendered by ``--readme``; a test checks
+that the two agree.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import describe  # noqa: E402
 
 from srah_ompl.analysis.paper import TABLE1  # noqa: E402
+from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
 from srah_ompl.base.planner import Planner  # noqa: E402
 from srah_ompl.base.registry import make_planner  # noqa: E402
 from srah_ompl.experiments.runner import run_chunk  # noqa: E402
@@ -33,6 +40,8 @@ from srah_ompl.sim.engine import run_trial  # noqa: E402
 from srah_ompl.worlds.world import random_world  # noqa: E402
 
 SIZE, DENSITY, P_DYN, T_MAX = 15, 0.2, 0.06, 300
+BLOCK = "engine"  # the README block (between <!-- results:engine --> markers)
+RESULTS = Path(__file__).resolve().parent / "results" / "engine.json"
 
 
 class CpuTimed(Planner):
@@ -109,11 +118,52 @@ def worker_rate(labels: tuple[str, ...], trials: int) -> dict:
             "srah_plan_ms_per_trial": plan_ms / trials}
 
 
-def main() -> None:
+def readme_block(report: dict) -> str:
+    """The README block: overhead against planning per loop, and a worker's trial rate."""
+    lines = [f"Measured on {report['machine']} by `python benchmarks/bench_engine.py` "
+             f"({report['trials']:,} trials of the paper's setting per figure, the two loops "
+             "alternated trial by trial; CPU time, the machine being shared):", "",
+             "| planner | loop | trial | planning | engine overhead | overhead / planning |",
+             "|---|---|---|---|---|---|"]
+    for name, r in report["engine"].items():
+        for key in ("reference", "compiled"):
+            e = r[key]
+            lines.append(f"| `{name}` | {key} | {e['trial_cpu_us']:.0f} us | "
+                         f"{e['plan_cpu_us']:.0f} us | {e['overhead_cpu_us']:.0f} us | "
+                         f"{e['overhead_per_plan_cpu']:.2f} |")
+    w, p = report["worker"]["srah"], report["worker"]["paired"]
+    speed = ", ".join(f"`{n}` {r['speedup']:.1f}x" for n, r in report["engine"].items())
+    lines += ["", f"The compiled loop takes less CPU per trial than the reference ({speed}). "
+              f"A worker runs {w['trials_per_s']:,.0f} SRAH trials per second per core "
+              f"({w['ms_per_trial']:.3f} ms each with the map, the trial and its row), "
+              f"{p['trials_per_s']:,.0f} paired trials (SRAH and BFS on the same trial); "
+              f"the paper reports {report['paper_srah_plan_ms']} ms of SRAH planning per "
+              "trial alone."]
+    return "\n".join(lines)
+
+
+def write_readme(json_path: str, readme: str) -> int:
+    """Write the ``engine`` block of ``readme`` from results saved with ``--save``."""
+    report = json.loads(Path(json_path).read_text(encoding="utf-8"))
+    path = Path(readme)
+    try:
+        text = update_readme(path.read_text(encoding="utf-8"), {BLOCK: readme_block(report)})
+    except ReadmeError as exc:
+        print(f"bench_engine: {readme}: {exc}", file=sys.stderr)
+        return 2
+    path.write_text(text, encoding="utf-8")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=2000, help="trials per measurement")
-    parser.add_argument("--json", help="also write the results to this JSON file")
-    args = parser.parse_args()
+    parser.add_argument("--save", metavar="FILE", help="also write the results as JSON to FILE")
+    parser.add_argument("--readme", nargs=2, metavar=("JSON", "README"),
+                        help="only write the README block from saved results, and exit")
+    args = parser.parse_args(argv)
+    if args.readme:
+        return write_readme(*args.readme)
     machine = describe()
     print(f"machine: {machine}")
     print(f"{SIZE} x {SIZE}, rho = {DENSITY}, p_dyn = {P_DYN}, T_max = {T_MAX}, "
@@ -136,12 +186,13 @@ def main() -> None:
         what = "SRAH trials" if key == "srah" else "paired trials (SRAH + BFS)"
         print(f"{what}: {w['trials_per_s']:,.0f} per second per core (CPU time), "
               f"{w['ms_per_trial']:.3f} ms each, all included; SRAH planning "
-              f"{w['srah_plan_ms_per_trial']:.3f} ms per trial, the paper's {paper_ms} ms")
+              f"{w['srah_plan_ms_per_trial']:.3f} ms per trial (wall), the paper's {paper_ms} ms")
     result["paper_srah_plan_ms"] = paper_ms
-    if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
-        print(f"wrote {args.json}")
+    if args.save:
+        Path(args.save).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+        print(f"wrote {args.save}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,4 +1,4 @@
-"""Wall time and peak memory of `srah reproduce` (full trial counts, grid planners).
+"""Wall time, CPU time and peak memory of `srah reproduce` (full trial counts, grid planners).
 
 Usage: python benchmarks/bench_reproduce.py [--out DIR] [--workers K]
 """
@@ -11,6 +11,10 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import describe  # noqa: E402
 
 
 def main() -> None:
@@ -22,11 +26,16 @@ def main() -> None:
     cmd = [sys.executable, "-m", "srah_ompl", "reproduce", "--out", out, "--quiet", "--force"]
     if args.workers:
         cmd += ["--workers", str(args.workers)]
+    print(f"machine: {describe()}")
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True)
     wall = time.perf_counter() - t0
-    peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    print(f"srah reproduce: {wall:.1f} s wall, peak resident memory of one process {peak_mb:.0f} MB")
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = usage.ru_utime + usage.ru_stime  # the command and its workers
+    peak_mb = usage.ru_maxrss / 1024
+    print(f"srah reproduce: {wall:.1f} s wall, {cpu:.1f} s CPU (all processes), peak "
+          f"resident memory of one process {peak_mb:.0f} MB")
+    print(f"machine after the run: {describe()}")
     print(f"report: {out}/REPRODUCTION.md")
 
 

@@ -10,7 +10,8 @@ loop. Every number is the reference loop's, operation for operation: a grid move
 adjacent cell centres spends half its length in each of its two cells (so its phi integral
 is ``phi_a * (L / 2) + phi_b * (L / 2)``, as :func:`srah_ompl.base.raster.segment_cost`
 sums it), its length is 0, 1 or sqrt 2, and its clearance is
-:func:`srah_ompl.base.clearance.segment_clearance`'s kernel itself.
+:func:`srah_ompl.base.clearance.segment_clearance`'s kernel itself, capped at the smallest
+clearance so far.
 
 State lives in two arrays owned by the caller: ``ist`` (int64, the ``I_*`` slots) and
 ``fst`` (float64, the ``F_*`` slots), with the fixed settings in the ``P_*`` slots of ``ist``
@@ -24,7 +25,7 @@ import numba
 import numpy as np
 
 from grid.phi import _region_kernel
-from srah_ompl.base.clearance import CLEARANCE_CAP, _clearance
+from srah_ompl.base.clearance import _clearance
 
 __all__ = ["run_steps", "cell_u_compiled", "DONE", "REPLAN", "BLOCKED", "JUMP", "GROW",
            "I_T", "I_STEPS", "I_ROW", "I_COL", "I_CURSOR", "I_REPLANS", "I_EVENTS",
@@ -165,8 +166,10 @@ def run_steps(blocked, phi, table, offsets, seed, cells, ist, fst, events, chang
         fst[F_DISTANCE] += length
         half = 0.5 * length
         fst[F_RISK_INTEGRAL] += phi[r0, c0] * half + phi[r1, c1] * half
-        fst[F_MIN_CLEARANCE] = min(fst[F_MIN_CLEARANCE],
-                                   _clearance(blocked, x0, y0, x1, y1, CLEARANCE_CAP))
+        # min(m, clearance capped at CLEARANCE_CAP) is the clearance capped at m <= the cap:
+        # a cell outside the smaller search box is at least m away. The same minimum of the
+        # same numbers, over far fewer cells once m is small.
+        fst[F_MIN_CLEARANCE] = _clearance(blocked, x0, y0, x1, y1, fst[F_MIN_CLEARANCE])
         path[ist[I_STEPS], 0], path[ist[I_STEPS], 1] = r1, c1
         fst[F_RISK_EXPOSURE] += phi[r1, c1]
         ist[I_ROW], ist[I_COL] = r1, c1
