@@ -1,0 +1,51 @@
+"""The README's D* Lite block is the committed run of benchmarks/bench_dstar_trials.py,
+rendered; the crossing of the ratio through 1 is interpolated as documented."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+from srah_ompl.analysis.readme import readme_block
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def bench():
+    folder = str(ROOT / "benchmarks")
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    spec = importlib.util.spec_from_file_location("bench_dstar_trials",
+                                                  ROOT / "benchmarks" / "bench_dstar_trials.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_readme_block_is_the_committed_run(bench):
+    report = json.loads(bench.RESULTS.read_text(encoding="utf-8"))
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    found = readme_block(readme, bench.BLOCK)
+    assert found is not None, "README.md lacks the <!-- results:dstar-trials --> markers"
+    assert found == bench.readme_block(report)
+
+
+def test_committed_ratios_are_the_committed_totals(bench):
+    report = json.loads(bench.RESULTS.read_text(encoding="utf-8"))
+    for row in report["rows"]:
+        t = row["per_trial"]
+        assert row["ratio"] == pytest.approx(t["dstar-lite"]["plan_ms"] / t["astar"]["plan_ms"])
+
+
+def test_crossings_interpolate_where_the_ratio_passes_one(bench):
+    assert bench.crossings([0.0, 0.1, 0.2], [2.0, 1.5, 0.5]) == [[pytest.approx(0.15), "pays"]]
+    assert bench.crossings([0.0, 0.1], [0.5, 1.5]) == [[pytest.approx(0.05), "stops"]]
+    assert bench.crossings([1.0, 2.0], [3.0, 2.0]) == []
+    (x, d), = bench.crossings([16, 64], [2.0, 0.0], log=True)
+    assert x == pytest.approx(math.sqrt(16 * 64)) and d == "pays"
