@@ -143,3 +143,19 @@ def test_what_the_compiled_loop_does_not_model_runs_on_the_reference_loop():
         run_trial(world, Dynamics(), jumper, 1, compiled=False))
     with pytest.raises(ValueError, match="chains of grid moves"):
         run_trial(radius_world, Dynamics(), p, 1, compiled=True)
+
+
+def test_buffers_that_fill_up_are_grown_without_changing_a_row(monkeypatch):
+    from srah_ompl.sim import engine
+
+    monkeypatch.setattr(engine, "_FIRST_ROWS", 2)  # events, changes and cells all overflow
+    dynamics = Dynamics(p_dyn=0.3, persistent=False)
+    longest = 0
+    for name in ("bfs", "greedy-walk", "dstar-lite"):
+        p = make_planner(name)
+        for seed in range(6):
+            world = random_world(30, 0.1, seed)
+            reference = run_trial(world, dynamics, p, seed, 500, compiled=False)
+            longest = max(longest, min(len(reference.events), reference.steps))
+            assert row(run_trial(world, dynamics, p, seed, 500, compiled=True)) == row(reference)
+    assert longest > 16  # every buffer was grown several times

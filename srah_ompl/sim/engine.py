@@ -218,8 +218,9 @@ def _known_dynamics(dynamics: Dynamics) -> bool:
     except TypeError:  # an unhashable option: not one of ours
         return False
     known = type(dynamics) is Dynamics and dynamics == Dynamics(
-        dynamics.p_dyn, dynamics.neighbourhood, dynamics.persistent, dynamics.goal_exempt,
-        dynamics.timing)
+        p_dyn=dynamics.p_dyn, neighbourhood=dynamics.neighbourhood,
+        persistent=dynamics.persistent, goal_exempt=dynamics.goal_exempt,
+        timing=dynamics.timing)
     if len(_KNOWN) > 1024:
         _KNOWN.clear()
     _KNOWN[dynamics] = known
@@ -236,6 +237,9 @@ _OFFSETS = {k: np.array(v, dtype=np.int64) for k, v in NEIGHBOURHOODS.items()}
 _TABLE = grid.risk_table()  # the paper's phi, for the risk-exposure metric
 _SQRT2 = math.hypot(1.0, 1.0)  # the length of a diagonal move, as the reference sums it
 _MASK = (1 << 64) - 1
+#: Rows of the first event buffer (the change log and the executed cells get more); a full
+#: buffer is doubled (:data:`srah_ompl.sim.trial_kernel.GROW`).
+_FIRST_ROWS = 256
 
 
 def _grown(a: np.ndarray) -> np.ndarray:
@@ -275,17 +279,19 @@ def _run_compiled(world: World, dynamics: Dynamics, planner: Planner, seed: int,
                     bool(planner.replans)], dtype=np.int64)
     fst = np.array([0.0, 0.0, out.risk_exposure, out.min_clearance, dynamics.p_dyn, _SQRT2])
     offsets = _OFFSETS[dynamics.neighbourhood]
-    events = np.empty((256, 3), dtype=np.int64)
-    changes = np.empty((512, 2), dtype=np.int64)
+    rows = _FIRST_ROWS
+    events = np.empty((rows, 3), dtype=np.int64)
+    changes = np.empty((2 * rows, 2), dtype=np.int64)
     transient = np.empty((offsets.shape[0], 2), dtype=np.int64)
-    cells = np.empty((min(t_max, 1023) + 1, 2), dtype=np.int64)
-    replan_steps = np.empty(min(t_max, 1023) + 1, dtype=np.int64)
+    cells = np.empty((min(t_max, 4 * rows - 1) + 1, 2), dtype=np.int64)
+    replan_steps = np.empty(cells.shape[0], dtype=np.int64)
     seed64 = np.uint64(seed & _MASK)
     logged = 0
     resume = False
     while True:
         code = tk.run_steps(blocked, phi, table, offsets, seed64, path, ist, fst, events,
                             changes, transient, cells, replan_steps, resume)
+        resume = False  # consumed by the step it resumed, whatever the call returned
         if code == tk.GROW:
             events, changes = _grown(events), _grown(changes)
             cells, replan_steps = _grown(cells), _grown(replan_steps)
