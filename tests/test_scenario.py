@@ -23,8 +23,13 @@ def test_bundled_paper_scenarios_parse_with_the_papers_settings():
     assert load_scenario("paper-table1-2000").trials == 2000
     density = load_scenario("paper-density")
     assert [(p.params["density"], p.params["p_dyn"]) for p in density.points][:2] == [(0.1, 0.0), (0.1, 0.06)]
-    assert len(density.points) == 10 and density.trials == 80
-    assert len(load_scenario("sensitivity").points) == 16
+    assert len(density.points) == 10 and density.trials == 2000
+    transient = load_scenario("paper-density-transient")
+    assert [p.params["density"] for p in transient.points] == [0.1, 0.15, 0.2, 0.25, 0.3]
+    assert all(p.dynamics.p_dyn == 0.06 and not p.dynamics.persistent for p in transient.points)
+    assert transient.trials == 2000 and transient.planners == density.planners
+    sensitivity = load_scenario("sensitivity")
+    assert len(sensitivity.points) == 16 and sensitivity.trials == 2000
 
 
 def test_a_list_makes_a_sweep_over_the_cartesian_product():
