@@ -31,8 +31,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_engine import CpuTimed  # noqa: E402
 from machine import describe  # noqa: E402
+from readme_block import write_readme_block  # noqa: E402
 
-from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
 from srah_ompl.base.registry import make_planner  # noqa: E402
 from srah_ompl.sim.dynamics import Dynamics  # noqa: E402
 from srah_ompl.sim.engine import run_trial  # noqa: E402
@@ -158,19 +158,6 @@ def readme_block(report: dict) -> str:
     return "\n".join(out)
 
 
-def write_readme(json_path: str, readme: str) -> int:
-    """Write the ``dstar-trials`` block of ``readme`` from results saved with ``--save``."""
-    report = json.loads(Path(json_path).read_text(encoding="utf-8"))
-    path = Path(readme)
-    try:
-        text = update_readme(path.read_text(encoding="utf-8"), {BLOCK: readme_block(report)})
-    except ReadmeError as exc:
-        print(f"bench_dstar_trials: {readme}: {exc}", file=sys.stderr)
-        return 2
-    path.write_text(text, encoding="utf-8")
-    return 0
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer sizes and trials")
@@ -179,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="only write the README block from saved results, and exit")
     args = parser.parse_args(argv)
     if args.readme:
-        return write_readme(*args.readme)
+        return write_readme_block(*args.readme, BLOCK, readme_block, "bench_dstar_trials")
     print(f"machine: {describe()}")
     report = measure(args.quick)
     print(readme_block(report))

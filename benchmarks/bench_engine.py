@@ -28,9 +28,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import describe  # noqa: E402
+from readme_block import write_readme_block  # noqa: E402
 
 from srah_ompl.analysis.paper import TABLE1  # noqa: E402
-from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
 from srah_ompl.base.planner import Planner  # noqa: E402
 from srah_ompl.base.registry import make_planner  # noqa: E402
 from srah_ompl.experiments.runner import run_chunk  # noqa: E402
@@ -142,19 +142,6 @@ def readme_block(report: dict) -> str:
     return "\n".join(lines)
 
 
-def write_readme(json_path: str, readme: str) -> int:
-    """Write the ``engine`` block of ``readme`` from results saved with ``--save``."""
-    report = json.loads(Path(json_path).read_text(encoding="utf-8"))
-    path = Path(readme)
-    try:
-        text = update_readme(path.read_text(encoding="utf-8"), {BLOCK: readme_block(report)})
-    except ReadmeError as exc:
-        print(f"bench_engine: {readme}: {exc}", file=sys.stderr)
-        return 2
-    path.write_text(text, encoding="utf-8")
-    return 0
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=2000, help="trials per measurement")
@@ -163,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="only write the README block from saved results, and exit")
     args = parser.parse_args(argv)
     if args.readme:
-        return write_readme(*args.readme)
+        return write_readme_block(*args.readme, BLOCK, readme_block, "bench_engine")
     machine = describe()
     print(f"machine: {machine}")
     print(f"{SIZE} x {SIZE}, rho = {DENSITY}, p_dyn = {P_DYN}, T_max = {T_MAX}, "

@@ -52,3 +52,19 @@ def small_scenario(**overrides):
 @pytest.fixture
 def scenario():
     return small_scenario()
+
+
+def bench_module(name: str):
+    """The module of ``benchmarks/<name>.py``, imported with the benchmarks folder on the path."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parents[1] / "benchmarks"
+    if str(folder) not in sys.path:
+        sys.path.insert(0, str(folder))
+    spec = importlib.util.spec_from_file_location(name, folder / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module

@@ -3,13 +3,12 @@ rendered; the crossing of the ratio through 1 is interpolated as documented."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import pytest
+from conftest import bench_module
 
 from srah_ompl.analysis.readme import readme_block
 
@@ -18,14 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def bench():
-    folder = str(ROOT / "benchmarks")
-    if folder not in sys.path:
-        sys.path.insert(0, folder)
-    spec = importlib.util.spec_from_file_location("bench_dstar_trials",
-                                                  ROOT / "benchmarks" / "bench_dstar_trials.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return bench_module("bench_dstar_trials")
 
 
 def test_readme_block_is_the_committed_run(bench):
