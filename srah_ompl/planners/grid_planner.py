@@ -49,6 +49,8 @@ class GridPlanner(Planner):
     :class:`srah_ompl.base.risk.RiskModel`). Lengths here are in cells.
     """
 
+    grid_moves = True
+
     def __init__(self, name: str, **params: Any) -> None:
         p = resolve({"name": name, **params})
         if PLANNERS[name].family != "grid":
