@@ -17,7 +17,10 @@ from srah_ompl.sim.trial_kernel import cell_u_compiled
 from srah_ompl.worlds.world import World, random_world
 
 #: Every planner of the registry that does not plan in continuous space.
+#: Planners that are not OMPL's; the car (Hybrid A*) and the any-angle planners plan curves
+#: and polylines, so they stay on the Python loop (checked below).
 GRID_PLANNERS = [name for name in PLANNERS if not is_continuous(name)]
+CURVE_FAMILIES = {"hybrid", "anyangle"}
 #: The oracle is exact only for persistent obstacles drawn before the move.
 ORACLE_ONLY_DEFAULT_EVENTS = {"clairvoyant"}
 
@@ -77,6 +80,10 @@ COUNTS: dict[str, Counts] = {}
 
 @pytest.mark.parametrize("name", GRID_PLANNERS)
 def test_compiled_loop_gives_the_reference_rows(name):
+    if PLANNERS[name].family in CURVE_FAMILIES:
+        entry = {"name": name, "turning_radius": 2.0} if name == "hybrid-astar" else name
+        assert not getattr(make_planner(entry), "grid_moves", False)
+        pytest.skip(f"{name} stays on the Python loop: its plans are not chains of grid moves")
     planner = make_planner(name)
     if not planner.grid_moves:
         pytest.skip(f"{name} stays on the Python loop: its plans are not chains of grid moves")

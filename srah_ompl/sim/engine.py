@@ -345,7 +345,7 @@ def _run_compiled(world: World, dynamics: Dynamics, planner: Planner, seed: int,
     goal = region.cell
     table = _TABLE
     phi = np.empty(blocked.shape)
-    phi_kernel(phi, blocked, 0, blocked.shape[0], 0, blocked.shape[1], table, False)
+    phi_kernel(phi, blocked, 0, blocked.shape[0], 0, blocked.shape[1], table, False, 1)
     planner.reset(world.blocked.copy(), seed)
     if getattr(planner, "needs_dynamics", False):
         planner.attach(dynamics, t_max)

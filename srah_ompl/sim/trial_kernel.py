@@ -118,7 +118,7 @@ def _events(blocked, phi, table, offsets, seed, t, r0, c0, ist, fst, events, cha
     ist[I_CHANGES] = n
     for k in range(first, n):
         r, c = changes[k, 0], changes[k, 1]
-        _region_kernel(phi, blocked, r - 1, r + 2, c - 1, c + 2, table, False)
+        _region_kernel(phi, blocked, r - 1, r + 2, c - 1, c + 2, table, False, 1)
 
 
 @numba.njit(cache=True, nogil=True)
