@@ -30,7 +30,6 @@ from typing import Any
 import numpy as np
 
 from srah_ompl.api import plan
-from srah_ompl.base.poses import poses_along
 from srah_ompl.ros.convert import grid_map_of, quaternion_of, yaw_of
 from srah_ompl.ros.settings import SETTINGS, check, plan_arguments
 
@@ -204,21 +203,23 @@ class PlannerNode:
         """The ``nav_msgs/Path`` for a GetPlan request; :class:`BadRequest` if it has none."""
         if self.map is None:
             raise BadRequest("no map received on /map yet")
-        sx, sy, _ = self._pose("start", request.start)
+        sx, sy, start_yaw = self._pose("start", request.start)
         gx, gy, goal_yaw = self._pose("goal", request.goal)
         tol = request.tolerance
         if not (math.isfinite(tol) and tol >= 0):
             raise BadRequest(f"tolerance must be a finite number >= 0 (metres), got {tol}")
         kwargs = plan_arguments(self.settings)
+        start = (sx, sy) if start_yaw is None else (sx, sy, start_yaw)
+        goal = (gx, gy) if goal_yaw is None else (gx, gy, goal_yaw)
         try:
-            result = plan(self.map, (sx, sy), (gx, gy), goal_radius=tol or None, **kwargs)
+            result = plan(self.map, start, goal, goal_radius=tol or None,
+                          spacing=self.settings["spacing"] or None, **kwargs)
         except (ValueError, TypeError) as exc:
             raise BadRequest(str(exc)) from None
         if result.path is None:
             raise BadRequest(f"no path from ({sx:g}, {sy:g}) to ({gx:g}, {gy:g}) m with "
                              f"{kwargs['planner']} ({result.failure})")
-        spacing = self.settings["spacing"]
-        poses = poses_along(result.path, spacing or None, goal_yaw=goal_yaw)
+        poses = result.poses  # the plan's poses at the spacing, yaws from the request's
         msg = self._path_msg(poses)
         self.plans.publish(msg)
         self.log.info(f"plan: {len(poses)} poses, {result.length:.2f} m, cost "
