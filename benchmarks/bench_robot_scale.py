@@ -38,7 +38,7 @@ for folder in (ROOT, ROOT / "benchmarks"):
 
 import grid  # noqa: E402
 from machine import describe  # noqa: E402
-from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
+from readme_block import write_readme_block  # noqa: E402
 from srah_ompl.analysis.stats import bootstrap_mean_ci  # noqa: E402
 from srah_ompl.api import plan  # noqa: E402
 from srah_ompl.base.clearance import segment_clearance  # noqa: E402
@@ -147,17 +147,6 @@ def readme_block(report: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_readme(json_path: str, readme: str) -> int:
-    report = json.loads(Path(json_path).read_text(encoding="utf-8"))
-    path = Path(readme)
-    try:
-        text = update_readme(path.read_text(encoding="utf-8"), {BLOCK: readme_block(report)})
-    except (ReadmeError, OSError) as exc:
-        print(f"bench_robot_scale: {readme}: {exc}", file=sys.stderr)
-        return 2
-    path.write_text(text, encoding="utf-8")
-    print(f"wrote {readme}")
-    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -171,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="only write the README block from saved results, and exit")
     args = parser.parse_args(argv)
     if args.readme:
-        return write_readme(*args.readme)
+        return write_readme_block(*args.readme, BLOCK, readme_block, "bench_robot_scale")
     folder = Path(args.maps)
     if not folder.is_dir():
         print(f"bench_robot_scale: --maps {folder}: no such folder", file=sys.stderr)

@@ -51,7 +51,7 @@ from bench_grid import paper_maps  # noqa: E402
 from bench_peers import machine, timed_calls  # noqa: E402
 from grid.shut_in import _affected_kernel, shut_in_risk, update_shut_in_risk  # noqa: E402
 from machine import describe  # noqa: E402
-from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
+from readme_block import write_readme_block  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results" / "shut_in.json"
 BLOCK = "shut-in-bench"  # the README block (between <!-- results:shut-in-bench --> markers)
@@ -224,16 +224,6 @@ def markdown(report: dict) -> str:
     return "\n".join(lines)
 
 
-def write_readme(json_path: str, readme: str) -> int:
-    report = json.loads(Path(json_path).read_text(encoding="utf-8"))
-    path = Path(readme)
-    try:
-        text = update_readme(path.read_text(encoding="utf-8"), {BLOCK: markdown(report)})
-    except ReadmeError as exc:
-        print(f"bench_shut_in: {readme}: {exc}", file=sys.stderr)
-        return 2
-    path.write_text(text, encoding="utf-8")
-    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -244,7 +234,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="only write the README block from saved results, and exit")
     args = parser.parse_args(argv)
     if args.readme:
-        return write_readme(*args.readme)
+        return write_readme_block(*args.readme, BLOCK, markdown, "bench_shut_in")
     cfg = argparse.Namespace(quick=args.quick, paper_maps=20 if args.quick else 200,
                              maps_64=4 if args.quick else 24, sweeps=3 if args.quick else 5,
                              repeat=3 if args.quick else 9, events=5 if args.quick else 40)
