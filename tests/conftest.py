@@ -68,3 +68,31 @@ def bench_module(name: str):
     sys.modules[name] = module  # dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
+
+
+def brute_force_phi(blocked, thresholds=(2, 3), values=(0.8, 2.0), outside_blocked=False,
+                    step=1):
+    """phi by counting each free cell's blocked neighbours one by one: the 8 cells ``step``
+    cells away in each direction (1: the paper's 8-neighbourhood)."""
+    h, w = blocked.shape
+    out = np.zeros((h, w))
+    for r in range(h):
+        for c in range(w):
+            if blocked[r, c]:
+                continue
+            count = 0
+            for dr in (-1, 0, 1):
+                for dc in (-1, 0, 1):
+                    if dr == dc == 0:
+                        continue
+                    rr, cc = r + dr * step, c + dc * step
+                    if 0 <= rr < h and 0 <= cc < w:
+                        count += bool(blocked[rr, cc])
+                    else:
+                        count += outside_blocked
+            value = 0.0
+            for t, v in zip(thresholds, values):
+                if count >= t:
+                    value = v
+            out[r, c] = value
+    return out

@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import brute_force_phi
 from grid import phi, risk_table, update_phi
 
 SETTINGS = settings(max_examples=150, deadline=None, database=None)
@@ -36,32 +37,6 @@ def tables(draw):
         )
     )
     return thresholds, values
-
-
-def brute_force_phi(blocked, thresholds=(2, 3), values=(0.8, 2.0), outside_blocked=False):
-    """phi by counting each free cell's blocked 8-neighbours one by one."""
-    h, w = blocked.shape
-    out = np.zeros((h, w))
-    for r in range(h):
-        for c in range(w):
-            if blocked[r, c]:
-                continue
-            count = 0
-            for dr in (-1, 0, 1):
-                for dc in (-1, 0, 1):
-                    if dr == dc == 0:
-                        continue
-                    rr, cc = r + dr, c + dc
-                    if 0 <= rr < h and 0 <= cc < w:
-                        count += bool(blocked[rr, cc])
-                    else:
-                        count += outside_blocked
-            value = 0.0
-            for t, v in zip(thresholds, values):
-                if count >= t:
-                    value = v
-            out[r, c] = value
-    return out
 
 
 @SETTINGS

@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from scipy import ndimage
 
 import grid
+from conftest import brute_force_phi
 from grid.phi_lattice import phi_lattice
 from srah_ompl.api import plan
 from srah_ompl.base.footprint import centre_blocked
@@ -34,25 +35,6 @@ maps = st.integers(0, 2**32 - 1).map(
                                                 np.random.default_rng(s + 1).integers(3, 14))) < 0.3)
 
 
-def _brute_lattice(blocked: np.ndarray, step: int, outside: bool) -> np.ndarray:
-    table = grid.risk_table()
-    h, w = blocked.shape
-    out = np.zeros((h, w))
-    for r in range(h):
-        for c in range(w):
-            if blocked[r, c]:
-                continue
-            a = 0
-            for dr in (-1, 0, 1):
-                for dc in (-1, 0, 1):
-                    if (dr, dc) == (0, 0):
-                        continue
-                    rr, cc = r + dr * step, c + dc * step
-                    a += bool(blocked[rr, cc]) if 0 <= rr < h and 0 <= cc < w else outside
-            out[r, c] = table[a]
-    return out
-
-
 @settings(max_examples=60, deadline=None)
 @given(maps, st.booleans())
 def test_lattice_of_one_cell_is_the_papers_phi(blocked, outside):
@@ -64,7 +46,7 @@ def test_lattice_of_one_cell_is_the_papers_phi(blocked, outside):
 @given(maps, st.integers(1, 5), st.booleans())
 def test_lattice_matches_brute_force(blocked, step, outside):
     assert np.array_equal(phi_lattice(blocked, step, outside_blocked=outside),
-                          _brute_lattice(blocked, step, outside))
+                          brute_force_phi(blocked, outside_blocked=outside, step=step))
 
 
 @settings(max_examples=40, deadline=None)
