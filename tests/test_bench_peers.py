@@ -4,13 +4,12 @@ from the report."""
 from __future__ import annotations
 
 import copy
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
+from conftest import bench_module
 from srah_ompl.analysis.readme import readme_block
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -18,15 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def bench():
-    folder = str(ROOT / "benchmarks")
-    if folder not in sys.path:
-        sys.path.insert(0, folder)
-    spec = importlib.util.spec_from_file_location("bench_peers", ROOT / "benchmarks" /
-                                                  "bench_peers.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["bench_peers"] = module  # its dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
+    return bench_module("bench_peers")
 
 
 @pytest.fixture(scope="module")

@@ -2,25 +2,17 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
+from conftest import bench_module
 from srah_ompl.analysis.readme import readme_block
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _bench():
-    folder = str(ROOT / "benchmarks")
-    if folder not in sys.path:
-        sys.path.insert(0, folder)
-    spec = importlib.util.spec_from_file_location("bench_robot_scale",
-                                                  ROOT / "benchmarks" / "bench_robot_scale.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return bench_module("bench_robot_scale")
 
 
 def test_readme_block_is_the_committed_run():

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
+from conftest import bench_module
 from srah_ompl.analysis.readme import readme_block
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -16,14 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def bench():
-    folder = str(ROOT / "benchmarks")
-    if folder not in sys.path:
-        sys.path.insert(0, folder)
-    spec = importlib.util.spec_from_file_location("bench_shut_in", ROOT / "benchmarks" /
-                                                  "bench_shut_in.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return bench_module("bench_shut_in")
 
 
 def test_readme_block_is_the_committed_run(bench):

@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("timing", ROOT / "benchmarks" / "timing.py")
-timing = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(timing)
+from conftest import bench_module
+
+timing = bench_module("timing")
 
 
 def test_one_untimed_warm_up_round_then_alternated_timed_rounds():
