@@ -31,7 +31,8 @@ from grid import astar, dijkstra, phi, update_phi  # noqa: E402
 from timing import samples  # noqa: E402
 from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
 from srah_ompl.base.registry import PLANNERS  # noqa: E402
-from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
+from srah_ompl.worlds.map_input import MapError  # noqa: E402
+from srah_ompl.worlds.movingai import load_movingai_map  # noqa: E402
 
 
 def _in_map_path(name: str) -> Path:

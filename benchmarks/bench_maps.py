@@ -48,7 +48,7 @@ from grid.components import label_components  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
 from srah_ompl.experiments.scen import run_scen  # noqa: E402
 from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
-from srah_ompl.worlds.map_files import load_movingai_map  # noqa: E402
+from srah_ompl.worlds.movingai import load_movingai_map  # noqa: E402
 from srah_ompl.worlds.world import maze  # noqa: E402
 
 

@@ -79,7 +79,8 @@ from timing import median_s, medians  # noqa: E402
 from bench_grid import DEFAULT_MAP, _in_map_path, far_endpoints, paper_maps  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
 from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
-from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
+from srah_ompl.worlds.map_input import MapError  # noqa: E402
+from srah_ompl.worlds.movingai import load_movingai_map  # noqa: E402
 
 SRAH_WEIGHT = 1.2
 BLOCK = "peers"  # the README block (between <!-- results:peers --> markers)

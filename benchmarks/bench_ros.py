@@ -43,7 +43,7 @@ from machine import describe  # noqa: E402
 from srah_ompl import plan  # noqa: E402
 from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
 from srah_ompl.ros.client import PlanClient  # noqa: E402
-from srah_ompl.worlds.map_files import load_ros_map  # noqa: E402
+from srah_ompl.worlds.ros_map import load_ros_map  # noqa: E402
 from srah_ompl.worlds.world import GridMap  # noqa: E402
 
 MAPS = {"turtlebot3_world": "ros/turtlebot3_world/map.yaml",

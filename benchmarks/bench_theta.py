@@ -56,7 +56,8 @@ from srah_ompl.base.registry import make_planner  # noqa: E402
 from srah_ompl.base.risk import RiskField  # noqa: E402
 from srah_ompl.sim.dynamics import Dynamics  # noqa: E402
 from srah_ompl.sim.engine import run_trial  # noqa: E402
-from srah_ompl.worlds.map_files import MapError, load_movingai_map, load_scen  # noqa: E402
+from srah_ompl.worlds.map_input import MapError  # noqa: E402
+from srah_ompl.worlds.movingai import load_movingai_map, load_scen  # noqa: E402
 from srah_ompl.worlds.world import random_world  # noqa: E402
 
 ANY_ANGLE = ("theta-risk", "theta-srah")

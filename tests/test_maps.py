@@ -14,17 +14,14 @@ from hypothesis import strategies as st
 import grid
 from srah_ompl.cli import main as srah
 from srah_ompl.experiments.scen import run_scen
-from srah_ompl.worlds.map_files import (
-    MapError,
-    OccupancyMap,
+from srah_ompl.worlds.map_files import MapError, load_map
+from srah_ompl.worlds.movingai import (
     cell_to_movingai,
-    load_map,
     load_movingai_map,
-    load_ros_map,
     load_scen,
     movingai_to_cell,
-    read_pgm,
 )
+from srah_ompl.worlds.ros_map import OccupancyMap, load_ros_map, read_pgm
 from srah_ompl.worlds.map_world import map_world, random_endpoints
 from srah_ompl.worlds.world import maze
 

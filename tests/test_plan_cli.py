@@ -10,7 +10,8 @@ import pytest
 
 import grid
 from srah_ompl.api import plan
-from srah_ompl.worlds.map_files import MapError, load_movingai_map
+from srah_ompl.worlds.map_input import MapError
+from srah_ompl.worlds.movingai import load_movingai_map
 from srah_ompl.worlds.world import random_world
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "maps" / "movingai"

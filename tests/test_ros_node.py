@@ -23,7 +23,7 @@ import shapely
 
 rclpy = pytest.importorskip("rclpy", reason="the ROS 2 wheels (srah-ompl[ros]) are not installed")
 from srah_ompl.ros.client import PlanClient, path_points  # noqa: E402
-from srah_ompl.worlds.map_files import load_ros_map  # noqa: E402
+from srah_ompl.worlds.ros_map import load_ros_map  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TB3 = ROOT.parent / "shared" / "data" / "maps" / "ros" / "turtlebot3_world" / "map.yaml"

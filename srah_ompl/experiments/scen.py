@@ -54,7 +54,8 @@ from srah_ompl.base.registry import (
     objective_of,
     resolve,
 )
-from srah_ompl.worlds.map_files import MapError, ScenProblem, load_blocked, load_scen
+from srah_ompl.worlds.map_files import MapError, load_blocked
+from srah_ompl.worlds.movingai import ScenProblem, load_scen
 
 __all__ = ["run_scen", "write_per_problem", "JSON_KEYS"]
 

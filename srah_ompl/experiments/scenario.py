@@ -26,7 +26,7 @@ from srah_ompl.base.registry import (
 from srah_ompl.base.units import INVERSE_LENGTH_KEYS, LENGTH_KEYS, unit_name
 from srah_ompl.experiments import guards
 from srah_ompl.sim.dynamics import PHYSICAL, Dynamics
-from srah_ompl.worlds.map_files import MapError
+from srah_ompl.worlds.map_input import MapError
 from srah_ompl.worlds.map_world import cached_map, map_world
 from srah_ompl.worlds.world import MAX_SIZE, World
 
