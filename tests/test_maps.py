@@ -21,7 +21,8 @@ from srah_ompl.worlds.movingai import (
     load_scen,
     movingai_to_cell,
 )
-from srah_ompl.worlds.ros_map import OccupancyMap, load_ros_map, read_pgm
+from srah_ompl.worlds.map_image import read_image
+from srah_ompl.worlds.ros_map import OccupancyMap, load_ros_map
 from srah_ompl.worlds.map_world import map_world, random_endpoints
 from srah_ompl.worlds.world import maze
 
@@ -312,10 +313,10 @@ def test_nav2_testmap_cell_by_cell():
 def test_turtlebot3_map_unknown_cells():
     path = ROS / "turtlebot3_world" / "map.yaml"
     m = load_ros_map(path)
-    pixels, maxval = read_pgm(ROS / "turtlebot3_world" / "map.pgm")
-    assert m.shape == pixels.shape == (384, 384) and maxval == 255
+    pixels = read_image(ROS / "turtlebot3_world" / "map.pgm")
+    assert pixels.shape == (384, 384, 1) and m.shape == (384, 384)
     unknown = m.occupancy == -1
-    assert np.array_equal(unknown, (pixels == 205)[::-1])  # map_saver's unknown grey
+    assert np.array_equal(unknown, (pixels[:, :, 0] == 205 / 255)[::-1])  # map_saver's grey
     assert np.array_equal(m.blocked, (m.occupancy == 100) | unknown)
     free_map = load_ros_map(path, unknown_free=True)
     assert np.array_equal(free_map.blocked, m.occupancy == 100)
@@ -401,8 +402,7 @@ def test_p2_and_16_bit_pgm_agree_with_p5(tmp_path):
     for name in ("b", "c"):
         m = load_ros_map(_yaml(tmp_path / f"{name}.yaml", f"{name}.pgm"))
         assert np.array_equal(m.occupancy, ref)
-    pixels, maxval = read_pgm(tmp_path / "c.pgm")
-    assert maxval == 65535 and pixels.tolist() == (ROW * 257).tolist()
+    assert read_image(tmp_path / "c.pgm")[:, :, 0].tolist() == (ROW * 257 / 65535).tolist()
 
 
 def test_scale_and_raw_modes(tmp_path):
@@ -534,3 +534,33 @@ def test_map_world_from_file_is_cached_and_seeded():
     assert grid.astar(w1.blocked, w1.start_cell, w1.goal_cell, connectivity=8).found
     w1.blocked[w1.start_cell] = True  # the world's copy is its own
     assert not map_world(MOVINGAI / "Berlin_1_256.map", seed=7).blocked[w2.start_cell]
+
+
+def test_pillow_reads_with_the_map_pixel_bound(tmp_path):
+    from PIL import Image
+
+    from srah_ompl.base.limits import MAX_MAP_PIXELS
+
+    _pgm_p5(tmp_path / "a.pgm", ROW)
+    read_image(tmp_path / "a.pgm")
+    assert Image.MAX_IMAGE_PIXELS == MAX_MAP_PIXELS
+
+
+@pytest.mark.parametrize("mode", ["L", "I;16", "P", "RGB", "1"])
+def test_png_modes_read_as_the_pgm_does(tmp_path, mode):
+    from PIL import Image
+
+    grey = (ROW > 127).astype(np.uint8) * 255 if mode == "1" else ROW.astype(np.uint8)
+    _pgm_p5(tmp_path / "a.pgm", grey)
+    img = Image.fromarray(grey, "L")
+    img = img.convert(mode) if mode != "I;16" else Image.fromarray(grey.astype(np.uint16) * 257)
+    img.save(tmp_path / "m.png")
+    got = load_ros_map(_yaml(tmp_path / "m.yaml", "m.png")).occupancy
+    assert np.array_equal(got, load_ros_map(_yaml(tmp_path / "a.yaml", "a.pgm")).occupancy)
+
+
+def test_pgm_of_another_maxval_is_rescaled_to_8_bits(tmp_path):
+    (tmp_path / "a.pgm").write_bytes(b"P5\n3 1\n4\n\x00\x02\x04")
+    (tmp_path / "b.pgm").write_bytes(b"P2\n3 1\n4\n0 2 4\n")
+    for name in ("a", "b"):  # 2 / 4 -> round(127.5) = 128 of 255
+        assert read_image(tmp_path / f"{name}.pgm")[0, :, 0].tolist() == [0.0, 128 / 255, 1.0]

@@ -14,8 +14,8 @@ with the colours, as nav2 does.) A cell is blocked when its value is at least
 ``lethal_threshold`` (100, like the lethal threshold of nav2's static costmap layer) or when
 it is unknown, unless ``unknown_free``.
 
-Images are PGM (P5 binary and P2 ASCII, read here) or anything ``matplotlib.image.imread``
-reads (PNG). The YAML is read with PyYAML's ``yaml.safe_load``; numbers written without a
+Images are PGM (P5 binary and P2 ASCII) or PNG, read with Pillow
+(:mod:`srah_ompl.worlds.map_image`). The YAML is read with PyYAML's ``yaml.safe_load``; numbers written without a
 decimal point but with an exponent (``5e-2``), which YAML 1.1 reads as strings but the
 YAML 1.2 parsers of ROS read as numbers, are numbers here too. A key may appear only once.
 The image's top row becomes the map's top row: the rows are flipped once, in
@@ -35,10 +35,11 @@ import yaml
 
 from srah_ompl.base.files import read_text
 from srah_ompl.base.geometry import MapFrame
-from srah_ompl.base.limits import MAX_HEADER_DIGITS, MAX_NESTING, MAX_TEXT_BYTES, shown
-from srah_ompl.worlds.map_input import MapError, check_map_size, read_map_bytes
+from srah_ompl.base.limits import MAX_NESTING, MAX_TEXT_BYTES, shown
+from srah_ompl.worlds.map_image import read_image
+from srah_ompl.worlds.map_input import MapError
 
-__all__ = ["OccupancyMap", "load_ros_map", "read_pgm", "parse_map_yaml", "MODES"]
+__all__ = ["OccupancyMap", "load_ros_map", "parse_map_yaml", "MODES"]
 
 #: Values of a ``nav_msgs/OccupancyGrid`` cell.
 OCC_FREE, OCC_OCCUPIED, OCC_UNKNOWN = 0, 100, -1
@@ -148,114 +149,6 @@ def parse_map_yaml(path: str | Path) -> dict[str, tuple[object, int]]:
     first = root.start_mark.line + 1
     # Keys brought in by a YAML merge ("<<") have no line of their own: the mapping's first.
     return {str(key): (value, lines.get(str(key), first)) for key, value in data.items()}
-
-
-# --------------------------------------------------------------------------- images
-
-
-def read_pgm(path: str | Path) -> tuple[np.ndarray, int]:
-    """Read a PGM image (P5 binary or P2 ASCII): ``(pixels, maxval)``, top row first.
-
-    ``pixels`` is an (H, W) uint16 array of values in [0, maxval]; 16-bit P5 files are
-    big-endian, as the format (netpbm) defines.
-
-    Raises
-    ------
-    MapError
-        On a wrong magic number, a malformed header, a maxval outside [1, 65535], too few
-        pixels or a value above maxval.
-    """
-    path = Path(path)
-    data = read_map_bytes(path)
-    magic = data[:2]
-    if magic not in (b"P5", b"P2"):
-        raise MapError(f"{path}: not a PGM image (magic {magic!r}, expected b'P5' or b'P2')")
-    # Header: magic, width, height, maxval, separated by whitespace, '#' comments to EOL.
-    tokens: list[int] = []
-    pos = 2
-    n = len(data)
-    while len(tokens) < 3:
-        while pos < n and (chr(data[pos]).isspace() or data[pos] == ord("#")):
-            if data[pos] == ord("#"):
-                while pos < n and data[pos] not in (10, 13):
-                    pos += 1
-            else:
-                pos += 1
-        start = pos
-        while pos < n and not chr(data[pos]).isspace() and data[pos] != ord("#"):
-            pos += 1
-        word = data[start:pos]
-        if not word:
-            raise MapError(f"{path}: truncated PGM header")
-        if not word.isdigit():
-            raise MapError(f"{path}: bad PGM header field {word[:20]!r}")
-        if len(word) > MAX_HEADER_DIGITS:
-            raise MapError(f"{path}: PGM header number of {len(word)} digits: at most "
-                           f"{MAX_HEADER_DIGITS}")
-        tokens.append(int(word))
-    w, h, maxval = tokens
-    if w < 1 or h < 1:
-        raise MapError(f"{path}: PGM size {w} x {h} is empty")
-    check_map_size(path, w, h)
-    if not 1 <= maxval <= 65535:
-        raise MapError(f"{path}: PGM maxval must be in [1, 65535], got {maxval}")
-    count = w * h
-    if magic == b"P5":
-        pos += 1  # exactly one whitespace character ends the header
-        width = 1 if maxval < 256 else 2
-        body = data[pos : pos + count * width]
-        if len(body) < count * width:
-            raise MapError(
-                f"{path}: PGM data truncated: {count} pixels of {width} byte(s) announced, "
-                f"{len(body) // width} found"
-            )
-        pixels = np.frombuffer(body, dtype=np.uint8 if width == 1 else ">u2").astype(np.uint16)
-    else:
-        words = data[pos:].split()
-        if len(words) < count:
-            raise MapError(f"{path}: PGM data truncated: {count} pixels announced, {len(words)} found")
-        words = words[:count]
-        if not all(v.isdigit() for v in words):
-            raise MapError(f"{path}: PGM (P2) pixel values must be integers")
-        for v in words:
-            if len(v) > 5 or int(v) > maxval:  # 5 digits: maxval is at most 65535
-                value = v.decode() if len(v) <= 20 else f"of {len(v)} digits"
-                raise MapError(f"{path}: PGM pixel value {value} exceeds maxval {maxval}")
-        pixels = np.array([int(v) for v in words], dtype=np.uint16)
-    if pixels.max(initial=0) > maxval:
-        raise MapError(f"{path}: PGM pixel value {int(pixels.max())} exceeds maxval {maxval}")
-    return pixels.reshape(h, w), maxval
-
-
-_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def _image_channels(path: Path) -> np.ndarray:
-    """The image as an (H, W, C) float array in [0, 1], top row first; C is 1 to 4."""
-    if path.suffix.lower() in (".pgm", ".pnm"):
-        pixels, maxval = read_pgm(path)
-        return (pixels.astype(np.float64) / maxval)[:, :, None]
-    import io
-
-    import matplotlib.image  # only for PNG maps: matplotlib is slow to import
-
-    data = read_map_bytes(path)
-    if data[:8] == _PNG_SIGNATURE and data[12:16] == b"IHDR":  # matplotlib skips Pillow's
-        check_map_size(path, int.from_bytes(data[16:20], "big"),  # bomb check on PNG files
-                    int.from_bytes(data[20:24], "big"))
-    try:
-        img = np.asarray(matplotlib.image.imread(io.BytesIO(data),
-                                                 format=path.suffix.lower().lstrip(".") or None))
-    except Exception as exc:  # matplotlib/Pillow raise many kinds for a bad file
-        raise MapError(f"{path}: cannot read the image: {exc}") from None
-    if img.dtype.kind in "ui":
-        img = img.astype(np.float64) / np.iinfo(img.dtype).max
-    img = img.astype(np.float64)
-    if img.ndim == 2:
-        img = img[:, :, None]
-    if img.ndim != 3 or img.shape[2] not in (1, 2, 3, 4) or img.size == 0:
-        raise MapError(f"{path}: unsupported image layout {img.shape}")
-    return img
 
 
 # --------------------------------------------------------------------------- ROS maps
@@ -449,7 +342,7 @@ def load_ros_map(
         image = path.parent / image
     if not image.is_file():
         raise MapError(f"{path}:{image_line}: key 'image': image file {str(image)!r} not found")
-    img = _image_channels(image)
+    img = read_image(image)
     occupancy = _occupancy(img, mode, bool(negate), float(occ_t), float(free_t))
     occupancy = np.ascontiguousarray(occupancy[::-1])  # image top row -> map top row
     unknown = occupancy == OCC_UNKNOWN
