@@ -4,9 +4,10 @@ Vertices are flat indices ``row * W + col``. Costs, g, rhs and keys are int64 in
 planner's cost units (see "Exact keys" in :mod:`grid.dstar_lite`); ``INF`` stands for
 infinity and every finite value stays below ``2**61``, so no sum overflows.
 
-The queue is an indexed binary heap in arrays of one entry per vertex: ``hk1``, ``hsec``,
-``hu`` hold the entries' first key, second key and vertex, ``pos[u]`` the entry of u (-1 when
-u is not queued). Entries are ordered by (k1, sec, u). ``sec`` encodes the second key and
+The queue is the indexed binary heap of :mod:`grid._heap` in arrays of one entry per vertex:
+``hk1``, ``hsec``, ``hu`` hold the entries' first key, second key and vertex, ``pos[u]`` the
+entry of u (-1 when u is not queued); the probe's Dijkstra uses its one-key heap. Entries
+are ordered by (k1, sec, u). ``sec`` encodes the second key and
 the kind of the vertex: ``m`` for an underconsistent vertex (g < rhs), ``SEC_OVER - m + t``
 for an overconsistent one, with ``m = min(g, rhs)`` and ``t`` the distance tie-break of
 "Ties" in :mod:`grid.dstar_lite` (below ``TB_CAP``, under one cost unit); so on equal k1
@@ -24,6 +25,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from grid import _heap as heap
 from grid._kernels import DCOL, DROW, SQRT2
 
 
@@ -88,106 +90,19 @@ def _h(ar, ac, br, bc, unit, h_diag, diagonal):
     return unit * (dr + dc)
 
 
-@_jit(inline="always")
-def _before(k1a, sa, ua, k1b, sb, ub):
-    if k1a != k1b:
-        return k1a < k1b
-    if sa != sb:
-        return sa < sb
-    return ua < ub
-
-
-@_jit()
-def _sift_up(i, hk1, hsec, hu, pos):
-    k1 = hk1[i]
-    s = hsec[i]
-    u = hu[i]
-    while i > 0:
-        up = (i - 1) >> 1
-        if not _before(k1, s, u, hk1[up], hsec[up], hu[up]):
-            break
-        hk1[i] = hk1[up]
-        hsec[i] = hsec[up]
-        hu[i] = hu[up]
-        pos[hu[i]] = i
-        i = up
-    hk1[i] = k1
-    hsec[i] = s
-    hu[i] = u
-    pos[u] = i
-
-
-@_jit()
-def _sift_down(i, n, hk1, hsec, hu, pos):
-    k1 = hk1[i]
-    s = hsec[i]
-    u = hu[i]
-    while True:
-        c = 2 * i + 1
-        if c >= n:
-            break
-        d = c + 1
-        if d < n and _before(hk1[d], hsec[d], hu[d], hk1[c], hsec[c], hu[c]):
-            c = d
-        if not _before(hk1[c], hsec[c], hu[c], k1, s, u):
-            break
-        hk1[i] = hk1[c]
-        hsec[i] = hsec[c]
-        hu[i] = hu[c]
-        pos[hu[i]] = i
-        i = c
-    hk1[i] = k1
-    hsec[i] = s
-    hu[i] = u
-    pos[u] = i
-
-
 @_jit()
 def _remove(u, hk1, hsec, hu, pos, state):
-    i = pos[u]
-    pos[u] = -1
     n = state[S_HEAP] - 1
     state[S_HEAP] = n
-    if i == n:
-        return
-    hk1[i] = hk1[n]
-    hsec[i] = hsec[n]
-    hu[i] = hu[n]
-    pos[hu[i]] = i
-    if i > 0 and _before(hk1[i], hsec[i], hu[i], hk1[(i - 1) >> 1], hsec[(i - 1) >> 1],
-                         hu[(i - 1) >> 1]):
-        _sift_up(i, hk1, hsec, hu, pos)
-    else:
-        _sift_down(i, n, hk1, hsec, hu, pos)
+    heap.remove(hk1, hsec, hu, pos, pos[u], n)
 
 
 @_jit()
 def _pop(hk1, hsec, hu, pos, state):
-    """Remove the root. As in :func:`grid._kernels.best_first`, the hole moves down to a leaf
-    along the smaller children, then the last entry sifts up from there: it usually belongs
-    near the bottom, so this compares less than the textbook sift-down."""
-    pos[hu[0]] = -1
+    """Remove the root (:func:`grid._heap.pop`)."""
     n = state[S_HEAP] - 1
     state[S_HEAP] = n
-    if n == 0:
-        return
-    i = 0
-    while True:
-        c = 2 * i + 1
-        if c >= n:
-            break
-        d = c + 1
-        if d < n and _before(hk1[d], hsec[d], hu[d], hk1[c], hsec[c], hu[c]):
-            c = d
-        hk1[i] = hk1[c]
-        hsec[i] = hsec[c]
-        hu[i] = hu[c]
-        pos[hu[i]] = i
-        i = c
-    hk1[i] = hk1[n]
-    hsec[i] = hsec[n]
-    hu[i] = hu[n]
-    _sift_up(i, hk1, hsec, hu, pos)
+    heap.pop(hk1, hsec, hu, pos, n)
 
 
 @_jit(inline="always")
@@ -195,23 +110,18 @@ def _set_key(u, k1, sec, hk1, hsec, hu, pos, state):
     """Queue u with key (k1, sec), or move it there if it is queued already."""
     i = pos[u]
     if i < 0:
-        i = state[S_HEAP]
-        state[S_HEAP] = i + 1
-        hk1[i] = k1
-        hsec[i] = sec
-        hu[i] = u
-        pos[u] = i
-        _sift_up(i, hk1, hsec, hu, pos)
+        heap.push(hk1, hsec, hu, pos, state[S_HEAP], k1, sec, u)
+        state[S_HEAP] += 1
         return
     if hk1[i] == k1 and hsec[i] == sec:
         return
-    up = _before(k1, sec, u, hk1[i], hsec[i], u)
+    up = heap.before(k1, sec, u, hk1[i], hsec[i], u)
     hk1[i] = k1
     hsec[i] = sec
     if up:
-        _sift_up(i, hk1, hsec, hu, pos)
+        heap.sift_up(hk1, hsec, hu, pos, i)
     else:
-        _sift_down(i, state[S_HEAP], hk1, hsec, hu, pos)
+        heap.sift_down(hk1, hsec, hu, pos, i, state[S_HEAP])
 
 
 @_jit(inline="always")
@@ -303,7 +213,7 @@ def rekey(g, rhs, hk1, hsec, hu, pos, state, w, unit, h_diag, diagonal):
         hk1[i] = k1
         hsec[i] = sec
     for i in range(n // 2 - 1, -1, -1):
-        _sift_down(i, n, hk1, hsec, hu, pos)
+        heap.sift_down(hk1, hsec, hu, pos, i, n)
 
 
 @_jit()
@@ -353,12 +263,12 @@ def compute(free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal,
             hsu = _probe_h(u, ur, uc, gu, ru, hs, km, ks1, ties, str_, stc, pd, ps, fr, n_fr,
                            pk, unit, h_diag, diagonal)
         n1, nsec = _key(gu, ru, hsu, km, ur, uc, str_, stc, gr_, gc_)
-        if _before(k1, sec, u, n1, nsec, u):
+        if heap.before(k1, sec, u, n1, nsec, u):
             # An outdated lower bound (the start moved, or the probe knows better): queue
             # it with its key now.
             hk1[0] = n1
             hsec[0] = nsec
-            _sift_down(0, state[S_HEAP], hk1, hsec, hu, pos)
+            heap.sift_down(hk1, hsec, hu, pos, 0, state[S_HEAP])
             if hsu != hs:
                 _list_raised(u, raised, braised, state)
             continue
@@ -637,41 +547,6 @@ def init(blocked, phi_in, units_f, max_phi, free, g, rhs, pos, phi, orth, diag):
 
 
 @_jit()
-def _heap_push(qd, qv, nq, t, v):
-    i = nq
-    while i > 0:
-        up = (i - 1) >> 1
-        if qd[up] <= t:
-            break
-        qd[i] = qd[up]
-        qv[i] = qv[up]
-        i = up
-    qd[i] = t
-    qv[i] = v
-
-
-@_jit()
-def _heap_pop(qd, qv, nq):
-    # nq: the size after the pop
-    ld = qd[nq]
-    lv = qv[nq]
-    i = 0
-    while True:
-        c = 2 * i + 1
-        if c >= nq:
-            break
-        if c + 1 < nq and qd[c + 1] < qd[c]:
-            c += 1
-        if qd[c] >= ld:
-            break
-        qd[i] = qd[c]
-        qv[i] = qv[c]
-        i = c
-    qd[i] = ld
-    qv[i] = lv
-
-
-@_jit()
 def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, budget,
           pd, ps, touched, qd, qv, fr):
     """Dijkstra forwards from the start until ``budget`` cells are settled (breadth-first
@@ -700,7 +575,7 @@ def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, bud
         u = qv[0]
         nq -= 1
         if nq > 0:
-            _heap_pop(qd, qv, nq)
+            heap.pop_one(qd, qv, nq)
         if ps[u] or d > pd[u]:
             continue
         ps[u] = 1
@@ -717,7 +592,7 @@ def probe(start, free, orth, diag, unit, unit_diag, h_diag, h_, w, diagonal, bud
                     touched[n_touched] = v
                     n_touched += 1
                 pd[v] = t
-                _heap_push(qd, qv, nq, t, v)
+                heap.push_one(qd, qv, nq, t, v)
                 nq += 1
     return n_touched, _frontier(n_touched, free, h_, w, n_moves, unit, h_diag, diagonal, pd, ps,
                                 touched, fr)
@@ -944,7 +819,7 @@ def probe_rekey(g, rhs, hk1, hsec, hu, pos, state, ks1, ties, pd, ps, fr, n_fr, 
             _list_raised(u, raised, braised, state)
         hk1[i], hsec[i] = _key(g[u], rhs[u], hsu, km, ur, uc, sr, sc, gr, gc)
     for i in range(n // 2 - 1, -1, -1):
-        _sift_down(i, n, hk1, hsec, hu, pos)
+        heap.sift_down(hk1, hsec, hu, pos, i, n)
 
 
 # ---------------------------------------------------------------- entry points

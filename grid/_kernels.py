@@ -17,6 +17,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from grid import _heap as heap
+
 SQRT2 = float(np.sqrt(2.0))
 
 # (drow, dcol) in the fixed neighbour order: 4 orthogonal moves, then the diagonals.
@@ -47,16 +49,6 @@ def _heuristic(r, c, gr, gc, diagonal):
             return dc + (SQRT2 - 1.0) * dr
         return dr + (SQRT2 - 1.0) * dc
     return float(dr + dc)
-
-
-@numba.njit(cache=True, inline="always")
-def _less(fa, ha, ia, fb, hb, ib):
-    # The open-list order: f, then h, then insertion counter.
-    if fa != fb:
-        return fa < fb
-    if ha != hb:
-        return ha < hb
-    return ia < ib
 
 
 @numba.njit(cache=True)
@@ -96,12 +88,14 @@ def best_first(blocked, sr, sc, gr, gc, phi, g_weight, h_weight, diagonal, fbuf,
     stamp = ibuf[3 : 3 + n_cells]
     parent = ibuf[3 + nc : 3 + nc + n_cells]
     g = fbuf[:n_cells]
-    # A binary heap stored as parallel arrays: key (f, h, insertion counter) and node.
-    # Improved nodes are pushed again; their outdated entries are skipped when popped.
+    # The heap of grid._heap: entries (f, h, push counter), the counter's node in hn (so
+    # ties on (f, h) go to the entry pushed first). Improved nodes are pushed again; their
+    # outdated entries are skipped when popped.
     hn = ibuf[3 + 2 * nc : 3 + 2 * nc + cap]
     hi = ibuf[3 + 2 * nc + cap : 3 + 2 * nc + 2 * cap]
     hf = fbuf[nc : nc + cap]
     hh = fbuf[nc + cap : nc + 2 * cap]
+    no_pos = ibuf[:0]
 
     start = sr * w_ + sc
     goal = gr * w_ + gc
@@ -118,48 +112,9 @@ def best_first(blocked, sr, sc, gr, gc, phi, g_weight, h_weight, diagonal, fbuf,
 
     expanded = 0
     while n_heap > 0:
-        u = hn[0]
+        u = hn[hi[0]]
         n_heap -= 1
-        if n_heap > 0:
-            # Refill the root with the last entry: move the hole down to a leaf along the
-            # smaller children (chosen without branching), then sift the entry up from
-            # there. It usually belongs near the bottom, so this compares less than the
-            # textbook sift-down.
-            xf = hf[n_heap]
-            xh = hh[n_heap]
-            xi = hi[n_heap]
-            xn = hn[n_heap]
-            i = 0
-            while True:
-                c = 2 * i + 1
-                if c >= n_heap:
-                    break
-                d = c + 1
-                if d < n_heap:
-                    fc = hf[c]
-                    fd = hf[d]
-                    hc = hh[c]
-                    hd = hh[d]
-                    right = (fd < fc) | ((fd == fc) & ((hd < hc) | ((hd == hc) & (hi[d] < hi[c]))))
-                    c += np.int64(right)
-                hf[i] = hf[c]
-                hh[i] = hh[c]
-                hi[i] = hi[c]
-                hn[i] = hn[c]
-                i = c
-            while i > 0:
-                up = (i - 1) >> 1
-                if not _less(xf, xh, xi, hf[up], hh[up], hi[up]):
-                    break
-                hf[i] = hf[up]
-                hh[i] = hh[up]
-                hi[i] = hi[up]
-                hn[i] = hn[up]
-                i = up
-            hf[i] = xf
-            hh[i] = xh
-            hi[i] = xi
-            hn[i] = xn
+        heap.pop(hf, hh, hi, no_pos, n_heap)
 
         if stamp[u] == closed:
             continue
@@ -204,26 +159,11 @@ def best_first(blocked, sr, sc, gr, gc, phi, g_weight, h_weight, diagonal, fbuf,
                 # More pushes than the buffers hold: the caller retries with more room.
                 return 2, np.empty((0, 2), dtype=np.int64), np.inf, expanded
 
-            # Sift the new entry up; its counter is the largest yet, so ties on (f, h) stop.
             xh = _heuristic(vr, vc, gr, gc, diagonal)
-            xf = g_weight * gv + h_weight * xh
-            xi = n_pushed
+            hn[n_pushed] = v
+            heap.push(hf, hh, hi, no_pos, n_heap, g_weight * gv + h_weight * xh, xh, n_pushed)
             n_pushed += 1
-            i = n_heap
             n_heap += 1
-            while i > 0:
-                up = (i - 1) >> 1
-                if not (xf < hf[up] or (xf == hf[up] and xh < hh[up])):
-                    break
-                hf[i] = hf[up]
-                hh[i] = hh[up]
-                hi[i] = hi[up]
-                hn[i] = hn[up]
-                i = up
-            hf[i] = xf
-            hh[i] = xh
-            hi[i] = xi
-            hn[i] = v
 
     return 0, np.empty((0, 2), dtype=np.int64), np.inf, expanded
 

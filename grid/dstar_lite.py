@@ -116,8 +116,8 @@ Probe
     and on 64 x 64 maps (where the fixed costs of a call count) keeping the keys makes
     such replans cheaper than A* (measured by ``benchmarks/bench_peers.py``).
 
-Compiled with numba (:mod:`grid._dstar_kernels`): an indexed binary heap in arrays, one
-entry per vertex, so memory is fixed: 84 bytes per cell (108 with phi), and for the probes
+Compiled with numba (:mod:`grid._dstar_kernels`): the indexed binary heap of :mod:`grid._heap`
+in arrays, one entry per vertex, so memory is fixed: 84 bytes per cell (108 with phi), and for the probes
 384 bytes per cell the largest one may settle (1.6 MB from 4,096 cells up). The kernels
 allocate nothing and run without numba's reference counting (it made each heap
 operation about 8 times slower); the planner's arrays travel in two blocks and its
