@@ -28,6 +28,7 @@ import math
 
 import numba
 import numpy as np
+from numba.extending import register_jitable
 
 __all__ = [
     "motion_cost",
@@ -44,6 +45,26 @@ __all__ = [
 
 
 # ------------------------------------------------------------------ point robot: the raster walk
+
+@register_jitable
+def _axis(p0, p1, d, size):
+    """The walk along one axis of a segment from p0 to p1 (d = p1 - p0) over ``size`` cells:
+    ``(first cell, grid lines crossed, first line crossed, step)``.
+
+    A segment leaving p0 backwards from a grid line starts in the cell behind it, and one
+    ending on a grid line does not cross it; a coordinate at the map's far edge lies in the
+    last cell. Plain Python that numba inlines into the compiled walks (``register_jitable``).
+    """
+    c0 = int(p0)
+    c1 = int(p1)
+    first = c0 if c0 < size else size - 1
+    if d > 0.0:
+        return first, (c1 - 1 if p1 == c1 else c1) - first, first + 1, 1
+    if d < 0.0:
+        cell = c0 - 1 if p0 == c0 else first
+        return cell, cell - c1, cell, -1
+    return first, 0, 0, 0
+
 
 def valid_code(x0, y0, x1, y1, blocked, width, height):
     """Motion validity without exact arithmetic: 1 valid, 0 invalid, 2 undecided.
@@ -80,36 +101,8 @@ def valid_code(x0, y0, x1, y1, blocked, width, height):
         return 1  # a cell is convex: the whole segment lies in it
     dx = x1 - x0
     dy = y1 - y0
-    if dx > 0.0:
-        cx = pc0
-        nx = (c1 - 1 if x1 == c1 else c1) - cx
-        xb = cx + 1
-        sx = 1
-    elif dx < 0.0:
-        cx = c0 - 1 if x0 == c0 else pc0
-        nx = cx - c1
-        xb = cx
-        sx = -1
-    else:
-        cx = pc0
-        nx = 0
-        xb = 0
-        sx = 0
-    if dy > 0.0:
-        cy = pr0
-        ny = (r1 - 1 if y1 == r1 else r1) - cy
-        yb = cy + 1
-        sy = 1
-    elif dy < 0.0:
-        cy = r0 - 1 if y0 == r0 else pr0
-        ny = cy - r1
-        yb = cy
-        sy = -1
-    else:
-        cy = pr0
-        ny = 0
-        yb = 0
-        sy = 0
+    cx, nx, xb, sx = _axis(x0, x1, dx, width)
+    cy, ny, yb, sy = _axis(y0, y1, dy, height)
     k = cy * width + cx
     if blocked[k]:
         return 0
@@ -181,97 +174,33 @@ def motion_cost(x0: float, y0: float, x1: float, y1: float, cost, width: int, he
     pr1 = r1 if r1 < height else height - 1
     if pc0 == pc1 and pr0 == pr1:
         return cost[pr0 * width + pc0] * length
-    if dx > 0.0:
-        cx = pc0
-        nx = (c1 - 1 if x1 == c1 else c1) - cx
-        xb = cx + 1
-        sx = 1
-    elif dx < 0.0:
-        cx = c0 - 1 if x0 == c0 else pc0
-        nx = cx - c1
-        xb = cx
-        sx = -1
-    else:
-        cx = pc0
-        nx = 0
-        xb = sx = 0
-    if dy > 0.0:
-        cy = pr0
-        ny = (r1 - 1 if y1 == r1 else r1) - cy
-        yb = cy + 1
-        sy = 1
-    elif dy < 0.0:
-        cy = r0 - 1 if y0 == r0 else pr0
-        ny = cy - r1
-        yb = cy
-        sy = -1
-    else:
-        cy = pr0
-        ny = 0
-        yb = sy = 0
+    cx, nx, xb, sx = _axis(x0, x1, dx, width)
+    cy, ny, yb, sy = _axis(y0, y1, dy, height)
     k = cy * width + cx
-    if not ny:
-        if not nx:
-            return cost[k] * length
-        # Horizontal run: breakpoints at the vertical lines.
-        acc = 0.0
-        t_prev = 0.0
-        for _ in range(nx):
-            t = (xb - x0) / dx
-            acc += cost[k] * (t - t_prev)
-            t_prev = t
-            xb += sx
-            k += sx
-        return (acc + cost[k] * (1.0 - t_prev)) * length
-    if not nx:
-        acc = 0.0
-        t_prev = 0.0
-        sk = sy * width
-        for _ in range(ny):
-            t = (yb - y0) / dy
-            acc += cost[k] * (t - t_prev)
-            t_prev = t
-            yb += sy
-            k += sk
-        return (acc + cost[k] * (1.0 - t_prev)) * length
+    if not nx and not ny:
+        return cost[k] * length
+    # Breakpoints at the grid lines, the nearer crossing first (an axis crossed no more
+    # has its next crossing at infinity).
     sk = sy * width
     acc = 0.0
     t_prev = 0.0
-    tx = (xb - x0) / dx
-    ty = (yb - y0) / dy
-    while nx and ny:
+    tx = (xb - x0) / dx if nx else math.inf
+    ty = (yb - y0) / dy if ny else math.inf
+    while nx or ny:
         if tx <= ty:
             acc += cost[k] * (tx - t_prev)
             t_prev = tx
             k += sx
             xb += sx
             nx -= 1
-            if nx:
-                tx = (xb - x0) / dx
+            tx = (xb - x0) / dx if nx else math.inf
         else:
             acc += cost[k] * (ty - t_prev)
             t_prev = ty
             k += sk
             yb += sy
             ny -= 1
-            if ny:
-                ty = (yb - y0) / dy
-    while nx:
-        acc += cost[k] * (tx - t_prev)
-        t_prev = tx
-        k += sx
-        xb += sx
-        nx -= 1
-        if nx:
-            tx = (xb - x0) / dx
-    while ny:
-        acc += cost[k] * (ty - t_prev)
-        t_prev = ty
-        k += sk
-        yb += sy
-        ny -= 1
-        if ny:
-            ty = (yb - y0) / dy
+            ty = (yb - y0) / dy if ny else math.inf
     return (acc + cost[k] * (1.0 - t_prev)) * length
 
 #: :func:`motion_cost` compiled; ``cost`` must be a flat float64 numpy array.
