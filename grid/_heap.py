@@ -76,6 +76,18 @@ def _place(k1, k2, item, pos, i, x1, x2, xi):
         pos[xi] = i
 
 
+@_jit(inline="always")
+def _smaller_child(k1, k2, item, i, n):
+    """The slot of the smaller child of slot i in a heap of n entries; -1 for a leaf."""
+    c = 2 * i + 1
+    if c >= n:
+        return -1
+    d = c + 1
+    if d < n and before(k1[d], k2[d], item[d], k1[c], k2[c], item[c]):
+        return d
+    return c
+
+
 @_jit()
 def _rise(k1, k2, item, pos, i, x1, x2, xi):
     """Put entry (x1, x2, xi) into the hole at slot i, moving it up past its larger parents."""
@@ -101,13 +113,8 @@ def sift_down(k1, k2, item, pos, i, n):
     x2 = k2[i]
     xi = item[i]
     while True:
-        c = 2 * i + 1
-        if c >= n:
-            break
-        d = c + 1
-        if d < n and before(k1[d], k2[d], item[d], k1[c], k2[c], item[c]):
-            c = d
-        if not before(k1[c], k2[c], item[c], x1, x2, xi):
+        c = _smaller_child(k1, k2, item, i, n)
+        if c < 0 or not before(k1[c], k2[c], item[c], x1, x2, xi):
             break
         _move(k1, k2, item, pos, i, c)
         i = c
@@ -134,12 +141,9 @@ def pop(k1, k2, item, pos, n):
         return
     i = 0
     while True:
-        c = 2 * i + 1
-        if c >= n:
+        c = _smaller_child(k1, k2, item, i, n)
+        if c < 0:
             break
-        d = c + 1
-        if d < n and before(k1[d], k2[d], item[d], k1[c], k2[c], item[c]):
-            c = d
         _move(k1, k2, item, pos, i, c)
         i = c
     _rise(k1, k2, item, pos, i, k1[n], k2[n], item[n])
