@@ -31,6 +31,8 @@ import numpy as np
 from numba.extending import register_jitable
 
 __all__ = [
+    "cell_index",
+    "walk_axis",
     "motion_cost",
     "motion_cost_compiled",
     "valid_code",
@@ -47,17 +49,33 @@ __all__ = [
 # ------------------------------------------------------------------ point robot: the raster walk
 
 @register_jitable
-def _axis(p0, p1, d, size):
+def cell_index(p, size):
+    """The column (or row) of the cell holding coordinate p in [0, size]: the far edge
+    belongs to the last cell."""
+    c = int(p)
+    return c if c < size else size - 1
+
+
+@register_jitable
+def walk_axis(p0, p1, d, size):
     """The walk along one axis of a segment from p0 to p1 (d = p1 - p0) over ``size`` cells:
     ``(first cell, grid lines crossed, first line crossed, step)``.
 
     A segment leaving p0 backwards from a grid line starts in the cell behind it, and one
     ending on a grid line does not cross it; a coordinate at the map's far edge lies in the
-    last cell. Plain Python that numba inlines into the compiled walks (``register_jitable``).
+    last cell. Plain Python that numba inlines into the compiled walks (``register_jitable``);
+    the exact walk of :mod:`srah_ompl.base.raster` calls it too.
+
+    Examples
+    --------
+    >>> walk_axis(2.0, 0.5, -1.5, 4)  # from a grid line backwards: cell 1, crossing line 1
+    (1, 1, 1, -1)
+    >>> walk_axis(0.5, 3.0, 2.5, 4)  # ending on line 3: lines 1 and 2 crossed
+    (0, 2, 1, 1)
     """
     c0 = int(p0)
     c1 = int(p1)
-    first = c0 if c0 < size else size - 1
+    first = cell_index(p0, size)
     if d > 0.0:
         return first, (c1 - 1 if p1 == c1 else c1) - first, first + 1, 1
     if d < 0.0:
@@ -85,10 +103,10 @@ def valid_code(x0, y0, x1, y1, blocked, width, height):
     r0 = int(y0)
     c1 = int(x1)
     r1 = int(y1)
-    pc0 = c0 if c0 < width else width - 1
-    pr0 = r0 if r0 < height else height - 1
-    pc1 = c1 if c1 < width else width - 1
-    pr1 = r1 if r1 < height else height - 1
+    pc0 = cell_index(x0, width)
+    pr0 = cell_index(y0, height)
+    pc1 = cell_index(x1, width)
+    pr1 = cell_index(y1, height)
     if blocked[pr0 * width + pc0] or blocked[pr1 * width + pc1]:
         return 0
     if x0 == c0 and y0 == r0 and 0 < c0 < width and 0 < r0 < height:
@@ -101,8 +119,8 @@ def valid_code(x0, y0, x1, y1, blocked, width, height):
         return 1  # a cell is convex: the whole segment lies in it
     dx = x1 - x0
     dy = y1 - y0
-    cx, nx, xb, sx = _axis(x0, x1, dx, width)
-    cy, ny, yb, sy = _axis(y0, y1, dy, height)
+    cx, nx, xb, sx = walk_axis(x0, x1, dx, width)
+    cy, ny, yb, sy = walk_axis(y0, y1, dy, height)
     k = cy * width + cx
     if blocked[k]:
         return 0
@@ -164,18 +182,14 @@ def motion_cost(x0: float, y0: float, x1: float, y1: float, cost, width: int, he
     dx = x1 - x0
     dy = y1 - y0
     length = math.hypot(dx, dy)
-    c0 = int(x0)
-    r0 = int(y0)
-    c1 = int(x1)
-    r1 = int(y1)
-    pc0 = c0 if c0 < width else width - 1
-    pr0 = r0 if r0 < height else height - 1
-    pc1 = c1 if c1 < width else width - 1
-    pr1 = r1 if r1 < height else height - 1
+    pc0 = cell_index(x0, width)
+    pr0 = cell_index(y0, height)
+    pc1 = cell_index(x1, width)
+    pr1 = cell_index(y1, height)
     if pc0 == pc1 and pr0 == pr1:
         return cost[pr0 * width + pc0] * length
-    cx, nx, xb, sx = _axis(x0, x1, dx, width)
-    cy, ny, yb, sy = _axis(y0, y1, dy, height)
+    cx, nx, xb, sx = walk_axis(x0, x1, dx, width)
+    cy, ny, yb, sy = walk_axis(y0, y1, dy, height)
     k = cy * width + cx
     if not nx and not ny:
         return cost[k] * length

@@ -62,7 +62,7 @@ from fractions import Fraction
 import numba
 import numpy as np
 
-from grid.segments import motion_cost, motion_cost_compiled
+from grid.segments import motion_cost, motion_cost_compiled, walk_axis
 from grid.segments import valid_code as _valid_code
 from grid.segments import valid_code_compiled as _valid_code_compiled
 from srah_ompl.base.geometry import cell_of
@@ -228,15 +228,6 @@ def _exact_order(xb: int, yb: int, x0: float, y0: float, x1: float, y1: float) -
     return (v > 0) - (v < 0)
 
 
-def _interior_start(x0: float, c0: int, d: float, n: int) -> int:
-    """Column (or row) of the points just after p along the segment."""
-    if d < 0.0 and x0 == c0:
-        return c0 - 1
-    if c0 >= n:
-        return n - 1
-    return c0
-
-
 def _walk(x0: float, y0: float, x1: float, y1: float, width: int, height: int):
     """Yield the traversal of p -> q in order.
 
@@ -250,33 +241,13 @@ def _walk(x0: float, y0: float, x1: float, y1: float, width: int, height: int):
         yield ("vertex", int(x0), int(y0))
     dx = x1 - x0
     dy = y1 - y0
-    cx = _interior_start(x0, int(x0), dx, width)
-    cy = _interior_start(y0, int(y0), dy, height)
+    cx, nx, xb, sx = walk_axis(x0, x1, dx, width)
+    cy, ny, yb, sy = walk_axis(y0, y1, dy, height)
     if dx == 0.0 and dy == 0.0:
         yield ("cell", pr0, pc0, 0.0, 1.0)
         return
     if (pr0, pc0) != (cy, cx):
         yield ("cell", pr0, pc0, 0.0, 0.0)
-    if dx > 0.0:
-        sx = 1
-        nx = (int(x1) - 1 if x1 == int(x1) else int(x1)) - cx
-        xb = cx + 1
-    elif dx < 0.0:
-        sx = -1
-        nx = cx - int(x1)
-        xb = cx
-    else:
-        sx = nx = xb = 0
-    if dy > 0.0:
-        sy = 1
-        ny = (int(y1) - 1 if y1 == int(y1) else int(y1)) - cy
-        yb = cy + 1
-    elif dy < 0.0:
-        sy = -1
-        ny = cy - int(y1)
-        yb = cy
-    else:
-        sy = ny = yb = 0
     t_prev = 0.0
     tx = (xb - x0) / dx if nx else 2.0
     ty = (yb - y0) / dy if ny else 2.0
