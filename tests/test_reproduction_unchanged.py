@@ -17,6 +17,7 @@ a change of results is intended, rewrite the sample (and rerun `srah reproduce`)
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -66,14 +67,31 @@ def _committed() -> dict[str, list[dict]]:
     return json.loads(SAMPLE.read_text())
 
 
+def _changes(committed: list[dict], rows: list[dict]) -> list[tuple]:
+    """(row key, column, committed value, fresh value) of every difference; a row missing
+    on either side counts as one."""
+    fresh = {_key(r): r for r in rows}
+    missing = [(key, "row", None, None) for key in
+               {_key(r) for r in committed} ^ set(fresh)]
+    return missing + [(_key(r), col, r[col], fresh[_key(r)].get(col)) for r in committed
+                      if _key(r) in fresh for col in r if fresh[_key(r)].get(col) != r[col]]
+
+
 @pytest.mark.parametrize("name", SCENARIOS)
 def test_sampled_trials_equal_the_committed_rows(name):
-    committed = _committed()[name]
-    fresh = {_key(r): r for r in sample_rows(name)}
-    assert sorted(fresh) == sorted(_key(r) for r in committed)
-    changed = [(_key(r), col, r[col], fresh[_key(r)][col]) for r in committed
-               for col in r if fresh[_key(r)][col] != r[col]]
+    changed = _changes(_committed()[name], sample_rows(name))
     assert not changed, f"{len(changed)} changed values, first: {changed[:3]}"
+
+
+def test_a_change_of_one_bit_is_found():
+    committed = _committed()["paper-table1"]
+    moved = json.loads(json.dumps(committed))
+    moved[3]["risk_integral"] = math.nextafter(moved[3]["risk_integral"], math.inf)
+    moved[5]["path"][2][0] += 1.0
+    del moved[7]
+    assert not _changes(committed, committed)
+    found = {(key[2], key[4], col) for key, col, *_ in _changes(moved, committed)}
+    assert len(found) == 3
 
 
 def test_sample_covers_every_point_planner_and_stream():
