@@ -45,9 +45,9 @@ fastest structure to index from interpreted code; :func:`flatten` builds one) an
 readable reference. :func:`motion_valid_compiled` and :func:`motion_cost_compiled` are the
 very same source compiled by numba, over flat numpy arrays; the OMPL callbacks use them
 (through :data:`valid_code_entry` / :data:`motion_cost_entry`, which skip numba's type
-dispatch). Measured on a three-cell segment called from Python: about 1.0 / 1.4 million
-calls per second interpreted against 2.5 / 3.0 million compiled, and the gap grows with the
-number of cells. The walks of :func:`motion_cost` and of the validity code behind
+dispatch). ``benchmarks/bench_ompl.py`` (part b) measures the calls per second of each on
+a three-cell segment called from Python: the compiled twins are the faster, and the gap
+grows with the number of cells. The walks of :func:`motion_cost` and of the validity code behind
 :func:`motion_valid` are defined once, in :mod:`grid.segments`, and imported here (the grid
 package's any-angle planner uses the same code). The array-based helpers (:func:`segment_valid`, :func:`segment_cost`,
 :func:`path_valid`, :func:`path_cost`) are for callers outside the planning loop.
