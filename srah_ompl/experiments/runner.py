@@ -4,12 +4,13 @@ cluster; results stored as they come."""
 from __future__ import annotations
 
 import concurrent.futures as cf
+import json
 import math
 import os
 import time
 from collections.abc import Callable
 from dataclasses import fields, replace
-from functools import partial
+from functools import lru_cache, partial
 from typing import Any
 
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
@@ -31,7 +32,8 @@ from srah_ompl.sim.events import stream_seed
 from srah_ompl.worlds.map_world import cached_map, map_world
 from srah_ompl.worlds.world import World, random_world
 
-__all__ = ["run_scenario", "run_chunk", "world_for", "trial_seeds", "CHUNK", "TrialsFailed"]
+__all__ = ["run_scenario", "run_chunk", "run_block", "world_for", "trial_seeds", "CHUNK",
+           "TrialsFailed"]
 
 #: Trials per task (one planner each): large enough to amortise inter-process traffic,
 #: small enough to lose little on an interrupt. OMPL planners take far longer per trial.
@@ -65,7 +67,26 @@ def trial_seeds(seed: int, stream: int = 0, independent_maps: bool = False) -> t
 
 
 def world_for(w: WorldSpec, seed: int) -> World:
-    """The world of the trial with ``seed`` under a scenario's world spec."""
+    """The world of the trial with ``seed`` under a scenario's world spec.
+
+    Random maps come from a small cache of recent worlds (their ``blocked`` read-only), so
+    that the planners of one trial, run one after the other, share its map."""
+    if w.map is None:
+        try:
+            return _random_world(w, seed)
+        except TypeError:  # an unhashable spec (lists read back from JSON): not cached
+            pass
+    return _world(w, seed)
+
+
+@lru_cache(maxsize=512)
+def _random_world(w: WorldSpec, seed: int) -> World:
+    world = _world(w, seed)
+    world.blocked.flags.writeable = False  # shared by every planner of the trial
+    return world
+
+
+def _world(w: WorldSpec, seed: int) -> World:
     if w.map is not None:
         world = map_world(w.map, seed, start=w.start, goal=w.goal, goal_radius=w.goal_radius,
                           unknown_free=w.unknown_free, robot_radius=w.robot_radius)
@@ -110,6 +131,40 @@ def run_chunk(
                      "planner": entry["name"], "trial": trial, "stream": stream, "seed": seed,
                      **{name: getattr(result, name) for name in _RESULT_FIELDS}})
     return rows
+
+
+def run_block(
+    scenario: str, point: ScenarioPoint, entries: list[dict[str, Any]],
+    work: list[tuple[int, ...]],
+) -> list[dict[str, Any]]:
+    """:func:`run_chunk` of every planner entry in turn on the same trials (so that each
+    trial's map is drawn once), with the rows' list columns already as the JSON text the
+    store keeps (encoded here, in the worker, not by the process that stores them)."""
+    rows = [row for entry in entries for row in run_chunk(scenario, point, entry, work)]
+    for row in rows:
+        for c in _JSON_FIELDS:
+            row[c] = json.dumps(row[c])
+    return rows
+
+
+_JSON_FIELDS = ("path", "events", "replan_steps")
+
+
+def _blocks(tasks: list) -> list[tuple[ScenarioPoint, list[dict], list]]:
+    """Tasks (point, entry, work) as blocks (point, entries, work): the grid planners' tasks
+    of one point on the same trials together, in the order of their first task;
+    continuous planners' tasks alone (each of their trials takes long already)."""
+    out: list[tuple[ScenarioPoint, list[dict], list]] = []
+    where: dict[tuple, int] = {}
+    for point, entry, work in tasks:
+        key = (point.index, tuple(work))
+        if is_continuous(entry["name"]) or key not in where:
+            if not is_continuous(entry["name"]):
+                where[key] = len(out)
+            out.append((point, [entry], work))
+        else:
+            out[where[key]][1].append(entry)
+    return out
 
 
 def _pending(scenario: Scenario, store: ResultStore) -> list[tuple[ScenarioPoint, dict, list]]:
@@ -195,8 +250,8 @@ def _run_on_cluster(client: Any, scenario: Scenario, tasks: list, commit, starte
 
 
 def _run_on_executor(executor: Any, scenario: Scenario, tasks: list, commit, stop) -> None:
-    futures = [executor.submit(run_chunk, scenario.name, point, entry, work)
-               for point, entry, work in tasks]
+    futures = [executor.submit(run_block, scenario.name, point, entries, work)
+               for point, entries, work in _blocks(tasks)]
     try:
         for future in cf.as_completed(futures):
             commit(future.result())
@@ -303,8 +358,8 @@ def _run_tasks(scenario: Scenario, tasks: list, workers: int | None, executor: A
     workers = min(workers or os.cpu_count() or 1, len(tasks))
     started()
     if workers == 1:
-        for point, entry, work in tasks:
-            commit(run_chunk(scenario.name, point, entry, work))
+        for point, entries, work in _blocks(tasks):
+            commit(run_block(scenario.name, point, entries, work))
         return
     with WorkerPool(workers) as pool:
         _run_on_executor(pool, scenario, tasks, commit, pool.stop)

@@ -107,6 +107,11 @@ REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
 }
 
 
+def _json_text(value: Any) -> str:
+    """A list column's JSON: ``value`` encoded, or as it is when it is that text already."""
+    return value if isinstance(value, str) else json.dumps(value)
+
+
 def _is_locked(exc: sqlite3.Error) -> bool:
     text = str(exc).lower()
     return isinstance(exc, sqlite3.OperationalError) and ("locked" in text or "busy" in text)
@@ -374,12 +379,14 @@ class ResultStore:
 
     def add_trials(self, rows: Iterable[dict[str, Any]]) -> None:
         """Insert trial rows and commit, so a crash after this call loses none of them.
-        While another connection holds the database locked, the write waits and retries."""
+        While another connection holds the database locked, the write waits and retries.
+        A list column given as text is taken as its JSON already (as
+        :func:`srah_ompl.experiments.runner.run_block` encodes it)."""
         values = []
         for row in rows:
             row = {"stream": 0, **row}
             values.append(tuple(
-                json.dumps(row[c]) if c in _JSON_COLUMNS else row[c] for c in TRIAL_COLUMNS
+                _json_text(row[c]) if c in _JSON_COLUMNS else row[c] for c in TRIAL_COLUMNS
             ))
         self._write(lambda db: db.executemany(
             f"INSERT OR REPLACE INTO trials ({', '.join(TRIAL_COLUMNS)}) "

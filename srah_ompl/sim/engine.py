@@ -41,8 +41,10 @@ other than the unit frame, dynamics options the compiled loop does not know).
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -288,10 +290,14 @@ def _paper_scale(planner: Planner) -> bool:
     of one cell are the paper's (the compiled loop knows neither a larger disc's
     configuration map nor larger risk cells)."""
     radius = float(getattr(planner, "robot_radius", 0.0) or 0.0)
-    if radius >= 0.5:
-        return False
-    return RiskModel("phi", robot_radius=radius,
-                     risk_cell=getattr(planner, "risk_cell", None)).step == 1
+    return radius < 0.5 and _unit_step(radius, getattr(planner, "risk_cell", None))
+
+
+@lru_cache(maxsize=256)
+def _unit_step(radius: float, risk_cell: float | None) -> bool:
+    """Whether phi at this robot's scale has risk cells of one cell (checked once per
+    distinct robot)."""
+    return RiskModel("phi", robot_radius=radius, risk_cell=risk_cell).step == 1
 
 
 def _known_dynamics(dynamics: Dynamics) -> bool:
@@ -327,6 +333,34 @@ _MASK = (1 << 64) - 1
 #: Rows of the first event buffer (the change log and the executed cells get more); a full
 #: buffer is doubled (:data:`srah_ompl.sim.trial_kernel.GROW`).
 _FIRST_ROWS = 256
+
+
+class _Scratch(threading.local):
+    """The compiled loop's buffers, kept from trial to trial (per thread: a Dask worker
+    may run trials in several); what a trial records is copied out of them."""
+
+    def __init__(self) -> None:
+        self.buffers: dict[int, tuple[np.ndarray, ...]] = {}
+
+
+_SCRATCH = _Scratch()
+
+
+def _buffers(t_max: int) -> tuple[np.ndarray, ...]:
+    """(events, changes, transient, cells, replan_steps) for a trial of ``t_max`` steps:
+    those of the last such trial (grown as it needed), or new ones of the first sizes."""
+    kept = _SCRATCH.buffers.get(t_max)
+    if kept is not None:
+        return kept
+    if len(_SCRATCH.buffers) > 16:
+        _SCRATCH.buffers.clear()
+    rows = _FIRST_ROWS
+    cells = np.empty((min(t_max, 4 * rows - 1) + 1, 2), dtype=np.int64)
+    kept = (np.empty((rows, 3), dtype=np.int64), np.empty((2 * rows, 2), dtype=np.int64),
+            np.empty((max(len(v) for v in NEIGHBOURHOODS.values()), 2), dtype=np.int64),
+            cells, np.empty(cells.shape[0], dtype=np.int64))
+    _SCRATCH.buffers[t_max] = kept
+    return kept
 
 
 def _grown(a: np.ndarray) -> np.ndarray:
@@ -366,12 +400,7 @@ def _run_compiled(world: World, dynamics: Dynamics, planner: Planner, seed: int,
                     bool(planner.replans)], dtype=np.int64)
     fst = np.array([0.0, 0.0, out.risk_exposure, out.min_clearance, dynamics.p_dyn, _SQRT2])
     offsets = _OFFSETS[dynamics.neighbourhood]
-    rows = _FIRST_ROWS
-    events = np.empty((rows, 3), dtype=np.int64)
-    changes = np.empty((2 * rows, 2), dtype=np.int64)
-    transient = np.empty((offsets.shape[0], 2), dtype=np.int64)
-    cells = np.empty((min(t_max, 4 * rows - 1) + 1, 2), dtype=np.int64)
-    replan_steps = np.empty(cells.shape[0], dtype=np.int64)
+    events, changes, transient, cells, replan_steps = _buffers(t_max)
     seed64 = np.uint64(seed & _MASK)
     logged = 0
     resume = False
@@ -382,6 +411,7 @@ def _run_compiled(world: World, dynamics: Dynamics, planner: Planner, seed: int,
         if code == tk.GROW:
             events, changes = _grown(events), _grown(changes)
             cells, replan_steps = _grown(cells), _grown(replan_steps)
+            _SCRATCH.buffers[t_max] = (events, changes, transient, cells, replan_steps)
             continue
         if code == tk.JUMP:
             return None
