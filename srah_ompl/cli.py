@@ -23,6 +23,7 @@ from srah_ompl.analysis.paper import (
     PAPER_SCENARIOS,
     QUICK_TRIALS,
 )
+from srah_ompl.analysis.outputs import write_outputs
 from srah_ompl.analysis.readme import ReadmeError, write_readme_tables
 from srah_ompl.analysis.report import write_report
 from srah_ompl.analysis.summary import summarise_scenario
@@ -335,9 +336,10 @@ def _parser() -> argparse.ArgumentParser:
     rt.add_argument("--readme", default="README.md", help="the README to update (default README.md)")
     rt.add_argument("--json", default="docs/results.json",
                     help="the results summary to write (default docs/results.json)")
-    rt.add_argument("--only", choices=("continuous",),
-                    help="rewrite only this block (and its part of the summary), from a DIR "
-                         "that holds only its scenarios")
+    rt.add_argument("--only", choices=("continuous", "paper"),
+                    help="rewrite only these blocks (and their part of the summary), from a "
+                         "DIR that holds only their scenarios (paper: every block but the "
+                         "continuous and shut-in ones)")
     sub.add_parser("ros-node", help="run the ROS 2 planning node srah_planner (the ros extra)",
                    description="Run the ROS 2 node srah_planner: maps from /map, plans at "
                    "/srah_planner/get_plan and on /plan. Everything after ros-node goes to "
@@ -462,12 +464,7 @@ def _cmd_reproduce(args) -> int:
             _run_one(scenario, out_dir, args, args.quiet, client)
         with ResultStore(out_dir / "results.sqlite") as store:
             store.set_meta("quick", "1" if args.quick else "0")
-        from srah_ompl.analysis.figures.commands import (
-            figures_command,  # matplotlib loads only for drawing
-        )
-
-        figures_command(out_dir)
-        path = write_report(out_dir, quick=args.quick)
+        path = write_outputs(out_dir, quick=args.quick, workers=args.workers)
     with ResultStore(out_dir / "results.sqlite") as store:  # for the README's claims
         store.set_meta("reproduce_wall_s", f"{time.perf_counter() - started:.1f}")
         store.set_meta("reproduce_workers", str(args.workers or os.cpu_count() or 1))

@@ -28,7 +28,7 @@ from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["results_document", "render_blocks", "update_readme", "write_readme_tables",
-           "continuous_only",
+           "continuous_only", "paper_only",
            "readme_block", "BLOCKS", "ReadmeError"]
 
 #: The generated blocks, by marker name.
@@ -296,26 +296,43 @@ def continuous_only(store: ResultStore, doc: dict[str, Any]) -> dict[str, Any]:
     return json.loads(json.dumps({**doc, "continuous": part}))
 
 
+def paper_only(store: ResultStore, doc: dict[str, Any]) -> dict[str, Any]:
+    """``doc`` (a committed :func:`results_document`) with everything but its ``ours`` and
+    ``continuous`` parts recomputed from ``store``, which needs to hold only the paper's
+    scenarios (`srah reproduce` without ``--ours`` and ``--continuous``)."""
+    new = results_document(store)
+    return json.loads(json.dumps({**new, **{k: doc.get(k) for k in _KEPT_BY_PAPER}}))
+
+
+#: The parts of the results document that ``only = "paper"`` keeps as committed.
+_KEPT_BY_PAPER = ("ours", "continuous")
+#: The README blocks each ``only`` rewrites.
+_ONLY_BLOCKS = {"continuous": ("continuous",),
+                "paper": tuple(b for b in BLOCKS if b not in _KEPT_BY_PAPER)}
+
+
 def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md",
                         json_path: str | Path = "docs/results.json",
                         only: str | None = None) -> tuple[Path, Path]:
     """Write ``json_path`` from DIR/results.sqlite and the README blocks from it.
 
     With ``only = "continuous"`` just that part of ``json_path`` and that README block are
-    rewritten, from a DIR that holds the continuous scenarios' runs alone.
+    rewritten, from a DIR that holds the continuous scenarios' runs alone; with ``only =
+    "paper"`` everything but the ``ours`` and ``continuous`` parts and blocks, from a DIR
+    that holds the paper's scenarios alone.
     """
     db = Path(results_dir) / "results.sqlite"
     if not db.is_file():
         raise ReadmeError(f"{results_dir}: no results.sqlite in this folder")
-    if only not in (None, "continuous"):
-        raise ReadmeError(f"only must be 'continuous', got {only!r}")
+    if only not in (None, *_ONLY_BLOCKS):
+        raise ReadmeError(f"only must be one of {', '.join(_ONLY_BLOCKS)}, got {only!r}")
     with ResultStore(db, readonly=True) as store:
         if only:
             try:
                 old = json.loads(Path(json_path).read_text(encoding="utf-8"))
             except (OSError, ValueError) as exc:
                 raise ReadmeError(f"{json_path}: cannot read the committed results: {exc}") from None
-            doc = continuous_only(store, old)
+            doc = (continuous_only if only == "continuous" else paper_only)(store, old)
         else:
             doc = results_document(store)
     json_path, readme = Path(json_path), Path(readme)
@@ -324,6 +341,6 @@ def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md
     text = readme.read_text(encoding="utf-8")
     blocks = render_blocks(doc)
     if only:
-        blocks = {only: blocks[only]}
+        blocks = {b: blocks[b] for b in _ONLY_BLOCKS[only]}
     readme.write_text(update_readme(text, blocks), encoding="utf-8")
     return json_path, readme

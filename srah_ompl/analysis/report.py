@@ -24,6 +24,7 @@ from srah_ompl.analysis.paper import (
 from srah_ompl.analysis.stats import (
     bootstrap_mean_ci,
     independent_difference_ci,
+    median_ci,
     wilson_interval,
 )
 from srah_ompl.analysis.summary import (
@@ -46,7 +47,7 @@ from srah_ompl.base.files import write_replacing
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["write_report", "render_report", "claims", "machine_description", "main_run",
-           "density_wording", "VERDICT_RULES"]
+           "density_wording", "paired_time_ratio", "VERDICT_RULES", "PLAN_TIME_BAND"]
 
 REPRODUCED, NOT_REPRODUCED, CANNOT_HOLD = "reproduced", "not reproduced", "cannot hold"
 NOT_TESTABLE = "not testable"
@@ -103,6 +104,53 @@ def _paired_diff_ci(store: ResultStore, scenario: str, key: str, a: str, b: str)
     if not d:
         return None, (None, None)
     return float(np.mean(d)), bootstrap_mean_ci(d)
+
+
+#: "About 3x": the band the paired plan-time ratio SRAH / BFS must lie in.
+PLAN_TIME_BAND = (2.0, 4.5)
+
+
+def paired_time_ratio(store: ResultStore, scenario: str, a: str = SRAH,
+                      b: str = BFS) -> tuple[int, float, float, float] | None:
+    """(n, median, low, high): the median over the trials both ran of the ratio of their
+    planning times in that trial, ``a`` over ``b``, with its distribution-free 95% interval
+    (:func:`srah_ompl.analysis.stats.median_ci`); None without such trials.
+
+    The planners of a trial run in the same task of the same worker, milliseconds apart
+    (:func:`srah_ompl.experiments.runner.run_block`), so whatever slows the machine then
+    slows both and cancels in the ratio of the trial's two times; the median keeps the
+    trials in which a plan met a pause of the machine from moving it, as they move a mean.
+    """
+    ra = {trial_key(r): r["plan_time_ms"] for r in store.trials(scenario, 0, a)}
+    rb = {trial_key(r): r["plan_time_ms"] for r in store.trials(scenario, 0, b)}
+    ratios = [ra[t] / rb[t] for t in sorted(set(ra) & set(rb)) if ra[t] > 0 and rb[t] > 0]
+    if not ratios:
+        return None
+    return (len(ratios), *median_ci(ratios))
+
+
+def _plan_time_claim(store: ResultStore, scenario: str, s_s: dict[str, Any],
+                     b_s: dict[str, Any]) -> list[dict[str, str]]:
+    """The plan-time claim, judged on the paired ratio (:func:`paired_time_ratio`): reproduced
+    when its whole 95% interval lies in :data:`PLAN_TIME_BAND`."""
+    got = paired_time_ratio(store, scenario)
+    if got is None:
+        return []
+    n, med, lo, hi = got
+    band_lo, band_hi = PLAN_TIME_BAND
+    means = s_s["plan_time_ms_mean"] / max(b_s["plan_time_ms_mean"], 1e-12)
+    return [{
+        "claim": "SRAH plans about 3x slower than BFS (2.61 vs 0.84 ms per trial)",
+        "verdict": REPRODUCED if band_lo <= lo and hi <= band_hi else NOT_REPRODUCED,
+        "evidence": f"median over {n:,} trials of SRAH's planning time over BFS's in the "
+                    f"same trial: {med:.2f} [{lo:.2f}, {hi:.2f}] (95%, distribution-free), "
+                    f"'about 3x' read as inside [{band_lo:g}, {band_hi:g}]; the two are timed "
+                    "milliseconds apart on the same trial, so machine load cancels in the "
+                    f"ratio (the ratio of the mean times, {means:.2f} here, moves with it: "
+                    f"SRAH {s_s['plan_time_ms_mean']:.4f} ms, BFS "
+                    f"{b_s['plan_time_ms_mean']:.4f} ms per trial); the ratio depends on the "
+                    "implementation, not on the method",
+    }]
 
 
 def main_run(summaries: dict[str, list]) -> str | None:
@@ -250,14 +298,7 @@ def claims(store: ResultStore, summaries: dict[str, list]) -> list[dict[str, str
                                 f"{s_s['steps_mean']:.1f}, BFS {s_b['steps_mean']:.1f}; "
                                 "'similar' read as within 2 steps",
                 })
-            ratio = s_s["plan_time_ms_mean"] / max(s_b["plan_time_ms_mean"], 1e-12)
-            out.append({
-                "claim": "SRAH plans about 3x slower than BFS (2.61 vs 0.84 ms per trial)",
-                "verdict": REPRODUCED if 2.0 <= ratio <= 4.5 else NOT_REPRODUCED,
-                "evidence": f"here SRAH {s_s['plan_time_ms_mean']:.4f} ms, BFS "
-                            f"{s_b['plan_time_ms_mean']:.4f} ms per trial (ratio {ratio:.2f}); "
-                            "the ratio depends on the implementation, not on the method",
-            })
+            out.extend(_plan_time_claim(store, main_name, s_s, s_b))
     if "paper-density" in summaries:
         out.extend(_density_claims(summaries["paper-density"]))
     return out

@@ -23,6 +23,7 @@ __all__ = [
     "mcnemar_exact",
     "paired_counts",
     "bootstrap_mean_ci",
+    "median_ci",
     "mean_std",
     "paired_difference_ci",
     "independent_difference_ci",
@@ -295,6 +296,48 @@ def bootstrap_mean_ci(
             **{_BOOTSTRAP_RNG_KEYWORD: np.random.default_rng(seed)},
         )
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+def median_ci(values: ArrayLike, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Return the sample median with a distribution-free confidence interval for it.
+
+    The interval runs between two order statistics, x_(l) and x_(n + 1 - l) (1-based, in
+    ascending order), with ``l`` the largest index whose binomial(n, 1/2) tail
+    P(B <= l - 1) is at most (1 - confidence) / 2: it holds the population median with
+    probability at least ``confidence`` whatever the distribution (no resampling, no seed).
+    Too few values for that (n < 6 at 95%) give the whole sample's range.
+
+    Returns
+    -------
+    tuple of float
+        ``(median, low, high)``; ``(nan, nan, nan)`` for an empty sample.
+
+    Raises
+    ------
+    ValueError
+        If ``values`` is not one-dimensional or not finite, or ``confidence`` lies outside
+        (0, 1).
+
+    Examples
+    --------
+    >>> median_ci(range(1, 101))
+    (50.5, 40.0, 61.0)
+    >>> median_ci([3.0, 1.0, 2.0])
+    (2.0, 1.0, 3.0)
+    """
+    sample = np.sort(_as_finite_vector(values))
+    confidence = _check_confidence(confidence)
+    n = sample.shape[0]
+    if n == 0:
+        return math.nan, math.nan, math.nan
+    tail = (1.0 - confidence) / 2.0
+    # l - 1 = the largest k with P(B <= k) <= tail; l = 0 when even P(B = 0) exceeds it
+    k = int(_scipy_stats.binom.ppf(tail, n, 0.5))
+    if _scipy_stats.binom.cdf(k, n, 0.5) > tail:
+        k -= 1
+    low_i = max(k, 0)  # 0-based index of x_(l), l = k + 1
+    high_i = n - 1 - low_i
+    return float(np.median(sample)), float(sample[low_i]), float(sample[high_i])
 
 
 def mean_std(values: ArrayLike) -> tuple[float, float]:

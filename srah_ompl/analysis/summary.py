@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import copy
 import itertools
+import json
+import os
 from collections import Counter
 from typing import Any
 
@@ -182,7 +185,39 @@ def summarise_point(store: ResultStore, scenario: str, point: int,
     """Summary of one sweep point: per-planner statistics and every pairwise McNemar test.
 
     ``trials`` limits the summary to trial indices below it (as run with ``--trials``).
+    Summaries of a database opened read-only are kept (a copy is returned) for as long as
+    the file is unchanged, so that the figures and the report compute each one once.
     """
+    key = _memo_key(store, scenario, point, params, trials)
+    if key is not None and key in _MEMO:
+        return copy.deepcopy(_MEMO[key])
+    out = _summarise_point(store, scenario, point, params, trials)
+    if key is not None:
+        if len(_MEMO) >= 256:
+            _MEMO.clear()
+        _MEMO[key] = copy.deepcopy(out)
+    return out
+
+
+_MEMO: dict[tuple, dict[str, Any]] = {}
+
+
+def _memo_key(store: ResultStore, scenario: str, point: int, params: dict[str, Any],
+              trials: int | None) -> tuple | None:
+    """What identifies a point summary of a read-only database: the file (path, size and
+    modification time) and the arguments; None when it cannot be kept."""
+    if not store.readonly:
+        return None
+    try:
+        st = os.stat(store.path)
+        return (str(store.path.resolve()), st.st_size, st.st_mtime_ns, scenario, point,
+                json.dumps(params, sort_keys=True, default=repr), trials)
+    except (OSError, TypeError, ValueError):
+        return None
+
+
+def _summarise_point(store: ResultStore, scenario: str, point: int,
+                     params: dict[str, Any], trials: int | None) -> dict[str, Any]:
     by_label: dict[str, list[dict[str, Any]]] = {lb: [] for lb in store.labels(scenario, point)}
     for row in store.trials(scenario, point):
         if trials is None or row["trial"] < trials:

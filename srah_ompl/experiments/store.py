@@ -107,6 +107,25 @@ REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
 }
 
 
+def _plain(row: dict[str, Any]) -> bool:
+    """Whether a trial row read without its list columns passes
+    :meth:`ResultStore._check_trial` (checked here without building its messages; a row
+    that does not is checked there, which names what is wrong)."""
+    for c in _INT_COLUMNS:
+        v = row[c]
+        if type(v) is not int or v < 0:
+            return False
+    if row["success"] not in (0, 1):
+        return False
+    for c in _REAL_COLUMNS:
+        v = row[c]
+        if v is not None and type(v) is not float and type(v) is not int:
+            return False
+    f = row["failure"]
+    return (type(row["scenario"]) is str and type(row["label"]) is str
+            and type(row["planner"]) is str and (f is None or type(f) is str))
+
+
 def _json_text(value: Any) -> str:
     """A list column's JSON: ``value`` encoded, or as it is when it is that text already."""
     return value if isinstance(value, str) else json.dumps(value)
@@ -443,6 +462,20 @@ class ResultStore:
             "SELECT label FROM planners WHERE scenario=? AND point=? ORDER BY rowid",
             (scenario, point))]
 
+    def trial_labels(self, scenario: str, point: int | None = None) -> set[str]:
+        """The labels that have stored trials in a scenario (at one point), read without
+        reading the trials."""
+        sql, args = "SELECT DISTINCT label FROM trials WHERE scenario=?", [scenario]
+        if point is not None:
+            sql += " AND point=?"
+            args.append(point)
+        out = set()
+        for (label,) in self._read(sql, args):
+            if not isinstance(label, str):
+                raise self._bad(f"trials of scenario {shown(scenario)}", "label", "text", label)
+            out.add(label)
+        return out
+
     def planner_specs(self, scenario: str, point: int) -> dict[str, dict[str, Any]]:
         """The planner entry of every label of a point, in the scenario's order."""
         return {lb: self._loads(spec, f"planners row (scenario {scenario!r}, point {point}, "
@@ -471,6 +504,9 @@ class ResultStore:
             cursor = self._db.execute(sql + " ORDER BY point, label, stream, trial", args)
             for values in cursor:
                 row = dict(zip(cols, values))
+                if not with_paths and _plain(row):
+                    yield row  # every value of the expected type: nothing to report
+                    continue
                 where = (f"trials row (scenario {shown(row['scenario'])}, point "
                          f"{shown(row['point'])}, label {shown(row['label'])}, stream "
                          f"{shown(row.get('stream', 0))}, trial {shown(row['trial'])})")

@@ -23,6 +23,7 @@ file stem                                  figure
 
 from __future__ import annotations
 
+from collections.abc import Container
 from pathlib import Path
 
 from srah_ompl.analysis.figures.data import (
@@ -67,53 +68,62 @@ _PAPER = (*TABLE1_SCENARIOS, "paper-density", "sensitivity", "paper-density-tran
 
 
 def draw_all(store: ResultStore, out_dir: str | Path, *, gif: bool = True,
-             continuous: bool = True) -> list[Path]:
+             continuous: bool = True, only: Container[str] | None = None,
+             skip: Container[str] = ()) -> list[Path]:
     """Draw every figure whose data ``store`` holds into ``out_dir`` (PNG + SVG each; the
     replay also as a GIF unless ``gif`` is false) and return the written paths. Scenarios
     that are absent are skipped; the example maps need no data and are always drawn (the
-    continuous one when OMPL is importable and ``continuous``)."""
+    continuous one when OMPL is importable and ``continuous``). ``only`` and ``skip`` choose
+    figures by the part of their file stem before its first ``-`` after ``figN`` (e.g.
+    ``fig7`` or ``fig4b``), so that two processes can share the drawing."""
     out_dir = Path(out_dir)
     written: list[Path] = []
 
-    def save(fig, stem: str) -> None:
-        written.extend(save_figure(fig, out_dir, stem))
+    def wanted(stem: str) -> bool:
+        group = stem.split("-", 1)[0]
+        return (only is None or group in only) and group not in skip
+
+    def save(draw, stem: str) -> None:
+        if wanted(stem):
+            written.extend(save_figure(draw(), out_dir, stem))
 
     main = main_scenario(store)
     if any(has_trials(store, s, 0) for s in TABLE1_SCENARIOS):
-        save(success_figure(store), "fig1-success")
+        save(lambda: success_figure(store), "fig1-success")
     if main:
-        save(steps_figure(store, main), "fig2-steps")
-        save(overhead_figure(store, main), "fig3-overhead")
-    save(example_map_figure(), "fig4-example-map")
+        save(lambda: steps_figure(store, main), "fig2-steps")
+        save(lambda: overhead_figure(store, main), "fig3-overhead")
+    save(example_map_figure, "fig4-example-map")
     if continuous:
-        save(continuous_map_figure(), "fig4b-example-map-continuous")
+        save(continuous_map_figure, "fig4b-example-map-continuous")
     if has_trials(store, "paper-density"):
-        save(density_figure(store), "fig5-density")
+        save(lambda: density_figure(store), "fig5-density")
     if has_trials(store, "paper-density-transient"):
-        save(density_figure(store, "paper-density-transient"), "fig5b-density-transient")
-    if any(has_trials(store, s, 0) and {SRAH, BFS} <= set(point_labels(store, s, 0))
-           for s in TABLE1_SCENARIOS):
-        save(paired_figure(store), "fig6-paired")
+        save(lambda: density_figure(store, "paper-density-transient"), "fig5b-density-transient")
+    if wanted("fig6") and any(has_trials(store, s, 0)
+                              and {SRAH, BFS} <= set(point_labels(store, s, 0))
+                              for s in TABLE1_SCENARIOS):
+        save(lambda: paired_figure(store), "fig6-paired")
     if main:
-        save(comparison_figure(store, main), "fig7-planners")
-    for name in store.scenario_names():
+        save(lambda: comparison_figure(store, main), "fig7-planners")
+    for name in store.scenario_names() if wanted("fig7") else ():
         if name in _PAPER:
             continue
         pts = [p for p, _, _ in store.points(name) if has_trials(store, name, p)]
         for p in pts:
             stem = f"fig7-planners-{file_name_part(name)}" + (f"-p{p}" if len(pts) > 1 else "")
-            save(comparison_figure(store, name, p), stem)
-    if main:
+            save(lambda: comparison_figure(store, name, p), stem)
+    if main and wanted("fig8"):
         labels = point_labels(store, main, 0)
         label = SRAH if SRAH in labels else labels[0]
         trial = pick_trial(store, main, label)
-        save(trial_strip_figure(store, main, label, trial), "fig8-replay")
+        save(lambda: trial_strip_figure(store, main, label, trial), "fig8-replay")
         if gif:
             written.append(write_trial_gif(store, main, label, trial, out_dir / "fig8-replay.gif"))
-    if has_trials(store, "sensitivity"):
+    if has_trials(store, "sensitivity") and wanted("fig9"):
         pts = [p for p, _, _ in store.points("sensitivity")]
         if any({SRAH, BFS} <= set(point_labels(store, "sensitivity", p)) for p in pts):
-            save(sensitivity_figure(store), "fig9-sensitivity")
+            save(lambda: sensitivity_figure(store), "fig9-sensitivity")
     return written
 
 

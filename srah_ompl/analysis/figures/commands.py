@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Container
 from pathlib import Path
 
 from srah_ompl.analysis.figures import draw_all, show_trial
@@ -19,12 +20,14 @@ def _database(dir: str | Path) -> Path:
     return db
 
 
-def figures_command(dir: str | Path, gif: bool = True) -> list[Path]:
-    """Draw every figure the results in DIR/results.sqlite allow into DIR/figures/; return
-    the written files. ValueError when DIR has no results database."""
+def figures_command(dir: str | Path, gif: bool = True, only: Container[str] | None = None,
+                    skip: Container[str] = ()) -> list[Path]:
+    """Draw every figure the results in DIR/results.sqlite allow into DIR/figures/ (those
+    ``only`` and ``skip`` choose, as :func:`draw_all` reads them); return the written
+    files. ValueError when DIR has no results database."""
     db = _database(dir)
     with ResultStore(db, readonly=True) as store:
-        return draw_all(store, Path(dir) / "figures", gif=gif)
+        return draw_all(store, Path(dir) / "figures", gif=gif, only=only, skip=skip)
 
 
 def show_trial_command(dir: str | Path, planner_label: str, trial: int,

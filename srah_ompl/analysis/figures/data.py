@@ -41,7 +41,7 @@ def main_scenario(store: ResultStore) -> str | None:
 
 def point_labels(store: ResultStore, scenario: str, point: int = 0) -> list[str]:
     """Labels that have trials at a point, in the scenario's order."""
-    present = {r["label"] for r in store.trials(scenario, point)}
+    present = store.trial_labels(scenario, point)
     return [lb for lb in store.labels(scenario, point) if lb in present] + sorted(
         present - set(store.labels(scenario, point)))
 

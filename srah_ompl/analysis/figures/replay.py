@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.animation import PillowWriter
+from PIL import Image
 from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
 from matplotlib.ticker import FuncFormatter, MaxNLocator, NullLocator
@@ -288,7 +288,10 @@ def trial_strip_figure(store: ResultStore, scenario: str, label: str, trial: int
 def write_trial_gif(store: ResultStore, scenario: str, label: str, trial: int,
                     out_gif: str | Path, point: int = 0, fps: int = 4,
                     dpi: int = 100, hold: int = 6) -> Path:
-    """An animated GIF of one trial, one frame per time step (the last held ``hold`` frames)."""
+    """An animated GIF of one trial, one frame per time step (the last held ``hold`` frames).
+
+    What stays (map, legend, headings) is drawn once; each frame redraws only what changes
+    (:func:`draw_moment` and the axes' title) over a copy of it."""
     rep = load_trial(store, scenario, label, trial, point)
     out_gif = Path(out_gif)
     make_folder(out_gif.parent)
@@ -298,14 +301,30 @@ def write_trial_gif(store: ResultStore, scenario: str, label: str, trial: int,
     arts = draw_frame(ax, rep, 0)
     fig.canvas.draw()
     fig.set_layout_engine("none")  # fix the layout so that frames do not jitter
-    writer = PillowWriter(fps=fps)
-    with replacing_path(out_gif) as tmp, writer.saving(fig, str(tmp), dpi):
-        for k in range(rep.frames):
-            if k:
-                for art in arts:
-                    art.remove()
-                arts = draw_moment(ax, rep, k)
-            writer.grab_frame()
-        for _ in range(hold):
-            writer.grab_frame()
+    fig.set_dpi(dpi)
+    canvas = fig.canvas
+    title = ax.title.get_text()
+    ax.title.set_text("")  # the background: everything but what changes
+    for art in arts:
+        art.set_visible(False)
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    ax.title.set_text(title)
+    frames = []
+    for k in range(rep.frames):
+        if k:
+            for art in arts:
+                art.remove()
+            arts = draw_moment(ax, rep, k)
+        canvas.restore_region(background)
+        for art in sorted(arts, key=lambda a: a.get_zorder()):
+            art.set_visible(True)
+            ax.draw_artist(art)
+        ax.draw_artist(ax.title)
+        frames.append(Image.frombuffer("RGBA", canvas.get_width_height(),
+                                       bytes(canvas.buffer_rgba()), "raw", "RGBA", 0, 1))
+    frames += [frames[-1]] * hold
+    with replacing_path(out_gif) as tmp:
+        frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:],
+                       duration=int(1000 / fps), loop=0)
     return out_gif
