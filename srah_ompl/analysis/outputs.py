@@ -1,29 +1,36 @@
 """The figures and the report of a results folder, drawn and written side by side.
 
 `srah reproduce` ends with both: the figures (:func:`figures_command`) and REPRODUCTION.md
-(:func:`write_report`), which lists the figures and rests on every point's summary. Drawn
-and computed one after the other they take over a minute of one core, so with two cores
-or more a second process draws the figures of :data:`SECOND` (the replay and its GIF, the
-example maps, the per-planner comparisons) while this one computes the summaries (kept for
-the report and the figures that show them) and draws the others; the report is written
-once both are done. The files are those the two commands write one after the other.
+(:func:`write_report`), which lists the figures and rests on every point's summary (most
+of their time: the bootstrap intervals). Drawn and computed one after the other they take
+most of a minute of one core, so with two cores or more the work is shared by two
+processes: a second one draws the figures of :data:`SECOND`, which need no summary, then
+computes the summaries of :data:`SECOND_SUMMARIES` and hands them over; this one computes
+the other summaries (kept for the report and the figures that show them), draws the other
+figures, those of :data:`LAST` once the second process's summaries are in, and writes the
+report. The files are those the two commands write one after the other.
 """
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 from srah_ompl.analysis.report import write_report
-from srah_ompl.analysis.summary import summarise_scenario
+from srah_ompl.analysis.summary import keep_summaries, kept_summaries, summarise_scenario
 from srah_ompl.experiments.pool import WorkerPool
 from srah_ompl.experiments.store import ResultStore
 
-__all__ = ["write_outputs", "SECOND"]
+__all__ = ["write_outputs", "SECOND", "SECOND_SUMMARIES", "LAST"]
 
 #: The figures (stem groups of :func:`srah_ompl.analysis.figures.draw_all`) the second
 #: process draws: those that need no summary.
-SECOND = frozenset({"fig4", "fig4b", "fig7", "fig8"})
+SECOND = frozenset({"fig1", "fig2", "fig4", "fig4b", "fig7", "fig8"})
+#: The scenarios whose summaries the second process computes after its figures.
+SECOND_SUMMARIES = ("sensitivity",)
+#: The figures drawn last, on the second process's summaries.
+LAST = frozenset({"fig9"})
 
 
 def _figures(out_dir: str, only=None, skip=()) -> int:
@@ -33,6 +40,21 @@ def _figures(out_dir: str, only=None, skip=()) -> int:
     )
 
     return len(figures_command(out_dir, only=only, skip=skip))
+
+
+def _summaries(out_dir: str | Path, names) -> None:
+    """Compute (and so keep) the summaries of the scenarios ``names`` that are stored."""
+    with ResultStore(Path(out_dir) / "results.sqlite", readonly=True) as store:
+        for name in store.scenario_names():
+            if name in names:
+                summarise_scenario(store, name)
+
+
+def _second(out_dir: str) -> dict[tuple, Any]:
+    """The second process's share: its figures, then its summaries, which it returns."""
+    _figures(out_dir, only=SECOND)
+    _summaries(out_dir, SECOND_SUMMARIES)
+    return kept_summaries()
 
 
 def write_outputs(out_dir: str | Path, *, quick: bool = False,
@@ -45,10 +67,11 @@ def write_outputs(out_dir: str | Path, *, quick: bool = False,
         _figures(str(out_dir))
         return write_report(out_dir, quick=quick)
     with WorkerPool(1) as pool:
-        second = pool.submit(_figures, str(out_dir), SECOND)
+        second = pool.submit(_second, str(out_dir))
         with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
-            for name in store.scenario_names():  # kept for the report (read-only store)
-                summarise_scenario(store, name)
-        _figures(str(out_dir), skip=SECOND)
-        second.result()
+            mine = [n for n in store.scenario_names() if n not in SECOND_SUMMARIES]
+        _summaries(out_dir, mine)
+        _figures(str(out_dir), skip=SECOND | LAST)
+        keep_summaries(second.result())
+    _figures(str(out_dir), only=LAST)
     return write_report(out_dir, quick=quick)

@@ -24,7 +24,7 @@ from srah_ompl.analysis.stats import (
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["summarise_planner", "summarise_point", "summarise_scenario", "oriented_pair",
-           "path_quality", "trial_key", "PAIRED_METRICS"]
+           "path_quality", "trial_key", "kept_summaries", "keep_summaries", "PAIRED_METRICS"]
 
 #: Per-trial quantities compared on the trials that every compared planner solved.
 PAIRED_METRICS = ("steps", "cost", "risk_exposure")
@@ -200,6 +200,17 @@ def summarise_point(store: ResultStore, scenario: str, point: int,
 
 
 _MEMO: dict[tuple, dict[str, Any]] = {}
+
+
+def kept_summaries() -> dict[tuple, dict[str, Any]]:
+    """The point summaries kept by :func:`summarise_point` in this process (to hand to
+    another process working on the same read-only database)."""
+    return dict(_MEMO)
+
+
+def keep_summaries(kept: dict[tuple, dict[str, Any]]) -> None:
+    """Keep summaries that :func:`kept_summaries` gave in another process."""
+    _MEMO.update(kept)
 
 
 def _memo_key(store: ResultStore, scenario: str, point: int, params: dict[str, Any],
