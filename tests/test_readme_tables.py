@@ -35,3 +35,29 @@ def test_update_writes_between_markers_and_needs_them():
     assert update_readme(out, {"table1": "new\nlines"}) == out
     with pytest.raises(ReadmeError, match="claims"):
         update_readme(text, {"claims": "x"})
+
+
+def test_only_paper_rewrites_the_paper_blocks_and_keeps_the_shut_in_and_continuous_ones(
+        tmp_path):
+    from conftest import small_scenario
+
+    from srah_ompl.analysis.readme import write_readme_tables
+    from srah_ompl.experiments.runner import run_scenario
+    from srah_ompl.experiments.store import ResultStore
+
+    scenario = small_scenario(name="paper-table1", trials=8,
+                              planners=[{"name": "bfs"}, {"name": "srah"}])
+    with ResultStore(tmp_path / "r" / "results.sqlite") as store:
+        run_scenario(scenario, store, workers=1)
+    committed = json.loads((ROOT / "docs" / "results.json").read_text(encoding="utf-8"))
+    json_path, readme = tmp_path / "results.json", tmp_path / "README.md"
+    json_path.write_text(json.dumps(committed), encoding="utf-8")
+    readme.write_text((ROOT / "README.md").read_text(encoding="utf-8"), encoding="utf-8")
+    write_readme_tables(tmp_path / "r", readme, json_path, only="paper")
+    doc = json.loads(json_path.read_text(encoding="utf-8"))
+    assert doc["ours"] == committed["ours"] and doc["continuous"] == committed["continuous"]
+    assert doc["main"] == "paper-table1" and doc["runs"]["paper-table1"]["planners"]["bfs"]["n"] == 8
+    before, after = readme_blocks((ROOT / "README.md").read_text(encoding="utf-8")), \
+        readme_blocks(readme.read_text(encoding="utf-8"))
+    assert after["ours"] == before["ours"] and after["continuous"] == before["continuous"]
+    assert after["table1"] == render_blocks(doc)["table1"].rstrip("\n") != before["table1"]

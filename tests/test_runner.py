@@ -441,3 +441,46 @@ def test_rows_waiting_for_their_commit_are_kept_when_a_run_is_interrupted(tmp_pa
     with pytest.raises(KeyboardInterrupt):
         run_scenario(scenario, store, workers=1)
     assert len(outcomes(store)) == 2 * runner.CHUNK
+
+
+def test_a_block_runs_each_planner_on_its_trials_as_run_chunk_does_with_json_rows():
+    import json
+
+    from srah_ompl.experiments import runner
+
+    scenario = small_scenario(trials=2 * runner.CHUNK + 3,
+                              planners=[{"name": "bfs"}, {"name": "srah"},
+                                        {"name": "rrtstar", "budget": 50}])
+    tasks = runner._pending(scenario, _EmptyStore())
+    blocks = runner._blocks(tasks)
+    grid = [b for b in blocks if b[1][0]["name"] != "rrtstar"]
+    assert [len(w) for _, _, w in grid] == [runner.CHUNK, runner.CHUNK, 3]
+    assert all([e["name"] for e in entries] == ["bfs", "srah"] for _, entries, _ in grid)
+    assert sum(len(w) for p, e, w in blocks if e[0]["name"] == "rrtstar") == len(
+        scenario.points) * (2 * runner.CHUNK + 3)
+    point, entries, work = grid[-1]
+    rows = runner.run_block(scenario.name, point, entries, work)
+    expected = [r for e in entries for r in runner.run_chunk(scenario.name, point, e, work)]
+    assert len(rows) == len(expected) == 6
+    for got, want in zip(rows, expected):
+        for c in ("path", "events", "replan_steps"):
+            assert json.loads(got[c]) == want[c]
+        assert {k: v for k, v in got.items() if k not in (*TIMING, "path", "events",
+                                                         "replan_steps")} == \
+            {k: v for k, v in want.items() if k not in (*TIMING, "path", "events",
+                                                       "replan_steps")}
+
+
+class _EmptyStore:
+    def done(self, name):
+        return set()
+
+
+def test_worlds_of_random_maps_are_shared_read_only_and_equal_to_fresh_ones():
+    from srah_ompl.experiments.runner import world_for
+    from srah_ompl.worlds.world import random_world
+
+    spec = small_scenario().points[0].world
+    a, b = world_for(spec, 11), world_for(spec, 11)
+    assert a is b and not a.blocked.flags.writeable
+    assert (a.blocked == random_world(10, 0.2, 11).blocked).all()

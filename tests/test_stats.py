@@ -307,3 +307,40 @@ def test_mean_std_edges() -> None:
 def test_mean_std_rejects_invalid(values: list) -> None:
     with pytest.raises(ValueError, match=r"^values\b"):
         mean_std(values)
+
+
+def _median_ci_by_counting(values, confidence=0.95):
+    """The order-statistic interval of the median from exact binomial sums (integers)."""
+    xs = sorted(values)
+    n = len(xs)
+    tail = (1 - confidence) / 2
+    below = 0  # sum of C(n, i) for i <= k
+    k = -1
+    for i in range(n + 1):
+        below += math.comb(n, i)
+        if below > tail * 2**n:
+            break
+        k = i
+    i = max(k, 0)
+    return float(np.median(xs)), float(xs[i]), float(xs[n - 1 - i])
+
+
+@given(st.lists(st.floats(-1e6, 1e6), min_size=1, max_size=300),
+       st.sampled_from([0.8, 0.9, 0.95, 0.99]))
+@settings(max_examples=150, deadline=None)
+def test_median_ci_matches_the_binomial_order_statistics(values, confidence):
+    assert stats.median_ci(values, confidence) == _median_ci_by_counting(values, confidence)
+
+
+def test_median_ci_covers_the_median_at_least_as_often_as_it_says():
+    rng = np.random.default_rng(3)
+    hits = sum(lo <= math.log(2) <= hi for lo, hi in
+               (stats.median_ci(rng.exponential(size=41))[1:] for _ in range(4000)))
+    assert hits / 4000 >= 0.96  # exact coverage 1 - 2 P(B <= 13) = 0.9725; sd of 4,000: 0.0026
+
+
+def test_median_ci_edges():
+    assert all(math.isnan(v) for v in stats.median_ci([]))
+    assert stats.median_ci([2.0]) == (2.0, 2.0, 2.0)
+    with pytest.raises(ValueError, match="finite"):
+        stats.median_ci([1.0, math.nan])
