@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import copy
 import itertools
+import json
+import os
 from collections import Counter
 from typing import Any
 
@@ -21,7 +24,7 @@ from srah_ompl.analysis.stats import (
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["summarise_planner", "summarise_point", "summarise_scenario", "oriented_pair",
-           "path_quality", "trial_key", "PAIRED_METRICS"]
+           "path_quality", "trial_key", "kept_summaries", "keep_summaries", "PAIRED_METRICS"]
 
 #: Per-trial quantities compared on the trials that every compared planner solved.
 PAIRED_METRICS = ("steps", "cost", "risk_exposure")
@@ -182,7 +185,50 @@ def summarise_point(store: ResultStore, scenario: str, point: int,
     """Summary of one sweep point: per-planner statistics and every pairwise McNemar test.
 
     ``trials`` limits the summary to trial indices below it (as run with ``--trials``).
+    Summaries of a database opened read-only are kept (a copy is returned) for as long as
+    the file is unchanged, so that the figures and the report compute each one once.
     """
+    key = _memo_key(store, scenario, point, params, trials)
+    if key is not None and key in _MEMO:
+        return copy.deepcopy(_MEMO[key])
+    out = _summarise_point(store, scenario, point, params, trials)
+    if key is not None:
+        if len(_MEMO) >= 256:
+            _MEMO.clear()
+        _MEMO[key] = copy.deepcopy(out)
+    return out
+
+
+_MEMO: dict[tuple, dict[str, Any]] = {}
+
+
+def kept_summaries() -> dict[tuple, dict[str, Any]]:
+    """The point summaries kept by :func:`summarise_point` in this process (to hand to
+    another process working on the same read-only database)."""
+    return dict(_MEMO)
+
+
+def keep_summaries(kept: dict[tuple, dict[str, Any]]) -> None:
+    """Keep summaries that :func:`kept_summaries` gave in another process."""
+    _MEMO.update(kept)
+
+
+def _memo_key(store: ResultStore, scenario: str, point: int, params: dict[str, Any],
+              trials: int | None) -> tuple | None:
+    """What identifies a point summary of a read-only database: the file (path, size and
+    modification time) and the arguments; None when it cannot be kept."""
+    if not store.readonly:
+        return None
+    try:
+        st = os.stat(store.path)
+        return (str(store.path.resolve()), st.st_size, st.st_mtime_ns, scenario, point,
+                json.dumps(params, sort_keys=True, default=repr), trials)
+    except (OSError, TypeError, ValueError):
+        return None
+
+
+def _summarise_point(store: ResultStore, scenario: str, point: int,
+                     params: dict[str, Any], trials: int | None) -> dict[str, Any]:
     by_label: dict[str, list[dict[str, Any]]] = {lb: [] for lb in store.labels(scenario, point)}
     for row in store.trials(scenario, point):
         if trials is None or row["trial"] < trials:

@@ -107,6 +107,30 @@ REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
 }
 
 
+def _plain(row: dict[str, Any]) -> bool:
+    """Whether a trial row read without its list columns passes
+    :meth:`ResultStore._check_trial` (checked here without building its messages; a row
+    that does not is checked there, which names what is wrong)."""
+    for c in _INT_COLUMNS:
+        v = row[c]
+        if type(v) is not int or v < 0:
+            return False
+    if row["success"] not in (0, 1):
+        return False
+    for c in _REAL_COLUMNS:
+        v = row[c]
+        if v is not None and type(v) is not float and type(v) is not int:
+            return False
+    f = row["failure"]
+    return (type(row["scenario"]) is str and type(row["label"]) is str
+            and type(row["planner"]) is str and (f is None or type(f) is str))
+
+
+def _json_text(value: Any) -> str:
+    """A list column's JSON: ``value`` encoded, or as it is when it is that text already."""
+    return value if isinstance(value, str) else json.dumps(value)
+
+
 def _is_locked(exc: sqlite3.Error) -> bool:
     text = str(exc).lower()
     return isinstance(exc, sqlite3.OperationalError) and ("locked" in text or "busy" in text)
@@ -374,12 +398,14 @@ class ResultStore:
 
     def add_trials(self, rows: Iterable[dict[str, Any]]) -> None:
         """Insert trial rows and commit, so a crash after this call loses none of them.
-        While another connection holds the database locked, the write waits and retries."""
+        While another connection holds the database locked, the write waits and retries.
+        A list column given as text is taken as its JSON already (as
+        :func:`srah_ompl.experiments.runner.run_block` encodes it)."""
         values = []
         for row in rows:
             row = {"stream": 0, **row}
             values.append(tuple(
-                json.dumps(row[c]) if c in _JSON_COLUMNS else row[c] for c in TRIAL_COLUMNS
+                _json_text(row[c]) if c in _JSON_COLUMNS else row[c] for c in TRIAL_COLUMNS
             ))
         self._write(lambda db: db.executemany(
             f"INSERT OR REPLACE INTO trials ({', '.join(TRIAL_COLUMNS)}) "
@@ -436,6 +462,20 @@ class ResultStore:
             "SELECT label FROM planners WHERE scenario=? AND point=? ORDER BY rowid",
             (scenario, point))]
 
+    def trial_labels(self, scenario: str, point: int | None = None) -> set[str]:
+        """The labels that have stored trials in a scenario (at one point), read without
+        reading the trials."""
+        sql, args = "SELECT DISTINCT label FROM trials WHERE scenario=?", [scenario]
+        if point is not None:
+            sql += " AND point=?"
+            args.append(point)
+        out = set()
+        for (label,) in self._read(sql, args):
+            if not isinstance(label, str):
+                raise self._bad(f"trials of scenario {shown(scenario)}", "label", "text", label)
+            out.add(label)
+        return out
+
     def planner_specs(self, scenario: str, point: int) -> dict[str, dict[str, Any]]:
         """The planner entry of every label of a point, in the scenario's order."""
         return {lb: self._loads(spec, f"planners row (scenario {scenario!r}, point {point}, "
@@ -464,6 +504,9 @@ class ResultStore:
             cursor = self._db.execute(sql + " ORDER BY point, label, stream, trial", args)
             for values in cursor:
                 row = dict(zip(cols, values))
+                if not with_paths and _plain(row):
+                    yield row  # every value of the expected type: nothing to report
+                    continue
                 where = (f"trials row (scenario {shown(row['scenario'])}, point "
                          f"{shown(row['point'])}, label {shown(row['label'])}, stream "
                          f"{shown(row.get('stream', 0))}, trial {shown(row['trial'])})")
