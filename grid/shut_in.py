@@ -56,7 +56,7 @@ import numpy as np
 
 from grid._checks import _cells, _int, _map
 from grid.clairvoyant import _goal_distance
-from grid.face_walks import EDGE_DC, EDGE_DR, _face_walks_kernel
+from grid.face_walks import EDGE_DC, EDGE_DR, _successor
 
 __all__ = [
     "DEFAULT_P_MAX",
@@ -199,11 +199,34 @@ def _memo_slot(keys, key1, key2):
 
 
 @numba.njit(cache=True, inline="always")
-def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, keys, values,
-                      count, tables, orth_mask, present, ent_walk, ent_pos, parent, root,
-                      comp_ring, via):
-    """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity) and the
-    goal's BFS depths."""
+def _traced(blocked, e, walk, pos, length, n_walks, dr, dc):
+    """The face walk of directed edge ``e`` (:mod:`grid.face_walks`), traced around its cycle
+    the first time one of its edges is asked for (each walk once: O(H W) in all)."""
+    f = walk[e]
+    if f >= 0:
+        return f
+    f = n_walks[0]
+    n_walks[0] += 1
+    k = 0
+    x = e
+    while True:
+        walk[x] = f
+        pos[x] = k
+        k += 1
+        x = _successor(blocked, x, dr, dc)
+        if x == e:
+            break
+    length[f] = k
+    return f
+
+
+@numba.njit(cache=True, inline="always")
+def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, depth, keys,
+                      values, count, tables, orth_mask, present, ent_walk, ent_pos, parent, root,
+                      comp_ring, via, one_known):
+    """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity, traced
+    when first needed) and the goal's BFS depths; and whether its outer cells lie in one
+    outside component. ``one_known``: they are known to (the walks are not consulted)."""
     (ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc,
      ring_bit, loop_bit) = tables
     w = blocked.shape[1]
@@ -238,6 +261,9 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, k
                 parent[t] = run_root
             else:
                 run_root = -1
+    if one_known:
+        for t in range(16):
+            parent[t] = 0
     m = 0
     one_class = True
     for j in range(12):
@@ -258,13 +284,13 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, k
             d = out_dir[j]
             e_in = ((r + ring_dr[k] + edge_dr[d]) * w + (c + ring_dc[k] + edge_dc[d])) * 4 \
                 + ((d + 2) & 3)
-            ent_walk[t] = walk[e_in]
+            ent_walk[t] = _traced(blocked, e_in, walk, pos, length, n_walks, edge_dr, edge_dc)
             ent_pos[t] = pos[e_in]
         for t in range(m):
             j = present[t]
             k = out_ring[j]
             e_out = ((r + ring_dr[k]) * w + (c + ring_dc[k])) * 4 + out_dir[j]
-            f = walk[e_out]
+            f = _traced(blocked, e_out, walk, pos, length, n_walks, edge_dr, edge_dc)
             n_f = length[f]
             if n_f == 4:
                 continue  # a unit square: it joins cells adjacent on the loop, joined already
@@ -301,6 +327,10 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, k
                     if _free(blocked, pr, pc) and depth[pr, pc] == best_depth - 1:
                         goal_slot = out_slot[out_of[pr - r + 2, pc - c + 2]]
                         break
+        one_class = True
+        for t in range(1, m):
+            if _find(parent, out_slot[present[t]]) != _find(parent, out_slot[present[0]]):
+                one_class = False
     elif not goal_in_box and m > 0:
         # one component: it holds the goal iff D is connected to the goal at all
         j = present[0]
@@ -386,14 +416,64 @@ def _pattern_slot(keys, key):
 
 
 @numba.njit(cache=True)
-def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, count,
-                 pattern_keys, pattern_values, pattern_count, cells, out, tables, orth_mask):
-    """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty).
+def _obstacle_labels(blocked):
+    """The 8-connected components of the blocked cells, the outside of the map one obstacle:
+    ``label[r + 2, c + 2]`` on a grid padded by two cells (the padding is the outside, label
+    0), -1 on free cells. One union-find pass."""
+    h, w = blocked.shape
+    w4 = w + 4
+    label = np.zeros((h + 4) * w4, dtype=np.int64)
+    for r in range(h):
+        for c in range(w):
+            v = (r + 2) * w4 + c + 2
+            if not blocked[r, c]:
+                label[v] = -1
+                continue
+            label[v] = 0 if (r == 0 or c == 0 or r == h - 1 or c == w - 1) else v
+            for u in (v - 1, v - w4 - 1, v - w4, v - w4 + 1):  # the neighbours already seen
+                if label[u] >= 0:
+                    a = _find(label, v)
+                    b = _find(label, u)
+                    if a < b:  # the smaller root stays: the outside keeps label 0
+                        label[b] = a
+                    elif b < a:
+                        label[a] = b
+    for v in range(label.shape[0]):
+        if label[v] > 0:
+            label[v] = _find(label, v)
+    return label
 
-    Where the free cells at distance 2 join every outer cell of a box along their loop (one
-    outside component, :func:`_one_class`), P depends on the 5 x 5 pattern of free cells, the
-    goal's place in the box and whether the cell reaches the goal alone: such P are kept by
-    that key."""
+
+@numba.njit(cache=True, inline="always")
+def _stretches_apart(label, v, loop_off, loop, pad):
+    """Whether the runs of blocked cells around the loop of distance-2 cells (``loop``: bit t
+    set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to distinct obstacle
+    components: then no obstacle closes a curve with the box, and every outer cell lies in
+    one outside component (docs/design.md)."""
+    n = 0
+    for t in range(16):
+        if (loop >> t) & 1 and not (loop >> ((t - 1) & 15)) & 1:  # a stretch begins at t
+            lab = label[v + loop_off[t]]
+            for k in range(n):
+                if pad[k] == lab:
+                    return False
+            pad[n] = lab
+            n += 1
+    return True
+
+
+@numba.njit(cache=True)
+def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                  pattern_count, cells, out, tables, orth_mask):
+    """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), with
+    the goal's BFS depths, the obstacle components and (where needed) the face walks built
+    in the same call.
+
+    Where the outer cells of a box lie in one outside component, P depends on the 5 x 5
+    pattern of free cells, the goal's place in the box and whether the cell reaches the goal
+    alone: such P are kept by that key. They do when the free loop cells join them
+    (:func:`_one_class`) or when no obstacle component touches the loop twice
+    (:func:`_stretches_apart`); the other cells consult the face walks."""
     h, w = blocked.shape
     present = np.empty(12, dtype=np.int64)
     ent_walk = np.empty(12, dtype=np.int64)
@@ -402,6 +482,20 @@ def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, cou
     parent = np.empty(16, dtype=np.int64)
     comp_ring = np.empty(16, dtype=np.int64)
     via = np.empty(8, dtype=np.int64)
+    seen = np.empty(8, dtype=np.int64)
+    depth = np.empty((h, w), dtype=np.int64)
+    _goal_distance(blocked, gr, gc, depth)
+    label = _obstacle_labels(blocked)
+    loop_dr = tables[6]
+    loop_dc = tables[7]
+    loop_bit = tables[11]
+    loop_off = np.empty(16, dtype=np.int64)
+    for t in range(16):
+        loop_off[t] = loop_dr[t] * (w + 4) + loop_dc[t]
+    walk = np.empty(0, dtype=np.int64)  # the face walks, allocated when first consulted
+    pos = walk
+    length = walk
+    n_walks = np.zeros(1, dtype=np.int64)
     # window[r + 2, c]: the free cells of columns c - 2 .. c + 2 of row r, 5 bits
     window = np.zeros((h + 4, w), dtype=np.int64)
     for r in range(h):
@@ -429,13 +523,22 @@ def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, cou
         if depth[r, c] >= 0:
             key |= 1 << 29
         one = _one_class(key, tables)
+        if not one:
+            loop = 0
+            for i in range(16):
+                loop |= (((key >> loop_bit[i]) & 1) ^ 1) << i  # the blocked loop cells
+            one = _stretches_apart(label, (r + 2) * (w + 4) + c + 2, loop_off, loop, seen)
         i = _pattern_slot(pattern_keys, key) if one else -1
         if one and pattern_keys[i] >= 0:
             out[r, c] = pattern_values[i]
             continue
-        p, _ = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, depth,
-                                 keys, values, count, tables, orth_mask, present, ent_walk,
-                                 ent_pos, parent, root, comp_ring, via)
+        if not one and walk.shape[0] == 0:
+            walk = np.full(4 * h * w, -1, dtype=np.int64)
+            pos = np.empty(4 * h * w, dtype=np.int64)
+            length = np.empty(4 * h * w, dtype=np.int64)
+        p, _ = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, n_walks,
+                                 depth, keys, values, count, tables, orth_mask, present,
+                                 ent_walk, ent_pos, parent, root, comp_ring, via, one)
         out[r, c] = p
         if one and 2 * pattern_count[0] < pattern_keys.shape[0]:
             pattern_keys[i] = key
@@ -601,7 +704,7 @@ def update_shut_in_risk(
     _affected_kernel(blocked, rc, gr, gc, mark)
     todo = np.flatnonzero(mark)
     p = np.zeros(blocked.shape, dtype=np.float64)
-    _evaluate(blocked, gr, gc, float(q), _structure(blocked, gr, gc), todo, p)
+    _evaluate(blocked, gr, gc, float(q), todo, p)
     flat = risk.reshape(-1)
     flat[todo] = scale * -np.log1p(-np.minimum(p.reshape(-1)[todo], p_max))
     return risk
@@ -655,7 +758,7 @@ def shut_in_probability(blocked: np.ndarray, goal, q: float = DEFAULT_Q) -> np.n
     if blocked[gr, gc]:
         out[~blocked] = 1.0
         return out
-    _evaluate(blocked, gr, gc, float(q), _structure(blocked, gr, gc), _NO_CELLS, out)
+    _evaluate(blocked, gr, gc, float(q), _NO_CELLS, out)
     return out
 
 
@@ -705,23 +808,8 @@ def _memo(q: float) -> list[np.ndarray]:
     return memo
 
 
-def _structure(blocked: np.ndarray, gr: int, gc: int) -> tuple[np.ndarray, ...]:
-    """The face walks of the free grid and the BFS depth of every cell from the goal."""
-    h, w = blocked.shape
-    n = 4 * h * w
-    walk = np.full(n, -1, dtype=np.int64)
-    pos = np.empty(n, dtype=np.int64)
-    length = np.empty(n, dtype=np.int64)
-    _face_walks_kernel(blocked, walk, pos, length, EDGE_DR, EDGE_DC)
-    depth = np.empty((h, w), dtype=np.int64)
-    _goal_distance(blocked, gr, gc, depth)
-    return walk, pos, length, depth
-
-
-def _evaluate(blocked, gr, gc, q, structure, cells, out) -> None:
-    walk, pos, length, depth = structure
-    _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, *_memo(q), cells, out, _TABLES,
-                 _ORTH_MASK)
+def _evaluate(blocked, gr, gc, q, cells, out) -> None:
+    _field_kernel(blocked, gr, gc, q, *_memo(q), cells, out, _TABLES, _ORTH_MASK)
 
 
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:

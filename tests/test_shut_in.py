@@ -237,25 +237,41 @@ def test_update_rejects_a_raster_of_another_shape():
         update_shut_in_risk(np.zeros((3, 3)), np.zeros((3, 3), bool), [(5, 0)], (2, 2))
 
 
-def test_one_component_shortcut_agrees_with_the_full_computation():
-    """Cells whose 5 x 5 pattern alone shows one outside component are looked up by pattern:
-    the test on the pattern must agree with what the full computation finds."""
+def test_one_component_shortcuts_agree_with_the_face_walks():
+    """Cells whose 5 x 5 pattern shows one outside component, or whose loop no obstacle
+    component touches twice, are looked up by pattern: the face walks must find one
+    component there too."""
     import grid.shut_in as s
+    from grid.clairvoyant import _goal_distance
 
     rng = np.random.default_rng(3)
     work = [np.empty(n, np.int64) for n in (12, 12, 12, 16, 12, 16, 8)]
-    for _ in range(40):
-        h, w = (int(v) for v in rng.integers(3, 12, 2))
-        b = rng.random((h, w)) < rng.uniform(0, 0.5)
+    shortcut = 0
+    for _ in range(60):
+        h, w = (int(v) for v in rng.integers(3, 14, 2))
+        b = _kind_map(["random", "rooms", "corridors"][_ % 3], h, w, int(rng.integers(2**32)),
+                      float(rng.uniform(0, 0.5)))
         goal = (int(rng.integers(h)), int(rng.integers(w)))
         b[goal] = False
-        structure = s._structure(b, *goal)
+        walk = np.full(4 * h * w, -1, np.int64)
+        pos, length, n_walks = np.empty_like(walk), np.empty_like(walk), np.zeros(1, np.int64)
+        depth = np.empty((h, w), np.int64)
+        _goal_distance(b, *goal, depth)
+        label = s._obstacle_labels(b)
+        loop_off = s._LOOP_DR * (w + 4) + s._LOOP_DC
         memo = s._memo(0.2)
         pad = np.ones((h + 4, w + 4), bool)
         pad[2:-2, 2:-2] = b
         for r, c in zip(*np.nonzero(~b)):
             pat = sum(1 << ((dr + 2) * 5 + 2 - dc) for dr in range(-2, 3) for dc in range(-2, 3)
                       if not pad[r + 2 + dr, c + 2 + dc])
-            _, one = s._cell_probability(b, r, c, pat, *goal, 0.2, *structure, *memo[:3],
-                                         s._TABLES, s._ORTH_MASK, *work)
-            assert s._one_class(pat, s._TABLES) == one
+            loop = sum(int(pad[r + 2 + dr, c + 2 + dc]) << t
+                       for t, (dr, dc) in enumerate(zip(s._LOOP_DR, s._LOOP_DC)))
+            _, one = s._cell_probability(b, r, c, pat, *goal, 0.2, walk, pos, length, n_walks,
+                                         depth, *memo[:3], s._TABLES, s._ORTH_MASK, *work,
+                                         False)
+            if s._one_class(pat, s._TABLES) or s._stretches_apart(
+                    label, (r + 2) * (w + 4) + c + 2, loop_off, loop, np.empty(8, np.int64)):
+                shortcut += 1
+                assert one
+    assert shortcut > 1000
