@@ -198,13 +198,10 @@ def _memo_slot(keys, key1, key2):
     return i
 
 
-@numba.njit(cache=True, inline="always")
-def _traced(blocked, e, walk, pos, length, n_walks, dr, dc):
-    """The face walk of directed edge ``e`` (:mod:`grid.face_walks`), traced around its cycle
-    the first time one of its edges is asked for (each walk once: O(H W) in all)."""
-    f = walk[e]
-    if f >= 0:
-        return f
+@numba.njit(cache=True)
+def _trace(blocked, e, walk, pos, length, n_walks, dr, dc):
+    """Trace the face walk of directed edge ``e`` (:mod:`grid.face_walks`), not yet traced:
+    each walk is traced the first time one of its edges is asked for (O(H W) in all)."""
     f = n_walks[0]
     n_walks[0] += 1
     k = 0
@@ -284,13 +281,18 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
             d = out_dir[j]
             e_in = ((r + ring_dr[k] + edge_dr[d]) * w + (c + ring_dc[k] + edge_dc[d])) * 4 \
                 + ((d + 2) & 3)
-            ent_walk[t] = _traced(blocked, e_in, walk, pos, length, n_walks, edge_dr, edge_dc)
+            f = walk[e_in]
+            if f < 0:
+                f = _trace(blocked, e_in, walk, pos, length, n_walks, edge_dr, edge_dc)
+            ent_walk[t] = f
             ent_pos[t] = pos[e_in]
         for t in range(m):
             j = present[t]
             k = out_ring[j]
             e_out = ((r + ring_dr[k]) * w + (c + ring_dc[k])) * 4 + out_dir[j]
-            f = _traced(blocked, e_out, walk, pos, length, n_walks, edge_dr, edge_dc)
+            f = walk[e_out]
+            if f < 0:
+                f = _trace(blocked, e_out, walk, pos, length, n_walks, edge_dr, edge_dc)
             n_f = length[f]
             if n_f == 4:
                 continue  # a unit square: it joins cells adjacent on the loop, joined already
@@ -450,9 +452,10 @@ def _stretches_apart(label, v, loop_off, loop, pad):
     set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to distinct obstacle
     components: then no obstacle closes a curve with the box, and every outer cell lies in
     one outside component (docs/design.md)."""
+    starts = loop & ~((loop << 1) | (loop >> 15))  # a stretch begins at bit t
     n = 0
     for t in range(16):
-        if (loop >> t) & 1 and not (loop >> ((t - 1) & 15)) & 1:  # a stretch begins at t
+        if (starts >> t) & 1:
             lab = label[v + loop_off[t]]
             for k in range(n):
                 if pad[k] == lab:
@@ -464,7 +467,7 @@ def _stretches_apart(label, v, loop_off, loop, pad):
 
 @numba.njit(cache=True)
 def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                  pattern_count, cells, out, tables, orth_mask):
+                  pattern_count, cells, out):
     """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), with
     the goal's BFS depths, the obstacle components and (where needed) the face walks built
     in the same call.
@@ -475,6 +478,8 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
     (:func:`_one_class`) or when no obstacle component touches the loop twice
     (:func:`_stretches_apart`); the other cells consult the face walks."""
     h, w = blocked.shape
+    tables = _TABLES  # compile-time constants: nothing to unbox per call
+    orth_mask = _ORTH_MASK
     present = np.empty(12, dtype=np.int64)
     ent_walk = np.empty(12, dtype=np.int64)
     ent_pos = np.empty(12, dtype=np.int64)
@@ -522,12 +527,11 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
         key |= goal_at << 25
         if depth[r, c] >= 0:
             key |= 1 << 29
-        one = _one_class(key, tables)
-        if not one:
-            loop = 0
-            for i in range(16):
-                loop |= (((key >> loop_bit[i]) & 1) ^ 1) << i  # the blocked loop cells
-            one = _stretches_apart(label, (r + 2) * (w + 4) + c + 2, loop_off, loop, seen)
+        loop = 0
+        for i in range(16):
+            loop |= (((key >> loop_bit[i]) & 1) ^ 1) << i  # the blocked loop cells
+        one = (_stretches_apart(label, (r + 2) * (w + 4) + c + 2, loop_off, loop, seen)
+               or _one_class(key, tables))
         i = _pattern_slot(pattern_keys, key) if one else -1
         if one and pattern_keys[i] >= 0:
             out[r, c] = pattern_values[i]
@@ -577,10 +581,11 @@ def _joined_around(blocked, r, c):
 @numba.njit(cache=True)
 def _affected_kernel(blocked, rc, gr, gc, mark):
     """Mark every cell whose P can differ between two maps that differ at most at ``rc``:
-    the cells within Chebyshev distance 2 of an 8-connected obstacle component (of the map
-    with every cell of ``rc`` blocked, the outside of the map counted as one obstacle) that
-    holds a cell of ``rc``, and the cells that reach the goal with every cell of ``rc`` free
-    but not with every one blocked. Returns the number of marked cells."""
+    the cells within Chebyshev distance 2 of a cell of ``rc``; the cells whose loop of
+    distance-2 cells meets, in two different runs of blocked cells, the 8-connected obstacle
+    components (of the map with every cell of ``rc`` blocked, the outside of the map counted
+    as one obstacle) that hold a cell of ``rc``; and the cells that reach the goal with every
+    cell of ``rc`` free but not with every one blocked. Returns the number of marked cells."""
     h, w = blocked.shape
     with_all = blocked.copy()
     without = blocked.copy()
@@ -622,12 +627,39 @@ def _affected_kernel(blocked, rc, gr, gc, mark):
                     seen[rr, cc] = True
                     stack[top] = rr * w + cc
                     top += 1
+    # the cells within distance 2 of a changed cell (their 5 x 5 pattern changes), and those
+    # farther whose loop meets those components in two runs of blocked cells: only an
+    # obstacle curve through two such runs and a changed cell can join or split outer cells
+    for k in range(rc.shape[0]):
+        for rr in range(max(rc[k, 0] - 2, 0), min(rc[k, 0] + 3, h)):
+            for cc in range(max(rc[k, 1] - 2, 0), min(rc[k, 1] + 3, w)):
+                mark[rr, cc] = True
+    near = np.zeros((h, w), dtype=np.bool_)
     for r in range(h):
         for c in range(w):
             if seen[r, c] or (frame and (r < 2 or c < 2 or r >= h - 2 or c >= w - 2)):
                 for rr in range(max(r - 2, 0), min(r + 3, h)):
                     for cc in range(max(c - 2, 0), min(c + 3, w)):
-                        mark[rr, cc] = True
+                        near[rr, cc] = True
+    for r in range(h):
+        for c in range(w):
+            if near[r, c] and not mark[r, c] and not with_all[r, c]:
+                loop = 0
+                held = 0
+                for t in range(16):
+                    rr = r + _LOOP_DR[t]
+                    cc = c + _LOOP_DC[t]
+                    if not (0 <= rr < h and 0 <= cc < w):
+                        loop |= 1 << t
+                        if frame:
+                            held |= 1 << t
+                    elif with_all[rr, cc]:
+                        loop |= 1 << t
+                        if seen[rr, cc]:
+                            held |= 1 << t
+                starts = loop & ~((loop << 1) | (loop >> 15)) & held
+                if starts & (starts - 1):
+                    mark[r, c] = True
     # the cells whose connection to the goal can change: none but the changed cells when
     # each changed cell, far from the others, joins its free 4-neighbours around itself
     local = True
@@ -809,7 +841,7 @@ def _memo(q: float) -> list[np.ndarray]:
 
 
 def _evaluate(blocked, gr, gc, q, cells, out) -> None:
-    _field_kernel(blocked, gr, gc, q, *_memo(q), cells, out, _TABLES, _ORTH_MASK)
+    _field_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
 
 
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:
