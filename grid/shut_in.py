@@ -15,13 +15,16 @@ Computation (the argument is in docs/design.md, "The shut-in hazard in linear ti
     cell that is the goal or joins the goal outside the box, given which outer cells are
     joined outside the box. All ``2**n`` subsets of the ``n <= 8`` blockable ring cells are
     enumerated with their probability ``q**k (1 - q)**(n - k)`` (once per ring pattern: the
-    values are kept). The outside connectivity comes from two structures built once per map:
-    the boundary walks of the faces of the free grid (:mod:`grid.face_walks`; outer cells
-    are joined outside the box iff linked by the pieces of walks between visits to the box)
-    and the breadth-first tree from the goal (the parent of the box's cell nearest the goal is
-    an outer cell in the goal's component). O(H W) for the map, with O(1) work per cell.
-    :func:`update_shut_in_risk` recomputes after a change only the cells whose hazard can
-    change. :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per
+    values are kept). The outside connectivity comes from structures built in the same
+    compiled call, once per map: the 8-connected obstacle components (when no component
+    touches the loop of distance-2 cells twice, every outer cell lies in one outside
+    component, and ``P`` is looked up by the 5 x 5 pattern), the boundary walks of the faces
+    of the free grid for the other cells (:mod:`grid.face_walks`, traced when first needed;
+    outer cells are joined outside the box iff linked by the pieces of walks between visits
+    to the box) and the breadth-first tree from the goal (the parent of the box's cell
+    nearest the goal is an outer cell in the goal's component). O(H W) for the map, with
+    O(1) work per cell. :func:`update_shut_in_risk` recomputes after a change only the
+    cells whose hazard can change. :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per
     cell (O((H W)^2)), is the first implementation, kept as the test oracle: the two agree
     to the last bit.
 
@@ -705,9 +708,11 @@ def update_shut_in_risk(
     """Update ``risk`` (from :func:`shut_in_risk`) in place after ``cells`` changed state.
 
     Only the cells whose hazard can change are recomputed (see :func:`_affected_kernel` and
-    docs/design.md): those within distance 2 of an obstacle component that a changed cell
-    joins or splits, and those whose connection to the goal can change. The face walks and
-    the goal's distances are rebuilt (two linear passes). The result equals
+    docs/design.md): those within distance 2 of a changed cell, those whose loop of
+    distance-2 cells meets an obstacle component that a changed cell joins or splits in two
+    runs of blocked cells, and those whose connection to the goal can change. The goal's
+    distances and the obstacle components are rebuilt (linear passes), the face walks traced
+    only where a recomputed cell needs them. The result equals
     ``shut_in_risk(blocked, goal, q, scale, p_max)`` to the last bit. Returns ``risk``.
 
     Examples
@@ -732,14 +737,33 @@ def update_shut_in_risk(
     if blocked[gr, gc]:
         risk[...] = shut_in_risk(blocked, goal, q, scale, p_max)
         return risk
-    mark = np.zeros(blocked.shape, dtype=np.bool_)
-    _affected_kernel(blocked, rc, gr, gc, mark)
-    todo = np.flatnonzero(mark)
-    p = np.zeros(blocked.shape, dtype=np.float64)
-    _evaluate(blocked, gr, gc, float(q), todo, p)
-    flat = risk.reshape(-1)
-    flat[todo] = scale * -np.log1p(-np.minimum(p.reshape(-1)[todo], p_max))
+    todo, p = _update_kernel(blocked, rc, gr, gc, float(q), *_memo(float(q)))
+    risk.reshape(-1)[todo] = scale * -np.log1p(-np.minimum(p, p_max))
     return risk
+
+
+@numba.njit(cache=True)
+def _update_kernel(blocked, rc, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                   pattern_count):
+    """The cells to recompute after ``rc`` changed (:func:`_affected_kernel`, flat indices)
+    and their P, in one call."""
+    h, w = blocked.shape
+    mark = np.zeros((h, w), dtype=np.bool_)
+    n = _affected_kernel(blocked, rc, gr, gc, mark)
+    todo = np.empty(n, dtype=np.int64)
+    k = 0
+    for v in range(h * w):
+        if mark[v // w, v % w]:
+            todo[k] = v
+            k += 1
+    p = np.zeros((h, w), dtype=np.float64)
+    if n > 0:  # (an empty list would mean every cell)
+        _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                      pattern_count, todo, p)
+    out = np.empty(n, dtype=np.float64)
+    for k in range(n):
+        out[k] = p[todo[k] // w, todo[k] % w]
+    return todo, out
 
 
 def _check(blocked: np.ndarray, goal) -> tuple[np.ndarray, int, int]:
