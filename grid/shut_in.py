@@ -15,13 +15,16 @@ Computation (the argument is in docs/design.md, "The shut-in hazard in linear ti
     cell that is the goal or joins the goal outside the box, given which outer cells are
     joined outside the box. All ``2**n`` subsets of the ``n <= 8`` blockable ring cells are
     enumerated with their probability ``q**k (1 - q)**(n - k)`` (once per ring pattern: the
-    values are kept). The outside connectivity comes from two structures built once per map:
-    the boundary walks of the faces of the free grid (:mod:`grid.face_walks`; outer cells
-    are joined outside the box iff linked by the pieces of walks between visits to the box)
-    and the breadth-first tree from the goal (the parent of the box's cell nearest the goal is
-    an outer cell in the goal's component). O(H W) for the map, with O(1) work per cell.
-    :func:`update_shut_in_risk` recomputes after a change only the cells whose hazard can
-    change. :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per
+    values are kept). The outside connectivity comes from structures built in the same
+    compiled call, once per map: the 8-connected obstacle components (when no component
+    touches the loop of distance-2 cells twice, every outer cell lies in one outside
+    component, and ``P`` is looked up by the 5 x 5 pattern), the boundary walks of the faces
+    of the free grid for the other cells (:mod:`grid.face_walks`, traced when first needed;
+    outer cells are joined outside the box iff linked by the pieces of walks between visits
+    to the box) and the breadth-first tree from the goal (the parent of the box's cell
+    nearest the goal is an outer cell in the goal's component). O(H W) for the map, with
+    O(1) work per cell. :func:`update_shut_in_risk` recomputes after a change only the
+    cells whose hazard can change. :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per
     cell (O((H W)^2)), is the first implementation, kept as the test oracle: the two agree
     to the last bit.
 
@@ -56,7 +59,7 @@ import numpy as np
 
 from grid._checks import _cells, _int, _map
 from grid.clairvoyant import _goal_distance
-from grid.face_walks import EDGE_DC, EDGE_DR, _face_walks_kernel
+from grid.face_walks import EDGE_DC, EDGE_DR, _successor
 
 __all__ = [
     "DEFAULT_P_MAX",
@@ -198,12 +201,32 @@ def _memo_slot(keys, key1, key2):
     return i
 
 
+@numba.njit(cache=True)
+def _trace(blocked, e, walk, pos, length, n_walks, dr, dc):
+    """Trace the face walk of directed edge ``e`` (:mod:`grid.face_walks`), not yet traced:
+    each walk is traced the first time one of its edges is asked for (O(H W) in all)."""
+    f = n_walks[0]
+    n_walks[0] += 1
+    k = 0
+    x = e
+    while True:
+        walk[x] = f
+        pos[x] = k
+        k += 1
+        x = _successor(blocked, x, dr, dc)
+        if x == e:
+            break
+    length[f] = k
+    return f
+
+
 @numba.njit(cache=True, inline="always")
-def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, keys, values,
-                      count, tables, orth_mask, present, ent_walk, ent_pos, parent, root,
-                      comp_ring, via):
-    """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity) and the
-    goal's BFS depths."""
+def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, depth, keys,
+                      values, count, tables, orth_mask, present, ent_walk, ent_pos, parent, root,
+                      comp_ring, via, one_known):
+    """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity, traced
+    when first needed) and the goal's BFS depths; and whether its outer cells lie in one
+    outside component. ``one_known``: they are known to (the walks are not consulted)."""
     (ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc,
      ring_bit, loop_bit) = tables
     w = blocked.shape[1]
@@ -238,6 +261,9 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, k
                 parent[t] = run_root
             else:
                 run_root = -1
+    if one_known:
+        for t in range(16):
+            parent[t] = 0
     m = 0
     one_class = True
     for j in range(12):
@@ -258,13 +284,18 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, k
             d = out_dir[j]
             e_in = ((r + ring_dr[k] + edge_dr[d]) * w + (c + ring_dc[k] + edge_dc[d])) * 4 \
                 + ((d + 2) & 3)
-            ent_walk[t] = walk[e_in]
+            f = walk[e_in]
+            if f < 0:
+                f = _trace(blocked, e_in, walk, pos, length, n_walks, edge_dr, edge_dc)
+            ent_walk[t] = f
             ent_pos[t] = pos[e_in]
         for t in range(m):
             j = present[t]
             k = out_ring[j]
             e_out = ((r + ring_dr[k]) * w + (c + ring_dc[k])) * 4 + out_dir[j]
             f = walk[e_out]
+            if f < 0:
+                f = _trace(blocked, e_out, walk, pos, length, n_walks, edge_dr, edge_dc)
             n_f = length[f]
             if n_f == 4:
                 continue  # a unit square: it joins cells adjacent on the loop, joined already
@@ -301,6 +332,10 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, depth, k
                     if _free(blocked, pr, pc) and depth[pr, pc] == best_depth - 1:
                         goal_slot = out_slot[out_of[pr - r + 2, pc - c + 2]]
                         break
+        one_class = True
+        for t in range(1, m):
+            if _find(parent, out_slot[present[t]]) != _find(parent, out_slot[present[0]]):
+                one_class = False
     elif not goal_in_box and m > 0:
         # one component: it holds the goal iff D is connected to the goal at all
         j = present[0]
@@ -386,15 +421,68 @@ def _pattern_slot(keys, key):
 
 
 @numba.njit(cache=True)
-def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, count,
-                 pattern_keys, pattern_values, pattern_count, cells, out, tables, orth_mask):
-    """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty).
-
-    Where the free cells at distance 2 join every outer cell of a box along their loop (one
-    outside component, :func:`_one_class`), P depends on the 5 x 5 pattern of free cells, the
-    goal's place in the box and whether the cell reaches the goal alone: such P are kept by
-    that key."""
+def _obstacle_labels(blocked):
+    """The 8-connected components of the blocked cells, the outside of the map one obstacle:
+    ``label[r + 2, c + 2]`` on a grid padded by two cells (the padding is the outside, label
+    0), -1 on free cells. One union-find pass."""
     h, w = blocked.shape
+    w4 = w + 4
+    label = np.zeros((h + 4) * w4, dtype=np.int64)
+    for r in range(h):
+        for c in range(w):
+            v = (r + 2) * w4 + c + 2
+            if not blocked[r, c]:
+                label[v] = -1
+                continue
+            label[v] = 0 if (r == 0 or c == 0 or r == h - 1 or c == w - 1) else v
+            for u in (v - 1, v - w4 - 1, v - w4, v - w4 + 1):  # the neighbours already seen
+                if label[u] >= 0:
+                    a = _find(label, v)
+                    b = _find(label, u)
+                    if a < b:  # the smaller root stays: the outside keeps label 0
+                        label[b] = a
+                    elif b < a:
+                        label[a] = b
+    for v in range(label.shape[0]):
+        if label[v] > 0:
+            label[v] = _find(label, v)
+    return label
+
+
+@numba.njit(cache=True, inline="always")
+def _stretches_apart(label, v, loop_off, loop, pad):
+    """Whether the runs of blocked cells around the loop of distance-2 cells (``loop``: bit t
+    set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to distinct obstacle
+    components: then no obstacle closes a curve with the box, and every outer cell lies in
+    one outside component (docs/design.md)."""
+    starts = loop & ~((loop << 1) | (loop >> 15))  # a stretch begins at bit t
+    n = 0
+    for t in range(16):
+        if (starts >> t) & 1:
+            lab = label[v + loop_off[t]]
+            for k in range(n):
+                if pad[k] == lab:
+                    return False
+            pad[n] = lab
+            n += 1
+    return True
+
+
+@numba.njit(cache=True)
+def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                  pattern_count, cells, out):
+    """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), with
+    the goal's BFS depths, the obstacle components and (where needed) the face walks built
+    in the same call.
+
+    Where the outer cells of a box lie in one outside component, P depends on the 5 x 5
+    pattern of free cells, the goal's place in the box and whether the cell reaches the goal
+    alone: such P are kept by that key. They do when the free loop cells join them
+    (:func:`_one_class`) or when no obstacle component touches the loop twice
+    (:func:`_stretches_apart`); the other cells consult the face walks."""
+    h, w = blocked.shape
+    tables = _TABLES  # compile-time constants: nothing to unbox per call
+    orth_mask = _ORTH_MASK
     present = np.empty(12, dtype=np.int64)
     ent_walk = np.empty(12, dtype=np.int64)
     ent_pos = np.empty(12, dtype=np.int64)
@@ -402,6 +490,20 @@ def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, cou
     parent = np.empty(16, dtype=np.int64)
     comp_ring = np.empty(16, dtype=np.int64)
     via = np.empty(8, dtype=np.int64)
+    seen = np.empty(8, dtype=np.int64)
+    depth = np.empty((h, w), dtype=np.int64)
+    _goal_distance(blocked, gr, gc, depth)
+    label = _obstacle_labels(blocked)
+    loop_dr = tables[6]
+    loop_dc = tables[7]
+    loop_bit = tables[11]
+    loop_off = np.empty(16, dtype=np.int64)
+    for t in range(16):
+        loop_off[t] = loop_dr[t] * (w + 4) + loop_dc[t]
+    walk = np.empty(0, dtype=np.int64)  # the face walks, allocated when first consulted
+    pos = walk
+    length = walk
+    n_walks = np.zeros(1, dtype=np.int64)
     # window[r + 2, c]: the free cells of columns c - 2 .. c + 2 of row r, 5 bits
     window = np.zeros((h + 4, w), dtype=np.int64)
     for r in range(h):
@@ -428,14 +530,22 @@ def _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, keys, values, cou
         key |= goal_at << 25
         if depth[r, c] >= 0:
             key |= 1 << 29
-        one = _one_class(key, tables)
+        loop = 0
+        for i in range(16):
+            loop |= (((key >> loop_bit[i]) & 1) ^ 1) << i  # the blocked loop cells
+        one = (_stretches_apart(label, (r + 2) * (w + 4) + c + 2, loop_off, loop, seen)
+               or _one_class(key, tables))
         i = _pattern_slot(pattern_keys, key) if one else -1
         if one and pattern_keys[i] >= 0:
             out[r, c] = pattern_values[i]
             continue
-        p, _ = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, depth,
-                                 keys, values, count, tables, orth_mask, present, ent_walk,
-                                 ent_pos, parent, root, comp_ring, via)
+        if not one and walk.shape[0] == 0:
+            walk = np.full(4 * h * w, -1, dtype=np.int64)
+            pos = np.empty(4 * h * w, dtype=np.int64)
+            length = np.empty(4 * h * w, dtype=np.int64)
+        p, _ = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, n_walks,
+                                 depth, keys, values, count, tables, orth_mask, present,
+                                 ent_walk, ent_pos, parent, root, comp_ring, via, one)
         out[r, c] = p
         if one and 2 * pattern_count[0] < pattern_keys.shape[0]:
             pattern_keys[i] = key
@@ -474,10 +584,11 @@ def _joined_around(blocked, r, c):
 @numba.njit(cache=True)
 def _affected_kernel(blocked, rc, gr, gc, mark):
     """Mark every cell whose P can differ between two maps that differ at most at ``rc``:
-    the cells within Chebyshev distance 2 of an 8-connected obstacle component (of the map
-    with every cell of ``rc`` blocked, the outside of the map counted as one obstacle) that
-    holds a cell of ``rc``, and the cells that reach the goal with every cell of ``rc`` free
-    but not with every one blocked. Returns the number of marked cells."""
+    the cells within Chebyshev distance 2 of a cell of ``rc``; the cells whose loop of
+    distance-2 cells meets, in two different runs of blocked cells, the 8-connected obstacle
+    components (of the map with every cell of ``rc`` blocked, the outside of the map counted
+    as one obstacle) that hold a cell of ``rc``; and the cells that reach the goal with every
+    cell of ``rc`` free but not with every one blocked. Returns the number of marked cells."""
     h, w = blocked.shape
     with_all = blocked.copy()
     without = blocked.copy()
@@ -519,12 +630,39 @@ def _affected_kernel(blocked, rc, gr, gc, mark):
                     seen[rr, cc] = True
                     stack[top] = rr * w + cc
                     top += 1
+    # the cells within distance 2 of a changed cell (their 5 x 5 pattern changes), and those
+    # farther whose loop meets those components in two runs of blocked cells: only an
+    # obstacle curve through two such runs and a changed cell can join or split outer cells
+    for k in range(rc.shape[0]):
+        for rr in range(max(rc[k, 0] - 2, 0), min(rc[k, 0] + 3, h)):
+            for cc in range(max(rc[k, 1] - 2, 0), min(rc[k, 1] + 3, w)):
+                mark[rr, cc] = True
+    near = np.zeros((h, w), dtype=np.bool_)
     for r in range(h):
         for c in range(w):
             if seen[r, c] or (frame and (r < 2 or c < 2 or r >= h - 2 or c >= w - 2)):
                 for rr in range(max(r - 2, 0), min(r + 3, h)):
                     for cc in range(max(c - 2, 0), min(c + 3, w)):
-                        mark[rr, cc] = True
+                        near[rr, cc] = True
+    for r in range(h):
+        for c in range(w):
+            if near[r, c] and not mark[r, c] and not with_all[r, c]:
+                loop = 0
+                held = 0
+                for t in range(16):
+                    rr = r + _LOOP_DR[t]
+                    cc = c + _LOOP_DC[t]
+                    if not (0 <= rr < h and 0 <= cc < w):
+                        loop |= 1 << t
+                        if frame:
+                            held |= 1 << t
+                    elif with_all[rr, cc]:
+                        loop |= 1 << t
+                        if seen[rr, cc]:
+                            held |= 1 << t
+                starts = loop & ~((loop << 1) | (loop >> 15)) & held
+                if starts & (starts - 1):
+                    mark[r, c] = True
     # the cells whose connection to the goal can change: none but the changed cells when
     # each changed cell, far from the others, joins its free 4-neighbours around itself
     local = True
@@ -570,9 +708,11 @@ def update_shut_in_risk(
     """Update ``risk`` (from :func:`shut_in_risk`) in place after ``cells`` changed state.
 
     Only the cells whose hazard can change are recomputed (see :func:`_affected_kernel` and
-    docs/design.md): those within distance 2 of an obstacle component that a changed cell
-    joins or splits, and those whose connection to the goal can change. The face walks and
-    the goal's distances are rebuilt (two linear passes). The result equals
+    docs/design.md): those within distance 2 of a changed cell, those whose loop of
+    distance-2 cells meets an obstacle component that a changed cell joins or splits in two
+    runs of blocked cells, and those whose connection to the goal can change. The goal's
+    distances and the obstacle components are rebuilt (linear passes), the face walks traced
+    only where a recomputed cell needs them. The result equals
     ``shut_in_risk(blocked, goal, q, scale, p_max)`` to the last bit. Returns ``risk``.
 
     Examples
@@ -597,14 +737,33 @@ def update_shut_in_risk(
     if blocked[gr, gc]:
         risk[...] = shut_in_risk(blocked, goal, q, scale, p_max)
         return risk
-    mark = np.zeros(blocked.shape, dtype=np.bool_)
-    _affected_kernel(blocked, rc, gr, gc, mark)
-    todo = np.flatnonzero(mark)
-    p = np.zeros(blocked.shape, dtype=np.float64)
-    _evaluate(blocked, gr, gc, float(q), _structure(blocked, gr, gc), todo, p)
-    flat = risk.reshape(-1)
-    flat[todo] = scale * -np.log1p(-np.minimum(p.reshape(-1)[todo], p_max))
+    todo, p = _update_kernel(blocked, rc, gr, gc, float(q), *_memo(float(q)))
+    risk.reshape(-1)[todo] = scale * -np.log1p(-np.minimum(p, p_max))
     return risk
+
+
+@numba.njit(cache=True)
+def _update_kernel(blocked, rc, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                   pattern_count):
+    """The cells to recompute after ``rc`` changed (:func:`_affected_kernel`, flat indices)
+    and their P, in one call."""
+    h, w = blocked.shape
+    mark = np.zeros((h, w), dtype=np.bool_)
+    n = _affected_kernel(blocked, rc, gr, gc, mark)
+    todo = np.empty(n, dtype=np.int64)
+    k = 0
+    for v in range(h * w):
+        if mark[v // w, v % w]:
+            todo[k] = v
+            k += 1
+    p = np.zeros((h, w), dtype=np.float64)
+    if n > 0:  # (an empty list would mean every cell)
+        _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                      pattern_count, todo, p)
+    out = np.empty(n, dtype=np.float64)
+    for k in range(n):
+        out[k] = p[todo[k] // w, todo[k] % w]
+    return todo, out
 
 
 def _check(blocked: np.ndarray, goal) -> tuple[np.ndarray, int, int]:
@@ -655,7 +814,7 @@ def shut_in_probability(blocked: np.ndarray, goal, q: float = DEFAULT_Q) -> np.n
     if blocked[gr, gc]:
         out[~blocked] = 1.0
         return out
-    _evaluate(blocked, gr, gc, float(q), _structure(blocked, gr, gc), _NO_CELLS, out)
+    _evaluate(blocked, gr, gc, float(q), _NO_CELLS, out)
     return out
 
 
@@ -705,23 +864,8 @@ def _memo(q: float) -> list[np.ndarray]:
     return memo
 
 
-def _structure(blocked: np.ndarray, gr: int, gc: int) -> tuple[np.ndarray, ...]:
-    """The face walks of the free grid and the BFS depth of every cell from the goal."""
-    h, w = blocked.shape
-    n = 4 * h * w
-    walk = np.full(n, -1, dtype=np.int64)
-    pos = np.empty(n, dtype=np.int64)
-    length = np.empty(n, dtype=np.int64)
-    _face_walks_kernel(blocked, walk, pos, length, EDGE_DR, EDGE_DC)
-    depth = np.empty((h, w), dtype=np.int64)
-    _goal_distance(blocked, gr, gc, depth)
-    return walk, pos, length, depth
-
-
-def _evaluate(blocked, gr, gc, q, structure, cells, out) -> None:
-    walk, pos, length, depth = structure
-    _fast_kernel(blocked, gr, gc, q, walk, pos, length, depth, *_memo(q), cells, out, _TABLES,
-                 _ORTH_MASK)
+def _evaluate(blocked, gr, gc, q, cells, out) -> None:
+    _field_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
 
 
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:
