@@ -14,7 +14,9 @@ lattice of risk cells (:func:`grid.phi_lattice.phi_lattice` with ``step = max(1,
 taken on the robot's configuration map, the cells whose centre the disc cannot occupy
 (:func:`srah_ompl.base.footprint.centre_blocked`). The default risk cell is the robot's
 diameter 2r, or one map cell for a point robot; with r = 0 and s = 1 it is the paper's phi,
-computed by :func:`grid.phi` itself. The inflation model's defaults follow the same scale:
+computed by :func:`grid.phi` itself. The shut-in hazard is taken over the same risk cells on
+the same configuration map (:mod:`grid.shut_in_lattice`); with r = 0 and s = 1 it is
+:func:`grid.shut_in.shut_in_risk` on the map itself. The inflation model's defaults follow the same scale:
 inscribed radius r (one risk cell for a point robot), inflation radius the inscribed radius
 plus two risk cells, cost scaling factor 1 per risk cell; on the paper's maps 1, 3 and 1.
 
@@ -43,6 +45,7 @@ from grid.inflation_cost import InflationParams, inflation_phi, update_inflation
 from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 from grid.phi_lattice import lattice_reach, phi_lattice
 from grid.shut_in import DEFAULT_Q, DEFAULT_SCALE, shut_in_risk, update_shut_in_risk
+from grid.shut_in_lattice import shut_in_lattice_risk, update_shut_in_lattice_risk
 from srah_ompl.base.footprint import centre_blocked, centre_blocked_window, check_radius
 from srah_ompl.base.raster import (
     cell_of,
@@ -95,7 +98,8 @@ class RiskModel:
         cost_scaling_factor, quantise, scale_max; see :mod:`grid.inflation_cost`), in cells;
         missing ones take :func:`inflation_defaults`.
     shut_in_q, shut_in_scale
-        The shut-in hazard's parameters (:mod:`grid.shut_in`). It is the one model that
+        The shut-in hazard's parameters (:mod:`grid.shut_in`), taken over the risk cells on
+        the configuration map (:mod:`grid.shut_in_lattice`). It is the one model that
         depends on the goal: :meth:`full` and :meth:`update` then need ``goal``.
     robot_radius : float
         The disc robot's radius in cells (0: a point).
@@ -172,13 +176,14 @@ class RiskModel:
         if self.model == "phi":
             if self.paper_scale:
                 return grid.phi(blocked, table=self._table, outside_blocked=self._outside)
-            config = centre_blocked(blocked, self.robot_radius) if self.robot_radius > 0 else blocked
-            return phi_lattice(config, self.step, table=self._table, outside_blocked=self._outside)
+            return phi_lattice(self._config(blocked), self.step, table=self._table, outside_blocked=self._outside)
         if self.model == "shut-in":
             if goal is None:
                 raise ValueError("the shut-in risk needs the goal cell")
             q, scale = self._shut_in
-            return shut_in_risk(blocked, goal, q=q, scale=scale)
+            if self.paper_scale:
+                return shut_in_risk(blocked, goal, q=q, scale=scale)
+            return shut_in_lattice_risk(self._config(blocked), goal, self.step, q=q, scale=scale)
         return inflation_phi(blocked, self._inflation)
 
     def update(
@@ -195,9 +200,30 @@ class RiskModel:
             if goal is None:
                 raise ValueError("the shut-in risk needs the goal cell")
             q, scale = self._shut_in
-            return update_shut_in_risk(risk, blocked, cells, goal, q=q, scale=scale)
+            if self.paper_scale:
+                return update_shut_in_risk(risk, blocked, cells, goal, q=q, scale=scale)
+            return update_shut_in_lattice_risk(risk, self._config(blocked),
+                                               self._config_cells(cells, blocked.shape), goal,
+                                               self.step, q=q, scale=scale)
         return update_inflation_phi(risk, blocked, cells, self._inflation)
 
+    def _config(self, blocked: np.ndarray) -> np.ndarray:
+        """The robot's configuration map (the map itself for a point robot)."""
+        return centre_blocked(blocked, self.robot_radius) if self.robot_radius > 0 else blocked
+
+    def _config_cells(self, cells: Iterable[tuple[int, int]], shape: tuple[int, int]) -> np.ndarray:
+        """The cells of the configuration map that a change of ``cells`` can change (those
+        within the disc's stencil), as an (n, 2) array."""
+        rc = np.asarray(list(cells) if not isinstance(cells, np.ndarray) else cells,
+                        dtype=np.int64).reshape(-1, 2)
+        reach = self._config_reach()
+        if reach == 0 or rc.size == 0:
+            return rc
+        d = np.arange(-reach, reach + 1)
+        box = np.stack(np.meshgrid(d, d, indexing="ij"), axis=-1).reshape(-1, 2)
+        out = (rc[:, None, :] + box[None, :, :]).reshape(-1, 2)
+        out = out[(out[:, 0] >= 0) & (out[:, 0] < shape[0]) & (out[:, 1] >= 0) & (out[:, 1] < shape[1])]
+        return np.unique(out, axis=0)
 
     def _update_lattice(self, risk: np.ndarray, blocked: np.ndarray,
                         cells: Iterable[tuple[int, int]]) -> np.ndarray:
