@@ -24,7 +24,7 @@ from srah_ompl.analysis.paper import (
     QUICK_TRIALS,
 )
 from srah_ompl.analysis.readme import ReadmeError, write_readme_tables
-from srah_ompl.analysis.report import write_report
+from srah_ompl.analysis.report import SKIPPED_META, write_report
 from srah_ompl.analysis.summary import summarise_scenario
 from srah_ompl.analysis.tables import format_params, length_table, paired_lines, planner_table
 from srah_ompl.api import plan
@@ -43,7 +43,7 @@ from srah_ompl.experiments.ompl_log import export_ompl
 from srah_ompl.experiments.runner import TrialsFailed, frame_of, run_scenario
 from srah_ompl.experiments.scen import JSON_KEYS as SCEN_JSON_KEYS
 from srah_ompl.experiments.scen import run_scen, write_per_problem
-from srah_ompl.experiments.scenario import ScenarioError, load_scenario
+from srah_ompl.experiments.scenario import MAP_PATH_ENV, ScenarioError, load_scenario
 from srah_ompl.experiments.store import ResultStore, StoreError
 from srah_ompl.path_files import PATH_FORMATS, write_poses
 from srah_ompl.progress import Progress
@@ -436,8 +436,9 @@ def _cmd_run(args) -> int:
         point = next(p for p in scenario.points if p.params == s["params"])
         print(f"\n{scenario.name}: {format_params(s['params'])}")
         print(planner_table(s))
-        print(length_table(s, unit_name(frame_of(point.world))))
-        print(paired_lines(s))
+        unit = unit_name(frame_of(point.world))
+        print(length_table(s, unit))
+        print(paired_lines(s, unit))
     print(f"\nresults: {out_dir / 'results.sqlite'}")
     return 0
 
@@ -448,13 +449,17 @@ def _cmd_reproduce(args) -> int:
     names = (PAPER_SCENARIOS + (CONTINUOUS_SCENARIOS if args.continuous else ())
              + (OURS_SCENARIOS if args.ours else ()))
     scenarios = []
+    skipped = {}
     for name in names:
         try:
             scenarios.append(load_scenario(name))
         except ScenarioError as exc:
             if name not in MAP_SCENARIOS:
                 raise
-            print(f"skipping {name}: {exc}", file=sys.stderr)  # its maps are not shipped
+            # its maps are not shipped: one line here, and the report says it was skipped
+            print(f"skipping {name}: {' '.join(str(exc).split())}", file=sys.stderr)
+            skipped[name] = (f"its map files were not found; set {MAP_PATH_ENV} to the "
+                             "folder that holds them")
     if args.quick:
         scenarios = [s.with_trials(min(s.trials, QUICK_TRIALS[s.name])) for s in scenarios]
     with _trial_runner(args, out_dir) as client:
@@ -462,6 +467,7 @@ def _cmd_reproduce(args) -> int:
             _run_one(scenario, out_dir, args, args.quiet, client)
         with ResultStore(out_dir / "results.sqlite") as store:
             store.set_meta("quick", "1" if args.quick else "0")
+            store.set_meta(SKIPPED_META, json.dumps(skipped, sort_keys=True))
         from srah_ompl.analysis.figures.commands import (
             figures_command,  # matplotlib loads only for drawing
         )

@@ -199,3 +199,29 @@ def test_figures_and_report_refuse_a_database_without_trials(tmp_path, capsys, c
     assert main([command, str(tmp_path / "schema")]) == 2
     assert "holds no trials yet" in capsys.readouterr().err
     assert not (tmp_path / "schema" / "figures").exists()
+
+
+def test_reproduce_continuous_skips_ros_dynamic_without_its_maps(tmp_path):
+    """Without SRAH_MAP_PATH, `srah reproduce --continuous` runs the rest, says in one line
+    that it skips ros-dynamic, and the report says so (a small run: Table 1 alone, no
+    figures)."""
+    out = tmp_path / "rep"
+    r = run_isolated(f"""
+        import os, sys
+        os.environ.pop("SRAH_MAP_PATH", None)
+        import srah_ompl.cli as cli
+        cli.PAPER_SCENARIOS = ("paper-table1",)
+        cli.CONTINUOUS_SCENARIOS = ("ros-dynamic",)
+        import srah_ompl.analysis.figures.commands as figures
+        figures.figures_command = lambda out_dir: None  # not what is tested here
+        sys.exit(cli.main(["reproduce", "--continuous", "--quick", "--out", {str(out)!r},
+                           "--quiet", "--workers", "1"]))
+        """, timeout=300)
+    assert r.returncode == 0, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if "ros-dynamic" in ln]
+    assert len(lines) == 1 and lines[0].startswith("skipping ros-dynamic: ")
+    assert "SRAH_MAP_PATH" in lines[0] and "Traceback" not in r.stderr
+    text = (out / "REPRODUCTION.md").read_text(encoding="utf-8")
+    assert "## Table 1" in text
+    section = text.split("## Scenario `ros-dynamic`", 1)[1]
+    assert section.lstrip().startswith("Skipped: its map files were not found; set SRAH_MAP_PATH")

@@ -429,7 +429,9 @@ def test_ros_dynamic_scenario_describes_the_robot_in_metres(monkeypatch):
     s = load_scenario("ros-dynamic")
     assert [p.world.robot_radius for p in s.points] == [0.2, 0.2]
     assert all(p.dynamics.physical and p.dynamics.obstacle_radius == 0.15 for p in s.points)
-    assert {e["name"] for e in s.planners} >= {"bfs", "astar", "srah", "rrtstar"}
+    assert {e["name"] for e in s.planners} >= {"bfs", "astar", "srah", "shut-in", "rrtstar",
+                                               "bitstar", "prmstar"}
+    assert {e.get("risk") for e in s.planners if e["name"] == "rrtstar"} == {None, "shut-in"}
 
 
 def test_ros_dynamic_needs_its_maps(monkeypatch):

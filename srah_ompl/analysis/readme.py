@@ -224,7 +224,7 @@ def _continuous(doc: dict[str, Any]) -> str:
              "sampling planner's budget ran out although one did (budget).", "",
              "| planner | n, dynamic | success %, dynamic [95% CI] | vs grid `srah` (only it / "
              "only srah, McNemar p) | failures: map / budget | static: J / J(astar-risk) "
-             "[95% CI] | static: length ratio | static: risk | plan ms per trial, dynamic |",
+             "[95% CI] | static: length ratio | static: risk (cells) | plan ms per trial, dynamic |",
              "|---|---|---|---|---|---|---|---|---|"]
     labels = c["order"]
     for label in labels:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime
+import json
 import os
 import platform
 from pathlib import Path
@@ -46,7 +47,7 @@ from srah_ompl.base.files import write_replacing
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["write_report", "render_report", "claims", "machine_description", "main_run",
-           "density_wording", "VERDICT_RULES"]
+           "density_wording", "VERDICT_RULES", "SKIPPED_META", "skipped_scenarios"]
 
 REPRODUCED, NOT_REPRODUCED, CANNOT_HOLD = "reproduced", "not reproduced", "cannot hold"
 NOT_TESTABLE = "not testable"
@@ -467,17 +468,24 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
                   length_table(s, unit, markdown=True), ""]
     if SRAH in s["planners"]:
         rows = [oriented_pair(s, lb, SRAH) for lb in s["planners"] if lb != SRAH]
-        parts += ["Paired against grid `srah` on the same trials (exact McNemar):", "",
-                  "| planner | only it | only srah | p |", "|---|---|---|---|"]
-        parts += [f"| `{p['a']}` | {p['a_only']} | {p['b_only']} | {p['p_value']:.3g} |"
-                  for p in rows if p]
+        parts += ["Paired against grid `srah` on the same trials (the difference in success "
+                  "with Newcombe's 95% interval, the discordant pairs, exact McNemar):", "",
+                  "| planner | it - srah, pp [Newcombe 95%] | only it | only srah | McNemar p |",
+                  "|---|---|---|---|---|"]
+        parts += [f"| `{p['a']}` | {pp_ci(p['diff'], p['diff_ci'])} | {p['a_only']} | "
+                  f"{p['b_only']} | {p['p_value']:.3g} |" for p in rows if p]
         parts.append("")
+    if s.get("common_solved") and s["common_solved"]["n"] and len(s["planners"]) > 1:
+        parts += ["Over each planner's own successes and over the trials that every planner "
+                  "solved (the same trials for all):", "",
+                  common_solved_table(s, markdown=True, unit=unit), ""]
     point = next(p for p, params, _ in store.points(name) if params == s["params"])
     quality = path_quality(store, name, point)
     if quality:
         parts += ["Path quality against the grid optimum `astar-risk` on the trials both "
                   "solved (J = integral of 1 + phi; risk = integral of phi; bootstrap 95%):", "",
-                  "| planner | n | J / J(astar-risk) | length / length(astar-risk) | risk | risk of astar-risk | mean clearance |",
+                  f"| planner | n | J / J(astar-risk) | length / length(astar-risk) | risk ({unit}) "
+                  f"| risk of astar-risk ({unit}) | mean clearance ({unit}) |",
                   "|---|---|---|---|---|---|---|"]
         for lb, q in quality.items():
             parts.append(
@@ -487,6 +495,20 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
                 f"{q['clearance']:.2f} |")
         parts.append("")
     return parts
+
+
+#: The meta key of the scenarios `srah reproduce` skipped (a JSON object: name -> reason).
+SKIPPED_META = "skipped_scenarios"
+
+
+def skipped_scenarios(store: ResultStore) -> dict[str, str]:
+    """The scenarios the last `srah reproduce` into this store skipped, with the reason."""
+    text = store.get_meta(SKIPPED_META)
+    try:
+        doc = json.loads(text) if text else {}
+    except ValueError:
+        return {}
+    return {str(k): str(v) for k, v in doc.items()} if isinstance(doc, dict) else {}
 
 
 def render_report(store: ResultStore, *, quick: bool = False, trials_note: str = "",
@@ -525,7 +547,7 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
         parts += [f"Steps, path cost J = integral of (1 + phi) ds and risk exposure on `{main}`: "
                   "over each planner's own successes and over the trials that every planner "
                   "solved (the same trials for all):", "",
-                  common_solved_table(summaries[main][0], markdown=True), ""]
+                  common_solved_table(summaries[main][0], markdown=True, unit="cells"), ""]
     parts += _replications_section(summaries)
     parts += ["", "## Claims", "", "| claim | verdict | evidence |", "|---|---|---|"]
     parts += [f"| {c['claim']} | **{c['verdict']}** | {c['evidence']} |" for c in claims(store, summaries)]
@@ -557,10 +579,17 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
                   ours_markdown(ours)]
     extra = [n for n in names if n not in (*TABLE1_RUNS, "paper-density", "sensitivity",
                                             "paper-density-transient", *OURS_SCENARIOS)]
+    skipped = skipped_scenarios(store)
     for name in extra:
         parts += ["", f"## Scenario `{name}`", "", store.scenario_info(name)["description"], ""]
+        if name in skipped:
+            parts += [f"Not run by the last `srah reproduce` ({skipped[name]}); these results "
+                      "are from an earlier run.", ""]
         for s in summaries[name]:
             parts += _scenario_section(store, name, s)
+    for name in skipped:
+        if name not in names:
+            parts += ["", f"## Scenario `{name}`", "", f"Skipped: {skipped[name]}."]
     figs = sorted((Path(out_dir) / "figures").glob("fig*.*")) if out_dir else []
     parts += ["", "## Figures", ""]
     if figs:

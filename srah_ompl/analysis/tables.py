@@ -50,10 +50,11 @@ def pp_ci(diff: float | None, ci, digits: int = 1) -> str:
     return f"{pp(diff)} [{pp(ci[0])}, {pp(ci[1])}]"
 
 
-def paired_lines(summary: dict[str, Any]) -> str:
+def paired_lines(summary: dict[str, Any], unit: str) -> str:
     """Every paired comparison of a point, one line each: the discordant pairs, the paired
     difference in success with Newcombe's 95% interval, the exact McNemar p (pooled over
-    replication streams), and with several streams the spread of the difference."""
+    replication streams), and with several streams the spread of the difference; then the
+    means over the trials every planner solved, lengths in ``unit`` ("m" or "cells")."""
     lines = []
     for p in summary["paired"]:
         streams = p.get("streams", 1)
@@ -69,16 +70,18 @@ def paired_lines(summary: dict[str, Any]) -> str:
                 f"min {100 * sp['min']:+.2f}, max {100 * sp['max']:+.2f}; "
                 f"{sp['agree']} of {sp['streams']} agree in sign, {sp['significant']} with p < 0.05")
     if "common_solved" in summary and len(summary["planners"]) > 1:
-        lines.append(common_solved_table(summary))
+        lines.append(common_solved_table(summary, unit=unit))
     return "\n".join(lines)
 
 
-def common_solved_table(summary: dict[str, Any], markdown: bool = False) -> str:
-    """Steps, path cost J and risk exposure per planner over the trials that every planner
-    solved (the same trials for all), beside each planner's mean over its own successes."""
+def common_solved_table(summary: dict[str, Any], markdown: bool = False, *,
+                        unit: str) -> str:
+    """Steps, path cost J (a length, in ``unit``: "m" or "cells") and risk exposure per
+    planner over the trials that every planner solved (the same trials for all), beside
+    each planner's mean over its own successes."""
     c = summary["common_solved"]
     head = ["planner", "steps (own successes)", f"steps (all solved, n = {c['n']})",
-            "cost J (own)", "cost J (all solved)", "risk exposure (own)",
+            f"cost J (own, {unit})", f"cost J (all solved, {unit})", "risk exposure (own)",
             "risk exposure (all solved)"]
     rows = []
     for label, s in summary["planners"].items():
