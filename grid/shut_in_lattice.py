@@ -78,12 +78,24 @@ def _goals(blocked: np.ndarray, gr: int, gc: int, step: int) -> np.ndarray:
     labels, _ = label_components(blocked)
     region = labels == labels[gr, gc]
     h, w = blocked.shape
+    # First the square of half-side 2 step around the goal: a point found there at a
+    # distance <= 2 step is nearer than any point outside it.
+    reach = 2 * step
+    r0, c0 = max(gr - reach, 0), max(gc - reach, 0)
+    pts = np.argwhere(region[r0:gr + reach + 1, c0:gc + reach + 1]) + (r0, c0)
+    d = (pts[:, 0] - gr) ** 2 + (pts[:, 1] - gc) ** 2
+    for i in np.lexsort((pts[:, 1], pts[:, 0], d))[::-1]:  # the first one of each offset last
+        if d[i] <= reach * reach:
+            r, c = pts[i]
+            out[r % step, c % step] = (r // step, c // step)
     for a in range(min(step, h)):
         for b in range(min(step, w)):
-            pts = np.argwhere(region[a::step, b::step])
-            if len(pts):
-                d = (a + step * pts[:, 0] - gr) ** 2 + (b + step * pts[:, 1] - gc) ** 2
-                out[a, b] = pts[int(np.argmin(d))]
+            if out[a, b, 0] >= 0:
+                continue
+            sub = np.argwhere(region[a::step, b::step])
+            if len(sub):
+                d = (a + step * sub[:, 0] - gr) ** 2 + (b + step * sub[:, 1] - gc) ** 2
+                out[a, b] = sub[int(np.argmin(d))]
     return out
 
 

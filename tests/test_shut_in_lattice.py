@@ -121,6 +121,7 @@ def test_incremental_field_equals_the_full_one_after_random_events(seed, scale):
     goal = tuple(int(v) for v in free[rng.integers(len(free))]) if len(free) else (0, 0)
     model = RiskModel("shut-in", robot_radius=radius, risk_cell=cell)
     risk = model.full(blocked, goal)
+    kept = risk.copy()  # updated by a new model each time: without a kept configuration map
     h, w = blocked.shape
     for _ in range(4):
         centre = goal if rng.random() < 0.3 else (int(rng.integers(h)), int(rng.integers(w)))
@@ -130,7 +131,9 @@ def test_incremental_field_equals_the_full_one_after_random_events(seed, scale):
         for c in cells[:-1]:
             blocked[c] = not blocked[c]
         model.update(risk, blocked, cells, goal)  # the last cell listed but unchanged
-        assert np.array_equal(risk, model.full(blocked, goal))
+        RiskModel("shut-in", robot_radius=radius, risk_cell=cell).update(kept, blocked, cells, goal)
+        full = RiskModel("shut-in", robot_radius=radius, risk_cell=cell).full(blocked, goal)
+        assert np.array_equal(risk, full) and np.array_equal(kept, full)
 
 
 @settings(max_examples=30, deadline=None)

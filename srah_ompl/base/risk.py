@@ -46,7 +46,12 @@ from grid.phi import PAPER_THRESHOLDS, PAPER_VALUES
 from grid.phi_lattice import lattice_reach, phi_lattice
 from grid.shut_in import DEFAULT_Q, DEFAULT_SCALE, shut_in_risk, update_shut_in_risk
 from grid.shut_in_lattice import shut_in_lattice_risk, update_shut_in_lattice_risk
-from srah_ompl.base.footprint import centre_blocked, centre_blocked_window, check_radius
+from srah_ompl.base.footprint import (
+    GridFootprint,
+    centre_blocked,
+    centre_blocked_window,
+    check_radius,
+)
 from srah_ompl.base.raster import (
     cell_of,
     flatten,
@@ -142,6 +147,7 @@ class RiskModel:
             self._inflation = InflationParams(
                 **{**inflation_defaults(self.robot_radius, self.risk_cell), **given})
         self._shut_in = (float(shut_in_q), float(shut_in_scale))
+        self._footprint: GridFootprint | None = None  # the shut-in model's configuration map
 
     @property
     def inflation(self) -> InflationParams:
@@ -183,7 +189,8 @@ class RiskModel:
             q, scale = self._shut_in
             if self.paper_scale:
                 return shut_in_risk(blocked, goal, q=q, scale=scale)
-            return shut_in_lattice_risk(self._config(blocked), goal, self.step, q=q, scale=scale)
+            return shut_in_lattice_risk(self._kept_config(blocked), goal, self.step, q=q,
+                                        scale=scale)
         return inflation_phi(blocked, self._inflation)
 
     def update(
@@ -202,14 +209,39 @@ class RiskModel:
             q, scale = self._shut_in
             if self.paper_scale:
                 return update_shut_in_risk(risk, blocked, cells, goal, q=q, scale=scale)
-            return update_shut_in_lattice_risk(risk, self._config(blocked),
-                                               self._config_cells(cells, blocked.shape), goal,
-                                               self.step, q=q, scale=scale)
+            config, moved = self._moved_config(blocked, cells)
+            return update_shut_in_lattice_risk(risk, config, moved, goal, self.step, q=q,
+                                               scale=scale)
         return update_inflation_phi(risk, blocked, cells, self._inflation)
 
     def _config(self, blocked: np.ndarray) -> np.ndarray:
         """The robot's configuration map (the map itself for a point robot)."""
         return centre_blocked(blocked, self.robot_radius) if self.robot_radius > 0 else blocked
+
+    def _kept_config(self, blocked: np.ndarray) -> np.ndarray:
+        """The configuration map of ``blocked``, kept (with the disc's footprint) for the
+        updates that follow."""
+        if self.robot_radius == 0:
+            return blocked
+        fp = self._footprint
+        if fp is None or fp.map.shape != blocked.shape or not np.array_equal(fp.map, blocked):
+            fp = self._footprint = GridFootprint(blocked, self.robot_radius)
+        return fp.blocked
+
+    def _moved_config(self, blocked: np.ndarray, cells: Iterable[tuple[int, int]]):
+        """The configuration map of ``blocked`` and the cells of it that may have changed
+        with ``cells``: exactly those that did, from the kept footprint when ``blocked`` is
+        its map but for ``cells``; else every cell within the disc's stencil of them."""
+        if self.robot_radius == 0:
+            return blocked, cells
+        cells = list(cells) if not isinstance(cells, np.ndarray) else cells
+        fp = self._footprint
+        if fp is not None and fp.map.shape == blocked.shape:
+            moved = fp.apply_changes(blocked, cells)
+            if np.array_equal(fp.map, blocked):
+                return fp.blocked, moved
+        self._footprint = None
+        return self._kept_config(blocked), self._config_cells(cells, blocked.shape)
 
     def _config_cells(self, cells: Iterable[tuple[int, int]], shape: tuple[int, int]) -> np.ndarray:
         """The cells of the configuration map that a change of ``cells`` can change (those
