@@ -28,6 +28,7 @@ from srah_ompl.analysis.figures import (
 )
 from srah_ompl.analysis.figures.commands import figures_command, show_trial_command
 from srah_ompl.analysis.figures.maps import example_paths
+from srah_ompl.analysis.figures.markdown import caption_for
 from srah_ompl.analysis.figures.replay import load_trial
 from srah_ompl.analysis.figures.style import OKABE_ITO, PLANNER_COLOURS, planner_colour
 from srah_ompl.analysis.paper import TABLE1
@@ -401,3 +402,28 @@ def test_commands_explain_what_is_missing(store, tmp_path):
     written = show_trial_command(folder, "bfs", 1)
     assert written == [folder / "figures" / "trial-paper-table1-bfs-1.png"]
     assert written[0].read_bytes().startswith(PNG_SIGNATURE)
+
+
+def test_draw_all_draws_one_trial_of_a_map_scenario_in_metres(tmp_path):
+    """A scenario of MAP_SCENARIOS (here a small ROS map under its name) gets a replay of
+    one trial of `srah` on its last map, with axes in metres."""
+    h, w = 24, 30
+    blocked = np.zeros((h, w), bool)
+    blocked[0, :] = blocked[-1, :] = blocked[:, 0] = blocked[:, -1] = True
+    blocked[6:18, 14] = True
+    image = np.where(np.flipud(blocked), 0, 254).astype(np.uint8)
+    (tmp_path / "room.pgm").write_bytes(f"P5\n{w} {h}\n255\n".encode() + image.tobytes())
+    (tmp_path / "room.yaml").write_text("image: room.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n"
+                                        "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    sc = parse_scenario({"name": "ros-dynamic", "trials": 2, "seed": 0, "t_max": 200,
+                         "world": {"map": str(tmp_path / "room.yaml"), "start": [0.5, 0.5],
+                                   "goal": [2.5, 1.9]},
+                         "dynamics": {"p_dyn": 0.05},
+                         "planners": [{"name": "bfs"}, {"name": "srah"}]}, "ros-dynamic.toml")
+    with ResultStore(tmp_path / "db" / "results.sqlite") as st:
+        run_scenario(sc, st, workers=1)
+        written = draw_all(st, tmp_path / "out", gif=False, continuous=False)
+    stems = {p.stem for p in written}
+    assert "fig9b-ros-dynamic-trial" in stems
+    title, caption = caption_for("fig9b-ros-dynamic-trial")
+    assert "ros-dynamic" in title and "metres" in title and caption

@@ -51,7 +51,7 @@ from srah_ompl.analysis.figures.results import (
 )
 from srah_ompl.analysis.figures.style import DPI, planner_colour, save_figure
 from srah_ompl.analysis.figures.sweeps import density_figure, sensitivity_figure
-from srah_ompl.analysis.paper import BFS, SRAH
+from srah_ompl.analysis.paper import BFS, MAP_SCENARIOS, SRAH
 from srah_ompl.base.files import make_folder, replacing
 from srah_ompl.base.registry import file_name_part
 from srah_ompl.experiments.store import ResultStore
@@ -114,6 +114,18 @@ def draw_all(store: ResultStore, out_dir: str | Path, *, gif: bool = True,
         pts = [p for p, _, _ in store.points("sensitivity")]
         if any({SRAH, BFS} <= set(point_labels(store, "sensitivity", p)) for p in pts):
             save(sensitivity_figure(store), "fig9-sensitivity")
+    for name in MAP_SCENARIOS:  # one trial on a real map, in metres
+        pts = [p for p, _, _ in store.points(name) if has_trials(store, name, p)] \
+            if name in store.scenario_names() else []
+        if pts:
+            labels = point_labels(store, name, pts[-1])
+            label = SRAH if SRAH in labels else labels[0]
+            trial = pick_trial(store, name, label, pts[-1])
+            try:
+                fig = trial_strip_figure(store, name, label, trial, pts[-1])
+            except (OSError, ValueError):  # its map file is not here: no figure of it
+                continue
+            save(fig, f"fig9b-{file_name_part(name)}-trial")
     return written
 
 

@@ -103,6 +103,13 @@ def caption_for(stem: str) -> tuple[str, str]:
     """(title, caption) of a figure file stem."""
     if stem in CAPTIONS:
         return CAPTIONS[stem]
+    if stem.startswith("fig9b-") and stem.endswith("-trial"):
+        return (f"One trial of scenario {stem[len('fig9b-'):-len('-trial')]} on a ROS map, in "
+                "metres", "Frames of one stored trial on the scenario's last map (the first "
+                "successful one with at least two replans): the start, each replan and the end. "
+                "Grey: static obstacles; black: the disc obstacles that have appeared; circles: "
+                "where the robot replanned; dotted: the rest of the path it went on to take. "
+                "Axes in metres, in the map's frame.")
     if stem.startswith("fig7-planners-"):
         title, text = CAPTIONS["fig7-planners"]
         return f"{title}: scenario {stem[len('fig7-planners-'):]}", text
