@@ -8,9 +8,10 @@ warehouse, 3 cm cells):
   cells of the robot's diameter on its configuration map, :mod:`srah_ompl.base.risk`);
 * over start/goal pairs drawn where the robot fits (connected on its configuration map, at
   least 1 m apart),
-  SRAH against A* with the same robot: how often the paths differ, mean length, the mean
-  and the least clearance along the path (exact distance from each path point to the nearest
-  blocked square, capped at 2 m), and the paired differences with bootstrap 95% intervals.
+  SRAH and the shut-in planner (the shut-in hazard over the same risk cells) against A*
+  with the same robot: how often the paths differ, mean length, the mean and the least
+  clearance along the path (exact distance from each path point to the nearest blocked
+  square, capped at 2 m), and the paired differences with bootstrap 95% intervals.
 
 Everything is in metres. Usage::
 
@@ -55,6 +56,7 @@ MAPS = {"turtlebot3_world": "turtlebot3_world/map.yaml",
 RADIUS = 0.2  # metres
 CAP = 2.0  # metres: clearance is searched this far
 MIN_APART = 1.0  # metres between start and goal
+PLANNERS = ("srah", "shut-in", "astar")  # the last one is the baseline
 
 
 def clearances(blocked: np.ndarray, path: np.ndarray, frame) -> np.ndarray:
@@ -87,7 +89,7 @@ def one_map(name: str, path: Path, pairs: int, seed: int) -> dict:
             if np.hypot(start[0] - goal[0], start[1] - goal[1]) >= MIN_APART:
                 break
         row = {"seed": draw, "start": list(start), "goal": list(goal)}
-        for planner in ("srah", "astar"):
+        for planner in PLANNERS:
             t0 = time.perf_counter()
             res = plan(grid_map, start, goal, planner=planner, robot_radius=RADIUS)
             c = clearances(blocked, res.path, frame)
@@ -96,24 +98,27 @@ def one_map(name: str, path: Path, pairs: int, seed: int) -> dict:
                             "seconds": time.perf_counter() - t0,
                             "path": np.round(res.path, 6).tolist()}
         row["differ"] = row["srah"]["path"] != row["astar"]["path"]
-        for p in ("srah", "astar"):
+        row["shut_in_differ"] = row["shut-in"]["path"] != row["astar"]["path"]
+        for p in PLANNERS:
             del row[p]["path"]
         out["pairs"].append(row)
-        print(f"  {name} pair {k}: srah {row['srah']['length']:.2f} m, clearance "
-              f"{row['srah']['mean_clearance']:.3f} m; astar {row['astar']['length']:.2f} m, "
-              f"{row['astar']['mean_clearance']:.3f} m", flush=True)
+        print(f"  {name} pair {k}: " + "; ".join(
+            f"{p} {row[p]['length']:.2f} m, clearance {row[p]['mean_clearance']:.3f} m"
+            for p in PLANNERS), flush=True)
     return out
 
 
-def summary(m: dict) -> dict:
+def summary(m: dict, planner: str = "srah") -> dict:
+    """``planner`` against A* over a map's pairs: means and paired differences."""
     rows = m["pairs"]
 
     def col(p, key):
         return np.array([r[p][key] for r in rows])
 
-    out = {"n": len(rows), "differ": sum(r["differ"] for r in rows)}
+    differ = "differ" if planner == "srah" else "shut_in_differ"
+    out = {"n": len(rows), "differ": sum(r[differ] for r in rows)}
     for key in ("length", "mean_clearance", "min_clearance", "risk"):
-        a, b = col("srah", key), col("astar", key)
+        a, b = col(planner, key), col("astar", key)
         lo, hi = bootstrap_mean_ci(a - b)
         out[key] = {"srah": float(a.mean()), "astar": float(b.mean()),
                     "diff": float((a - b).mean()), "ci": [float(lo), float(hi)]}
@@ -127,23 +132,27 @@ def readme_block(report: dict) -> str:
              f"where the robot fits (seed "
              f"{report['seed']}); machine: {report['machine']}.", "",
              "| map | valid positions | phi > 0, paper's phi | phi > 0, robot's scale | "
-             "paths differ | length SRAH / A* (m) | mean clearance SRAH / A* (m) | "
-             "least clearance SRAH / A* (m) |", "|---|---|---|---|---|---|---|---|"]
+             "paths differ from A*: SRAH / shut-in | length SRAH / shut-in / A* (m) | "
+             "mean clearance SRAH / shut-in / A* (m) | least clearance SRAH / shut-in / A* (m) |",
+             "|---|---|---|---|---|---|---|---|"]
     for m in report["maps"]:
-        s = summary(m)
+        s, t = summary(m), summary(m, "shut-in")
+
+        def three(key, spec):
+            return f"{s[key]['srah']:{spec}} / {t[key]['srah']:{spec}} / {s[key]['astar']:{spec}}"
+
         lines.append(
             f"| {m['map']} ({m['resolution_m']:g} m cells) | {m['valid_positions']:,} | "
             f"{100 * m['paper_phi_positive']:.1f}% | {100 * m['robot_phi_positive']:.1f}% | "
-            f"{s['differ']} of {s['n']} | {s['length']['srah']:.2f} / {s['length']['astar']:.2f} | "
-            f"{s['mean_clearance']['srah']:.3f} / {s['mean_clearance']['astar']:.3f} | "
-            f"{s['min_clearance']['srah']:.3f} / {s['min_clearance']['astar']:.3f} |")
+            f"{s['differ']} / {t['differ']} of {s['n']} | {three('length', '.2f')} | "
+            f"{three('mean_clearance', '.3f')} | {three('min_clearance', '.3f')} |")
     lines.append("")
     for m in report["maps"]:
-        s = summary(m)
-        c, L = s["mean_clearance"], s["length"]
-        lines.append(f"- {m['map']}: SRAH - A* mean clearance {c['diff']:+.3f} m "
-                     f"(bootstrap 95% [{c['ci'][0]:+.3f}, {c['ci'][1]:+.3f}]), length "
-                     f"{L['diff']:+.2f} m ([{L['ci'][0]:+.2f}, {L['ci'][1]:+.2f}]).")
+        for planner, name in (("srah", "SRAH"), ("shut-in", "shut-in")):
+            c, L = summary(m, planner)["mean_clearance"], summary(m, planner)["length"]
+            lines.append(f"- {m['map']}: {name} - A* mean clearance {c['diff']:+.3f} m "
+                         f"(bootstrap 95% [{c['ci'][0]:+.3f}, {c['ci'][1]:+.3f}]), length "
+                         f"{L['diff']:+.2f} m ([{L['ci'][0]:+.2f}, {L['ci'][1]:+.2f}]).")
     return "\n".join(lines) + "\n"
 
 
