@@ -96,3 +96,15 @@ def brute_force_phi(blocked, thresholds=(2, 3), values=(0.8, 2.0), outside_block
                     value = v
             out[r, c] = value
     return out
+
+
+def dense_segment_integral(field, p, q, n: int = 200_000) -> float:
+    """The integral of a risk field's cost density along p -> q by the midpoint rule over
+    ``n`` pieces (a dense numerical oracle for the exact segment cost)."""
+    t = (np.arange(n) + 0.5) / n
+    x = p[0] + t * (q[0] - p[0])
+    y = p[1] + t * (q[1] - p[1])
+    h, w = field.height, field.width
+    r = np.minimum(y.astype(int), h - 1)
+    c = np.minimum(x.astype(int), w - 1)
+    return float(field.cost[r * w + c].mean() * np.hypot(q[0] - p[0], q[1] - p[1]))

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from scipy import ndimage
 
 import grid
-from conftest import brute_force_phi
+from conftest import brute_force_phi, dense_segment_integral
 from grid.phi_lattice import phi_lattice
 from srah_ompl.api import plan
 from srah_ompl.base.footprint import centre_blocked
@@ -94,16 +94,6 @@ def test_phi_lives_where_the_robot_can_be():
     assert np.array_equal(risk, phi_lattice(config, 4))
 
 
-def _dense_integral(field: RiskField, p, q, n=200_000) -> float:
-    t = (np.arange(n) + 0.5) / n
-    x = p[0] + t * (q[0] - p[0])
-    y = p[1] + t * (q[1] - p[1])
-    h, w = field.height, field.width
-    r = np.minimum(y.astype(int), h - 1)
-    c = np.minimum(x.astype(int), w - 1)
-    return float(field.cost[r * w + c].mean() * math.hypot(q[0] - p[0], q[1] - p[1]))
-
-
 @pytest.mark.parametrize("seed", range(4))
 def test_objective_at_the_robots_scale_is_the_exact_integral(seed):
     blocked = random_world(30, 0.08, seed).blocked
@@ -112,7 +102,7 @@ def test_objective_at_the_robots_scale_is_the_exact_integral(seed):
     rng = np.random.default_rng(seed)
     for _ in range(5):
         p, q = tuple(rng.uniform(0, 30, 2)), tuple(rng.uniform(0, 30, 2))
-        assert field.segment_cost(p, q) == pytest.approx(_dense_integral(field, p, q), rel=1e-4)
+        assert field.segment_cost(p, q) == pytest.approx(dense_segment_integral(field, p, q), rel=1e-4)
 
 
 # ------------------------------------------------------------------ maps in metres

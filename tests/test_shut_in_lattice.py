@@ -5,13 +5,14 @@ exact integral over it."""
 
 from __future__ import annotations
 
-import math
 
 import networkx as nx
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+from conftest import dense_segment_integral
 
 from grid.shut_in import shut_in_risk, update_shut_in_risk
 from grid.shut_in_lattice import (
@@ -189,16 +190,6 @@ def test_rejects_bad_arguments():
         update_shut_in_lattice_risk(np.zeros((3, 3)), b, [(0, 0)], (0, 0), 2)
 
 
-def _dense_integral(field: RiskField, p, q, n=200_000) -> float:
-    t = (np.arange(n) + 0.5) / n
-    x = p[0] + t * (q[0] - p[0])
-    y = p[1] + t * (q[1] - p[1])
-    h, w = field.height, field.width
-    r = np.minimum(y.astype(int), h - 1)
-    c = np.minimum(x.astype(int), w - 1)
-    return float(field.cost[r * w + c].mean() * math.hypot(q[0] - p[0], q[1] - p[1]))
-
-
 @pytest.mark.parametrize("seed", range(3))
 def test_objective_over_the_hazard_at_the_robots_scale_is_the_exact_integral(seed):
     blocked = random_world(30, 0.08, seed).blocked
@@ -211,4 +202,4 @@ def test_objective_over_the_hazard_at_the_robots_scale_is_the_exact_integral(see
     rng = np.random.default_rng(seed)
     for _ in range(5):
         p, q = tuple(rng.uniform(0, 30, 2)), tuple(rng.uniform(0, 30, 2))
-        assert field.segment_cost(p, q) == pytest.approx(_dense_integral(field, p, q), rel=1e-4)
+        assert field.segment_cost(p, q) == pytest.approx(dense_segment_integral(field, p, q), rel=1e-4)
