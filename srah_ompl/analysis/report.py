@@ -583,8 +583,8 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
     for name in extra:
         parts += ["", f"## Scenario `{name}`", "", store.scenario_info(name)["description"], ""]
         if name in skipped:
-            parts += [f"Not run by the last `srah reproduce` ({skipped[name]}); these results "
-                      "are from an earlier run.", ""]
+            parts += [f"Skipped by the last `srah reproduce` ({skipped[name]}); the results "
+                      "below come from another run.", ""]
         for s in summaries[name]:
             parts += _scenario_section(store, name, s)
     for name in skipped:
