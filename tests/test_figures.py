@@ -3,6 +3,8 @@ Figure's artists; saving gives real PNG and SVG files."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -32,6 +34,7 @@ from srah_ompl.analysis.figures.markdown import caption_for
 from srah_ompl.analysis.figures.replay import load_trial
 from srah_ompl.analysis.figures.style import OKABE_ITO, PLANNER_COLOURS, planner_colour
 from srah_ompl.analysis.paper import TABLE1
+from srah_ompl.analysis.report import SKIPPED_META, render_report
 from srah_ompl.analysis.stats import bootstrap_mean_ci, mcnemar_exact, wilson_interval
 from srah_ompl.experiments.runner import run_scenario
 from srah_ompl.experiments.scenario import parse_scenario
@@ -423,6 +426,12 @@ def test_draw_all_draws_one_trial_of_a_map_scenario_in_metres(tmp_path):
     with ResultStore(tmp_path / "db" / "results.sqlite") as st:
         run_scenario(sc, st, workers=1)
         written = draw_all(st, tmp_path / "out", gif=False, continuous=False)
+        # its report section: lengths in metres, the paired statistics, and a skip noted
+        st.set_meta(SKIPPED_META, json.dumps({"ros-dynamic": "its maps were not found"}))
+        text = render_report(st).split("## Scenario `ros-dynamic`", 1)[1]
+    assert "Skipped by the last `srah reproduce` (its maps were not found)" in text
+    assert "| planner | it - srah, pp [Newcombe 95%] | only it | only srah | McNemar p |" in text
+    assert "cost J (own, m)" in text and "least clearance (m)" in text
     stems = {p.stem for p in written}
     assert "fig9b-ros-dynamic-trial" in stems
     title, caption = caption_for("fig9b-ros-dynamic-trial")
