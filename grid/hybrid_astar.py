@@ -25,14 +25,19 @@ Cost
 
 Heuristic
     The Euclidean distance to the goal disc (distance to the goal point minus
-    ``goal_radius``, at least 0): admissible, since the cost density is >= 1 and no curve is
-    shorter than the straight line. (A Dubins or Reeds-Shepp distance would be tighter but
-    is not a lower bound for reaching a region within tolerances.)
+    ``goal_radius``, at least 0), for both motions: admissible, since the cost density is
+    >= 1 forwards and backwards alike and no curve is shorter than the straight line. (A
+    Dubins or Reeds-Shepp distance would be tighter but is not a lower bound for reaching a
+    region within tolerances: the curve to the goal pose itself is longer than one ending
+    anywhere in the goal disc.)
 
 Analytic expansion
-    From every fourth expanded pose (the start first) the shortest collision-free Dubins curve (forwards) to the
+    From every fourth expanded pose (the start first) the shortest collision-free Dubins
+    curve (forwards) or, with ``reverse``, Reeds-Shepp curve (forwards and backwards, cusps
+    allowed; the 44 words of Reeds and Shepp 1990, section 8, tried shortest first) to the
     goal pose (with no goal yaw, to the heading pointing at the goal) is tried; a valid one
-    is a candidate solution of cost g + its J. Reaching the goal region through primitives
+    is a candidate solution of cost g + its J. A shot is checked and costed piece by piece
+    like a primitive, and kept only if its pieces end at the goal pose (1e-6). Reaching the goal region through primitives
     is a candidate too. The search stops when the smallest f on the open list is no less
     than the best candidate. The heuristic is consistent (a primitive costs at least its
     chord, which changes the distance to the goal by at most its length), so with bins that
@@ -64,13 +69,19 @@ import numpy as np
 from numba import types
 from numba.typed import Dict
 
-__all__ = ["HybridPlan", "hybrid_astar", "dubins_shot", "primitive_length"]
+__all__ = ["HybridPlan", "hybrid_astar", "shot_length", "primitive_length"]
 
 _TWO_PI = 2.0 * math.pi
 #: Arc length between collision and cost samples along a primitive or a shot (cells).
 SAMPLE = 0.25
-#: A Dubins shot is tried from every this many expanded poses (the first one included).
+#: An analytic shot is tried from every this many expanded poses (the first one included).
 SHOT_EVERY = 4
+#: A shot's row: its length, then the curvature and the signed arc length of up to 5 pieces.
+_ROW = 11
+#: Reeds-Shepp words: 11 base words (Reeds and Shepp 1990), each time-flipped and reflected.
+_RS_WORDS = 44
+#: The Reeds-Shepp formulas' tolerance on signs of lengths (radians, for rho = 1).
+_ZERO = 10.0 * np.finfo(np.float64).eps
 
 
 @dataclass(frozen=True)
@@ -212,51 +223,234 @@ def _dubins_words(x0, y0, t0, x1, y1, t1, rho):
 
 
 @numba.njit(cache=True)
-def _word_curvatures(kind, rho):
+def _dubins_rows(x0, y0, t0, x1, y1, t1, rho):
+    """The six Dubins words as :func:`_rs_words` rows (length, 5 curvatures, 5 signed arc
+    lengths, in cells), the last two pieces unused."""
+    words = _dubins_words(x0, y0, t0, x1, y1, t1, rho)
+    out = np.zeros((6, _ROW))
     k = 1.0 / rho
-    if kind == 0:
-        return k, 0.0, k
-    if kind == 1:
-        return -k, 0.0, -k
-    if kind == 2:
-        return k, 0.0, -k
-    if kind == 3:
-        return -k, 0.0, k
-    if kind == 4:
-        return -k, k, -k
-    return k, -k, k
+    curv = ((k, 0.0, k), (-k, 0.0, -k), (k, 0.0, -k), (-k, 0.0, k), (-k, k, -k), (k, -k, k))
+    for i in range(6):
+        out[i, 0] = words[i, 0]
+        if not math.isfinite(words[i, 0]):
+            continue
+        for j in range(3):
+            out[i, 1 + j] = curv[i][j]
+            out[i, 6 + j] = words[i, 2 + j] * rho
+    return out
 
 
 @numba.njit(cache=True)
-def _shot(x0, y0, t0, x1, y1, t1, rho, blocked, density, radius):
-    """The shortest collision-free Dubins word to (x1, y1, t1) that ends
-    there: (found, J, kind, t, p, q)."""
-    words = _dubins_words(x0, y0, t0, x1, y1, t1, rho)
+def _wrap(a):
+    """a in [-pi, pi] (the Reeds-Shepp formulas' angle range)."""
+    v = a - _TWO_PI * math.trunc(a / _TWO_PI)  # C's fmod
+    if v < -math.pi:
+        v += _TWO_PI
+    elif v > math.pi:
+        v -= _TWO_PI
+    return v
+
+
+@numba.njit(cache=True)
+def _tau_omega(u, v, xi, eta, phi):
+    delta = _wrap(u - v)
+    a = math.sin(u) - math.sin(delta)
+    b = math.cos(u) - math.cos(delta) - 1.0
+    t1 = math.atan2(eta * a - xi * b, xi * a + eta * b)
+    t2 = 2.0 * (math.cos(delta) - math.cos(v) - math.cos(u)) + 3.0
+    tau = _wrap(t1 + math.pi) if t2 < 0 else _wrap(t1)
+    return tau, _wrap(tau - u + v - phi)
+
+
+# The base words of Reeds and Shepp (1990, section 8), for rho = 1 and the goal (x, y, phi)
+# in the start's frame: (exists, t, u, v), signed arc lengths (negative: backwards).
+
+@numba.njit(cache=True)
+def _lp_sp_lp(x, y, phi):  # 8.1: L+ S+ L+
+    u, t = math.hypot(x - math.sin(phi), y - 1.0 + math.cos(phi)), math.atan2(
+        y - 1.0 + math.cos(phi), x - math.sin(phi))
+    v = _wrap(phi - t)
+    return t >= -_ZERO and v >= -_ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_sp_rp(x, y, phi):  # 8.2: L+ S+ R+
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r2 = xi * xi + eta * eta
+    if r2 < 4.0:
+        return False, 0.0, 0.0, 0.0
+    u = math.sqrt(r2 - 4.0)
+    t = _wrap(math.atan2(eta, xi) + math.atan2(2.0, u))
+    v = _wrap(t - phi)
+    return t >= -_ZERO and v >= -_ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rm_l(x, y, phi):  # 8.3: L+ R- L
+    xi, eta = x - math.sin(phi), y - 1.0 + math.cos(phi)
+    r = math.hypot(xi, eta)
+    if r > 4.0:
+        return False, 0.0, 0.0, 0.0
+    u = -2.0 * math.asin(0.25 * r)
+    t = _wrap(math.atan2(eta, xi) + 0.5 * u + math.pi)
+    v = _wrap(phi - t + u)
+    return t >= -_ZERO and u <= _ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rup_lum_rm(x, y, phi):  # 8.7: L+ R+(u) L-(u) R-
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r = 0.25 * (2.0 + math.hypot(xi, eta))
+    if r > 1.0:
+        return False, 0.0, 0.0, 0.0
+    u = math.acos(r)
+    t, v = _tau_omega(u, -u, xi, eta, phi)
+    return t >= -_ZERO and v <= _ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rum_lum_rp(x, y, phi):  # 8.8: L+ R-(u) L-(u) R+
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r = (20.0 - xi * xi - eta * eta) / 16.0
+    if not (0.0 <= r <= 1.0):
+        return False, 0.0, 0.0, 0.0
+    u = -math.acos(r)
+    if u < -0.5 * math.pi:
+        return False, 0.0, 0.0, 0.0
+    t, v = _tau_omega(u, u, xi, eta, phi)
+    return t >= -_ZERO and v >= -_ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rm_sm_lm(x, y, phi):  # 8.9: L+ R-(pi/2) S- L-
+    xi, eta = x - math.sin(phi), y - 1.0 + math.cos(phi)
+    r = math.hypot(xi, eta)
+    if r < 2.0:
+        return False, 0.0, 0.0, 0.0
+    s = math.sqrt(r * r - 4.0)
+    u = 2.0 - s
+    t = _wrap(math.atan2(eta, xi) + math.atan2(s, -2.0))
+    v = _wrap(phi - 0.5 * math.pi - t)
+    return t >= -_ZERO and u <= _ZERO and v <= _ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rm_sm_rm(x, y, phi):  # 8.10: L+ R-(pi/2) S- R-
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r = math.hypot(-eta, xi)
+    if r < 2.0:
+        return False, 0.0, 0.0, 0.0
+    t = math.atan2(xi, -eta)
+    u = 2.0 - r
+    v = _wrap(t + 0.5 * math.pi - phi)
+    return t >= -_ZERO and u <= _ZERO and v <= _ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rm_s_lm_rp(x, y, phi):  # 8.11: L+ R-(pi/2) S- L-(pi/2) R+
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r = math.hypot(xi, eta)
+    if r < 2.0:
+        return False, 0.0, 0.0, 0.0
+    u = 4.0 - math.sqrt(r * r - 4.0)
+    if u > _ZERO:
+        return False, 0.0, 0.0, 0.0
+    t = _wrap(math.atan2((4.0 - u) * xi - 2.0 * eta, -2.0 * xi + (u - 4.0) * eta))
+    v = _wrap(t - phi)
+    return t >= -_ZERO and v >= -_ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _put(out, i, found, turns, lengths, flip, reflect, rho):
+    """Row i of :func:`_rs_words`: the word of ``turns`` (+1 left, -1 right, 0 straight)
+    and ``lengths`` (rho = 1), time-flipped (every length negated) when ``flip`` is -1 and
+    reflected (left and right swapped) when ``reflect`` is -1."""
+    if not found:
+        return
+    total = 0.0
+    for j in range(5):
+        out[i, 1 + j] = turns[j] * reflect / rho
+        out[i, 6 + j] = lengths[j] * flip * rho
+        total += abs(lengths[j])
+    out[i, 0] = total * rho
+
+
+@numba.njit(cache=True)
+def _rs_words(x0, y0, t0, x1, y1, t1, rho):
+    """The Reeds-Shepp words from (x0, y0, t0) to (x1, y1, t1) (cells, radians) at turning
+    radius rho: rows (length, 5 curvatures, 5 signed arc lengths) in cells, length inf
+    where a word does not exist. The shortest is OMPL's Reeds-Shepp curve."""
+    out = np.full((_RS_WORDS, _ROW), np.inf)
+    out[:, 1:] = 0.0
+    dx, dy = x1 - x0, y1 - y0
+    c, s = math.cos(t0), math.sin(t0)
+    x, y, phi = (c * dx + s * dy) / rho, (-s * dx + c * dy) / rho, t1 - t0
+    xb, yb = x * math.cos(phi) + y * math.sin(phi), x * math.sin(phi) - y * math.cos(phi)
+    hp = 0.5 * math.pi
+    L, R, S, N = 1.0, -1.0, 0.0, 0.0
+    i = 0
+    for fx, fy in ((1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)):
+        # each word, time-flipped (x -> -x), reflected (y -> -y) and both
+        px, py, pp = fx * x, fy * y, fx * fy * phi
+        bx, by = fx * xb, fy * yb
+        ok, t, u, v = _lp_sp_lp(px, py, pp)
+        _put(out, i, ok, (L, S, L, N, N), (t, u, v, 0.0, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_sp_rp(px, py, pp)
+        _put(out, i + 1, ok, (L, S, R, N, N), (t, u, v, 0.0, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_l(px, py, pp)
+        _put(out, i + 2, ok, (L, R, L, N, N), (t, u, v, 0.0, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_l(bx, by, pp)  # the same word driven from the goal
+        _put(out, i + 3, ok, (L, R, L, N, N), (v, u, t, 0.0, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rup_lum_rm(px, py, pp)
+        _put(out, i + 4, ok, (L, R, L, R, N), (t, u, -u, v, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rum_lum_rp(px, py, pp)
+        _put(out, i + 5, ok, (L, R, L, R, N), (t, u, u, v, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_sm_lm(px, py, pp)
+        _put(out, i + 6, ok, (L, R, S, L, N), (t, -hp, u, v, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_sm_rm(px, py, pp)
+        _put(out, i + 7, ok, (L, R, S, R, N), (t, -hp, u, v, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_sm_lm(bx, by, pp)
+        _put(out, i + 8, ok, (L, S, R, L, N), (v, u, -hp, t, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_sm_rm(bx, by, pp)
+        _put(out, i + 9, ok, (R, S, R, L, N), (v, u, -hp, t, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_s_lm_rp(px, py, pp)
+        _put(out, i + 10, ok, (L, R, S, L, R), (t, -hp, u, -hp, v), fx, fy, rho)
+        i += 11
+    return out
+
+
+@numba.njit(cache=True)
+def _words(x0, y0, t0, x1, y1, t1, rho, reverse):
+    if reverse:
+        return _rs_words(x0, y0, t0, x1, y1, t1, rho)
+    return _dubins_rows(x0, y0, t0, x1, y1, t1, rho)
+
+
+@numba.njit(cache=True)
+def _shot(x0, y0, t0, x1, y1, t1, rho, reverse, blocked, density, radius):
+    """The shortest collision-free Dubins (or, with ``reverse``, Reeds-Shepp) word that
+    ends at (x1, y1, t1): (found, J, its row of :func:`_rs_words`)."""
+    words = _words(x0, y0, t0, x1, y1, t1, rho, reverse)
     order = np.argsort(words[:, 0])
     for i in order:
-        length = words[i, 0]
-        if not math.isfinite(length):
+        if not math.isfinite(words[i, 0]):
             break
-        kind = int(words[i, 1])
-        k1, k2, k3 = _word_curvatures(kind, rho)
         x, y, th = x0, y0, t0
         cost = 0.0
         ok = True
-        for seg in range(3):
-            kap = k1 if seg == 0 else (k2 if seg == 1 else k3)
-            u = words[i, 2 + seg] * rho
-            if u <= 0.0:
+        for seg in range(5):
+            u = words[i, 6 + seg]
+            if u == 0.0:
                 continue
-            valid, c, x, y, th = _piece(x, y, th, kap, u, blocked, density, radius)
+            valid, c, x, y, th = _piece(x, y, th, words[i, 1 + seg], u, blocked, density,
+                                        radius)
             if not valid:
                 ok = False
                 break
             cost += c
         if ok and math.hypot(x - x1, y - y1) < 1e-6 and _angle_gap(th, t1) < 1e-6:
-            return True, cost, kind, words[i, 2], words[i, 3], words[i, 4]
-        if ok:
-            continue
-    return False, 0.0, -1, 0.0, 0.0, 0.0
+            return True, cost, words[i].copy()
+    return False, 0.0, np.zeros(_ROW)
 
 
 @numba.njit(cache=True)
@@ -296,7 +490,7 @@ def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_
     counter = 1
     best = np.inf
     best_slot = -1
-    best_shot = np.zeros(4)  # kind, t, p, q; kind -1: reached by primitives
+    best_shot = np.zeros(_ROW)  # the shot's row; length -1: reached by primitives
     best_shot[0] = -1.0
     expanded = 0
     full = False
@@ -318,12 +512,12 @@ def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_
             continue
         if analytic and (expanded - 1) % SHOT_EVERY == 0:
             target = gt if has_yaw else math.atan2(gy - y, gx - x)
-            found, c, kind, a1, a2, a3 = _shot(x, y, t, gx, gy, target, rho, blocked, density,
-                                               radius)
+            found, c, row = _shot(x, y, t, gx, gy, target, rho, reverse, blocked, density,
+                                  radius)
             if found and g[b] + c < best:
                 best = g[b] + c
                 best_slot = b
-                best_shot[0], best_shot[1], best_shot[2], best_shot[3] = kind, a1, a2, a3
+                best_shot[:] = row
         for di in range(len(dirs)):
             for ki in range(3):
                 valid, c, nx, ny, nt = _piece(x, y, t, kappas[ki], dirs[di] * length, blocked,
@@ -372,34 +566,37 @@ def _poses(best_bin, shot, parent, prim, px, py, pt, rho, length, start):
         u = (1.0 if p < 3 else -1.0) * length
         _sample(px[a], py[a], pt[a], kappas[p % 3], u, out)
     if shot[0] >= 0:
-        k = _word_curvatures(int(shot[0]), rho)
         x, y, t = out[-1]
-        for seg in range(3):
-            u = shot[1 + seg] * rho
-            if u > 0:
-                _sample(x, y, t, k[seg], u, out)
+        for seg in range(5):
+            u = shot[6 + seg]
+            if u != 0.0:
+                _sample(x, y, t, shot[1 + seg], u, out)
                 x, y, t = out[-1]
     poses = np.array(out)
     poses[:, 2] = np.pi - np.mod(np.pi - poses[:, 2], 2 * np.pi)
     return poses
 
 
-def dubins_shot(start, goal, turning_radius: float, blocked: np.ndarray | None = None,
-                robot_radius: float = 0.0):
-    """The length of the shortest (collision-free, on ``blocked``) Dubins curve from the
-    pose ``start`` to the pose ``goal`` (cells), or inf.
+def shot_length(start, goal, turning_radius: float, *, reverse: bool = False,
+                blocked: np.ndarray | None = None, robot_radius: float = 0.0) -> float:
+    """The length of the shortest (collision-free, on ``blocked``) Dubins curve (with
+    ``reverse``: Reeds-Shepp curve) from the pose ``start`` to the pose ``goal`` (cells), or
+    inf: the analytic shot of the search.
 
-    >>> round(dubins_shot((0.0, 0.0, 0.0), (4.0, 0.0, 0.0), 1.0), 6)
+    >>> round(shot_length((0.0, 0.0, 0.0), (4.0, 0.0, 0.0), 1.0), 6)
+    4.0
+    >>> round(shot_length((0.0, 0.0, 0.0), (-4.0, 0.0, 0.0), 1.0, reverse=True), 6)
     4.0
     """
     shift = 0.0
     if blocked is None:  # an empty map around both poses, wide enough for every word
-        shift = max(abs(v) for v in (*start[:2], *goal[:2])) + 4 * turning_radius + 2
+        reach = math.hypot(goal[0] - start[0], goal[1] - start[1]) + 8 * turning_radius + 2
+        shift = max(abs(v) for v in (*start[:2], *goal[:2])) + reach
         blocked = np.zeros((int(2 * shift) + 1, int(2 * shift) + 1), bool)
     density = np.ones(blocked.shape)
-    found, cost, *_ = _shot(start[0] + shift, start[1] + shift, start[2], goal[0] + shift,
-                            goal[1] + shift, goal[2], float(turning_radius), blocked, density,
-                            float(robot_radius))
+    found, cost, _ = _shot(start[0] + shift, start[1] + shift, start[2], goal[0] + shift,
+                           goal[1] + shift, goal[2], float(turning_radius), bool(reverse),
+                           blocked, density, float(robot_radius))
     return cost if found else math.inf
 
 
@@ -437,12 +634,13 @@ def hybrid_astar(
     headings : int
         Heading sectors (>= 4).
     reverse : bool
-        Also drive backwards (a Reeds-Shepp car); the analytic shots stay forwards.
+        Also drive backwards (a Reeds-Shepp car): backward primitives, and Reeds-Shepp
+        analytic shots in place of Dubins ones.
     goal_radius, goal_yaw_tolerance : float
         The goal region: within ``goal_radius`` cells of the goal point and within the
         tolerance (radians) of the goal yaw.
     analytic : bool
-        Try a Dubins shot to the goal from every expanded pose.
+        Try an analytic shot to the goal (module docs).
     bin_size : float
         The side of a position bin (cells; default one cell, as Nav2). A bin keeps one
         pose, so a pose that reaches an occupied bin at no lower cost is dropped: the price

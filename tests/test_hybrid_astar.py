@@ -13,9 +13,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import grid
-from grid.hybrid_astar import _piece, dubins_shot, hybrid_astar, primitive_length
+from grid.hybrid_astar import _piece, hybrid_astar, primitive_length, shot_length
 from srah_ompl.base.footprint import blocked_geometry
-from srah_ompl.base.poses import curvatures
+from srah_ompl.base.poses import curvatures, poses_along
 
 
 def _brute_force(blocked, density, start, goal, rho, headings, goal_radius, reverse, radius):
@@ -63,20 +63,25 @@ def test_never_worse_than_a_brute_force_search_over_the_same_primitives(seed, re
     assert binned.found or not math.isfinite(brute) or not plan.found
 
 
+@pytest.mark.parametrize("reverse", [False, True])
 @pytest.mark.parametrize("seed", range(40))
-def test_dubins_shots_have_ompls_dubins_length(seed):
+def test_shots_have_ompls_dubins_and_reeds_shepp_lengths(seed, reverse):
     from ompl import base as ob
 
     rng = np.random.default_rng(seed)
     a, b, rho = (*rng.uniform(0, 10, 2), rng.uniform(-3, 3)), (*rng.uniform(0, 10, 2),
                                                                 rng.uniform(-3, 3)), rng.uniform(0.3, 3)
-    space = ob.DubinsStateSpace(rho)
+    if seed % 4 == 0:  # close poses: the short words with cusps
+        b = (a[0] + rng.uniform(-0.4, 0.4), a[1] + rng.uniform(-0.4, 0.4), b[2])
+    space = ob.ReedsSheppStateSpace(rho) if reverse else ob.DubinsStateSpace(rho)
     s1, s2 = space.allocState(), space.allocState()
     for s, p in ((s1, a), (s2, b)):
         s.setX(p[0])
         s.setY(p[1])
         s.setYaw(p[2])
-    assert dubins_shot(a, b, rho) == pytest.approx(space.distance(s1, s2), abs=1e-9)
+    # the shot is integrated piece by piece and must end at b: its length is OMPL's
+    assert shot_length(a, b, rho, reverse=reverse) == pytest.approx(space.distance(s1, s2),
+                                                                    abs=1e-9)
 
 
 @pytest.mark.parametrize("reverse", [False, True])
@@ -89,12 +94,51 @@ def test_paths_keep_the_turning_radius_avoid_obstacles_and_reach_the_goal_pose(r
                         goal_yaw_tolerance=0.1)
     assert plan.found
     assert curvatures(plan.poses).max() <= 0.5 * (1 + 1e-6)
-    swept = shapely.LineString(plan.poses[:, :2]).buffer(0.4, quad_segs=32)
-    assert not swept.intersects(blocked_geometry(blocked).buffer(-1e-9))
+    assert _dense_swept_disc_free(blocked, plan.poses, 0.4)
     assert np.hypot(*(plan.poses[-1, :2] - (20.5, 4.5))) <= 0.5
     assert abs(math.remainder(plan.poses[-1, 2] + math.pi / 2, 2 * math.pi)) <= 0.1
     # J is the integral of 1 + phi along the path: at least its length
     assert plan.cost >= np.hypot(*np.diff(plan.poses[:, :2], axis=0).T).sum() - 1e-9
+
+
+def _dense_swept_disc_free(blocked, poses, radius):
+    """The disc swept along the path's own curves (poses_along interpolates the arc between
+    consecutive poses) every 0.02 cells, by shapely."""
+    dense = poses_along(poses, spacing=0.02)
+    swept = shapely.LineString(dense[:, :2]).buffer(radius, quad_segs=32)
+    return not swept.intersects(blocked_geometry(blocked).buffer(-1e-9))
+
+
+def test_reeds_shepp_shots_drive_backwards_where_that_is_shortest():
+    blocked = np.zeros((10, 10), bool)
+    # the goal 3 cells straight behind the start (no whole number of primitives): the shot is
+    # one backward straight, J = 3
+    plan = hybrid_astar(blocked, (6.5, 5.0, 0.0), (3.5, 5.0, 0.0), 1.0, reverse=True,
+                        goal_radius=1e-3, goal_yaw_tolerance=0.01)
+    assert plan.found and plan.cost == pytest.approx(3.0, abs=1e-9)
+    assert np.allclose(plan.poses[:, 1:], [5.0, 0.0]) and (np.diff(plan.poses[:, 0]) < 0).all()
+    forwards = hybrid_astar(blocked, (6.5, 5.0, 0.0), (3.5, 5.0, 0.0), 1.0, goal_radius=1e-3,
+                            goal_yaw_tolerance=0.01)
+    assert forwards.cost > 3.0 + 1.0
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000))
+def test_reeds_shepp_paths_keep_curvature_and_a_free_swept_disc(seed):
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((12, 12)) < 0.12
+    blocked[:3, :3] = blocked[-3:, -3:] = False
+    phi = grid.phi(blocked)
+    goal = (10.5, 10.5, float(rng.uniform(-math.pi, math.pi)))
+    plan = hybrid_astar(blocked, (1.5, 1.5, float(rng.uniform(-math.pi, math.pi))), goal, 1.0,
+                        phi=phi, robot_radius=0.3, reverse=True, goal_radius=0.5,
+                        goal_yaw_tolerance=0.2)
+    if not plan.found:
+        return
+    assert curvatures(plan.poses).max() <= 1.0 * (1 + 1e-6)
+    assert _dense_swept_disc_free(blocked, plan.poses, 0.3)
+    assert np.hypot(*(plan.poses[-1, :2] - goal[:2])) <= 0.5 + 1e-9
+    assert abs(math.remainder(plan.poses[-1, 2] - goal[2], 2 * math.pi)) <= 0.2 + 1e-9
 
 
 def test_no_path_and_bad_arguments():

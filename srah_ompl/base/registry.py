@@ -155,7 +155,7 @@ PLANNERS: dict[str, PlannerSpec] = {s.name: s for s in (
                 defaults={"weight": 1.2}),
     PlannerSpec("hybrid-astar", "hybrid",
                 "risk-aware Hybrid A*: a car on arcs and straights at turning_radius, binned "
-                "headings, Dubins shots, cost 1 + phi, replans", "risk",
+                "headings, Dubins (or Reeds-Shepp) shots, cost 1 + phi, replans", "risk",
                 defaults={"risk": "phi"}),
     PlannerSpec("clairvoyant", "oracle",
                 "knows the event field in advance and searches every trajectory: an upper "
