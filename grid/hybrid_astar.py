@@ -69,17 +69,22 @@ import numpy as np
 from numba import types
 from numba.typed import Dict
 
-__all__ = ["HybridPlan", "hybrid_astar", "shot_length", "primitive_length"]
+__all__ = ["HybridPlan", "hybrid_astar", "shot_length", "shot_poses", "shot_free",
+           "primitive_length"]
 
 _TWO_PI = 2.0 * math.pi
 #: Arc length between collision and cost samples along a primitive or a shot (cells).
 SAMPLE = 0.25
 #: An analytic shot is tried from every this many expanded poses (the first one included).
 SHOT_EVERY = 4
+#: How many of the shortest words a shot tries (collision-checking each) before giving up.
+SHOT_WORDS = 1
 #: A shot's row: its length, then the curvature and the signed arc length of up to 5 pieces.
 _ROW = 11
 #: Reeds-Shepp words: 11 base words (Reeds and Shepp 1990), each time-flipped and reflected.
 _RS_WORDS = 44
+#: A shot's pieces up to this long (cells) are rounding noise of its closed form: skipped.
+_TINY = 1e-9
 #: The Reeds-Shepp formulas' tolerance on signs of lengths (radians, for rho = 1).
 _ZERO = 10.0 * np.finfo(np.float64).eps
 
@@ -420,27 +425,79 @@ def _rs_words(x0, y0, t0, x1, y1, t1, rho):
 
 
 @numba.njit(cache=True)
-def _words(x0, y0, t0, x1, y1, t1, rho, reverse):
-    if reverse:
-        return _rs_words(x0, y0, t0, x1, y1, t1, rho)
-    return _dubins_rows(x0, y0, t0, x1, y1, t1, rho)
+def _one_piece_rows(x0, y0, t0, x1, y1, t1, rho, reverse):
+    """The straight and the arcs at rho (forwards; with ``reverse`` backwards too) from
+    (x0, y0, t0) that end at (x1, y1, t1) (1e-6): :func:`_rs_words` rows. The words' closed
+    forms are ill-conditioned there (an angle of a vector of length ~0), so these are found
+    directly; they join consecutive samples of one primitive or shot piece."""
+    out = np.full((6, _ROW), np.inf)
+    out[:, 1:] = 0.0
+    dx, dy = x1 - x0, y1 - y0
+    along = math.cos(t0) * dx + math.sin(t0) * dy
+    lengths = (along, rho * _mod2pi(t1 - t0), -rho * _mod2pi(t0 - t1),
+               rho * _mod2pi(t0 - t1), -rho * _mod2pi(t1 - t0))
+    kappas = (0.0, 1.0 / rho, 1.0 / rho, -1.0 / rho, -1.0 / rho)
+    for i in range(5):
+        u = lengths[i]
+        if u < 0.0 and not reverse:
+            continue
+        x, y, th = _at(x0, y0, t0, kappas[i], u)
+        if math.hypot(x - x1, y - y1) < 1e-6 and _angle_gap(th, t1) < 1e-6:
+            out[i, 0] = abs(u)
+            out[i, 1] = kappas[i]
+            out[i, 6] = u
+    return out
 
 
 @numba.njit(cache=True)
-def _shot(x0, y0, t0, x1, y1, t1, rho, reverse, blocked, density, radius):
-    """The shortest collision-free Dubins (or, with ``reverse``, Reeds-Shepp) word that
-    ends at (x1, y1, t1): (found, J, its row of :func:`_rs_words`)."""
+def _words(x0, y0, t0, x1, y1, t1, rho, reverse):
+    one = _one_piece_rows(x0, y0, t0, x1, y1, t1, rho, reverse)
+    if reverse:
+        return np.vstack((one, _rs_words(x0, y0, t0, x1, y1, t1, rho)))
+    return np.vstack((one, _dubins_rows(x0, y0, t0, x1, y1, t1, rho)))
+
+
+@numba.njit(cache=True)
+def _ends_at(row, x, y, th, x1, y1, t1):
+    """Whether the pieces of a word from (x, y, th) end at (x1, y1, t1) (1e-6)."""
+    for seg in range(5):
+        u = row[6 + seg]
+        if abs(u) > _TINY:
+            x, y, th = _at(x, y, th, row[1 + seg], u)
+    return math.hypot(x - x1, y - y1) < 1e-6 and _angle_gap(th, t1) < 1e-6
+
+
+@numba.njit(cache=True)
+def _shortest(x0, y0, t0, x1, y1, t1, rho, reverse):
+    """The row of the shortest word that ends at (x1, y1, t1) (one always does)."""
     words = _words(x0, y0, t0, x1, y1, t1, rho, reverse)
-    order = np.argsort(words[:, 0])
+    for i in np.argsort(words[:, 0], kind="mergesort"):
+        if math.isfinite(words[i, 0]) and _ends_at(words[i], x0, y0, t0, x1, y1, t1):
+            return words[i].copy()
+    return np.zeros(_ROW)
+
+
+@numba.njit(cache=True)
+def _shot(x0, y0, t0, x1, y1, t1, rho, reverse, blocked, density, radius, max_words, limit):
+    """The shortest collision-free Dubins (or, with ``reverse``, Reeds-Shepp) word that
+    ends at (x1, y1, t1), among the ``max_words`` shortest ones shorter than ``limit``:
+    (found, J, its row of :func:`_rs_words`). A word whose pieces do not end there (the
+    closed forms' rounding) is passed over without counting."""
+    words = _words(x0, y0, t0, x1, y1, t1, rho, reverse)
+    order = np.argsort(words[:, 0], kind="mergesort")
+    tried = 0
     for i in order:
-        if not math.isfinite(words[i, 0]):
+        if not (words[i, 0] < limit) or tried == max_words:
             break
+        if not _ends_at(words[i], x0, y0, t0, x1, y1, t1):
+            continue
+        tried += 1
         x, y, th = x0, y0, t0
         cost = 0.0
         ok = True
         for seg in range(5):
             u = words[i, 6 + seg]
-            if u == 0.0:
+            if abs(u) <= _TINY:
                 continue
             valid, c, x, y, th = _piece(x, y, th, words[i, 1 + seg], u, blocked, density,
                                         radius)
@@ -448,14 +505,14 @@ def _shot(x0, y0, t0, x1, y1, t1, rho, reverse, blocked, density, radius):
                 ok = False
                 break
             cost += c
-        if ok and math.hypot(x - x1, y - y1) < 1e-6 and _angle_gap(th, t1) < 1e-6:
+        if ok:
             return True, cost, words[i].copy()
     return False, 0.0, np.zeros(_ROW)
 
 
 @numba.njit(cache=True)
 def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_tol, rho,
-            radius, headings, length, reverse, analytic, max_nodes, bin_size):
+            radius, headings, length, reverse, analytic, max_nodes, bin_size, shot_words):
     """The search over bins; node data live in slots handed out as bins are first reached
     (a dictionary from bin to slot), so memory grows with the nodes seen, not the map."""
     h, w = blocked.shape
@@ -513,7 +570,7 @@ def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_
         if analytic and (expanded - 1) % SHOT_EVERY == 0:
             target = gt if has_yaw else math.atan2(gy - y, gx - x)
             found, c, row = _shot(x, y, t, gx, gy, target, rho, reverse, blocked, density,
-                                  radius)
+                                  radius, shot_words, best - g[b])
             if found and g[b] + c < best:
                 best = g[b] + c
                 best_slot = b
@@ -566,22 +623,31 @@ def _poses(best_bin, shot, parent, prim, px, py, pt, rho, length, start):
         u = (1.0 if p < 3 else -1.0) * length
         _sample(px[a], py[a], pt[a], kappas[p % 3], u, out)
     if shot[0] >= 0:
-        x, y, t = out[-1]
-        for seg in range(5):
-            u = shot[6 + seg]
-            if u != 0.0:
-                _sample(x, y, t, shot[1 + seg], u, out)
-                x, y, t = out[-1]
-    poses = np.array(out)
-    poses[:, 2] = np.pi - np.mod(np.pi - poses[:, 2], 2 * np.pi)
-    return poses
+        _sample_shot(shot, out)
+    return _wrapped(out)
+
+
+def _sample_shot(row, out):
+    """Append the samples of a shot (a row of :func:`_rs_words`) from the pose out[-1]."""
+    x, y, t = out[-1]
+    for seg in range(5):
+        u = row[6 + seg]
+        if abs(u) > _TINY:
+            _sample(x, y, t, row[1 + seg], u, out)
+            x, y, t = out[-1]
+
+
+def _wrapped(poses) -> np.ndarray:
+    out = np.array(poses, dtype=np.float64)
+    out[:, 2] = np.pi - np.mod(np.pi - out[:, 2], 2 * np.pi)
+    return out
 
 
 def shot_length(start, goal, turning_radius: float, *, reverse: bool = False,
                 blocked: np.ndarray | None = None, robot_radius: float = 0.0) -> float:
-    """The length of the shortest (collision-free, on ``blocked``) Dubins curve (with
-    ``reverse``: Reeds-Shepp curve) from the pose ``start`` to the pose ``goal`` (cells), or
-    inf: the analytic shot of the search.
+    """The length of the shortest Dubins curve (with ``reverse``: Reeds-Shepp curve) from
+    the pose ``start`` to the pose ``goal`` (cells) that is collision-free on ``blocked``
+    (default: an empty map around them), or inf.
 
     >>> round(shot_length((0.0, 0.0, 0.0), (4.0, 0.0, 0.0), 1.0), 6)
     4.0
@@ -596,8 +662,44 @@ def shot_length(start, goal, turning_radius: float, *, reverse: bool = False,
     density = np.ones(blocked.shape)
     found, cost, _ = _shot(start[0] + shift, start[1] + shift, start[2], goal[0] + shift,
                            goal[1] + shift, goal[2], float(turning_radius), bool(reverse),
-                           blocked, density, float(robot_radius))
+                           blocked, density, float(robot_radius), _RS_WORDS + 6, np.inf)
     return cost if found else math.inf
+
+
+def shot_poses(start, goal, turning_radius: float, *, reverse: bool = False) -> np.ndarray:
+    """The poses (k, 3) sampled along the shortest Dubins (with ``reverse``: Reeds-Shepp)
+    curve from the pose ``start`` to the pose ``goal`` (cells), at most 0.25 cells apart
+    along it, as the search samples a shot; the first row is ``start``, the last ``goal``
+    (to 1e-6).
+
+    >>> shot_poses((1.0, 1.0, 0.0), (2.0, 1.0, 0.0), 1.0).tolist()
+    [[1.0, 1.0, 0.0], [1.25, 1.0, 0.0], [1.5, 1.0, 0.0], [1.75, 1.0, 0.0], [2.0, 1.0, 0.0]]
+    """
+    x0, y0, t0 = (float(v) for v in start)
+    row = _shortest(x0, y0, t0, float(goal[0]), float(goal[1]), float(goal[2]),
+                    float(turning_radius), bool(reverse))
+    out = [(x0, y0, t0)]
+    _sample_shot(row, out)
+    return _wrapped(out)
+
+
+def shot_free(start, goal, turning_radius: float, blocked: np.ndarray, *,
+              reverse: bool = False, robot_radius: float = 0.0) -> bool:
+    """Whether the curve of :func:`shot_poses` is free for the disc of ``robot_radius`` on
+    ``blocked`` (cells), checked as a primitive is (module docs).
+
+    >>> blocked = np.zeros((3, 5), bool)
+    >>> shot_free((1.0, 1.5, 0.0), (4.0, 1.5, 0.0), 1.0, blocked, robot_radius=0.3)
+    True
+    >>> blocked[1, 2] = True
+    >>> shot_free((1.0, 1.5, 0.0), (4.0, 1.5, 0.0), 1.0, blocked, robot_radius=0.3)
+    False
+    """
+    blocked = np.asarray(blocked, dtype=bool)
+    found, _, _ = _shot(float(start[0]), float(start[1]), float(start[2]), float(goal[0]),
+                        float(goal[1]), float(goal[2]), float(turning_radius), bool(reverse),
+                        blocked, np.ones(blocked.shape), float(robot_radius), 1, np.inf)
+    return bool(found)
 
 
 def hybrid_astar(
@@ -690,7 +792,7 @@ def hybrid_astar(
     best, best_slot, shot, parent, prim, px, py, pt, expanded, full = _search(
         blocked, density, sx, sy, st, float(goal[0]), float(goal[1]), gt, has_yaw,
         float(goal_radius), float(goal_yaw_tolerance), rho, float(robot_radius), headings,
-        length, bool(reverse), bool(analytic), int(max_nodes), float(bin_size))
+        length, bool(reverse), bool(analytic), int(max_nodes), float(bin_size), SHOT_WORDS)
     if best_slot < 0:
         return HybridPlan(None, math.inf, int(expanded), bool(full))
     poses = _poses(best_slot, shot, parent, prim, px, py, pt, rho, length, (sx, sy, st))

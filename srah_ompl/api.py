@@ -31,7 +31,7 @@ from srah_ompl.base.registry import (
 )
 from srah_ompl.base.risk import RiskModel, risk_model_of
 from srah_ompl.base.units import entry_in_cells, unit_name
-from srah_ompl.base.shortcut import segment_rules, shortcut
+from srah_ompl.base.shortcut import CurveRules, segment_rules, shortcut
 from srah_ompl.planners.grid_planner import warm_up
 from srah_ompl.worlds.world import GridMap, World
 
@@ -152,16 +152,30 @@ def _check_spacing(spacing) -> float | None:
     return spacing
 
 
-def _simplified_grid_path(w: World, path: PlannedPath, robot_radius_cells: float,
+def _simplified_grid_path(w: World, path: PlannedPath, entry: dict[str, Any],
                           risk: np.ndarray | None) -> PlannedPath:
     """A grid plan as the polyline of its cell centres, shortcut under the exact rules of a
     disc robot (a point for radius 0) and the cost J it is measured by (1 + ``risk``, or the
     length when ``risk`` is None)."""
     points = np.asarray(path.cells, dtype=np.float64)[:, ::-1] + 0.5
     cost = None if risk is None else 1.0 + risk
-    valid, segment_cost = segment_rules(w.blocked, robot_radius_cells, cost)
+    valid, segment_cost = segment_rules(w.blocked, entry.get("robot_radius", 0.0), cost)
     return PlannedPath(points=shortcut(points, valid, segment_cost), cost=path.cost,
                        expanded=path.expanded)
+
+
+def _simplified_car_path(w: World, path: PlannedPath, entry: dict[str, Any],
+                         risk: np.ndarray | None) -> PlannedPath:
+    """A car's plan (poses in cells) shortcut by Dubins or Reeds-Shepp curves at its turning
+    radius, free for its disc, never costlier in J (:class:`CurveRules`)."""
+    p = resolve(entry)
+    rules = CurveRules(w.blocked, p["turning_radius"], reverse=p["motion"] == "reeds-shepp",
+                       robot_radius=p.get("robot_radius", 0.0),
+                       cost_grid=None if risk is None else 1.0 + risk)
+    vertices = np.column_stack([path.points, path.yaws])
+    poses = rules.expand(shortcut(vertices, rules.valid, rules.cost, lookahead=64))
+    return PlannedPath(points=poses[:, :2].copy(), cost=path.cost, expanded=path.expanded,
+                       yaws=poses[:, 2].copy())
 
 
 def _poses(w: World, path: PlannedPath, points: np.ndarray, spacing) -> np.ndarray:
@@ -281,9 +295,6 @@ def plan(
                                      f"of radius {robot_radius:g} (the disc meets an obstacle "
                                      "or the map border)")
     impl, kind = _planner(entry)
-    if simplify and not continuous and getattr(impl, "steers_heading", False):
-        raise ValueError(f"simplify is not offered for {planner!r}: its path is made of "
-                         "curves that straight shortcuts would break")
     if not continuous:
         _warm_once()
     impl.reset(w.blocked.copy(), seed)
@@ -294,8 +305,8 @@ def plan(
     field = None
     if path is not None and simplify and not continuous:
         field = _risk_of(entry).full(w.blocked, w.goal_cell)
-        path = _simplified_grid_path(w, path, entry.get("robot_radius", 0.0),
-                                     field if kind == "risk" else None)
+        simplified = (_simplified_car_path if path.yaws is not None else _simplified_grid_path)
+        path = simplified(w, path, entry, field if kind == "risk" else None)
     ms = (time.perf_counter() - t0) * 1000.0
     if path is None:
         return PlanResult(None, None, None, None, ms, kind,

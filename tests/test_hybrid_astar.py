@@ -173,9 +173,44 @@ def test_registered_and_in_the_trial_engine():
     assert trial.success or trial.failure == "no_path_replan"
 
 
-def test_simplify_is_refused_for_hybrid_astar_in_one_line():
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 10_000), st.sampled_from(["dubins", "reeds-shepp"]))
+def test_simplify_keeps_the_kinematics_validity_and_never_raises_j(seed, motion):
     from srah_ompl.api import plan
     from srah_ompl.worlds.world import random_world
 
-    with pytest.raises(ValueError, match="simplify is not offered for 'hybrid-astar'"):
-        plan(random_world(15, 0.1, 2), planner="hybrid-astar", turning_radius=1.5, simplify=True)
+    rng = np.random.default_rng(seed)
+    w = random_world(16, 0.12, seed)
+    w.blocked[:2, :2] = w.blocked[-2:, -2:] = False
+    start, goal = (0.9, 0.9, float(rng.uniform(-3, 3))), (15.1, 15.1, float(rng.uniform(-3, 3)))
+    kw = dict(start=start, goal=goal, planner="hybrid-astar", motion=motion, turning_radius=1.5,
+              robot_radius=0.3, goal_radius=0.5, goal_yaw_tolerance=0.2)
+    raw = plan(w, **kw)
+    simple = plan(w, simplify=True, **kw)
+    assert (raw.failure is None) == (simple.failure is None)
+    if raw.failure is not None:
+        return
+    assert simple.cost <= raw.cost + 1e-9
+    assert simple.poses[0] == pytest.approx(start, abs=1e-12)
+    assert np.hypot(*(simple.poses[-1, :2] - goal[:2])) <= 0.5 + 1e-9
+    assert abs(math.remainder(simple.poses[-1, 2] - goal[2], 2 * math.pi)) <= 0.2 + 1e-9
+    assert curvatures(simple.poses).max() <= 1 / 1.5 * (1 + 1e-6)
+    assert _dense_swept_disc_free(w.blocked, simple.poses, 0.3)
+
+
+def test_simplify_shortens_a_lattice_detour():
+    from srah_ompl.api import plan
+
+    blocked = np.zeros((20, 20), bool)
+    kw = dict(start=(2.5, 2.5, 0.0), goal=(17.5, 9.5, 0.0), planner="hybrid-astar",
+              turning_radius=2.0, goal_radius=0.5, goal_yaw_tolerance=0.1, risk="none")
+    raw, simple = plan(blocked, **kw), plan(blocked, simplify=True, **kw)
+    assert simple.cost <= raw.cost
+    from grid.hybrid_astar import shot_length
+
+    # nothing in the way: the shortcut from the start is the one Dubins curve to the pose the
+    # search ended at, measured along its chords 0.25 cells apart (each shorter than its
+    # arc of length d by at most d^3 / (24 rho^2))
+    end = (*raw.poses[-1, :2], raw.poses[-1, 2])
+    curve = shot_length((2.5, 2.5, 0.0), end, 2.0)
+    assert curve - (curve / 0.25 + 1) * 0.25 ** 3 / (24 * 2.0 ** 2) <= simple.cost <= curve + 1e-9

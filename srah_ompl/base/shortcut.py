@@ -6,7 +6,9 @@ whenever every connection it keeps was checked, and its cost J never exceeds the
 J is a sum over connections, and each replacement only lowers or keeps its part of the sum.
 The connection is whatever the caller's two functions describe: a straight segment for a
 holonomic robot (:func:`segment_rules`), a Dubins or Reeds-Shepp curve between poses for a
-car.
+car (:class:`CurveRules`, the pluggable local planner: the curve between two poses is its
+sampled poses, valid when it exists for the disc, costed along those samples, and
+:meth:`CurveRules.expand` turns the kept vertices back into the sampled path).
 
 The search is greedy and deterministic: from the current vertex it tries the later
 vertices in order, remembers the farthest acceptable one, and gives up after
@@ -29,10 +31,11 @@ from collections.abc import Callable
 
 import numpy as np
 
+from grid.hybrid_astar import shot_free, shot_poses
 from srah_ompl.base.footprint import DiscFootprint
-from srah_ompl.base.raster import motion_cost_compiled
+from srah_ompl.base.raster import motion_cost_compiled, motion_costs
 
-__all__ = ["shortcut", "segment_rules"]
+__all__ = ["shortcut", "segment_rules", "CurveRules"]
 
 
 def shortcut(
@@ -52,7 +55,8 @@ def shortcut(
     valid : callable (a, b) -> bool
         Whether the connection from vertex a to vertex b is valid.
     cost : callable (a, b) -> float
-        The connection's cost under the objective (J, or its length).
+        The connection's cost under the objective (J, or its length), defined for invalid
+        connections too: it is asked first, and ``valid`` only where the cost would do.
     lookahead, passes : int
         How many unacceptable vertices in a row end the search from one vertex, and the
         most passes over the path.
@@ -88,7 +92,7 @@ def _one_pass(v: np.ndarray, valid, cost, lookahead: int) -> np.ndarray:
     while i < n - 1:
         best, misses, j = i + 1, 0, i + 2
         while j < n and misses < lookahead:
-            if valid(v[i], v[j]) and cost(v[i], v[j]) <= acc[j] - acc[i]:
+            if cost(v[i], v[j]) <= acc[j] - acc[i] and valid(v[i], v[j]):
                 best, misses = j, 0
             else:
                 misses += 1
@@ -123,3 +127,63 @@ def segment_rules(blocked: np.ndarray, robot_radius: float = 0.0,
             return float(motion_cost_compiled(float(a[0]), float(a[1]), float(b[0]),
                                               float(b[1]), flat, w, h))
     return valid, cost
+
+
+class CurveRules:
+    """The local planner of a car's shortcuts, in raster units (cells): the connection from
+    pose a to pose b is the shortest Dubins (``reverse``: Reeds-Shepp) curve at
+    ``turning_radius``, as poses at most 0.25 cells apart
+    (:func:`grid.hybrid_astar.shot_poses`); it is valid when it is free for the disc of
+    ``robot_radius`` (:func:`grid.hybrid_astar.shot_free`, the primitives' proven cover of
+    the swept disc). :meth:`cost` is the exact integral of ``cost_grid`` (e.g. 1 + phi;
+    None: the length) along the chords of those poses, the J that the sampled path is
+    measured by, so a shortcut that keeps J of its connections keeps J of the expanded
+    path.
+
+    Examples
+    --------
+    >>> rules = CurveRules(np.zeros((6, 6), bool), 1.0)
+    >>> path = rules.expand(np.array([[1.0, 1.0, 0.0], [2.0, 1.0, 0.0], [4.0, 1.0, 0.0]]))
+    >>> simple = shortcut(path, rules.valid, rules.cost)
+    >>> simple.tolist(), round(rules.cost(simple[0], simple[-1]), 6)
+    ([[1.0, 1.0, 0.0], [4.0, 1.0, 0.0]], 3.0)
+    """
+
+    def __init__(self, blocked: np.ndarray, turning_radius: float, *, reverse: bool = False,
+                 robot_radius: float = 0.0, cost_grid: np.ndarray | None = None) -> None:
+        self.blocked = np.asarray(blocked, dtype=bool)
+        self.rho, self.reverse = float(turning_radius), bool(reverse)
+        self.robot_radius = float(robot_radius)
+        self._cost = None if cost_grid is None else np.ascontiguousarray(
+            np.asarray(cost_grid, dtype=np.float64).ravel())
+        self._cache: dict[tuple, np.ndarray] = {}
+
+    def curve(self, a, b) -> np.ndarray:
+        """The poses (k, 3) of the connection a -> b."""
+        key = (*map(float, a[:3]), *map(float, b[:3]))
+        if key not in self._cache:
+            if len(self._cache) > 4096:
+                self._cache.clear()
+            poses = shot_poses(a, b, self.rho, reverse=self.reverse)
+            poses[-1] = key[3:]  # b itself, not its integration (within 1e-6)
+            self._cache[key] = poses
+        return self._cache[key]
+
+    def valid(self, a, b) -> bool:
+        return shot_free(a, b, self.rho, self.blocked, reverse=self.reverse,
+                         robot_radius=self.robot_radius)
+
+    def cost(self, a, b) -> float:
+        """J of the connection (inf where it leaves the map)."""
+        xy = self.curve(a, b)[:, :2]
+        h, w = self.blocked.shape
+        if not (xy.min() >= 0.0 and xy[:, 0].max() <= w and xy[:, 1].max() <= h):
+            return float("inf")
+        if self._cost is None:
+            return float(np.hypot(*np.diff(xy, axis=0).T).sum())
+        return float(motion_costs(xy[:-1], xy[1:], self._cost, w, h).sum())
+
+    def expand(self, vertices: np.ndarray) -> np.ndarray:
+        """The sampled path through ``vertices`` (poses): each connection's poses, joined."""
+        v = np.asarray(vertices, dtype=np.float64)
+        return np.concatenate([v[:1]] + [self.curve(a, b)[1:] for a, b in zip(v[:-1], v[1:])])
