@@ -32,12 +32,14 @@ Heuristic
     anywhere in the goal disc.)
 
 Analytic expansion
-    From every fourth expanded pose (the start first) the shortest collision-free Dubins
-    curve (forwards) or, with ``reverse``, Reeds-Shepp curve (forwards and backwards, cusps
-    allowed; the 44 words of Reeds and Shepp 1990, section 8, tried shortest first) to the
-    goal pose (with no goal yaw, to the heading pointing at the goal) is tried; a valid one
-    is a candidate solution of cost g + its J. A shot is checked and costed piece by piece
-    like a primitive, and kept only if its pieces end at the goal pose (1e-6). Reaching the goal region through primitives
+    From every fourth expanded pose (the start first) the shortest Dubins curve (forwards)
+    or, with ``reverse``, Reeds-Shepp curve (forwards and backwards, cusps allowed; the
+    shortest of the 44 words of Reeds and Shepp 1990, section 8) to the goal pose (with no
+    goal yaw, to the heading pointing at the goal) is tried, as in Nav2; a collision-free
+    one is a candidate solution of cost g + its J. A shot is checked and costed piece by
+    piece like a primitive; a word whose pieces do not end at the goal pose (1e-6, the
+    closed forms' rounding) is passed over. Shots no shorter than the best candidate's
+    margin (best - g) are not tried: their J is at least their length. Reaching the goal region through primitives
     is a candidate too. The search stops when the smallest f on the open list is no less
     than the best candidate. The heuristic is consistent (a primitive costs at least its
     chord, which changes the distance to the goal by at most its length), so with bins that
