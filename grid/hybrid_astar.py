@@ -16,7 +16,10 @@ Validity
     The disc of ``robot_radius`` is checked at points every ``h`` = 0.25 cells of arc length
     along a primitive, widened to ``robot_radius + h / 2``: every point of the primitive is
     within h / 2 of a checked point, so no obstacle can hide between checks. The map border
-    counts as an obstacle for a disc (radius > 0 or the widening).
+    counts as an obstacle for a disc (radius > 0 or the widening). A cell whose centre has a
+    free disc of radius ``robot_radius + 0.125 + sqrt(2) / 2`` passes every point in it at
+    once (each such point's widened disc lies inside that one); the search remembers this
+    per cell, so open space costs one look-up per point.
 
 Cost
     J = integral of (1 + phi) ds along the primitive, by the midpoint rule on the same
@@ -161,9 +164,28 @@ def _disc_free(x, y, radius, blocked):
 
 
 @numba.njit(cache=True)
-def _piece(x, y, th, kappa, u, blocked, density, radius):
+def _free(x, y, widened, radius, blocked, safe):
+    """:func:`_disc_free` for a widened radius <= ``radius`` + SAMPLE / 2, through the memo
+    ``safe`` (per cell: 0 unknown, 1 every point of the cell has a free disc of that radius,
+    2 not known to): the disc of radius rho around a point of a cell lies inside the disc
+    of radius rho + sqrt(2) / 2 around the cell's centre, so one check at the centre covers
+    the cell (and keeps the disc inside the map, as the centre's disc is)."""
+    h, w = blocked.shape
+    r = min(max(int(y), 0), h - 1)
+    c = min(max(int(x), 0), w - 1)
+    if safe[r, c] == 0:
+        big = radius + SAMPLE / 2.0 + math.sqrt(0.5)
+        safe[r, c] = 1 if _disc_free(c + 0.5, r + 0.5, big, blocked) else 2
+    if safe[r, c] == 1 and 0.0 <= x <= w and 0.0 <= y <= h:
+        return True
+    return _disc_free(x, y, widened, blocked)
+
+
+@numba.njit(cache=True)
+def _piece(x, y, th, kappa, u, blocked, density, radius, safe):
     """Check and cost the piece of signed arc length u from (x, y, th) on curvature kappa:
-    (valid, J, end x, end y, end th)."""
+    (valid, J, end x, end y, end th); ``safe`` is the memo of :func:`_free` for this map
+    and ``radius``."""
     n = max(1, int(math.ceil(abs(u) / SAMPLE)))
     step = u / n
     h, w = blocked.shape
@@ -171,7 +193,7 @@ def _piece(x, y, th, kappa, u, blocked, density, radius):
     cost = 0.0
     for j in range(n + 1):
         px, py, _ = _at(x, y, th, kappa, step * j)
-        if not _disc_free(px, py, widened, blocked):
+        if not _free(px, py, widened, radius, blocked, safe):
             return False, 0.0, x, y, th
         if j < n:
             mx, my, _ = _at(x, y, th, kappa, step * (j + 0.5))
@@ -480,7 +502,8 @@ def _shortest(x0, y0, t0, x1, y1, t1, rho, reverse):
 
 
 @numba.njit(cache=True)
-def _shot(x0, y0, t0, x1, y1, t1, rho, reverse, blocked, density, radius, max_words, limit):
+def _shot(x0, y0, t0, x1, y1, t1, rho, reverse, blocked, density, radius, max_words, limit,
+          safe):
     """The shortest collision-free Dubins (or, with ``reverse``, Reeds-Shepp) word that
     ends at (x1, y1, t1), among the ``max_words`` shortest ones shorter than ``limit``:
     (found, J, its row of :func:`_rs_words`). A word whose pieces do not end there (the
@@ -502,7 +525,7 @@ def _shot(x0, y0, t0, x1, y1, t1, rho, reverse, blocked, density, radius, max_wo
             if abs(u) <= _TINY:
                 continue
             valid, c, x, y, th = _piece(x, y, th, words[i, 1 + seg], u, blocked, density,
-                                        radius)
+                                        radius, safe)
             if not valid:
                 ok = False
                 break
@@ -526,6 +549,7 @@ def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_
     prim = np.empty(max_nodes, dtype=np.int64)
     closed = np.zeros(max_nodes, dtype=np.bool_)
     slot_of = Dict.empty(key_type=types.int64, value_type=types.int64)
+    safe = np.zeros((h, w), dtype=np.int8)
     dth = _TWO_PI / headings
     kappas = np.array([0.0, 1.0 / rho, -1.0 / rho])
     dirs = np.array([1.0, -1.0]) if reverse else np.array([1.0])
@@ -572,7 +596,7 @@ def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_
         if analytic and (expanded - 1) % SHOT_EVERY == 0:
             target = gt if has_yaw else math.atan2(gy - y, gx - x)
             found, c, row = _shot(x, y, t, gx, gy, target, rho, reverse, blocked, density,
-                                  radius, shot_words, best - g[b])
+                                  radius, shot_words, best - g[b], safe)
             if found and g[b] + c < best:
                 best = g[b] + c
                 best_slot = b
@@ -580,7 +604,7 @@ def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_
         for di in range(len(dirs)):
             for ki in range(3):
                 valid, c, nx, ny, nt = _piece(x, y, t, kappas[ki], dirs[di] * length, blocked,
-                                              density, radius)
+                                              density, radius, safe)
                 if not valid:
                     continue
                 nb = bin_of(nx, ny, nt)
@@ -664,7 +688,8 @@ def shot_length(start, goal, turning_radius: float, *, reverse: bool = False,
     density = np.ones(blocked.shape)
     found, cost, _ = _shot(start[0] + shift, start[1] + shift, start[2], goal[0] + shift,
                            goal[1] + shift, goal[2], float(turning_radius), bool(reverse),
-                           blocked, density, float(robot_radius), _RS_WORDS + 6, np.inf)
+                           blocked, density, float(robot_radius), _RS_WORDS + 6, np.inf,
+                           np.zeros(blocked.shape, np.int8))
     return cost if found else math.inf
 
 
@@ -700,7 +725,8 @@ def shot_free(start, goal, turning_radius: float, blocked: np.ndarray, *,
     blocked = np.asarray(blocked, dtype=bool)
     found, _, _ = _shot(float(start[0]), float(start[1]), float(start[2]), float(goal[0]),
                         float(goal[1]), float(goal[2]), float(turning_radius), bool(reverse),
-                        blocked, np.ones(blocked.shape), float(robot_radius), 1, np.inf)
+                        blocked, np.ones(blocked.shape), float(robot_radius), 1, np.inf,
+                        np.zeros(blocked.shape, np.int8))
     return bool(found)
 
 

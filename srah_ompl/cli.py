@@ -233,8 +233,9 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     rep.add_argument("--quick", action="store_true", help="few trials: a smoke test, not evidence")
     rep.add_argument("--continuous", action="store_true",
-                     help="also run the continuous-vs-grid, continuous-static and ros-dynamic "
-                          "scenarios (ros-dynamic needs the ROS maps on SRAH_MAP_PATH)")
+                     help="also run the continuous-vs-grid, continuous-static, ros-dynamic and "
+                          "car-like scenarios (ros-dynamic and car-like need the ROS maps on "
+                          "SRAH_MAP_PATH)")
     rep.add_argument("--ours", action="store_true",
                      help="also run the evaluation of our risk model, the shut-in hazard")
     _add_cluster_options(rep)

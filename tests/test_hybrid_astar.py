@@ -29,6 +29,7 @@ def _brute_force(blocked, density, start, goal, rho, headings, goal_radius, reve
 
     best = {key(start): 0.0}
     heap = [(0.0, start)]
+    safe = np.zeros(blocked.shape, np.int8)  # the check's memo for this map and radius
     while heap:
         g, p = heapq.heappop(heap)
         if g > best[key(p)]:
@@ -36,7 +37,8 @@ def _brute_force(blocked, density, start, goal, rho, headings, goal_radius, reve
         if math.hypot(p[0] - goal[0], p[1] - goal[1]) <= goal_radius:
             return g
         for d, k in moves:
-            ok, c, x, y, t = _piece(p[0], p[1], p[2], k, d * length, blocked, density, radius)
+            ok, c, x, y, t = _piece(p[0], p[1], p[2], k, d * length, blocked, density, radius,
+                                    safe)
             if ok and g + c < best.get(key((x, y, t)), math.inf):
                 best[key((x, y, t))] = g + c
                 heapq.heappush(heap, (g + c, (x, y, t)))

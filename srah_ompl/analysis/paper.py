@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 __all__ = ["TABLE1", "TABLE1_SETUP", "PAPER_SCENARIOS", "CONTINUOUS_SCENARIOS", "QUICK_TRIALS",
-           "MAP_SCENARIOS",
+           "MAP_SCENARIOS", "PAIRED_REFERENCE",
            "TABLE1_RUNS", "SRAH", "BFS", "GREEDY", "GREEDY_WALK", "ASTAR_RISK", "SHUT_IN",
            "TUNED_PHI", "RRTSTAR"]
 
@@ -38,13 +38,16 @@ PAPER_SCENARIOS = ("paper-table1", "paper-table1-2000", "paper-table1-replicated
 TABLE1_RUNS = ("paper-table1", "paper-table1-2000", "paper-table1-replicated")
 
 #: Run too by `srah reproduce --continuous`: the paper's setting carried into OMPL.
-CONTINUOUS_SCENARIOS = ("continuous-vs-grid", "continuous-static", "ros-dynamic")
+CONTINUOUS_SCENARIOS = ("continuous-vs-grid", "continuous-static", "ros-dynamic", "car-like")
 
 #: Scenarios on map files that are not shipped: `srah reproduce` skips them without the maps.
-MAP_SCENARIOS = ("ros-dynamic",)
+MAP_SCENARIOS = ("ros-dynamic", "car-like")
+
+#: The planner that the other planners of a scenario without grid `srah` are paired against.
+PAIRED_REFERENCE = {"car-like": "hybrid-astar-dubins"}
 
 #: Trial counts of `srah reproduce --quick` (a smoke test, not evidence).
 QUICK_TRIALS = {"paper-table1": 40, "paper-table1-2000": 100, "paper-table1-replicated": 100,
                 "paper-density": 16, "paper-density-transient": 16,
-                "sensitivity": 20, "continuous-vs-grid": 4, "continuous-static": 4, "ros-dynamic": 2,
+                "sensitivity": 20, "continuous-vs-grid": 4, "continuous-static": 4, "ros-dynamic": 2, "car-like": 2,
                 "shut-in-heldout": 20, "shut-in-robustness": 10, "shut-in-ceiling": 20}

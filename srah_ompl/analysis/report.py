@@ -15,6 +15,7 @@ from srah_ompl.analysis.paper import (
     BFS,
     GREEDY,
     GREEDY_WALK,
+    PAIRED_REFERENCE,
     SRAH,
     TABLE1,
     TABLE1_NAMES,
@@ -456,6 +457,34 @@ def _map_unit(store: ResultStore, name: str, params: dict[str, Any]) -> str:
         return "cells"
 
 
+def _reference_pairs(store: ResultStore, name: str, point: int, s: dict[str, Any], ref: str,
+                     unit: str) -> list[str]:
+    """Every planner of a point paired against ``ref`` on the same trials: success (exact
+    McNemar, Newcombe's interval of the difference) and, on the trials both solved, J and
+    length of the executed paths as ratios to ``ref``'s (bootstrap 95%)."""
+    rows = [oriented_pair(s, lb, ref) for lb in s["planners"] if lb != ref]
+    parts = [f"Paired against `{ref}` on the same trials (exact McNemar; success difference "
+             "with Newcombe's 95% interval):", "",
+             f"| planner | only it | only {ref} | success difference (pp) | p |",
+             "|---|---|---|---|---|"]
+    parts += [f"| `{p['a']}` | {p['a_only']} | {p['b_only']} | {pp_ci(p['diff'], p['diff_ci'])} "
+              f"| {p['p_value']:.3g} |" for p in rows if p]
+    quality = {lb: q for lb, q in path_quality(store, name, point, reference=ref).items()
+               if lb != ref}
+    if quality:
+        parts += ["", f"Executed paths against `{ref}` on the trials both solved (J = integral "
+                  "of 1 + phi; bootstrap 95%):", "",
+                  f"| planner | n | J / J({ref}) | length / length({ref}) | risk integral "
+                  f"({unit}) | risk integral of {ref} ({unit}) | mean least clearance ({unit}) |",
+                  "|---|---|---|---|---|---|---|"]
+        parts += [f"| `{lb}` | {q['n']} | {q['cost_ratio']:.3f} [{q['cost_ratio_ci'][0]:.3f}, "
+                  f"{q['cost_ratio_ci'][1]:.3f}] | {q['length_ratio']:.3f} "
+                  f"[{q['length_ratio_ci'][0]:.3f}, {q['length_ratio_ci'][1]:.3f}] | "
+                  f"{q['risk']:.2f} | {q['reference_risk']:.2f} | {q['clearance']:.3f} |"
+                  for lb, q in quality.items()]
+    return parts + [""]
+
+
 def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[str]:
     parts = []
     if s["params"]:
@@ -473,6 +502,8 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
                   for p in rows if p]
         parts.append("")
     point = next(p for p, params, _ in store.points(name) if params == s["params"])
+    if PAIRED_REFERENCE.get(name) in s["planners"]:
+        parts += _reference_pairs(store, name, point, s, PAIRED_REFERENCE[name], unit)
     quality = path_quality(store, name, point)
     if quality:
         parts += ["Path quality against the grid optimum `astar-risk` on the trials both "
