@@ -94,3 +94,19 @@ def test_a_car_like_motion_without_a_planner_plans_with_rrtstar():
     r = srah("plan", "--random", "20,0.0,1", "--start", "2.5,2.5", "--goal", "15.5,15.5",
              "--planner", "srah", "--motion", "dubins")
     assert r.returncode == 2 and "unknown key 'motion' for planner 'srah'" in r.stderr
+
+
+def test_srah_plan_simplifies_a_hybrid_astar_path_along_its_curves():
+    from srah_ompl.base.poses import curvatures
+
+    args = ("plan", "--random", "20,0.05,1", "--start", "2.5,2.5,0", "--goal", "15.5,15.5,1.57",
+            "--planner", "hybrid-astar", "--motion", "reeds-shepp", "--turning-radius", "2",
+            "--spacing", "0.1", "--json")
+    raw, simple = srah(*args), srah(*args, "--simplify")
+    assert raw.returncode == simple.returncode == 0, raw.stderr + simple.stderr
+    a, b = json.loads(raw.stdout), json.loads(simple.stdout)
+    assert b["cost"] <= a["cost"] + 1e-9
+    poses = np.array([[p["x"], p["y"], p["yaw"]] for p in b["poses"]])
+    assert poses[0].tolist() == [2.5, 2.5, 0.0]
+    assert curvatures(poses).max() <= 0.5 * (1 + 1e-6)
+    assert np.hypot(*np.diff(poses[:, :2], axis=0).T).max() <= 0.1 + 1e-9
