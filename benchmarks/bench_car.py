@@ -4,12 +4,20 @@ For a fixed list of start and goal poses on the map, every planner plans every q
 through :func:`srah_ompl.api.plan` (the same measurement of J, in map units, for all); the
 planners are called in turn for each query (alternated, so that a change of machine load
 falls on all of them), the first call of each one beforehand to compile or load its code.
-Reported: per planner the queries solved, the median J and planning time, and the medians of
-the per-query ratios J / J(hybrid-astar) and time / time(hybrid-astar) over the queries both
-solved, all from this one run, with the machine that ran it.
+Hybrid A* runs also with ``simplify=True`` (its shortcut along Dubins or Reeds-Shepp curves,
+inside the timed call). Reported: per planner the queries solved, the median J and planning
+time, and the medians of the per-query ratios J / J(hybrid-astar) and time /
+time(hybrid-astar) over the queries both solved, all from this one run, with the machine
+that ran it.
 
-Usage: python benchmarks/bench_car.py --map PATH/TO/turtlebot3_world/map.yaml
-       [--budget 1500] [--json out.json]
+Usage::
+
+    python benchmarks/bench_car.py --map PATH/TO/turtlebot3_world/map.yaml [--budget 1500]
+        [--json benchmarks/results/car.json]
+    python benchmarks/bench_car.py --readme benchmarks/results/car.json README.md
+
+The README's ``car`` block is the committed run, rendered by ``--readme``; a test checks
+that the two agree.
 """
 
 from __future__ import annotations
@@ -27,6 +35,7 @@ for folder in (os.path.join(HERE, ".."), HERE):
         sys.path.insert(0, folder)
 
 from machine import describe  # noqa: E402
+from readme_block import write_readme_block  # noqa: E402
 from srah_ompl.api import plan  # noqa: E402
 from srah_ompl.worlds.map_files import load_map  # noqa: E402
 
@@ -40,6 +49,8 @@ QUERIES = (
     ((-0.6, -1.8, 1.57), (0.6, 1.8, -1.57)),
 )
 BASE = "hybrid-astar-dubins"
+BLOCK = "car"
+RESULTS = os.path.join(HERE, "results", "car.json")
 
 
 def planners(budget: int) -> dict[str, dict]:
@@ -48,18 +59,49 @@ def planners(budget: int) -> dict[str, dict]:
     return {
         BASE: {"planner": "hybrid-astar", "motion": "dubins", **car},
         "hybrid-astar-reeds-shepp": {"planner": "hybrid-astar", "motion": "reeds-shepp", **car},
+        "hybrid-astar-dubins-simplified": {"planner": "hybrid-astar", "motion": "dubins",
+                                           "simplify": True, **car},
+        "hybrid-astar-reeds-shepp-simplified": {"planner": "hybrid-astar",
+                                                "motion": "reeds-shepp", "simplify": True,
+                                                **car},
         "rrtstar-risk-dubins": {"planner": "rrtstar", "motion": "dubins", "budget": budget, **car},
         "rrtstar-risk-reeds-shepp": {"planner": "rrtstar", "motion": "reeds-shepp",
                                      "budget": budget, **car},
     }
 
 
-def main() -> int:
+def readme_block(report: dict) -> str:
+    """The README block: per planner the queries solved, the medians of J and planning time,
+    and the median ratios to the base planner on the queries both solved."""
+    lines = [f"Measured on {report['machine']} by `python benchmarks/bench_car.py --map "
+             ".../turtlebot3_world/map.yaml` ("
+             f"{len(report['queries'])} start and goal poses on the TurtleBot3 world; turning "
+             "radius 0.5 m, robot radius 0.2 m, goal within 0.1 m and 0.2 rad; RRT* "
+             f"{report['budget']} iterations; the planners alternated query by query, wall "
+             "time, the machine being shared):", "",
+             f"| planner | solved | median J (m) | median plan ms | J / J(`{report['base']}`) "
+             f"| time / time(`{report['base']}`) |", "|---|---|---|---|---|---|"]
+    for name, r in report["planners"].items():
+        solved = [j for j in r["J"] if j is not None]
+        med_j = f"{statistics.median(solved):.3f}" if solved else "-"
+        lines.append(f"| `{name}` | {len(solved)}/{len(r['J'])} | {med_j} | "
+                     f"{statistics.median(r['ms']):.1f} | {r['J_ratio']:.3f} | "
+                     f"{r['time_ratio']:.2f} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--map", required=True, help="the TurtleBot3 world's map.yaml")
+    ap.add_argument("--map", help="the TurtleBot3 world's map.yaml")
     ap.add_argument("--budget", type=int, default=1500, help="RRT* iterations per plan")
     ap.add_argument("--json", help="write the measurements here")
-    args = ap.parse_args()
+    ap.add_argument("--readme", nargs=2, metavar=("JSON", "README"),
+                    help="only write the README block from saved results, and exit")
+    args = ap.parse_args(argv)
+    if args.readme:
+        return write_readme_block(*args.readme, BLOCK, readme_block, "bench_car")
+    if not args.map:
+        ap.error("--map is required (or --readme JSON README)")
     grid_map = load_map(args.map)
     setups = planners(args.budget)
     for kw in setups.values():  # compile or load every kernel before timing
@@ -69,25 +111,17 @@ def main() -> int:
         for name, kw in setups.items():
             r = plan(grid_map, start=start, goal=goal, **kw)
             rows[name].append((math.inf if r.cost is None else r.cost, r.plan_time_ms))
-    print(f"machine: {describe()}")
-    print(f"{len(QUERIES)} queries on {args.map}; turning radius 0.5 m, robot radius 0.2 m, "
-          f"goal within 0.1 m and 0.2 rad; RRT* {args.budget} iterations")
-    print("| planner | solved | median J (m) | median plan ms | J / J(base) | time / time(base) |")
-    print("|---|---|---|---|---|---|")
-    out = {"machine": describe(), "queries": QUERIES, "base": BASE, "planners": {}}
+    out = {"machine": describe(), "queries": QUERIES, "base": BASE, "budget": args.budget,
+           "planners": {}}
     base = rows[BASE]
     for name, vals in rows.items():
-        solved = [v for v in vals if math.isfinite(v[0])]
         both = [(v, b) for v, b in zip(vals, base) if math.isfinite(v[0]) and math.isfinite(b[0])]
-        j_ratio = statistics.median(v[0] / b[0] for v, b in both) if both else math.nan
-        t_ratio = statistics.median(v[1] / b[1] for v, b in both) if both else math.nan
-        med_j = statistics.median(v[0] for v in solved) if solved else math.nan
-        med_t = statistics.median(v[1] for v in vals)
-        print(f"| `{name}` | {len(solved)}/{len(vals)} | {med_j:.3f} | {med_t:.1f} | "
-              f"{j_ratio:.3f} | {t_ratio:.2f} |")
-        out["planners"][name] = {"J": [v[0] if math.isfinite(v[0]) else None for v in vals],
-                                 "ms": [v[1] for v in vals],
-                                 "J_ratio": j_ratio, "time_ratio": t_ratio}
+        out["planners"][name] = {
+            "J": [v[0] if math.isfinite(v[0]) else None for v in vals],
+            "ms": [v[1] for v in vals],
+            "J_ratio": statistics.median(v[0] / b[0] for v, b in both) if both else math.nan,
+            "time_ratio": statistics.median(v[1] / b[1] for v, b in both) if both else math.nan}
+    print(readme_block(out))
     if args.json:
         with open(args.json, "w") as f:
             json.dump(out, f, indent=1)
