@@ -275,6 +275,7 @@ def test_comparison_panels_match_the_trials(store, tmp_path):
                 bootstrap_mean_ci(values))
     ticks = [t.get_text() for t in fig.axes[0].get_yticklabels()]
     assert ticks == ["bfs (grid)", "srah-w2 (grid)"]
+    assert "ds (cells)" in fig.axes[1].get_xlabel()  # the unit of the map's lengths
     assert_saves(fig, tmp_path)
 
 

@@ -28,6 +28,7 @@ from srah_ompl.analysis.stats import (
     wilson_interval,
 )
 from srah_ompl.analysis.summary import (
+    map_unit,
     oriented_pair,
     path_quality,
     summarise_scenario,
@@ -40,9 +41,6 @@ from srah_ompl.analysis.tables import (
     planner_table,
     pp_ci,
 )
-from srah_ompl.base.units import unit_name
-from srah_ompl.experiments.runner import frame_of
-from srah_ompl.experiments.scenario import WorldSpec
 from srah_ompl.base.files import write_replacing
 from srah_ompl.experiments.store import ResultStore
 
@@ -448,15 +446,6 @@ def _point_table(points: list[dict[str, Any]], keys: list[str]) -> str:
     return "\n".join(lines)
 
 
-def _map_unit(store: ResultStore, name: str, params: dict[str, Any]) -> str:
-    """The length unit of a sweep point's map ("m" for a ROS map, "cells" otherwise)."""
-    spec = next(sp for _, pr, sp in store.points(name) if pr == params)
-    try:
-        return unit_name(frame_of(WorldSpec(**spec["world"])))
-    except (OSError, ValueError, TypeError):
-        return "cells"
-
-
 def _reference_pairs(store: ResultStore, name: str, point: int, s: dict[str, Any], ref: str,
                      unit: str) -> list[str]:
     """Every planner of a point paired against ``ref`` on the same trials: success (exact
@@ -490,7 +479,7 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
     if s["params"]:
         parts += [f"*{format_params(s['params'])}*", ""]
     parts += [planner_table(s, markdown=True), ""]
-    unit = _map_unit(store, name, s["params"])
+    unit = map_unit(store, name, s["params"])
     if unit != "cells":  # a map in metres: lengths, named in their unit
         parts += [f"Lengths over each planner's own successes, in {unit}:", "",
                   length_table(s, unit, markdown=True), ""]

@@ -18,10 +18,13 @@ from srah_ompl.analysis.stats import (
     stream_spread,
     wilson_interval,
 )
+from srah_ompl.base.units import unit_name
+from srah_ompl.experiments.runner import frame_of
+from srah_ompl.experiments.scenario import WorldSpec
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["summarise_planner", "summarise_point", "summarise_scenario", "oriented_pair",
-           "path_quality", "trial_key", "PAIRED_METRICS"]
+           "path_quality", "trial_key", "PAIRED_METRICS", "map_unit"]
 
 #: Per-trial quantities compared on the trials that every compared planner solved.
 PAIRED_METRICS = ("steps", "cost", "risk_exposure")
@@ -237,3 +240,12 @@ def path_quality(store: ResultStore, scenario: str, point: int = 0,
             "clearance": float(np.mean([mine[t]["min_clearance"] for t in common])),
         }
     return out
+
+
+def map_unit(store: ResultStore, name: str, params: dict[str, Any]) -> str:
+    """The length unit of a sweep point's map ("m" for a ROS map, "cells" otherwise)."""
+    spec = next(sp for _, pr, sp in store.points(name) if pr == params)
+    try:
+        return unit_name(frame_of(WorldSpec(**spec["world"])))
+    except (OSError, ValueError, TypeError):
+        return "cells"

@@ -37,7 +37,7 @@ from srah_ompl.analysis.figures.style import (
 )
 from srah_ompl.analysis.paper import BFS, GREEDY, SRAH, TABLE1
 from srah_ompl.analysis.stats import bootstrap_mean_ci, wilson_interval
-from srah_ompl.analysis.summary import oriented_pair, trial_key
+from srah_ompl.analysis.summary import map_unit, oriented_pair, trial_key
 from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
 
@@ -315,7 +315,7 @@ def paired_figure(store: ResultStore, scenarios: Sequence[str] = TABLE1_SCENARIO
 # -- 7. grid vs continuous -----------------------------------------------------------------
 _METRICS = (
     ("success", "task success (% of trials)"),
-    ("cost", "path cost J = \u222b(1 + \u03c6) ds (cells),\non the {common} trials every planner solved"),
+    ("cost", "path cost J = \u222b(1 + \u03c6) ds ({unit}),\non the {common} trials every planner solved"),
     ("risk_exposure", "risk exposure (sum of \u03c6 over occupied\ncells), on the {common} trials every planner solved"),
     ("plan_time_ms", "planning time per trial (ms)"),
 )
@@ -347,6 +347,7 @@ def comparison_figure(store: ResultStore, scenario: str | None = None, point: in
     if scenario is None or not has_trials(store, scenario, point):
         raise ValueError(f"no trials of scenario {scenario!r} at point {point}")
     by_label = rows_by_label(store, scenario, point)
+    unit = map_unit(store, scenario, next(pr for p, pr, _ in store.points(scenario) if p == point))
     labels = [lb for lb in (labels or by_label) if by_label.get(lb)]
     kinds = {lb: "grid" if is_grid_planner(by_label[lb][0]["planner"]) else "continuous"
              for lb in labels}
@@ -369,7 +370,7 @@ def comparison_figure(store: ResultStore, scenario: str | None = None, point: in
     times = [values[("plan_time_ms", lb)][0] for lb in labels if ("plan_time_ms", lb) in values]
     log_time = bool(times) and min(times) > 0 and max(times) / min(times) > 100
     for ax, (metric, xlabel) in zip(axes.flat, _METRICS):
-        xlabel = xlabel.format(common=f"{len(common):,}")
+        xlabel = xlabel.format(common=f"{len(common):,}", unit=unit)
         for y, label in enumerate(labels):
             colour = colours[label]
             hatch = "////" if kinds[label] == "continuous" else None
