@@ -16,7 +16,10 @@ Validity
     The disc of ``robot_radius`` is checked at points every ``h`` = 0.25 cells of arc length
     along a primitive, widened to ``robot_radius + h / 2``: every point of the primitive is
     within h / 2 of a checked point, so no obstacle can hide between checks. The map border
-    counts as an obstacle for a disc (radius > 0 or the widening).
+    counts as an obstacle for a disc (radius > 0 or the widening). A cell whose centre has a
+    free disc of radius ``robot_radius + 0.125 + sqrt(2) / 2`` passes every point in it at
+    once (each such point's widened disc lies inside that one); the search remembers this
+    per cell, so open space costs one look-up per point.
 
 Cost
     J = integral of (1 + phi) ds along the primitive, by the midpoint rule on the same
@@ -25,14 +28,21 @@ Cost
 
 Heuristic
     The Euclidean distance to the goal disc (distance to the goal point minus
-    ``goal_radius``, at least 0): admissible, since the cost density is >= 1 and no curve is
-    shorter than the straight line. (A Dubins or Reeds-Shepp distance would be tighter but
-    is not a lower bound for reaching a region within tolerances.)
+    ``goal_radius``, at least 0), for both motions: admissible, since the cost density is
+    >= 1 forwards and backwards alike and no curve is shorter than the straight line. (A
+    Dubins or Reeds-Shepp distance would be tighter but is not a lower bound for reaching a
+    region within tolerances: the curve to the goal pose itself is longer than one ending
+    anywhere in the goal disc.)
 
 Analytic expansion
-    From every fourth expanded pose (the start first) the shortest collision-free Dubins curve (forwards) to the
-    goal pose (with no goal yaw, to the heading pointing at the goal) is tried; a valid one
-    is a candidate solution of cost g + its J. Reaching the goal region through primitives
+    From every fourth expanded pose (the start first) the shortest Dubins curve (forwards)
+    or, with ``reverse``, Reeds-Shepp curve (forwards and backwards, cusps allowed; the
+    shortest of the 44 words of Reeds and Shepp 1990, section 8) to the goal pose (with no
+    goal yaw, to the heading pointing at the goal) is tried, as in Nav2; a collision-free
+    one is a candidate solution of cost g + its J. A shot is checked and costed piece by
+    piece like a primitive; a word whose pieces do not end at the goal pose (1e-6, the
+    closed forms' rounding) is passed over. Shots no shorter than the best candidate's
+    margin (best - g) are not tried: their J is at least their length. Reaching the goal region through primitives
     is a candidate too. The search stops when the smallest f on the open list is no less
     than the best candidate. The heuristic is consistent (a primitive costs at least its
     chord, which changes the distance to the goal by at most its length), so with bins that
@@ -64,13 +74,24 @@ import numpy as np
 from numba import types
 from numba.typed import Dict
 
-__all__ = ["HybridPlan", "hybrid_astar", "dubins_shot", "primitive_length"]
+__all__ = ["HybridPlan", "hybrid_astar", "shot_length", "shot_poses", "shot_free",
+           "primitive_length"]
 
 _TWO_PI = 2.0 * math.pi
 #: Arc length between collision and cost samples along a primitive or a shot (cells).
 SAMPLE = 0.25
-#: A Dubins shot is tried from every this many expanded poses (the first one included).
+#: An analytic shot is tried from every this many expanded poses (the first one included).
 SHOT_EVERY = 4
+#: How many of the shortest words a shot tries (collision-checking each) before giving up.
+SHOT_WORDS = 1
+#: A shot's row: its length, then the curvature and the signed arc length of up to 5 pieces.
+_ROW = 11
+#: Reeds-Shepp words: 11 base words (Reeds and Shepp 1990), each time-flipped and reflected.
+_RS_WORDS = 44
+#: A shot's pieces up to this long (cells) are rounding noise of its closed form: skipped.
+_TINY = 1e-9
+#: The Reeds-Shepp formulas' tolerance on signs of lengths (radians, for rho = 1).
+_ZERO = 10.0 * np.finfo(np.float64).eps
 
 
 @dataclass(frozen=True)
@@ -143,9 +164,28 @@ def _disc_free(x, y, radius, blocked):
 
 
 @numba.njit(cache=True)
-def _piece(x, y, th, kappa, u, blocked, density, radius):
+def _free(x, y, widened, radius, blocked, safe):
+    """:func:`_disc_free` for a widened radius <= ``radius`` + SAMPLE / 2, through the memo
+    ``safe`` (per cell: 0 unknown, 1 every point of the cell has a free disc of that radius,
+    2 not known to): the disc of radius rho around a point of a cell lies inside the disc
+    of radius rho + sqrt(2) / 2 around the cell's centre, so one check at the centre covers
+    the cell (and keeps the disc inside the map, as the centre's disc is)."""
+    h, w = blocked.shape
+    r = min(max(int(y), 0), h - 1)
+    c = min(max(int(x), 0), w - 1)
+    if safe[r, c] == 0:
+        big = radius + SAMPLE / 2.0 + math.sqrt(0.5)
+        safe[r, c] = 1 if _disc_free(c + 0.5, r + 0.5, big, blocked) else 2
+    if safe[r, c] == 1 and 0.0 <= x <= w and 0.0 <= y <= h:
+        return True
+    return _disc_free(x, y, widened, blocked)
+
+
+@numba.njit(cache=True)
+def _piece(x, y, th, kappa, u, blocked, density, radius, safe):
     """Check and cost the piece of signed arc length u from (x, y, th) on curvature kappa:
-    (valid, J, end x, end y, end th)."""
+    (valid, J, end x, end y, end th); ``safe`` is the memo of :func:`_free` for this map
+    and ``radius``."""
     n = max(1, int(math.ceil(abs(u) / SAMPLE)))
     step = u / n
     h, w = blocked.shape
@@ -153,7 +193,7 @@ def _piece(x, y, th, kappa, u, blocked, density, radius):
     cost = 0.0
     for j in range(n + 1):
         px, py, _ = _at(x, y, th, kappa, step * j)
-        if not _disc_free(px, py, widened, blocked):
+        if not _free(px, py, widened, radius, blocked, safe):
             return False, 0.0, x, y, th
         if j < n:
             mx, my, _ = _at(x, y, th, kappa, step * (j + 0.5))
@@ -212,56 +252,292 @@ def _dubins_words(x0, y0, t0, x1, y1, t1, rho):
 
 
 @numba.njit(cache=True)
-def _word_curvatures(kind, rho):
+def _dubins_rows(x0, y0, t0, x1, y1, t1, rho):
+    """The six Dubins words as :func:`_rs_words` rows (length, 5 curvatures, 5 signed arc
+    lengths, in cells), the last two pieces unused."""
+    words = _dubins_words(x0, y0, t0, x1, y1, t1, rho)
+    out = np.zeros((6, _ROW))
     k = 1.0 / rho
-    if kind == 0:
-        return k, 0.0, k
-    if kind == 1:
-        return -k, 0.0, -k
-    if kind == 2:
-        return k, 0.0, -k
-    if kind == 3:
-        return -k, 0.0, k
-    if kind == 4:
-        return -k, k, -k
-    return k, -k, k
+    curv = ((k, 0.0, k), (-k, 0.0, -k), (k, 0.0, -k), (-k, 0.0, k), (-k, k, -k), (k, -k, k))
+    for i in range(6):
+        out[i, 0] = words[i, 0]
+        if not math.isfinite(words[i, 0]):
+            continue
+        for j in range(3):
+            out[i, 1 + j] = curv[i][j]
+            out[i, 6 + j] = words[i, 2 + j] * rho
+    return out
 
 
 @numba.njit(cache=True)
-def _shot(x0, y0, t0, x1, y1, t1, rho, blocked, density, radius):
-    """The shortest collision-free Dubins word to (x1, y1, t1) that ends
-    there: (found, J, kind, t, p, q)."""
-    words = _dubins_words(x0, y0, t0, x1, y1, t1, rho)
-    order = np.argsort(words[:, 0])
+def _wrap(a):
+    """a in [-pi, pi] (the Reeds-Shepp formulas' angle range)."""
+    v = a - _TWO_PI * math.trunc(a / _TWO_PI)  # C's fmod
+    if v < -math.pi:
+        v += _TWO_PI
+    elif v > math.pi:
+        v -= _TWO_PI
+    return v
+
+
+@numba.njit(cache=True)
+def _tau_omega(u, v, xi, eta, phi):
+    delta = _wrap(u - v)
+    a = math.sin(u) - math.sin(delta)
+    b = math.cos(u) - math.cos(delta) - 1.0
+    t1 = math.atan2(eta * a - xi * b, xi * a + eta * b)
+    t2 = 2.0 * (math.cos(delta) - math.cos(v) - math.cos(u)) + 3.0
+    tau = _wrap(t1 + math.pi) if t2 < 0 else _wrap(t1)
+    return tau, _wrap(tau - u + v - phi)
+
+
+# The base words of Reeds and Shepp (1990, section 8), for rho = 1 and the goal (x, y, phi)
+# in the start's frame: (exists, t, u, v), signed arc lengths (negative: backwards).
+
+@numba.njit(cache=True)
+def _lp_sp_lp(x, y, phi):  # 8.1: L+ S+ L+
+    u, t = math.hypot(x - math.sin(phi), y - 1.0 + math.cos(phi)), math.atan2(
+        y - 1.0 + math.cos(phi), x - math.sin(phi))
+    v = _wrap(phi - t)
+    return t >= -_ZERO and v >= -_ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_sp_rp(x, y, phi):  # 8.2: L+ S+ R+
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r2 = xi * xi + eta * eta
+    if r2 < 4.0:
+        return False, 0.0, 0.0, 0.0
+    u = math.sqrt(r2 - 4.0)
+    t = _wrap(math.atan2(eta, xi) + math.atan2(2.0, u))
+    v = _wrap(t - phi)
+    return t >= -_ZERO and v >= -_ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rm_l(x, y, phi):  # 8.3: L+ R- L
+    xi, eta = x - math.sin(phi), y - 1.0 + math.cos(phi)
+    r = math.hypot(xi, eta)
+    if r > 4.0:
+        return False, 0.0, 0.0, 0.0
+    u = -2.0 * math.asin(0.25 * r)
+    t = _wrap(math.atan2(eta, xi) + 0.5 * u + math.pi)
+    v = _wrap(phi - t + u)
+    return t >= -_ZERO and u <= _ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rup_lum_rm(x, y, phi):  # 8.7: L+ R+(u) L-(u) R-
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r = 0.25 * (2.0 + math.hypot(xi, eta))
+    if r > 1.0:
+        return False, 0.0, 0.0, 0.0
+    u = math.acos(r)
+    t, v = _tau_omega(u, -u, xi, eta, phi)
+    return t >= -_ZERO and v <= _ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rum_lum_rp(x, y, phi):  # 8.8: L+ R-(u) L-(u) R+
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r = (20.0 - xi * xi - eta * eta) / 16.0
+    if not (0.0 <= r <= 1.0):
+        return False, 0.0, 0.0, 0.0
+    u = -math.acos(r)
+    if u < -0.5 * math.pi:
+        return False, 0.0, 0.0, 0.0
+    t, v = _tau_omega(u, u, xi, eta, phi)
+    return t >= -_ZERO and v >= -_ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rm_sm_lm(x, y, phi):  # 8.9: L+ R-(pi/2) S- L-
+    xi, eta = x - math.sin(phi), y - 1.0 + math.cos(phi)
+    r = math.hypot(xi, eta)
+    if r < 2.0:
+        return False, 0.0, 0.0, 0.0
+    s = math.sqrt(r * r - 4.0)
+    u = 2.0 - s
+    t = _wrap(math.atan2(eta, xi) + math.atan2(s, -2.0))
+    v = _wrap(phi - 0.5 * math.pi - t)
+    return t >= -_ZERO and u <= _ZERO and v <= _ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rm_sm_rm(x, y, phi):  # 8.10: L+ R-(pi/2) S- R-
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r = math.hypot(-eta, xi)
+    if r < 2.0:
+        return False, 0.0, 0.0, 0.0
+    t = math.atan2(xi, -eta)
+    u = 2.0 - r
+    v = _wrap(t + 0.5 * math.pi - phi)
+    return t >= -_ZERO and u <= _ZERO and v <= _ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _lp_rm_s_lm_rp(x, y, phi):  # 8.11: L+ R-(pi/2) S- L-(pi/2) R+
+    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    r = math.hypot(xi, eta)
+    if r < 2.0:
+        return False, 0.0, 0.0, 0.0
+    u = 4.0 - math.sqrt(r * r - 4.0)
+    if u > _ZERO:
+        return False, 0.0, 0.0, 0.0
+    t = _wrap(math.atan2((4.0 - u) * xi - 2.0 * eta, -2.0 * xi + (u - 4.0) * eta))
+    v = _wrap(t - phi)
+    return t >= -_ZERO and v >= -_ZERO, t, u, v
+
+
+@numba.njit(cache=True)
+def _put(out, i, found, turns, lengths, flip, reflect, rho):
+    """Row i of :func:`_rs_words`: the word of ``turns`` (+1 left, -1 right, 0 straight)
+    and ``lengths`` (rho = 1), time-flipped (every length negated) when ``flip`` is -1 and
+    reflected (left and right swapped) when ``reflect`` is -1."""
+    if not found:
+        return
+    total = 0.0
+    for j in range(5):
+        out[i, 1 + j] = turns[j] * reflect / rho
+        out[i, 6 + j] = lengths[j] * flip * rho
+        total += abs(lengths[j])
+    out[i, 0] = total * rho
+
+
+@numba.njit(cache=True)
+def _rs_words(x0, y0, t0, x1, y1, t1, rho):
+    """The Reeds-Shepp words from (x0, y0, t0) to (x1, y1, t1) (cells, radians) at turning
+    radius rho: rows (length, 5 curvatures, 5 signed arc lengths) in cells, length inf
+    where a word does not exist. The shortest is OMPL's Reeds-Shepp curve."""
+    out = np.full((_RS_WORDS, _ROW), np.inf)
+    out[:, 1:] = 0.0
+    dx, dy = x1 - x0, y1 - y0
+    c, s = math.cos(t0), math.sin(t0)
+    x, y, phi = (c * dx + s * dy) / rho, (-s * dx + c * dy) / rho, t1 - t0
+    xb, yb = x * math.cos(phi) + y * math.sin(phi), x * math.sin(phi) - y * math.cos(phi)
+    hp = 0.5 * math.pi
+    L, R, S, N = 1.0, -1.0, 0.0, 0.0
+    i = 0
+    for fx, fy in ((1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)):
+        # each word, time-flipped (x -> -x), reflected (y -> -y) and both
+        px, py, pp = fx * x, fy * y, fx * fy * phi
+        bx, by = fx * xb, fy * yb
+        ok, t, u, v = _lp_sp_lp(px, py, pp)
+        _put(out, i, ok, (L, S, L, N, N), (t, u, v, 0.0, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_sp_rp(px, py, pp)
+        _put(out, i + 1, ok, (L, S, R, N, N), (t, u, v, 0.0, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_l(px, py, pp)
+        _put(out, i + 2, ok, (L, R, L, N, N), (t, u, v, 0.0, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_l(bx, by, pp)  # the same word driven from the goal
+        _put(out, i + 3, ok, (L, R, L, N, N), (v, u, t, 0.0, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rup_lum_rm(px, py, pp)
+        _put(out, i + 4, ok, (L, R, L, R, N), (t, u, -u, v, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rum_lum_rp(px, py, pp)
+        _put(out, i + 5, ok, (L, R, L, R, N), (t, u, u, v, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_sm_lm(px, py, pp)
+        _put(out, i + 6, ok, (L, R, S, L, N), (t, -hp, u, v, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_sm_rm(px, py, pp)
+        _put(out, i + 7, ok, (L, R, S, R, N), (t, -hp, u, v, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_sm_lm(bx, by, pp)
+        _put(out, i + 8, ok, (L, S, R, L, N), (v, u, -hp, t, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_sm_rm(bx, by, pp)
+        _put(out, i + 9, ok, (R, S, R, L, N), (v, u, -hp, t, 0.0), fx, fy, rho)
+        ok, t, u, v = _lp_rm_s_lm_rp(px, py, pp)
+        _put(out, i + 10, ok, (L, R, S, L, R), (t, -hp, u, -hp, v), fx, fy, rho)
+        i += 11
+    return out
+
+
+@numba.njit(cache=True)
+def _one_piece_rows(x0, y0, t0, x1, y1, t1, rho, reverse):
+    """The straight and the arcs at rho (forwards; with ``reverse`` backwards too) from
+    (x0, y0, t0) that end at (x1, y1, t1) (1e-6): :func:`_rs_words` rows. The words' closed
+    forms are ill-conditioned there (an angle of a vector of length ~0), so these are found
+    directly; they join consecutive samples of one primitive or shot piece."""
+    out = np.full((6, _ROW), np.inf)
+    out[:, 1:] = 0.0
+    dx, dy = x1 - x0, y1 - y0
+    along = math.cos(t0) * dx + math.sin(t0) * dy
+    lengths = (along, rho * _mod2pi(t1 - t0), -rho * _mod2pi(t0 - t1),
+               rho * _mod2pi(t0 - t1), -rho * _mod2pi(t1 - t0))
+    kappas = (0.0, 1.0 / rho, 1.0 / rho, -1.0 / rho, -1.0 / rho)
+    for i in range(5):
+        u = lengths[i]
+        if u < 0.0 and not reverse:
+            continue
+        x, y, th = _at(x0, y0, t0, kappas[i], u)
+        if math.hypot(x - x1, y - y1) < 1e-6 and _angle_gap(th, t1) < 1e-6:
+            out[i, 0] = abs(u)
+            out[i, 1] = kappas[i]
+            out[i, 6] = u
+    return out
+
+
+@numba.njit(cache=True)
+def _words(x0, y0, t0, x1, y1, t1, rho, reverse):
+    one = _one_piece_rows(x0, y0, t0, x1, y1, t1, rho, reverse)
+    if reverse:
+        return np.vstack((one, _rs_words(x0, y0, t0, x1, y1, t1, rho)))
+    return np.vstack((one, _dubins_rows(x0, y0, t0, x1, y1, t1, rho)))
+
+
+@numba.njit(cache=True)
+def _ends_at(row, x, y, th, x1, y1, t1):
+    """Whether the pieces of a word from (x, y, th) end at (x1, y1, t1) (1e-6)."""
+    for seg in range(5):
+        u = row[6 + seg]
+        if abs(u) > _TINY:
+            x, y, th = _at(x, y, th, row[1 + seg], u)
+    return math.hypot(x - x1, y - y1) < 1e-6 and _angle_gap(th, t1) < 1e-6
+
+
+@numba.njit(cache=True)
+def _shortest(x0, y0, t0, x1, y1, t1, rho, reverse):
+    """The row of the shortest word that ends at (x1, y1, t1) (one always does)."""
+    words = _words(x0, y0, t0, x1, y1, t1, rho, reverse)
+    for i in np.argsort(words[:, 0], kind="mergesort"):
+        if math.isfinite(words[i, 0]) and _ends_at(words[i], x0, y0, t0, x1, y1, t1):
+            return words[i].copy()
+    return np.zeros(_ROW)
+
+
+@numba.njit(cache=True)
+def _shot(x0, y0, t0, x1, y1, t1, rho, reverse, blocked, density, radius, max_words, limit,
+          safe):
+    """The shortest collision-free Dubins (or, with ``reverse``, Reeds-Shepp) word that
+    ends at (x1, y1, t1), among the ``max_words`` shortest ones shorter than ``limit``:
+    (found, J, its row of :func:`_rs_words`). A word whose pieces do not end there (the
+    closed forms' rounding) is passed over without counting."""
+    words = _words(x0, y0, t0, x1, y1, t1, rho, reverse)
+    order = np.argsort(words[:, 0], kind="mergesort")
+    tried = 0
     for i in order:
-        length = words[i, 0]
-        if not math.isfinite(length):
+        if not (words[i, 0] < limit) or tried == max_words:
             break
-        kind = int(words[i, 1])
-        k1, k2, k3 = _word_curvatures(kind, rho)
+        if not _ends_at(words[i], x0, y0, t0, x1, y1, t1):
+            continue
+        tried += 1
         x, y, th = x0, y0, t0
         cost = 0.0
         ok = True
-        for seg in range(3):
-            kap = k1 if seg == 0 else (k2 if seg == 1 else k3)
-            u = words[i, 2 + seg] * rho
-            if u <= 0.0:
+        for seg in range(5):
+            u = words[i, 6 + seg]
+            if abs(u) <= _TINY:
                 continue
-            valid, c, x, y, th = _piece(x, y, th, kap, u, blocked, density, radius)
+            valid, c, x, y, th = _piece(x, y, th, words[i, 1 + seg], u, blocked, density,
+                                        radius, safe)
             if not valid:
                 ok = False
                 break
             cost += c
-        if ok and math.hypot(x - x1, y - y1) < 1e-6 and _angle_gap(th, t1) < 1e-6:
-            return True, cost, kind, words[i, 2], words[i, 3], words[i, 4]
         if ok:
-            continue
-    return False, 0.0, -1, 0.0, 0.0, 0.0
+            return True, cost, words[i].copy()
+    return False, 0.0, np.zeros(_ROW)
 
 
 @numba.njit(cache=True)
 def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_tol, rho,
-            radius, headings, length, reverse, analytic, max_nodes, bin_size):
+            radius, headings, length, reverse, analytic, max_nodes, bin_size, shot_words):
     """The search over bins; node data live in slots handed out as bins are first reached
     (a dictionary from bin to slot), so memory grows with the nodes seen, not the map."""
     h, w = blocked.shape
@@ -273,6 +549,7 @@ def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_
     prim = np.empty(max_nodes, dtype=np.int64)
     closed = np.zeros(max_nodes, dtype=np.bool_)
     slot_of = Dict.empty(key_type=types.int64, value_type=types.int64)
+    safe = np.zeros((h, w), dtype=np.int8)
     dth = _TWO_PI / headings
     kappas = np.array([0.0, 1.0 / rho, -1.0 / rho])
     dirs = np.array([1.0, -1.0]) if reverse else np.array([1.0])
@@ -296,7 +573,7 @@ def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_
     counter = 1
     best = np.inf
     best_slot = -1
-    best_shot = np.zeros(4)  # kind, t, p, q; kind -1: reached by primitives
+    best_shot = np.zeros(_ROW)  # the shot's row; length -1: reached by primitives
     best_shot[0] = -1.0
     expanded = 0
     full = False
@@ -318,16 +595,16 @@ def _search(blocked, density, sx, sy, st, gx, gy, gt, has_yaw, goal_radius, yaw_
             continue
         if analytic and (expanded - 1) % SHOT_EVERY == 0:
             target = gt if has_yaw else math.atan2(gy - y, gx - x)
-            found, c, kind, a1, a2, a3 = _shot(x, y, t, gx, gy, target, rho, blocked, density,
-                                               radius)
+            found, c, row = _shot(x, y, t, gx, gy, target, rho, reverse, blocked, density,
+                                  radius, shot_words, best - g[b], safe)
             if found and g[b] + c < best:
                 best = g[b] + c
                 best_slot = b
-                best_shot[0], best_shot[1], best_shot[2], best_shot[3] = kind, a1, a2, a3
+                best_shot[:] = row
         for di in range(len(dirs)):
             for ki in range(3):
                 valid, c, nx, ny, nt = _piece(x, y, t, kappas[ki], dirs[di] * length, blocked,
-                                              density, radius)
+                                              density, radius, safe)
                 if not valid:
                     continue
                 nb = bin_of(nx, ny, nt)
@@ -372,35 +649,85 @@ def _poses(best_bin, shot, parent, prim, px, py, pt, rho, length, start):
         u = (1.0 if p < 3 else -1.0) * length
         _sample(px[a], py[a], pt[a], kappas[p % 3], u, out)
     if shot[0] >= 0:
-        k = _word_curvatures(int(shot[0]), rho)
-        x, y, t = out[-1]
-        for seg in range(3):
-            u = shot[1 + seg] * rho
-            if u > 0:
-                _sample(x, y, t, k[seg], u, out)
-                x, y, t = out[-1]
-    poses = np.array(out)
-    poses[:, 2] = np.pi - np.mod(np.pi - poses[:, 2], 2 * np.pi)
-    return poses
+        _sample_shot(shot, out)
+    return _wrapped(out)
 
 
-def dubins_shot(start, goal, turning_radius: float, blocked: np.ndarray | None = None,
-                robot_radius: float = 0.0):
-    """The length of the shortest (collision-free, on ``blocked``) Dubins curve from the
-    pose ``start`` to the pose ``goal`` (cells), or inf.
+def _sample_shot(row, out):
+    """Append the samples of a shot (a row of :func:`_rs_words`) from the pose out[-1]."""
+    x, y, t = out[-1]
+    for seg in range(5):
+        u = row[6 + seg]
+        if abs(u) > _TINY:
+            _sample(x, y, t, row[1 + seg], u, out)
+            x, y, t = out[-1]
 
-    >>> round(dubins_shot((0.0, 0.0, 0.0), (4.0, 0.0, 0.0), 1.0), 6)
+
+def _wrapped(poses) -> np.ndarray:
+    out = np.array(poses, dtype=np.float64)
+    out[:, 2] = np.pi - np.mod(np.pi - out[:, 2], 2 * np.pi)
+    return out
+
+
+def shot_length(start, goal, turning_radius: float, *, reverse: bool = False,
+                blocked: np.ndarray | None = None, robot_radius: float = 0.0) -> float:
+    """The length of the shortest Dubins curve (with ``reverse``: Reeds-Shepp curve) from
+    the pose ``start`` to the pose ``goal`` (cells) that is collision-free on ``blocked``
+    (default: an empty map around them), or inf.
+
+    >>> round(shot_length((0.0, 0.0, 0.0), (4.0, 0.0, 0.0), 1.0), 6)
+    4.0
+    >>> round(shot_length((0.0, 0.0, 0.0), (-4.0, 0.0, 0.0), 1.0, reverse=True), 6)
     4.0
     """
     shift = 0.0
     if blocked is None:  # an empty map around both poses, wide enough for every word
-        shift = max(abs(v) for v in (*start[:2], *goal[:2])) + 4 * turning_radius + 2
+        reach = math.hypot(goal[0] - start[0], goal[1] - start[1]) + 8 * turning_radius + 2
+        shift = max(abs(v) for v in (*start[:2], *goal[:2])) + reach
         blocked = np.zeros((int(2 * shift) + 1, int(2 * shift) + 1), bool)
     density = np.ones(blocked.shape)
-    found, cost, *_ = _shot(start[0] + shift, start[1] + shift, start[2], goal[0] + shift,
-                            goal[1] + shift, goal[2], float(turning_radius), blocked, density,
-                            float(robot_radius))
+    found, cost, _ = _shot(start[0] + shift, start[1] + shift, start[2], goal[0] + shift,
+                           goal[1] + shift, goal[2], float(turning_radius), bool(reverse),
+                           blocked, density, float(robot_radius), _RS_WORDS + 6, np.inf,
+                           np.zeros(blocked.shape, np.int8))
     return cost if found else math.inf
+
+
+def shot_poses(start, goal, turning_radius: float, *, reverse: bool = False) -> np.ndarray:
+    """The poses (k, 3) sampled along the shortest Dubins (with ``reverse``: Reeds-Shepp)
+    curve from the pose ``start`` to the pose ``goal`` (cells), at most 0.25 cells apart
+    along it, as the search samples a shot; the first row is ``start``, the last ``goal``
+    (to 1e-6).
+
+    >>> shot_poses((1.0, 1.0, 0.0), (2.0, 1.0, 0.0), 1.0).tolist()
+    [[1.0, 1.0, 0.0], [1.25, 1.0, 0.0], [1.5, 1.0, 0.0], [1.75, 1.0, 0.0], [2.0, 1.0, 0.0]]
+    """
+    x0, y0, t0 = (float(v) for v in start)
+    row = _shortest(x0, y0, t0, float(goal[0]), float(goal[1]), float(goal[2]),
+                    float(turning_radius), bool(reverse))
+    out = [(x0, y0, t0)]
+    _sample_shot(row, out)
+    return _wrapped(out)
+
+
+def shot_free(start, goal, turning_radius: float, blocked: np.ndarray, *,
+              reverse: bool = False, robot_radius: float = 0.0) -> bool:
+    """Whether the curve of :func:`shot_poses` is free for the disc of ``robot_radius`` on
+    ``blocked`` (cells), checked as a primitive is (module docs).
+
+    >>> blocked = np.zeros((3, 5), bool)
+    >>> shot_free((1.0, 1.5, 0.0), (4.0, 1.5, 0.0), 1.0, blocked, robot_radius=0.3)
+    True
+    >>> blocked[1, 2] = True
+    >>> shot_free((1.0, 1.5, 0.0), (4.0, 1.5, 0.0), 1.0, blocked, robot_radius=0.3)
+    False
+    """
+    blocked = np.asarray(blocked, dtype=bool)
+    found, _, _ = _shot(float(start[0]), float(start[1]), float(start[2]), float(goal[0]),
+                        float(goal[1]), float(goal[2]), float(turning_radius), bool(reverse),
+                        blocked, np.ones(blocked.shape), float(robot_radius), 1, np.inf,
+                        np.zeros(blocked.shape, np.int8))
+    return bool(found)
 
 
 def hybrid_astar(
@@ -437,12 +764,13 @@ def hybrid_astar(
     headings : int
         Heading sectors (>= 4).
     reverse : bool
-        Also drive backwards (a Reeds-Shepp car); the analytic shots stay forwards.
+        Also drive backwards (a Reeds-Shepp car): backward primitives, and Reeds-Shepp
+        analytic shots in place of Dubins ones.
     goal_radius, goal_yaw_tolerance : float
         The goal region: within ``goal_radius`` cells of the goal point and within the
         tolerance (radians) of the goal yaw.
     analytic : bool
-        Try a Dubins shot to the goal from every expanded pose.
+        Try an analytic shot to the goal (module docs).
     bin_size : float
         The side of a position bin (cells; default one cell, as Nav2). A bin keeps one
         pose, so a pose that reaches an occupied bin at no lower cost is dropped: the price
@@ -492,7 +820,7 @@ def hybrid_astar(
     best, best_slot, shot, parent, prim, px, py, pt, expanded, full = _search(
         blocked, density, sx, sy, st, float(goal[0]), float(goal[1]), gt, has_yaw,
         float(goal_radius), float(goal_yaw_tolerance), rho, float(robot_radius), headings,
-        length, bool(reverse), bool(analytic), int(max_nodes), float(bin_size))
+        length, bool(reverse), bool(analytic), int(max_nodes), float(bin_size), SHOT_WORDS)
     if best_slot < 0:
         return HybridPlan(None, math.inf, int(expanded), bool(full))
     poses = _poses(best_slot, shot, parent, prim, px, py, pt, rho, length, (sx, sy, st))

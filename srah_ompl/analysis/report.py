@@ -16,6 +16,7 @@ from srah_ompl.analysis.paper import (
     BFS,
     GREEDY,
     GREEDY_WALK,
+    PAIRED_REFERENCE,
     SRAH,
     TABLE1,
     TABLE1_NAMES,
@@ -29,6 +30,7 @@ from srah_ompl.analysis.stats import (
     wilson_interval,
 )
 from srah_ompl.analysis.summary import (
+    map_unit,
     oriented_pair,
     path_quality,
     summarise_scenario,
@@ -41,9 +43,6 @@ from srah_ompl.analysis.tables import (
     planner_table,
     pp_ci,
 )
-from srah_ompl.base.units import unit_name
-from srah_ompl.experiments.runner import frame_of
-from srah_ompl.experiments.scenario import WorldSpec
 from srah_ompl.base.files import write_replacing
 from srah_ompl.experiments.store import ResultStore
 
@@ -490,13 +489,32 @@ def _point_table(points: list[dict[str, Any]], keys: list[str]) -> str:
     return "\n".join(lines)
 
 
-def _map_unit(store: ResultStore, name: str, params: dict[str, Any]) -> str:
-    """The length unit of a sweep point's map ("m" for a ROS map, "cells" otherwise)."""
-    spec = next(sp for _, pr, sp in store.points(name) if pr == params)
-    try:
-        return unit_name(frame_of(WorldSpec(**spec["world"])))
-    except (OSError, ValueError, TypeError):
-        return "cells"
+def _reference_pairs(store: ResultStore, name: str, point: int, s: dict[str, Any], ref: str,
+                     unit: str) -> list[str]:
+    """Every planner of a point paired against ``ref`` on the same trials: success (exact
+    McNemar, Newcombe's interval of the difference) and, on the trials both solved, J and
+    length of the executed paths as ratios to ``ref``'s (bootstrap 95%)."""
+    rows = [oriented_pair(s, lb, ref) for lb in s["planners"] if lb != ref]
+    parts = [f"Paired against `{ref}` on the same trials (exact McNemar; success difference "
+             "with Newcombe's 95% interval):", "",
+             f"| planner | only it | only {ref} | success difference (pp) | p |",
+             "|---|---|---|---|---|"]
+    parts += [f"| `{p['a']}` | {p['a_only']} | {p['b_only']} | {pp_ci(p['diff'], p['diff_ci'])} "
+              f"| {p['p_value']:.3g} |" for p in rows if p]
+    quality = {lb: q for lb, q in path_quality(store, name, point, reference=ref).items()
+               if lb != ref}
+    if quality:
+        parts += ["", f"Executed paths against `{ref}` on the trials both solved (J = integral "
+                  "of 1 + phi; bootstrap 95%):", "",
+                  f"| planner | n | J / J({ref}) | length / length({ref}) | risk integral "
+                  f"({unit}) | risk integral of {ref} ({unit}) | mean least clearance ({unit}) |",
+                  "|---|---|---|---|---|---|---|"]
+        parts += [f"| `{lb}` | {q['n']} | {q['cost_ratio']:.3f} [{q['cost_ratio_ci'][0]:.3f}, "
+                  f"{q['cost_ratio_ci'][1]:.3f}] | {q['length_ratio']:.3f} "
+                  f"[{q['length_ratio_ci'][0]:.3f}, {q['length_ratio_ci'][1]:.3f}] | "
+                  f"{q['risk']:.2f} | {q['reference_risk']:.2f} | {q['clearance']:.3f} |"
+                  for lb, q in quality.items()]
+    return parts + [""]
 
 
 def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[str]:
@@ -504,7 +522,7 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
     if s["params"]:
         parts += [f"*{format_params(s['params'])}*", ""]
     parts += [planner_table(s, markdown=True), ""]
-    unit = _map_unit(store, name, s["params"])
+    unit = map_unit(store, name, s["params"])
     if unit != "cells":  # a map in metres: lengths, named in their unit
         parts += [f"Lengths over each planner's own successes, in {unit}:", "",
                   length_table(s, unit, markdown=True), ""]
@@ -522,6 +540,8 @@ def _scenario_section(store: ResultStore, name: str, s: dict[str, Any]) -> list[
                   "solved (the same trials for all):", "",
                   common_solved_table(s, markdown=True, unit=unit), ""]
     point = next(p for p, params, _ in store.points(name) if params == s["params"])
+    if PAIRED_REFERENCE.get(name) in s["planners"]:
+        parts += _reference_pairs(store, name, point, s, PAIRED_REFERENCE[name], unit)
     quality = path_quality(store, name, point)
     if quality:
         parts += ["Path quality against the grid optimum `astar-risk` on the trials both "
