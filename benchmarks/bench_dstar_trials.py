@@ -33,7 +33,7 @@ from bench_engine import CpuTimed  # noqa: E402
 from machine import describe  # noqa: E402
 from readme_block import write_readme_block  # noqa: E402
 
-from srah_ompl.base.registry import make_planner  # noqa: E402
+from srah_ompl.planners.registry import make_planner  # noqa: E402
 from srah_ompl.sim.dynamics import Dynamics  # noqa: E402
 from srah_ompl.sim.engine import run_trial  # noqa: E402
 from srah_ompl.worlds.world import random_world  # noqa: E402

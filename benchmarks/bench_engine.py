@@ -32,7 +32,7 @@ from readme_block import write_readme_block  # noqa: E402
 
 from srah_ompl.analysis.paper import TABLE1  # noqa: E402
 from srah_ompl.base.planner import Planner  # noqa: E402
-from srah_ompl.base.registry import make_planner  # noqa: E402
+from srah_ompl.planners.registry import make_planner  # noqa: E402
 from srah_ompl.experiments.runner import run_chunk  # noqa: E402
 from srah_ompl.experiments.scenario import load_scenario  # noqa: E402
 from srah_ompl.sim.dynamics import Dynamics  # noqa: E402

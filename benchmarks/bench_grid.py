@@ -30,7 +30,7 @@ if str(ROOT) not in sys.path:
 from grid import astar, dijkstra, phi, update_phi  # noqa: E402
 from timing import samples  # noqa: E402
 from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
-from srah_ompl.base.registry import PLANNERS  # noqa: E402
+from srah_ompl.planners.registry import PLANNERS  # noqa: E402
 from srah_ompl.worlds.map_files import MapError, load_movingai_map  # noqa: E402
 
 

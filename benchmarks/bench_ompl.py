@@ -41,7 +41,7 @@ from ompl import util as ou  # noqa: E402
 from srah_ompl import raster  # noqa: E402
 from srah_ompl.base.planner import MapView  # noqa: E402
 from srah_ompl.planners.ompl.objective import RiskField, RiskObjective, length_objective  # noqa: E402
-from srah_ompl.base.registry import PLANNERS as REGISTRY  # noqa: E402
+from srah_ompl.planners.registry import PLANNERS as REGISTRY  # noqa: E402
 from srah_ompl.planners.ompl.planners import OmplPlanner  # noqa: E402
 from srah_ompl.planners.ompl.space import RasterSpace  # noqa: E402
 

@@ -52,7 +52,7 @@ from bench_grid import DEFAULT_MAP, _in_map_path, far_endpoints  # noqa: E402
 
 import grid  # noqa: E402
 from srah_ompl.base.planner import MapView  # noqa: E402
-from srah_ompl.base.registry import make_planner  # noqa: E402
+from srah_ompl.planners.registry import make_planner  # noqa: E402
 from srah_ompl.base.risk import RiskField  # noqa: E402
 from srah_ompl.sim.dynamics import Dynamics  # noqa: E402
 from srah_ompl.sim.engine import run_trial  # noqa: E402

@@ -19,7 +19,7 @@ import grid  # noqa: F401  (first: it chooses numba's cache folder before any ke
 from srah_ompl.api import PlanResult, plan
 from srah_ompl.base.geometry import MapFrame
 from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner
-from srah_ompl.base.registry import make_planner, planner_names
+from srah_ompl.planners.registry import make_planner, planner_names
 from srah_ompl.base.risk import RiskModel
 from srah_ompl.experiments.runner import run_scenario
 from srah_ompl.experiments.scenario import load_scenario

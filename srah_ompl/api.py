@@ -22,7 +22,7 @@ from srah_ompl.base.limits import as_real, shown
 from srah_ompl.base.planner import MapView, PlannedPath
 from srah_ompl.base.poses import poses_along
 from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
-from srah_ompl.base.registry import (
+from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
     is_continuous,
     make_planner,
@@ -206,7 +206,7 @@ def plan(
     ``robot_radius`` are in map units, and so are the planner's length keys among the other
     keyword parameters (``risk_cell``, ``inscribed_radius``, ``inflation_radius``; Nav2's
     ``cost_scaling_factor`` per map unit; :mod:`srah_ompl.base.units`,
-    :mod:`srah_ompl.base.registry`).
+    :mod:`srah_ompl.planners.registry`).
 
     Raises
     ------

@@ -30,10 +30,12 @@ from srah_ompl.analysis.tables import format_params, length_table, paired_lines,
 from srah_ompl.api import plan
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
-from srah_ompl.base.registry import (
+from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
     is_continuous,
     planner_names,
+    settings_markdown,
+    spec,
     validate_planner_entry,
 )
 from srah_ompl.base.units import unit_name
@@ -343,6 +345,9 @@ def _parser() -> argparse.ArgumentParser:
                    "/srah_planner/get_plan and on /plan. Everything after ros-node goes to "
                    "ROS, e.g. srah ros-node --ros-args -p planner:=srah -p robot_radius:=0.2 "
                    "(docs/ros.md).")
+    pls = sub.add_parser("planners", help="list every planner and its settings")
+    pls.add_argument("--markdown", action="store_true",
+                     help="print the settings tables of every family (as in docs/planners.md)")
     return parser
 
 
@@ -801,6 +806,16 @@ def join_negative_points(argv: list[str], flags: tuple[str, ...] = _POINT_FLAGS)
     return out
 
 
+def _cmd_planners(args) -> int:
+    if args.markdown:
+        print(settings_markdown(), end="")
+        return 0
+    for name in planner_names():
+        s = spec(name)
+        print(f"{name:<18} {s.family:<10} {s.objective:<7} {s.doc}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -815,7 +830,7 @@ def main(argv: list[str] | None = None) -> int:
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
                "plan": _cmd_plan, "export-ompl": _cmd_export_ompl, "figures": _cmd_figures,
                "show-trial": _cmd_show_trial, "scen": _cmd_scen,
-               "readme-tables": _cmd_readme_tables}[args.command]
+               "readme-tables": _cmd_readme_tables, "planners": _cmd_planners}[args.command]
     _terminated.clear()
     interrupted = ("srah: interrupted; finished trials are saved, run the same command again "
                    "to resume")

@@ -187,7 +187,7 @@ def test_srah_plan_reeds_shepp_on_a_ros_map_gives_followable_poses():
 
 
 def test_car_planners_run_in_the_trial_engine_and_replan_with_their_heading():
-    from srah_ompl.base.registry import make_planner
+    from srah_ompl.planners.registry import make_planner
     from srah_ompl.sim.dynamics import Dynamics
     from srah_ompl.sim.engine import run_trial
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from conftest import run_isolated
 
-from srah_ompl.base.registry import is_continuous
+from srah_ompl.planners.registry import is_continuous
 from srah_ompl.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]

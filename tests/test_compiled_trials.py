@@ -9,7 +9,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from srah_ompl.base.registry import FAMILY_KEYS, PLANNERS, is_continuous, make_planner
+from srah_ompl.planners.registry import FAMILY_KEYS, PLANNERS, is_continuous, make_planner
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.sim.engine import compiled_supported, run_trial
 from srah_ompl.sim.events import event_u

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import grid
 from srah_ompl.base.planner import PlannedPath, Planner
-from srah_ompl.base.registry import make_planner, validate_planner_entry
+from srah_ompl.planners.registry import make_planner, validate_planner_entry
 from srah_ompl.sim.dynamics import Dynamics, spawn_events
 from srah_ompl.sim.engine import run_trial
 from srah_ompl.sim.events import event_u

@@ -24,7 +24,7 @@ from srah_ompl.base.footprint import (
     free_geometry,
 )
 from srah_ompl.base.planner import MapView
-from srah_ompl.base.registry import resolve
+from srah_ompl.planners.registry import resolve
 from srah_ompl.planners.dstar_planner import DStarLitePlanner
 from srah_ompl.planners.grid_planner import GridPlanner
 from srah_ompl.planners.ompl.space import RasterSpace

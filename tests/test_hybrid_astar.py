@@ -111,7 +111,7 @@ def test_no_path_and_bad_arguments():
 
 def test_registered_and_in_the_trial_engine():
     from srah_ompl.api import plan
-    from srah_ompl.base.registry import make_planner
+    from srah_ompl.planners.registry import make_planner
     from srah_ompl.sim.dynamics import Dynamics
     from srah_ompl.sim.engine import run_trial
     from srah_ompl.worlds.world import World, random_world

@@ -4,12 +4,16 @@ Layers, bottom first: ``grid`` (depends on nothing of ours), ``srah_ompl.base``,
 ``srah_ompl.worlds``, ``srah_ompl.sim``, ``srah_ompl.planners``, ``srah_ompl.experiments``,
 ``srah_ompl.analysis``, then the top modules (``api``, ``cli``, ``progress``, ``__main__``,
 ``__init__``, and ``ros``, the ROS 2 node beside the command line). Only ``srah_ompl.planners.ompl`` may import ``ompl``. Imports inside functions
-count too (a deliberately lazy import still has to go down).
+count too (a deliberately lazy import still has to go down), and so do imports hidden in
+strings: an ``importlib.import_module("...")`` or ``__import__("...")`` call and a
+``"module:attribute"`` string (an entry-point style reference) name a module of ours that
+must be in the same layer or below.
 """
 
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -37,8 +41,32 @@ def _is_module(name: str) -> bool:
     return path.with_suffix(".py").is_file() or (path / "__init__.py").is_file()
 
 
+#: A "module:attribute" reference to a module of ours (or of ompl).
+_REFERENCE = re.compile(r"((?:grid|srah_ompl|ompl)(?:\.[A-Za-z_]\w*)*):[A-Za-z_][\w.]*")
+_IMPORT_CALLS = ("import_module", "__import__")
+
+
+def _string_imports(tree: ast.AST) -> list[tuple[int, str]]:
+    """(line, module) of every module named by an import call or a "module:attr" string."""
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and node.args:
+            fn = node.func
+            name = fn.attr if isinstance(fn, ast.Attribute) else getattr(fn, "id", "")
+            arg = node.args[0]
+            if name in _IMPORT_CALLS and isinstance(arg, ast.Constant) \
+                    and isinstance(arg.value, str) and not arg.value.startswith("."):
+                out.append((node.lineno, arg.value))
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            match = _REFERENCE.fullmatch(node.value.strip())
+            if match:
+                out.append((node.lineno, match.group(1)))
+    return out
+
+
 def _imports(module: str, source: str, *, top_only: bool = False) -> list[tuple[int, str]]:
-    """(line, module) of every import of ours, or of ompl, in a module's source."""
+    """(line, module) of every import of ours, or of ompl, in a module's source (with
+    ``top_only``, the import statements at module level alone: what runs at import)."""
     tree = ast.parse(source)
     is_package = _is_module(module) and (ROOT / module.replace(".", "/") / "__init__.py").is_file()
     package = module if is_package else module.rpartition(".")[0]
@@ -55,6 +83,8 @@ def _imports(module: str, source: str, *, top_only: bool = False) -> list[tuple[
             # `from srah_ompl.base import raster` imports the submodule srah_ompl.base.raster
             out += [(node.lineno, f"{base}.{a.name}") for a in node.names
                     if _is_module(f"{base}.{a.name}")]
+    if not top_only:
+        out += _string_imports(tree)
     return [(line, m) for line, m in out if m.split(".")[0] in ("grid", "srah_ompl", "ompl")]
 
 
@@ -136,10 +166,26 @@ def test_grid_depends_on_nothing_of_ours():
     ("from ompl import base as ob\n", "imports ompl outside"),
     ("def f():\n    from srah_ompl.cli import main\n", "a layer above it"),
     ("from ..experiments import store\n", "a layer above it"),
+    ('CLASSES = {"ompl": "srah_ompl.planners.ompl.planners:OmplPlanner"}\n',
+     "a layer above it"),
+    ('import importlib\nm = importlib.import_module("srah_ompl.experiments.store")\n',
+     "a layer above it"),
+    ('def f():\n    return __import__("srah_ompl.cli")\n', "a layer above it"),
+    ('from importlib import import_module\nimport_module("ompl.base")\n',
+     "imports ompl outside"),
 ])
 def test_the_check_catches_an_upward_import(source, expect):
     bad = _violations({"srah_ompl.base.probe": source})
     assert bad and all(expect in b for b in bad)
+
+
+@pytest.mark.parametrize("source", [
+    'NOTE = "see srah_ompl.planners.registry"\n',  # prose, not a reference
+    'REF = "srah_ompl.base.geometry:cell_of"\n',  # a reference within the layer
+    'import importlib\nimportlib.import_module(".raster", "srah_ompl.base")\n',
+])
+def test_the_check_lets_string_references_that_go_down_pass(source):
+    assert _violations({"srah_ompl.base.probe": source}) == []
 
 
 def test_the_check_catches_a_cycle():

@@ -14,7 +14,7 @@ from srah_ompl.base import raster
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.base.planner import MapView
-from srah_ompl.base.registry import PLANNERS as REGISTRY
+from srah_ompl.planners.registry import PLANNERS as REGISTRY
 from srah_ompl.planners.ompl.objective import RiskField, make_objective
 from srah_ompl.planners.ompl.planners import OmplPlanner, new_planner, plan_points
 from srah_ompl.planners.ompl.query import derive_seed

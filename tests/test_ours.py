@@ -14,7 +14,7 @@ import grid
 from grid.shut_in import shut_in_risk
 from srah_ompl.analysis.ours import ours_document, ours_markdown
 from srah_ompl.base.planner import MapView
-from srah_ompl.base.registry import make_planner
+from srah_ompl.planners.registry import make_planner
 from srah_ompl.experiments.runner import run_scenario
 from srah_ompl.experiments.scenario import ScenarioError
 from srah_ompl.experiments.store import ResultStore

@@ -22,7 +22,7 @@ from srah_ompl.api import plan
 from srah_ompl.base.footprint import centre_blocked
 from srah_ompl.base.geometry import MapFrame
 from srah_ompl.base.raster import cell_path_integral
-from srah_ompl.base.registry import resolve
+from srah_ompl.planners.registry import resolve
 from srah_ompl.base.risk import RiskField, RiskModel, risk_model_of
 from srah_ompl.base.units import entry_in_cells
 from srah_ompl.experiments.runner import run_chunk

@@ -13,7 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from srah_ompl.base.poses import poses_along
-from srah_ompl.base.registry import planner_names
+from srah_ompl.planners.registry import planner_names
 from srah_ompl.cli import main
 from srah_ompl.ros.convert import grid_map_of, quaternion_of, yaw_of
 from srah_ompl.ros.settings import SETTINGS, check, defaults, node_planners, plan_arguments

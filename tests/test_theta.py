@@ -18,7 +18,7 @@ from grid.theta import theta_star
 from srah_ompl.base import raster
 from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.base.planner import MapView
-from srah_ompl.base.registry import make_planner, resolve
+from srah_ompl.planners.registry import make_planner, resolve
 from srah_ompl.sim.dynamics import Dynamics
 from srah_ompl.sim.engine import run_trial
 from srah_ompl.worlds.world import random_world

@@ -220,7 +220,7 @@ class RiskModel:
 
 
 def risk_model_of(params: Mapping[str, Any]) -> RiskModel | None:
-    """The risk model of a resolved planner entry (:func:`srah_ompl.base.registry.resolve`,
+    """The risk model of a resolved planner entry (:func:`srah_ompl.planners.registry.resolve`,
     lengths in cells); None for ``risk = "none"``."""
     if params["risk"] == "none":
         return None

@@ -32,7 +32,7 @@ from srah_ompl.base.limits import (
     check_count,
     shown,
 )
-from srah_ompl.base.registry import PLANNERS, resolve
+from srah_ompl.planners.registry import PLANNERS, resolve
 
 __all__ = ["MAX_RISK", "sweep_points", "check_sweep", "check_replications", "check_run_size",
            "max_risk", "check_planner_on_map", "check_goal_radius"]

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from srah_ompl.base.files import write_replacing
-from srah_ompl.base.registry import file_name_part
+from srah_ompl.base.names import file_name_part
 from srah_ompl.base.units import unit_name
 from srah_ompl.experiments.runner import frame_of
 from srah_ompl.experiments.scenario import WorldSpec

@@ -13,7 +13,7 @@ from functools import partial
 from typing import Any
 
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame
-from srah_ompl.base.registry import is_continuous, make_planner
+from srah_ompl.planners.registry import is_continuous, make_planner
 from srah_ompl.base.units import entry_in_cells
 from srah_ompl.experiments import cluster
 from srah_ompl.experiments.pool import WorkerPool

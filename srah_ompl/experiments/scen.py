@@ -47,7 +47,7 @@ import grid
 from srah_ompl.base.geometry import Cell, cell_centre
 from srah_ompl.base.planner import MapView, PlannedPath, Planner
 from srah_ompl.base.raster import path_cost, path_length
-from srah_ompl.base.registry import (
+from srah_ompl.planners.registry import (
     PLANNERS,
     is_continuous,
     make_planner,

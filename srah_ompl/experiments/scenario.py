@@ -17,9 +17,9 @@ from typing import Any
 from srah_ompl.base import limits
 from srah_ompl.base.files import read_regular, read_text
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame, cell_centre, cell_of
-from srah_ompl.base.registry import (
+from srah_ompl.base.names import check_file_name
+from srah_ompl.planners.registry import (
     PLANNERS,
-    check_file_name,
     planner_names,
     validate_planner_entry,
 )

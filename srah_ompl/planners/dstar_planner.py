@@ -24,6 +24,7 @@ True
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -32,10 +33,19 @@ from grid.dstar_lite import DStarLite
 from srah_ompl.base.footprint import GridFootprint
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
-from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import risk_model_of
+from srah_ompl.base.risk_settings import RiskSettings
+from srah_ompl.base.settings import Choice, setting
+from srah_ompl.planners.family import Family, PlannerSpec
 
-__all__ = ["DStarLitePlanner"]
+__all__ = ["DStarLitePlanner", "DStarSettings", "DSTAR"]
+
+
+@dataclass(frozen=True)
+class DStarSettings(RiskSettings):
+    """The settings of the D* Lite planners (lengths in map units)."""
+
+    connectivity: int = setting(4, Choice(4, 8), "moves to the 4 or the 8 neighbours")
 
 class DStarLitePlanner(Planner):
     """D* Lite kept across the replans of a trial.
@@ -46,7 +56,7 @@ class DStarLitePlanner(Planner):
     **params
         ``label``, ``connectivity``, ``robot_radius`` and the risk model (``risk``: none,
         phi or inflation, with its parameters), checked by
-        :func:`srah_ompl.base.registry.resolve`; by default no risk for ``dstar-lite`` and
+        :class:`DStarSettings`; by default no risk for ``dstar-lite`` and
         phi for ``dstar-lite-srah``.
 
     With ``robot_radius`` r > 0 the search runs on the cells whose centre is a valid disc
@@ -59,9 +69,7 @@ class DStarLitePlanner(Planner):
     replans = True
 
     def __init__(self, name: str, **params: Any) -> None:
-        p = resolve({"name": name, **params})
-        if PLANNERS[name].family != "dstar":
-            raise ValueError(f"{name!r} is not a D* Lite planner")
+        p = DSTAR.resolve({"name": name, **params})
         self.name, self.label = name, p["label"]
         self.connectivity: int = p["connectivity"]
         self.risk: str = p["risk"]
@@ -112,3 +120,12 @@ class DStarLitePlanner(Planner):
         if result.cells is None:
             return None
         return PlannedPath(cells=result.cells, cost=result.cost, expanded=result.expanded)
+
+
+#: The D* Lite planners.
+DSTAR = Family("dstar", DStarSettings, (
+    PlannerSpec("dstar-lite", "dstar", "D* Lite, unit cost, incremental replans", "length",
+                True, defaults={"risk": "none"}),
+    PlannerSpec("dstar-lite-srah", "dstar", "D* Lite, cost 1 + phi (w = 1), incremental replans",
+                "risk", True, defaults={"risk": "phi"}),
+), DStarLitePlanner, "a D* Lite planner")

@@ -1,5 +1,5 @@
 """The paper's grid planners (BFS, A*, SRAH, Dijkstra, both Greedy readings) behind the
-planner interface; their names, defaults and parameters are in :mod:`srah_ompl.base.registry`.
+planner interface, with their family's settings (:class:`GridSettings`) and names (:data:`GRID`).
 
 Examples
 --------
@@ -12,6 +12,7 @@ Examples
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -20,10 +21,22 @@ import grid
 from srah_ompl.base.footprint import GridFootprint
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
-from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import risk_model_of
+from srah_ompl.base.risk_settings import RiskSettings, risk_setting
+from srah_ompl.base.settings import Boolean, Choice, Finite, setting
+from srah_ompl.planners.family import Family, PlannerSpec
 
-__all__ = ["GridPlanner", "warm_up"]
+__all__ = ["GridPlanner", "GridSettings", "GRID", "warm_up"]
+
+
+@dataclass(frozen=True)
+class GridSettings(RiskSettings):
+    """The settings of the grid planners (lengths in map units)."""
+
+    risk: str = risk_setting("none")
+    weight: float = setting(1.0, Finite(), "the heuristic's weight w (f = g + w h)")
+    connectivity: int = setting(4, Choice(4, 8), "moves to the 4 or the 8 neighbours")
+    replans: bool = setting(True, Boolean(), "replan when the path ahead is blocked")
 
 
 class GridPlanner(Planner):
@@ -37,7 +50,7 @@ class GridPlanner(Planner):
     **params
         Its keys (``weight``, ``connectivity``, ``replans``, ``robot_radius``, ``risk`` and
         the risk model's parameters, ``label``), checked by
-        :func:`srah_ompl.base.registry.resolve`.
+        :func:`srah_ompl.planners.registry.resolve`.
 
     The risk (phi, or the inflation cost) is computed in full at the first plan of a trial
     and updated from the map's change log at each replan; both happen inside :meth:`plan`,
@@ -52,9 +65,7 @@ class GridPlanner(Planner):
     grid_moves = True
 
     def __init__(self, name: str, **params: Any) -> None:
-        p = resolve({"name": name, **params})
-        if PLANNERS[name].family != "grid":
-            raise ValueError(f"{name!r} is not a grid planner")
+        p = GRID.resolve({"name": name, **params})
         self.name, self.label = name, p["label"]
         self.algorithm: str = p["algorithm"]
         self.weight: float = p["weight"]
@@ -128,7 +139,29 @@ class GridPlanner(Planner):
 def warm_up() -> None:
     """Load (or compile) every search kernel once, so that no plan's time includes it."""
     view = MapView(blocked=np.zeros((2, 2), dtype=bool))
-    for name, s in PLANNERS.items():
-        if s.family == "grid":
-            for connectivity in (4, 8) if name != "greedy-walk" else (4,):
-                GridPlanner(name, connectivity=connectivity).plan(view, (0.5, 0.5), (1, 1))
+    for s in GRID.planners:
+        for connectivity in (4, 8) if s.name != "greedy-walk" else (4,):
+            GridPlanner(s.name, connectivity=connectivity).plan(view, (0.5, 0.5), (1, 1))
+
+
+def _grid(name, doc, objective, optimal=False, **fixed) -> PlannerSpec:
+    defaults = {k: fixed.pop(k) for k in ("weight", "risk", "replans") if k in fixed}
+    return PlannerSpec(name, "grid", doc, objective, optimal, fixed, defaults)
+
+
+#: The grid planners: the paper's, with their fixed algorithm and their defaults.
+GRID = Family("grid", GridSettings, (
+    _grid("bfs", "breadth-first shortest path, replans", "length", True, algorithm="bfs"),
+    _grid("astar", "A*, unit cost, w = 1, replans", "length", True, algorithm="astar"),
+    _grid("astar-risk", "A*, cost 1 + phi, w = 1 (the optimal risk-cost path), replans",
+          "risk", True, algorithm="astar", risk="phi"),
+    _grid("srah", "SRAH: weighted A*, cost 1 + phi, w = 1.2, replans", "risk",
+          algorithm="astar", weight=1.2, risk="phi"),
+    _grid("shut-in", "weighted A*, w = 1.2, cost 1 + the shut-in hazard (ours), replans",
+          "risk", algorithm="astar", weight=1.2, risk="shut-in"),
+    _grid("dijkstra", "Dijkstra, unit cost, replans", "length", True, algorithm="dijkstra"),
+    _grid("greedy", "greedy best-first search planned once, no replan", "length",
+          algorithm="greedy", replans=False),
+    _grid("greedy-walk", "walk to the free unvisited 4-neighbour nearest the goal, no replan",
+          "length", algorithm="greedy-walk", replans=False),
+), GridPlanner, "a grid planner")

@@ -14,6 +14,8 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -28,10 +30,29 @@ from srah_ompl.base.planner import (
     as_goal,
     start_pose,
 )
-from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import risk_model_of
+from srah_ompl.base.risk_settings import RiskSettings, motion_setting, turning_radius_setting
+from srah_ompl.base.settings import IntRange, setting
+from srah_ompl.planners.family import Family, PlannerSpec
 
-__all__ = ["HybridAStarPlanner"]
+__all__ = ["HybridAStarPlanner", "HybridSettings", "HYBRID"]
+
+
+@dataclass(frozen=True)
+class HybridSettings(RiskSettings):
+    """The settings of Hybrid A* (lengths in map units)."""
+
+    motion: str = motion_setting("dubins")
+    turning_radius: float | None = turning_radius_setting()
+    headings: int = setting(72, IntRange(4, 720, "heading bins"),
+                            "heading bins (Nav2's angle_quantization_bins)")
+
+    def check_together(self, name: str, fixed: Mapping[str, Any]) -> None:
+        super().check_together(name, fixed)
+        if self.motion == "holonomic":
+            raise ValueError(f"{name!r} is a car: motion must be 'dubins' or 'reeds-shepp'")
+        if self.turning_radius is None:
+            raise ValueError(f"{name!r} needs a turning_radius (> 0)")
 
 
 class HybridAStarPlanner(Planner):
@@ -56,9 +77,7 @@ class HybridAStarPlanner(Planner):
     steers_heading = True
 
     def __init__(self, name: str, **params: Any) -> None:
-        p = resolve({"name": name, **params})
-        if PLANNERS[name].family != "hybrid":
-            raise ValueError(f"{name!r} is not a Hybrid A* planner")
+        p = HYBRID.resolve({"name": name, **params})
         self.name, self.label = name, p["label"]
         self.motion: str = p["motion"]
         self.turning_radius: float = p["turning_radius"]
@@ -86,3 +105,12 @@ class HybridAStarPlanner(Planner):
         self._last = out.poses
         return PlannedPath(points=out.poses[:, :2].copy(), cost=out.cost, expanded=out.expanded,
                            yaws=out.poses[:, 2].copy())
+
+
+#: The car-like grid planner.
+HYBRID = Family("hybrid", HybridSettings, (
+    PlannerSpec("hybrid-astar", "hybrid",
+                "risk-aware Hybrid A*: a car on arcs and straights at turning_radius, binned "
+                "headings, Dubins shots, cost 1 + phi, replans", "risk",
+                defaults={"risk": "phi"}),
+), HybridAStarPlanner, "a Hybrid A* planner")

@@ -26,6 +26,8 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -33,11 +35,25 @@ import numpy as np
 from grid.clairvoyant import clairvoyant_search
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
-from srah_ompl.base.registry import PLANNERS, resolve
+from srah_ompl.base.budget import Budget
+from srah_ompl.base.settings import BudgetCheck, Settings, setting
+from srah_ompl.planners.family import Family, PlannerSpec
 from srah_ompl.sim.dynamics import NEIGHBOURHOODS, Dynamics
 from srah_ompl.sim.events import cell_u, step_key
 
-__all__ = ["ClairvoyantPlanner"]
+__all__ = ["ClairvoyantPlanner", "OracleSettings", "ORACLE"]
+
+
+@dataclass(frozen=True)
+class OracleSettings(Settings):
+    """The settings of the clairvoyant planner."""
+
+    budget: Budget = setting(500_000, BudgetCheck(), "states expanded per trial (iterations)")
+
+    def check_together(self, name: str, fixed: Mapping[str, Any]) -> None:
+        if self.budget.kind != "iterations":
+            raise ValueError("the clairvoyant planner's budget is a number of expanded "
+                             f"states, got {self.budget}")
 
 
 class ClairvoyantPlanner(Planner):
@@ -55,9 +71,7 @@ class ClairvoyantPlanner(Planner):
     needs_dynamics = True
 
     def __init__(self, name: str, **params: Any) -> None:
-        p = resolve({"name": name, **params})
-        if PLANNERS[name].family != "oracle":
-            raise ValueError(f"{name!r} is not an oracle planner")
+        p = ORACLE.resolve({"name": name, **params})
         self.name, self.label = name, p["label"]
         self.budget: int = int(p["budget"].value)
         self.dynamics = Dynamics()
@@ -106,3 +120,12 @@ class ClairvoyantPlanner(Planner):
             return None
         return PlannedPath(cells=np.array(result.trajectory, dtype=np.int64),
                            cost=float(len(result.trajectory) - 1), expanded=result.expanded)
+
+
+#: The clairvoyant bound.
+ORACLE = Family("oracle", OracleSettings, (
+    PlannerSpec("clairvoyant", "oracle",
+                "knows the event field in advance and searches every trajectory: an upper "
+                "bound on what any planner can reach, not a robot", "length",
+                defaults={"budget": 500_000}),
+), ClairvoyantPlanner, "an oracle planner")

@@ -25,6 +25,7 @@ Examples
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -34,10 +35,20 @@ from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.base.geometry import Cell
 from srah_ompl.base.raster import motion_cost_compiled, segment_valid
 from srah_ompl.base.planner import GoalRegion, MapView, PlannedPath, Planner, as_goal
-from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import RiskField, risk_model_of
+from srah_ompl.base.risk_settings import RiskSettings
+from srah_ompl.base.settings import Finite, setting
+from srah_ompl.planners.family import Family, PlannerSpec
 
-__all__ = ["ThetaPlanner"]
+__all__ = ["ThetaPlanner", "ThetaSettings", "ANYANGLE"]
+
+
+@dataclass(frozen=True)
+class ThetaSettings(RiskSettings):
+    """The settings of the any-angle planners (lengths in map units)."""
+
+    weight: float = setting(1.0, Finite(), "the heuristic's weight w (f = g + w h)")
+    risk_weight: float = setting(1.0, Finite(), "lambda in the cost density 1 + lambda phi")
 
 _EMPTY_PREFIX = np.zeros(1, dtype=np.int32)
 _WARM = False
@@ -52,16 +63,14 @@ class ThetaPlanner(Planner):
         ``theta-risk`` (w = 1) or ``theta-srah`` (w = 1.2).
     **params
         Its keys (``weight``, ``robot_radius``, ``risk_weight``, ``risk`` and the risk
-        model's parameters, ``label``), checked by :func:`srah_ompl.base.registry.resolve`.
+        model's parameters, ``label``), checked by :class:`ThetaSettings`.
         ``risk = "none"`` plans by length alone (density 1).
     """
 
     replans = True
 
     def __init__(self, name: str, **params: Any) -> None:
-        p = resolve({"name": name, **params})
-        if PLANNERS[name].family != "anyangle":
-            raise ValueError(f"{name!r} is not an any-angle planner")
+        p = ANYANGLE.resolve({"name": name, **params})
         self.name, self.label = name, p["label"]
         self.weight: float = p["weight"]
         self.robot_radius: float = p["robot_radius"]
@@ -162,3 +171,13 @@ def _warm_up() -> None:
             prefix = np.zeros(2 * 3, dtype=np.int32)
             theta_star_flat(flat, prefix, radius, np.ones(4), 2, 2, (0.5, 0.5), (1, 1))
             theta_star_flat(flat, prefix, radius, np.ones(4), 2, 2, (0.75, 0.5), (1, 1))
+
+
+#: The any-angle planners.
+ANYANGLE = Family("anyangle", ThetaSettings, (
+    PlannerSpec("theta-risk", "anyangle", "Theta*, exact cost 1 + phi along each segment, "
+                "w = 1, replans (a polyline path)", "risk", defaults={"weight": 1.0}),
+    PlannerSpec("theta-srah", "anyangle", "Theta*, exact cost 1 + phi along each segment, "
+                "w = 1.2 (SRAH's weight), replans (a polyline path)", "risk",
+                defaults={"weight": 1.2}),
+), ThetaPlanner, "an any-angle planner")

@@ -3,7 +3,7 @@
 Pure Python (no ROS import): :mod:`srah_ompl.ros.node` declares each :data:`SETTINGS` entry
 as a ROS parameter with a descriptor, and every change, at start-up or at run time, goes
 through :func:`check`, which applies the planner registry's own checks
-(:func:`srah_ompl.base.registry.resolve`). Lengths are in metres (the map frame's unit).
+(:func:`srah_ompl.planners.registry.resolve`). Lengths are in metres (the map frame's unit).
 
 Examples
 --------
@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from srah_ompl.base.registry import (
+from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
     FAMILY_KEYS,
     PARAMS,

@@ -160,7 +160,7 @@ def run_trial(
     Examples
     --------
     >>> from srah_ompl.worlds.world import random_world
-    >>> from srah_ompl.base.registry import make_planner
+    >>> from srah_ompl.planners.registry import make_planner
     >>> r = run_trial(random_world(15, 0.0, 1), Dynamics(p_dyn=0.0), make_planner("bfs"), 1)
     >>> r.success, r.steps, r.replans
     (True, 28, 0)

@@ -53,7 +53,7 @@ from srah_ompl.analysis.figures.style import DPI, planner_colour, save_figure
 from srah_ompl.analysis.figures.sweeps import density_figure, sensitivity_figure
 from srah_ompl.analysis.paper import BFS, SRAH
 from srah_ompl.base.files import make_folder, replacing
-from srah_ompl.base.registry import file_name_part
+from srah_ompl.base.names import file_name_part
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = [

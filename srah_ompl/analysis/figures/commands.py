@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from srah_ompl.analysis.figures import draw_all, show_trial
-from srah_ompl.base.registry import file_name_part
+from srah_ompl.base.names import file_name_part
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["figures_command", "show_trial_command"]

@@ -8,7 +8,7 @@ from typing import Any
 import grid
 from srah_ompl.analysis.paper import BFS, GREEDY, GREEDY_WALK, SRAH
 from srah_ompl.analysis.summary import summarise_point
-from srah_ompl.base.registry import is_continuous
+from srah_ompl.planners.registry import is_continuous
 from srah_ompl.experiments.runner import trial_seeds, world_for
 from srah_ompl.experiments.scenario import WorldSpec
 from srah_ompl.experiments.store import ResultStore

@@ -29,7 +29,7 @@ from srah_ompl.analysis.figures.style import (
 )
 from srah_ompl.analysis.paper import BFS, RRTSTAR, SRAH
 from srah_ompl.base.raster import path_length
-from srah_ompl.base.registry import PLANNERS
+from srah_ompl.planners.registry import PLANNERS
 from srah_ompl.base.risk import RiskField
 from srah_ompl.worlds.world import World, random_world
 

@@ -88,7 +88,6 @@ from srah_ompl.base.planner import (
     as_goal,
     start_pose,
 )
-from srah_ompl.base.registry import PLANNERS, resolve
 from srah_ompl.base.risk import RiskField, risk_model_of
 from srah_ompl.base.shortcut import shortcut
 from srah_ompl.planners.ompl.car import CarRiskObjective, CarSpace
@@ -103,6 +102,7 @@ from srah_ompl.planners.ompl.query import (
     termination,
 )
 from srah_ompl.planners.ompl.roadmap import Roadmap
+from srah_ompl.planners.ompl.settings import OMPL
 from srah_ompl.planners.ompl.space import RasterSpace
 
 __all__ = ["OmplPlanner", "solve_once", "solve_car", "new_planner", "plan_points", "ompl_class",
@@ -111,11 +111,11 @@ __all__ = ["OmplPlanner", "solve_once", "solve_car", "new_planner", "plan_points
 
 def ompl_class(name: str) -> str:
     """The OMPL geometric planner class behind a registered OMPL planner name."""
-    s = PLANNERS.get(name)
-    if s is None or not s.continuous:
-        known = ", ".join(n for n, x in PLANNERS.items() if x.continuous)
-        raise ValueError(f"unknown OMPL planner {name!r}; known: {known}")
-    return s.fixed["ompl_class"]
+    try:
+        return OMPL.spec(name).fixed["ompl_class"]
+    except ValueError:
+        known = ", ".join(s.name for s in OMPL.planners)
+        raise ValueError(f"unknown OMPL planner {name!r}; known: {known}") from None
 
 
 # ------------------------------------------------------------------ planner_params checks
@@ -453,9 +453,9 @@ class OmplPlanner(Planner):
     Parameters
     ----------
     name : str
-        An OMPL planner of the registry (:data:`srah_ompl.base.registry.PLANNERS`).
+        An OMPL planner of the registry (:data:`srah_ompl.planners.ompl.settings.OMPL`).
     **params
-        Its keys, checked by :func:`srah_ompl.base.registry.resolve`:
+        Its keys, checked by :class:`srah_ompl.planners.ompl.settings.OmplSettings`:
 
         objective : "risk" or "length"
             The risk integral (1 + risk_weight * phi) or OMPL's C++ path length.
@@ -507,9 +507,9 @@ class OmplPlanner(Planner):
                  **params) -> None:
         if objective is not None:
             params["objective"] = objective
-        p = resolve({"name": name, **params})
-        self.name = name
         self.ompl_class = ompl_class(name)
+        p = OMPL.resolve({"name": name, **params})
+        self.name = name
         self.label = p["label"]
         self.objective = p["objective"]
         self.budget = p["budget"]
@@ -640,7 +640,7 @@ def plan_points(
     geometry, phi and the search.
     """
     entry = {"name": planner, "objective": objective, "risk_weight": risk_weight}
-    p = resolve({**entry, "budget": budget} if budget is not None else entry)
+    p = OMPL.resolve({**entry, "budget": budget} if budget is not None else entry)
     ou.setLogLevel(ou.LOG_NONE)
     b = p["budget"]
     t0 = time.perf_counter()

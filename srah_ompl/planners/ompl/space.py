@@ -45,7 +45,7 @@ from srah_ompl.base.raster import (
     valid_code_entry,
     valid_exact,
 )
-from srah_ompl.base.registry import INFLATION_FACTOR_GONE
+from srah_ompl.planners.family import INFLATION_FACTOR_GONE
 
 __all__ = ["RasterSpace", "RasterMotionValidator", "DiscMotionValidator", "sampling_bounds",
            "ompl_bounds"]

@@ -1,0 +1,277 @@
+"""Typed planner settings: frozen dataclasses whose fields carry their check, unit and doc.
+
+A planner family declares its settings beside its class as a frozen dataclass of
+:class:`Settings` whose fields are made by :func:`setting`: a type, a default, a check (which
+states the range), a unit (map units for every length: metres on a ROS map, cells on grid
+maps) and a one-line doc. That one declaration is the schema that scenario files, the command
+line, the API and the documentation read (:meth:`Settings.keys`, :meth:`Settings.defaults`,
+:meth:`Settings.check_key`, :meth:`Settings.schema`). This module knows no planner.
+
+Examples
+--------
+>>> from dataclasses import dataclass
+>>> @dataclass(frozen=True)
+... class Demo(Settings):
+...     weight: float = setting(1.0, Finite(), "the heuristic weight")
+>>> Demo.keys(), Demo.defaults(), Demo.check_key("weight", 2)
+(('weight',), {'weight': 1.0}, 2.0)
+>>> Demo.check_key("weight", -1)
+Traceback (most recent call last):
+...
+ValueError: weight must be a finite number >= 0, got -1
+>>> Demo.schema()[0].range
+'>= 0'
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from srah_ompl.base.budget import Budget
+from srah_ompl.base.limits import as_real, shown
+
+__all__ = [
+    "Check", "Finite", "Positive", "Boolean", "Choice", "IntList", "NumberList", "BudgetCheck",
+    "SetterTable", "Optional", "IntRange", "setting", "Settings", "SettingDoc", "MAP_UNITS",
+    "PER_MAP_UNIT",
+]
+
+#: The unit of every length setting (metres on a ROS map, cells on a grid map).
+MAP_UNITS = "map units"
+#: The unit of an inverse length (Nav2's cost_scaling_factor).
+PER_MAP_UNIT = "1/map unit"
+
+
+class Check:
+    """A setting's check: ``check(key, value)`` returns the normalised value or raises
+    ValueError naming ``key``; :attr:`range` says what it accepts (for the docs)."""
+
+    range = "any value"
+
+    def __call__(self, key: str, v: Any) -> Any:
+        return v
+
+
+@dataclass(frozen=True)
+class Finite(Check):
+    """A finite real number in [low, high] (or [low, below))."""
+
+    low: float = 0.0
+    high: float = math.inf
+    below: float | None = None
+
+    @property
+    def range(self) -> str:
+        if self.below is not None:
+            return f"in [{self.low:g}, {self.below:g})"
+        return f">= {self.low:g}" if self.high == math.inf else f"in [{self.low:g}, {self.high:g}]"
+
+    def __call__(self, key: str, v: Any) -> float:
+        x = as_real(v)
+        if x is None or not math.isfinite(x) or not self.low <= x <= self.high \
+                or (self.below is not None and not x < self.below):
+            raise ValueError(f"{key} must be a finite number {self.range}, got {shown(v)}")
+        return x
+
+
+@dataclass(frozen=True)
+class Positive(Check):
+    """A finite number > 0 (``what`` explains it in the message)."""
+
+    what: str = ""
+    range = "> 0"
+
+    def __call__(self, key: str, v: Any) -> float:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf:
+            extra = f" ({self.what})" if self.what else ""
+            raise ValueError(f"{key} must be a finite number > 0{extra}, got {v!r}")
+        return float(v)
+
+
+@dataclass(frozen=True)
+class IntRange(Check):
+    """An integer in [low, high] (``what`` explains it in the message)."""
+
+    low: int
+    high: int
+    what: str = ""
+
+    @property
+    def range(self) -> str:
+        return f"integer in [{self.low}, {self.high}]"
+
+    def __call__(self, key: str, v: Any) -> int:
+        if isinstance(v, bool) or not isinstance(v, int) or not self.low <= v <= self.high:
+            extra = f" ({self.what})" if self.what else ""
+            raise ValueError(f"{key} must be an integer in [{self.low}, {self.high}]{extra}, "
+                             f"got {v!r}")
+        return v
+
+
+class Boolean(Check):
+    """true or false."""
+
+    range = "true or false"
+
+    def __call__(self, key: str, v: Any) -> bool:
+        if not isinstance(v, bool):
+            raise ValueError(f"{key} must be true or false, got {v!r}")
+        return v
+
+
+class Choice(Check):
+    """One of a few values."""
+
+    def __init__(self, *options: Any) -> None:
+        self.options = options
+
+    @property
+    def range(self) -> str:
+        return "one of " + ", ".join(map(repr, self.options))
+
+    def __call__(self, key: str, v: Any) -> Any:
+        if isinstance(v, bool) or v not in self.options:
+            raise ValueError(f"{key} must be one of {', '.join(map(repr, self.options))}, "
+                             f"got {v!r}")
+        return v
+
+
+class IntList(Check):
+    """A list of integers (a tuple once checked)."""
+
+    range = "list of integers"
+
+    def __call__(self, key: str, v: Any) -> tuple[int, ...]:
+        if not (isinstance(v, (list, tuple))
+                and all(isinstance(t, int) and not isinstance(t, bool) for t in v)):
+            raise ValueError(f"{key} must be a list of integers, got {v!r}")
+        return tuple(v)
+
+
+class NumberList(Check):
+    """A list of finite numbers (a tuple of floats once checked)."""
+
+    range = "list of finite numbers"
+
+    def __call__(self, key: str, v: Any) -> tuple[float, ...]:
+        values = [as_real(t) for t in v] if isinstance(v, (list, tuple)) else [None]
+        if not all(t is not None and math.isfinite(t) for t in values):
+            raise ValueError(f"{key} must be a list of finite numbers, got {shown(v)}")
+        return tuple(values)
+
+
+class BudgetCheck(Check):
+    """A planning budget (:class:`srah_ompl.base.budget.Budget`)."""
+
+    range = "iterations (2000) or seconds ('0.5s')"
+
+    def __call__(self, key: str, v: Any) -> Budget:
+        return Budget.parse(v)  # raises ValueError with the reason
+
+
+class SetterTable(Check):
+    """A table of setter names to values (applied to a planner object)."""
+
+    range = "table of setter names to values"
+
+    def __call__(self, key: str, v: Any) -> dict:
+        if not isinstance(v, dict) or not all(isinstance(k, str) for k in v):
+            raise ValueError(f"{key} must be a table of OMPL setter names to values, got {v!r}")
+        return dict(v)
+
+
+@dataclass(frozen=True)
+class Optional(Check):
+    """``inner``, or None (unset: ``unset`` says what is used then)."""
+
+    inner: Check
+    unset: str = "derived"
+
+    @property
+    def range(self) -> str:
+        return f"{self.inner.range}, or unset ({self.unset})"
+
+    def __call__(self, key: str, v: Any) -> Any:
+        return None if v is None else self.inner(key, v)
+
+
+def setting(default: Any, check: Check, doc: str, unit: str = "", *,
+            factory: bool = False) -> Any:
+    """A settings field: its default, check, doc and unit (``factory``: the default is a
+    callable that makes it, for mutable defaults)."""
+    meta = {"check": check, "doc": doc, "unit": unit}
+    if factory:
+        return dataclasses.field(default_factory=default, metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class SettingDoc:
+    """One row of a settings table: key, type, unit, accepted range, default and meaning."""
+
+    key: str
+    type: str
+    unit: str
+    range: str
+    default: Any
+    doc: str
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The base of a family's settings dataclass (frozen; fields made by :func:`setting`).
+
+    Subclasses may override :meth:`check_together` for checks of several keys at once.
+    """
+
+    #: Keys refused with a message of their own (a key that was removed), key -> message.
+    gone: ClassVar[Mapping[str, str]] = {}
+
+    @classmethod
+    def _fields(cls) -> tuple[dataclasses.Field, ...]:
+        return dataclasses.fields(cls)
+
+    @classmethod
+    def keys(cls) -> tuple[str, ...]:
+        """Every key of the family, in declaration order."""
+        return tuple(f.name for f in cls._fields())
+
+    @classmethod
+    def defaults(cls) -> dict[str, Any]:
+        """Every key's default value."""
+        return {f.name: f.default_factory() if f.default is dataclasses.MISSING else f.default
+                for f in cls._fields()}
+
+    @classmethod
+    def check_key(cls, key: str, value: Any) -> Any:
+        """``value`` normalised by the check of ``key`` (ValueError naming ``key``)."""
+        return _field(cls, key).metadata["check"](key, value)
+
+    @classmethod
+    def schema(cls) -> list[SettingDoc]:
+        """The rows of this family's settings table (for the docs and ``--help``)."""
+        return [SettingDoc(f.name, _type_name(f.type), f.metadata["unit"],
+                           f.metadata["check"].range, cls.defaults()[f.name], f.metadata["doc"])
+                for f in cls._fields()]
+
+    def check_together(self, name: str, fixed: Mapping[str, Any]) -> None:
+        """Checks of several keys at once for planner ``name`` (ValueError naming them)."""
+
+    def as_dict(self) -> dict[str, Any]:
+        """Every key and its value (not deep-copied, unlike :func:`dataclasses.asdict`)."""
+        return {f.name: getattr(self, f.name) for f in self._fields()}
+
+
+def _field(cls: type, key: str) -> dataclasses.Field:
+    for f in dataclasses.fields(cls):
+        if f.name == key:
+            return f
+    raise KeyError(key)
+
+
+def _type_name(t: Any) -> str:
+    return t if isinstance(t, str) else getattr(t, "__name__", str(t))
