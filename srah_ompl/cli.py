@@ -345,7 +345,7 @@ def _parser() -> argparse.ArgumentParser:
                    "/srah_planner/get_plan and on /plan. Everything after ros-node goes to "
                    "ROS, e.g. srah ros-node --ros-args -p planner:=srah -p robot_radius:=0.2 "
                    "(docs/ros.md).")
-    pls = sub.add_parser("planners", help="list every planner and its settings")
+    pls = sub.add_parser("planners", help="list every planner (plugins included) and its settings")
     pls.add_argument("--markdown", action="store_true",
                      help="print the settings tables of every family (as in docs/planners.md)")
     return parser

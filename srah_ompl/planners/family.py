@@ -5,7 +5,7 @@ Each family is declared beside its class (``GRID`` in :mod:`srah_ompl.planners.g
 settings dataclass (:mod:`srah_ompl.base.settings`: every key's type, unit, range, default
 and doc), the :class:`PlannerSpec` of each planner it offers, and the callable that builds
 one. :meth:`Family.resolve` checks an entry against that one schema; the registry
-(:mod:`srah_ompl.planners.registry`) gathers the families.
+(:mod:`srah_ompl.planners.registry`) gathers the families, its own and those of plugins.
 
 Examples
 --------

@@ -1,7 +1,10 @@
 """The planner registry: every planner name, its family, settings, objective and class.
 
 The registry gathers planner families (:class:`srah_ompl.planners.family.Family`), each
-declared beside its class with its frozen settings dataclass. Scenario files, the command line and the API
+declared beside its class with its frozen settings dataclass: the project's own, then those
+that installed distributions offer in the entry-point group :data:`ENTRY_POINT_GROUP`
+(``srah_ompl.planners``; each entry point names a :class:`~srah_ompl.planners.family.Family`
+object, see the README's "Planner plugins"). Scenario files, the command line and the API
 read the one schema of each family through :func:`resolve`: a planner's parameters are
 checked in one place whoever builds it. :func:`settings_markdown` renders it for the docs.
 
@@ -21,7 +24,9 @@ from __future__ import annotations
 
 import difflib
 import json
+import warnings
 from collections.abc import Callable, Iterable, Mapping
+from importlib.metadata import entry_points
 from typing import Any
 
 from srah_ompl.base.settings import Settings
@@ -36,6 +41,7 @@ from srah_ompl.planners.theta_planner import ANYANGLE
 __all__ = [
     "PlannerSpec",
     "Family",
+    "ENTRY_POINT_GROUP",
     "FAMILIES",
     "PLANNERS",
     "DEFAULT_PLANNER",
@@ -53,12 +59,45 @@ __all__ = [
     "settings_markdown",
 ]
 
+#: The entry-point group in which a distribution offers planner families: each entry point
+#: (``name = module:attribute``) names a :class:`Family` object.
+ENTRY_POINT_GROUP = "srah_ompl.planners"
+
 #: The project's own families, in the order their planners are listed.
 BUILTIN_FAMILIES: tuple[Family, ...] = (GRID, DSTAR, OMPL, ANYANGLE, HYBRID, ORACLE)
 
 
-#: Every family, by name.
+def _plugin_families(known: Iterable[Family]) -> list[Family]:
+    """The families of the installed plugins; a broken or clashing one is left out with a
+    warning (the others and the project's own planners still work)."""
+    names = {s.name for f in known for s in f.planners}
+    families = {f.name for f in known}
+    out = []
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            family = ep.load()
+        except Exception as exc:  # a plugin's bug must not take the command line down
+            warnings.warn(f"planner plugin {ep.name!r} ({ep.value}) not loaded: "
+                          f"{type(exc).__name__}: {exc}", stacklevel=2)
+            continue
+        why = (f"it is a {type(family).__name__}, not a srah_ompl.planners.family.Family"
+               if not isinstance(family, Family) else
+               f"family {family.name!r} exists already" if family.name in families else
+               next((f"planner {s.name!r} exists already" for s in family.planners
+                     if s.name in names), None))
+        if why:
+            warnings.warn(f"planner plugin {ep.name!r} ({ep.value}) not loaded: {why}",
+                          stacklevel=2)
+            continue
+        out.append(family)
+        families.add(family.name)
+        names.update(s.name for s in family.planners)
+    return out
+
+
+#: Every family, by name: the project's own, then the plugins'.
 FAMILIES: dict[str, Family] = {f.name: f for f in BUILTIN_FAMILIES}
+FAMILIES.update((f.name, f) for f in _plugin_families(BUILTIN_FAMILIES))
 
 #: Every planner, by name.
 PLANNERS: dict[str, PlannerSpec] = {s.name: s for f in FAMILIES.values() for s in f.planners}
@@ -190,7 +229,7 @@ def _settings_rows(settings: type[Settings]) -> list[str]:
 
 def settings_markdown(families: Iterable[Family] | None = None) -> str:
     """The planners and each family's settings as a Markdown page (default: every family
-    registered).
+    registered, plugins included).
 
     Lengths are in map units (metres on a ROS map, cells on grid maps); a planner's own
     defaults override its family's.
