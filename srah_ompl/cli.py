@@ -32,6 +32,7 @@ from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
+    choices_of,
     is_continuous,
     planner_names,
     settings_markdown,
@@ -273,14 +274,14 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--planner",
                     help=f"planner name (default: {DEFAULT_PLANNER}; {CAR_PLANNER} with a "
                          "car-like --motion)")
-    pl.add_argument("--objective", choices=("risk", "length"), help="objective J to report (and, for OMPL planners, to optimise)")
+    pl.add_argument("--objective", choices=choices_of("objective"), help="objective J to report (and, for OMPL planners, to optimise)")
     pl.add_argument("--budget", metavar="N|Ts", type=_budget, help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
     pl.add_argument("--seed", type=_seed, default=0, help="planner seed (default 0)")
-    pl.add_argument("--connectivity", type=int, choices=(4, 8),
+    pl.add_argument("--connectivity", type=int, choices=choices_of("connectivity"),
                     help="grid planners: 4- or 8-connected moves (default 4)")
     pl.add_argument("--risk", help="the risk model: none (grid planners), phi, inflation "
                                    "or shut-in (default: the planner's own)")
-    pl.add_argument("--motion", choices=("holonomic", "dubins", "reeds-shepp"),
+    pl.add_argument("--motion", choices=choices_of("motion"),
                     help="OMPL planners: how the robot moves (default holonomic: a disc "
                          "that turns on the spot)")
     pl.add_argument("--turning-radius", type=float, metavar="R",
@@ -319,7 +320,7 @@ def _parser() -> argparse.ArgumentParser:
     scen.add_argument("--map", metavar="FILE.map",
                       help="the map (default: the one the .scen names, beside it)")
     scen.add_argument("--planner", default="astar", help="any planner name (default astar)")
-    scen.add_argument("--connectivity", type=int, choices=(4, 8), default=8,
+    scen.add_argument("--connectivity", type=int, choices=choices_of("connectivity"), default=8,
                       help="grid planners' moves (default 8, the benchmark's)")
     scen.add_argument("--budget", metavar="N|Ts", type=_budget,
                       help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")

@@ -247,9 +247,14 @@ class Settings:
                 for f in cls._fields()}
 
     @classmethod
+    def check_of(cls, key: str) -> Check:
+        """The check of ``key`` (KeyError for a key the family does not have)."""
+        return _field(cls, key).metadata["check"]
+
+    @classmethod
     def check_key(cls, key: str, value: Any) -> Any:
         """``value`` normalised by the check of ``key`` (ValueError naming ``key``)."""
-        return _field(cls, key).metadata["check"](key, value)
+        return cls.check_of(key)(key, value)
 
     @classmethod
     def schema(cls) -> list[SettingDoc]:

@@ -56,6 +56,7 @@ __all__ = [
     "resolve",
     "validate_planner_entry",
     "make_planner",
+    "choices_of",
     "settings_markdown",
 ]
 
@@ -208,6 +209,21 @@ def make_planner(entry: Mapping[str, Any] | str, **params: Any):
     """
     entry = {"name": entry, **params} if isinstance(entry, str) else {**entry, **params}
     return family_of(entry.get("name")).build(**entry)  # resolves the entry: one check
+
+
+def choices_of(key: str) -> tuple:
+    """The values a choice key accepts, as the first family that has it declares them (for
+    the command line's options).
+
+    Examples
+    --------
+    >>> choices_of("connectivity"), choices_of("motion")
+    ((4, 8), ('holonomic', 'dubins', 'reeds-shepp'))
+    """
+    for f in FAMILIES.values():
+        if key in f.keys():
+            return tuple(getattr(f.settings.check_of(key), "options"))
+    raise KeyError(key)
 
 
 def _value(v: Any) -> str:
