@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Sequence
 
@@ -122,16 +123,15 @@ def _table(table: np.ndarray | None, fn: str) -> np.ndarray:
     if table.shape != (9,):
         raise ValueError(f"{fn}: table must have shape (9,) (phi by blocked-neighbour count "
                          f"0..8), got shape {table.shape}")
-    global _checked_table
-    key = table.tobytes()
-    if key != _checked_table:  # the same table is passed at every step: check it once
-        if not all(0.0 <= v < math.inf for v in table.tolist()):
-            raise ValueError(f"{fn}: table values must be finite and >= 0, got {table.tolist()}")
-        _checked_table = key
+    if not _valid_table(table.tobytes()):  # the same table comes at every step: checked once
+        raise ValueError(f"{fn}: table values must be finite and >= 0, got {table.tolist()}")
     return table
 
 
-_checked_table = _PAPER_TABLE.tobytes()
+@functools.lru_cache(maxsize=64)
+def _valid_table(key: bytes) -> bool:
+    """Whether the 9 float64 values of ``key`` are finite and >= 0."""
+    return all(0.0 <= v < math.inf for v in np.frombuffer(key, dtype=np.float64).tolist())
 
 
 def phi(

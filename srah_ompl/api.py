@@ -9,7 +9,7 @@ at the goal point, or on entering the disc of ``goal_radius`` around it.
 
 from __future__ import annotations
 
-import json
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -24,12 +24,14 @@ from srah_ompl.base.poses import poses_along
 from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
+    check_budget_applies,
     is_continuous,
     make_planner,
     objective_of,
     resolve,
 )
 from srah_ompl.base.risk import RiskModel, risk_model_of
+from srah_ompl.base.settings import FrozenEntry
 from srah_ompl.base.units import entry_in_cells, unit_name
 from srah_ompl.base.shortcut import segment_rules, shortcut
 from srah_ompl.planners.grid_planner import warm_up
@@ -94,21 +96,22 @@ def measure(phi: np.ndarray, path: PlannedPath, risk_weight: float = 1.0) -> tup
 
 
 _WARM = False
-_CACHE: dict[str, Any] = {}
 
 
 def _planner(entry: dict[str, Any]) -> tuple[Any, str]:
-    """The planner of an entry and the objective it minimises, built once per process (the
-    planner is reset for every plan)."""
+    """The planner of an entry and the objective it minimises, built once per process for
+    the same resolved settings (the planner is reset for every plan)."""
+    resolved = resolve(entry)
     try:
-        key = json.dumps(entry, sort_keys=True, allow_nan=False)
-    except (TypeError, ValueError):
-        return make_planner(entry), objective_of(resolve(entry))
-    if key not in _CACHE:
-        if len(_CACHE) > 64:
-            _CACHE.clear()
-        _CACHE[key] = (make_planner(entry), objective_of(resolve(entry)))
-    return _CACHE[key]
+        key = FrozenEntry(entry, key=resolved)
+    except TypeError:  # a value that is not plain: built every time
+        return make_planner(entry), objective_of(resolved)
+    return _built(key)
+
+
+@functools.lru_cache(maxsize=64)
+def _built(key: FrozenEntry) -> tuple[Any, str]:
+    return make_planner(key.entry), objective_of(resolve(key.entry))
 
 
 def _warm_once() -> None:
@@ -257,7 +260,7 @@ def plan(
             entry["budget"] = budget
     else:
         if budget is not None:
-            raise ValueError(f"budget applies to OMPL planners only, not to {planner!r}")
+            check_budget_applies(planner)
         if risk_weight != 1.0:
             raise ValueError(f"risk_weight applies to OMPL planners only (grid planners weigh "
                              f"phi by 1), not to {planner!r}")

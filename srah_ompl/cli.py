@@ -32,6 +32,7 @@ from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
+    check_budget_applies,
     choices_of,
     is_continuous,
     planner_names,
@@ -151,10 +152,12 @@ def _budget(text: str) -> str:
     return text
 
 
-def _ompl_only(budget: str | None, planner: str) -> None:
-    if budget is not None and not is_continuous(planner) and planner in planner_names():
-        omp = ", ".join(n for n in planner_names() if is_continuous(n))
-        raise UsageError(f"--budget applies to OMPL planners ({omp}) only, not to {planner!r}")
+def _ompl_only(budget: str | None, planners, where: str | None = None) -> None:
+    if budget is not None:
+        try:
+            check_budget_applies(planners, "--budget", where)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
 
 
 def _positive_int(text: str) -> int:
@@ -425,9 +428,8 @@ def _cmd_run(args) -> int:
     if args.trials:
         scenario = scenario.with_trials(args.trials)
     if args.budget is not None:
-        if not any(is_continuous(e["name"]) for e in scenario.planners):
-            raise UsageError(f"--budget applies to OMPL planners only; scenario "
-                             f"{scenario.name!r} has none")
+        _ompl_only(args.budget, [e["name"] for e in scenario.planners],
+                   f"scenario {scenario.name!r}, which has none")
         scenario = _with_budget(scenario, args.budget)
     out_dir = Path(args.out or os.path.join("results", scenario.name))
     with _trial_runner(args, out_dir) as client:

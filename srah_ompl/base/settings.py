@@ -37,7 +37,7 @@ from srah_ompl.base.limits import as_real, shown
 __all__ = [
     "Check", "Finite", "Positive", "Boolean", "Choice", "IntList", "NumberList", "BudgetCheck",
     "SetterTable", "Optional", "IntRange", "setting", "Settings", "SettingDoc", "MAP_UNITS",
-    "PER_MAP_UNIT",
+    "PER_MAP_UNIT", "FrozenEntry",
 ]
 
 #: The unit of every length setting (metres on a ROS map, cells on a grid map).
@@ -280,3 +280,53 @@ def _field(cls: type, key: str) -> dataclasses.Field:
 
 def _type_name(t: Any) -> str:
     return t if isinstance(t, str) else getattr(t, "__name__", str(t))
+
+
+def _frozen(v: Any) -> Any:
+    """A hashable, type-keeping image of a plain value (1, 1.0 and True differ; so do 0.0
+    and -0.0); TypeError for anything else, or a float that is not finite."""
+    t = type(v)
+    if v is None or t in (str, int, bool):
+        return (t.__name__, v)
+    if t is float:
+        if not math.isfinite(v):
+            raise TypeError("not a finite float")
+        return ("float", v.hex())
+    if t in (list, tuple):
+        return (t.__name__, tuple(_frozen(x) for x in v))
+    if t is dict and all(type(k) is str for k in v):
+        return ("dict", tuple(sorted((k, _frozen(x)) for k, x in v.items())))
+    if dataclasses.is_dataclass(v) and not isinstance(v, type) \
+            and v.__dataclass_params__.frozen:
+        return (t.__name__, _frozen(v.__dict__))
+    raise TypeError(f"cannot freeze a {t.__name__}")
+
+
+class FrozenEntry:
+    """A planner entry (or resolved settings) as a hashable key for :func:`functools.lru_cache`:
+    equal when their values and the values' types are (TypeError for values that are not
+    plain: numpy scalars, NaN, objects). ``entry`` is the mapping itself; ``key``, if given,
+    is the mapping compared instead (e.g. the entry's resolved settings).
+
+    Examples
+    --------
+    >>> FrozenEntry({"w": 1, "t": [2, 3]}) == FrozenEntry({"t": [2, 3], "w": 1})
+    True
+    >>> one = FrozenEntry({"w": 1})
+    >>> one == FrozenEntry({"w": 1.0}), one == FrozenEntry({"w": True})
+    (False, False)
+    """
+
+    __slots__ = ("entry", "_key", "_hash")
+
+    def __init__(self, entry: Mapping[str, Any], key: Mapping[str, Any] | None = None) -> None:
+        self.entry = entry
+        self._key = _frozen(dict(entry if key is None else key))
+        self._hash = hash(self._key)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, FrozenEntry) and self._key == other._key
+

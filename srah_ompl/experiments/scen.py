@@ -49,6 +49,7 @@ from srah_ompl.base.planner import MapView, PlannedPath, Planner
 from srah_ompl.base.raster import path_cost, path_length
 from srah_ompl.planners.registry import (
     PLANNERS,
+    check_budget_applies,
     is_continuous,
     make_planner,
     objective_of,
@@ -138,7 +139,7 @@ def run_scen(
             entry["budget"] = budget
     else:
         if budget is not None:
-            raise ValueError(f"budget applies to OMPL planners only, not to {planner!r}")
+            check_budget_applies(planner)
         entry["connectivity"] = connectivity
     impl = make_planner(entry)
     entry = resolve(entry)

@@ -70,6 +70,8 @@ class GridPlanner(Planner):
         self.algorithm: str = p["algorithm"]
         self.weight: float = p["weight"]
         self.connectivity: int = p["connectivity"]
+        #: The connectivities its search offers (greedy-walk's moves are 4-neighbour only).
+        self.connectivities: tuple[int, ...] = p.get("connectivities", (4, 8))
         self.replans = p["replans"]
         self.risk: str = p["risk"]
         self.robot_radius: float = p["robot_radius"]
@@ -140,7 +142,7 @@ def warm_up() -> None:
     """Load (or compile) every search kernel once, so that no plan's time includes it."""
     view = MapView(blocked=np.zeros((2, 2), dtype=bool))
     for s in GRID.planners:
-        for connectivity in (4, 8) if s.name != "greedy-walk" else (4,):
+        for connectivity in GridPlanner(s.name).connectivities:
             GridPlanner(s.name, connectivity=connectivity).plan(view, (0.5, 0.5), (1, 1))
 
 
@@ -163,5 +165,5 @@ GRID = Family("grid", GridSettings, (
     _grid("greedy", "greedy best-first search planned once, no replan", "length",
           algorithm="greedy", replans=False),
     _grid("greedy-walk", "walk to the free unvisited 4-neighbour nearest the goal, no replan",
-          "length", algorithm="greedy-walk", replans=False),
+          "length", algorithm="greedy-walk", replans=False, connectivities=(4,)),
 ), GridPlanner, "a grid planner")

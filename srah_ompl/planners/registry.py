@@ -23,13 +23,13 @@ ValueError: weight must be a finite number >= 0, got -1
 from __future__ import annotations
 
 import difflib
-import json
+import functools
 import warnings
 from collections.abc import Callable, Iterable, Mapping
 from importlib.metadata import entry_points
 from typing import Any
 
-from srah_ompl.base.settings import Settings
+from srah_ompl.base.settings import FrozenEntry, Settings
 from srah_ompl.planners.dstar_planner import DSTAR
 from srah_ompl.planners.family import INFLATION_FACTOR_GONE, Family, PlannerSpec
 from srah_ompl.planners.grid_planner import GRID
@@ -56,6 +56,7 @@ __all__ = [
     "resolve",
     "validate_planner_entry",
     "make_planner",
+    "check_budget_applies",
     "choices_of",
     "settings_markdown",
 ]
@@ -155,15 +156,12 @@ def objective_of(entry: Mapping[str, Any]) -> str:
     return "length" if entry.get("risk", "none") == "none" else "risk"
 
 
-_RESOLVED: dict[str, dict[str, Any]] = {}
-
-
 def resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     """Check a planner entry ({"name": ..., key: value, ...}) and fill in every default.
 
-    Entries of plain JSON values are checked once per process and then looked up: a
-    scenario's workers and :func:`srah_ompl.api.plan` build planners from the same entries
-    over and over.
+    Entries of plain values are checked once per process and then looked up (an
+    :func:`functools.lru_cache` keyed by the frozen entry): a scenario's workers and
+    :func:`srah_ompl.api.plan` build planners from the same entries over and over.
 
     Returns the entry with every key of its family set, the fixed settings of the planner
     and its ``label`` (default: the name for grid planners, ``<name>-<objective>`` for OMPL
@@ -171,14 +169,15 @@ def resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     naming the key and what is wrong with it.
     """
     try:
-        key = json.dumps(entry, sort_keys=True, allow_nan=False)
-    except (TypeError, ValueError):  # not plain JSON (a Budget, numpy scalars, NaN): no cache
+        key = FrozenEntry(entry)
+    except TypeError:  # not plain values (numpy scalars, NaN, objects): no cache
         return _resolve(entry)
-    if key not in _RESOLVED:
-        if len(_RESOLVED) > 4096:
-            _RESOLVED.clear()
-        _RESOLVED[key] = _resolve(entry)
-    return dict(_RESOLVED[key])
+    return dict(_resolved(key))
+
+
+@functools.lru_cache(maxsize=4096)
+def _resolved(key: FrozenEntry) -> dict[str, Any]:
+    return _resolve(key.entry)
 
 
 def _resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
@@ -209,6 +208,28 @@ def make_planner(entry: Mapping[str, Any] | str, **params: Any):
     """
     entry = {"name": entry, **params} if isinstance(entry, str) else {**entry, **params}
     return family_of(entry.get("name")).build(**entry)  # resolves the entry: one check
+
+
+def check_budget_applies(planners: str | Iterable[str], option: str = "budget",
+                         where: str | None = None) -> None:
+    """ValueError unless a run's budget applies to one of ``planners``: it does to OMPL
+    planners only (the clairvoyant bound's budget is a key of its entry). Unknown names are
+    left for :func:`spec` to refuse. ``option`` names the argument, ``where`` what was given
+    (default: the first planner).
+
+    Examples
+    --------
+    >>> check_budget_applies("srah", "--budget")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: --budget applies to OMPL planners only (rrtstar, ...), not to 'srah'
+    """
+    names = [planners] if isinstance(planners, str) else list(planners)
+    known = [n for n in names if n in PLANNERS]
+    if known and not any(PLANNERS[n].continuous for n in known):
+        ompl = ", ".join(n for n, s in PLANNERS.items() if s.continuous)
+        raise ValueError(f"{option} applies to OMPL planners only ({ompl}), not to "
+                         f"{where or repr(names[0])}")
 
 
 def choices_of(key: str) -> tuple:
