@@ -1,4 +1,5 @@
-"""Argument checks shared by the public functions of :mod:`grid`.
+"""Argument checks shared by the public functions of :mod:`grid` and of
+:mod:`srah_ompl` (the exact raster geometry, clearance, D* Lite): the one set of them.
 
 The compiled kernels index their arrays without bounds checks, so every public function
 validates shapes, dtypes, values and indices here first and raises ValueError or TypeError
@@ -32,14 +33,15 @@ def _array(value, fn: str, name: str) -> np.ndarray:
         raise TypeError(f"{fn}: {name} must be an array, got {type(value).__name__} ({exc})") from None
 
 
-def _map(blocked, fn: str = "", name: str = "blocked") -> np.ndarray:
-    """``blocked`` as a C-contiguous 2-D bool array (lists and integer arrays accepted)."""
+def _map(blocked, fn: str = "", name: str = "blocked", kinds: str = _MAP_KINDS) -> np.ndarray:
+    """``blocked`` as a C-contiguous 2-D bool array (lists and integer arrays accepted; float
+    arrays, truthy where blocked, unless ``kinds`` is "biu")."""
     if not (isinstance(blocked, np.ndarray) and blocked.dtype == np.bool_):
         blocked = _array(blocked, fn, name)
-        if blocked.dtype.kind not in _MAP_KINDS:
-            raise TypeError(
-                f"{_pre(fn)}{name} must be a bool, integer or float array, got dtype {blocked.dtype}"
-            )
+        if blocked.dtype.kind not in kinds:
+            what = ("a bool, integer or float array" if "f" in kinds
+                    else "a boolean (or integer 0/1) array")
+            raise TypeError(f"{_pre(fn)}{name} must be {what}, got dtype {blocked.dtype}")
         if blocked.dtype.kind == "f" and not np.isfinite(blocked).all():
             raise ValueError(f"{_pre(fn)}{name} must be finite (truthy where blocked)")
         blocked = blocked.astype(np.bool_)
@@ -64,6 +66,14 @@ def _int(value, fn: str, name: str) -> int:
     if isinstance(value, (float, np.floating)) and math.isfinite(value) and value == int(value):
         return int(value)
     raise TypeError(f"{_pre(fn)}{name} must be an integer, got {value!r}")
+
+
+def _count(value, fn: str, name: str, least: int) -> int:
+    """An integer >= ``least`` (:func:`_int`), as int."""
+    value = _int(value, fn, name)
+    if value < least:
+        raise ValueError(f"{_pre(fn)}{name} must be >= {least}, got {value!r}")
+    return value
 
 
 def _number(value, fn: str, name: str) -> float:
@@ -124,17 +134,23 @@ def _real_array(value, fn: str, name: str) -> np.ndarray:
     return arr
 
 
+def _field(values, shape: tuple[int, int], fn: str = "", name: str = "phi") -> np.ndarray:
+    """A real array of the map's ``shape`` as C-contiguous float64 (values not checked)."""
+    arr = _real_array(values, fn, name)
+    if arr.shape != shape:
+        raise ValueError(f"{_pre(fn)}{name} has shape {arr.shape}, the map {shape}")
+    if not arr.flags.c_contiguous:
+        arr = np.ascontiguousarray(arr)
+    return arr
+
+
 def _phi(phi, blocked: np.ndarray, fn: str = "", name: str = "phi") -> np.ndarray:
     """A read-only risk array: float64, the map's shape, finite and >= 0, C-contiguous
     (:data:`_NO_PHI` for None)."""
     if phi is None:
         return _NO_PHI
-    phi = _real_array(phi, fn, name)
-    if phi.shape != blocked.shape:
-        raise ValueError(f"{_pre(fn)}{name} has shape {phi.shape}, the map {blocked.shape}")
+    phi = _field(phi, blocked.shape, fn, name)
     _finite_nonnegative(phi, fn, name)
-    if not phi.flags.c_contiguous:
-        phi = np.ascontiguousarray(phi)
     return phi
 
 
@@ -183,3 +199,102 @@ def _cells(cells, shape: tuple[int, int], fn: str, name: str = "cells"):
             f"{fn}: {name} ({int(rc[k, 0])}, {int(rc[k, 1])}) is outside the {h} x {w} map"
         )
     return rc
+
+
+def _size(width, height, fn: str) -> tuple[int, int]:
+    """The map size as ints >= 1 (integral floats accepted)."""
+    out = []
+    for name, v in (("width", width), ("height", height)):
+        try:
+            n = operator.index(v)
+        except TypeError:
+            if not (isinstance(v, (float, np.floating)) and math.isfinite(v) and v == int(v)):
+                raise TypeError(f"{fn}: {name} must be an integer, got {v!r}") from None
+            n = int(v)
+        if n < 1:
+            raise ValueError(f"{fn}: {name} must be >= 1, got {v!r}")
+        out.append(n)
+    return out[0], out[1]
+
+
+def _shape(shape, fn: str) -> tuple[int, int]:
+    """A map shape (height, width) as ints >= 1."""
+    try:
+        height, width = shape
+    except (TypeError, ValueError):
+        raise TypeError(f"{fn}: shape must be a (height, width) pair, got {shape!r}") from None
+    width, height = _size(width, height, fn)
+    return height, width
+
+
+def _point(p, fn: str, name: str) -> tuple[float, float]:
+    """A finite point (x, y) as floats; TypeError or ValueError naming ``fn`` and ``name``."""
+    try:
+        x, y = p
+        if not (type(x) is float and type(y) is float):  # floats, the common case, as they are
+            if isinstance(x, (str, bytes, complex, np.complexfloating)) or isinstance(
+                y, (str, bytes, complex, np.complexfloating)
+            ):
+                raise TypeError
+            x = float(x)
+            y = float(y)
+    except (TypeError, ValueError):
+        raise TypeError(f"{fn}: {name} must be an (x, y) pair of real numbers, got {p!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f"{fn}: {name} must be a finite point, got {p!r}")
+    return x, y
+
+
+def _of_kinds(value, fn: str, name: str, kinds: str, noun: str) -> np.ndarray:
+    """``value`` as an array of one of the dtype kinds "biu" (a map) or "biuf" (costs);
+    ``noun`` says what it must be when it is no array at all."""
+    arr = value
+    if not isinstance(arr, np.ndarray):
+        try:
+            arr = np.asarray(arr)
+        except (TypeError, ValueError):
+            raise TypeError(f"{fn}: {name} must be {noun}, got {type(value).__name__}") from None
+    if arr.dtype.kind not in kinds:
+        what = "a bool or integer" if kinds == "biu" else "a real-valued"
+        raise TypeError(f"{fn}: {name} must be {what} array, got dtype {arr.dtype}")
+    return arr
+
+
+def _grid(arr, fn: str, name: str, kinds: str = "biuf") -> np.ndarray:
+    """A non-empty 2-D array of one of the dtype kinds (O(1) for an ndarray)."""
+    arr = _of_kinds(arr, fn, name, kinds, "a 2-D array")
+    if arr.ndim != 2 or arr.size == 0:
+        raise ValueError(f"{fn}: {name} must be a non-empty 2-D array, got shape {arr.shape}")
+    return arr
+
+
+def _points(points, fn: str, name: str = "points") -> np.ndarray:
+    """A (k, 2) float64 array of finite points (k may be 0; (2,) is one point)."""
+    try:
+        arr = np.asarray(points)
+    except (TypeError, ValueError):
+        raise TypeError(f"{fn}: {name} must be a (k, 2) array of points, got {points!r}") from None
+    if arr.dtype.kind not in "biuf":
+        raise TypeError(f"{fn}: {name} must be a real-valued array, got dtype {arr.dtype}")
+    if arr.size == 0:
+        return np.zeros((0, 2))
+    if arr.ndim == 1 and arr.shape[0] == 2:
+        arr = arr.reshape(1, 2)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{fn}: {name} must have shape (k, 2), got {arr.shape}")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{fn}: {name} must be finite, got {arr[~np.isfinite(arr).all(axis=1)][0]}")
+    return arr
+
+
+def _raster(raster, width: int, height: int, fn: str, name: str, dtype) -> np.ndarray:
+    """A map or cost field of height x width cells (flat or 2-D) as a flat C-contiguous array
+    of ``dtype`` (uint8 for maps, float64 for costs)."""
+    arr = _of_kinds(raster, fn, name, "biu" if dtype == np.uint8 else "biuf", "an array")
+    if not (arr.ndim == 1 and arr.size == width * height or arr.shape == (height, width)):
+        raise ValueError(
+            f"{fn}: {name} has shape {arr.shape} but width x height is {width} x {height} "
+            f"({width * height} cells)"
+        )
+    return np.ascontiguousarray(arr, dtype=dtype).ravel()

@@ -148,6 +148,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from grid import _dstar_kernels as _k
+from grid._checks import _count, _diagonal, _field, _map
 from grid.search import Plan
 
 __all__ = ["MIN_UNIT_BITS", "PHI_MAX", "PROBE_AFTER", "PROBE_CELLS", "PROBE_MAX_CELLS",
@@ -222,45 +223,6 @@ def _index(v) -> int:
     return operator.index(v)
 
 
-def _count(value, name: str, least: int) -> int:
-    """An int >= least, from an int-like value."""
-    try:
-        value = operator.index(value)
-    except TypeError:
-        raise TypeError(f"{name} must be an int, got {value!r}") from None
-    if value < least:
-        raise ValueError(f"{name} must be >= {least}, got {value!r}")
-    return value
-
-
-_BOOL = np.dtype(np.bool_)
-
-
-def _as_map(blocked, name: str) -> np.ndarray:
-    if type(blocked) is np.ndarray and blocked.dtype is _BOOL and blocked.ndim == 2:
-        return blocked  # the usual case, without numpy's conversions
-    arr = np.asarray(blocked)
-    if arr.dtype != np.bool_:
-        if arr.dtype.kind not in "iu":
-            raise TypeError(f"{name} must be a boolean (or integer 0/1) array, got dtype "
-                            f"{arr.dtype}")
-        arr = arr != 0
-    if arr.ndim != 2:
-        raise ValueError(f"{name} must be a 2-D array, got shape {arr.shape}")
-    return arr
-
-
-def _as_phi(phi, shape: tuple[int, int], name: str = "phi") -> np.ndarray:
-    arr = np.asarray(phi)
-    if arr.dtype.kind not in "fiu" or arr.dtype == np.float16:
-        raise TypeError(f"{name} must be a real (float or integer) array, got dtype {arr.dtype}")
-    if arr.shape != shape:
-        raise ValueError(f"{name} has shape {arr.shape}, the map {shape}")
-    if arr.dtype != np.float64 or not arr.flags.c_contiguous:
-        arr = np.ascontiguousarray(arr, dtype=np.float64)
-    return arr
-
-
 class DStarLite:
     """An incremental D* Lite planner for one goal on one map that changes over time.
 
@@ -318,13 +280,12 @@ class DStarLite:
         probe_after: int = PROBE_AFTER,
         probe_cells: int = PROBE_CELLS,
     ) -> None:
-        blocked = _as_map(blocked, "blocked")
-        if connectivity not in (4, 8):
-            raise ValueError(f"connectivity must be 4 or 8, got {connectivity!r}")
+        blocked = _map(blocked, "", "blocked", kinds="biu")
+        diagonal = _diagonal(connectivity)
         self._h, self._w = blocked.shape
         if blocked.size == 0:
             raise ValueError(f"blocked must not be empty, got shape {blocked.shape}")
-        self._diagonal = connectivity == 8
+        self._diagonal = diagonal
         self.connectivity = connectivity
         try:
             max_phi = float(max_phi)
@@ -333,8 +294,8 @@ class DStarLite:
         if not 0.0 <= max_phi < math.inf:
             raise ValueError(f"max_phi must be finite and >= 0, got {max_phi!r}")
         self._max_phi = max_phi
-        probe_after = _count(probe_after, "probe_after", 0)
-        probe_cells = min(_count(probe_cells, "probe_cells", 1), self._h * self._w)
+        probe_after = _count(probe_after, "", "probe_after", 0)
+        probe_cells = min(_count(probe_cells, "", "probe_cells", 1), self._h * self._w)
         bits = unit_bits(self._h, self._w, max_phi, self._diagonal)
         if bits < MIN_UNIT_BITS:
             raise ValueError(
@@ -355,7 +316,7 @@ class DStarLite:
         if phi is None:
             phi_in = _NO_PHI_2D
         else:
-            phi_in = _as_phi(phi, (self._h, self._w))
+            phi_in = _field(phi, (self._h, self._w))
         if not blocked.flags.c_contiguous:
             blocked = np.ascontiguousarray(blocked)
         rows = _k.R_DIAG + 1 if phi is not None else _k.R_ULIST + 1
@@ -544,7 +505,7 @@ class DStarLite:
             If blocked or phi has a non-numeric dtype, or phi_radius is not an int.
         """
         h, w = self._h, self._w
-        blocked = _as_map(blocked, "blocked")
+        blocked = _map(blocked, "", "blocked", kinds="biu")
         if blocked.shape != (h, w):
             raise ValueError(f"blocked has shape {blocked.shape}, the map {(h, w)}")
         cells = self._check_cells(changed_cells, "changed cell")
@@ -560,7 +521,7 @@ class DStarLite:
         if self._phi.size:
             if phi is None:
                 raise ValueError("this planner uses phi: pass the updated phi to update()")
-            phi = _as_phi(phi, (h, w))
+            phi = _field(phi, (h, w))
         else:
             phi = _NO_PHI_2D
         if not blocked.flags.c_contiguous:

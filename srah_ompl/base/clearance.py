@@ -7,7 +7,7 @@ import math
 import numba
 import numpy as np
 
-from srah_ompl.base.raster import check_point
+from grid._checks import _map, _number, _point
 
 __all__ = ["segment_clearance", "CLEARANCE_CAP"]
 
@@ -78,26 +78,13 @@ def segment_clearance(blocked: np.ndarray, p: tuple[float, float], q: tuple[floa
 def _check_segment(blocked, p, q, cap):
     """The arguments of :func:`segment_clearance`, checked (O(1) for a bool array)."""
     fn = "segment_clearance"
-    if not (isinstance(blocked, np.ndarray) and blocked.dtype == np.bool_):
-        try:
-            blocked = np.asarray(blocked)
-        except (TypeError, ValueError):
-            raise TypeError(f"{fn}: blocked must be a 2-D array, got {type(blocked).__name__}") from None
-        if blocked.dtype.kind not in "biu":
-            raise TypeError(f"{fn}: blocked must be a bool or integer array, got dtype {blocked.dtype}")
-        blocked = blocked.astype(np.bool_)
-    if blocked.ndim != 2:
-        raise ValueError(f"{fn}: blocked must be a 2-D array, got shape {blocked.shape}")
+    blocked = _map(blocked, fn, kinds="biu")
     h, w = blocked.shape
     out = []
     for name, pt in (("p", p), ("q", q)):
-        x, y = check_point(pt, fn, name)
+        x, y = _point(pt, fn, name)
         if not (0.0 <= x <= w and 0.0 <= y <= h):
             raise ValueError(f"{fn}: {name} must be a finite point of the map [0, {w}] x [0, {h}], "
                              f"got {pt!r}")
         out += (x, y)
-    if isinstance(cap, (bool, np.bool_)) or not isinstance(cap, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{fn}: cap must be a finite number >= 0, got {cap!r}")
-    if not 0.0 <= cap < math.inf:
-        raise ValueError(f"{fn}: cap must be a finite number >= 0, got {cap!r}")
-    return blocked, out[0], out[1], out[2], out[3], float(cap)
+    return blocked, out[0], out[1], out[2], out[3], _number(cap, fn, "cap")

@@ -56,12 +56,12 @@ package's any-angle planner uses the same code). The array-based helpers (:func:
 from __future__ import annotations
 
 import math
-import operator
 from fractions import Fraction
 
 import numba
 import numpy as np
 
+from grid._checks import _grid, _point, _points, _raster, _shape, _size
 from grid.segments import motion_cost, motion_cost_compiled
 from grid.segments import valid_code as _valid_code
 from grid.segments import valid_code_compiled as _valid_code_compiled
@@ -94,107 +94,8 @@ _TIE_EPS = 1e-12
 
 
 # Argument checks of the public functions: the compiled code indexes without bounds checks,
-# so shapes, dtypes and coordinates are validated first (O(1), or one vectorised pass).
-
-def _check_size(width, height, fn: str) -> tuple[int, int]:
-    """The map size as ints >= 1 (integral floats accepted)."""
-    out = []
-    for name, v in (("width", width), ("height", height)):
-        try:
-            n = operator.index(v)
-        except TypeError:
-            if not (isinstance(v, (float, np.floating)) and math.isfinite(v) and v == int(v)):
-                raise TypeError(f"{fn}: {name} must be an integer, got {v!r}") from None
-            n = int(v)
-        if n < 1:
-            raise ValueError(f"{fn}: {name} must be >= 1, got {v!r}")
-        out.append(n)
-    return out[0], out[1]
-
-
-def _check_shape(shape, fn: str) -> tuple[int, int]:
-    """A map shape (height, width) as ints >= 1."""
-    try:
-        height, width = shape
-    except (TypeError, ValueError):
-        raise TypeError(f"{fn}: shape must be a (height, width) pair, got {shape!r}") from None
-    width, height = _check_size(width, height, fn)
-    return height, width
-
-
-def check_point(p, fn: str, name: str) -> tuple[float, float]:
-    """A finite point (x, y) as floats; TypeError or ValueError naming ``fn`` and ``name``."""
-    try:
-        x, y = p
-        if not (type(x) is float and type(y) is float):  # floats, the common case, as they are
-            if isinstance(x, (str, bytes, complex, np.complexfloating)) or isinstance(
-                y, (str, bytes, complex, np.complexfloating)
-            ):
-                raise TypeError
-            x = float(x)
-            y = float(y)
-    except (TypeError, ValueError):
-        raise TypeError(f"{fn}: {name} must be an (x, y) pair of real numbers, got {p!r}") from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise ValueError(f"{fn}: {name} must be a finite point, got {p!r}")
-    return x, y
-
-
-def _check_grid(arr, fn: str, name: str, kinds: str = "biuf") -> np.ndarray:
-    """A non-empty 2-D array of one of the dtype kinds (O(1) for an ndarray)."""
-    if not isinstance(arr, np.ndarray):
-        try:
-            arr = np.asarray(arr)
-        except (TypeError, ValueError):
-            raise TypeError(f"{fn}: {name} must be a 2-D array, got {type(arr).__name__}") from None
-    if arr.dtype.kind not in kinds:
-        what = "a bool or integer" if kinds == "biu" else "a real-valued"
-        raise TypeError(f"{fn}: {name} must be {what} array, got dtype {arr.dtype}")
-    if arr.ndim != 2 or arr.size == 0:
-        raise ValueError(f"{fn}: {name} must be a non-empty 2-D array, got shape {arr.shape}")
-    return arr
-
-
-def _check_points(points, fn: str, name: str = "points") -> np.ndarray:
-    """A (k, 2) float64 array of finite points (k may be 0; (2,) is one point)."""
-    try:
-        arr = np.asarray(points)
-    except (TypeError, ValueError):
-        raise TypeError(f"{fn}: {name} must be a (k, 2) array of points, got {points!r}") from None
-    if arr.dtype.kind not in "biuf":
-        raise TypeError(f"{fn}: {name} must be a real-valued array, got dtype {arr.dtype}")
-    if arr.size == 0:
-        return np.zeros((0, 2))
-    if arr.ndim == 1 and arr.shape[0] == 2:
-        arr = arr.reshape(1, 2)
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"{fn}: {name} must have shape (k, 2), got {arr.shape}")
-    arr = np.ascontiguousarray(arr, dtype=np.float64)
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{fn}: {name} must be finite, got {arr[~np.isfinite(arr).all(axis=1)][0]}")
-    return arr
-
-
-def _check_raster(raster, width: int, height: int, fn: str, name: str, dtype) -> np.ndarray:
-    """A map or cost field of height x width cells (flat or 2-D) as a flat C-contiguous array
-    of ``dtype`` (uint8 for maps, float64 for costs)."""
-    kinds = "biu" if dtype == np.uint8 else "biuf"
-    arr = raster
-    if not isinstance(arr, np.ndarray):
-        try:
-            arr = np.asarray(arr)
-        except (TypeError, ValueError):
-            raise TypeError(f"{fn}: {name} must be an array, got {type(raster).__name__}") from None
-    if arr.dtype.kind not in kinds:
-        what = "a bool or integer" if kinds == "biu" else "a real-valued"
-        raise TypeError(f"{fn}: {name} must be {what} array, got dtype {arr.dtype}")
-    if not (arr.ndim == 1 and arr.size == width * height or arr.shape == (height, width)):
-        raise ValueError(
-            f"{fn}: {name} has shape {arr.shape} but width x height is {width} x {height} "
-            f"({width * height} cells)"
-        )
-    return np.ascontiguousarray(arr, dtype=dtype).ravel()
-
+# so shapes, dtypes and coordinates are validated first (:mod:`grid._checks`, shared with the
+# grid package).
 
 def flatten(grid: np.ndarray) -> list:
     """A 2-D array as a flat row-major Python list of Python scalars."""
@@ -209,7 +110,7 @@ def cost_grid(phi_arr: np.ndarray, risk_weight: float = 1.0) -> np.ndarray:
         raise TypeError(f"cost_grid: risk_weight must be a finite number >= 0, got {risk_weight!r}")
     if not 0.0 <= risk_weight < math.inf:
         raise ValueError(f"cost_grid: risk_weight must be a finite number >= 0, got {risk_weight!r}")
-    phi_arr = np.asarray(_check_grid(phi_arr, "cost_grid", "phi_arr"), dtype=np.float64)
+    phi_arr = np.asarray(_grid(phi_arr, "cost_grid", "phi_arr"), dtype=np.float64)
     if not (np.isfinite(phi_arr).all() and phi_arr.min() >= 0.0):
         raise ValueError("cost_grid: phi_arr must be finite and >= 0 everywhere")
     return 1.0 + float(risk_weight) * phi_arr
@@ -350,9 +251,9 @@ def traverse(
     >>> traverse((0.5, 0.5), (2.5, 0.5), (1, 3))
     [(0, 0, 0.5), (0, 1, 1.0), (0, 2, 0.5)]
     """
-    height, width = _check_shape(shape, "traverse")
-    x0, y0 = check_point(p, "traverse", "p")
-    x1, y1 = check_point(q, "traverse", "q")
+    height, width = _shape(shape, "traverse")
+    x0, y0 = _point(p, "traverse", "p")
+    x1, y1 = _point(q, "traverse", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
         raise ValueError(f"traverse: segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]")
     length = math.hypot(x1 - x0, y1 - y0)
@@ -367,9 +268,9 @@ def segment_vertices(
     p: tuple[float, float], q: tuple[float, float], shape: tuple[int, int]
 ) -> list[tuple[int, int]]:
     """The grid vertices (x, y), both integers, that the closed segment p -> q contains."""
-    height, width = _check_shape(shape, "segment_vertices")
-    x0, y0 = check_point(p, "segment_vertices", "p")
-    x1, y1 = check_point(q, "segment_vertices", "q")
+    height, width = _shape(shape, "segment_vertices")
+    x0, y0 = _point(p, "segment_vertices", "p")
+    x1, y1 = _point(q, "segment_vertices", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
         raise ValueError(
             f"segment_vertices: segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]"
@@ -428,10 +329,10 @@ def segment_valid(blocked: np.ndarray, p: tuple[float, float], q: tuple[float, f
     Same rules as :func:`motion_valid`, reading the array directly (for callers outside the
     planning loop, such as the trial engine checking the agent's next step).
     """
-    blocked = _check_grid(blocked, "segment_valid", "blocked", "biu")
+    blocked = _grid(blocked, "segment_valid", "blocked", "biu")
     height, width = blocked.shape
-    x0, y0 = check_point(p, "segment_valid", "p")
-    x1, y1 = check_point(q, "segment_valid", "q")
+    x0, y0 = _point(p, "segment_valid", "p")
+    x1, y1 = _point(q, "segment_valid", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
         return False
     for item in _walk(x0, y0, x1, y1, width, height):
@@ -452,10 +353,10 @@ def segment_cost(cost: np.ndarray, p: tuple[float, float], q: tuple[float, float
     met along the segment is not finite (checked on the result: the field itself is not
     scanned).
     """
-    cost = _check_grid(cost, "segment_cost", "cost")
+    cost = _grid(cost, "segment_cost", "cost")
     height, width = cost.shape
-    x0, y0 = check_point(p, "segment_cost", "p")
-    x1, y1 = check_point(q, "segment_cost", "q")
+    x0, y0 = _point(p, "segment_cost", "p")
+    x1, y1 = _point(q, "segment_cost", "q")
     if not _in_map(x0, y0, x1, y1, width, height):
         raise ValueError(
             f"segment_cost: segment {p} -> {q} leaves the map [0, {width}] x [0, {height}]"
@@ -470,8 +371,8 @@ def segment_cost(cost: np.ndarray, p: tuple[float, float], q: tuple[float, float
 
 def path_valid(blocked: np.ndarray, points: np.ndarray) -> bool:
     """Whether every segment of the polyline ``points`` ((k, 2) of (x, y)) is valid."""
-    blocked = _check_grid(blocked, "path_valid", "blocked", "biu")
-    pts = [(float(x), float(y)) for x, y in _check_points(points, "path_valid")]
+    blocked = _grid(blocked, "path_valid", "blocked", "biu")
+    pts = [(float(x), float(y)) for x, y in _points(points, "path_valid")]
     if len(pts) == 1:
         return segment_valid(blocked, pts[0], pts[0])
     return all(segment_valid(blocked, a, b) for a, b in zip(pts, pts[1:]))
@@ -479,14 +380,14 @@ def path_valid(blocked: np.ndarray, points: np.ndarray) -> bool:
 
 def path_cost(cost: np.ndarray, points: np.ndarray) -> float:
     """The integral of the cell cost field along the polyline ``points``."""
-    cost = _check_grid(cost, "path_cost", "cost")
-    pts = [(float(x), float(y)) for x, y in _check_points(points, "path_cost")]
+    cost = _grid(cost, "path_cost", "cost")
+    pts = [(float(x), float(y)) for x, y in _points(points, "path_cost")]
     return sum(segment_cost(cost, a, b) for a, b in zip(pts, pts[1:]))
 
 
 def path_length(points: np.ndarray) -> float:
     """The Euclidean length of the polyline ``points``."""
-    pts = _check_points(points, "path_length")
+    pts = _points(points, "path_length")
     if len(pts) < 2:
         return 0.0
     return float(np.sum(np.hypot(*(pts[1:] - pts[:-1]).T)))
@@ -542,8 +443,8 @@ def _batch_codes(a, b, blocked, width, height):
 
 def _check_motions(a, b, fn: str) -> tuple[np.ndarray, np.ndarray]:
     """Motion endpoints a[i] -> b[i]: two finite (n, 2) float64 arrays of one shape."""
-    a = _check_points(a, fn, "a")
-    b = _check_points(b, fn, "b")
+    a = _points(a, fn, "a")
+    b = _points(b, fn, "b")
     if a.shape != b.shape:
         raise ValueError(f"{fn}: a has shape {a.shape} but b has {b.shape}")
     return a, b
@@ -555,12 +456,12 @@ def motion_costs(a: np.ndarray, b: np.ndarray, cost: np.ndarray, width: int, hei
     Raises ValueError if a and b differ in shape, a point is not finite or lies outside the
     map, or ``cost`` does not hold ``width * height`` cells.
     """
-    width, height = _check_size(width, height, "motion_costs")
+    width, height = _size(width, height, "motion_costs")
     a, b = _check_motions(a, b, "motion_costs")
     for name, arr in (("a", a), ("b", b)):
         if arr.size and not (arr.min() >= 0.0 and arr[:, 0].max() <= width and arr[:, 1].max() <= height):
             raise ValueError(f"motion_costs: {name} has points outside the map [0, {width}] x [0, {height}]")
-    cost = _check_raster(cost, width, height, "motion_costs", "cost", np.float64)
+    cost = _raster(cost, width, height, "motion_costs", "cost", np.float64)
     return _batch_costs(a, b, cost, width, height)
 
 
@@ -570,9 +471,9 @@ def motions_valid(a: np.ndarray, b: np.ndarray, blocked: np.ndarray, width: int,
     Raises ValueError if a and b differ in shape, a point is not finite, or ``blocked`` does
     not hold ``width * height`` cells (points outside the map give False).
     """
-    width, height = _check_size(width, height, "motions_valid")
+    width, height = _size(width, height, "motions_valid")
     a, b = _check_motions(a, b, "motions_valid")
-    flat = _check_raster(blocked, width, height, "motions_valid", "blocked", np.uint8)
+    flat = _raster(blocked, width, height, "motions_valid", "blocked", np.uint8)
     codes = _batch_codes(a, b, flat, int(width), int(height))
     out = codes == 1
     for i in np.nonzero(codes == 2)[0]:

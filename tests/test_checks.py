@@ -1,0 +1,51 @@
+"""One set of argument checks: the grid functions, the raster geometry, clearance and D* Lite
+refuse the same mistakes with the same words (each naming its function and argument)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import grid
+from grid.dstar_lite import DStarLite
+from srah_ompl.base.clearance import segment_clearance
+from srah_ompl.base.raster import segment_valid
+
+FREE = np.zeros((4, 4), bool)
+
+
+@pytest.mark.parametrize("call", [
+    lambda m: grid.astar(m, (0, 0), (1, 1)),
+    lambda m: grid.phi(m),
+    lambda m: DStarLite(m, (1, 1)),
+    lambda m: segment_clearance(m, (0.5, 0.5), (1.5, 1.5), 2.0),
+])
+def test_a_map_that_is_not_2_d_is_refused_alike(call):
+    with pytest.raises(ValueError, match="blocked must be a 2-D array, got shape \\(4,\\)"):
+        call(np.zeros(4, bool))
+
+
+@pytest.mark.parametrize("call", [
+    lambda m: DStarLite(m, (1, 1)),
+    lambda m: segment_clearance(m, (0.5, 0.5), (1.5, 1.5), 2.0),
+])
+def test_maps_read_exactly_refuse_float_arrays(call):
+    # grid's searches read a float map as truthy where blocked; D* Lite and the clearance
+    # take only boolean (or 0/1 integer) maps, through the same check with other kinds.
+    assert grid.bfs(FREE.astype(float), (0, 0), (3, 3)).cells is not None
+    with pytest.raises(TypeError, match="blocked must be a boolean \\(or integer 0/1\\) array"):
+        call(FREE.astype(float))
+
+
+def test_counts_and_points_use_the_shared_wording():
+    with pytest.raises(TypeError, match="probe_cells must be an integer, got '8'"):
+        DStarLite(FREE, (1, 1), probe_cells="8")
+    with pytest.raises(ValueError, match="probe_after must be >= 0, got -1"):
+        DStarLite(FREE, (1, 1), probe_after=-1)
+    for fn, call in (("segment_valid", lambda: segment_valid(FREE, (0.5, "a"), (1.5, 1.5))),
+                     ("segment_clearance",
+                      lambda: segment_clearance(FREE, (0.5, "a"), (1.5, 1.5), 1.0))):
+        with pytest.raises(TypeError, match=f"{fn}: p must be an \\(x, y\\) pair of real numbers"):
+            call()
+    with pytest.raises(ValueError, match="segment_clearance: cap must be finite and >= 0"):
+        segment_clearance(FREE, (0.5, 0.5), (1.5, 1.5), -1.0)
