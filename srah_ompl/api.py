@@ -18,7 +18,6 @@ from typing import Any
 import numpy as np
 
 from srah_ompl.base.footprint import DiscFootprint
-from srah_ompl.base.limits import as_real, shown
 from srah_ompl.base.planner import MapView, PlannedPath
 from srah_ompl.base.poses import poses_along
 from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
@@ -31,7 +30,7 @@ from srah_ompl.planners.registry import (
     resolve,
 )
 from srah_ompl.base.risk import RiskModel, risk_model_of
-from srah_ompl.base.settings import FrozenEntry
+from srah_ompl.base.settings import Finite, FrozenEntry
 from srah_ompl.base.units import entry_in_cells, unit_name
 from srah_ompl.base.shortcut import segment_rules, shortcut
 from srah_ompl.planners.grid_planner import warm_up
@@ -241,10 +240,7 @@ def plan(
     if objective is not None and objective not in ("risk", "length"):
         raise ValueError(f"objective must be 'risk' or 'length' (or None: the planner's own), "
                          f"got {objective!r}")
-    weight = as_real(risk_weight)
-    if weight is None or not math.isfinite(weight) or weight < 0:
-        raise ValueError(f"risk_weight must be a finite number >= 0, got {shown(risk_weight)}")
-    risk_weight = weight
+    risk_weight = Finite()("risk_weight", risk_weight)
     if not isinstance(simplify, bool):
         raise ValueError(f"simplify must be True or False, got {simplify!r}")
     spacing = _check_spacing(spacing)
@@ -268,11 +264,7 @@ def plan(
             raise ValueError(f"objective {objective!r} is not what grid planner {planner!r} "
                              f"minimises ({objective_of(resolve(entry))!r})")
     if robot_radius is not None:
-        radius = as_real(robot_radius)
-        if radius is None or not math.isfinite(radius) or radius < 0:
-            raise ValueError(f"robot_radius must be a finite number >= 0, got "
-                             f"{shown(robot_radius)}")
-        robot_radius = radius
+        robot_radius = Finite()("robot_radius", robot_radius)
         entry["robot_radius"] = robot_radius
     entry = dict(entry_in_cells(entry, frame))
     if robot_radius is not None:

@@ -89,12 +89,14 @@ import numba
 import numpy as np
 import shapely
 
+from grid._checks import _grid
 from grid.components import label_components
 from grid.segments import point_free as _point_free
 from grid.segments import row_prefix as _row_prefix
 from grid.segments import segment_free as _segment_free
 from srah_ompl.base import raster
 from srah_ompl.base.geometry import cell_of
+from srah_ompl.base.settings import Finite
 
 __all__ = [
     "DiscFootprint",
@@ -119,10 +121,7 @@ CONNECT_EPS = 1e-7
 
 def check_radius(radius) -> float:
     """A robot radius as a float: finite and >= 0 (ValueError otherwise)."""
-    if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(radius) or radius < 0:
-        raise ValueError(f"robot_radius must be a finite number >= 0, got {radius!r}")
-    return float(radius)
+    return Finite()("robot_radius", radius)
 
 
 # ------------------------------------------------------------------------------ kernels
@@ -166,12 +165,7 @@ segment_entry = _segment_free.compile((_F, _F, _F, _F, _FLAT, _PREFIX, _I, _I, _
 # ------------------------------------------------------------------------------ disc
 
 def _map_of(blocked, fn: str) -> np.ndarray:
-    arr = np.asarray(blocked)
-    if arr.dtype.kind not in "biu":
-        raise TypeError(f"{fn}: blocked must be a bool or integer array, got dtype {arr.dtype}")
-    if arr.ndim != 2 or arr.size == 0:
-        raise ValueError(f"{fn}: blocked must be a non-empty 2-D array, got shape {arr.shape}")
-    return arr.astype(bool)
+    return _grid(blocked, fn, "blocked", "biu").astype(bool)
 
 
 def _cells_of(cells, shape, fn: str) -> list[tuple[int, int]]:
