@@ -173,14 +173,19 @@ class BudgetCheck(Check):
         return Budget.parse(v)  # raises ValueError with the reason
 
 
+@dataclass(frozen=True)
 class SetterTable(Check):
-    """A table of setter names to values (applied to a planner object)."""
+    """A table of setter names to values (applied to a planner object of ``library``)."""
 
-    range = "table of setter names to values"
+    library: str = ""
+
+    @property
+    def range(self) -> str:
+        return f"table of {self.library} setter names to values".replace("  ", " ")
 
     def __call__(self, key: str, v: Any) -> dict:
         if not isinstance(v, dict) or not all(isinstance(k, str) for k in v):
-            raise ValueError(f"{key} must be a table of OMPL setter names to values, got {v!r}")
+            raise ValueError(f"{key} must be a {self.range}, got {v!r}")
         return dict(v)
 
 

@@ -49,8 +49,7 @@ class GridPlanner(Planner):
         ``shut-in``, ``dijkstra``, ``greedy``, ``greedy-walk``).
     **params
         Its keys (``weight``, ``connectivity``, ``replans``, ``robot_radius``, ``risk`` and
-        the risk model's parameters, ``label``), checked by
-        :func:`srah_ompl.planners.registry.resolve`.
+        the risk model's parameters, ``label``), checked by :class:`GridSettings`.
 
     The risk (phi, or the inflation cost) is computed in full at the first plan of a trial
     and updated from the map's change log at each replan; both happen inside :meth:`plan`,

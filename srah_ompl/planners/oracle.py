@@ -63,7 +63,7 @@ class ClairvoyantPlanner(Planner):
     ----------
     name : "clairvoyant"
     **params
-        ``label`` and ``budget`` (states expanded per trial), checked by the registry.
+        ``label`` and ``budget`` (states expanded per trial), checked by :class:`OracleSettings`.
     """
 
     grid_moves = True

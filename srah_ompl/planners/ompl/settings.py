@@ -50,7 +50,7 @@ class OmplSettings(RiskSettings):
     rewiring: str = setting("radius", Choice("radius", "knearest"),
                             "RRT*, Informed RRT*: rewire within the RRT* radius or to the "
                             "k nearest")
-    planner_params: dict = setting(dict, SetterTable(), "OMPL setter name -> value, applied "
+    planner_params: dict = setting(dict, SetterTable("OMPL"), "OMPL setter name -> value, applied "
                                    "to the OMPL planner (e.g. setRange)", factory=True)
     motion: str = motion_setting("holonomic")
     turning_radius: float | None = turning_radius_setting()
