@@ -270,12 +270,7 @@ def _grid(arr, fn: str, name: str, kinds: str = "biuf") -> np.ndarray:
 
 def _points(points, fn: str, name: str = "points") -> np.ndarray:
     """A (k, 2) float64 array of finite points (k may be 0; (2,) is one point)."""
-    try:
-        arr = np.asarray(points)
-    except (TypeError, ValueError):
-        raise TypeError(f"{fn}: {name} must be a (k, 2) array of points, got {points!r}") from None
-    if arr.dtype.kind not in "biuf":
-        raise TypeError(f"{fn}: {name} must be a real-valued array, got dtype {arr.dtype}")
+    arr = _of_kinds(points, fn, name, "biuf", "a (k, 2) array of points")
     if arr.size == 0:
         return np.zeros((0, 2))
     if arr.ndim == 1 and arr.shape[0] == 2:

@@ -9,7 +9,7 @@ from collections.abc import Iterable, Sequence
 import numba
 import numpy as np
 
-from grid._checks import _cells, _int, _map, _phi_out
+from grid._checks import _cells, _int, _map, _of_kinds, _phi_out
 
 __all__ = ["phi", "risk_table", "update_phi", "PAPER_THRESHOLDS", "PAPER_VALUES"]
 
@@ -113,13 +113,7 @@ def _table(table: np.ndarray | None, fn: str) -> np.ndarray:
     if table is None:
         return _PAPER_TABLE
     if not (isinstance(table, np.ndarray) and table.dtype == np.float64):
-        try:
-            arr = np.asarray(table)
-        except (TypeError, ValueError):
-            raise TypeError(f"{fn}: table must be an array of 9 numbers, got {table!r}") from None
-        if arr.dtype.kind not in "biuf":
-            raise TypeError(f"{fn}: table must be a real-valued array, got dtype {arr.dtype}")
-        table = arr.astype(np.float64)
+        table = _of_kinds(table, fn, "table", "biuf", "an array of 9 numbers").astype(np.float64)
     if table.shape != (9,):
         raise ValueError(f"{fn}: table must have shape (9,) (phi by blocked-neighbour count "
                          f"0..8), got shape {table.shape}")
