@@ -9,7 +9,7 @@ at the goal point, or on entering the disc of ``goal_radius`` around it.
 
 from __future__ import annotations
 
-import json
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -18,18 +18,19 @@ from typing import Any
 import numpy as np
 
 from srah_ompl.base.footprint import DiscFootprint
-from srah_ompl.base.limits import as_real, shown
 from srah_ompl.base.planner import MapView, PlannedPath
 from srah_ompl.base.poses import poses_along
 from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
-from srah_ompl.base.registry import (
+from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
+    check_budget_applies,
     is_continuous,
     make_planner,
     objective_of,
     resolve,
 )
 from srah_ompl.base.risk import RiskModel, risk_model_of
+from srah_ompl.base.settings import Finite, FrozenEntry
 from srah_ompl.base.units import entry_in_cells, unit_name
 from srah_ompl.base.shortcut import CurveRules, segment_rules, shortcut
 from srah_ompl.planners.grid_planner import warm_up
@@ -94,21 +95,22 @@ def measure(phi: np.ndarray, path: PlannedPath, risk_weight: float = 1.0) -> tup
 
 
 _WARM = False
-_CACHE: dict[str, Any] = {}
 
 
 def _planner(entry: dict[str, Any]) -> tuple[Any, str]:
-    """The planner of an entry and the objective it minimises, built once per process (the
-    planner is reset for every plan)."""
+    """The planner of an entry and the objective it minimises, built once per process for
+    the same resolved settings (the planner is reset for every plan)."""
+    resolved = resolve(entry)
     try:
-        key = json.dumps(entry, sort_keys=True, allow_nan=False)
-    except (TypeError, ValueError):
-        return make_planner(entry), objective_of(resolve(entry))
-    if key not in _CACHE:
-        if len(_CACHE) > 64:
-            _CACHE.clear()
-        _CACHE[key] = (make_planner(entry), objective_of(resolve(entry)))
-    return _CACHE[key]
+        key = FrozenEntry(entry, key=resolved)
+    except TypeError:  # a value that is not plain: built every time
+        return make_planner(entry), objective_of(resolved)
+    return _built(key)
+
+
+@functools.lru_cache(maxsize=64)
+def _built(key: FrozenEntry) -> tuple[Any, str]:
+    return make_planner(key.entry), objective_of(resolve(key.entry))
 
 
 def _warm_once() -> None:
@@ -220,7 +222,7 @@ def plan(
     ``robot_radius`` are in map units, and so are the planner's length keys among the other
     keyword parameters (``risk_cell``, ``inscribed_radius``, ``inflation_radius``; Nav2's
     ``cost_scaling_factor`` per map unit; :mod:`srah_ompl.base.units`,
-    :mod:`srah_ompl.base.registry`).
+    :mod:`srah_ompl.planners.registry`).
 
     Raises
     ------
@@ -252,10 +254,7 @@ def plan(
     if objective is not None and objective not in ("risk", "length"):
         raise ValueError(f"objective must be 'risk' or 'length' (or None: the planner's own), "
                          f"got {objective!r}")
-    weight = as_real(risk_weight)
-    if weight is None or not math.isfinite(weight) or weight < 0:
-        raise ValueError(f"risk_weight must be a finite number >= 0, got {shown(risk_weight)}")
-    risk_weight = weight
+    risk_weight = Finite()("risk_weight", risk_weight)
     if not isinstance(simplify, bool):
         raise ValueError(f"simplify must be True or False, got {simplify!r}")
     spacing = _check_spacing(spacing)
@@ -271,7 +270,7 @@ def plan(
             entry["budget"] = budget
     else:
         if budget is not None:
-            raise ValueError(f"budget applies to OMPL planners only, not to {planner!r}")
+            check_budget_applies(planner)
         if risk_weight != 1.0:
             raise ValueError(f"risk_weight applies to OMPL planners only (grid planners weigh "
                              f"phi by 1), not to {planner!r}")
@@ -279,11 +278,7 @@ def plan(
             raise ValueError(f"objective {objective!r} is not what grid planner {planner!r} "
                              f"minimises ({objective_of(resolve(entry))!r})")
     if robot_radius is not None:
-        radius = as_real(robot_radius)
-        if radius is None or not math.isfinite(radius) or radius < 0:
-            raise ValueError(f"robot_radius must be a finite number >= 0, got "
-                             f"{shown(robot_radius)}")
-        robot_radius = radius
+        robot_radius = Finite()("robot_radius", robot_radius)
         entry["robot_radius"] = robot_radius
     entry = dict(entry_in_cells(entry, frame))
     if robot_radius is not None:

@@ -31,10 +31,14 @@ from srah_ompl.analysis.tables import format_params, length_table, paired_lines,
 from srah_ompl.api import plan
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
-from srah_ompl.base.registry import (
+from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
+    check_budget_applies,
+    choices_of,
     is_continuous,
     planner_names,
+    settings_markdown,
+    spec,
     validate_planner_entry,
 )
 from srah_ompl.base.units import unit_name
@@ -149,10 +153,12 @@ def _budget(text: str) -> str:
     return text
 
 
-def _ompl_only(budget: str | None, planner: str) -> None:
-    if budget is not None and not is_continuous(planner) and planner in planner_names():
-        omp = ", ".join(n for n in planner_names() if is_continuous(n))
-        raise UsageError(f"--budget applies to OMPL planners ({omp}) only, not to {planner!r}")
+def _ompl_only(budget: str | None, planners, where: str | None = None) -> None:
+    if budget is not None:
+        try:
+            check_budget_applies(planners, "--budget", where)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
 
 
 def _positive_int(text: str) -> int:
@@ -273,14 +279,14 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--planner",
                     help=f"planner name (default: {DEFAULT_PLANNER}; {CAR_PLANNER} with a "
                          "car-like --motion)")
-    pl.add_argument("--objective", choices=("risk", "length"), help="objective J to report (and, for OMPL planners, to optimise)")
+    pl.add_argument("--objective", choices=choices_of("objective"), help="objective J to report (and, for OMPL planners, to optimise)")
     pl.add_argument("--budget", metavar="N|Ts", type=_budget, help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
     pl.add_argument("--seed", type=_seed, default=0, help="planner seed (default 0)")
-    pl.add_argument("--connectivity", type=int, choices=(4, 8),
+    pl.add_argument("--connectivity", type=int, choices=choices_of("connectivity"),
                     help="grid planners: 4- or 8-connected moves (default 4)")
     pl.add_argument("--risk", help="the risk model: none (grid planners), phi, inflation "
                                    "or shut-in (default: the planner's own)")
-    pl.add_argument("--motion", choices=("holonomic", "dubins", "reeds-shepp"),
+    pl.add_argument("--motion", choices=choices_of("motion"),
                     help="OMPL planners: how the robot moves (default holonomic: a disc "
                          "that turns on the spot)")
     pl.add_argument("--turning-radius", type=float, metavar="R",
@@ -319,7 +325,7 @@ def _parser() -> argparse.ArgumentParser:
     scen.add_argument("--map", metavar="FILE.map",
                       help="the map (default: the one the .scen names, beside it)")
     scen.add_argument("--planner", default="astar", help="any planner name (default astar)")
-    scen.add_argument("--connectivity", type=int, choices=(4, 8), default=8,
+    scen.add_argument("--connectivity", type=int, choices=choices_of("connectivity"), default=8,
                       help="grid planners' moves (default 8, the benchmark's)")
     scen.add_argument("--budget", metavar="N|Ts", type=_budget,
                       help="OMPL planners: iterations (e.g. 2000) or seconds (e.g. 0.5s)")
@@ -346,6 +352,9 @@ def _parser() -> argparse.ArgumentParser:
                    "/srah_planner/get_plan and on /plan. Everything after ros-node goes to "
                    "ROS, e.g. srah ros-node --ros-args -p planner:=srah -p robot_radius:=0.2 "
                    "(docs/ros.md).")
+    pls = sub.add_parser("planners", help="list every planner (plugins included) and its settings")
+    pls.add_argument("--markdown", action="store_true",
+                     help="print the settings tables of every family (as in docs/planners.md)")
     return parser
 
 
@@ -422,9 +431,8 @@ def _cmd_run(args) -> int:
     if args.trials:
         scenario = scenario.with_trials(args.trials)
     if args.budget is not None:
-        if not any(is_continuous(e["name"]) for e in scenario.planners):
-            raise UsageError(f"--budget applies to OMPL planners only; scenario "
-                             f"{scenario.name!r} has none")
+        _ompl_only(args.budget, [e["name"] for e in scenario.planners],
+                   f"scenario {scenario.name!r}, which has none")
         scenario = _with_budget(scenario, args.budget)
     out_dir = Path(args.out or os.path.join("results", scenario.name))
     with _trial_runner(args, out_dir) as client:
@@ -805,6 +813,16 @@ def join_negative_points(argv: list[str], flags: tuple[str, ...] = _POINT_FLAGS)
     return out
 
 
+def _cmd_planners(args) -> int:
+    if args.markdown:
+        print(settings_markdown(), end="")
+        return 0
+    for name in planner_names():
+        s = spec(name)
+        print(f"{name:<18} {s.family:<10} {s.objective:<7} {s.doc}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `srah` command; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -819,7 +837,7 @@ def main(argv: list[str] | None = None) -> int:
     handler = {"run": _cmd_run, "reproduce": _cmd_reproduce, "report": _cmd_report,
                "plan": _cmd_plan, "export-ompl": _cmd_export_ompl, "figures": _cmd_figures,
                "show-trial": _cmd_show_trial, "scen": _cmd_scen,
-               "readme-tables": _cmd_readme_tables}[args.command]
+               "readme-tables": _cmd_readme_tables, "planners": _cmd_planners}[args.command]
     _terminated.clear()
     interrupted = ("srah: interrupted; finished trials are saved, run the same command again "
                    "to resume")

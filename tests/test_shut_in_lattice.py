@@ -23,7 +23,7 @@ from grid.shut_in_lattice import (
 )
 from grid.shut_in_reference import shut_in_probability_reference
 from srah_ompl.base.footprint import centre_blocked
-from srah_ompl.base.registry import resolve
+from srah_ompl.planners.registry import resolve
 from srah_ompl.base.risk import RiskField, RiskModel, risk_model_of
 from srah_ompl.worlds.world import random_world
 
