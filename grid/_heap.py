@@ -4,8 +4,9 @@ An entry is ``(k1[i], k2[i], item[i])`` at slot ``i`` of a heap of ``n`` entries
 holds the least. Entries are ordered lexicographically by ``(k1, k2, item)``: a total order
 whenever the items are distinct, so the order of pops is fixed by the keys alone, whatever
 the order of pushes and whichever correct heap holds them. Callers make the items distinct:
-A* (:mod:`grid._kernels`) pushes a counter (ties on ``(f, h)`` go to the entry pushed
-first), D* Lite's queue (:mod:`grid._dstar_kernels`) holds each vertex once.
+A* (:mod:`grid._kernels`) and Theta* (:mod:`grid._theta_kernel`) push a counter (ties on
+``(f, h)`` go to the entry pushed first), D* Lite's queue (:mod:`grid._dstar_kernels`) holds
+each vertex once.
 
 ``pos`` indexes the heap by item (``pos[item[i]] == i``), for a queue that changes or
 removes the entry of a given item; a heap without it passes an empty array. Keys may be

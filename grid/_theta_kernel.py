@@ -7,12 +7,12 @@ implementation in :mod:`grid.segments`.
 
 from __future__ import annotations
 
-import heapq
 import math
 
 import numba
 import numpy as np
 
+from grid import _heap as heap
 from grid._kernels import DCOL, DROW
 from grid.segments import motion_cost_compiled, segment_free, valid_code_compiled
 
@@ -117,6 +117,14 @@ def _xy(k, n, sx, sy, width):
 
 
 @numba.njit(cache=True, nogil=True)
+def _grown(a):
+    """``a`` in an array twice as long."""
+    out = np.empty(2 * a.shape[0], dtype=a.dtype)
+    out[: a.shape[0]] = a
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
 def theta_search(flat, prefix, radius, cost, width, height, sx, sy, gr, gc, weight):
     """Theta* from the point (sx, sy) to the centre of cell (gr, gc), shortcuts kept only
     when their exact cost is no larger (see :mod:`grid.theta`).
@@ -138,13 +146,26 @@ def theta_search(flat, prefix, radius, cost, width, height, sx, sy, gr, gc, weig
     parent[start] = start
     state[start] = 1
     h0 = math.hypot(sx - gx, sy - gy)
-    heap = [(weight * h0, h0, 0, start)]
+    # The heap of grid._heap: entries (f, h, push counter), the counter's vertex in hv_of
+    # (ties on (f, h) go to the entry pushed first); it grows when the pushes fill it.
+    cap = 4 * (n + 1)
+    hf = np.empty(cap)
+    hh = np.empty(cap)
+    hi = np.empty(cap, dtype=np.int64)
+    hv_of = np.empty(cap, dtype=np.int64)
+    no_pos = np.empty(0, dtype=np.int64)
+    hf[0] = weight * h0
+    hh[0] = h0
+    hi[0] = 0
+    hv_of[0] = start
+    n_heap = 1
     pushed = 1
     expanded = 0
     found = False
-    while len(heap) > 0:
-        item = heapq.heappop(heap)
-        u = item[3]
+    while n_heap > 0:
+        u = hv_of[hi[0]]
+        n_heap -= 1
+        heap.pop(hf, hh, hi, no_pos, n_heap)
         if state[u] == 2:
             continue
         state[u] = 2
@@ -203,8 +224,15 @@ def theta_search(flat, prefix, radius, cost, width, height, sx, sy, gr, gc, weig
             parent[v] = via
             state[v] = 1
             hv = math.hypot(vx - gx, vy - gy)
-            heapq.heappush(heap, (best + weight * hv, hv, pushed, v))
+            if pushed == hv_of.shape[0]:
+                hf = _grown(hf)
+                hh = _grown(hh)
+                hi = _grown(hi)
+                hv_of = _grown(hv_of)
+            hv_of[pushed] = v
+            heap.push(hf, hh, hi, no_pos, n_heap, best + weight * hv, hv, pushed)
             pushed += 1
+            n_heap += 1
     if not found:
         return False, np.empty((0, 2)), np.inf, expanded
     k = 1
