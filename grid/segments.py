@@ -125,37 +125,24 @@ def valid_code(x0, y0, x1, y1, blocked, width, height):
     if blocked[k]:
         return 0
     sk = sy * width
-    if nx and ny:
-        tx = (xb - x0) / dx
-        ty = (yb - y0) / dy
-        while True:
-            diff = tx - ty
-            if diff <= -1e-12:
-                k += sx
-                nx -= 1
-                if blocked[k]:
-                    return 0
-                if not nx:
-                    break
-                xb += sx
-                tx = (xb - x0) / dx
-            elif diff >= 1e-12:
-                k += sk
-                ny -= 1
-                if blocked[k]:
-                    return 0
-                if not ny:
-                    break
-                yb += sy
-                ty = (yb - y0) / dy
-            else:
-                return 2
-    for _ in range(nx):
-        k += sx
-        if blocked[k]:
-            return 0
-    for _ in range(ny):
-        k += sk
+    # The nearer grid-line crossing first, as in motion_cost; crossings nearer each other
+    # than 1e-12 are left to the exact decision.
+    tx = (xb - x0) / dx if nx else math.inf
+    ty = (yb - y0) / dy if ny else math.inf
+    while nx or ny:
+        diff = tx - ty
+        if diff <= -1e-12:
+            k += sx
+            xb += sx
+            nx -= 1
+            tx = (xb - x0) / dx if nx else math.inf
+        elif diff >= 1e-12:
+            k += sk
+            yb += sy
+            ny -= 1
+            ty = (yb - y0) / dy if ny else math.inf
+        else:
+            return 2
         if blocked[k]:
             return 0
     return 1
