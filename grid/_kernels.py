@@ -103,10 +103,8 @@ def best_first(blocked, sr, sc, gr, gc, phi, g_weight, h_weight, diagonal, fbuf,
     parent[start] = start
     stamp[start] = tag
     h0 = _heuristic(sr, sc, gr, gc, diagonal)
-    hf[0] = h_weight * h0
-    hh[0] = h0
-    hi[0] = 0
     hn[0] = start
+    heap.push(hf, hh, hi, no_pos, 0, h_weight * h0, h0, 0)
     n_pushed = 1
     n_heap = 1
 

@@ -154,10 +154,8 @@ def theta_search(flat, prefix, radius, cost, width, height, sx, sy, gr, gc, weig
     hi = np.empty(cap, dtype=np.int64)
     hv_of = np.empty(cap, dtype=np.int64)
     no_pos = np.empty(0, dtype=np.int64)
-    hf[0] = weight * h0
-    hh[0] = h0
-    hi[0] = 0
     hv_of[0] = start
+    heap.push(hf, hh, hi, no_pos, 0, weight * h0, h0, 0)
     n_heap = 1
     pushed = 1
     expanded = 0
