@@ -22,6 +22,7 @@ from srah_ompl.worlds.world import GridMap
 
 __all__ = ["MapError", "load_map", "load_blocked"]
 
+
 def load_map(path: str | Path, *, unknown_free: bool = False) -> GridMap:
     """Read a map file, by its extension, as a :class:`~srah_ompl.worlds.world.GridMap`:
     ``blocked[row, col]`` (row 0 at the bottom) and its map frame.

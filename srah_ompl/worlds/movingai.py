@@ -47,6 +47,7 @@ PASSABLE = frozenset(".GS")
 BLOCKED_TERRAIN = frozenset("@OTW")
 _TERRAIN = PASSABLE | BLOCKED_TERRAIN
 
+
 def movingai_to_cell(x: int, y: int, height: int) -> Cell:
     """The (row, col) cell of Moving AI coordinates (x = column, y = row from the top).
 
