@@ -2,9 +2,9 @@
 ``srah_ompl.planners``, it appears in ``srah planners`` (and its settings table), runs in a
 scenario with ``srah run`` and plans with ``srah plan``.
 
-The plugin is a distribution laid out as an installer leaves it (a ``*.dist-info`` folder
-with ``entry_points.txt`` beside its module) on a temporary path given to a fresh
-interpreter. Its planner is breadth-first search through :func:`grid.bfs`, so the oracle is
+The plugin is the README's example ("Planner plugins"), laid out as an installer leaves a
+distribution (a ``*.dist-info`` folder with ``entry_points.txt`` beside its module) on a
+temporary path given to a fresh interpreter. Its planner is breadth-first search through :func:`grid.bfs`, so the oracle is
 the built-in ``bfs``: the same trials give the same rows, the same map the same length.
 """
 
@@ -14,53 +14,22 @@ import json
 import os
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
-PLUGIN = '''
-"""A breadth-first planner offered by a plugin distribution."""
-from dataclasses import dataclass
 
-import grid
-from srah_ompl.base.geometry import cell_of
-from srah_ompl.base.planner import MapView, PlannedPath, Planner, as_goal
-from srah_ompl.base.settings import Choice, Settings, setting
-from srah_ompl.planners.family import Family, PlannerSpec
+def _readme_block(first_line: str) -> str:
+    """The README's code block that starts with ``first_line`` (the plugin as documented)."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    start = readme.index(first_line + "\n")
+    return readme[start:readme.index("```\n", start)]
 
 
-@dataclass(frozen=True)
-class WaveSettings(Settings):
-    """The settings of the wave planner."""
-
-    connectivity: int = setting(4, Choice(4, 8), "moves to the 4 or the 8 neighbours")
-
-
-class WavePlanner(Planner):
-    grid_moves = True
-
-    def __init__(self, name, **params):
-        p = WAVE.resolve({"name": name, **params})
-        self.name, self.label, self.connectivity = name, p["label"], p["connectivity"]
-
-    def plan(self, view: MapView, start, goal):
-        goal = as_goal(goal).cell
-        if view.blocked[goal]:
-            return None
-        cell = cell_of(start[0], start[1], view.blocked.shape[1], view.blocked.shape[0])
-        out = grid.bfs(view.blocked, cell, goal, connectivity=self.connectivity)
-        if out.cells is None:
-            return None
-        return PlannedPath(cells=out.cells, cost=out.cost, expanded=out.expanded)
-
-
-WAVE = Family("wave", WaveSettings, (
-    PlannerSpec("wave-bfs", "wave", "a plugin's breadth-first search, replans", "length", True),
-), WavePlanner, "a wave planner")
-'''
+PLUGIN = _readme_block("# srah_wave_plugin.py")
+ENTRY_POINTS = _readme_block("# the plugin's pyproject.toml")
 
 SCENARIO = """
 name = "plugin-run"
@@ -81,14 +50,17 @@ connectivity = 4
 @pytest.fixture(scope="module")
 def plugin_path(tmp_path_factory) -> Path:
     site = tmp_path_factory.mktemp("site")
-    (site / "srah_wave_plugin.py").write_text(textwrap.dedent(PLUGIN), encoding="utf-8")
+    (site / "srah_wave_plugin.py").write_text(PLUGIN, encoding="utf-8")
     info = site / "srah_wave_plugin-0.1.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: srah-wave-plugin\n"
                                    "Version: 0.1\n", encoding="utf-8")
+    # pyproject.toml's [project.entry-points."srah_ompl.planners"] table, as an installer
+    # writes it into entry_points.txt, and one entry point that cannot load
+    table = ENTRY_POINTS.split('[project.entry-points."srah_ompl.planners"]\n', 1)[1]
     (info / "entry_points.txt").write_text(
-        "[srah_ompl.planners]\nwave = srah_wave_plugin:WAVE\n"
-        "broken = srah_wave_plugin:MISSING\n", encoding="utf-8")
+        "[srah_ompl.planners]\n" + table.replace('"', "")
+        + "broken = srah_wave_plugin:MISSING\n", encoding="utf-8")
     return site
 
 
