@@ -21,12 +21,13 @@ ValueError: 'rrtstar' is not a grid planner
 from __future__ import annotations
 
 import difflib
+import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 from srah_ompl.base.names import check_file_name
-from srah_ompl.base.settings import Settings
+from srah_ompl.base.settings import FrozenEntry, Settings
 
 __all__ = ["PlannerSpec", "Family", "INFLATION_FACTOR_GONE"]
 
@@ -59,7 +60,7 @@ def _name_label(spec: PlannerSpec, out: Mapping[str, Any]) -> str:
     return spec.name
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # hashed by identity: a key of the resolve cache
 class Family:
     """A family of planners sharing one settings dataclass and one class.
 
@@ -95,7 +96,17 @@ class Family:
 
         Returns the entry with every key of the family set, the fixed settings of the
         planner and its ``label``. Raises ValueError naming the key and what is wrong.
+        Entries of plain values are checked once per process and then looked up (an
+        :func:`functools.lru_cache` keyed by the frozen entry): a scenario's workers and
+        :func:`srah_ompl.api.plan` build planners from the same entries over and over.
         """
+        try:
+            key = FrozenEntry(entry)
+        except TypeError:  # not plain values (numpy scalars, NaN, objects): no cache
+            return self._resolve(entry)
+        return dict(_resolved(self, key))
+
+    def _resolve(self, entry: Mapping[str, Any]) -> dict[str, Any]:
         s = self.spec(entry["name"])
         if "inflation_factor" in entry:  # the old rasterised disc robot's resolution
             raise ValueError(INFLATION_FACTOR_GONE)
@@ -114,3 +125,8 @@ class Family:
         out["label"] = check_file_name("label", entry.get("label", self.label(s, out)))
         out.update(s.fixed)
         return out
+
+
+@functools.lru_cache(maxsize=4096)
+def _resolved(family: Family, key: FrozenEntry) -> dict[str, Any]:
+    return family._resolve(key.entry)

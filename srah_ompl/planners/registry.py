@@ -23,13 +23,12 @@ ValueError: weight must be a finite number >= 0, got -1
 from __future__ import annotations
 
 import difflib
-import functools
 import warnings
 from collections.abc import Callable, Iterable, Mapping
 from importlib.metadata import entry_points
 from typing import Any
 
-from srah_ompl.base.settings import FrozenEntry, Settings
+from srah_ompl.base.settings import Settings
 from srah_ompl.planners.dstar_planner import DSTAR
 from srah_ompl.planners.family import INFLATION_FACTOR_GONE, Family, PlannerSpec
 from srah_ompl.planners.grid_planner import GRID
@@ -159,28 +158,14 @@ def objective_of(entry: Mapping[str, Any]) -> str:
 def resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     """Check a planner entry ({"name": ..., key: value, ...}) and fill in every default.
 
-    Entries of plain values are checked once per process and then looked up (an
-    :func:`functools.lru_cache` keyed by the frozen entry): a scenario's workers and
-    :func:`srah_ompl.api.plan` build planners from the same entries over and over.
+    Entries of plain values are checked once per process and then looked up
+    (:meth:`srah_ompl.planners.family.Family.resolve`).
 
     Returns the entry with every key of its family set, the fixed settings of the planner
     and its ``label`` (default: the name for grid planners, ``<name>-<objective>`` for OMPL
     planners, with ``-<risk>`` added under a risk model other than phi). Raises ValueError
     naming the key and what is wrong with it.
     """
-    try:
-        key = FrozenEntry(entry)
-    except TypeError:  # not plain values (numpy scalars, NaN, objects): no cache
-        return _resolve(entry)
-    return dict(_resolved(key))
-
-
-@functools.lru_cache(maxsize=4096)
-def _resolved(key: FrozenEntry) -> dict[str, Any]:
-    return _resolve(key.entry)
-
-
-def _resolve(entry: Mapping[str, Any]) -> dict[str, Any]:
     if "name" not in entry:
         raise ValueError(f"a planner entry needs a name, one of {', '.join(planner_names())}")
     return family_of(entry["name"]).resolve(entry)
