@@ -7,8 +7,9 @@ Run from the repository root::
     python benchmarks/bench_shut_in.py --save benchmarks/results/shut_in.json
     python benchmarks/bench_shut_in.py --readme benchmarks/results/shut_in.json README.md
 
-What is timed (``time.perf_counter``, in one process; ratios are taken between calls that
-alternate, so that a burst of load on the shared machine falls on both):
+What is timed (CPU time, ``time.process_time``: a shared machine stretches wall time, and
+a longer call more often than a short one; in one process; ratios are taken between calls
+that alternate, so that a burst of load on the machine falls on both):
 
 1. Plans. SRAH's plan is ``grid.phi`` + ``grid.astar(weight=1.2, phi=...)``; the shut-in
    plan is ``grid.shut_in.shut_in_risk`` + the same A*: the field is computed from scratch
@@ -48,15 +49,17 @@ for folder in (ROOT, ROOT / "benchmarks"):
 
 import grid  # noqa: E402
 from bench_grid import paper_maps  # noqa: E402
-from bench_peers import machine, timed_calls  # noqa: E402
+from bench_peers import machine  # noqa: E402
 from grid.shut_in import _affected_kernel, shut_in_risk, update_shut_in_risk  # noqa: E402
 from machine import describe  # noqa: E402
 from readme_block import write_readme_block  # noqa: E402
+from timing import medians  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results" / "shut_in.json"
 BLOCK = "shut-in-bench"  # the README block (between <!-- results:shut-in-bench --> markers)
 WEIGHT = 1.2
 TARGETS = {"plan_15": 3.0, "plan_64": 10.0, "exponent": 1.2, "update": 10.0}
+CLOCK = time.process_time  # CPU time
 
 
 class Mismatch(RuntimeError):
@@ -93,9 +96,9 @@ def plan_row(name: str, maps: list[np.ndarray], sweeps: int) -> dict:
         for i, b in enumerate(maps):
             for k in ((0, 1) if (i + sweep) % 2 == 0 else (1, 0)):
                 plan = (srah_plan, shut_in_plan)[k]
-                t0 = time.perf_counter()
+                t0 = CLOCK()
                 plan(b, start, goal)
-                times[i, sweep, k] = time.perf_counter() - t0
+                times[i, sweep, k] = CLOCK() - t0
     first = times[:, 0, :].sum(axis=0)
     later = np.median(times[:, 1:, :], axis=1).sum(axis=0) if sweeps > 1 else first
     return {"map": name, "maps": len(maps), "sweeps": sweeps,
@@ -116,10 +119,10 @@ def growth_part(cfg: argparse.Namespace) -> dict:
     for side in sizes:
         b = random_maps(side, 1, first_seed=2000 + side)[0]
         goal = (side - 1, side - 1)
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         shut_in_risk(b, goal)
-        first.append(time.perf_counter() - t0)
-        times.append(timed_calls([lambda: shut_in_risk(b, goal)], cfg.repeat, budget=3.0)[0])
+        first.append(CLOCK() - t0)
+        times.append(medians([lambda: shut_in_risk(b, goal)], cfg.repeat, 3.0, CLOCK)[0])
     cells = np.array([s * s for s in sizes], dtype=float)
     exponent = float(np.polyfit(np.log(cells), np.log(np.array(times)), 1)[0])
     return {"sizes": list(sizes), "field_first_s": first, "field_s": times,
@@ -153,7 +156,7 @@ def update_row(side: int, events: int, seed: int) -> dict:
             grid.update_phi(phis[calls[0] % 64], b_new, [cell])
             calls[0] += 1
 
-        s_t, p_t = timed_calls([shut_call, phi_call], 15, budget=0.5)
+        s_t, p_t = medians([shut_call, phi_call], 15, 0.5, CLOCK)
         shut_t.append(s_t)
         phi_t.append(p_t)
         got = update_shut_in_risk(risk.copy(), b_new, [cell], goal)
@@ -193,8 +196,8 @@ def markdown(report: dict) -> str:
     lines = [f"Machine: {m['cpu']}, {m['cores']} cores, load average {m['load']} at the start; "
              f"Python {m['python']}, numpy {m['numpy']}, numba {m['numba']}"
              + (" (quick run)" if report["quick"] else "") + ".", "",
-             "Plans, first plan with the field computed in the call (times summed over the "
-             "maps; first sight / median of later sweeps):", "",
+             "CPU times (`time.process_time`). Plans, first plan with the field computed in "
+             "the call (times summed over the maps; first sight / median of later sweeps):", "",
              "| maps | SRAH | shut-in | shut-in / SRAH | target |",
              "| --- | ---: | ---: | ---: | --- |"]
     for row, key in zip(report["plans"], ("plan_15", "plan_64")):

@@ -17,30 +17,33 @@ __all__ = ["samples", "medians", "median_s"]
 
 
 def samples(calls: list[Callable[[], object]], repeat: int,
-            budget: float = math.inf) -> list[list[float]]:
+            budget: float = math.inf,
+            clock: Callable[[], float] = time.perf_counter) -> list[list[float]]:
     """Seconds of each of ``calls`` in each of up to ``repeat`` rounds after one warm-up
     round; fewer rounds (at least 1) when, going by the warm-up round, they would take more
-    than ``budget`` seconds together."""
+    than ``budget`` seconds together. ``clock``: wall time by default; ``time.process_time``
+    for CPU time, which a shared machine stretches less."""
     firsts = []
     for call in calls:
-        t0 = time.perf_counter()
+        t0 = clock()
         call()
-        firsts.append(time.perf_counter() - t0)
+        firsts.append(clock() - t0)
     rounds = repeat if math.isinf(budget) else int(budget / max(sum(firsts), 1e-9))
     rounds = max(1, min(repeat, rounds))
     out: list[list[float]] = [[] for _ in calls]
     for _ in range(rounds):
         for call, times in zip(calls, out):
-            t0 = time.perf_counter()
+            t0 = clock()
             call()
-            times.append(time.perf_counter() - t0)
+            times.append(clock() - t0)
     return out
 
 
 def medians(calls: list[Callable[[], object]], repeat: int,
-            budget: float = math.inf) -> list[float]:
+            budget: float = math.inf,
+            clock: Callable[[], float] = time.perf_counter) -> list[float]:
     """The median seconds per call of each of ``calls`` (:func:`samples`)."""
-    return [statistics.median(times) for times in samples(calls, repeat, budget)]
+    return [statistics.median(times) for times in samples(calls, repeat, budget, clock)]
 
 
 def median_s(call: Callable[[], object], repeat: int, budget: float = math.inf) -> float:
