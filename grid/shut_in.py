@@ -470,7 +470,7 @@ def _stretches_apart(label, v, loop_off, loop, pad):
 
 @numba.njit(cache=True)
 def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                  pattern_count, cells, out):
+                  pattern_count, cells, out, depth):
     """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), with
     the goal's BFS depths, the obstacle components and (where needed) the face walks built
     in the same call.
@@ -491,8 +491,6 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
     comp_ring = np.empty(16, dtype=np.int64)
     via = np.empty(8, dtype=np.int64)
     seen = np.empty(8, dtype=np.int64)
-    depth = np.empty((h, w), dtype=np.int64)
-    _goal_distance(blocked, gr, gc, depth)
     label = _obstacle_labels(blocked)
     loop_dr = tables[6]
     loop_dc = tables[7]
@@ -582,19 +580,21 @@ def _joined_around(blocked, r, c):
 
 
 @numba.njit(cache=True)
-def _affected_kernel(blocked, rc, gr, gc, mark):
+def _affected_cells(blocked, rc, gr, gc, mark, depth):
     """Mark every cell whose P can differ between two maps that differ at most at ``rc``:
     the cells within Chebyshev distance 2 of a cell of ``rc``; the cells whose loop of
     distance-2 cells meets, in two different runs of blocked cells, the 8-connected obstacle
     components (of the map with every cell of ``rc`` blocked, the outside of the map counted
-    as one obstacle) that hold a cell of ``rc``; and the cells that reach the goal with every
-    cell of ``rc`` free but not with every one blocked. Returns the number of marked cells."""
+    as one obstacle) that hold a cell of ``rc``; and the cells that can reach the goal with
+    every cell of ``rc`` free but not with every one blocked (with every one blocked, they lie
+    in free components without the goal next to a cell of ``rc``: all of those are marked).
+    ``depth``: the goal's BFS on ``blocked``. Returns the number of marked cells."""
     h, w = blocked.shape
     with_all = blocked.copy()
-    without = blocked.copy()
+    all_blocked = True
     for k in range(rc.shape[0]):
+        all_blocked = all_blocked and blocked[rc[k, 0], rc[k, 1]]
         with_all[rc[k, 0], rc[k, 1]] = True
-        without[rc[k, 0], rc[k, 1]] = False
     # the obstacle components of the changed cells, by 8-connected flood fill
     seen = np.zeros((h, w), dtype=np.bool_)
     stack = np.empty(h * w, dtype=np.int64)
@@ -637,16 +637,16 @@ def _affected_kernel(blocked, rc, gr, gc, mark):
         for rr in range(max(rc[k, 0] - 2, 0), min(rc[k, 0] + 3, h)):
             for cc in range(max(rc[k, 1] - 2, 0), min(rc[k, 1] + 3, w)):
                 mark[rr, cc] = True
-    near = np.zeros((h, w), dtype=np.bool_)
+    close = np.zeros((h, w), dtype=np.bool_)
     for r in range(h):
         for c in range(w):
             if seen[r, c] or (frame and (r < 2 or c < 2 or r >= h - 2 or c >= w - 2)):
                 for rr in range(max(r - 2, 0), min(r + 3, h)):
                     for cc in range(max(c - 2, 0), min(c + 3, w)):
-                        near[rr, cc] = True
+                        close[rr, cc] = True
     for r in range(h):
         for c in range(w):
-            if near[r, c] and not mark[r, c] and not with_all[r, c]:
+            if close[r, c] and not mark[r, c] and not with_all[r, c]:
                 loop = 0
                 held = 0
                 for t in range(16):
@@ -679,21 +679,52 @@ def _affected_kernel(blocked, rc, gr, gc, mark):
                 if mark[r, c]:
                     count += 1
         return count
-    near = np.empty((h, w), dtype=np.int64)
-    far = np.empty((h, w), dtype=np.int64)
-    _goal_distance(without, gr, gc, near)
-    if not with_all[gr, gc]:
-        _goal_distance(with_all, gr, gc, far)
+    # with every changed cell blocked, those cells lie in components without the goal next
+    # to a changed cell (a path to the goal with the changed cells free passes one)
+    if all_blocked and not with_all[gr, gc]:
+        far = depth  # the map is the one with every changed cell blocked
     else:
-        far[:, :] = -1
+        far = np.full((h, w), -1, dtype=np.int64)
+        if not with_all[gr, gc]:
+            _goal_distance(with_all, gr, gc, far)
+    reached = np.zeros((h, w), dtype=np.bool_)
+    top = 0
+    for k in range(rc.shape[0]):
+        for d in range(4):
+            rr = rc[k, 0] + _D4R[d]
+            cc = rc[k, 1] + _D4C[d]
+            if 0 <= rr < h and 0 <= cc < w and not with_all[rr, cc] and far[rr, cc] < 0 \
+                    and not reached[rr, cc]:
+                reached[rr, cc] = True
+                stack[top] = rr * w + cc
+                top += 1
+    while top > 0:
+        top -= 1
+        v = stack[top]
+        r = v // w
+        c = v % w
+        mark[r, c] = True
+        for d in range(4):
+            rr = r + _D4R[d]
+            cc = c + _D4C[d]
+            if 0 <= rr < h and 0 <= cc < w and not with_all[rr, cc] and not reached[rr, cc]:
+                reached[rr, cc] = True
+                stack[top] = rr * w + cc
+                top += 1
     count = 0
     for r in range(h):
         for c in range(w):
-            if near[r, c] >= 0 and far[r, c] < 0:
-                mark[r, c] = True
             if mark[r, c]:
                 count += 1
     return count
+
+
+@numba.njit(cache=True)
+def _affected_kernel(blocked, rc, gr, gc, mark):
+    """:func:`_affected_cells`, with the goal's BFS on ``blocked`` computed here."""
+    depth = np.empty(blocked.shape, dtype=np.int64)
+    _goal_distance(blocked, gr, gc, depth)
+    return _affected_cells(blocked, rc, gr, gc, mark, depth)
 
 
 def update_shut_in_risk(
@@ -745,11 +776,13 @@ def update_shut_in_risk(
 @numba.njit(cache=True)
 def _update_kernel(blocked, rc, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
                    pattern_count):
-    """The cells to recompute after ``rc`` changed (:func:`_affected_kernel`, flat indices)
-    and their P, in one call."""
+    """The cells to recompute after ``rc`` changed (:func:`_affected_cells`, flat indices)
+    and their P, in one call (one goal BFS for both)."""
     h, w = blocked.shape
+    depth = np.empty((h, w), dtype=np.int64)
+    _goal_distance(blocked, gr, gc, depth)
     mark = np.zeros((h, w), dtype=np.bool_)
-    n = _affected_kernel(blocked, rc, gr, gc, mark)
+    n = _affected_cells(blocked, rc, gr, gc, mark, depth)
     todo = np.empty(n, dtype=np.int64)
     k = 0
     for v in range(h * w):
@@ -759,7 +792,7 @@ def _update_kernel(blocked, rc, gr, gc, q, keys, values, count, pattern_keys, pa
     p = np.zeros((h, w), dtype=np.float64)
     if n > 0:  # (an empty list would mean every cell)
         _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                      pattern_count, todo, p)
+                      pattern_count, todo, p, depth)
     out = np.empty(n, dtype=np.float64)
     for k in range(n):
         out[k] = p[todo[k] // w, todo[k] % w]
@@ -865,7 +898,17 @@ def _memo(q: float) -> list[np.ndarray]:
 
 
 def _evaluate(blocked, gr, gc, q, cells, out) -> None:
-    _field_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
+    _probability_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
+
+
+@numba.njit(cache=True)
+def _probability_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                        pattern_count, cells, out):
+    """:func:`_field_kernel` with the goal's BFS computed in the same call."""
+    depth = np.empty(blocked.shape, dtype=np.int64)
+    _goal_distance(blocked, gr, gc, depth)
+    _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                  pattern_count, cells, out, depth)
 
 
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:
