@@ -70,20 +70,37 @@ def _goal_distance(blocked, gr, gc, out):
     """Breadth-first 4-connected distance of every cell to (gr, gc); -1 where unreachable."""
     h, w = blocked.shape
     out[:, :] = -1
-    queue = np.empty(h * w, dtype=np.int64)
+    rows = np.empty(h * w, dtype=np.int32)  # the queue, as rows and columns: no divisions
+    cols = np.empty(h * w, dtype=np.int32)
     out[gr, gc] = 0
-    queue[0] = gr * w + gc
+    rows[0] = gr
+    cols[0] = gc
     head, tail = 0, 1
     while head < tail:
-        v = queue[head]
+        r = rows[head]
+        c = cols[head]
         head += 1
-        r, c = v // w, v % w
-        for dr, dc in ((1, 0), (0, 1), (-1, 0), (0, -1)):
-            rr, cc = r + dr, c + dc
-            if 0 <= rr < h and 0 <= cc < w and not blocked[rr, cc] and out[rr, cc] < 0:
-                out[rr, cc] = out[r, c] + 1
-                queue[tail] = rr * w + cc
-                tail += 1
+        d = out[r, c] + 1
+        if r + 1 < h and not blocked[r + 1, c] and out[r + 1, c] < 0:
+            out[r + 1, c] = d
+            rows[tail] = r + 1
+            cols[tail] = c
+            tail += 1
+        if c + 1 < w and not blocked[r, c + 1] and out[r, c + 1] < 0:
+            out[r, c + 1] = d
+            rows[tail] = r
+            cols[tail] = c + 1
+            tail += 1
+        if r > 0 and not blocked[r - 1, c] and out[r - 1, c] < 0:
+            out[r - 1, c] = d
+            rows[tail] = r - 1
+            cols[tail] = c
+            tail += 1
+        if c > 0 and not blocked[r, c - 1] and out[r, c - 1] < 0:
+            out[r, c - 1] = d
+            rows[tail] = r
+            cols[tail] = c - 1
+            tail += 1
 
 
 def clairvoyant_search(

@@ -60,6 +60,22 @@ def _successor(blocked, e, dr, dc):
 
 
 @numba.njit(cache=True)
+def _trace_walk(blocked, e0, f, walk, pos, dr, dc):
+    """Follow the walk of edge ``e0`` around its cycle, recording walk ``f`` and the place of
+    each edge on it; return its length."""
+    e = e0
+    k = 0
+    while True:
+        walk[e] = f
+        pos[e] = k
+        k += 1
+        e = _successor(blocked, e, dr, dc)
+        if e == e0:
+            break
+    return k
+
+
+@numba.njit(cache=True)
 def _face_walks_kernel(blocked, walk, pos, length, dr, dc):
     h, w = blocked.shape
     n_walks = 0
@@ -71,16 +87,7 @@ def _face_walks_kernel(blocked, walk, pos, length, dr, dc):
                 e0 = (r * w + c) * 4 + d
                 if walk[e0] >= 0 or not _has_edge(blocked, r, c, d, dr, dc):
                     continue
-                e = e0
-                k = 0
-                while True:
-                    walk[e] = n_walks
-                    pos[e] = k
-                    k += 1
-                    e = _successor(blocked, e, dr, dc)
-                    if e == e0:
-                        break
-                length[n_walks] = k
+                length[n_walks] = _trace_walk(blocked, e0, n_walks, walk, pos, dr, dc)
                 n_walks += 1
     return n_walks
 

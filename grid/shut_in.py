@@ -24,9 +24,10 @@ Computation (the argument is in docs/design.md, "The shut-in hazard in linear ti
     to the box) and the breadth-first tree from the goal (the parent of the box's cell
     nearest the goal is an outer cell in the goal's component). O(H W) for the map, with
     O(1) work per cell. :func:`update_shut_in_risk` recomputes after a change only the
-    cells whose hazard can change. :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per
-    cell (O((H W)^2)), is the first implementation, kept as the test oracle: the two agree
-    to the last bit.
+    cells whose hazard can change.
+    :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per cell
+    (O((H W)^2)), is the first implementation, kept as the test oracle: the two agree to the
+    last bit.
 
 Risk
     The risk raster used as ``phi`` (a move into ``s`` costs ``1 + risk(s)``) is
@@ -59,7 +60,7 @@ import numpy as np
 
 from grid._checks import _cells, _int, _map
 from grid.clairvoyant import _goal_distance
-from grid.face_walks import EDGE_DC, EDGE_DR, _successor
+from grid.face_walks import EDGE_DC, EDGE_DR, _trace_walk
 
 __all__ = [
     "DEFAULT_P_MAX",
@@ -203,20 +204,11 @@ def _memo_slot(keys, key1, key2):
 
 @numba.njit(cache=True)
 def _trace(blocked, e, walk, pos, length, n_walks, dr, dc):
-    """Trace the face walk of directed edge ``e`` (:mod:`grid.face_walks`), not yet traced:
+    """Trace the face walk of directed edge ``e``, not yet traced (:mod:`grid.face_walks`):
     each walk is traced the first time one of its edges is asked for (O(H W) in all)."""
     f = n_walks[0]
     n_walks[0] += 1
-    k = 0
-    x = e
-    while True:
-        walk[x] = f
-        pos[x] = k
-        k += 1
-        x = _successor(blocked, x, dr, dc)
-        if x == e:
-            break
-    length[f] = k
+    length[f] = _trace_walk(blocked, e, f, walk, pos, dr, dc)
     return f
 
 
@@ -452,9 +444,9 @@ def _obstacle_labels(blocked):
 @numba.njit(cache=True, inline="always")
 def _stretches_apart(label, v, loop_off, loop, pad):
     """Whether the runs of blocked cells around the loop of distance-2 cells (``loop``: bit t
-    set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to distinct obstacle
-    components: then no obstacle closes a curve with the box, and every outer cell lies in
-    one outside component (docs/design.md)."""
+    set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to
+    distinct obstacle components: then no obstacle closes a curve with the box, and every
+    outer cell lies in one outside component (docs/design.md)."""
     starts = loop & ~((loop << 1) | (loop >> 15))  # a stretch begins at bit t
     n = 0
     for t in range(16):
@@ -585,16 +577,18 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
     the cells within Chebyshev distance 2 of a cell of ``rc``; the cells whose loop of
     distance-2 cells meets, in two different runs of blocked cells, the 8-connected obstacle
     components (of the map with every cell of ``rc`` blocked, the outside of the map counted
-    as one obstacle) that hold a cell of ``rc``; and the cells that can reach the goal with
-    every cell of ``rc`` free but not with every one blocked (with every one blocked, they lie
-    in free components without the goal next to a cell of ``rc``: all of those are marked).
-    ``depth``: the goal's BFS on ``blocked``. Returns the number of marked cells."""
+    as one obstacle) that hold a cell of ``rc``; and the cells that reach the goal with every
+    cell of ``rc`` free but not with every one blocked (found by a flood from the goal's
+    component, with every one blocked, through the cells of ``rc``). ``depth``: the goal's
+    BFS on ``blocked``. Returns the number of marked cells."""
     h, w = blocked.shape
     with_all = blocked.copy()
+    without = blocked.copy()
     all_blocked = True
     for k in range(rc.shape[0]):
         all_blocked = all_blocked and blocked[rc[k, 0], rc[k, 1]]
         with_all[rc[k, 0], rc[k, 1]] = True
+        without[rc[k, 0], rc[k, 1]] = False
     # the obstacle components of the changed cells, by 8-connected flood fill
     seen = np.zeros((h, w), dtype=np.bool_)
     stack = np.empty(h * w, dtype=np.int64)
@@ -679,8 +673,9 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
                 if mark[r, c]:
                     count += 1
         return count
-    # with every changed cell blocked, those cells lie in components without the goal next
-    # to a changed cell (a path to the goal with the changed cells free passes one)
+    # those cells: the ones that the goal's component (with every changed cell blocked)
+    # reaches through the changed cells once they are free, found by a flood from it over
+    # the cells it does not hold
     if all_blocked and not with_all[gr, gc]:
         far = depth  # the map is the one with every changed cell blocked
     else:
@@ -690,14 +685,18 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
     reached = np.zeros((h, w), dtype=np.bool_)
     top = 0
     for k in range(rc.shape[0]):
+        r = rc[k, 0]
+        c = rc[k, 1]
+        live = r == gr and c == gc
         for d in range(4):
-            rr = rc[k, 0] + _D4R[d]
-            cc = rc[k, 1] + _D4C[d]
-            if 0 <= rr < h and 0 <= cc < w and not with_all[rr, cc] and far[rr, cc] < 0 \
-                    and not reached[rr, cc]:
-                reached[rr, cc] = True
-                stack[top] = rr * w + cc
-                top += 1
+            rr = r + _D4R[d]
+            cc = c + _D4C[d]
+            if 0 <= rr < h and 0 <= cc < w and far[rr, cc] >= 0:
+                live = True
+        if live and not reached[r, c]:
+            reached[r, c] = True
+            stack[top] = r * w + c
+            top += 1
     while top > 0:
         top -= 1
         v = stack[top]
@@ -707,7 +706,8 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
         for d in range(4):
             rr = r + _D4R[d]
             cc = c + _D4C[d]
-            if 0 <= rr < h and 0 <= cc < w and not with_all[rr, cc] and not reached[rr, cc]:
+            if 0 <= rr < h and 0 <= cc < w and not without[rr, cc] and far[rr, cc] < 0 \
+                    and not reached[rr, cc]:
                 reached[rr, cc] = True
                 stack[top] = rr * w + cc
                 top += 1
