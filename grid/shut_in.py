@@ -421,24 +421,39 @@ def _obstacle_labels(blocked):
     w4 = w + 4
     label = np.zeros((h + 4) * w4, dtype=np.int64)
     for r in range(h):
+        base = (r + 2) * w4 + 2
         for c in range(w):
-            v = (r + 2) * w4 + c + 2
+            v = base + c
             if not blocked[r, c]:
                 label[v] = -1
                 continue
             label[v] = 0 if (r == 0 or c == 0 or r == h - 1 or c == w - 1) else v
-            for u in (v - 1, v - w4 - 1, v - w4, v - w4 + 1):  # the neighbours already seen
-                if label[u] >= 0:
-                    a = _find(label, v)
-                    b = _find(label, u)
-                    if a < b:  # the smaller root stays: the outside keeps label 0
-                        label[b] = a
-                    elif b < a:
-                        label[a] = b
-    for v in range(label.shape[0]):
-        if label[v] > 0:
-            label[v] = _find(label, v)
+            # the neighbours already seen: west, north-west, north, north-east
+            if label[v - 1] >= 0:
+                _join(label, v, v - 1)
+            if label[v - w4 - 1] >= 0:
+                _join(label, v, v - w4 - 1)
+            if label[v - w4] >= 0:
+                _join(label, v, v - w4)
+            if label[v - w4 + 1] >= 0:
+                _join(label, v, v - w4 + 1)
+    for r in range(h):
+        base = (r + 2) * w4 + 2
+        for c in range(w):
+            if label[base + c] > 0:
+                label[base + c] = _find(label, base + c)
     return label
+
+
+@numba.njit(cache=True, inline="always")
+def _join(label, a, b):
+    """Union of the sets of ``a`` and ``b``; the smaller root stays (the outside keeps 0)."""
+    a = _find(label, a)
+    b = _find(label, b)
+    if a < b:
+        label[b] = a
+    elif b < a:
+        label[a] = b
 
 
 @numba.njit(cache=True, inline="always")
