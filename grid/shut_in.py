@@ -24,9 +24,10 @@ Computation (the argument is in docs/design.md, "The shut-in hazard in linear ti
     to the box) and the breadth-first tree from the goal (the parent of the box's cell
     nearest the goal is an outer cell in the goal's component). O(H W) for the map, with
     O(1) work per cell. :func:`update_shut_in_risk` recomputes after a change only the
-    cells whose hazard can change. :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per
-    cell (O((H W)^2)), is the first implementation, kept as the test oracle: the two agree
-    to the last bit.
+    cells whose hazard can change.
+    :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per cell
+    (O((H W)^2)), is the first implementation, kept as the test oracle: the two agree to the
+    last bit.
 
 Risk
     The risk raster used as ``phi`` (a move into ``s`` costs ``1 + risk(s)``) is
@@ -59,7 +60,7 @@ import numpy as np
 
 from grid._checks import _cells, _int, _map
 from grid.clairvoyant import _goal_distance
-from grid.face_walks import EDGE_DC, EDGE_DR, _successor
+from grid.face_walks import EDGE_DC, EDGE_DR, _trace_walk
 
 __all__ = [
     "DEFAULT_P_MAX",
@@ -203,20 +204,11 @@ def _memo_slot(keys, key1, key2):
 
 @numba.njit(cache=True)
 def _trace(blocked, e, walk, pos, length, n_walks, dr, dc):
-    """Trace the face walk of directed edge ``e`` (:mod:`grid.face_walks`), not yet traced:
+    """Trace the face walk of directed edge ``e``, not yet traced (:mod:`grid.face_walks`):
     each walk is traced the first time one of its edges is asked for (O(H W) in all)."""
     f = n_walks[0]
     n_walks[0] += 1
-    k = 0
-    x = e
-    while True:
-        walk[x] = f
-        pos[x] = k
-        k += 1
-        x = _successor(blocked, x, dr, dc)
-        if x == e:
-            break
-    length[f] = k
+    length[f] = _trace_walk(blocked, e, f, walk, pos, dr, dc)
     return f
 
 
@@ -429,32 +421,47 @@ def _obstacle_labels(blocked):
     w4 = w + 4
     label = np.zeros((h + 4) * w4, dtype=np.int64)
     for r in range(h):
+        base = (r + 2) * w4 + 2
         for c in range(w):
-            v = (r + 2) * w4 + c + 2
+            v = base + c
             if not blocked[r, c]:
                 label[v] = -1
                 continue
             label[v] = 0 if (r == 0 or c == 0 or r == h - 1 or c == w - 1) else v
-            for u in (v - 1, v - w4 - 1, v - w4, v - w4 + 1):  # the neighbours already seen
-                if label[u] >= 0:
-                    a = _find(label, v)
-                    b = _find(label, u)
-                    if a < b:  # the smaller root stays: the outside keeps label 0
-                        label[b] = a
-                    elif b < a:
-                        label[a] = b
-    for v in range(label.shape[0]):
-        if label[v] > 0:
-            label[v] = _find(label, v)
+            # the neighbours already seen: west, north-west, north, north-east
+            if label[v - 1] >= 0:
+                _join(label, v, v - 1)
+            if label[v - w4 - 1] >= 0:
+                _join(label, v, v - w4 - 1)
+            if label[v - w4] >= 0:
+                _join(label, v, v - w4)
+            if label[v - w4 + 1] >= 0:
+                _join(label, v, v - w4 + 1)
+    for r in range(h):
+        base = (r + 2) * w4 + 2
+        for c in range(w):
+            if label[base + c] > 0:
+                label[base + c] = _find(label, base + c)
     return label
+
+
+@numba.njit(cache=True, inline="always")
+def _join(label, a, b):
+    """Union of the sets of ``a`` and ``b``; the smaller root stays (the outside keeps 0)."""
+    a = _find(label, a)
+    b = _find(label, b)
+    if a < b:
+        label[b] = a
+    elif b < a:
+        label[a] = b
 
 
 @numba.njit(cache=True, inline="always")
 def _stretches_apart(label, v, loop_off, loop, pad):
     """Whether the runs of blocked cells around the loop of distance-2 cells (``loop``: bit t
-    set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to distinct obstacle
-    components: then no obstacle closes a curve with the box, and every outer cell lies in
-    one outside component (docs/design.md)."""
+    set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to
+    distinct obstacle components: then no obstacle closes a curve with the box, and every
+    outer cell lies in one outside component (docs/design.md)."""
     starts = loop & ~((loop << 1) | (loop >> 15))  # a stretch begins at bit t
     n = 0
     for t in range(16):
@@ -470,7 +477,7 @@ def _stretches_apart(label, v, loop_off, loop, pad):
 
 @numba.njit(cache=True)
 def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                  pattern_count, cells, out):
+                  pattern_count, cells, out, depth):
     """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), with
     the goal's BFS depths, the obstacle components and (where needed) the face walks built
     in the same call.
@@ -491,8 +498,6 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
     comp_ring = np.empty(16, dtype=np.int64)
     via = np.empty(8, dtype=np.int64)
     seen = np.empty(8, dtype=np.int64)
-    depth = np.empty((h, w), dtype=np.int64)
-    _goal_distance(blocked, gr, gc, depth)
     label = _obstacle_labels(blocked)
     loop_dr = tables[6]
     loop_dc = tables[7]
@@ -582,17 +587,21 @@ def _joined_around(blocked, r, c):
 
 
 @numba.njit(cache=True)
-def _affected_kernel(blocked, rc, gr, gc, mark):
+def _affected_cells(blocked, rc, gr, gc, mark, depth):
     """Mark every cell whose P can differ between two maps that differ at most at ``rc``:
     the cells within Chebyshev distance 2 of a cell of ``rc``; the cells whose loop of
     distance-2 cells meets, in two different runs of blocked cells, the 8-connected obstacle
     components (of the map with every cell of ``rc`` blocked, the outside of the map counted
     as one obstacle) that hold a cell of ``rc``; and the cells that reach the goal with every
-    cell of ``rc`` free but not with every one blocked. Returns the number of marked cells."""
+    cell of ``rc`` free but not with every one blocked (found by a flood from the goal's
+    component, with every one blocked, through the cells of ``rc``). ``depth``: the goal's
+    BFS on ``blocked``. Returns the number of marked cells."""
     h, w = blocked.shape
     with_all = blocked.copy()
     without = blocked.copy()
+    all_blocked = True
     for k in range(rc.shape[0]):
+        all_blocked = all_blocked and blocked[rc[k, 0], rc[k, 1]]
         with_all[rc[k, 0], rc[k, 1]] = True
         without[rc[k, 0], rc[k, 1]] = False
     # the obstacle components of the changed cells, by 8-connected flood fill
@@ -637,16 +646,16 @@ def _affected_kernel(blocked, rc, gr, gc, mark):
         for rr in range(max(rc[k, 0] - 2, 0), min(rc[k, 0] + 3, h)):
             for cc in range(max(rc[k, 1] - 2, 0), min(rc[k, 1] + 3, w)):
                 mark[rr, cc] = True
-    near = np.zeros((h, w), dtype=np.bool_)
+    close = np.zeros((h, w), dtype=np.bool_)
     for r in range(h):
         for c in range(w):
             if seen[r, c] or (frame and (r < 2 or c < 2 or r >= h - 2 or c >= w - 2)):
                 for rr in range(max(r - 2, 0), min(r + 3, h)):
                     for cc in range(max(c - 2, 0), min(c + 3, w)):
-                        near[rr, cc] = True
+                        close[rr, cc] = True
     for r in range(h):
         for c in range(w):
-            if near[r, c] and not mark[r, c] and not with_all[r, c]:
+            if close[r, c] and not mark[r, c] and not with_all[r, c]:
                 loop = 0
                 held = 0
                 for t in range(16):
@@ -679,21 +688,58 @@ def _affected_kernel(blocked, rc, gr, gc, mark):
                 if mark[r, c]:
                     count += 1
         return count
-    near = np.empty((h, w), dtype=np.int64)
-    far = np.empty((h, w), dtype=np.int64)
-    _goal_distance(without, gr, gc, near)
-    if not with_all[gr, gc]:
-        _goal_distance(with_all, gr, gc, far)
+    # those cells: the ones that the goal's component (with every changed cell blocked)
+    # reaches through the changed cells once they are free, found by a flood from it over
+    # the cells it does not hold
+    if all_blocked and not with_all[gr, gc]:
+        far = depth  # the map is the one with every changed cell blocked
     else:
-        far[:, :] = -1
+        far = np.full((h, w), -1, dtype=np.int64)
+        if not with_all[gr, gc]:
+            _goal_distance(with_all, gr, gc, far)
+    reached = np.zeros((h, w), dtype=np.bool_)
+    top = 0
+    for k in range(rc.shape[0]):
+        r = rc[k, 0]
+        c = rc[k, 1]
+        live = r == gr and c == gc
+        for d in range(4):
+            rr = r + _D4R[d]
+            cc = c + _D4C[d]
+            if 0 <= rr < h and 0 <= cc < w and far[rr, cc] >= 0:
+                live = True
+        if live and not reached[r, c]:
+            reached[r, c] = True
+            stack[top] = r * w + c
+            top += 1
+    while top > 0:
+        top -= 1
+        v = stack[top]
+        r = v // w
+        c = v % w
+        mark[r, c] = True
+        for d in range(4):
+            rr = r + _D4R[d]
+            cc = c + _D4C[d]
+            if 0 <= rr < h and 0 <= cc < w and not without[rr, cc] and far[rr, cc] < 0 \
+                    and not reached[rr, cc]:
+                reached[rr, cc] = True
+                stack[top] = rr * w + cc
+                top += 1
     count = 0
     for r in range(h):
         for c in range(w):
-            if near[r, c] >= 0 and far[r, c] < 0:
-                mark[r, c] = True
             if mark[r, c]:
                 count += 1
     return count
+
+
+@numba.njit(cache=True)
+def _affected_kernel(blocked, rc, gr, gc, mark):
+    """:func:`_affected_cells`, with the goal's BFS on ``blocked`` computed here."""
+    depth = np.empty(blocked.shape, dtype=np.int64)
+    _goal_distance(blocked, gr, gc, depth)
+    return _affected_cells(blocked, rc, gr, gc, mark, depth)
 
 
 def update_shut_in_risk(
@@ -745,11 +791,13 @@ def update_shut_in_risk(
 @numba.njit(cache=True)
 def _update_kernel(blocked, rc, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
                    pattern_count):
-    """The cells to recompute after ``rc`` changed (:func:`_affected_kernel`, flat indices)
-    and their P, in one call."""
+    """The cells to recompute after ``rc`` changed (:func:`_affected_cells`, flat indices)
+    and their P, in one call (one goal BFS for both)."""
     h, w = blocked.shape
+    depth = np.empty((h, w), dtype=np.int64)
+    _goal_distance(blocked, gr, gc, depth)
     mark = np.zeros((h, w), dtype=np.bool_)
-    n = _affected_kernel(blocked, rc, gr, gc, mark)
+    n = _affected_cells(blocked, rc, gr, gc, mark, depth)
     todo = np.empty(n, dtype=np.int64)
     k = 0
     for v in range(h * w):
@@ -759,7 +807,7 @@ def _update_kernel(blocked, rc, gr, gc, q, keys, values, count, pattern_keys, pa
     p = np.zeros((h, w), dtype=np.float64)
     if n > 0:  # (an empty list would mean every cell)
         _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                      pattern_count, todo, p)
+                      pattern_count, todo, p, depth)
     out = np.empty(n, dtype=np.float64)
     for k in range(n):
         out[k] = p[todo[k] // w, todo[k] % w]
@@ -865,7 +913,17 @@ def _memo(q: float) -> list[np.ndarray]:
 
 
 def _evaluate(blocked, gr, gc, q, cells, out) -> None:
-    _field_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
+    _probability_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
+
+
+@numba.njit(cache=True)
+def _probability_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                        pattern_count, cells, out):
+    """:func:`_field_kernel` with the goal's BFS computed in the same call."""
+    depth = np.empty(blocked.shape, dtype=np.int64)
+    _goal_distance(blocked, gr, gc, depth)
+    _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
+                  pattern_count, cells, out, depth)
 
 
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:
