@@ -780,7 +780,8 @@ def update_shut_in_risk(
     rc = _cells(cells, blocked.shape, "update_shut_in_risk")
     if rc is None:
         return risk
-    if blocked[gr, gc]:
+    if blocked[gr, gc] or ((rc[:, 0] == gr) & (rc[:, 1] == gc)).any():
+        # The goal itself changed: every cell's connection to it is new.
         risk[...] = shut_in_risk(blocked, goal, q, scale, p_max)
         return risk
     todo, p = _update_kernel(blocked, rc, gr, gc, float(q), *_memo(float(q)))

@@ -210,6 +210,17 @@ def test_incremental_hazard_equals_the_full_one_after_random_events(blocked, goa
         np.testing.assert_array_equal(risk, shut_in_risk(blocked, goal))
 
 
+def test_update_after_the_goal_itself_changed_equals_the_full_field():
+    before = np.array([[1, 0, 1, 1, 1], [0, 0, 0, 1, 0], [0, 1, 0, 0, 0]], bool)
+    risk = shut_in_risk(before, (0, 0))  # the goal blocked: every cell cut off
+    after = before.copy()
+    after[0, 0] = after[2, 1] = False
+    update_shut_in_risk(risk, after, [(0, 0), (2, 1)], (0, 0))
+    np.testing.assert_array_equal(risk, shut_in_risk(after, (0, 0)))
+    update_shut_in_risk(risk, before, [(0, 0), (2, 1)], (0, 0))
+    np.testing.assert_array_equal(risk, shut_in_risk(before, (0, 0)))
+
+
 def test_incremental_update_recomputes_little_for_an_event_in_the_open():
     b = np.zeros((40, 40), bool)
     b[20, 20] = True
