@@ -213,7 +213,7 @@ def test_reproduce_continuous_skips_ros_dynamic_without_its_maps(tmp_path):
         cli.PAPER_SCENARIOS = ("paper-table1",)
         cli.CONTINUOUS_SCENARIOS = ("ros-dynamic",)
         import srah_ompl.analysis.figures.commands as figures
-        figures.figures_command = lambda out_dir: None  # not what is tested here
+        figures.figures_command = lambda out_dir, **kw: []  # not what is tested here
         sys.exit(cli.main(["reproduce", "--continuous", "--quick", "--out", {str(out)!r},
                            "--quiet", "--workers", "1"]))
         """, timeout=300)
