@@ -22,7 +22,7 @@ from typing import Any
 
 from srah_ompl.analysis.ours import ours_document, ours_markdown
 from srah_ompl.analysis.paper import BFS, GREEDY, GREEDY_WALK, SRAH, TABLE1, TABLE1_RUNS
-from srah_ompl.analysis.report import claims, density_wording, main_run
+from srah_ompl.analysis.report import claims, density_wording, main_run, paired_time_ratio
 from srah_ompl.analysis.summary import oriented_pair, path_quality, summarise_scenario
 from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
@@ -75,6 +75,9 @@ def results_document(store: ResultStore) -> dict[str, Any]:
                 for t in pair["per_stream"]]
             doc["srah_vs_bfs"]["spread"] = pair["spread"]
     doc["claims"] = claims(store, summaries)
+    ratio = paired_time_ratio(store, main)
+    if ratio is not None:
+        doc["plan_time_ratio"] = dict(zip(("n", "median", "low", "high"), ratio))
     if "paper-density" in summaries:
         doc["density_wording"] = density_wording(summaries["paper-density"], 0.06)
     if "sensitivity" in summaries:
@@ -163,10 +166,16 @@ def _claims(doc: dict[str, Any]) -> str:
     main = doc["runs"][doc["main"]]["planners"]
     if SRAH in main and BFS in main:
         s, b = main[SRAH]["plan_time_ms_mean"], main[BFS]["plan_time_ms_mean"]
+        ratio = doc.get("plan_time_ratio")
+        here = (f"the median over {ratio['n']:,} trials of SRAH's planning time over BFS's in "
+                f"the same trial is {ratio['median']:.2f} [{ratio['low']:.2f}, "
+                f"{ratio['high']:.2f}] (95%, distribution-free; load cancels in it, not in the "
+                f"ratio of the means, {s / b:.2f})" if ratio else
+                f"the SRAH/BFS ratio is {s / b:.2f} here")
         lines.append(f"- **Speed**: our SRAH plans in {s:.3f} ms per trial "
                      f"({TABLE1[SRAH]['time_mean'] / s:.0f} times below the paper's "
-                     f"{TABLE1[SRAH]['time_mean']:.2f} ms); the SRAH/BFS ratio is {s / b:.2f} "
-                     "here, 3.1 in the paper: an artefact of implementations, not of the method.")
+                     f"{TABLE1[SRAH]['time_mean']:.2f} ms); {here}, 3.1 in the paper: an "
+                     "artefact of implementations, not of the method.")
     return "\n".join(lines)
 
 
