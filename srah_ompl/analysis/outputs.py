@@ -68,10 +68,14 @@ def write_outputs(out_dir: str | Path, *, quick: bool = False,
         return write_report(out_dir, quick=quick)
     with WorkerPool(1) as pool:
         second = pool.submit(_second, str(out_dir))
-        with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
-            mine = [n for n in store.scenario_names() if n not in SECOND_SUMMARIES]
-        _summaries(out_dir, mine)
-        _figures(str(out_dir), skip=SECOND | LAST)
-        keep_summaries(second.result())
+        try:
+            with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
+                mine = [n for n in store.scenario_names() if n not in SECOND_SUMMARIES]
+            _summaries(out_dir, mine)
+            _figures(str(out_dir), skip=SECOND | LAST)
+            keep_summaries(second.result())
+        except BaseException:  # Ctrl-C or a failure here: the second process ends now
+            pool.stop()
+            raise
     _figures(str(out_dir), only=LAST)
     return write_report(out_dir, quick=quick)
