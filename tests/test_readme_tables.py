@@ -56,7 +56,8 @@ def test_only_paper_rewrites_the_paper_blocks_and_keeps_the_shut_in_and_continuo
     write_readme_tables(tmp_path / "r", readme, json_path, only="paper")
     doc = json.loads(json_path.read_text(encoding="utf-8"))
     assert doc["ours"] == committed["ours"] and doc["continuous"] == committed["continuous"]
-    assert doc["main"] == "paper-table1" and doc["runs"]["paper-table1"]["planners"]["bfs"]["n"] == 8
+    assert doc["main"] == "paper-table1"
+    assert doc["runs"]["paper-table1"]["planners"]["bfs"]["n"] == 8
     before, after = readme_blocks((ROOT / "README.md").read_text(encoding="utf-8")), \
         readme_blocks(readme.read_text(encoding="utf-8"))
     assert after["ours"] == before["ours"] and after["continuous"] == before["continuous"]
