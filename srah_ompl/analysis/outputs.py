@@ -28,9 +28,9 @@ __all__ = ["write_outputs", "SECOND", "SECOND_SUMMARIES", "LAST"]
 #: process draws: those that need no summary.
 SECOND = frozenset({"fig1", "fig2", "fig4", "fig4b", "fig7", "fig8"})
 #: The scenarios whose summaries the second process computes after its figures.
-SECOND_SUMMARIES = ("sensitivity",)
+SECOND_SUMMARIES = ("sensitivity", "paper-density-transient")
 #: The figures drawn last, on the second process's summaries.
-LAST = frozenset({"fig9"})
+LAST = frozenset({"fig5b", "fig9"})
 
 
 def _figures(out_dir: str, only=None, skip=()) -> int:
