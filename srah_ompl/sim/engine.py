@@ -49,9 +49,7 @@ from functools import lru_cache
 import numpy as np
 
 import grid
-from grid.phi import _region_kernel as phi_kernel
 from srah_ompl.base.clearance import CLEARANCE_CAP, segment_clearance
-from srah_ompl.base.clearance import _clearance as clearance_kernel
 from srah_ompl.base.footprint import DiscFootprint, GridFootprint
 from srah_ompl.base.geometry import Cell, cell_of
 from srah_ompl.base.planner import GoalRegion, MapView, Planner
@@ -347,7 +345,7 @@ _SCRATCH = _Scratch()
 
 
 def _buffers(t_max: int) -> tuple[np.ndarray, ...]:
-    """(events, changes, transient, cells, replan_steps) for a trial of ``t_max`` steps:
+    """(events, changes, transient, points, replan_steps) for a trial of ``t_max`` steps:
     those of the last such trial (grown as it needed), or new ones of the first sizes."""
     kept = _SCRATCH.buffers.get(t_max)
     if kept is not None:
@@ -355,7 +353,7 @@ def _buffers(t_max: int) -> tuple[np.ndarray, ...]:
     if len(_SCRATCH.buffers) > 16:
         _SCRATCH.buffers.clear()
     rows = _FIRST_ROWS
-    cells = np.empty((min(t_max, 4 * rows - 1) + 1, 2), dtype=np.int64)
+    cells = np.empty((min(t_max, 4 * rows - 1) + 1, 2), dtype=np.float64)
     kept = (np.empty((rows, 3), dtype=np.int64), np.empty((2 * rows, 2), dtype=np.int64),
             np.empty((max(len(v) for v in NEIGHBOURHOODS.values()), 2), dtype=np.int64),
             cells, np.empty(cells.shape[0], dtype=np.int64))
@@ -379,16 +377,15 @@ def _run_compiled(world: World, dynamics: Dynamics, planner: Planner, seed: int,
     goal = region.cell
     table = _TABLE
     phi = np.empty(blocked.shape)
-    phi_kernel(phi, blocked, 0, blocked.shape[0], 0, blocked.shape[1], table, False, 1)
+    pos = world.start_raster
+    clearance = tk.start_trial(blocked, phi, table, pos[0], pos[1], CLEARANCE_CAP)
     planner.reset(world.blocked.copy(), seed)
     if getattr(planner, "needs_dynamics", False):
         planner.attach(dynamics, t_max)
-    pos = world.start_raster
-    cell = world.start_cell
+    cell = cell_of(pos[0], pos[1], blocked.shape[1], blocked.shape[0])
     out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
                       path=[list(world.frame.to_map(*pos))])
-    out.min_clearance = float(clearance_kernel(blocked, pos[0], pos[1], pos[0], pos[1],
-                                               CLEARANCE_CAP))
+    out.min_clearance = float(clearance)
     path = _timed_cells(planner, view, pos, region, out)
     if path is None:
         out.failure = "budget_exhausted_start" if planner.exhausted else "no_path_start"
@@ -460,6 +457,6 @@ def _copy_out(out: TrialResult, ist: np.ndarray, fst: np.ndarray, events: np.nda
     out.risk_integral = float(fst[tk.F_RISK_INTEGRAL])
     out.risk_exposure = float(fst[tk.F_RISK_EXPOSURE])
     out.min_clearance = float(fst[tk.F_MIN_CLEARANCE])
-    out.path.extend((cells[1:steps + 1, ::-1] + 0.5).tolist())
+    out.path.extend(cells[1:steps + 1].tolist())
     out.events = events[:int(ist[tk.I_EVENTS])].tolist()
     out.replan_steps = replan_steps[:out.replans].tolist()

@@ -27,7 +27,7 @@ import numpy as np
 from grid.phi import _region_kernel
 from srah_ompl.base.clearance import _clearance
 
-__all__ = ["run_steps", "cell_u_compiled", "DONE", "REPLAN", "BLOCKED", "JUMP", "GROW",
+__all__ = ["run_steps", "start_trial", "cell_u_compiled", "DONE", "REPLAN", "BLOCKED", "JUMP", "GROW",
            "I_T", "I_STEPS", "I_ROW", "I_COL", "I_CURSOR", "I_REPLANS", "I_EVENTS",
            "I_CHANGES", "I_TRANSIENT", "P_GOAL_ROW", "P_GOAL_COL", "P_T_MAX", "P_PERSISTENT",
            "P_GOAL_EXEMPT", "P_BEFORE", "P_REPLANS", "I_SIZE", "F_DISTANCE", "F_RISK_INTEGRAL",
@@ -122,13 +122,23 @@ def _events(blocked, phi, table, offsets, seed, t, r0, c0, ist, fst, events, cha
 
 
 @numba.njit(cache=True, nogil=True)
+def start_trial(blocked, phi, table, x, y, cap):
+    """A trial's start in one call: phi over the whole map into ``phi``, and the clearance of
+    the start point (x, y) capped at ``cap``, as :func:`run_steps` then caps it."""
+    _region_kernel(phi, blocked, 0, blocked.shape[0], 0, blocked.shape[1], table, False, 1)
+    return _clearance(blocked, x, y, x, y, cap)
+
+
+@numba.njit(cache=True, nogil=True)
 def run_steps(blocked, phi, table, offsets, seed, cells, ist, fst, events, changes,
               transient, path, replan_steps, resume):
     """Run time steps of a trial from the state in ``ist`` / ``fst`` along ``cells``.
 
     ``resume`` is True right after a (re)plan made at the top of a step: that step goes
     straight to its move, as in the reference loop. Returns one of DONE, REPLAN, BLOCKED,
-    JUMP, GROW; on REPLAN the replan is already counted and its step recorded.
+    JUMP, GROW; on REPLAN the replan is already counted and its step recorded. ``path``
+    (float64) receives the point entered at each step, (x, y) = (col + 0.5, row + 0.5) in
+    cells, so that the executed path leaves in one ``tolist``.
     """
     assert ist.shape[0] == I_SIZE and fst.shape[0] == F_SIZE  # the slots below exist
     n_cells = cells.shape[0]
@@ -170,7 +180,7 @@ def run_steps(blocked, phi, table, offsets, seed, cells, ist, fst, events, chang
         # a cell outside the smaller search box is at least m away. The same minimum of the
         # same numbers, over far fewer cells once m is small.
         fst[F_MIN_CLEARANCE] = _clearance(blocked, x0, y0, x1, y1, fst[F_MIN_CLEARANCE])
-        path[ist[I_STEPS], 0], path[ist[I_STEPS], 1] = r1, c1
+        path[ist[I_STEPS], 0], path[ist[I_STEPS], 1] = x1, y1
         fst[F_RISK_EXPOSURE] += phi[r1, c1]
         ist[I_ROW], ist[I_COL] = r1, c1
         if not ist[P_BEFORE] and not (r1 == gr and c1 == gc):
