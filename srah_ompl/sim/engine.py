@@ -328,7 +328,7 @@ _OFFSETS = {k: np.array(v, dtype=np.int64) for k, v in NEIGHBOURHOODS.items()}
 _TABLE = grid.risk_table()  # the paper's phi, for the risk-exposure metric
 _SQRT2 = math.hypot(1.0, 1.0)  # the length of a diagonal move, as the reference sums it
 _MASK = (1 << 64) - 1
-#: Rows of the first event buffer (the change log and the executed cells get more); a full
+#: Rows of the first event buffer (the change log and the executed points get more); a full
 #: buffer is doubled (:data:`srah_ompl.sim.trial_kernel.GROW`).
 _FIRST_ROWS = 256
 
@@ -353,10 +353,10 @@ def _buffers(t_max: int) -> tuple[np.ndarray, ...]:
     if len(_SCRATCH.buffers) > 16:
         _SCRATCH.buffers.clear()
     rows = _FIRST_ROWS
-    cells = np.empty((min(t_max, 4 * rows - 1) + 1, 2), dtype=np.float64)
+    points = np.empty((min(t_max, 4 * rows - 1) + 1, 2), dtype=np.float64)
     kept = (np.empty((rows, 3), dtype=np.int64), np.empty((2 * rows, 2), dtype=np.int64),
             np.empty((max(len(v) for v in NEIGHBOURHOODS.values()), 2), dtype=np.int64),
-            cells, np.empty(cells.shape[0], dtype=np.int64))
+            points, np.empty(points.shape[0], dtype=np.int64))
     _SCRATCH.buffers[t_max] = kept
     return kept
 
@@ -397,38 +397,38 @@ def _run_compiled(world: World, dynamics: Dynamics, planner: Planner, seed: int,
                     bool(planner.replans)], dtype=np.int64)
     fst = np.array([0.0, 0.0, out.risk_exposure, out.min_clearance, dynamics.p_dyn, _SQRT2])
     offsets = _OFFSETS[dynamics.neighbourhood]
-    events, changes, transient, cells, replan_steps = _buffers(t_max)
+    events, changes, transient, points, replan_steps = _buffers(t_max)
     seed64 = np.uint64(seed & _MASK)
     logged = 0
     resume = False
     while True:
         code = tk.run_steps(blocked, phi, table, offsets, seed64, path, ist, fst, events,
-                            changes, transient, cells, replan_steps, resume)
+                            changes, transient, points, replan_steps, resume)
         resume = False  # consumed by the step it resumed, whatever the call returned
         if code == tk.GROW:
             events, changes = _grown(events), _grown(changes)
-            cells, replan_steps = _grown(cells), _grown(replan_steps)
-            _SCRATCH.buffers[t_max] = (events, changes, transient, cells, replan_steps)
+            points, replan_steps = _grown(points), _grown(replan_steps)
+            _SCRATCH.buffers[t_max] = (events, changes, transient, points, replan_steps)
             continue
         if code == tk.JUMP:
             return None
         if code != tk.REPLAN:
             break
-        n = int(ist[tk.I_CHANGES])
-        view.changes.extend(zip(changes[logged:n, 0].tolist(), changes[logged:n, 1].tolist()))
+        state = ist.tolist()
+        n = state[tk.I_CHANGES]
+        view.changes.extend(zip(*changes[logged:n].T.tolist()))  # (row, col) tuples
         logged = n
-        r, c = int(ist[tk.I_ROW]), int(ist[tk.I_COL])
-        here = pos if ist[tk.I_STEPS] == 0 else (c + 0.5, r + 0.5)
+        here = pos if state[tk.I_STEPS] == 0 else (state[tk.I_COL] + 0.5, state[tk.I_ROW] + 0.5)
         path = _timed_cells(planner, view, here, region, out)
         if path is None or path is False:
-            _copy_out(out, ist, fst, events, cells, replan_steps)
+            _copy_out(out, ist, fst, events, points, replan_steps)
             if path is False:
                 return None
             out.failure = "budget_exhausted_replan" if planner.exhausted else "no_path_replan"
             return out
         ist[tk.I_CURSOR] = 0
         resume = True
-    _copy_out(out, ist, fst, events, cells, replan_steps)
+    _copy_out(out, ist, fst, events, points, replan_steps)
     if code == tk.BLOCKED:
         out.failure = "blocked"
         return out
@@ -448,15 +448,16 @@ def _timed_cells(planner: Planner, view: MapView, pos, goal: GoalRegion, out: Tr
 
 
 def _copy_out(out: TrialResult, ist: np.ndarray, fst: np.ndarray, events: np.ndarray,
-              cells: np.ndarray, replan_steps: np.ndarray) -> None:
+              points: np.ndarray, replan_steps: np.ndarray) -> None:
     """The compiled loop's counts, metrics and records into ``out``."""
-    steps = int(ist[tk.I_STEPS])
+    state, metrics = ist.tolist(), fst.tolist()
+    steps = state[tk.I_STEPS]
     out.steps = steps
-    out.replans = int(ist[tk.I_REPLANS])
-    out.distance = float(fst[tk.F_DISTANCE])
-    out.risk_integral = float(fst[tk.F_RISK_INTEGRAL])
-    out.risk_exposure = float(fst[tk.F_RISK_EXPOSURE])
-    out.min_clearance = float(fst[tk.F_MIN_CLEARANCE])
-    out.path.extend(cells[1:steps + 1].tolist())
-    out.events = events[:int(ist[tk.I_EVENTS])].tolist()
+    out.replans = state[tk.I_REPLANS]
+    out.distance = metrics[tk.F_DISTANCE]
+    out.risk_integral = metrics[tk.F_RISK_INTEGRAL]
+    out.risk_exposure = metrics[tk.F_RISK_EXPOSURE]
+    out.min_clearance = metrics[tk.F_MIN_CLEARANCE]
+    out.path.extend(points[1:steps + 1].tolist())
+    out.events = events[:state[tk.I_EVENTS]].tolist()
     out.replan_steps = replan_steps[:out.replans].tolist()

@@ -15,7 +15,7 @@ clearance so far.
 
 State lives in two arrays owned by the caller: ``ist`` (int64, the ``I_*`` slots) and
 ``fst`` (float64, the ``F_*`` slots), with the fixed settings in the ``P_*`` slots of ``ist``
-and ``fst``. Buffers (events, change log, transient cells, the executed cells, replan steps)
+and ``fst``. Buffers (events, change log, transient cells, the executed points, replan steps)
 are filled from the counts in ``ist``; :data:`GROW` asks the caller for larger ones.
 """
 
