@@ -31,25 +31,59 @@ def _point_box(px, py, bx, by):
     return math.sqrt(ex * ex + ey * ey)
 
 
+#: A blocked square whose gap to the segment's bounding box exceeds the best distance so far by
+#: more than this (cells) cannot lower it, whatever the rounding of its exact distance; it is
+#: passed by without computing that distance.
+_PRUNE_MARGIN = 1e-6
+
+
 @numba.njit(cache=True)
 def _clearance(blocked, x0, y0, x1, y1, cap):
     h, w = blocked.shape
-    c_lo = max(int(math.floor(min(x0, x1) - cap)), 0)
-    c_hi = min(int(math.floor(max(x0, x1) + cap)), w - 1)
-    r_lo = max(int(math.floor(min(y0, y1) - cap)), 0)
-    r_hi = min(int(math.floor(max(y0, y1) + cap)), h - 1)
+    xa, xb = min(x0, x1), max(x0, x1)
+    ya, yb = min(y0, y1), max(y0, y1)
+    c_lo = max(int(math.floor(xa - cap)), 0)
+    c_hi = min(int(math.floor(xb + cap)), w - 1)
+    r_lo = max(int(math.floor(ya - cap)), 0)
+    r_hi = min(int(math.floor(yb + cap)), h - 1)
     best = cap
-    for r in range(r_lo, r_hi + 1):
-        for c in range(c_lo, c_hi + 1):
-            if not blocked[r, c]:
-                continue
-            # segment and square disjoint: the minimum is at a segment end or a square corner
-            bx, by = float(c), float(r)
-            d = min(_point_box(x0, y0, bx, by), _point_box(x1, y1, bx, by))
-            for k in range(4):
-                cx, cy = bx + (k & 1), by + (k >> 1)
-                d = min(d, _point_segment(cx, cy, x0, y0, x1, y1))
-            best = min(best, d)
+    if r_lo > r_hi or c_lo > c_hi:
+        return best
+    # The rows nearest the segment first, outwards (their gap to it only grows), so that the
+    # best distance falls early and the rows and squares too far to lower it are passed by.
+    # A minimum does not depend on the order: the same number as over the whole box.
+    r_mid = min(max(int(math.floor(ya)), r_lo), r_hi)
+    for r in range(r_mid, r_hi + 1):
+        gy = max(r - yb, 0.0)
+        if gy > best + _PRUNE_MARGIN:
+            break
+        best = _clearance_row(blocked, r, gy, c_lo, c_hi, x0, y0, x1, y1, xa, xb, best)
+    for r in range(r_mid - 1, r_lo - 1, -1):
+        gy = max(ya - (r + 1.0), 0.0)
+        if gy > best + _PRUNE_MARGIN:
+            break
+        best = _clearance_row(blocked, r, gy, c_lo, c_hi, x0, y0, x1, y1, xa, xb, best)
+    return best
+
+
+@numba.njit(cache=True)
+def _clearance_row(blocked, r, gy, c_lo, c_hi, x0, y0, x1, y1, xa, xb, best):
+    """:func:`_clearance` over the blocked squares of row ``r`` (its gap ``gy`` to the
+    segment's bounding box, whose columns span [xa, xb])."""
+    for c in range(c_lo, c_hi + 1):
+        if not blocked[r, c]:
+            continue
+        bx, by = float(c), float(r)
+        gx = max(bx - xb, 0.0, xa - (bx + 1.0))
+        lim = best + _PRUNE_MARGIN
+        if gx * gx + gy * gy > lim * lim:  # a lower bound of its distance: it cannot win
+            continue
+        # segment and square disjoint: the minimum is at a segment end or a square corner
+        d = min(_point_box(x0, y0, bx, by), _point_box(x1, y1, bx, by))
+        for k in range(4):
+            cx, cy = bx + (k & 1), by + (k >> 1)
+            d = min(d, _point_segment(cx, cy, x0, y0, x1, y1))
+        best = min(best, d)
     return best
 
 
