@@ -24,7 +24,10 @@ that alternate, so that a burst of load on the machine falls on both):
    of log time against log cells. Target <= 1.2.
 3. Incremental update after one event: a random free cell (not the goal) becomes blocked,
    and ``update_shut_in_risk`` is timed against ``grid.update_phi`` on the same map, calls
-   alternating; medians over the events, with the mean number of cells recomputed. Target:
+   alternating; medians over the events, with the mean number of cells recomputed. The
+   update keeps the goal's distances and the obstacle components of the last map and
+   repairs them: an untimed update that frees the cell again runs after each pair, so every
+   timed call starts from the map before the event and includes the repair. Target:
    shut-in / phi <= 10.
 
 Every field is checked against the full computation (the incremental ones, to the bit)
@@ -156,7 +159,10 @@ def update_row(side: int, events: int, seed: int) -> dict:
             grid.update_phi(phis[calls[0] % 64], b_new, [cell])
             calls[0] += 1
 
-        s_t, p_t = medians([shut_call, phi_call], 15, 0.5, CLOCK)
+        def undo_call():  # not counted: the next shut_call starts from the map before again
+            update_shut_in_risk(risks[(calls[0] - 1) % 64], b, [cell], goal)
+
+        s_t, p_t, _ = medians([shut_call, phi_call, undo_call], 15, 0.5, CLOCK)
         shut_t.append(s_t)
         phi_t.append(p_t)
         got = update_shut_in_risk(risk.copy(), b_new, [cell], goal)

@@ -24,7 +24,8 @@ Computation (the argument is in docs/design.md, "The shut-in hazard in linear ti
     to the box) and the breadth-first tree from the goal (the parent of the box's cell
     nearest the goal is an outer cell in the goal's component). O(H W) for the map, with
     O(1) work per cell. :func:`update_shut_in_risk` recomputes after a change only the
-    cells whose hazard can change.
+    cells whose hazard can change, with the goal's distances and the obstacle components
+    kept from the last call and repaired locally.
     :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per cell
     (O((H W)^2)), is the first implementation, kept as the test oracle: the two agree to the
     last bit.
@@ -461,12 +462,13 @@ def _stretches_apart(label, v, loop_off, loop, pad):
     """Whether the runs of blocked cells around the loop of distance-2 cells (``loop``: bit t
     set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to
     distinct obstacle components: then no obstacle closes a curve with the box, and every
-    outer cell lies in one outside component (docs/design.md)."""
+    outer cell lies in one outside component (docs/design.md). ``label``: a union-find
+    forest of the components (:func:`_obstacle_labels`, joined further by :func:`_block`)."""
     starts = loop & ~((loop << 1) | (loop >> 15))  # a stretch begins at bit t
     n = 0
     for t in range(16):
         if (starts >> t) & 1:
-            lab = label[v + loop_off[t]]
+            lab = _find(label, v + loop_off[t])
             for k in range(n):
                 if pad[k] == lab:
                     return False
@@ -475,12 +477,23 @@ def _stretches_apart(label, v, loop_off, loop, pad):
     return True
 
 
+@numba.njit(cache=True, inline="always")
+def _pattern(blocked, r, c):
+    """The free cells of the 5 x 5 box around (r, c): bit (dr + 2) * 5 + 2 - dc."""
+    key = 0
+    for dr in range(-2, 3):
+        for dc in range(-2, 3):
+            if _free(blocked, r + dr, c + dc):
+                key |= 1 << ((dr + 2) * 5 + 2 - dc)
+    return key
+
+
 @numba.njit(cache=True)
 def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                  pattern_count, cells, out, depth):
-    """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), with
-    the goal's BFS depths, the obstacle components and (where needed) the face walks built
-    in the same call.
+                  pattern_count, cells, out, depth, label):
+    """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), given
+    the goal's BFS depths and the obstacle components ``label``; the face walks are built
+    (where needed) in the same call.
 
     Where the outer cells of a box lie in one outside component, P depends on the 5 x 5
     pattern of free cells, the goal's place in the box and whether the cell reaches the goal
@@ -498,7 +511,6 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
     comp_ring = np.empty(16, dtype=np.int64)
     via = np.empty(8, dtype=np.int64)
     seen = np.empty(8, dtype=np.int64)
-    label = _obstacle_labels(blocked)
     loop_dr = tables[6]
     loop_dc = tables[7]
     loop_bit = tables[11]
@@ -510,8 +522,9 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
     length = walk
     n_walks = np.zeros(1, dtype=np.int64)
     # window[r + 2, c]: the free cells of columns c - 2 .. c + 2 of row r, 5 bits
-    window = np.zeros((h + 4, w), dtype=np.int64)
-    for r in range(h):
+    listed = cells.shape[0] > 0
+    window = np.zeros((h + 4, w) if not listed else (0, 0), dtype=np.int64)
+    for r in range(h if not listed else 0):
         bits = 0
         for c in range(w + 2):
             bits = (bits << 1) & 31
@@ -527,8 +540,11 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
         if blocked[r, c] or (r == gr and c == gc):
             out[r, c] = 0.0
             continue
-        key = (window[r, c] | (window[r + 1, c] << 5) | (window[r + 2, c] << 10)
-               | (window[r + 3, c] << 15) | (window[r + 4, c] << 20))
+        if listed:
+            key = _pattern(blocked, r, c)
+        else:
+            key = (window[r, c] | (window[r + 1, c] << 5) | (window[r + 2, c] << 10)
+                   | (window[r + 3, c] << 15) | (window[r + 4, c] << 20))
         goal_at = 9
         if abs(gr - r) <= 1 and abs(gc - c) <= 1:
             goal_at = (gr - r + 1) * 3 + (gc - c + 1)
@@ -586,8 +602,29 @@ def _joined_around(blocked, r, c):
     return runs <= 1
 
 
+@numba.njit(cache=True, inline="always")
+def _put(mark, marked, n, r, c):
+    """Mark (r, c) in ``mark`` and, if new, list it in ``marked``; the new count."""
+    if not mark[r, c]:
+        mark[r, c] = True
+        marked[n] = r * mark.shape[1] + c
+        n += 1
+    return n
+
+
+@numba.njit(cache=True, inline="always")
+def _next_in_band(h, w, r, c, width):
+    """The column after ``c`` in row ``r`` of the band of cells less than ``width`` cells
+    from the map's edge (``w`` after the last)."""
+    if r < width or r >= h - width or c >= w - width:
+        return c + 1
+    if c < width - 1:
+        return c + 1
+    return max(w - width, c + 1)
+
+
 @numba.njit(cache=True)
-def _affected_cells(blocked, rc, gr, gc, mark, depth):
+def _affected_cells(blocked, rc, gr, gc, mark, depth, marked):
     """Mark every cell whose P can differ between two maps that differ at most at ``rc``:
     the cells within Chebyshev distance 2 of a cell of ``rc``; the cells whose loop of
     distance-2 cells meets, in two different runs of blocked cells, the 8-connected obstacle
@@ -595,29 +632,33 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
     as one obstacle) that hold a cell of ``rc``; and the cells that reach the goal with every
     cell of ``rc`` free but not with every one blocked (found by a flood from the goal's
     component, with every one blocked, through the cells of ``rc``). ``depth``: the goal's
-    BFS on ``blocked``. Returns the number of marked cells."""
+    BFS on ``blocked``. The marked cells are also listed (flat indices) in ``marked``, in
+    no particular order; returns their number. The work is proportional to the components
+    and cells visited (and the map's border band when a component touches the border)."""
     h, w = blocked.shape
     with_all = blocked.copy()
-    without = blocked.copy()
     all_blocked = True
     for k in range(rc.shape[0]):
         all_blocked = all_blocked and blocked[rc[k, 0], rc[k, 1]]
         with_all[rc[k, 0], rc[k, 1]] = True
-        without[rc[k, 0], rc[k, 1]] = False
-    # the obstacle components of the changed cells, by 8-connected flood fill
+    # the obstacle components of the changed cells, by 8-connected flood fill (``comp``
+    # lists the cells seen)
     seen = np.zeros((h, w), dtype=np.bool_)
     stack = np.empty(h * w, dtype=np.int64)
+    comp = np.empty(2 * h * w, dtype=np.int64)  # the components, then the band
+    n_comp = 0
     top = 0
     for k in range(rc.shape[0]):
-        v = rc[k, 0] * w + rc[k, 1]
         if not seen[rc[k, 0], rc[k, 1]]:
             seen[rc[k, 0], rc[k, 1]] = True
-            stack[top] = v
+            stack[top] = rc[k, 0] * w + rc[k, 1]
             top += 1
     frame = False
     while top > 0:
         top -= 1
         v = stack[top]
+        comp[n_comp] = v
+        n_comp += 1
         r = v // w
         c = v % w
         for dr in (-1, 0, 1):
@@ -628,12 +669,13 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
                     if not frame:  # the outside: every obstacle on the border joins
                         frame = True
                         for i in range(h):
-                            for j in range(w):
-                                if (i == 0 or j == 0 or i == h - 1 or j == w - 1) \
-                                        and with_all[i, j] and not seen[i, j]:
+                            j = 0
+                            while j < w:
+                                if with_all[i, j] and not seen[i, j]:
                                     seen[i, j] = True
                                     stack[top] = i * w + j
                                     top += 1
+                                j = _next_in_band(h, w, i, j, 1)
                     continue
                 if with_all[rr, cc] and not seen[rr, cc]:
                     seen[rr, cc] = True
@@ -642,36 +684,51 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
     # the cells within distance 2 of a changed cell (their 5 x 5 pattern changes), and those
     # farther whose loop meets those components in two runs of blocked cells: only an
     # obstacle curve through two such runs and a changed cell can join or split outer cells
+    n = 0
     for k in range(rc.shape[0]):
         for rr in range(max(rc[k, 0] - 2, 0), min(rc[k, 0] + 3, h)):
             for cc in range(max(rc[k, 1] - 2, 0), min(rc[k, 1] + 3, w)):
-                mark[rr, cc] = True
+                n = _put(mark, marked, n, rr, cc)
+    # the candidates: within distance 2 of a component cell (or of the outside)
     close = np.zeros((h, w), dtype=np.bool_)
-    for r in range(h):
-        for c in range(w):
-            if seen[r, c] or (frame and (r < 2 or c < 2 or r >= h - 2 or c >= w - 2)):
-                for rr in range(max(r - 2, 0), min(r + 3, h)):
-                    for cc in range(max(c - 2, 0), min(c + 3, w)):
-                        close[rr, cc] = True
-    for r in range(h):
-        for c in range(w):
-            if close[r, c] and not mark[r, c] and not with_all[r, c]:
-                loop = 0
-                held = 0
-                for t in range(16):
-                    rr = r + _LOOP_DR[t]
-                    cc = c + _LOOP_DC[t]
-                    if not (0 <= rr < h and 0 <= cc < w):
-                        loop |= 1 << t
-                        if frame:
-                            held |= 1 << t
-                    elif with_all[rr, cc]:
-                        loop |= 1 << t
-                        if seen[rr, cc]:
-                            held |= 1 << t
-                starts = loop & ~((loop << 1) | (loop >> 15)) & held
-                if starts & (starts - 1):
-                    mark[r, c] = True
+    cand = stack  # (the flood is done: its stack holds the candidates now)
+    n_cand = 0
+    if frame:  # the band of cells within distance 1 of the outside, after the component
+        for r0 in range(h):
+            c0 = 0
+            while c0 < w:
+                comp[n_comp] = r0 * w + c0
+                n_comp += 1
+                c0 = _next_in_band(h, w, r0, c0, 2)
+    for i in range(n_comp):
+        r0 = comp[i] // w
+        c0 = comp[i] % w
+        for rr in range(max(r0 - 2, 0), min(r0 + 3, h)):
+            for cc in range(max(c0 - 2, 0), min(c0 + 3, w)):
+                if not close[rr, cc]:
+                    close[rr, cc] = True
+                    cand[n_cand] = rr * w + cc
+                    n_cand += 1
+    for i in range(n_cand):
+        r = cand[i] // w
+        c = cand[i] % w
+        if not mark[r, c] and not with_all[r, c]:
+            loop = 0
+            held = 0
+            for t in range(16):
+                rr = r + _LOOP_DR[t]
+                cc = c + _LOOP_DC[t]
+                if not (0 <= rr < h and 0 <= cc < w):
+                    loop |= 1 << t
+                    if frame:
+                        held |= 1 << t
+                elif with_all[rr, cc]:
+                    loop |= 1 << t
+                    if seen[rr, cc]:
+                        held |= 1 << t
+            starts = loop & ~((loop << 1) | (loop >> 15)) & held
+            if starts & (starts - 1):
+                n = _put(mark, marked, n, r, c)
     # the cells whose connection to the goal can change: none but the changed cells when
     # each changed cell, far from the others, joins its free 4-neighbours around itself
     local = True
@@ -682,12 +739,7 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
         if local and not _joined_around(with_all, rc[k, 0], rc[k, 1]):
             local = False
     if local:
-        count = 0
-        for r in range(h):
-            for c in range(w):
-                if mark[r, c]:
-                    count += 1
-        return count
+        return n
     # those cells: the ones that the goal's component (with every changed cell blocked)
     # reaches through the changed cells once they are free, found by a flood from it over
     # the cells it does not hold
@@ -697,7 +749,11 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
         far = np.full((h, w), -1, dtype=np.int64)
         if not with_all[gr, gc]:
             _goal_distance(with_all, gr, gc, far)
-    reached = np.zeros((h, w), dtype=np.bool_)
+    without = blocked.copy()
+    for k in range(rc.shape[0]):
+        without[rc[k, 0], rc[k, 1]] = False
+    reached = seen  # (reused: cleared)
+    reached[:, :] = False
     top = 0
     for k in range(rc.shape[0]):
         r = rc[k, 0]
@@ -717,7 +773,7 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
         v = stack[top]
         r = v // w
         c = v % w
-        mark[r, c] = True
+        n = _put(mark, marked, n, r, c)
         for d in range(4):
             rr = r + _D4R[d]
             cc = c + _D4C[d]
@@ -726,12 +782,7 @@ def _affected_cells(blocked, rc, gr, gc, mark, depth):
                 reached[rr, cc] = True
                 stack[top] = rr * w + cc
                 top += 1
-    count = 0
-    for r in range(h):
-        for c in range(w):
-            if mark[r, c]:
-                count += 1
-    return count
+    return n
 
 
 @numba.njit(cache=True)
@@ -739,7 +790,8 @@ def _affected_kernel(blocked, rc, gr, gc, mark):
     """:func:`_affected_cells`, with the goal's BFS on ``blocked`` computed here."""
     depth = np.empty(blocked.shape, dtype=np.int64)
     _goal_distance(blocked, gr, gc, depth)
-    return _affected_cells(blocked, rc, gr, gc, mark, depth)
+    return _affected_cells(blocked, rc, gr, gc, mark, depth,
+                           np.empty(blocked.size, dtype=np.int64))
 
 
 def update_shut_in_risk(
@@ -757,8 +809,10 @@ def update_shut_in_risk(
     docs/design.md): those within distance 2 of a changed cell, those whose loop of
     distance-2 cells meets an obstacle component that a changed cell joins or splits in two
     runs of blocked cells, and those whose connection to the goal can change. The goal's
-    distances and the obstacle components are rebuilt (linear passes), the face walks traced
-    only where a recomputed cell needs them. The result equals
+    distances and the obstacle components of the last map seen (with this shape and goal)
+    are kept in the process and repaired around the changed cells (rebuilt when the map
+    differs from the kept one elsewhere, and the components when a cell was freed), the face
+    walks traced only where a recomputed cell needs them. The result equals
     ``shut_in_risk(blocked, goal, q, scale, p_max)`` to the last bit. Returns ``risk``.
 
     Examples
@@ -784,35 +838,219 @@ def update_shut_in_risk(
         # The goal itself changed: every cell's connection to it is new.
         risk[...] = shut_in_risk(blocked, goal, q, scale, p_max)
         return risk
-    todo, p = _update_kernel(blocked, rc, gr, gc, float(q), *_memo(float(q)))
+    todo, p = _update_kernel(*_kept(blocked, gr, gc), blocked, rc, gr, gc, float(q),
+                             *_memo(float(q)))
     risk.reshape(-1)[todo] = scale * -np.log1p(-np.minimum(p, p_max))
     return risk
 
 
 @numba.njit(cache=True)
-def _update_kernel(blocked, rc, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                   pattern_count):
-    """The cells to recompute after ``rc`` changed (:func:`_affected_cells`, flat indices)
-    and their P, in one call (one goal BFS for both)."""
+def _block(label, h, w, r, c):
+    """Add the newly blocked cell (r, c) to the obstacle forest ``label``
+    (:func:`_obstacle_labels`): it joins its blocked 8-neighbours (and the outside, on the
+    border)."""
+    w4 = w + 4
+    v = (r + 2) * w4 + c + 2
+    label[v] = 0 if (r == 0 or c == 0 or r == h - 1 or c == w - 1) else v
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            u = v + dr * w4 + dc
+            if (dr != 0 or dc != 0) and label[u] >= 0:
+                _join(label, v, u)
+
+
+@numba.njit(cache=True)
+def _repair_depth(blocked, depth, changed, n_changed, gr, gc):
+    """Repair ``depth``, the goal's BFS distances (-1 where unreachable) on the map before
+    the cells ``changed[:n_changed]`` (flat indices, the goal not among them) changed state,
+    into those on ``blocked``. First every cell whose distance is no longer supported (no
+    free 4-neighbour one step nearer, supported itself) is made unknown, from the newly
+    blocked cells upwards; then the unknown and newly freed cells get a distance from their
+    neighbours and decreases spread by label correction, until every edge satisfies
+    ``depth[u] <= depth[v] + 1``: the distances of ``blocked`` (docs/design.md)."""
     h, w = blocked.shape
-    depth = np.empty((h, w), dtype=np.int64)
+    unknown = np.empty(h * w, dtype=np.int64)
+    n_unknown = 0
+    stack = np.empty(4 * h * w + 4, dtype=np.int64)
+    top = 0
+    for k in range(n_changed):
+        v = changed[k]
+        r = v // w
+        c = v % w
+        if blocked[r, c]:
+            d = depth[r, c]
+            depth[r, c] = -1
+            if d >= 0:
+                for i in range(4):
+                    rr = r + _D4R[i]
+                    cc = c + _D4C[i]
+                    if _free(blocked, rr, cc) and depth[rr, cc] == d + 1:
+                        stack[top] = rr * w + cc
+                        top += 1
+        else:
+            depth[r, c] = -2
+            unknown[n_unknown] = v
+            n_unknown += 1
+    while top > 0:
+        top -= 1
+        v = stack[top]
+        r = v // w
+        c = v % w
+        d = depth[r, c]
+        if d <= 0:
+            continue  # unknown already, or the goal
+        supported = False
+        for i in range(4):
+            rr = r + _D4R[i]
+            cc = c + _D4C[i]
+            if _free(blocked, rr, cc) and depth[rr, cc] == d - 1:
+                supported = True
+                break
+        if not supported:
+            depth[r, c] = -2
+            unknown[n_unknown] = v
+            n_unknown += 1
+            for i in range(4):
+                rr = r + _D4R[i]
+                cc = c + _D4C[i]
+                if _free(blocked, rr, cc) and depth[rr, cc] == d + 1:
+                    stack[top] = rr * w + cc
+                    top += 1
+    # the unknown cells next to a known one, nearest first, then label correction (FIFO)
+    seed = np.empty(n_unknown, dtype=np.int64)
+    best = np.empty(n_unknown, dtype=np.int64)
+    n_seed = 0
+    for k in range(n_unknown):
+        r = unknown[k] // w
+        c = unknown[k] % w
+        b = -1
+        for i in range(4):
+            rr = r + _D4R[i]
+            cc = c + _D4C[i]
+            if _free(blocked, rr, cc) and depth[rr, cc] >= 0 and (b < 0 or depth[rr, cc] + 1 < b):
+                b = depth[rr, cc] + 1
+        if b > 0:
+            seed[n_seed] = unknown[k]
+            best[n_seed] = b
+            n_seed += 1
+    order = np.argsort(best[:n_seed], kind="mergesort")
+    queue = np.empty(h * w, dtype=np.int64)
+    queued = np.zeros(h * w, dtype=np.bool_)
+    head = 0
+    size = 0
+    for k in range(n_seed):
+        v = seed[order[k]]
+        depth[v // w, v % w] = best[order[k]]
+        if not queued[v]:
+            queued[v] = True
+            queue[(head + size) % (h * w)] = v
+            size += 1
+    while size > 0:
+        v = queue[head]
+        head = (head + 1) % (h * w)
+        size -= 1
+        queued[v] = False
+        r = v // w
+        c = v % w
+        d = depth[r, c] + 1
+        for i in range(4):
+            rr = r + _D4R[i]
+            cc = c + _D4C[i]
+            if _free(blocked, rr, cc) and (depth[rr, cc] < 0 or depth[rr, cc] > d):
+                depth[rr, cc] = d
+                u = rr * w + cc
+                if not queued[u]:
+                    queued[u] = True
+                    queue[(head + size) % (h * w)] = u
+                    size += 1
+    for k in range(n_unknown):
+        if depth[unknown[k] // w, unknown[k] % w] == -2:
+            depth[unknown[k] // w, unknown[k] % w] = -1
+
+
+@numba.njit(cache=True)
+def _base_kernel(blocked, gr, gc):
+    """The goal's BFS distances and the obstacle forest of ``blocked``."""
+    depth = np.empty(blocked.shape, dtype=np.int64)
     _goal_distance(blocked, gr, gc, depth)
+    return depth, _obstacle_labels(blocked)
+
+
+@numba.njit(cache=True)
+def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, count,
+                   pattern_keys, pattern_values, pattern_count):
+    """Bring the kept map ``old``, its goal distances ``depth`` and obstacle forest
+    ``label`` to ``blocked`` (repaired where ``old`` differs only at ``rc``, else rebuilt),
+    then find the cells to recompute (:func:`_affected_cells`, flat indices) and their P."""
+    h, w = blocked.shape
+    listed = np.zeros((h, w), dtype=np.bool_)
+    for k in range(rc.shape[0]):
+        listed[rc[k, 0], rc[k, 1]] = True
+    consistent = True
+    for r in range(h):
+        for c in range(w):
+            if old[r, c] != blocked[r, c] and not listed[r, c]:
+                consistent = False
+    if consistent:
+        changed = np.empty(rc.shape[0], dtype=np.int64)
+        n_changed = 0
+        freed = False
+        for k in range(rc.shape[0]):
+            r = rc[k, 0]
+            c = rc[k, 1]
+            if listed[r, c] and old[r, c] != blocked[r, c]:
+                changed[n_changed] = r * w + c
+                n_changed += 1
+                freed = freed or not blocked[r, c]
+            listed[r, c] = False  # (each cell once)
+        if freed:  # a component may split: labelled afresh
+            label[:] = _obstacle_labels(blocked)
+        else:
+            for k in range(n_changed):
+                _block(label, h, w, changed[k] // w, changed[k] % w)
+        _repair_depth(blocked, depth, changed, n_changed, gr, gc)
+    else:
+        _goal_distance(blocked, gr, gc, depth)
+        label[:] = _obstacle_labels(blocked)
+    old[:, :] = blocked
     mark = np.zeros((h, w), dtype=np.bool_)
-    n = _affected_cells(blocked, rc, gr, gc, mark, depth)
-    todo = np.empty(n, dtype=np.int64)
-    k = 0
-    for v in range(h * w):
-        if mark[v // w, v % w]:
-            todo[k] = v
-            k += 1
-    p = np.zeros((h, w), dtype=np.float64)
+    marked = np.empty(h * w, dtype=np.int64)
+    n = _affected_cells(blocked, rc, gr, gc, mark, depth, marked)
+    todo = marked[:n].copy()
+    p = np.empty((h, w), dtype=np.float64)
     if n > 0:  # (an empty list would mean every cell)
         _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                      pattern_count, todo, p, depth)
+                      pattern_count, todo, p, depth, label)
     out = np.empty(n, dtype=np.float64)
     for k in range(n):
         out[k] = p[todo[k] // w, todo[k] % w]
     return todo, out
+
+
+# The last maps seen, per (H, W, goal row, goal col): [map, goal distances, obstacle forest],
+# kept so that an update repairs them instead of rebuilding them; the oldest are dropped
+# beyond _KEPT_CELLS cells in all (the last one always stays).
+_KEPT: dict[tuple[int, int, int, int], list[np.ndarray]] = {}
+_KEPT_CELLS = 1 << 21
+
+
+def _keep(blocked: np.ndarray, gr: int, gc: int, depth: np.ndarray, label: np.ndarray) -> None:
+    key = (*blocked.shape, gr, gc)
+    _KEPT.pop(key, None)
+    _KEPT[key] = [blocked.copy(), depth, label]
+    total = sum(k[0] * k[1] for k in _KEPT)
+    while total > _KEPT_CELLS and len(_KEPT) > 1:
+        oldest = next(iter(_KEPT))
+        total -= oldest[0] * oldest[1]
+        del _KEPT[oldest]
+
+
+def _kept(blocked: np.ndarray, gr: int, gc: int) -> list[np.ndarray]:
+    kept = _KEPT.get((*blocked.shape, gr, gc))
+    if kept is None:
+        _keep(blocked, gr, gc, *_base_kernel(blocked, gr, gc))
+        kept = _KEPT[(*blocked.shape, gr, gc)]
+    return kept
 
 
 def _check(blocked: np.ndarray, goal) -> tuple[np.ndarray, int, int]:
@@ -914,17 +1152,19 @@ def _memo(q: float) -> list[np.ndarray]:
 
 
 def _evaluate(blocked, gr, gc, q, cells, out) -> None:
-    _probability_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
+    depth, label = _probability_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
+    _keep(blocked, gr, gc, depth, label)
 
 
 @numba.njit(cache=True)
 def _probability_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
                         pattern_count, cells, out):
-    """:func:`_field_kernel` with the goal's BFS computed in the same call."""
-    depth = np.empty(blocked.shape, dtype=np.int64)
-    _goal_distance(blocked, gr, gc, depth)
+    """:func:`_field_kernel` with the goal's BFS and the obstacle forest computed in the
+    same call; returns both."""
+    depth, label = _base_kernel(blocked, gr, gc)
     _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                  pattern_count, cells, out, depth)
+                  pattern_count, cells, out, depth, label)
+    return depth, label
 
 
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:
