@@ -25,9 +25,9 @@ that alternate, so that a burst of load on the machine falls on both):
 3. Incremental update after one event: a random free cell (not the goal) becomes blocked,
    and ``update_shut_in_risk`` is timed against ``grid.update_phi`` on the same map, calls
    alternating; medians over the events, with the mean number of cells recomputed. The
-   update keeps the goal's distances and the obstacle components of the last map and
-   repairs them: an untimed update that frees the cell again runs after each pair, so every
-   timed call starts from the map before the event and includes the repair. Target:
+   update keeps the goal's distances and the obstacle components of the last update's map
+   and repairs them: an untimed update that frees the cell again runs after each pair, so
+   every timed call starts from the map before the event and includes the repair. Target:
    shut-in / phi <= 10.
 
 Every field is checked against the full computation (the incremental ones, to the bit)

@@ -25,7 +25,7 @@ Computation (the argument is in docs/design.md, "The shut-in hazard in linear ti
     nearest the goal is an outer cell in the goal's component). O(H W) for the map, with
     O(1) work per cell. :func:`update_shut_in_risk` recomputes after a change only the
     cells whose hazard can change, with the goal's distances and the obstacle components
-    kept from the last call and repaired locally.
+    kept from the last update and repaired locally.
     :func:`grid.shut_in_reference.shut_in_probability_reference`, one labelling per cell
     (O((H W)^2)), is the first implementation, kept as the test oracle: the two agree to the
     last bit.
@@ -468,7 +468,9 @@ def _stretches_apart(label, v, loop_off, loop, pad):
     n = 0
     for t in range(16):
         if (starts >> t) & 1:
-            lab = _find(label, v + loop_off[t])
+            lab = label[v + loop_off[t]]
+            if label[lab] != lab:  # (a root already where the forest is flat)
+                lab = _find(label, v + loop_off[t])
             for k in range(n):
                 if pad[k] == lab:
                     return False
@@ -809,8 +811,8 @@ def update_shut_in_risk(
     docs/design.md): those within distance 2 of a changed cell, those whose loop of
     distance-2 cells meets an obstacle component that a changed cell joins or splits in two
     runs of blocked cells, and those whose connection to the goal can change. The goal's
-    distances and the obstacle components of the last map seen (with this shape and goal)
-    are kept in the process and repaired around the changed cells (rebuilt when the map
+    distances and the obstacle components of the last update's map (with this shape and
+    goal) are kept in the process and repaired around the changed cells (rebuilt when the map
     differs from the kept one elsewhere, and the components when a cell was freed), the face
     walks traced only where a recomputed cell needs them. The result equals
     ``shut_in_risk(blocked, goal, q, scale, p_max)`` to the last bit. Returns ``risk``.
@@ -836,6 +838,7 @@ def update_shut_in_risk(
         return risk
     if blocked[gr, gc] or ((rc[:, 0] == gr) & (rc[:, 1] == gc)).any():
         # The goal itself changed: every cell's connection to it is new.
+        _KEPT.pop((*blocked.shape, gr, gc), None)
         risk[...] = shut_in_risk(blocked, goal, q, scale, p_max)
         return risk
     todo, p = _update_kernel(*_kept(blocked, gr, gc), blocked, rc, gr, gc, float(q),
@@ -857,6 +860,20 @@ def _block(label, h, w, r, c):
             u = v + dr * w4 + dc
             if (dr != 0 or dc != 0) and label[u] >= 0:
                 _join(label, v, u)
+
+
+@numba.njit(cache=True, inline="always")
+def _push_farther(blocked, depth, r, c, d, stack, top):
+    """Push the free 4-neighbours of (r, c) at distance ``d + 1`` (those it may have
+    supported); the new top."""
+    w = blocked.shape[1]
+    for i in range(4):
+        rr = r + _D4R[i]
+        cc = c + _D4C[i]
+        if _free(blocked, rr, cc) and depth[rr, cc] == d + 1:
+            stack[top] = rr * w + cc
+            top += 1
+    return top
 
 
 @numba.njit(cache=True)
@@ -881,12 +898,7 @@ def _repair_depth(blocked, depth, changed, n_changed, gr, gc):
             d = depth[r, c]
             depth[r, c] = -1
             if d >= 0:
-                for i in range(4):
-                    rr = r + _D4R[i]
-                    cc = c + _D4C[i]
-                    if _free(blocked, rr, cc) and depth[rr, cc] == d + 1:
-                        stack[top] = rr * w + cc
-                        top += 1
+                top = _push_farther(blocked, depth, r, c, d, stack, top)
         else:
             depth[r, c] = -2
             unknown[n_unknown] = v
@@ -910,12 +922,7 @@ def _repair_depth(blocked, depth, changed, n_changed, gr, gc):
             depth[r, c] = -2
             unknown[n_unknown] = v
             n_unknown += 1
-            for i in range(4):
-                rr = r + _D4R[i]
-                cc = c + _D4C[i]
-                if _free(blocked, rr, cc) and depth[rr, cc] == d + 1:
-                    stack[top] = rr * w + cc
-                    top += 1
+            top = _push_farther(blocked, depth, r, c, d, stack, top)
     # the unknown cells next to a known one, nearest first, then label correction (FIFO)
     seed = np.empty(n_unknown, dtype=np.int64)
     best = np.empty(n_unknown, dtype=np.int64)
@@ -1027,9 +1034,10 @@ def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, coun
     return todo, out
 
 
-# The last maps seen, per (H, W, goal row, goal col): [map, goal distances, obstacle forest],
-# kept so that an update repairs them instead of rebuilding them; the oldest are dropped
-# beyond _KEPT_CELLS cells in all (the last one always stays).
+# The maps of the last updates, per (H, W, goal row, goal col): [map, goal distances,
+# obstacle forest], kept so that the next update repairs them instead of rebuilding them
+# (built by the first update; the full field keeps nothing, so that a plan pays nothing for
+# them); the oldest are dropped beyond _KEPT_CELLS cells in all (the last one always stays).
 _KEPT: dict[tuple[int, int, int, int], list[np.ndarray]] = {}
 _KEPT_CELLS = 1 << 21
 
@@ -1152,19 +1160,17 @@ def _memo(q: float) -> list[np.ndarray]:
 
 
 def _evaluate(blocked, gr, gc, q, cells, out) -> None:
-    depth, label = _probability_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
-    _keep(blocked, gr, gc, depth, label)
+    _probability_kernel(blocked, gr, gc, q, *_memo(q), cells, out)
 
 
 @numba.njit(cache=True)
 def _probability_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
                         pattern_count, cells, out):
     """:func:`_field_kernel` with the goal's BFS and the obstacle forest computed in the
-    same call; returns both."""
+    same call."""
     depth, label = _base_kernel(blocked, gr, gc)
     _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
                   pattern_count, cells, out, depth, label)
-    return depth, label
 
 
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:

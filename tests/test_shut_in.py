@@ -288,25 +288,14 @@ def test_one_component_shortcuts_agree_with_the_face_walks():
     assert shortcut > 1000
 
 
-def _full_keeping_nothing(blocked, goal):
-    """The full field, without replacing what the update keeps (the oracle of a sequence of
-    updates that must repair their own state)."""
-    import grid.shut_in as s
-
-    saved = dict(s._KEPT)
-    risk = shut_in_risk(blocked, goal)
-    s._KEPT.clear()
-    s._KEPT.update(saved)
-    return risk
-
-
 @settings(max_examples=120, deadline=None)
 @given(kinded_maps, st.integers(0, 195), st.integers(0, 2**32 - 1), st.integers(2, 12))
 def test_repaired_distances_and_components_give_the_full_field(blocked, goal_index, seed,
                                                                events):
-    """Updates one after another, never a full field in between: blockings and freeings
-    anywhere (the border, beside the goal, several at once, some listed cells unchanged);
-    the kept goal distances equal a fresh BFS and the field the full one, to the bit."""
+    """Updates one after another, each repairing what the last one kept (the full field
+    keeps nothing): blockings and freeings anywhere (the border, beside the goal, the goal
+    listed, several at once, some listed cells unchanged); the kept goal distances equal a
+    fresh BFS and the field the full one, to the bit."""
     import grid.shut_in as s
     from grid.clairvoyant import _goal_distance
 
@@ -333,10 +322,11 @@ def test_repaired_distances_and_components_give_the_full_field(blocked, goal_ind
             if cell != goal and rng.random() < 0.85:
                 blocked[cell] = not blocked[cell]
         update_shut_in_risk(risk, blocked, cells, goal)
-        np.testing.assert_array_equal(risk, _full_keeping_nothing(blocked, goal))
+        np.testing.assert_array_equal(risk, shut_in_risk(blocked, goal))
         depth = np.empty((h, w), np.int64)
         _goal_distance(blocked, *goal, depth)
-        np.testing.assert_array_equal(s._KEPT[(h, w, *goal)][1], depth)
+        if (h, w, *goal) in s._KEPT:  # (not after an update that listed the goal)
+            np.testing.assert_array_equal(s._KEPT[(h, w, *goal)][1], depth)
 
 
 def test_an_update_that_misses_a_change_rebuilds_what_it_kept():
@@ -344,13 +334,9 @@ def test_an_update_that_misses_a_change_rebuilds_what_it_kept():
     components are rebuilt, not repaired from a map that is not the caller's."""
     b = np.zeros((8, 8), bool)
     risk = shut_in_risk(b, (7, 7))
+    update_shut_in_risk(risk, b, [(0, 0)], (7, 7))  # keeps the open map
     b[3, 0:7] = True  # a wall, not reported ...
+    risk = shut_in_risk(b, (7, 7))
     b[5, 5] = True    # ... and one reported cell
-    expected = _full_keeping_nothing(b, (7, 7))
-    unreported = shut_in_risk(b, (7, 7))  # the risk of the map with the wall
-    b[5, 5] = False
-    shut_in_risk(np.zeros((8, 8), bool), (7, 7))  # the kept map: no wall
-    update_shut_in_risk(unreported, b, [(5, 5)], (7, 7))
-    b[5, 5] = True
-    update_shut_in_risk(unreported, b, [(5, 5)], (7, 7))
-    np.testing.assert_array_equal(unreported, expected)
+    update_shut_in_risk(risk, b, [(5, 5)], (7, 7))
+    np.testing.assert_array_equal(risk, shut_in_risk(b, (7, 7)))
