@@ -1042,22 +1042,19 @@ _KEPT: dict[tuple[int, int, int, int], list[np.ndarray]] = {}
 _KEPT_CELLS = 1 << 21
 
 
-def _keep(blocked: np.ndarray, gr: int, gc: int, depth: np.ndarray, label: np.ndarray) -> None:
+def _kept(blocked: np.ndarray, gr: int, gc: int) -> list[np.ndarray]:
+    """The kept [map, goal distances, obstacle forest] for this shape and goal (built from
+    ``blocked`` if there are none), made the most recent."""
     key = (*blocked.shape, gr, gc)
-    _KEPT.pop(key, None)
-    _KEPT[key] = [blocked.copy(), depth, label]
+    kept = _KEPT.pop(key, None)
+    if kept is None:
+        kept = [blocked.copy(), *_base_kernel(blocked, gr, gc)]
+    _KEPT[key] = kept
     total = sum(k[0] * k[1] for k in _KEPT)
     while total > _KEPT_CELLS and len(_KEPT) > 1:
         oldest = next(iter(_KEPT))
         total -= oldest[0] * oldest[1]
         del _KEPT[oldest]
-
-
-def _kept(blocked: np.ndarray, gr: int, gc: int) -> list[np.ndarray]:
-    kept = _KEPT.get((*blocked.shape, gr, gc))
-    if kept is None:
-        _keep(blocked, gr, gc, *_base_kernel(blocked, gr, gc))
-        kept = _KEPT[(*blocked.shape, gr, gc)]
     return kept
 
 

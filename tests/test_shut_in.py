@@ -340,3 +340,23 @@ def test_an_update_that_misses_a_change_rebuilds_what_it_kept():
     b[5, 5] = True    # ... and one reported cell
     update_shut_in_risk(risk, b, [(5, 5)], (7, 7))
     np.testing.assert_array_equal(risk, shut_in_risk(b, (7, 7)))
+
+
+def test_the_kept_maps_are_bounded(monkeypatch):
+    """Beyond the cell budget the oldest kept map goes; updates stay exact."""
+    import grid.shut_in as s
+
+    monkeypatch.setattr(s, "_KEPT_CELLS", 100)
+    s._KEPT.clear()
+    maps = {shape: _kind_map("rooms", *shape, 3, 0.2) for shape in ((8, 9), (9, 8))}
+    risks = {}
+    for shape, b in maps.items():
+        b[0, 0] = False
+        risks[shape] = shut_in_risk(b, (0, 0))
+    for step in range(4):
+        for shape, b in maps.items():
+            cell = (3 + step, 4)
+            b[cell] = not b[cell]
+            update_shut_in_risk(risks[shape], b, [cell], (0, 0))
+            np.testing.assert_array_equal(risks[shape], shut_in_risk(b, (0, 0)))
+            assert list(s._KEPT) == [(*shape, 0, 0)]
