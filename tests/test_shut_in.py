@@ -294,8 +294,8 @@ def test_repaired_distances_and_components_give_the_full_field(blocked, goal_ind
                                                                events):
     """Updates one after another, each repairing what the last one kept (the full field
     keeps nothing): blockings and freeings anywhere (the border, beside the goal, the goal
-    listed, several at once, some listed cells unchanged); the kept goal distances equal a
-    fresh BFS and the field the full one, to the bit."""
+    itself blocked and freed, several at once, some listed cells unchanged); the kept goal
+    distances equal a fresh BFS and the field the full one, to the bit."""
     import grid.shut_in as s
     from grid.clairvoyant import _goal_distance
 
@@ -312,6 +312,8 @@ def test_repaired_distances_and_components_give_the_full_field(blocked, goal_ind
             if rng.random() < 0.3:  # a border cell
                 t = int(rng.integers(h * w))
                 cell = [(0, t % w), (h - 1, t % w), (t % h, 0), (t % h, w - 1)][t % 4]
+            elif rng.random() < 0.1:  # the goal itself
+                cell = goal
             elif cells and rng.random() < 0.5:  # next to the last one
                 cell = (min(max(cells[-1][0] + int(rng.integers(-1, 2)), 0), h - 1),
                         min(max(cells[-1][1] + int(rng.integers(-1, 2)), 0), w - 1))
@@ -319,13 +321,13 @@ def test_repaired_distances_and_components_give_the_full_field(blocked, goal_ind
                 cell = (int(rng.integers(h)), int(rng.integers(w)))
             cells.append(cell)
         for cell in set(cells):
-            if cell != goal and rng.random() < 0.85:
+            if rng.random() < (0.85 if cell != goal else 0.5):
                 blocked[cell] = not blocked[cell]
         update_shut_in_risk(risk, blocked, cells, goal)
         np.testing.assert_array_equal(risk, shut_in_risk(blocked, goal))
         depth = np.empty((h, w), np.int64)
         _goal_distance(blocked, *goal, depth)
-        if (h, w, *goal) in s._KEPT:  # (not after an update that listed the goal)
+        if (h, w, *goal) in s._KEPT:  # (not after the goal changed or while it is blocked)
             np.testing.assert_array_equal(s._KEPT[(h, w, *goal)][1], depth)
 
 
