@@ -54,10 +54,10 @@ Examples
 from __future__ import annotations
 
 import math
+import threading
 
 import numba
 import numpy as np
-
 
 from grid._checks import _cells, _int, _map
 from grid.clairvoyant import _goal_distance
@@ -838,11 +838,13 @@ def update_shut_in_risk(
         return risk
     if blocked[gr, gc] or ((rc[:, 0] == gr) & (rc[:, 1] == gc)).any():
         # The goal itself changed: every cell's connection to it is new.
-        _KEPT.pop((*blocked.shape, gr, gc), None)
+        with _KEPT_LOCK:
+            _KEPT.pop((*blocked.shape, gr, gc), None)
         risk[...] = shut_in_risk(blocked, goal, q, scale, p_max)
         return risk
-    todo, p = _update_kernel(*_kept(blocked, gr, gc), blocked, rc, gr, gc, float(q),
-                             *_memo(float(q)))
+    with _KEPT_LOCK:  # the kept maps are repaired in place: one update at a time
+        todo, p = _update_kernel(*_kept(blocked, gr, gc), blocked, rc, gr, gc, float(q),
+                                 *_memo(float(q)))
     risk.reshape(-1)[todo] = scale * -np.log1p(-np.minimum(p, p_max))
     return risk
 
@@ -1040,6 +1042,7 @@ def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, coun
 # them); the oldest are dropped beyond _KEPT_CELLS cells in all (the last one always stays).
 _KEPT: dict[tuple[int, int, int, int], list[np.ndarray]] = {}
 _KEPT_CELLS = 1 << 21
+_KEPT_LOCK = threading.Lock()
 
 
 def _kept(blocked: np.ndarray, gr: int, gc: int) -> list[np.ndarray]:
