@@ -7,9 +7,12 @@ import numpy as np
 import pytest
 
 import grid
+from conftest import small_scenario
 from grid.dstar_lite import DStarLite
 from srah_ompl.base.clearance import segment_clearance
 from srah_ompl.base.raster import segment_valid
+from srah_ompl.base.settings import Boolean, Choice, Finite, Integer, Positive
+from srah_ompl.experiments.scenario import ScenarioError
 
 FREE = np.zeros((4, 4), bool)
 
@@ -49,3 +52,20 @@ def test_counts_and_points_use_the_shared_wording():
             call()
     with pytest.raises(ValueError, match="segment_clearance: cap must be finite and >= 0"):
         segment_clearance(FREE, (0.5, 0.5), (1.5, 1.5), -1.0)
+
+
+@pytest.mark.parametrize("table, key, value, check", [
+    ("world", "goal_radius", 0, Positive("map units")),
+    ("world", "density", 1.0, Finite(0.0, below=1.0, noun="")),
+    ("world", "size", 1, Integer(2)),
+    ("dynamics", "p_dyn", 1.5, Finite(0.0, 1.0, noun="")),
+    ("dynamics", "neighbourhood", 6, Choice(4, 8, either=True)),
+    ("dynamics", "persistent", 1, Boolean()),
+    ("dynamics", "obstacle_radius", -1.0, Positive("map units")),
+])
+def test_scenario_numbers_are_refused_by_the_settings_checks(table, key, value, check):
+    with pytest.raises(ValueError) as expected:
+        check(key, value)
+    with pytest.raises(ScenarioError) as got:
+        small_scenario(**{table: {"size": 10, key: value} if table == "world" else {key: value}})
+    assert str(got.value).endswith(f"[{table}] {expected.value}")

@@ -35,7 +35,7 @@ from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import as_real, shown
 
 __all__ = [
-    "Check", "Finite", "Positive", "Boolean", "Choice", "IntList", "NumberList", "BudgetCheck",
+    "Check", "Finite", "Positive", "Integer", "Boolean", "Choice", "IntList", "NumberList", "BudgetCheck",
     "SetterTable", "Optional", "IntRange", "setting", "Settings", "SettingDoc", "MAP_UNITS",
     "PER_MAP_UNIT", "FrozenEntry",
 ]
@@ -58,11 +58,13 @@ class Check:
 
 @dataclass(frozen=True)
 class Finite(Check):
-    """A finite real number in [low, high] (or [low, below))."""
+    """A finite real number in [low, high] (or [low, below)); ``noun`` names it in the
+    message ("" for a bare range: "p must be in [0, 1]")."""
 
     low: float = 0.0
     high: float = math.inf
     below: float | None = None
+    noun: str = "a finite number"
 
     @property
     def range(self) -> str:
@@ -74,7 +76,8 @@ class Finite(Check):
         x = as_real(v)
         if x is None or not math.isfinite(x) or not self.low <= x <= self.high \
                 or (self.below is not None and not x < self.below):
-            raise ValueError(f"{key} must be a finite number {self.range}, got {shown(v)}")
+            noun = f"{self.noun} " if self.noun else ""
+            raise ValueError(f"{key} must be {noun}{self.range}, got {shown(v)}")
         return x
 
 
@@ -90,6 +93,22 @@ class Positive(Check):
             extra = f" ({self.what})" if self.what else ""
             raise ValueError(f"{key} must be a finite number > 0{extra}, got {v!r}")
         return float(v)
+
+
+@dataclass(frozen=True)
+class Integer(Check):
+    """An integer >= ``low`` (not a bool)."""
+
+    low: int = 0
+
+    @property
+    def range(self) -> str:
+        return f"integer >= {self.low}"
+
+    def __call__(self, key: str, v: Any) -> int:
+        if isinstance(v, bool) or not isinstance(v, int) or v < self.low:
+            raise ValueError(f"{key} must be an integer >= {self.low}, got {shown(v)}")
+        return v
 
 
 @dataclass(frozen=True)
@@ -124,10 +143,11 @@ class Boolean(Check):
 
 
 class Choice(Check):
-    """One of a few values."""
+    """One of a few values (``either``: two, named "a or b" in the message)."""
 
-    def __init__(self, *options: Any) -> None:
+    def __init__(self, *options: Any, either: bool = False) -> None:
         self.options = options
+        self.either = either
 
     @property
     def range(self) -> str:
@@ -135,6 +155,9 @@ class Choice(Check):
 
     def __call__(self, key: str, v: Any) -> Any:
         if isinstance(v, bool) or v not in self.options:
+            if self.either:
+                raise ValueError(f"{key} must be {' or '.join(map(repr, self.options))}, "
+                                 f"got {v!r}")
             raise ValueError(f"{key} must be one of {', '.join(map(repr, self.options))}, "
                              f"got {v!r}")
         return v

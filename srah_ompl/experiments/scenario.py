@@ -18,6 +18,7 @@ from srah_ompl.base import limits
 from srah_ompl.base.files import read_regular, read_text
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame, cell_centre, cell_of
 from srah_ompl.base.names import check_file_name
+from srah_ompl.base.settings import Boolean, Check, Choice, Finite, Integer, Positive
 from srah_ompl.planners.registry import (
     PLANNERS,
     planner_names,
@@ -51,13 +52,11 @@ MAX_SEED = 2**63 - 1
 
 def check_trials(source: str, trials: Any, seed: Any) -> None:
     """Refuse a trial count or base seed out of range (before any trial runs)."""
-    if not _is_int(trials) or trials < 1:
-        raise ScenarioError(f"{source}: trials must be an integer >= 1, got {trials!r}")
+    _checked(source, "", Integer(1), "trials", trials)
     if trials > MAX_TRIALS:
         raise ScenarioError(f"{source}: trials = {trials} is too many: at most {MAX_TRIALS:,} "
                             "(each trial is a stored row of up to 2 KB, per planner and point)")
-    if not _is_int(seed) or seed < 0:
-        raise ScenarioError(f"{source}: seed must be an integer >= 0, got {seed!r}")
+    _checked(source, "", Integer(0), "seed", seed)
     if seed + trials - 1 > MAX_SEED:
         raise ScenarioError(f"{source}: seed + trials - 1 = {seed + trials - 1} does not fit in "
                             f"a 64-bit seed (at most 2^63 - 1 = {MAX_SEED}); use a smaller seed")
@@ -172,6 +171,15 @@ class Scenario:
         return replace(self, replications=replications)
 
 
+def _checked(source: str, where: str, check: Check, key: str, value: Any) -> Any:
+    """``value`` of ``key`` normalised by a settings check (:mod:`srah_ompl.base.settings`);
+    its ValueError names the file and the table ``where`` ("[world] ", or "")."""
+    try:
+        return check(key, value)
+    except ValueError as exc:
+        raise ScenarioError(f"{source}: {where}{exc}") from None
+
+
 def _guarded(source: str, check, *args) -> None:
     """Run a check of :mod:`srah_ompl.experiments.guards`; its ValueError names the file."""
     try:
@@ -186,9 +194,7 @@ def _check_run_size(source: str, trials: int, replications: int, points: int,
 
 
 def _check_replications(source: str, replications: Any) -> None:
-    if not _is_int(replications) or replications < 1:
-        raise ScenarioError(
-            f"{source}: replications must be an integer >= 1, got {replications!r}")
+    _checked(source, "", Integer(1), "replications", replications)
     _guarded(source, guards.check_replications, replications)
 
 
@@ -215,6 +221,10 @@ def _check_keys(source: str, table: dict, where: str, valid) -> None:
     for key in table:
         if key not in valid:
             raise _unknown(source, key, where, valid)
+
+
+#: A length key's check (map units: metres on a ROS map, cells on a grid map).
+_LENGTH = Positive("map units")
 
 
 def _is_int(v: Any) -> bool:
@@ -267,10 +277,7 @@ def _endpoints(source: str, values: dict[str, Any], shape: tuple[int, int],
 
 def _goal_radius(source: str, values: dict[str, Any]) -> float | None:
     r = values.get("goal_radius")
-    if r is not None and not (_is_number(r) and math.isfinite(r) and r > 0):
-        raise ScenarioError(f"{source}: [world] goal_radius must be a finite number > 0 "
-                            f"(map units), got {r!r}")
-    return None if r is None else float(r)
+    return None if r is None else _checked(source, "[world] ", _LENGTH, "goal_radius", r)
 
 
 def map_candidates(name: str, first: Path | None = None) -> list[Path]:
@@ -303,11 +310,9 @@ def _map_world(source: str, values: dict[str, Any]) -> WorldSpec:
     if not isinstance(values["map"], str):
         raise ScenarioError(f"{source}: [world] map must be a file path, got {values['map']!r}")
     endpoints = values.get("endpoints", "fixed")
-    if endpoints not in ("fixed", "random"):
-        raise ScenarioError(f"{source}: [world] endpoints must be 'fixed' or 'random', got {endpoints!r}")
+    _checked(source, "[world] ", Choice("fixed", "random", either=True), "endpoints", endpoints)
     unknown_free = values.get("unknown_free", False)
-    if not isinstance(unknown_free, bool):
-        raise ScenarioError(f"{source}: [world] unknown_free must be true or false, got {unknown_free!r}")
+    _checked(source, "[world] ", Boolean(), "unknown_free", unknown_free)
     if "unknown" in values:  # Nav2's allow_unknown, per map: "blocked" (default) or "free"
         if "unknown_free" in values:
             raise ScenarioError(f"{source}: [world] give unknown or unknown_free, not both")
@@ -384,19 +389,15 @@ def _world_points(source: str, values: dict[str, Any]) -> WorldSpec:
         if key in values:
             raise ScenarioError(f"{source}: [world] {key} needs a map file (world.map)")
     size = values.get("size", 15)
-    if not _is_int(size) or size < 2:
-        raise ScenarioError(f"{source}: [world] size must be an integer >= 2, got {size!r}")
+    _checked(source, "[world] ", Integer(2), "size", size)
     if size > MAX_SIZE:
         raise ScenarioError(f"{source}: [world] size {size} is too large: at most {MAX_SIZE} "
                             "(an N x N map takes about N^2 x 50 bytes while planning)")
     density = values.get("density", 0.2)
-    if isinstance(density, bool) or not isinstance(density, (int, float)) or not 0 <= density < 1:
-        raise ScenarioError(f"{source}: [world] density must be in [0, 1), got {density!r}")
+    density = _checked(source, "[world] ", Finite(0.0, below=1.0, noun=""), "density", density)
     obstacles = values.get("obstacles", "bernoulli")
-    if obstacles not in ("bernoulli", "exact"):
-        raise ScenarioError(
-            f"{source}: [world] obstacles must be 'bernoulli' or 'exact', got {obstacles!r}"
-        )
+    _checked(source, "[world] ", Choice("bernoulli", "exact", either=True), "obstacles",
+             obstacles)
     ends = _endpoints(source, values, (size, size), UNIT_FRAME)
     goal_radius = _goal_radius(source, values)
     for key in ends:
@@ -415,26 +416,19 @@ def _world_points(source: str, values: dict[str, Any]) -> WorldSpec:
 
 def _dynamics(source: str, values: dict[str, Any]) -> Dynamics:
     p = values.get("p_dyn", 0.06)
-    if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0 <= p <= 1:
-        raise ScenarioError(f"{source}: [dynamics] p_dyn must be in [0, 1], got {p!r}")
+    where = "[dynamics] "
+    p = _checked(source, where, Finite(0.0, 1.0, noun=""), "p_dyn", p)
     hood = values.get("neighbourhood", 8)
-    if hood not in (4, 8) or isinstance(hood, bool):
-        raise ScenarioError(f"{source}: [dynamics] neighbourhood must be 4 or 8, got {hood!r}")
+    _checked(source, where, Choice(4, 8, either=True), "neighbourhood", hood)
     for key in ("persistent", "goal_exempt"):
-        if key in values and not isinstance(values[key], bool):
-            raise ScenarioError(f"{source}: [dynamics] {key} must be true or false, got {values[key]!r}")
+        if key in values:
+            _checked(source, where, Boolean(), key, values[key])
     timing = values.get("timing", "before")
-    if timing not in ("before", "after"):
-        raise ScenarioError(
-            f"{source}: [dynamics] timing must be 'before' or 'after', got {timing!r}"
-        )
+    _checked(source, where, Choice("before", "after", either=True), "timing", timing)
     physical = {}
     for key in PHYSICAL:  # map units (metres on a ROS map)
         v = values.get(key)
-        if v is not None and not (_is_number(v) and math.isfinite(v) and v > 0):
-            raise ScenarioError(f"{source}: [dynamics] {key} must be a finite number > 0 "
-                                f"(map units), got {v!r}")
-        physical[key] = None if v is None else float(v)
+        physical[key] = None if v is None else _checked(source, where, _LENGTH, key, v)
     if (physical["obstacle_radius"] is None) != (physical["spawn_distance"] is None):
         raise ScenarioError(f"{source}: [dynamics] obstacle_radius and spawn_distance go "
                             "together: give both (discs near the robot) or neither (the "
@@ -476,9 +470,7 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
     replications = doc.get("replications", 1)
     _check_replications(source, replications)
     independent_maps = doc.get("independent_maps", False)
-    if not isinstance(independent_maps, bool):
-        raise ScenarioError(
-            f"{source}: independent_maps must be true or false, got {independent_maps!r}")
+    _checked(source, "", Boolean(), "independent_maps", independent_maps)
 
     axes: list[tuple[str, str, list]] = []  # (table, key, values)
     for key, values in _sweep(doc, ("t_max",)).items():
@@ -502,8 +494,7 @@ def parse_scenario(doc: dict[str, Any], source: str = "<scenario>") -> Scenario:
         for (table, key, _), value in zip(axes, combo):
             chosen[table][key] = value
         t_max = chosen[""].get("t_max", 300)
-        if not _is_int(t_max) or t_max < 1:
-            raise ScenarioError(f"{source}: t_max must be an integer >= 1, got {t_max!r}")
+        _checked(source, "", Integer(1), "t_max", t_max)
         params = {key: value for (table, key, _), value in zip(axes, combo) if key in sweep_keys}
         points.append(ScenarioPoint(index, params, _world(source, chosen["world"]),
                                     _dynamics(source, chosen["dynamics"]), t_max,
