@@ -31,6 +31,7 @@ from srah_ompl.analysis.tables import format_params, length_table, paired_lines,
 from srah_ompl.api import plan
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
+from srah_ompl.base.settings import Finite, Positive
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
     check_budget_applies,
@@ -550,9 +551,13 @@ def _pose(text: str, what: str) -> tuple[float, ...]:
 
 
 def _radius(value: float | None, what: str, *, zero: bool) -> float | None:
-    if value is not None and not (math.isfinite(value) and (value >= 0 if zero else value > 0)):
-        raise UsageError(f"{what} must be a finite number {'>= 0' if zero else '> 0'}, got {value!r}")
-    return value
+    """A radius option (map units), checked as a length setting is (None stays None)."""
+    if value is None:
+        return None
+    try:
+        return (Finite() if zero else Positive())(what, value)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _random_map(text: str) -> tuple[int, float, int]:
