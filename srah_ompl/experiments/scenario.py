@@ -26,6 +26,7 @@ from srah_ompl.planners.registry import (
 )
 from srah_ompl.base.units import INVERSE_LENGTH_KEYS, LENGTH_KEYS, unit_name
 from srah_ompl.experiments import guards
+from srah_ompl.sim.dynamics import CHECKS as DYNAMICS_CHECKS
 from srah_ompl.sim.dynamics import PHYSICAL, Dynamics
 from srah_ompl.worlds.map_input import MapError
 from srah_ompl.worlds.map_world import cached_map, map_world
@@ -417,14 +418,14 @@ def _world_points(source: str, values: dict[str, Any]) -> WorldSpec:
 def _dynamics(source: str, values: dict[str, Any]) -> Dynamics:
     p = values.get("p_dyn", 0.06)
     where = "[dynamics] "
-    p = _checked(source, where, Finite(0.0, 1.0, noun=""), "p_dyn", p)
+    p = _checked(source, where, DYNAMICS_CHECKS["p_dyn"], "p_dyn", p)
     hood = values.get("neighbourhood", 8)
-    _checked(source, where, Choice(4, 8, either=True), "neighbourhood", hood)
+    _checked(source, where, DYNAMICS_CHECKS["neighbourhood"], "neighbourhood", hood)
     for key in ("persistent", "goal_exempt"):
         if key in values:
             _checked(source, where, Boolean(), key, values[key])
     timing = values.get("timing", "before")
-    _checked(source, where, Choice("before", "after", either=True), "timing", timing)
+    _checked(source, where, DYNAMICS_CHECKS["timing"], "timing", timing)
     physical = {}
     for key in PHYSICAL:  # map units (metres on a ROS map)
         v = values.get(key)

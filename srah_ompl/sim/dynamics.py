@@ -8,9 +8,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from srah_ompl.base.settings import Check, Choice, Finite, Positive
 from srah_ompl.sim.events import cell_u, step_key
 
-__all__ = ["Dynamics", "spawn_events", "spawn_discs", "NEIGHBOURHOODS", "PHYSICAL"]
+__all__ = ["Dynamics", "spawn_events", "spawn_discs", "NEIGHBOURHOODS", "PHYSICAL", "CHECKS"]
 
 #: The physical fields of :class:`Dynamics` (lengths; None: the paper's protocol).
 PHYSICAL = ("speed", "obstacle_radius", "spawn_distance")
@@ -20,6 +21,14 @@ Cell = tuple[int, int]
 NEIGHBOURHOODS: dict[int, tuple[Cell, ...]] = {
     4: ((1, 0), (0, 1), (-1, 0), (0, -1)),
     8: ((1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)),
+}
+
+#: The checks of the fields of :class:`Dynamics` that it checks (scenario files use them too).
+CHECKS: dict[str, Check] = {
+    "p_dyn": Finite(0.0, 1.0, noun=""),
+    "neighbourhood": Choice(*NEIGHBOURHOODS, either=True),
+    "timing": Choice("before", "after", either=True),
+    **{name: Positive() for name in PHYSICAL},
 }
 
 
@@ -63,16 +72,10 @@ class Dynamics:
     spawn_distance: float | None = None
 
     def __post_init__(self) -> None:
-        if not 0.0 <= self.p_dyn <= 1.0:
-            raise ValueError(f"p_dyn must be in [0, 1], got {self.p_dyn}")
-        if self.neighbourhood not in NEIGHBOURHOODS:
-            raise ValueError(f"neighbourhood must be 4 or 8, got {self.neighbourhood}")
-        if self.timing not in ("before", "after"):
-            raise ValueError(f"timing must be 'before' or 'after', got {self.timing!r}")
-        for name in PHYSICAL:
+        for name, check in CHECKS.items():  # the values are kept as given
             v = getattr(self, name)
-            if v is not None and not (isinstance(v, (int, float)) and 0 < v < float("inf")):
-                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+            if v is not None:
+                check(name, v)
         if (self.obstacle_radius is None) != (self.spawn_distance is None):
             raise ValueError("obstacle_radius and spawn_distance go together: give both "
                              "(physical events) or neither (the paper's one-cell events)")
