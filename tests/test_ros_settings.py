@@ -13,7 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from srah_ompl.base.poses import poses_along
-from srah_ompl.planners.registry import planner_names
+from srah_ompl.planners.registry import FAMILIES, choices_of, planner_names
 from srah_ompl.cli import main
 from srah_ompl.ros.convert import grid_map_of, quaternion_of, yaw_of
 from srah_ompl.ros.settings import SETTINGS, check, defaults, node_planners, plan_arguments
@@ -141,3 +141,13 @@ def test_the_docs_table_lists_every_parameter_with_its_default():
         shown = f'`"{default}"`' if default == "" else f"`{default}`"
         assert f"| `{s.name}` | " in text and shown in text.split(f"| `{s.name}` | ")[1] \
             .split("\n")[0], s.name
+
+
+def test_the_planner_keys_take_their_choices_and_meaning_from_the_planners_schema():
+    by_name = {s.name: s for s in SETTINGS}
+    assert by_name["risk"].choices == ("", *choices_of("risk"))
+    assert by_name["objective"].choices == ("", *choices_of("objective"))
+    assert (by_name["connectivity"].high, by_name["connectivity"].step) == (8, 4)
+    for key in ("risk", "objective", "budget", "connectivity", "simplify"):
+        docs = {d.doc for f in FAMILIES.values() for d in f.settings.schema() if d.key == key}
+        assert any(doc in by_name[key].description for doc in docs), key

@@ -24,15 +24,17 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from srah_ompl.base.settings import SettingDoc
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
+    FAMILIES,
     FAMILY_KEYS,
     PARAMS,
+    choices_of,
     planner_names,
     resolve,
     spec,
 )
-from srah_ompl.base.risk import RISK_MODEL_NAMES
 
 __all__ = ["Setting", "SETTINGS", "UNKNOWN_READINGS", "defaults", "check", "plan_arguments",
            "node_planners"]
@@ -73,22 +75,40 @@ class Setting:
         return ""
 
 
+def _planner_doc(key: str) -> SettingDoc:
+    """The schema row of planner setting ``key``, as the first family that has it declares it."""
+    return next(d for f in FAMILIES.values() for d in f.settings.schema() if d.key == key)
+
+
+def _planner_setting(key: str, default: Any, scope: str, own: bool = False,
+                     **range_: Any) -> Setting:
+    """A node parameter of the planners' own key, its meaning from their settings schema;
+    ``default`` ("" or 0) leaves the planner's own value (``own``: named as that family's
+    default), False is the planners' False."""
+    doc = _planner_doc(key)
+    text = f"{scope}: {doc.doc}" if scope else doc.doc
+    if default is False:
+        return Setting(key, default, text, **range_)
+    unset = f"{'empty' if default == '' else default}: the planner's own" + \
+        (f" ({doc.default})" if own else "")
+    return Setting(key, default, f"{text}; {unset}", **range_)
+
+
+_CONNECTIVITY = choices_of("connectivity")
+
 SETTINGS: tuple[Setting, ...] = (
     Setting("planner", DEFAULT_PLANNER, "the planner (grid planners plan on the map's cells, "
             "OMPL planners in continuous space)", choices=node_planners()),
     Setting("robot_radius", 0.0, "radius of the disc robot in metres (0: a point robot); "
             "every pose of a path keeps this distance from occupied cells and the map border",
             low=0.0, high=MAX_LENGTH),
-    Setting("risk", "", "risk model added to the path cost ('none': length only); empty: the "
-            "planner's own", choices=("", "none", *RISK_MODEL_NAMES)),
-    Setting("objective", "", "OMPL planners: what the path minimises; empty: the planner's own "
-            "(risk)", choices=("", "risk", "length")),
-    Setting("budget", "", "OMPL planners: iterations ('2000') or seconds ('0.5s') per plan; "
-            "empty: the planner's own"),
-    Setting("connectivity", 0, "grid planners: moves to 4 or 8 neighbours; 0: the planner's "
-            "own (4)", low=0, high=8, step=4),
-    Setting("simplify", False, "OMPL planners: shorten and smooth each path (OMPL's "
-            "simplifier)"),
+    _planner_setting("risk", "", "", choices=("", *choices_of("risk"))),
+    _planner_setting("objective", "", "OMPL planners", True,
+                     choices=("", *choices_of("objective"))),
+    _planner_setting("budget", "", "OMPL planners ('2000' iterations or '0.5s')"),
+    _planner_setting("connectivity", 0, "grid planners", True, low=0,
+                     high=max(_CONNECTIVITY), step=min(_CONNECTIVITY)),
+    _planner_setting("simplify", False, "OMPL planners"),
     Setting("spacing", 0.05, "largest distance in metres between consecutive poses of an "
             "answered path, every vertex kept; 0: the path's vertices only",
             low=0.0, high=MAX_LENGTH),
