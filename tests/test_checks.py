@@ -3,6 +3,8 @@ refuse the same mistakes with the same words (each naming its function and argum
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -13,6 +15,7 @@ from srah_ompl.base.clearance import segment_clearance
 from srah_ompl.base.raster import segment_valid
 from srah_ompl.base.settings import Boolean, Choice, Finite, Integer, Positive
 from srah_ompl.experiments.scenario import ScenarioError
+from srah_ompl.worlds.world import World
 
 FREE = np.zeros((4, 4), bool)
 
@@ -69,3 +72,12 @@ def test_scenario_numbers_are_refused_by_the_settings_checks(table, key, value, 
     with pytest.raises(ScenarioError) as got:
         small_scenario(**{table: {"size": 10, key: value} if table == "world" else {key: value}})
     assert str(got.value).endswith(f"[{table}] {expected.value}")
+
+
+def test_a_worlds_goal_radius_is_a_length_setting():
+    assert World(FREE, (0.5, 0.5), (3.5, 3.5), goal_radius=np.float32(0.5)).goal_radius == 0.5
+    for bad in (0, -1.0, float("nan"), True, "1"):
+        with pytest.raises(ValueError) as expected:
+            Positive()("goal_radius", bad)
+        with pytest.raises(ValueError, match=f"^{re.escape(str(expected.value))}$"):
+            World(FREE, (0.5, 0.5), (3.5, 3.5), goal_radius=bad)

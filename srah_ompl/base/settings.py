@@ -89,10 +89,11 @@ class Positive(Check):
     range = "> 0"
 
     def __call__(self, key: str, v: Any) -> float:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf:
+        x = as_real(v)
+        if x is None or not 0 < x < math.inf:
             extra = f" ({self.what})" if self.what else ""
-            raise ValueError(f"{key} must be a finite number > 0{extra}, got {v!r}")
-        return float(v)
+            raise ValueError(f"{key} must be a finite number > 0{extra}, got {shown(v)}")
+        return x
 
 
 @dataclass(frozen=True)

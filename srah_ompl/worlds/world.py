@@ -10,6 +10,7 @@ import numpy as np
 from srah_ompl.base.geometry import UNIT_FRAME, Cell, MapFrame, cell_centre, cell_of
 from srah_ompl.base.limits import MAX_MAP_SIDE, as_real, shown
 from srah_ompl.base.planner import GoalRegion
+from srah_ompl.base.settings import Positive
 
 __all__ = ["GridMap", "World", "random_world", "maze", "MAX_SIZE"]
 
@@ -150,10 +151,7 @@ class World:
                                                     self.frame.to_raster(*self.goal)))
         r = self.goal_radius
         if r is not None:
-            x = as_real(r)
-            if x is None or not math.isfinite(x) or x <= 0:
-                raise ValueError(f"goal_radius must be a finite number > 0, got {shown(r)}")
-            object.__setattr__(self, "goal_radius", x)
+            object.__setattr__(self, "goal_radius", Positive()("goal_radius", r))
         h, w = self.blocked.shape
         for name in ("start", "goal"):
             u, v = self._raster(name)
