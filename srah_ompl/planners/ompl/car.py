@@ -49,6 +49,7 @@ from ompl import base as ob
 
 from srah_ompl.base.footprint import DiscFootprint, check_radius
 from srah_ompl.base.risk import RiskField
+from srah_ompl.base.settings import Positive
 from srah_ompl.planners.ompl.space import ompl_bounds, sampling_bounds
 
 __all__ = ["CarSpace", "CarRiskObjective", "DEFAULT_MARGIN"]
@@ -95,17 +96,12 @@ class CarSpace:
                  robot_radius: float = 0.0, margin: float = DEFAULT_MARGIN) -> None:
         if motion not in ("dubins", "reeds-shepp"):
             raise ValueError(f"motion must be 'dubins' or 'reeds-shepp' here, got {motion!r}")
-        if not (isinstance(turning_radius, (int, float)) and math.isfinite(turning_radius)
-                and turning_radius > 0):
-            raise ValueError(f"turning_radius must be a finite number > 0, got {turning_radius!r}")
-        if not (math.isfinite(margin) and margin > 0):
-            raise ValueError(f"margin must be a finite number > 0, got {margin!r}")
+        self.rho = Positive()("turning_radius", turning_radius)
+        self.margin = Positive()("margin", margin)
         self.blocked = np.array(blocked, dtype=bool)
         self.height, self.width = self.blocked.shape
         self.motion = motion
-        self.rho = float(turning_radius)
         self.robot_radius = check_radius(robot_radius)
-        self.margin = float(margin)
         self.step = min(math.sqrt(4.0 * math.sqrt(3.0) * self.rho * self.margin) / 1.1, self.rho)
         self.footprint = DiscFootprint(self.blocked, self.robot_radius)
         self.swept = DiscFootprint(self.blocked, self.robot_radius + self.margin)
