@@ -86,17 +86,23 @@ def _number(value, fn: str, name: str) -> float:
     return v
 
 
-def _cell(blocked: np.ndarray, cell: Cell, name: str, fn: str = "") -> tuple[int, int]:
-    """A free (row, col) cell of the map."""
+def _on_map(cell: Cell, shape: tuple[int, int], name: str, fn: str = "") -> tuple[int, int]:
+    """A (row, col) cell inside a map of ``shape`` (ints, or integral floats)."""
     try:
         r, c = cell
         r = _int(r, fn, name)
         c = _int(c, fn, name)
     except (TypeError, ValueError):
         raise ValueError(f"{_pre(fn)}{name} must be a (row, col) pair of ints, got {cell!r}") from None
-    h, w = blocked.shape
+    h, w = shape
     if not (0 <= r < h and 0 <= c < w):
         raise ValueError(f"{_pre(fn)}{name} {(r, c)} is outside the {h} x {w} map")
+    return r, c
+
+
+def _cell(blocked: np.ndarray, cell: Cell, name: str, fn: str = "") -> tuple[int, int]:
+    """A free (row, col) cell of the map."""
+    r, c = _on_map(cell, blocked.shape, name, fn)
     if blocked[r, c]:
         raise ValueError(f"{_pre(fn)}{name} {(r, c)} is blocked")
     return r, c

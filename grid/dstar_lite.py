@@ -148,7 +148,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from grid import _dstar_kernels as _k
-from grid._checks import _count, _diagonal, _field, _map
+from grid._checks import _count, _diagonal, _field, _map, _on_map
 from grid.search import Plan
 
 __all__ = ["MIN_UNIT_BITS", "PHI_MAX", "PROBE_AFTER", "PROBE_CELLS", "PROBE_MAX_CELLS",
@@ -212,15 +212,6 @@ def unit_bits(height: int, width: int, max_phi: float, diagonal: bool) -> int:
         if cells * math.ceil(length * (1.0 + max_phi) * unit) + (height + width) * unit <= G_LIMIT:
             return bits
     return -1
-
-
-def _index(v) -> int:
-    """An int from an int-like value, or from a float that is a whole number."""
-    if isinstance(v, (float, np.floating)):
-        if not (math.isfinite(v) and v == int(v)):
-            raise ValueError(v)
-        return int(v)
-    return operator.index(v)
 
 
 class DStarLite:
@@ -384,15 +375,7 @@ class DStarLite:
     # ------------------------------------------------------------------ validation
 
     def _check_cell(self, cell: Cell, name: str) -> tuple[int, int]:
-        try:
-            r, c = cell
-            r = _index(r)
-            c = _index(c)
-        except (TypeError, ValueError, OverflowError):
-            raise ValueError(f"{name} must be a (row, col) pair of ints, got {cell!r}") from None
-        if not (0 <= r < self._h and 0 <= c < self._w):
-            raise ValueError(f"{name} {(r, c)} is outside the {self._h} x {self._w} map")
-        return r, c
+        return _on_map(cell, (self._h, self._w), name)
 
     def _check_cells(self, cells, name: str) -> np.ndarray:
         """Changed cells as a (k, 2) int64 array; on the map, except for a short list of pairs

@@ -61,7 +61,16 @@ from fractions import Fraction
 import numba
 import numpy as np
 
-from grid._checks import _grid, _point, _points, _raster, _shape, _size
+from grid._checks import (
+    _finite_nonnegative,
+    _grid,
+    _number,
+    _point,
+    _points,
+    _raster,
+    _shape,
+    _size,
+)
 from grid.segments import motion_cost, motion_cost_compiled, walk_axis
 from grid.segments import valid_code as _valid_code
 from grid.segments import valid_code_compiled as _valid_code_compiled
@@ -104,16 +113,10 @@ def flatten(grid: np.ndarray) -> list:
 
 def cost_grid(phi_arr: np.ndarray, risk_weight: float = 1.0) -> np.ndarray:
     """The cost field 1 + risk_weight * phi of every cell."""
-    if isinstance(risk_weight, (bool, np.bool_)) or not isinstance(
-        risk_weight, (int, float, np.integer, np.floating)
-    ):
-        raise TypeError(f"cost_grid: risk_weight must be a finite number >= 0, got {risk_weight!r}")
-    if not 0.0 <= risk_weight < math.inf:
-        raise ValueError(f"cost_grid: risk_weight must be a finite number >= 0, got {risk_weight!r}")
+    risk_weight = _number(risk_weight, "cost_grid", "risk_weight")
     phi_arr = np.asarray(_grid(phi_arr, "cost_grid", "phi_arr"), dtype=np.float64)
-    if not (np.isfinite(phi_arr).all() and phi_arr.min() >= 0.0):
-        raise ValueError("cost_grid: phi_arr must be finite and >= 0 everywhere")
-    return 1.0 + float(risk_weight) * phi_arr
+    _finite_nonnegative(phi_arr, "cost_grid", "phi_arr")
+    return 1.0 + risk_weight * phi_arr
 
 
 def _exact_order(xb: int, yb: int, x0: float, y0: float, x1: float, y1: float) -> int:
