@@ -24,13 +24,14 @@ from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
     check_budget_applies,
+    choices_of,
     is_continuous,
     make_planner,
     objective_of,
     resolve,
 )
 from srah_ompl.base.risk import RiskModel, risk_model_of
-from srah_ompl.base.settings import Finite, FrozenEntry
+from srah_ompl.base.settings import Choice, Finite, FrozenEntry
 from srah_ompl.base.units import entry_in_cells, unit_name
 from srah_ompl.base.shortcut import CurveRules, segment_rules, shortcut
 from srah_ompl.planners.grid_planner import warm_up
@@ -251,9 +252,12 @@ def plan(
     if not isinstance(planner, str):
         raise TypeError(f"planner must be a planner name (str), got {type(planner).__name__} "
                         f"{planner!r}")
-    if objective is not None and objective not in ("risk", "length"):
-        raise ValueError(f"objective must be 'risk' or 'length' (or None: the planner's own), "
-                         f"got {objective!r}")
+    if objective is not None:
+        try:
+            Choice(*choices_of("objective"), either=True)("objective", objective)
+        except ValueError as exc:  # the planners' own check, with what None means here
+            raise ValueError(str(exc).replace(", got", " (or None: the planner's own), got",
+                                              1)) from None
     risk_weight = Finite()("risk_weight", risk_weight)
     if not isinstance(simplify, bool):
         raise ValueError(f"simplify must be True or False, got {simplify!r}")
