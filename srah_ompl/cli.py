@@ -285,8 +285,8 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--seed", type=_seed, default=0, help="planner seed (default 0)")
     pl.add_argument("--connectivity", type=int, choices=choices_of("connectivity"),
                     help="grid planners: 4- or 8-connected moves (default 4)")
-    pl.add_argument("--risk", help="the risk model: none (grid planners), phi, inflation "
-                                   "or shut-in (default: the planner's own)")
+    pl.add_argument("--risk", help=f"the risk model: {', '.join(choices_of('risk'))} ('none', "
+                                   "length only, for grid planners; default: the planner's own)")
     pl.add_argument("--motion", choices=choices_of("motion"),
                     help="OMPL planners: how the robot moves (default holonomic: a disc "
                          "that turns on the spot)")

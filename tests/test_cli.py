@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from conftest import run_isolated
 
-from srah_ompl.planners.registry import is_continuous
+from srah_ompl.planners.registry import choices_of, is_continuous
 from srah_ompl.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -225,3 +225,9 @@ def test_reproduce_continuous_skips_ros_dynamic_without_its_maps(tmp_path):
     assert "## Table 1" in text
     section = text.split("## Scenario `ros-dynamic`", 1)[1]
     assert section.lstrip().startswith("Skipped: its map files were not found; set SRAH_MAP_PATH")
+
+
+def test_plan_help_lists_the_risk_models_of_the_planners_schema(capsys):
+    assert main(["plan", "--help"]) == 0
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert f"the risk model: {', '.join(choices_of('risk'))} (" in help_text
