@@ -31,7 +31,8 @@ from srah_ompl.analysis.tables import format_params, length_table, paired_lines,
 from srah_ompl.api import plan
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
-from srah_ompl.base.settings import Finite, Positive
+from srah_ompl.base.planner import YAW_TOLERANCE
+from srah_ompl.base.settings import Check, Finite, Positive
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
     check_budget_applies,
@@ -550,14 +551,19 @@ def _pose(text: str, what: str) -> tuple[float, ...]:
     return x, y, yaw
 
 
-def _radius(value: float | None, what: str, *, zero: bool) -> float | None:
-    """A radius option (map units), checked as a length setting is (None stays None)."""
+def _checked(value: object, what: str, check: Check) -> object:
+    """Option ``what`` normalised by a settings check (None stays None); a UsageError if bad."""
     if value is None:
         return None
     try:
-        return (Finite() if zero else Positive())(what, value)
+        return check(what, value)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+
+
+def _radius(value: float | None, what: str, *, zero: bool) -> float | None:
+    """A radius option (map units), checked as a length setting is (None stays None)."""
+    return _checked(value, what, Finite() if zero else Positive())
 
 
 def _random_map(text: str) -> tuple[int, float, int]:
@@ -635,9 +641,7 @@ def _cmd_plan(args) -> int:
         _output_file(args.path_out, "--path-out", list(PATH_FORMATS))
     spacing = _radius(args.spacing, "--spacing", zero=False)
     tolerance = args.goal_yaw_tolerance
-    if tolerance is not None and not (math.isfinite(tolerance) and 0 <= tolerance <= math.pi):
-        raise UsageError(f"--goal-yaw-tolerance must be an angle in [0, pi] radians, got "
-                         f"{tolerance!r}")
+    _checked(tolerance, "--goal-yaw-tolerance", YAW_TOLERANCE)  # passed on as given
     world = _world_from_args(args)
     robot_radius = _radius(args.robot_radius, "--robot-radius", zero=True)
     try:

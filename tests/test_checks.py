@@ -81,3 +81,16 @@ def test_a_worlds_goal_radius_is_a_length_setting():
             Positive()("goal_radius", bad)
         with pytest.raises(ValueError, match=f"^{re.escape(str(expected.value))}$"):
             World(FREE, (0.5, 0.5), (3.5, 3.5), goal_radius=bad)
+
+
+def test_a_goal_yaw_tolerance_is_refused_alike_by_world_scenario_and_command_line(capsys):
+    from srah_ompl.cli import main
+
+    wording = "goal_yaw_tolerance must be an angle in [0, pi] radians, got 4"
+    with pytest.raises(ValueError, match=f"^{re.escape(wording)}$"):
+        World(FREE, (0.5, 0.5), (3.5, 3.5, 0.0), goal_yaw_tolerance=4)
+    with pytest.raises(ScenarioError) as err:
+        small_scenario(world={"size": 10, "goal_yaw_tolerance": 4})
+    assert str(err.value).endswith(f"[world] {wording}")
+    assert main(["plan", "--random", "5,0,1", "--goal-yaw-tolerance", "4"]) == 2
+    assert f"--{wording.replace('_', '-')}.0" in capsys.readouterr().err

@@ -10,6 +10,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from srah_ompl.base.geometry import Cell, cell_centre, cell_of
+from srah_ompl.base.settings import Finite
+
+#: The check of a goal's yaw tolerance (radians), wherever it is given.
+YAW_TOLERANCE = Finite(0.0, math.pi, noun="an angle", text="in [0, pi] radians")
 
 __all__ = ["MapView", "PlannedPath", "Planner", "GoalRegion", "as_goal", "start_pose"]
 

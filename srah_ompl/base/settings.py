@@ -59,15 +59,19 @@ class Check:
 @dataclass(frozen=True)
 class Finite(Check):
     """A finite real number in [low, high] (or [low, below)); ``noun`` names it in the
-    message ("" for a bare range: "p must be in [0, 1]")."""
+    message ("" for a bare range: "p must be in [0, 1]"), ``text``, if given, says the range
+    ("in [0, pi] radians")."""
 
     low: float = 0.0
     high: float = math.inf
     below: float | None = None
     noun: str = "a finite number"
+    text: str = ""
 
     @property
     def range(self) -> str:
+        if self.text:
+            return self.text
         if self.below is not None:
             return f"in [{self.low:g}, {self.below:g})"
         return f">= {self.low:g}" if self.high == math.inf else f"in [{self.low:g}, {self.high:g}]"

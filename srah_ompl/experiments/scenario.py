@@ -18,6 +18,7 @@ from srah_ompl.base import limits
 from srah_ompl.base.files import read_regular, read_text
 from srah_ompl.base.geometry import UNIT_FRAME, MapFrame, cell_centre, cell_of
 from srah_ompl.base.names import check_file_name
+from srah_ompl.base.planner import YAW_TOLERANCE
 from srah_ompl.base.settings import Boolean, Check, Choice, Finite, Integer, Positive
 from srah_ompl.planners.registry import (
     PLANNERS,
@@ -370,11 +371,9 @@ def _headings(source: str, values: dict[str, Any]) -> tuple[dict[str, Any], dict
             values[key] = [float(v[0]), float(v[1])]
             out[f"{key}_yaw"] = float(v[2])
     if "goal_yaw_tolerance" in values:
-        tol = values.pop("goal_yaw_tolerance")
-        if not (_is_number(tol) and 0 <= tol <= math.pi):
-            raise ScenarioError(f"{source}: [world] goal_yaw_tolerance must be an angle in "
-                                f"[0, pi] radians, got {tol!r}")
-        out["goal_yaw_tolerance"] = float(tol)
+        out["goal_yaw_tolerance"] = _checked(source, "[world] ", YAW_TOLERANCE,
+                                             "goal_yaw_tolerance",
+                                             values.pop("goal_yaw_tolerance"))
     return values, out
 
 

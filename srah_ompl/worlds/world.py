@@ -9,7 +9,7 @@ import numpy as np
 
 from srah_ompl.base.geometry import UNIT_FRAME, Cell, MapFrame, cell_centre, cell_of
 from srah_ompl.base.limits import MAX_MAP_SIDE, as_real, shown
-from srah_ompl.base.planner import GoalRegion
+from srah_ompl.base.planner import YAW_TOLERANCE, GoalRegion
 from srah_ompl.base.settings import Positive
 
 __all__ = ["GridMap", "World", "random_world", "maze", "MAX_SIZE"]
@@ -142,11 +142,7 @@ class World:
                                  f"is {own!r}: give the yaw once")
             object.__setattr__(self, name, point)
             object.__setattr__(self, f"{name}_yaw", yaw if yaw is not None else own)
-        tol = self.goal_yaw_tolerance
-        if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not math.isfinite(tol) \
-                or not 0 <= tol <= math.pi:
-            raise ValueError(f"goal_yaw_tolerance must be a finite angle in [0, pi] radians, "
-                             f"got {tol!r}")
+        YAW_TOLERANCE("goal_yaw_tolerance", self.goal_yaw_tolerance)  # kept as given
         object.__setattr__(self, "_raster_points", (self.frame.to_raster(*self.start),
                                                     self.frame.to_raster(*self.goal)))
         r = self.goal_radius
