@@ -35,7 +35,8 @@ from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import as_real, shown
 
 __all__ = [
-    "Check", "Finite", "Positive", "Integer", "Boolean", "Choice", "IntList", "NumberList", "BudgetCheck",
+    "Check", "Finite", "Positive", "Integer", "Boolean", "Choice", "IntList", "NumberList",
+    "BudgetCheck",
     "SetterTable", "Optional", "IntRange", "setting", "Settings", "SettingDoc", "MAP_UNITS",
     "PER_MAP_UNIT", "FrozenEntry",
 ]
