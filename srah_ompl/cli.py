@@ -31,6 +31,8 @@ from srah_ompl.analysis.tables import format_params, length_table, paired_lines,
 from srah_ompl.api import plan
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
+from srah_ompl.base.planner import YAW_TOLERANCE
+from srah_ompl.base.settings import Check, Finite, Positive
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
     check_budget_applies,
@@ -284,8 +286,8 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--seed", type=_seed, default=0, help="planner seed (default 0)")
     pl.add_argument("--connectivity", type=int, choices=choices_of("connectivity"),
                     help="grid planners: 4- or 8-connected moves (default 4)")
-    pl.add_argument("--risk", help="the risk model: none (grid planners), phi, inflation "
-                                   "or shut-in (default: the planner's own)")
+    pl.add_argument("--risk", help=f"the risk model: {', '.join(choices_of('risk'))} ('none', "
+                                   "length only, for grid planners; default: the planner's own)")
     pl.add_argument("--motion", choices=choices_of("motion"),
                     help="OMPL planners: how the robot moves (default holonomic: a disc "
                          "that turns on the spot)")
@@ -549,10 +551,19 @@ def _pose(text: str, what: str) -> tuple[float, ...]:
     return x, y, yaw
 
 
+def _checked(value: object, what: str, check: Check) -> object:
+    """Option ``what`` normalised by a settings check (None stays None); a UsageError if bad."""
+    if value is None:
+        return None
+    try:
+        return check(what, value)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
 def _radius(value: float | None, what: str, *, zero: bool) -> float | None:
-    if value is not None and not (math.isfinite(value) and (value >= 0 if zero else value > 0)):
-        raise UsageError(f"{what} must be a finite number {'>= 0' if zero else '> 0'}, got {value!r}")
-    return value
+    """A radius option (map units), checked as a length setting is (None stays None)."""
+    return _checked(value, what, Finite() if zero else Positive())
 
 
 def _random_map(text: str) -> tuple[int, float, int]:
@@ -630,9 +641,7 @@ def _cmd_plan(args) -> int:
         _output_file(args.path_out, "--path-out", list(PATH_FORMATS))
     spacing = _radius(args.spacing, "--spacing", zero=False)
     tolerance = args.goal_yaw_tolerance
-    if tolerance is not None and not (math.isfinite(tolerance) and 0 <= tolerance <= math.pi):
-        raise UsageError(f"--goal-yaw-tolerance must be an angle in [0, pi] radians, got "
-                         f"{tolerance!r}")
+    _checked(tolerance, "--goal-yaw-tolerance", YAW_TOLERANCE)  # passed on as given
     world = _world_from_args(args)
     robot_radius = _radius(args.robot_radius, "--robot-radius", zero=True)
     try:

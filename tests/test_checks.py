@@ -3,13 +3,19 @@ refuse the same mistakes with the same words (each naming its function and argum
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
 import grid
+from conftest import small_scenario
 from grid.dstar_lite import DStarLite
 from srah_ompl.base.clearance import segment_clearance
 from srah_ompl.base.raster import segment_valid
+from srah_ompl.base.settings import Boolean, Choice, Finite, Integer, Positive
+from srah_ompl.experiments.scenario import ScenarioError
+from srah_ompl.worlds.world import World
 
 FREE = np.zeros((4, 4), bool)
 
@@ -49,3 +55,42 @@ def test_counts_and_points_use_the_shared_wording():
             call()
     with pytest.raises(ValueError, match="segment_clearance: cap must be finite and >= 0"):
         segment_clearance(FREE, (0.5, 0.5), (1.5, 1.5), -1.0)
+
+
+@pytest.mark.parametrize("table, key, value, check", [
+    ("world", "goal_radius", 0, Positive("map units")),
+    ("world", "density", 1.0, Finite(0.0, below=1.0, noun="")),
+    ("world", "size", 1, Integer(2)),
+    ("dynamics", "p_dyn", 1.5, Finite(0.0, 1.0, noun="")),
+    ("dynamics", "neighbourhood", 6, Choice(4, 8, either=True)),
+    ("dynamics", "persistent", 1, Boolean()),
+    ("dynamics", "obstacle_radius", -1.0, Positive("map units")),
+])
+def test_scenario_numbers_are_refused_by_the_settings_checks(table, key, value, check):
+    with pytest.raises(ValueError) as expected:
+        check(key, value)
+    with pytest.raises(ScenarioError) as got:
+        small_scenario(**{table: {"size": 10, key: value} if table == "world" else {key: value}})
+    assert str(got.value).endswith(f"[{table}] {expected.value}")
+
+
+def test_a_worlds_goal_radius_is_a_length_setting():
+    assert World(FREE, (0.5, 0.5), (3.5, 3.5), goal_radius=np.float32(0.5)).goal_radius == 0.5
+    for bad in (0, -1.0, float("nan"), True, "1"):
+        with pytest.raises(ValueError) as expected:
+            Positive()("goal_radius", bad)
+        with pytest.raises(ValueError, match=f"^{re.escape(str(expected.value))}$"):
+            World(FREE, (0.5, 0.5), (3.5, 3.5), goal_radius=bad)
+
+
+def test_a_goal_yaw_tolerance_is_refused_alike_by_world_scenario_and_command_line(capsys):
+    from srah_ompl.cli import main
+
+    wording = "goal_yaw_tolerance must be an angle in [0, pi] radians, got 4"
+    with pytest.raises(ValueError, match=f"^{re.escape(wording)}$"):
+        World(FREE, (0.5, 0.5), (3.5, 3.5, 0.0), goal_yaw_tolerance=4)
+    with pytest.raises(ScenarioError) as err:
+        small_scenario(world={"size": 10, "goal_yaw_tolerance": 4})
+    assert str(err.value).endswith(f"[world] {wording}")
+    assert main(["plan", "--random", "5,0,1", "--goal-yaw-tolerance", "4"]) == 2
+    assert f"--{wording.replace('_', '-')}.0" in capsys.readouterr().err
