@@ -345,10 +345,10 @@ def _parser() -> argparse.ArgumentParser:
     rt.add_argument("--readme", default="README.md", help="the README to update (default README.md)")
     rt.add_argument("--json", default="docs/results.json",
                     help="the results summary to write (default docs/results.json)")
-    rt.add_argument("--only", choices=("continuous", "paper"),
+    rt.add_argument("--only", choices=("continuous", "ours", "paper"),
                     help="rewrite only these blocks (and their part of the summary), from a "
-                         "DIR that holds only their scenarios (paper: every block but the "
-                         "continuous and shut-in ones)")
+                         "DIR that holds their scenarios (ours: the shut-in block; paper: "
+                         "every block but the continuous and shut-in ones)")
     sub.add_parser("ros-node", help="run the ROS 2 planning node srah_planner (the ros extra)",
                    description="Run the ROS 2 node srah_planner: maps from /map, plans at "
                    "/srah_planner/get_plan and on /plan. Everything after ros-node goes to "

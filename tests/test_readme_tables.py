@@ -62,3 +62,34 @@ def test_only_paper_rewrites_the_paper_blocks_and_keeps_the_shut_in_and_continuo
         readme_blocks(readme.read_text(encoding="utf-8"))
     assert after["ours"] == before["ours"] and after["continuous"] == before["continuous"]
     assert after["table1"] == render_blocks(doc)["table1"].rstrip("\n") != before["table1"]
+
+
+def test_only_ours_rewrites_the_shut_in_block_alone(tmp_path):
+    from conftest import small_scenario
+
+    from srah_ompl.analysis.readme import ours_only, write_readme_tables
+    from srah_ompl.experiments.runner import run_scenario
+    from srah_ompl.experiments.store import ResultStore
+
+    scenario = small_scenario(name="shut-in-heldout", trials=6,
+                              planners=[{"name": "shut-in"}, {"name": "srah"}, {"name": "bfs"}])
+    with ResultStore(tmp_path / "r" / "results.sqlite") as store:
+        run_scenario(scenario, store, workers=1)
+    committed = json.loads((ROOT / "docs" / "results.json").read_text(encoding="utf-8"))
+    json_path, readme = tmp_path / "results.json", tmp_path / "README.md"
+    json_path.write_text(json.dumps(committed), encoding="utf-8")
+    readme.write_text((ROOT / "README.md").read_text(encoding="utf-8"), encoding="utf-8")
+    write_readme_tables(tmp_path / "r", readme, json_path, only="ours")
+    doc = json.loads(json_path.read_text(encoding="utf-8"))
+    assert {k: v for k, v in doc.items() if k != "ours"} == \
+        {k: v for k, v in committed.items() if k != "ours"}
+    assert doc["ours"]["heldout"]["planners"]["shut-in"]["n"] == 6
+    assert "robustness" not in doc["ours"]
+    before, after = readme_blocks((ROOT / "README.md").read_text(encoding="utf-8")), \
+        readme_blocks(readme.read_text(encoding="utf-8"))
+    assert {b: after[b] for b in BLOCKS if b != "ours"} == \
+        {b: before[b] for b in BLOCKS if b != "ours"}
+    assert after["ours"] == render_blocks(doc)["ours"].rstrip("\n") != before["ours"]
+    with ResultStore(tmp_path / "empty.sqlite") as empty, \
+            pytest.raises(ReadmeError, match="no shut-in-heldout run"):
+        ours_only(empty, committed)

@@ -28,7 +28,7 @@ from srah_ompl.analysis.tables import pp_ci
 from srah_ompl.experiments.store import ResultStore
 
 __all__ = ["results_document", "render_blocks", "update_readme", "write_readme_tables",
-           "continuous_only", "paper_only",
+           "continuous_only", "ours_only", "paper_only",
            "readme_block", "BLOCKS", "ReadmeError"]
 
 #: The generated blocks, by marker name.
@@ -305,6 +305,15 @@ def continuous_only(store: ResultStore, doc: dict[str, Any]) -> dict[str, Any]:
     return json.loads(json.dumps({**doc, "continuous": part}))
 
 
+def ours_only(store: ResultStore, doc: dict[str, Any]) -> dict[str, Any]:
+    """``doc`` (a committed :func:`results_document`) with its ``ours`` part recomputed from
+    ``store``, which needs to hold the shut-in scenarios (`srah reproduce --ours`)."""
+    part = ours_document(store)
+    if part is None:
+        raise ReadmeError(f"{store.path}: no shut-in-heldout run")
+    return json.loads(json.dumps({**doc, "ours": part}))
+
+
 def paper_only(store: ResultStore, doc: dict[str, Any]) -> dict[str, Any]:
     """``doc`` (a committed :func:`results_document`) with everything but its ``ours`` and
     ``continuous`` parts recomputed from ``store``, which needs to hold only the paper's
@@ -316,7 +325,7 @@ def paper_only(store: ResultStore, doc: dict[str, Any]) -> dict[str, Any]:
 #: The parts of the results document that ``only = "paper"`` keeps as committed.
 _KEPT_BY_PAPER = ("ours", "continuous")
 #: The README blocks each ``only`` rewrites.
-_ONLY_BLOCKS = {"continuous": ("continuous",),
+_ONLY_BLOCKS = {"continuous": ("continuous",), "ours": ("ours",),
                 "paper": tuple(b for b in BLOCKS if b not in _KEPT_BY_PAPER)}
 
 
@@ -326,7 +335,8 @@ def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md
     """Write ``json_path`` from DIR/results.sqlite and the README blocks from it.
 
     With ``only = "continuous"`` just that part of ``json_path`` and that README block are
-    rewritten, from a DIR that holds the continuous scenarios' runs alone; with ``only =
+    rewritten, from a DIR that holds the continuous scenarios' runs alone (``only = "ours"``:
+    the shut-in part, from a DIR that holds the shut-in scenarios); with ``only =
     "paper"`` everything but the ``ours`` and ``continuous`` parts and blocks, from a DIR
     that holds the paper's scenarios alone.
     """
@@ -341,7 +351,8 @@ def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md
                 old = json.loads(Path(json_path).read_text(encoding="utf-8"))
             except (OSError, ValueError) as exc:
                 raise ReadmeError(f"{json_path}: cannot read the committed results: {exc}") from None
-            doc = (continuous_only if only == "continuous" else paper_only)(store, old)
+            doc = {"continuous": continuous_only, "ours": ours_only,
+                   "paper": paper_only}[only](store, old)
         else:
             doc = results_document(store)
     json_path, readme = Path(json_path), Path(readme)
