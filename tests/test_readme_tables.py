@@ -37,29 +37,35 @@ def test_update_writes_between_markers_and_needs_them():
         update_readme(text, {"claims": "x"})
 
 
-def test_only_paper_rewrites_the_paper_blocks_and_keeps_the_shut_in_and_continuous_ones(
-        tmp_path):
-    from conftest import small_scenario
-
+def _rewrite_only(tmp_path, scenario, only):
+    """Run ``scenario``, rewrite copies of the committed results and README with ``only``;
+    (committed document, new document, README blocks before, after)."""
     from srah_ompl.analysis.readme import write_readme_tables
     from srah_ompl.experiments.runner import run_scenario
     from srah_ompl.experiments.store import ResultStore
 
-    scenario = small_scenario(name="paper-table1", trials=8,
-                              planners=[{"name": "bfs"}, {"name": "srah"}])
     with ResultStore(tmp_path / "r" / "results.sqlite") as store:
         run_scenario(scenario, store, workers=1)
     committed = json.loads((ROOT / "docs" / "results.json").read_text(encoding="utf-8"))
     json_path, readme = tmp_path / "results.json", tmp_path / "README.md"
     json_path.write_text(json.dumps(committed), encoding="utf-8")
     readme.write_text((ROOT / "README.md").read_text(encoding="utf-8"), encoding="utf-8")
-    write_readme_tables(tmp_path / "r", readme, json_path, only="paper")
+    write_readme_tables(tmp_path / "r", readme, json_path, only=only)
     doc = json.loads(json_path.read_text(encoding="utf-8"))
+    before = readme_blocks((ROOT / "README.md").read_text(encoding="utf-8"))
+    return committed, doc, before, readme_blocks(readme.read_text(encoding="utf-8"))
+
+
+def test_only_paper_rewrites_the_paper_blocks_and_keeps_the_shut_in_and_continuous_ones(
+        tmp_path):
+    from conftest import small_scenario
+
+    scenario = small_scenario(name="paper-table1", trials=8,
+                              planners=[{"name": "bfs"}, {"name": "srah"}])
+    committed, doc, before, after = _rewrite_only(tmp_path, scenario, "paper")
     assert doc["ours"] == committed["ours"] and doc["continuous"] == committed["continuous"]
     assert doc["main"] == "paper-table1"
     assert doc["runs"]["paper-table1"]["planners"]["bfs"]["n"] == 8
-    before, after = readme_blocks((ROOT / "README.md").read_text(encoding="utf-8")), \
-        readme_blocks(readme.read_text(encoding="utf-8"))
     assert after["ours"] == before["ours"] and after["continuous"] == before["continuous"]
     assert after["table1"] == render_blocks(doc)["table1"].rstrip("\n") != before["table1"]
 
@@ -67,26 +73,16 @@ def test_only_paper_rewrites_the_paper_blocks_and_keeps_the_shut_in_and_continuo
 def test_only_ours_rewrites_the_shut_in_block_alone(tmp_path):
     from conftest import small_scenario
 
-    from srah_ompl.analysis.readme import ours_only, write_readme_tables
-    from srah_ompl.experiments.runner import run_scenario
+    from srah_ompl.analysis.readme import ours_only
     from srah_ompl.experiments.store import ResultStore
 
     scenario = small_scenario(name="shut-in-heldout", trials=6,
                               planners=[{"name": "shut-in"}, {"name": "srah"}, {"name": "bfs"}])
-    with ResultStore(tmp_path / "r" / "results.sqlite") as store:
-        run_scenario(scenario, store, workers=1)
-    committed = json.loads((ROOT / "docs" / "results.json").read_text(encoding="utf-8"))
-    json_path, readme = tmp_path / "results.json", tmp_path / "README.md"
-    json_path.write_text(json.dumps(committed), encoding="utf-8")
-    readme.write_text((ROOT / "README.md").read_text(encoding="utf-8"), encoding="utf-8")
-    write_readme_tables(tmp_path / "r", readme, json_path, only="ours")
-    doc = json.loads(json_path.read_text(encoding="utf-8"))
+    committed, doc, before, after = _rewrite_only(tmp_path, scenario, "ours")
     assert {k: v for k, v in doc.items() if k != "ours"} == \
         {k: v for k, v in committed.items() if k != "ours"}
     assert doc["ours"]["heldout"]["planners"]["shut-in"]["n"] == 6
     assert "robustness" not in doc["ours"]
-    before, after = readme_blocks((ROOT / "README.md").read_text(encoding="utf-8")), \
-        readme_blocks(readme.read_text(encoding="utf-8"))
     assert {b: after[b] for b in BLOCKS if b != "ours"} == \
         {b: before[b] for b in BLOCKS if b != "ours"}
     assert after["ours"] == render_blocks(doc)["ours"].rstrip("\n") != before["ours"]
