@@ -16,7 +16,16 @@ from srah_ompl.base.poses import poses_along
 from srah_ompl.planners.registry import FAMILIES, choices_of, planner_names
 from srah_ompl.cli import main
 from srah_ompl.ros.convert import grid_map_of, quaternion_of, yaw_of
-from srah_ompl.ros.settings import SETTINGS, check, defaults, node_planners, plan_arguments
+from srah_ompl.ros.settings import (
+    SETTINGS,
+    TABLE_MARKERS,
+    check,
+    defaults,
+    node_planners,
+    parameters_markdown,
+    plan_arguments,
+    write_parameters_table,
+)
 
 
 def test_every_setting_has_a_description_and_a_valid_default():
@@ -134,13 +143,32 @@ def test_ros_node_help_is_ours(capsys):
     assert "--ros-args -p planner:=srah" in capsys.readouterr().out
 
 
-def test_the_docs_table_lists_every_parameter_with_its_default():
+def test_the_docs_table_is_the_generated_one():
     text = (Path(__file__).resolve().parents[1] / "docs" / "ros.md").read_text()
-    for s in SETTINGS:
-        default = str(s.default).lower() if isinstance(s.default, bool) else s.default
-        shown = f'`"{default}"`' if default == "" else f"`{default}`"
-        assert f"| `{s.name}` | " in text and shown in text.split(f"| `{s.name}` | ")[1] \
-            .split("\n")[0], s.name
+    start, end = TABLE_MARKERS
+    block = text.split(start, 1)[1].split(end, 1)[0]
+    assert block == "\n" + parameters_markdown(), (
+        "docs/ros.md's parameter table is stale: python -m srah_ompl.ros.settings docs/ros.md")
+
+
+def test_the_table_names_every_parameter_with_its_ros_type_and_default():
+    rows = {r.split(" | ")[0].strip("| `"): r.split(" | ") for r in
+            parameters_markdown().splitlines()[2:]}
+    assert list(rows) == [s.name for s in SETTINGS]
+    assert [rows[n][1:3] for n in ("planner", "robot_radius", "connectivity", "simplify",
+                                   "budget")] == [
+        ["string", "`srah`"], ["double", "`0.0`"], ["integer", "`0`"], ["bool", "`false`"],
+        ["string", '`""`']]
+    assert "'clairvoyant'" not in rows["planner"][4] and "'rrtstar'" in rows["planner"][4]
+
+
+def test_write_parameters_table_rewrites_only_the_block(tmp_path):
+    page = tmp_path / "ros.md"
+    start, end = TABLE_MARKERS
+    page.write_text(f"# head\n{start}\nold | table\n{end}\ntail\n")
+    assert write_parameters_table(page) is True
+    assert page.read_text() == f"# head\n{start}\n{parameters_markdown()}{end}\ntail\n"
+    assert write_parameters_table(page) is False
 
 
 def test_the_planner_keys_take_their_choices_and_meaning_from_the_planners_schema():

@@ -71,8 +71,7 @@ def import_ros() -> SimpleNamespace:
 
 
 def _descriptor(ros: SimpleNamespace, s) -> Any:
-    kind = {str: "PARAMETER_STRING", float: "PARAMETER_DOUBLE", int: "PARAMETER_INTEGER",
-            bool: "PARAMETER_BOOL"}[type(s.default)]
+    kind = f"PARAMETER_{s.ros_type.upper()}"
     d = ros.ParameterDescriptor(name=s.name, type=getattr(ros.ParameterType, kind),
                                 description=s.description,
                                 additional_constraints=s.constraints())

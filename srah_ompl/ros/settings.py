@@ -22,10 +22,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from srah_ompl.base.settings import SettingDoc
 from srah_ompl.planners.registry import (
+    BUILTIN_FAMILIES,
     DEFAULT_PLANNER,
     FAMILIES,
     FAMILY_KEYS,
@@ -37,7 +39,7 @@ from srah_ompl.planners.registry import (
 )
 
 __all__ = ["Setting", "SETTINGS", "UNKNOWN_READINGS", "defaults", "check", "plan_arguments",
-           "node_planners"]
+           "node_planners", "parameters_markdown", "write_parameters_table"]
 
 #: How the node reads unknown cells (-1, and values between free and occupied).
 UNKNOWN_READINGS = ("blocked", "free")
@@ -65,6 +67,12 @@ class Setting:
     high: float | None = None
     step: float = 0
 
+    @property
+    def ros_type(self) -> str:
+        """The ROS parameter type, lower case without the prefix: string, double, integer,
+        bool."""
+        return _ROS_TYPES[type(self.default)]
+
     def constraints(self) -> str:
         """The allowed values in words (the descriptor's ``additional_constraints``)."""
         if self.choices:
@@ -73,6 +81,9 @@ class Setting:
             step = f" in steps of {self.step:g}" if self.step else ""
             return f"from {self.low:g} to {self.high:g}{step}"
         return ""
+
+
+_ROS_TYPES = {str: "string", float: "double", int: "integer", bool: "bool"}
 
 
 def _planner_doc(key: str) -> SettingDoc:
@@ -187,3 +198,51 @@ def plan_arguments(values: dict[str, Any]) -> dict[str, Any]:
             out[key] = entry.pop(key)
     out.update((k, v) for k, v in entry.items() if k in FAMILY_KEYS[family])
     return out
+
+
+#: The markers of the parameter table in docs/ros.md.
+TABLE_MARKERS = ("<!-- ros-parameters -->", "<!-- /ros-parameters -->")
+
+
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|")
+
+
+def parameters_markdown() -> str:
+    """The node's parameters as a Markdown table (the one in docs/ros.md): type, default,
+    meaning and allowed values, from :data:`SETTINGS`; the planners listed are the built-in
+    ones (an installed plugin's planners are offered too)."""
+    builtin = {p.name for f in BUILTIN_FAMILIES for p in f.planners}
+    rows = ["| parameter | type | default | meaning | allowed |", "|---|---|---|---|---|"]
+    for s in SETTINGS:
+        if s.name == "planner":
+            s = Setting(s.name, s.default, s.description,
+                        choices=tuple(c for c in s.choices if c in builtin))
+        default = str(s.default).lower() if isinstance(s.default, bool) else s.default
+        shown = f'`"{default}"`' if default == "" else f"`{default}`"
+        allowed = s.constraints().replace("''", '""') or ("true or false"
+                                                           if s.ros_type == "bool" else "-")
+        rows.append(f"| `{s.name}` | {s.ros_type} | {shown} | {_cell(s.description)} | "
+                    f"{_cell(allowed)} |")
+    return "\n".join(rows) + "\n"
+
+
+def write_parameters_table(path: str | Path) -> bool:
+    """Write :func:`parameters_markdown` between the :data:`TABLE_MARKERS` of ``path``;
+    True if the file changed."""
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    start, end = TABLE_MARKERS
+    head, rest = text.split(start, 1)
+    tail = rest.split(end, 1)[1]
+    new = f"{head}{start}\n{parameters_markdown()}{end}{tail}"
+    if new != text:
+        path.write_text(new, encoding="utf-8")
+    return new != text
+
+
+if __name__ == "__main__":  # python -m srah_ompl.ros.settings docs/ros.md
+    import sys
+
+    for name in sys.argv[1:] or ["docs/ros.md"]:
+        print(f"{name}: {'rewritten' if write_parameters_table(name) else 'unchanged'}")
