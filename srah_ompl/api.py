@@ -19,7 +19,7 @@ import numpy as np
 
 from srah_ompl.base.footprint import DiscFootprint
 from srah_ompl.base.planner import MapView, PlannedPath
-from srah_ompl.base.poses import poses_along
+from srah_ompl.base.poses import SPACING, poses_along
 from srah_ompl.base.raster import cell_path_integral, motion_costs, path_length
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
@@ -31,7 +31,7 @@ from srah_ompl.planners.registry import (
     resolve,
 )
 from srah_ompl.base.risk import RiskModel, risk_model_of
-from srah_ompl.base.settings import Choice, Finite, FrozenEntry
+from srah_ompl.base.settings import SEED, Boolean, Choice, Finite, FrozenEntry
 from srah_ompl.base.units import entry_in_cells, unit_name
 from srah_ompl.base.shortcut import CurveRules, segment_rules, shortcut
 from srah_ompl.planners.grid_planner import warm_up
@@ -147,14 +147,6 @@ def _world(where: World | GridMap | np.ndarray, start, goal, goal_radius,
                  where.goal_radius if goal_radius is None else goal_radius, where.frame, **kept)
 
 
-def _check_spacing(spacing) -> float | None:
-    if spacing is not None and (isinstance(spacing, bool) or not isinstance(spacing, (int, float))
-                                or not math.isfinite(spacing) or spacing <= 0):
-        raise ValueError(f"spacing must be a finite number > 0 (map units) or None, "
-                         f"got {spacing!r}")
-    return spacing
-
-
 def _simplified_grid_path(w: World, path: PlannedPath, entry: dict[str, Any],
                           risk: np.ndarray | None) -> PlannedPath:
     """A grid plan as the polyline of its cell centres, shortcut under the exact rules of a
@@ -247,8 +239,7 @@ def plan(
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer >= 0, got {type(seed).__name__} {seed!r}")
-    if seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    seed = SEED("seed", seed)
     if not isinstance(planner, str):
         raise TypeError(f"planner must be a planner name (str), got {type(planner).__name__} "
                         f"{planner!r}")
@@ -259,9 +250,8 @@ def plan(
             raise ValueError(str(exc).replace(", got", " (or None: the planner's own), got",
                                               1)) from None
     risk_weight = Finite()("risk_weight", risk_weight)
-    if not isinstance(simplify, bool):
-        raise ValueError(f"simplify must be True or False, got {simplify!r}")
-    spacing = _check_spacing(spacing)
+    simplify = Boolean()("simplify", simplify)
+    spacing = SPACING("spacing", spacing)
     w = _world(world, start, goal, goal_radius, goal_yaw_tolerance)
     frame = w.frame
     entry: dict[str, Any] = {"name": planner, **params}

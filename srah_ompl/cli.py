@@ -32,7 +32,7 @@ from srah_ompl.api import plan
 from srah_ompl.base.budget import Budget
 from srah_ompl.base.limits import MAX_CLUSTER_WORKERS, shown
 from srah_ompl.base.planner import YAW_TOLERANCE
-from srah_ompl.base.settings import Check, Finite, Positive
+from srah_ompl.base.settings import SEED, Check, Finite, IntRange, Positive
 from srah_ompl.planners.registry import (
     DEFAULT_PLANNER,
     check_budget_applies,
@@ -122,29 +122,27 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"srah: error: {where}{message} (see {self.prog} --help)\n")
 
 
-#: The largest seed: seeds are stored as SQLite INTEGERs (signed 64-bit).
-MAX_SEED = 2**63 - 1
+def _whole(text: str, noun: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {noun}, got {shown(text)}") from None
+
+
+def _in_range(value: int, check: Check, noun: str) -> int:
+    try:
+        return check("x", value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {noun} in [0, 2^63 - 1], got "
+                                         f"{shown(value)}") from None
 
 
 def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer seed, got {shown(text)}") from None
-    if not 0 <= value <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"expected a seed in [0, 2^63 - 1], got {shown(value)}")
-    return value
+    return _in_range(_whole(text, "an integer seed"), SEED, "a seed")
 
 
 def _index(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {shown(text)}") from None
-    if not 0 <= value <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"expected an integer in [0, 2^63 - 1], got "
-                                         f"{shown(value)}")
-    return value
+    return _in_range(_whole(text, "an integer >= 0"), SEED, "an integer")
 
 
 def _budget(text: str) -> str:
@@ -572,13 +570,10 @@ def _random_map(text: str) -> tuple[int, float, int]:
         n, rho, seed = int(n), float(rho), int(seed)
     except ValueError:
         raise UsageError(f"--random must be N,RHO,SEED (e.g. 15,0.2,7), got {text!r}") from None
-    if not 2 <= n <= MAX_SIZE:
-        raise UsageError(f"--random: N must be in [2, {MAX_SIZE}] (an N x N map takes about "
-                         f"N^2 x 50 bytes while planning), got {n}")
-    if not 0 <= rho < 1:  # also refuses nan
-        raise UsageError(f"--random: RHO (the obstacle density) must be in [0, 1), got {rho}")
-    if not 0 <= seed <= MAX_SEED:
-        raise UsageError(f"--random: SEED must be in [0, 2^63 - 1], got {seed}")
+    n = _checked(n, "--random: N", IntRange(2, MAX_SIZE, "an N x N map takes about N^2 x 50 "
+                                                      "bytes while planning"))
+    rho = _checked(rho, "--random: RHO", Finite(below=1.0, noun="the obstacle density,"))
+    seed = _checked(seed, "--random: SEED", SEED)
     return n, rho, seed
 
 

@@ -91,7 +91,10 @@ def test_trials_and_seed_overrides_on_the_command_line(capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["plan", "--random", "6,nan,1", "--random-endpoints"], "--random: RHO"),
-    (["plan", "--random", "100000,0.2,0", "--random-endpoints"], "--random: N must be in [2, 20000]"),
+    (["plan", "--random", "100000,0.2,0", "--random-endpoints"],
+     "--random: N must be an integer in [2, 20000] (an N x N map takes about N^2 x 50 bytes"),
+    (["plan", "--random", "6,0.1,9223372036854775808", "--random-endpoints"],
+     "--random: SEED must be an integer in [0, 2^63 - 1], got 9223372036854775808"),
     (["plan", "--random", "6,0.1,1", "--random-endpoints", "--budget", "abc"],
      "argument --budget: not a budget: 'abc'"),
     (["plan", "--random", "6,0.1,1", "--random-endpoints", "--planner", "rrtstar", "--budget",
@@ -169,6 +172,10 @@ W = random_world(8, 0.0, 1)
     ({"world": W, "risk_weight": 2.0}, ValueError, "risk_weight applies to OMPL planners only"),
     ({"world": W, "robot_radius": math.nan}, ValueError, "robot_radius"),
     ({"world": W, "seed": "abc"}, TypeError, "seed must be an integer"),
+    ({"world": W, "seed": 2**63}, ValueError, "seed must be an integer in [0, 2^63 - 1]"),
+    ({"world": W, "seed": -1}, ValueError, "seed must be an integer in [0, 2^63 - 1], got -1"),
+    ({"world": W, "simplify": 1}, ValueError, "simplify must be true or false, got 1"),
+    ({"world": W, "spacing": 0}, ValueError, "spacing must be a finite number > 0 (map units)"),
     ({"world": W, "planner": 5}, TypeError, "planner must be a planner name"),
 ])
 def test_the_api_names_the_bad_argument(kwargs, kind, message):

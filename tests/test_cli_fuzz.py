@@ -981,7 +981,7 @@ def test_the_readme_lists_every_bound_with_its_value():
               "MAX_MAP_SIDE": limits.MAX_MAP_SIDE, "MAX_MAP_PIXELS": limits.MAX_MAP_PIXELS,
               "MAX_TEXT_BYTES": limits.MAX_TEXT_BYTES, "MAX_DATA_BYTES": limits.MAX_DATA_BYTES,
               "MAX_NESTING": limits.MAX_NESTING, "MAX_HEADER_DIGITS": limits.MAX_HEADER_DIGITS,
-              "MAX_RISK": int(MAX_RISK)}
+              "MAX_SEED": limits.MAX_SEED, "MAX_RISK": int(MAX_RISK)}
     assert set(bounds) - {"MAX_RISK"} == {n for n in limits.__all__ if n.startswith("MAX_")}
     rows = [line.rsplit("|", 2)[1].strip() for line in text.splitlines()
             if line.startswith("| ") and line.count("|") == 3]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from srah_ompl.base.settings import MAP_UNITS, PER_MAP_UNIT
@@ -100,3 +101,14 @@ def test_the_docs_page_is_the_schema():
         "docs/planners.md is stale: write settings_markdown(BUILTIN_FAMILIES) into it")
     for name in PLANNERS:
         assert f"| `{name}` |" in page
+
+
+def test_one_seed_check_for_the_api_the_command_line_and_scenarios():
+    from srah_ompl.base.limits import MAX_SEED
+    from srah_ompl.base.settings import SEED
+
+    assert SEED("seed", np.int64(7)) == 7 and type(SEED("seed", np.int64(7))) is int
+    assert SEED("seed", MAX_SEED) == MAX_SEED
+    for bad in (-1, MAX_SEED + 1, True, 1.0, "3"):
+        with pytest.raises(ValueError, match=r"^seed must be an integer in \[0, 2\^63 - 1\]"):
+            SEED("seed", bad)

@@ -324,9 +324,10 @@ def paper_only(store: ResultStore, doc: dict[str, Any]) -> dict[str, Any]:
 
 #: The parts of the results document that ``only = "paper"`` keeps as committed.
 _KEPT_BY_PAPER = ("ours", "continuous")
-#: The README blocks each ``only`` rewrites.
-_ONLY_BLOCKS = {"continuous": ("continuous",), "ours": ("ours",),
-                "paper": tuple(b for b in BLOCKS if b not in _KEPT_BY_PAPER)}
+#: Each ``only``: the function that recomputes its part of the document, and the README
+#: blocks it rewrites.
+_ONLY = {"continuous": (continuous_only, ("continuous",)), "ours": (ours_only, ("ours",)),
+         "paper": (paper_only, tuple(b for b in BLOCKS if b not in _KEPT_BY_PAPER))}
 
 
 def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md",
@@ -343,16 +344,15 @@ def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md
     db = Path(results_dir) / "results.sqlite"
     if not db.is_file():
         raise ReadmeError(f"{results_dir}: no results.sqlite in this folder")
-    if only not in (None, *_ONLY_BLOCKS):
-        raise ReadmeError(f"only must be one of {', '.join(_ONLY_BLOCKS)}, got {only!r}")
+    if only not in (None, *_ONLY):
+        raise ReadmeError(f"only must be one of {', '.join(_ONLY)}, got {only!r}")
     with ResultStore(db, readonly=True) as store:
         if only:
             try:
                 old = json.loads(Path(json_path).read_text(encoding="utf-8"))
             except (OSError, ValueError) as exc:
                 raise ReadmeError(f"{json_path}: cannot read the committed results: {exc}") from None
-            doc = {"continuous": continuous_only, "ours": ours_only,
-                   "paper": paper_only}[only](store, old)
+            doc = _ONLY[only][0](store, old)
         else:
             doc = results_document(store)
     json_path, readme = Path(json_path), Path(readme)
@@ -361,6 +361,6 @@ def write_readme_tables(results_dir: str | Path, readme: str | Path = "README.md
     text = readme.read_text(encoding="utf-8")
     blocks = render_blocks(doc)
     if only:
-        blocks = {b: blocks[b] for b in _ONLY_BLOCKS[only]}
+        blocks = {b: blocks[b] for b in _ONLY[only][1]}
     readme.write_text(update_readme(text, blocks), encoding="utf-8")
     return json_path, readme

@@ -25,7 +25,7 @@ import numpy as np
 __all__ = [
     "MAX_TRIALS", "MAX_TOTAL_TRIALS", "MAX_REPLICATIONS", "MAX_SWEEP_POINTS", "MAX_PLANNERS",
     "MAX_CLUSTER_WORKERS", "MAX_MAP_SIDE", "MAX_MAP_PIXELS", "MAX_TEXT_BYTES",
-    "MAX_DATA_BYTES", "MAX_NESTING", "MAX_HEADER_DIGITS", "check_count", "check_nesting",
+    "MAX_DATA_BYTES", "MAX_NESTING", "MAX_HEADER_DIGITS", "MAX_SEED", "check_count", "check_nesting",
     "check_pixels", "shown", "as_real",
 ]
 
@@ -53,6 +53,8 @@ MAX_TEXT_BYTES = 1 << 20
 MAX_DATA_BYTES = 2 * MAX_MAP_PIXELS + (1 << 16)
 #: Nesting depth of lists and tables in a scenario, a map YAML or a stored JSON value.
 MAX_NESTING = 32
+#: The largest seed: trial seeds are stored as SQLite INTEGERs (signed 64-bit).
+MAX_SEED = 2**63 - 1
 #: Digits of a number in a file header (PGM width, height, maxval and P2 samples).
 MAX_HEADER_DIGITS = 12
 

@@ -33,11 +33,18 @@ import math
 
 import numpy as np
 
+from srah_ompl.base.settings import Finite, Optional, Positive
+
 __all__ = ["poses_along", "wrap_angle", "curvatures", "ARC_TOLERANCE"]
 
 #: How closely (radians) the end heading of the arc through two poses must match the second
 #: pose's yaw for :func:`poses_along` to interpolate along that arc.
 ARC_TOLERANCE = 1e-6
+
+
+#: The largest distance between consecutive poses (map units), or None: the vertices only.
+SPACING = Optional(Positive("map units"), "the path's vertices only")
+_YAW = Optional(Finite(-math.inf, noun="a finite angle", text="in radians"), "from the path")
 
 
 def wrap_angle(a):
@@ -57,16 +64,9 @@ def _check(path, spacing, start_yaw, goal_yaw) -> np.ndarray:
                          f"got shape {p.shape}")
     if not np.isfinite(p).all():
         raise ValueError("poses_along: path must hold finite numbers")
-    if spacing is not None and (isinstance(spacing, bool) or not isinstance(
-            spacing, (int, float, np.floating, np.integer)) or not math.isfinite(spacing)
-            or spacing <= 0):
-        raise ValueError(f"poses_along: spacing must be a finite number > 0 (map units) or "
-                         f"None, got {spacing!r}")
+    SPACING("poses_along: spacing", spacing)
     for name, v in (("start_yaw", start_yaw), ("goal_yaw", goal_yaw)):
-        if v is not None and (isinstance(v, bool) or not isinstance(
-                v, (int, float, np.floating, np.integer)) or not math.isfinite(v)):
-            raise ValueError(f"poses_along: {name} must be a finite angle (radians) or None, "
-                             f"got {v!r}")
+        _YAW(f"poses_along: {name}", v)
     return p
 
 

@@ -31,14 +31,16 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+import numpy as np
+
 from srah_ompl.base.budget import Budget
-from srah_ompl.base.limits import as_real, shown
+from srah_ompl.base.limits import MAX_SEED, as_real, shown
 
 __all__ = [
     "Check", "Finite", "Positive", "Integer", "Boolean", "Choice", "IntList", "NumberList",
     "BudgetCheck",
     "SetterTable", "Optional", "IntRange", "setting", "Settings", "SettingDoc", "MAP_UNITS",
-    "PER_MAP_UNIT", "FrozenEntry",
+    "PER_MAP_UNIT", "FrozenEntry", "SEED",
 ]
 
 #: The unit of every length setting (metres on a ROS map, cells on a grid map).
@@ -119,22 +121,25 @@ class Integer(Check):
 
 @dataclass(frozen=True)
 class IntRange(Check):
-    """An integer in [low, high] (``what`` explains it in the message)."""
+    """An integer in [low, high] (a numpy integer too; not a bool); ``what`` explains it in
+    the message, ``text``, if given, says the range."""
 
     low: int
     high: int
     what: str = ""
+    text: str = ""
 
     @property
     def range(self) -> str:
-        return f"integer in [{self.low}, {self.high}]"
+        return self.text or f"integer in [{self.low}, {self.high}]"
 
     def __call__(self, key: str, v: Any) -> int:
-        if isinstance(v, bool) or not isinstance(v, int) or not self.low <= v <= self.high:
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) \
+                or not self.low <= v <= self.high:
             extra = f" ({self.what})" if self.what else ""
-            raise ValueError(f"{key} must be an integer in [{self.low}, {self.high}]{extra}, "
-                             f"got {v!r}")
-        return v
+            text = self.text or f"an integer in [{self.low}, {self.high}]"
+            raise ValueError(f"{key} must be {text}{extra}, got {shown(v)}")
+        return int(v)
 
 
 class Boolean(Check):
@@ -231,6 +236,10 @@ class Optional(Check):
 
     def __call__(self, key: str, v: Any) -> Any:
         return None if v is None else self.inner(key, v)
+
+
+#: A seed: an integer in [0, 2^63 - 1].
+SEED = IntRange(0, MAX_SEED, text="an integer in [0, 2^63 - 1]")
 
 
 def setting(default: Any, check: Check, doc: str, unit: str = "", *,

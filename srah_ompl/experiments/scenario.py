@@ -48,8 +48,7 @@ class ScenarioError(ValueError):
 #: planner take 5 to 20 GB of disk, and the run keeps a set of the stored trials (about
 #: 200 bytes each, 2 GB) in memory; at a few ms per trial it would run for days.
 MAX_TRIALS = limits.MAX_TRIALS
-#: Trial seeds (seed + i) are stored as SQLite INTEGERs: signed 64-bit.
-MAX_SEED = 2**63 - 1
+MAX_SEED = limits.MAX_SEED
 
 
 def check_trials(source: str, trials: Any, seed: Any) -> None:
