@@ -28,7 +28,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from grid import astar, dijkstra, phi, update_phi  # noqa: E402
-from timing import samples  # noqa: E402
+from timing import fmt, samples  # noqa: E402
 from srah_ompl.experiments.scenario import map_candidates  # noqa: E402
 from srah_ompl.planners.registry import PLANNERS  # noqa: E402
 from srah_ompl.worlds.map_input import MapError  # noqa: E402
@@ -189,12 +189,6 @@ def row(name: str, samples: list[float], note: str) -> dict:
     return {"name": name, "median_s": statistics.median(samples), "n": len(samples), "note": note}
 
 
-def fmt(seconds: float) -> str:
-    if seconds < 1e-3:
-        return f"{seconds * 1e6:8.1f} us"
-    return f"{seconds * 1e3:8.2f} ms"
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -230,7 +224,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     width = max(len(r["name"]) for r in rows)
     for r in rows:
-        print(f"{r['name']:<{width}}  {fmt(r['median_s'])}  {r['note']}")
+        print(f"{r['name']:<{width}}  {fmt(r['median_s']):>11}  {r['note']}")
     if skipped:
         print(skipped)
     return 0

@@ -75,7 +75,7 @@ for folder in (ROOT, ROOT / "benchmarks"):
 
 import grid  # noqa: E402
 from machine import cpu_model  # noqa: E402
-from timing import median_s, medians  # noqa: E402
+from timing import fmt, median_s, medians  # noqa: E402
 from bench_grid import DEFAULT_MAP, _in_map_path, far_endpoints, paper_maps  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
 from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
@@ -613,14 +613,6 @@ def growth_part(cfg: Settings) -> dict:
 
 
 # ----------------------------------------------------------------------- output
-
-
-def fmt(seconds: float) -> str:
-    if seconds < 1e-3:
-        return f"{seconds * 1e6:.1f} us"
-    if seconds < 1.0:
-        return f"{seconds * 1e3:.2f} ms"
-    return f"{seconds:.2f} s"
 
 
 def ratio(peer: float | None, ours: float) -> str:

@@ -56,7 +56,7 @@ from bench_peers import machine  # noqa: E402
 from grid.shut_in import _affected_kernel, shut_in_risk, update_shut_in_risk  # noqa: E402
 from machine import describe  # noqa: E402
 from readme_block import write_readme_block  # noqa: E402
-from timing import medians  # noqa: E402
+from timing import fmt, medians  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results" / "shut_in.json"
 BLOCK = "shut-in-bench"  # the README block (between <!-- results:shut-in-bench --> markers)
@@ -183,14 +183,6 @@ def updates_part(cfg: argparse.Namespace) -> list[dict]:
 
 
 # ----------------------------------------------------------------------- output
-
-
-def fmt(seconds: float) -> str:
-    if seconds < 1e-3:
-        return f"{seconds * 1e6:.1f} us"
-    if seconds < 1.0:
-        return f"{seconds * 1e3:.2f} ms"
-    return f"{seconds:.2f} s"
 
 
 def met(value: float, target: float) -> str:

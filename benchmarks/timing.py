@@ -13,7 +13,7 @@ import statistics
 import time
 from collections.abc import Callable
 
-__all__ = ["samples", "medians", "median_s"]
+__all__ = ["samples", "medians", "median_s", "fmt"]
 
 
 def samples(calls: list[Callable[[], object]], repeat: int,
@@ -49,3 +49,12 @@ def medians(calls: list[Callable[[], object]], repeat: int,
 def median_s(call: Callable[[], object], repeat: int, budget: float = math.inf) -> float:
     """The median seconds of one call (:func:`samples`)."""
     return medians([call], repeat, budget)[0]
+
+
+def fmt(seconds: float) -> str:
+    """Seconds in the unit that suits them: "12.3 us", "4.56 ms", "7.89 s"."""
+    if seconds < 1e-3:
+        return f"{seconds * 1e6:.1f} us"
+    if seconds < 1.0:
+        return f"{seconds * 1e3:.2f} ms"
+    return f"{seconds:.2f} s"

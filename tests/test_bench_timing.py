@@ -20,3 +20,8 @@ def test_a_spent_budget_leaves_one_round_and_medians_are_per_call():
     (median,) = timing.medians([lambda: order.append("a")], repeat=50, budget=0.0)
     assert order == ["a", "a"] and median >= 0
     assert timing.median_s(lambda: None, repeat=5) >= 0
+
+
+def test_fmt_names_the_unit_that_suits_the_seconds():
+    assert [timing.fmt(s) for s in (12.34e-6, 4.567e-3, 7.891, 0.999e-3)] == [
+        "12.3 us", "4.57 ms", "7.89 s", "999.0 us"]
