@@ -13,7 +13,7 @@ that ran it.
 Usage::
 
     python benchmarks/bench_car.py --map PATH/TO/turtlebot3_world/map.yaml [--budget 1500]
-        [--json benchmarks/results/car.json]
+        [--save benchmarks/results/car.json]
     python benchmarks/bench_car.py --readme benchmarks/results/car.json README.md
 
 The README's ``car`` block is the committed run, rendered by ``--readme``; a test checks
@@ -23,7 +23,6 @@ that the two agree.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import statistics
@@ -35,7 +34,7 @@ for folder in (os.path.join(HERE, ".."), HERE):
         sys.path.insert(0, folder)
 
 from machine import describe  # noqa: E402
-from readme_block import write_readme_block  # noqa: E402
+from readme_block import output_options, save_report, write_readme_block  # noqa: E402
 from srah_ompl.api import plan  # noqa: E402
 from srah_ompl.worlds.map_files import load_map  # noqa: E402
 
@@ -94,9 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--map", help="the TurtleBot3 world's map.yaml")
     ap.add_argument("--budget", type=int, default=1500, help="RRT* iterations per plan")
-    ap.add_argument("--json", help="write the measurements here")
-    ap.add_argument("--readme", nargs=2, metavar=("JSON", "README"),
-                    help="only write the README block from saved results, and exit")
+    output_options(ap)
     args = ap.parse_args(argv)
     if args.readme:
         return write_readme_block(*args.readme, BLOCK, readme_block, "bench_car")
@@ -122,9 +119,7 @@ def main(argv: list[str] | None = None) -> int:
             "J_ratio": statistics.median(v[0] / b[0] for v, b in both) if both else math.nan,
             "time_ratio": statistics.median(v[1] / b[1] for v, b in both) if both else math.nan}
     print(readme_block(out))
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(out, f, indent=1)
+    save_report(args.save, out)
     return 0
 
 

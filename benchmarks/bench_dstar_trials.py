@@ -23,7 +23,6 @@ checks that the two agree.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -31,7 +30,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_engine import CpuTimed  # noqa: E402
 from machine import describe  # noqa: E402
-from readme_block import write_readme_block  # noqa: E402
+from readme_block import output_options, save_report, write_readme_block  # noqa: E402
 
 from srah_ompl.planners.registry import make_planner  # noqa: E402
 from srah_ompl.sim.dynamics import Dynamics  # noqa: E402
@@ -161,18 +160,14 @@ def readme_block(report: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer sizes and trials")
-    parser.add_argument("--save", metavar="FILE", help="also write the results as JSON to FILE")
-    parser.add_argument("--readme", nargs=2, metavar=("JSON", "README"),
-                        help="only write the README block from saved results, and exit")
+    output_options(parser)
     args = parser.parse_args(argv)
     if args.readme:
         return write_readme_block(*args.readme, BLOCK, readme_block, "bench_dstar_trials")
     print(f"machine: {describe()}")
     report = measure(args.quick)
     print(readme_block(report))
-    if args.save:
-        Path(args.save).write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
-        print(f"wrote {args.save}")
+    save_report(args.save, report)
     return 0
 
 

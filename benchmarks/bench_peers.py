@@ -76,9 +76,9 @@ for folder in (ROOT, ROOT / "benchmarks"):
 import grid  # noqa: E402
 from machine import cpu_model  # noqa: E402
 from timing import fmt, median_s, medians  # noqa: E402
+from readme_block import output_options, save_report, write_readme_block  # noqa: E402
 from bench_grid import DEFAULT_MAP, _in_map_path, far_endpoints, paper_maps  # noqa: E402
 from grid.dstar_lite import DStarLite  # noqa: E402
-from srah_ompl.analysis.readme import ReadmeError, update_readme  # noqa: E402
 from srah_ompl.worlds.map_input import MapError  # noqa: E402
 from srah_ompl.worlds.movingai import load_movingai_map  # noqa: E402
 
@@ -721,26 +721,16 @@ def text(report: dict) -> str:
     return markdown(report).replace("|", " ").replace("---", "")
 
 
-def load_report(json_path: str | Path) -> dict:
-    """Results saved with ``--save``, with the replans keyed by k again (JSON keeps
-    strings)."""
-    report = json.loads(Path(json_path).read_text(encoding="utf-8"))
+def _keyed_by_k(report: dict) -> dict:
+    """A report read back from JSON (which keeps strings) with the replans keyed by k again."""
     for row in report["targets"]:
         row["replans"] = {int(k): v for k, v in row["replans"].items()}
     return report
 
 
-def write_readme(json_path: str, readme: str) -> int:
-    """Write the ``peers`` block of ``readme`` from results saved with ``--save``."""
-    report = load_report(json_path)
-    path = Path(readme)
-    try:
-        text_ = update_readme(path.read_text(encoding="utf-8"), {BLOCK: readme_block(report)})
-    except ReadmeError as exc:
-        print(f"bench_peers: {readme}: {exc}", file=sys.stderr)
-        return 2
-    path.write_text(text_, encoding="utf-8")
-    return 0
+def load_report(json_path: str | Path) -> dict:
+    """Results saved with ``--save``."""
+    return _keyed_by_k(json.loads(Path(json_path).read_text(encoding="utf-8")))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -749,13 +739,11 @@ def main(argv: list[str] | None = None) -> int:
     out = parser.add_mutually_exclusive_group()
     out.add_argument("--json", action="store_true", help="print the results as JSON")
     out.add_argument("--markdown", action="store_true", help="print the tables as Markdown")
-    parser.add_argument("--save", metavar="FILE",
-                        help="also write the results as JSON to FILE")
-    parser.add_argument("--readme", nargs=2, metavar=("JSON", "README"),
-                        help="only write the README block from saved results, and exit")
+    output_options(parser)
     args = parser.parse_args(argv)
     if args.readme:
-        return write_readme(*args.readme)
+        return write_readme_block(*args.readme, BLOCK, lambda r: readme_block(_keyed_by_k(r)),
+                                  "bench_peers")
     cfg = Settings.make(args.quick)
 
     path = find_berlin()
@@ -775,8 +763,7 @@ def main(argv: list[str] | None = None) -> int:
     except Mismatch as exc:
         print(f"bench_peers: path costs differ, aborting: {exc}", file=sys.stderr)
         return 1
-    if args.save:
-        Path(args.save).write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
+    save_report(args.save, report)
     if args.json:
         print(json.dumps(report, indent=2))
     elif args.markdown:

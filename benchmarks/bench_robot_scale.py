@@ -25,7 +25,6 @@ Maps are read from ``--maps`` (default: ``../shared/data/maps/ros`` beside the r
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -39,7 +38,7 @@ for folder in (ROOT, ROOT / "benchmarks"):
 
 import grid  # noqa: E402
 from machine import describe  # noqa: E402
-from readme_block import write_readme_block  # noqa: E402
+from readme_block import output_options, save_report, write_readme_block  # noqa: E402
 from srah_ompl.analysis.stats import bootstrap_mean_ci  # noqa: E402
 from srah_ompl.api import plan  # noqa: E402
 from srah_ompl.base.clearance import segment_clearance  # noqa: E402
@@ -164,9 +163,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="the folder holding the ROS maps")
     parser.add_argument("--pairs", type=int, default=30, help="start/goal pairs per map")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--save", metavar="JSON", help="write the results here")
-    parser.add_argument("--readme", nargs=2, metavar=("JSON", "README"),
-                        help="only write the README block from saved results, and exit")
+    output_options(parser)
     args = parser.parse_args(argv)
     if args.readme:
         return write_readme_block(*args.readme, BLOCK, readme_block, "bench_robot_scale")
@@ -178,10 +175,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, rel in MAPS.items():
         report["maps"].append(one_map(name, folder / rel, args.pairs, args.seed))
     print(readme_block(report))
-    if args.save:
-        Path(args.save).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.save).write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
-        print(f"wrote {args.save}")
+    save_report(args.save, report)
     return 0
 
 
