@@ -148,7 +148,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from grid import _dstar_kernels as _k
-from grid._checks import _count, _diagonal, _field, _map, _on_map
+from grid._checks import _count, _diagonal, _field, _map, _number, _on_map
 from grid.search import Plan
 
 __all__ = ["MIN_UNIT_BITS", "PHI_MAX", "PROBE_AFTER", "PROBE_CELLS", "PROBE_MAX_CELLS",
@@ -272,26 +272,41 @@ class DStarLite:
         probe_cells: int = PROBE_CELLS,
     ) -> None:
         blocked = _map(blocked, "", "blocked", kinds="biu")
-        diagonal = _diagonal(connectivity)
+        self._diagonal = _diagonal(connectivity)
+        self.connectivity = connectivity
         self._h, self._w = blocked.shape
         if blocked.size == 0:
             raise ValueError(f"blocked must not be empty, got shape {blocked.shape}")
-        self._diagonal = diagonal
-        self.connectivity = connectivity
-        try:
-            max_phi = float(max_phi)
-        except (TypeError, ValueError):
-            raise TypeError(f"max_phi must be a number, got {max_phi!r}") from None
-        if not 0.0 <= max_phi < math.inf:
-            raise ValueError(f"max_phi must be finite and >= 0, got {max_phi!r}")
-        self._max_phi = max_phi
+        self._max_phi = max_phi = _number(max_phi, "", "max_phi")
         probe_after = _count(probe_after, "", "probe_after", 0)
         probe_cells = min(_count(probe_cells, "", "probe_cells", 1), self._h * self._w)
-        bits = unit_bits(self._h, self._w, max_phi, self._diagonal)
+        self._set_units()
+        gr, gc = self._check_cell(goal, "goal")
+        if blocked[gr, gc]:
+            raise ValueError(f"goal {(gr, gc)} is blocked")
+        self.goal = (gr, gc)
+        phi_in = _NO_PHI_2D if phi is None else _field(phi, (self._h, self._w))
+        if not blocked.flags.c_contiguous:
+            blocked = np.ascontiguousarray(blocked)
+        budget_max = max(probe_cells, min(PROBE_MAX_CELLS, self._h * self._w))
+        self._take_buffers(phi is not None, 8 * budget_max + 1 if probe_after else 0)
+        goal_v = gr * self._w + gc
+        bad = _k.init_blocks(blocked, phi_in, float(self.units), max_phi, self._ib, self._bb,
+                             self._phi, goal_v)
+        if bad >= 0:
+            r, c = divmod(bad, self._w)
+            raise ValueError(f"phi must be finite, >= 0 and <= max_phi = {max_phi:g} "
+                             f"everywhere, got {phi_in[r, c]!r} at {(r, c)}")
+        self._state = self._initial_state(goal_v, probe_after, probe_cells, budget_max)
+        self.expanded_total = 0
+
+    def _set_units(self) -> None:
+        """The integer cost unit: 2^-b with the largest b that keeps every key exact."""
+        bits = unit_bits(self._h, self._w, self._max_phi, self._diagonal)
         if bits < MIN_UNIT_BITS:
             raise ValueError(
-                f"blocked: a {self._h} x {self._w} map with phi up to {max_phi:g} is too large "
-                f"for exact integer keys (costs would need units coarser than "
+                f"blocked: a {self._h} x {self._w} map with phi up to {self._max_phi:g} is too "
+                f"large for exact integer keys (costs would need units coarser than "
                 f"2^-{MIN_UNIT_BITS}); lower max_phi or split the map")
         self.units = 1 << bits
         self._units_f = float(self.units)
@@ -299,18 +314,12 @@ class DStarLite:
         self._unit_diag = math.ceil(SQRT2 * self.units)
         self._h_diag = math.floor((SQRT2 - 1.0) * self.units)
         assert self._unit + self._h_diag <= self._unit_diag
-        gr, gc = self._check_cell(goal, "goal")
-        if blocked[gr, gc]:
-            raise ValueError(f"goal {(gr, gc)} is blocked")
-        self.goal = (gr, gc)
+
+    def _take_buffers(self, with_phi: bool, probe_room: int) -> None:
+        """The kernels' arrays, pooled ones where they fit (given back when this planner
+        goes); ``probe_room`` 0: no probe."""
         n = self._h * self._w
-        if phi is None:
-            phi_in = _NO_PHI_2D
-        else:
-            phi_in = _field(phi, (self._h, self._w))
-        if not blocked.flags.c_contiguous:
-            blocked = np.ascontiguousarray(blocked)
-        rows = _k.R_DIAG + 1 if phi is not None else _k.R_ULIST + 1
+        rows = _k.R_DIAG + 1 if with_phi else _k.R_ULIST + 1
         # The kernels leave the probe's costs at INF and the marks at 0 (B_MARK, B_PS),
         # so pooled blocks need no clearing but for the raised list's marks.
         ib = _take(f"ib{rows}", (rows, n), np.int64)
@@ -325,34 +334,20 @@ class DStarLite:
         self._ib, self._bb = ib, bb
         self._pairs = ib[_k.R_PATH:_k.R_ULIST + 1].reshape(n, 2)  # a plan's cells
         bufs = {f"ib{rows}": ib, "bb": bb}
-        if phi is None:
-            self._phi = _NO_PHI
-        else:
-            self._phi = _take("phi", (n,), np.float64)
-            if self._phi is None:
-                self._phi = np.empty(n, dtype=np.float64)
-            bufs["phi"] = self._phi
-        budget_max = max(probe_cells, min(PROBE_MAX_CELLS, self._h * self._w))
-        if probe_after:
-            room = 8 * budget_max + 1
-            self._pb = _take("pb", (3, room), np.int64)
-            if self._pb is None:
-                self._pb = np.empty((3, room), dtype=np.int64)
-            self._fr = _take("fr", (room, 3), np.int64)
-            if self._fr is None:
-                self._fr = np.empty((room, 3), dtype=np.int64)
-            bufs["pb"] = self._pb
-            bufs["fr"] = self._fr
-        else:
-            self._pb, self._fr = _NO_PROBE, _NO_FRONTIER
+        self._phi, self._pb, self._fr = _NO_PHI, _NO_PROBE, _NO_FRONTIER
+        for name, shape, dtype, attr, wanted in (
+                ("phi", (n,), np.float64, "_phi", with_phi),
+                ("pb", (3, probe_room), np.int64, "_pb", probe_room > 0),
+                ("fr", (probe_room, 3), np.int64, "_fr", probe_room > 0)):
+            if wanted:
+                arr = _take(name, shape, dtype)
+                bufs[name] = arr if arr is not None else np.empty(shape, dtype=dtype)
+                setattr(self, attr, bufs[name])
         weakref.finalize(self, _give, bufs)
-        goal_v = gr * self._w + gc
-        bad = _k.init_blocks(blocked, phi_in, float(self.units), max_phi, ib, bb, self._phi,
-                             goal_v)
-        if bad >= 0:
-            r, c = divmod(bad, self._w)
-            raise ValueError(f"phi must be finite, >= 0 and <= max_phi = {max_phi:g} "
-                             f"everywhere, got {phi_in[r, c]!r} at {(r, c)}")
+
+    def _initial_state(self, goal_v: int, probe_after: int, probe_cells: int,
+                       budget_max: int) -> np.ndarray:
+        """The kernels' scalar state before the first search (the goal on the heap)."""
         state = np.zeros(_k.S_SIZE, dtype=np.int64)
         state[_k.S_HEAP] = 1  # the goal
         state[_k.S_START] = goal_v
@@ -369,8 +364,7 @@ class DStarLite:
         state[_k.S_ROWS] = self._h
         state[_k.S_COLS] = self._w
         state[_k.S_DIAGONAL] = self._diagonal
-        self._state = state
-        self.expanded_total = 0
+        return state
 
     # ------------------------------------------------------------------ validation
 

@@ -186,6 +186,12 @@ def test_start_at_goal_and_invalid_arguments():
         DStarLite(blocked, (1, 1), phi=np.zeros((2, 2)))
     with pytest.raises(ValueError, match="pass the updated phi"):
         DStarLite(blocked, (1, 1), phi=grid.phi(blocked)).update([(0, 0)], blocked)
+    for bad, kind in (("2", TypeError), (True, TypeError), (math.inf, ValueError),
+                      (-1.0, ValueError)):
+        with pytest.raises(kind, match="^max_phi must be finite and >= 0"):
+            DStarLite(blocked, (1, 1), max_phi=bad)
+    with pytest.raises(ValueError, match="^probe_cells must be >= 1, got 0"):
+        DStarLite(blocked, (1, 1), probe_cells=0)
 
 
 @pytest.mark.parametrize("connectivity", [4, 8])
