@@ -82,6 +82,35 @@ def _resolve_map(scen_path: Path, problem: ScenProblem) -> Path:
     return scen_path.parent / Path(problem.map_name.replace("\\", "/")).name
 
 
+def _sample(problems: list, limit: int | None, seed: int) -> list:
+    """``limit`` of ``problems`` drawn without replacement from ``seed``, in file order."""
+    if limit is None:
+        return problems
+    if limit < 0:
+        raise ValueError(f"limit must be >= 0, got {limit}")
+    if limit >= len(problems):
+        return problems
+    keep = np.sort(np.random.default_rng(seed).choice(len(problems), size=limit, replace=False))
+    return [problems[i] for i in keep]
+
+
+def _problem_map(maps: dict, scen_path: Path, map_path, p) -> tuple[np.ndarray, np.ndarray]:
+    """The blocked map and phi of problem ``p`` (read once per file into ``maps``), checked
+    against the problem's size and endpoints."""
+    mpath = Path(map_path) if map_path is not None else _resolve_map(scen_path, p)
+    if mpath not in maps:
+        blocked = load_blocked(mpath)
+        maps[mpath] = (blocked, grid.phi(blocked))
+    blocked, phi = maps[mpath]
+    if blocked.shape != (p.height, p.width):
+        raise MapError(f"{scen_path}:{p.line}: the problem is for a {p.width} x {p.height} map, "
+                       f"{mpath} is {blocked.shape[1]} x {blocked.shape[0]}")
+    for what, cell in (("start", p.start), ("goal", p.goal)):
+        if blocked[cell]:
+            raise MapError(f"{scen_path}:{p.line}: {what} cell {cell} is blocked on {mpath}")
+    return blocked, phi
+
+
 def run_scen(
     scen_path: str | Path,
     map_path: str | Path | None = None,
@@ -149,13 +178,7 @@ def run_scen(
     problems = load_scen(scen_path)
     if not problems:
         raise MapError(f"{scen_path}: holds no problems (nothing after the version line)")
-    if limit is not None:
-        if limit < 0:
-            raise ValueError(f"limit must be >= 0, got {limit}")
-        if limit < len(problems):
-            rng = np.random.default_rng(seed)
-            keep = np.sort(rng.choice(len(problems), size=limit, replace=False))
-            problems = [problems[i] for i in keep]
+    problems = _sample(problems, limit, seed)
     kind = _kind(entry)
     compare_optimum = connectivity == 8 or is_continuous(planner)
 
@@ -163,19 +186,7 @@ def run_scen(
     warmed = False
     rows: list[dict[str, Any]] = []
     for p in problems:
-        mpath = Path(map_path) if map_path is not None else _resolve_map(scen_path, p)
-        if mpath not in maps:
-            blocked = load_blocked(mpath)
-            maps[mpath] = (blocked, grid.phi(blocked))
-        blocked, phi = maps[mpath]
-        if blocked.shape != (p.height, p.width):
-            raise MapError(
-                f"{scen_path}:{p.line}: the problem is for a {p.width} x {p.height} map, "
-                f"{mpath} is {blocked.shape[1]} x {blocked.shape[0]}"
-            )
-        for what, cell in (("start", p.start), ("goal", p.goal)):
-            if blocked[cell]:
-                raise MapError(f"{scen_path}:{p.line}: {what} cell {cell} is blocked on {mpath}")
+        blocked, phi = _problem_map(maps, scen_path, map_path, p)
         if not warmed:
             _query(impl, blocked, p.start, p.goal)
             _query(reference, blocked, p.start, p.goal)
