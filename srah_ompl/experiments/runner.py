@@ -18,6 +18,7 @@ from srah_ompl.planners.registry import is_continuous, make_planner
 from srah_ompl.base.units import entry_in_cells
 from srah_ompl.experiments import cluster
 from srah_ompl.experiments.pool import WorkerPool
+from srah_ompl.experiments.signals import POLL_S, deferred_interrupts
 from srah_ompl.experiments.scenario import (
     Scenario,
     ScenarioError,
@@ -252,14 +253,26 @@ def _run_on_cluster(client: Any, scenario: Scenario, tasks: list, commit, starte
 def _run_on_executor(executor: Any, scenario: Scenario, tasks: list, commit, stop) -> None:
     futures = [executor.submit(run_block, scenario.name, point, entries, work)
                for point, entries, work in _blocks(tasks)]
+    order = {f: i for i, f in enumerate(futures)}
     try:
-        for future in cf.as_completed(futures):
-            commit(future.result())
+        with deferred_interrupts() as check:  # Ctrl-C and SIGTERM between commits only
+            pending = set(futures)
+            while pending:
+                done, pending = cf.wait(pending, timeout=POLL_S,
+                                        return_when=cf.FIRST_COMPLETED)
+                for future in sorted(done, key=order.__getitem__):
+                    commit(future.result())
+                check()
     except BaseException:
-        for f in futures:
-            f.cancel()
         if stop is not None:
+            # Our pool: its workers are killed and its own shutdown cancels what is left, in
+            # the executor's thread. A future cancelled here instead may still be in the
+            # executor's list when it sees the workers gone, and Python 3.11's executor then
+            # fails in that thread setting the cancelled future's exception (a traceback).
             stop()
+        else:
+            for f in futures:
+                f.cancel()
         raise
 
 
