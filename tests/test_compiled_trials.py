@@ -166,3 +166,13 @@ def test_buffers_that_fill_up_are_grown_without_changing_a_row(monkeypatch):
             longest = max(longest, min(len(reference.events), reference.steps))
             assert row(run_trial(world, dynamics, p, seed, 500, compiled=True)) == row(reference)
     assert longest > 16  # every buffer was grown several times
+
+
+def test_seeds_beyond_int64_and_negative_ones_give_the_reference_rows():
+    world = random_world(15, 0.1, 4)
+    p = make_planner("bfs")
+    for dynamics in (Dynamics(p_dyn=0.3), Dynamics(p_dyn=0.3, persistent=False, timing="after")):
+        for seed in (2**63 - 1, 2**63, 2**64 - 1, 2**70 + 1, -1, -(2**63), -(2**63) - 1):
+            reference = run_trial(world, dynamics, p, seed, compiled=False)
+            assert reference.events  # the seed's field was drawn
+            assert row(run_trial(world, dynamics, p, seed, compiled=True)) == row(reference)

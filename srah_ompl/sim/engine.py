@@ -166,8 +166,9 @@ def run_trial(
     (True, 28, 0)
     """
     if compiled is not False:
-        supported = compiled_supported(world, dynamics, planner)
-        out = _run_compiled(world, dynamics, planner, seed, t_max) if supported else None
+        fixed = _compiled_settings(world, dynamics, planner)
+        out = None if fixed is None else _run_compiled(world, dynamics, fixed, planner, seed,
+                                                       t_max)
         if out is not None:
             return out
         if compiled:
@@ -278,8 +279,16 @@ def compiled_supported(world: World, dynamics: Dynamics, planner: Planner) -> bo
     cell, under a
     :class:`Dynamics` whose every option is one of the five it knows (any other option at
     its default)."""
-    return (getattr(planner, "grid_moves", False) and world.goal_radius is None
-            and world.frame.is_unit and _paper_scale(planner) and _known_dynamics(dynamics))
+    return _compiled_settings(world, dynamics, planner) is not None
+
+
+def _compiled_settings(world: World, dynamics: Dynamics, planner: Planner):
+    """The compiled loop's fixed settings of ``dynamics`` (:func:`_settings_of`) when it
+    models this trial (:func:`compiled_supported`), else None."""
+    if (getattr(planner, "grid_moves", False) and world.goal_radius is None
+            and world.frame.is_unit and _paper_scale(planner)):
+        return _settings_of(dynamics)
+    return None
 
 
 def _paper_scale(planner: Planner) -> bool:
@@ -298,39 +307,59 @@ def _unit_step(radius: float, risk_cell: float | None) -> bool:
     return RiskModel("phi", robot_radius=radius, risk_cell=risk_cell).step == 1
 
 
-def _known_dynamics(dynamics: Dynamics) -> bool:
-    """Whether every option of ``dynamics`` is one the compiled loop models (checked once
-    per distinct value)."""
+def _settings_of(dynamics: Dynamics):
+    """The compiled loop's templates (ist, fst) of :func:`trial_kernel.settings` for
+    ``dynamics``, or None when one of its options is not one the compiled loop models.
+
+    Made once per distinct value: the dynamics object of the last lookups is recognised by
+    its identity (a block of trials passes the same one), any other by its value."""
+    kept = _BY_ID.get(id(dynamics))
+    if kept is not None and kept[0] is dynamics:
+        return kept[1]
     try:
-        return _KNOWN[dynamics]
+        fixed = _SETTINGS[dynamics]
     except KeyError:
-        pass
+        fixed = _SETTINGS[dynamics] = _new_settings(dynamics)
     except TypeError:  # an unhashable option: not one of ours
-        return False
+        return None
+    if len(_SETTINGS) > 1024:
+        _SETTINGS.clear()
+    if len(_BY_ID) > 64:
+        _BY_ID.clear()
+    _BY_ID[id(dynamics)] = (dynamics, fixed)  # the object kept alive: its id stays its own
+    return fixed
+
+
+def _new_settings(dynamics: Dynamics):
     known = type(dynamics) is Dynamics and dynamics == Dynamics(
         p_dyn=dynamics.p_dyn, neighbourhood=dynamics.neighbourhood,
         persistent=dynamics.persistent, goal_exempt=dynamics.goal_exempt,
         timing=dynamics.timing)
-    if len(_KNOWN) > 1024:
-        _KNOWN.clear()
-    _KNOWN[dynamics] = known
-    return known
+    if not known:
+        return None
+    return tk.settings(float(dynamics.p_dyn), NEIGHBOURHOODS[dynamics.neighbourhood],
+                       bool(dynamics.persistent), bool(dynamics.goal_exempt),
+                       dynamics.timing == "before", _TABLE, _SQRT2)
 
 
-_KNOWN: dict[Dynamics, bool] = {}
+_SETTINGS: dict[Dynamics, tuple | None] = {}
+_BY_ID: dict[int, tuple] = {}
 
 
 _UNSUPPORTED = ("the compiled trial loop models point robots with the paper's phi whose plans "
                 "are chains of grid moves, on unit-frame maps with a goal cell, under the "
                 "dynamic-obstacle options "
                 "p_dyn, neighbourhood, persistent, goal_exempt and timing only")
-_OFFSETS = {k: np.array(v, dtype=np.int64) for k, v in NEIGHBOURHOODS.items()}
 _TABLE = grid.risk_table()  # the paper's phi, for the risk-exposure metric
 _SQRT2 = math.hypot(1.0, 1.0)  # the length of a diagonal move, as the reference sums it
+_HALF = 1 << 63
 _MASK = (1 << 64) - 1
 #: Rows of the first event buffer (the change log and the executed points get more); a full
 #: buffer is doubled (:data:`srah_ompl.sim.trial_kernel.GROW`).
 _FIRST_ROWS = 256
+#: A row (row, col) of the change log read as one record, so that ``tolist`` gives the
+#: (row, col) tuples of :attr:`MapView.changes` at once.
+_CELL = np.dtype([("row", np.int64), ("col", np.int64)])
 
 
 class _Scratch(threading.local):
@@ -339,14 +368,16 @@ class _Scratch(threading.local):
 
     def __init__(self) -> None:
         self.buffers: dict[int, tuple[np.ndarray, ...]] = {}
+        self.phi: dict[tuple[int, int], np.ndarray] = {}
 
 
 _SCRATCH = _Scratch()
 
 
 def _buffers(t_max: int) -> tuple[np.ndarray, ...]:
-    """(events, changes, transient, points, replan_steps) for a trial of ``t_max`` steps:
-    those of the last such trial (grown as it needed), or new ones of the first sizes."""
+    """(events, changes, points, replan_steps, the change log as records) for a trial of
+    ``t_max`` steps: those of the last such trial (grown as it needed), or new ones of the
+    first sizes."""
     kept = _SCRATCH.buffers.get(t_max)
     if kept is not None:
         return kept
@@ -354,11 +385,27 @@ def _buffers(t_max: int) -> tuple[np.ndarray, ...]:
         _SCRATCH.buffers.clear()
     rows = _FIRST_ROWS
     points = np.empty((min(t_max, 4 * rows - 1) + 1, 2), dtype=np.float64)
-    kept = (np.empty((rows, 3), dtype=np.int64), np.empty((2 * rows, 2), dtype=np.int64),
-            np.empty((max(len(v) for v in NEIGHBOURHOODS.values()), 2), dtype=np.int64),
-            points, np.empty(points.shape[0], dtype=np.int64))
+    kept = _kept(t_max, np.empty((rows, 3), dtype=np.int64),
+                 np.empty((2 * rows, 2), dtype=np.int64), points,
+                 np.empty(points.shape[0], dtype=np.int64))
+    return kept
+
+
+def _kept(t_max: int, events, changes, points, replan_steps) -> tuple[np.ndarray, ...]:
+    """The buffers of trials of ``t_max`` steps, kept for the next ones."""
+    kept = (events, changes, points, replan_steps, changes.view(_CELL).reshape(-1))
     _SCRATCH.buffers[t_max] = kept
     return kept
+
+
+def _phi_buffer(shape: tuple[int, int]) -> np.ndarray:
+    """The array phi of a trial on a map of ``shape`` lives in (overwritten at its start)."""
+    phi = _SCRATCH.phi.get(shape)
+    if phi is None:
+        if len(_SCRATCH.phi) > 16:
+            _SCRATCH.phi.clear()
+        phi = _SCRATCH.phi[shape] = np.empty(shape)
+    return phi
 
 
 def _grown(a: np.ndarray) -> np.ndarray:
@@ -367,97 +414,90 @@ def _grown(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def _run_compiled(world: World, dynamics: Dynamics, planner: Planner, seed: int,
-                  t_max: int) -> TrialResult | None:
-    """:func:`run_trial` with the steps between plans in the compiled loop; None when a plan
-    is not a chain of grid moves (the caller then runs the reference loop)."""
+def _run_compiled(world: World, dynamics: Dynamics, fixed: tuple, planner: Planner,
+                  seed: int, t_max: int) -> TrialResult | None:
+    """:func:`run_trial` with the steps between plans in the compiled loop, ``fixed`` the
+    templates of :func:`_settings_of`; None when a plan is not a chain of grid moves (the
+    caller then runs the reference loop).
+
+    Its planning time is measured as :func:`_timed_path` measures it, inlined here (a
+    replan of BFS on the paper's maps takes about 10 us)."""
     view = MapView(blocked=world.blocked.copy())
     blocked = view.blocked
     region = world.goal_region
-    goal = region.cell
-    table = _TABLE
-    phi = np.empty(blocked.shape)
+    goal_row, goal_col = region.cell
     pos = world.start_raster
-    clearance = tk.start_trial(blocked, phi, table, pos[0], pos[1], CLEARANCE_CAP)
+    phi = _phi_buffer(blocked.shape)
+    ist, fst = fixed[0].copy(), fixed[1].copy()
+    tk.start_trial(blocked, phi, ist, fst, pos[0], pos[1], goal_row, goal_col, t_max,
+                   bool(planner.replans), ((seed + _HALF) & _MASK) - _HALF, CLEARANCE_CAP)
     planner.reset(world.blocked.copy(), seed)
     if getattr(planner, "needs_dynamics", False):
         planner.attach(dynamics, t_max)
-    cell = cell_of(pos[0], pos[1], blocked.shape[1], blocked.shape[0])
-    out = TrialResult(False, None, 0, 0.0, 0.0, 0, 0, 0, float(phi[cell]),
-                      path=[list(world.frame.to_map(*pos))])
-    out.min_clearance = float(clearance)
-    path = _timed_cells(planner, view, pos, region, out)
-    if path is None:
-        out.failure = "budget_exhausted_start" if planner.exhausted else "no_path_start"
-        return out
-    if path is False:
+    path = [list(world.frame.to_map(*pos))]
+    plan, clock = planner.plan, time.perf_counter
+    t0 = clock()
+    plan_path = plan(view, pos, region)
+    plan_ms = (clock() - t0) * 1000.0
+    if plan_path is None:
+        metrics = fst.tolist()
+        return TrialResult(False, "budget_exhausted_start" if planner.exhausted else
+                           "no_path_start", 0, 0.0, plan_ms, 0, 1, 0,
+                           metrics[tk.F_RISK_EXPOSURE], 0.0, metrics[tk.F_MIN_CLEARANCE], path)
+    plans, expanded = 1, plan_path.expanded
+    if plan_path.cells is None:
         return None
-    ist = np.array([0, 0, cell[0], cell[1], 0, 0, 0, 0, 0, goal[0], goal[1], t_max,
-                    dynamics.persistent, dynamics.goal_exempt, dynamics.timing == "before",
-                    bool(planner.replans)], dtype=np.int64)
-    fst = np.array([0.0, 0.0, out.risk_exposure, out.min_clearance, dynamics.p_dyn, _SQRT2])
-    offsets = _OFFSETS[dynamics.neighbourhood]
-    events, changes, transient, points, replan_steps = _buffers(t_max)
-    seed64 = np.uint64(seed & _MASK)
-    logged = 0
-    resume = False
+    cells = np.ascontiguousarray(plan_path.cells, dtype=np.int64)
+    events, changes, points, replan_steps, log = _buffers(t_max)
+    run_steps, replan, logged, resume = tk.run_steps, tk.REPLAN, 0, False
     while True:
-        code = tk.run_steps(blocked, phi, table, offsets, seed64, path, ist, fst, events,
-                            changes, transient, points, replan_steps, resume)
+        code = run_steps(blocked, phi, cells, ist, fst, events, changes, points, replan_steps,
+                         resume)
         resume = False  # consumed by the step it resumed, whatever the call returned
-        if code == tk.GROW:
-            events, changes = _grown(events), _grown(changes)
-            points, replan_steps = _grown(points), _grown(replan_steps)
-            _SCRATCH.buffers[t_max] = (events, changes, transient, points, replan_steps)
-            continue
-        if code == tk.JUMP:
-            return None
-        if code != tk.REPLAN:
-            break
-        state = ist.tolist()
-        n = state[tk.I_CHANGES]
-        view.changes.extend(zip(*changes[logged:n].T.tolist()))  # (row, col) tuples
-        logged = n
-        here = pos if state[tk.I_STEPS] == 0 else (state[tk.I_COL] + 0.5, state[tk.I_ROW] + 0.5)
-        path = _timed_cells(planner, view, here, region, out)
-        if path is None or path is False:
-            _copy_out(out, ist, fst, events, points, replan_steps)
-            if path is False:
+        if code == replan:
+            state = ist.tolist()
+            n = state[tk.I_CHANGES]
+            view.changes.extend(log[logged:n].tolist())  # (row, col) tuples
+            logged = n
+            here = pos if state[tk.I_STEPS] == 0 else (state[tk.I_COL] + 0.5,
+                                                        state[tk.I_ROW] + 0.5)
+            t0 = clock()
+            plan_path = plan(view, here, region)
+            plan_ms += (clock() - t0) * 1000.0
+            plans += 1
+            if plan_path is None:
+                failure = "budget_exhausted_replan" if planner.exhausted else "no_path_replan"
+                break
+            expanded += plan_path.expanded
+            if plan_path.cells is None:
                 return None
-            out.failure = "budget_exhausted_replan" if planner.exhausted else "no_path_replan"
-            return out
-        ist[tk.I_CURSOR] = 0
-        resume = True
-    _copy_out(out, ist, fst, events, points, replan_steps)
-    if code == tk.BLOCKED:
-        out.failure = "blocked"
-        return out
-    out.success = (int(ist[tk.I_ROW]), int(ist[tk.I_COL])) == goal
-    if not out.success:
-        out.failure = "timeout"
-    return out
+            cells = np.ascontiguousarray(plan_path.cells, dtype=np.int64)
+            resume = True
+        elif code == tk.GROW:
+            events, changes, points, replan_steps, log = _kept(
+                t_max, _grown(events), _grown(changes), _grown(points), _grown(replan_steps))
+        elif code == tk.JUMP:
+            return None
+        else:
+            failure = "blocked" if code == tk.BLOCKED else None
+            break
+    return _result(ist, fst, events, points, replan_steps, path, plan_ms, plans, expanded,
+                   failure, region.cell)
 
 
-def _timed_cells(planner: Planner, view: MapView, pos, goal: GoalRegion, out: TrialResult):
-    """:func:`_timed_path` for the compiled loop: the plan's cells as int64, None for no
-    plan, False for a plan that is not made of cells."""
-    path = _timed_path(planner, view, pos, goal, out)
-    if path is None:
-        return None
-    return False if path.cells is None else np.ascontiguousarray(path.cells, dtype=np.int64)
-
-
-def _copy_out(out: TrialResult, ist: np.ndarray, fst: np.ndarray, events: np.ndarray,
-              points: np.ndarray, replan_steps: np.ndarray) -> None:
-    """The compiled loop's counts, metrics and records into ``out``."""
+def _result(ist: np.ndarray, fst: np.ndarray, events: np.ndarray, points: np.ndarray,
+            replan_steps: np.ndarray, path: list, plan_ms: float, plans: int, expanded: int,
+            failure: str | None, goal: Cell) -> TrialResult:
+    """The trial's result from the compiled loop's counts, metrics and records, ``path``
+    holding the start point; ``failure`` None for a loop that ran to its end (the goal, or
+    a timeout)."""
     state, metrics = ist.tolist(), fst.tolist()
-    steps = state[tk.I_STEPS]
-    out.steps = steps
-    out.replans = state[tk.I_REPLANS]
-    out.distance = metrics[tk.F_DISTANCE]
-    out.risk_integral = metrics[tk.F_RISK_INTEGRAL]
-    out.risk_exposure = metrics[tk.F_RISK_EXPOSURE]
-    out.min_clearance = metrics[tk.F_MIN_CLEARANCE]
-    out.path.extend(points[1:steps + 1].tolist())
-    out.events = events[:state[tk.I_EVENTS]].tolist()
-    out.replan_steps = replan_steps[:out.replans].tolist()
+    steps, replans = state[tk.I_STEPS], state[tk.I_REPLANS]
+    success = failure is None and (state[tk.I_ROW], state[tk.I_COL]) == goal
+    if failure is None and not success:
+        failure = "timeout"
+    path += points[1:steps + 1].tolist()
+    return TrialResult(success, failure, steps, metrics[tk.F_DISTANCE], plan_ms, replans,
+                       plans, expanded, metrics[tk.F_RISK_EXPOSURE],
+                       metrics[tk.F_RISK_INTEGRAL], metrics[tk.F_MIN_CLEARANCE], path,
+                       events[:state[tk.I_EVENTS]].tolist(), replan_steps[:replans].tolist())

@@ -119,6 +119,8 @@ class World:
     goal_yaw: float | None = None
     goal_yaw_tolerance: float = 0.1
     _raster_points: tuple = field(default=(), init=False, repr=False, compare=False)
+    _goal_region: GoalRegion | None = field(default=None, init=False, repr=False,
+                                            compare=False)
 
     def __post_init__(self) -> None:
         b = self.blocked
@@ -159,6 +161,7 @@ class World:
             if self.blocked[cell]:
                 raise ValueError(f"{name} {getattr(self, name)} lies in the blocked cell "
                                  f"(row, col) = {cell}")
+        object.__setattr__(self, "_goal_region", self._region())  # asked for at every trial
         if self.goal_region.contains(self.start_raster, self.start_cell):
             raise ValueError(f"start {self.start} is already in the goal region")
 
@@ -213,6 +216,9 @@ class World:
     @property
     def goal_region(self) -> GoalRegion:
         """The goal region in raster units, as planners and the trial engine use it."""
+        return self._goal_region
+
+    def _region(self) -> GoalRegion:
         radius = None if self.goal_radius is None else self.frame.length_to_raster(self.goal_radius)
         region = GoalRegion.around(self.goal_raster, self.blocked.shape, radius)
         if self.goal_yaw is None:
