@@ -1,8 +1,13 @@
 """The trial engine's cost beside the planning it drives, compiled loop against the reference.
 
 For SRAH and BFS on the paper's setting (15 x 15, rho = 0.2, p_dyn = 0.06, T_max = 300), each
-trial is run by the Python reference loop and by the compiled loop, alternately, on maps made
-beforehand. A trial's engine overhead is its time in ``run_trial`` minus the time of its
+trial is run by the Python reference loop and by the compiled loop, on maps made beforehand,
+the two loops alternated in blocks of trials (``--alternate``, default 25: a worker's task,
+:data:`srah_ompl.experiments.runner.CHUNK`), the order swapped from block to block, so that
+each loop runs as a worker runs it, trial after trial of the same loop. (Alternating trial by
+trial, ``--alternate 1``, measures each compiled trial right after a reference trial about
+ten times longer, whose code and data leave the caches cold: a state no worker runs the
+compiled loop in, which adds to its measured overhead.) A trial's engine overhead is its time in ``run_trial`` minus the time of its
 planner calls: in CPU time (the planner wrapped to add up its own CPU time; a shared machine
 stretches wall time, not CPU time) and in wall time (the ``plan_time_ms`` the trial records,
 the same clock around the same calls in both loops). Then whole trials as a worker runs them (``run_chunk``: map, trial, row) for
@@ -11,7 +16,7 @@ SRAH alone and for the pair SRAH + BFS, in trials per second on one core, beside
 
 Usage::
 
-    python benchmarks/bench_engine.py [--trials N] [--save benchmarks/results/engine.json]
+    python benchmarks/bench_engine.py [--trials N] [--alternate K] [--save benchmarks/results/engine.json]
     python benchmarks/bench_engine.py --readme benchmarks/results/engine.json README.md
 
 The README's ``engine`` block is the committed run, rendered by ``--readme``; a test checks
@@ -33,7 +38,7 @@ from readme_block import write_readme_block  # noqa: E402
 from srah_ompl.analysis.paper import TABLE1  # noqa: E402
 from srah_ompl.base.planner import Planner  # noqa: E402
 from srah_ompl.planners.registry import make_planner  # noqa: E402
-from srah_ompl.experiments.runner import run_chunk  # noqa: E402
+from srah_ompl.experiments.runner import CHUNK, run_chunk  # noqa: E402
 from srah_ompl.experiments.scenario import load_scenario  # noqa: E402
 from srah_ompl.sim.dynamics import Dynamics  # noqa: E402
 from srah_ompl.sim.engine import run_trial  # noqa: E402
@@ -68,25 +73,27 @@ class CpuTimed(Planner):
         return path
 
 
-def engine_overhead(name: str, trials: int) -> dict:
+def engine_overhead(name: str, trials: int, alternate: int = CHUNK) -> dict:
     """Per trial: time in run_trial, planning time and their difference (us), for both
-    loops, in wall time (the trials' own plan_time_ms) and in CPU time."""
+    loops, in wall time (the trials' own plan_time_ms) and in CPU time; the loops alternated
+    in blocks of ``alternate`` trials."""
     planner = CpuTimed(make_planner(name))
     dynamics = Dynamics(p_dyn=P_DYN)
     worlds = [random_world(SIZE, DENSITY, seed) for seed in range(trials)]
     for compiled in (False, True):  # compile and warm both before timing
         run_trial(worlds[0], dynamics, planner, 0, T_MAX, compiled=compiled)
     sums = {(c, k): 0.0 for c in (False, True) for k in ("wall", "plan", "cpu", "plan_cpu")}
-    for seed, world in enumerate(worlds):
-        order = (False, True) if seed % 2 == 0 else (True, False)
+    for block, first in enumerate(range(0, trials, alternate)):
+        order = (False, True) if block % 2 == 0 else (True, False)
         for compiled in order:
-            planner.cpu_s = 0.0
-            c0, t0 = time.process_time(), time.perf_counter()
-            r = run_trial(world, dynamics, planner, seed, T_MAX, compiled=compiled)
-            sums[compiled, "wall"] += time.perf_counter() - t0
-            sums[compiled, "cpu"] += time.process_time() - c0
-            sums[compiled, "plan"] += r.plan_time_ms / 1000.0
-            sums[compiled, "plan_cpu"] += planner.cpu_s
+            for seed in range(first, min(first + alternate, trials)):
+                planner.cpu_s = 0.0
+                c0, t0 = time.process_time(), time.perf_counter()
+                r = run_trial(worlds[seed], dynamics, planner, seed, T_MAX, compiled=compiled)
+                sums[compiled, "wall"] += time.perf_counter() - t0
+                sums[compiled, "cpu"] += time.process_time() - c0
+                sums[compiled, "plan"] += r.plan_time_ms / 1000.0
+                sums[compiled, "plan_cpu"] += planner.cpu_s
     out = {}
     for compiled, key in ((False, "reference"), (True, "compiled")):
         us = {k: sums[compiled, k] / trials * 1e6 for k in ("wall", "plan", "cpu", "plan_cpu")}
@@ -120,9 +127,12 @@ def worker_rate(labels: tuple[str, ...], trials: int) -> dict:
 
 def readme_block(report: dict) -> str:
     """The README block: overhead against planning per loop, and a worker's trial rate."""
+    alternate = report.get("alternate", 1)
+    how = ("trial by trial" if alternate == 1 else
+           f"in blocks of {alternate} trials, as a worker runs them")
     lines = [f"Measured on {report['machine']} by `python benchmarks/bench_engine.py` "
              f"({report['trials']:,} trials of the paper's setting per figure, the two loops "
-             "alternated trial by trial; CPU time, the machine being shared):", "",
+             f"alternated {how}; CPU time, the machine being shared):", "",
              "| planner | loop | trial | planning | engine overhead | overhead / planning |",
              "|---|---|---|---|---|---|"]
     for name, r in report["engine"].items():
@@ -145,19 +155,25 @@ def readme_block(report: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=2000, help="trials per measurement")
+    parser.add_argument("--alternate", type=int, default=CHUNK, metavar="K",
+                        help=f"alternate the two loops in blocks of K trials (default {CHUNK}, "
+                             "a worker's task; 1: trial by trial)")
     parser.add_argument("--save", metavar="FILE", help="also write the results as JSON to FILE")
     parser.add_argument("--readme", nargs=2, metavar=("JSON", "README"),
                         help="only write the README block from saved results, and exit")
     args = parser.parse_args(argv)
     if args.readme:
         return write_readme_block(*args.readme, BLOCK, readme_block, "bench_engine")
+    if args.trials < 1 or args.alternate < 1:
+        parser.error("--trials and --alternate must be at least 1")
     machine = describe()
     print(f"machine: {machine}")
     print(f"{SIZE} x {SIZE}, rho = {DENSITY}, p_dyn = {P_DYN}, T_max = {T_MAX}, "
-          f"{args.trials} trials each, loops alternated trial by trial")
-    result = {"machine": machine, "trials": args.trials, "engine": {}, "worker": {}}
+          f"{args.trials} trials each, loops alternated in blocks of {args.alternate}")
+    result = {"machine": machine, "trials": args.trials, "alternate": args.alternate,
+              "engine": {}, "worker": {}}
     for name in ("srah", "bfs"):
-        r = engine_overhead(name, args.trials)
+        r = engine_overhead(name, args.trials, args.alternate)
         result["engine"][name] = r
         for key in ("reference", "compiled"):
             e = r[key]

@@ -360,6 +360,8 @@ _FIRST_ROWS = 256
 #: A row (row, col) of the change log read as one record, so that ``tolist`` gives the
 #: (row, col) tuples of :attr:`MapView.changes` at once.
 _CELL = np.dtype([("row", np.int64), ("col", np.int64)])
+#: The state slots of ``ist`` and the metrics of ``fst`` (read back, the settings not).
+_STATE, _METRICS = tk.I_TRANSIENT + 1, tk.F_MIN_CLEARANCE + 1
 
 
 class _Scratch(threading.local):
@@ -422,7 +424,7 @@ def _run_compiled(world: World, dynamics: Dynamics, fixed: tuple, planner: Plann
 
     Its planning time is measured as :func:`_timed_path` measures it, inlined here (a
     replan of BFS on the paper's maps takes about 10 us)."""
-    view = MapView(blocked=world.blocked.copy())
+    view = MapView(world.blocked.copy())
     blocked = view.blocked
     region = world.goal_region
     goal_row, goal_col = region.cell
@@ -455,7 +457,7 @@ def _run_compiled(world: World, dynamics: Dynamics, fixed: tuple, planner: Plann
                          resume)
         resume = False  # consumed by the step it resumed, whatever the call returned
         if code == replan:
-            state = ist.tolist()
+            state = ist[:_STATE].tolist()
             n = state[tk.I_CHANGES]
             view.changes.extend(log[logged:n].tolist())  # (row, col) tuples
             logged = n
@@ -491,7 +493,7 @@ def _result(ist: np.ndarray, fst: np.ndarray, events: np.ndarray, points: np.nda
     """The trial's result from the compiled loop's counts, metrics and records, ``path``
     holding the start point; ``failure`` None for a loop that ran to its end (the goal, or
     a timeout)."""
-    state, metrics = ist.tolist(), fst.tolist()
+    state, metrics = ist[:_STATE].tolist(), fst[:_METRICS].tolist()
     steps, replans = state[tk.I_STEPS], state[tk.I_REPLANS]
     success = failure is None and (state[tk.I_ROW], state[tk.I_COL]) == goal
     if failure is None and not success:
