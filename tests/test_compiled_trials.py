@@ -176,3 +176,22 @@ def test_seeds_beyond_int64_and_negative_ones_give_the_reference_rows():
             reference = run_trial(world, dynamics, p, seed, compiled=False)
             assert reference.events  # the seed's field was drawn
             assert row(run_trial(world, dynamics, p, seed, compiled=True)) == row(reference)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 10**6), st.integers(1, 40), st.integers(1, 40),
+       st.sampled_from([(0, 1), (1, 0), (0, -1), (-1, 0), (0, 0)]),
+       st.sampled_from([0.0, 0.25, 0.5]) | st.floats(0.0, 0.5))
+def test_a_row_or_column_move_between_free_cells_keeps_a_clearance_of_half_a_cell(
+        seed, h, w, move, m):
+    # The compiled loop takes the smallest clearance m <= 0.5 as the clearance capped at m
+    # of such a move without computing it: it must be m itself, bit for bit.
+    from srah_ompl.base.clearance import segment_clearance
+
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((h, w)) < rng.choice([0.2, 0.5, 0.9])
+    r0, c0 = int(rng.integers(h)), int(rng.integers(w))
+    r1, c1 = r0 + move[0], c0 + move[1]
+    assume(0 <= r1 < h and 0 <= c1 < w)
+    blocked[r0, c0] = blocked[r1, c1] = False
+    assert segment_clearance(blocked, (c0 + 0.5, r0 + 0.5), (c1 + 0.5, r1 + 0.5), m) == m

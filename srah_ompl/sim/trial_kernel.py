@@ -153,6 +153,26 @@ def _events(blocked, phi, t, r0, c0, ist, fst, events, changes):
 
 
 @numba.njit(cache=True, nogil=True)
+def _full_phi(phi, blocked, table):
+    """phi over the whole map, as ``grid.phi._region_kernel`` gives it (the paper's: counting
+    the blocked neighbours on the map), from the blocked cells: each adds one to the count
+    of the 3 x 3 around it (counted in ``phi`` itself, small integers held exactly), the
+    free cells then take the table's value of their count, the blocked ones 0. The same
+    numbers, with far fewer reads on a map mostly free."""
+    h, w = blocked.shape
+    phi[:, :] = 0.0
+    for r in range(h):
+        for c in range(w):
+            if blocked[r, c]:
+                for rr in range(max(r - 1, 0), min(r + 2, h)):
+                    for cc in range(max(c - 1, 0), min(c + 2, w)):
+                        phi[rr, cc] += 1.0
+    for r in range(h):
+        for c in range(w):
+            phi[r, c] = 0.0 if blocked[r, c] else table[int(phi[r, c])]
+
+
+@numba.njit(cache=True, nogil=True)
 def start_trial(blocked, phi, ist, fst, x, y, goal_row, goal_col, t_max, replans, seed, cap):
     """A trial's start in one call, into ``ist`` / ``fst`` (copies of :func:`settings`'s
     templates): phi over the whole map into ``phi``; the start cell of the point (x, y), as
@@ -162,7 +182,7 @@ def start_trial(blocked, phi, ist, fst, x, y, goal_row, goal_col, t_max, replans
     and ``seed`` (the int64 of the trial seed's 64 bits)."""
     assert ist.shape[0] == I_SIZE and fst.shape[0] == F_SIZE  # the slots below exist
     h, w = blocked.shape
-    _region_kernel(phi, blocked, 0, h, 0, w, fst[P_TABLE:P_TABLE + 9], False, 1)
+    _full_phi(phi, blocked, fst[P_TABLE:P_TABLE + 9])
     row, col = min(int(y), h - 1), min(int(x), w - 1)
     ist[I_ROW], ist[I_COL] = row, col
     ist[P_GOAL_ROW], ist[P_GOAL_COL] = goal_row, goal_col
@@ -222,8 +242,13 @@ def run_steps(blocked, phi, cells, ist, fst, events, changes, path, replan_steps
         fst[F_RISK_INTEGRAL] += phi[r0, c0] * half + phi[r1, c1] * half
         # min(m, clearance capped at CLEARANCE_CAP) is the clearance capped at m <= the cap:
         # a cell outside the smaller search box is at least m away. The same minimum of the
-        # same numbers, over far fewer cells once m is small.
-        fst[F_MIN_CLEARANCE] = _clearance(blocked, x0, y0, x1, y1, fst[F_MIN_CLEARANCE])
+        # same numbers, over far fewer cells once m is small. A move along a row or a column
+        # (or none) between two free cells is 0.5 or more from every other square, and each
+        # such distance is computed exactly (halves and their squares): once m <= 0.5 the
+        # minimum is m itself.
+        m = fst[F_MIN_CLEARANCE]
+        if not (dr + dc <= 1 and m <= 0.5 and not blocked[r0, c0] and not blocked[r1, c1]):
+            fst[F_MIN_CLEARANCE] = _clearance(blocked, x0, y0, x1, y1, m)
         path[ist[I_STEPS], 0], path[ist[I_STEPS], 1] = x1, y1
         fst[F_RISK_EXPOSURE] += phi[r1, c1]
         ist[I_ROW], ist[I_COL] = r1, c1
