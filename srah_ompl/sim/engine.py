@@ -362,6 +362,7 @@ _FIRST_ROWS = 256
 _CELL = np.dtype([("row", np.int64), ("col", np.int64)])
 #: The state slots of ``ist`` and the metrics of ``fst`` (read back, the settings not).
 _STATE, _METRICS = tk.I_TRANSIENT + 1, tk.F_MIN_CLEARANCE + 1
+assert (tk.I_T, tk.I_STEPS, tk.I_ROW, tk.I_COL, tk.I_CHANGES, _STATE) == (0, 1, 2, 3, 7, 9)
 
 
 class _Scratch(threading.local):
@@ -457,12 +458,10 @@ def _run_compiled(world: World, dynamics: Dynamics, fixed: tuple, planner: Plann
                          resume)
         resume = False  # consumed by the step it resumed, whatever the call returned
         if code == replan:
-            state = ist[:_STATE].tolist()
-            n = state[tk.I_CHANGES]
+            _, steps, row, col, _, _, _, n, _ = ist[:_STATE].tolist()
             view.changes.extend(log[logged:n].tolist())  # (row, col) tuples
             logged = n
-            here = pos if state[tk.I_STEPS] == 0 else (state[tk.I_COL] + 0.5,
-                                                        state[tk.I_ROW] + 0.5)
+            here = pos if steps == 0 else (col + 0.5, row + 0.5)
             t0 = clock()
             plan_path = plan(view, here, region)
             plan_ms += (clock() - t0) * 1000.0
