@@ -129,8 +129,17 @@ def run_chunk(
                            point.t_max)
         rows.append({"scenario": scenario, "point": point.index, "label": entry["label"],
                      "planner": entry["name"], "trial": trial, "stream": stream, "seed": seed,
-                     **{name: getattr(result, name) for name in _RESULT_FIELDS}})
+                     **_result_columns(result)})
     return rows
+
+
+def _result_columns(result: TrialResult) -> dict[str, Any]:
+    """A trial result's fields by name, in their order: its own attribute dict (a
+    TrialResult holds its fields alone), read in one step rather than field by field."""
+    columns = vars(result)
+    if len(columns) != len(_RESULT_FIELDS):  # an attribute of its own was added: fields only
+        return {name: getattr(result, name) for name in _RESULT_FIELDS}
+    return columns
 
 
 def run_block(
