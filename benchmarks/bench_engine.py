@@ -5,9 +5,9 @@ trial is run by the Python reference loop and by the compiled loop, on maps made
 the two loops alternated in blocks of trials (``--alternate``, default 25: a worker's task,
 :data:`srah_ompl.experiments.runner.CHUNK`), the order swapped from block to block, so that
 each loop runs as a worker runs it, trial after trial of the same loop. (Alternating trial by
-trial, ``--alternate 1``, measures each compiled trial right after a reference trial about
-ten times longer, whose code and data leave the caches cold: a state no worker runs the
-compiled loop in, which adds to its measured overhead.) A trial's engine overhead is its time in ``run_trial`` minus the time of its
+trial, ``--alternate 1``, measures each compiled trial right after a reference trial several
+times longer, whose code and data leave the caches cold: a state no worker runs the compiled
+loop in, which adds to its measured overhead.) A trial's engine overhead is its time in ``run_trial`` minus the time of its
 planner calls: in CPU time (the planner wrapped to add up its own CPU time; a shared machine
 stretches wall time, not CPU time) and in wall time (the ``plan_time_ms`` the trial records,
 the same clock around the same calls in both loops). Then whole trials as a worker runs them (``run_chunk``: map, trial, row) for

@@ -424,7 +424,7 @@ def _run_compiled(world: World, dynamics: Dynamics, fixed: tuple, planner: Plann
     caller then runs the reference loop).
 
     Its planning time is measured as :func:`_timed_path` measures it, inlined here (a
-    replan of BFS on the paper's maps takes about 10 us)."""
+    grid plan on the paper's maps is short beside a Python call)."""
     view = MapView(world.blocked.copy())
     blocked = view.blocked
     region = world.goal_region

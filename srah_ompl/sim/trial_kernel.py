@@ -17,7 +17,7 @@ State lives in two arrays owned by the caller: ``ist`` (int64, the ``I_*`` slots
 ``fst`` (float64, the ``F_*`` slots), with the fixed settings in the ``P_*`` slots of ``ist``
 (among them the trial's seed, as the int64 of its 64 bits, and the neighbourhood's offsets)
 and of ``fst`` (among them phi's table), so that a call passes few arrays: numba's dispatch
-costs about 0.1 us per array argument, paid at every return from a replan.
+pays for every array argument, at every return from a replan.
 :func:`settings` builds the fixed part once per dynamics; :func:`start_trial` starts a
 trial from it. Buffers (events, change log, the executed points, replan steps) are filled
 from the counts in ``ist``; :data:`GROW` asks the caller for larger ones. The transient
