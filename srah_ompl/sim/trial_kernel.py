@@ -107,6 +107,7 @@ def settings(p_dyn: float, offsets, persistent: bool, goal_exempt: bool, before:
     fst = np.zeros(F_SIZE, dtype=np.float64)
     fst[P_P_DYN], fst[P_SQRT2] = p_dyn, sqrt2
     fst[P_TABLE:P_TABLE + 9] = table
+    ist.flags.writeable = fst.flags.writeable = False  # templates: a trial runs on copies
     return ist, fst
 
 
