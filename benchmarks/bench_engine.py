@@ -7,7 +7,8 @@ the two loops alternated in blocks of trials (``--alternate``, default 25: a wor
 each loop runs as a worker runs it, trial after trial of the same loop. (Alternating trial by
 trial, ``--alternate 1``, measures each compiled trial right after a reference trial several
 times longer, whose code and data leave the caches cold: a state no worker runs the compiled
-loop in, which adds to its measured overhead.) A trial's engine overhead is its time in ``run_trial`` minus the time of its
+loop in, which adds to its measured overhead; the run measures that too, and the README
+block gives both.) A trial's engine overhead is its time in ``run_trial`` minus the time of its
 planner calls: in CPU time (the planner wrapped to add up its own CPU time; a shared machine
 stretches wall time, not CPU time) and in wall time (the ``plan_time_ms`` the trial records,
 the same clock around the same calls in both loops). Then whole trials as a worker runs them (``run_chunk``: map, trial, row) for
@@ -143,7 +144,15 @@ def readme_block(report: dict) -> str:
                          f"{e['overhead_per_plan_cpu']:.2f} |")
     w, p = report["worker"]["srah"], report["worker"]["paired"]
     speed = ", ".join(f"`{n}` {r['speedup']:.1f}x" for n, r in report["engine"].items())
-    lines += ["", f"The compiled loop takes less CPU per trial than the reference ({speed}). "
+    lines += [""]
+    cold = report.get("trial_by_trial")
+    if cold:
+        each = ", ".join(f"`{n}` {r['compiled']['overhead_per_plan_cpu']:.2f}"
+                         for n, r in cold.items())
+        lines += [f"Alternated trial by trial instead (each compiled trial right after a "
+                  f"reference trial, the caches cold), the compiled loop's overhead / planning "
+                  f"is {each}.", ""]
+    lines += [f"The compiled loop takes less CPU per trial than the reference ({speed}). "
               f"A worker runs {w['trials_per_s']:,.0f} SRAH trials per second per core "
               f"({w['ms_per_trial']:.3f} ms each with the map, the trial and its row), "
               f"{p['trials_per_s']:,.0f} paired trials (SRAH and BFS on the same trial); "
@@ -182,6 +191,14 @@ def main(argv: list[str] | None = None) -> int:
                   f"= {e['overhead_per_plan_cpu']:5.2f} x planning (wall: "
                   f"{e['overhead_per_plan']:.2f} x)")
         print(f"{name:5s} compiled loop {r['speedup']:.1f}x less CPU per trial")
+    if args.alternate > 1:  # the same, trial by trial: each compiled trial with cold caches
+        result["trial_by_trial"] = {}
+        for name in ("srah", "bfs"):
+            r = engine_overhead(name, args.trials, 1)
+            result["trial_by_trial"][name] = r
+            e = r["compiled"]
+            print(f"{name:5s} compiled, alternated trial by trial: overhead "
+                  f"{e['overhead_cpu_us']:.1f} us = {e['overhead_per_plan_cpu']:.2f} x planning")
     paper_ms = TABLE1["srah"]["time_mean"]
     for key, labels in (("srah", ("srah",)), ("paired", ("srah", "bfs"))):
         w = worker_rate(labels, args.trials)
