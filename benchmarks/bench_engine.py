@@ -17,7 +17,8 @@ SRAH alone and for the pair SRAH + BFS, in trials per second on one core, beside
 
 Usage::
 
-    python benchmarks/bench_engine.py [--trials N] [--alternate K] [--save benchmarks/results/engine.json]
+    python benchmarks/bench_engine.py [--trials N] [--alternate K]
+        [--save benchmarks/results/engine.json]
     python benchmarks/bench_engine.py --readme benchmarks/results/engine.json README.md
 
 The README's ``engine`` block is the committed run, rendered by ``--readme``; a test checks

@@ -273,6 +273,10 @@ def _in_map_units(out: TrialResult, frame) -> TrialResult:
     return out
 
 
+#: The compiled loop's (ist, fst) templates of a dynamics (:func:`trial_kernel.settings`).
+_Templates = tuple[np.ndarray, np.ndarray]
+
+
 def compiled_supported(world: World, dynamics: Dynamics, planner: Planner) -> bool:
     """Whether the compiled loop models this trial: a point robot with the paper's phi whose
     planner moves on grid cells (:attr:`Planner.grid_moves`) on a unit-frame map with a goal
@@ -282,7 +286,8 @@ def compiled_supported(world: World, dynamics: Dynamics, planner: Planner) -> bo
     return _compiled_settings(world, dynamics, planner) is not None
 
 
-def _compiled_settings(world: World, dynamics: Dynamics, planner: Planner):
+def _compiled_settings(world: World, dynamics: Dynamics,
+                       planner: Planner) -> _Templates | None:
     """The compiled loop's fixed settings of ``dynamics`` (:func:`_settings_of`) when it
     models this trial (:func:`compiled_supported`), else None."""
     if (getattr(planner, "grid_moves", False) and world.goal_radius is None
@@ -307,7 +312,7 @@ def _unit_step(radius: float, risk_cell: float | None) -> bool:
     return RiskModel("phi", robot_radius=radius, risk_cell=risk_cell).step == 1
 
 
-def _settings_of(dynamics: Dynamics):
+def _settings_of(dynamics: Dynamics) -> _Templates | None:
     """The compiled loop's templates (ist, fst) of :func:`trial_kernel.settings` for
     ``dynamics``, or None when one of its options is not one the compiled loop models.
 
@@ -330,7 +335,7 @@ def _settings_of(dynamics: Dynamics):
     return fixed
 
 
-def _new_settings(dynamics: Dynamics):
+def _new_settings(dynamics: Dynamics) -> _Templates | None:
     known = type(dynamics) is Dynamics and dynamics == Dynamics(
         p_dyn=dynamics.p_dyn, neighbourhood=dynamics.neighbourhood,
         persistent=dynamics.persistent, goal_exempt=dynamics.goal_exempt,
@@ -342,8 +347,8 @@ def _new_settings(dynamics: Dynamics):
                        dynamics.timing == "before", _TABLE, _SQRT2)
 
 
-_SETTINGS: dict[Dynamics, tuple | None] = {}
-_BY_ID: dict[int, tuple] = {}
+_SETTINGS: dict[Dynamics, _Templates | None] = {}
+_BY_ID: dict[int, tuple[Dynamics, _Templates | None]] = {}
 
 
 _UNSUPPORTED = ("the compiled trial loop models point robots with the paper's phi whose plans "
@@ -388,10 +393,9 @@ def _buffers(t_max: int) -> tuple[np.ndarray, ...]:
         _SCRATCH.buffers.clear()
     rows = _FIRST_ROWS
     points = np.empty((min(t_max, 4 * rows - 1) + 1, 2), dtype=np.float64)
-    kept = _kept(t_max, np.empty((rows, 3), dtype=np.int64),
+    return _kept(t_max, np.empty((rows, 3), dtype=np.int64),
                  np.empty((2 * rows, 2), dtype=np.int64), points,
                  np.empty(points.shape[0], dtype=np.int64))
-    return kept
 
 
 def _kept(t_max: int, events, changes, points, replan_steps) -> tuple[np.ndarray, ...]:
@@ -417,7 +421,7 @@ def _grown(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def _run_compiled(world: World, dynamics: Dynamics, fixed: tuple, planner: Planner,
+def _run_compiled(world: World, dynamics: Dynamics, fixed: _Templates, planner: Planner,
                   seed: int, t_max: int) -> TrialResult | None:
     """:func:`run_trial` with the steps between plans in the compiled loop, ``fixed`` the
     templates of :func:`_settings_of`; None when a plan is not a chain of grid moves (the
