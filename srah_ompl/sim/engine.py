@@ -376,7 +376,7 @@ class _Scratch(threading.local):
 
     def __init__(self) -> None:
         self.buffers: dict[int, tuple[np.ndarray, ...]] = {}
-        self.phi: dict[tuple[int, int], np.ndarray] = {}
+        self.phi = np.empty((0, 0))
 
 
 _SCRATCH = _Scratch()
@@ -406,12 +406,12 @@ def _kept(t_max: int, events, changes, points, replan_steps) -> tuple[np.ndarray
 
 
 def _phi_buffer(shape: tuple[int, int]) -> np.ndarray:
-    """The array phi of a trial on a map of ``shape`` lives in (overwritten at its start)."""
-    phi = _SCRATCH.phi.get(shape)
-    if phi is None:
-        if len(_SCRATCH.phi) > 16:
-            _SCRATCH.phi.clear()
-        phi = _SCRATCH.phi[shape] = np.empty(shape)
+    """The array phi of a trial on a map of ``shape`` lives in (overwritten at its start):
+    that of the last trial, on a map of the same shape (one kept: a large map's phi is
+    large)."""
+    phi = _SCRATCH.phi
+    if phi.shape != shape:
+        phi = _SCRATCH.phi = np.empty(shape)
     return phi
 
 
