@@ -11,7 +11,8 @@ adjacent cell centres spends half its length in each of its two cells (so its ph
 is ``phi_a * (L / 2) + phi_b * (L / 2)``, as :func:`srah_ompl.base.raster.segment_cost`
 sums it), its length is 0, 1 or sqrt 2, and its clearance is
 :func:`srah_ompl.base.clearance.segment_clearance`'s kernel itself, capped at the smallest
-clearance so far.
+clearance so far (not called for a row or column move once that is half a cell or less: the
+kernel would return it unchanged).
 
 State lives in two arrays owned by the caller: ``ist`` (int64, the ``I_*`` slots) and
 ``fst`` (float64, the ``F_*`` slots), with the fixed settings in the ``P_*`` slots of ``ist``
