@@ -28,14 +28,13 @@ that the two agree.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import describe  # noqa: E402
-from readme_block import write_readme_block  # noqa: E402
+from readme_block import output_options, save_report, write_readme_block  # noqa: E402
 
 from srah_ompl.analysis.paper import TABLE1  # noqa: E402
 from srah_ompl.base.planner import Planner  # noqa: E402
@@ -168,9 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--alternate", type=int, default=CHUNK, metavar="K",
                         help=f"alternate the two loops in blocks of K trials (default {CHUNK}, "
                              "a worker's task; 1: trial by trial)")
-    parser.add_argument("--save", metavar="FILE", help="also write the results as JSON to FILE")
-    parser.add_argument("--readme", nargs=2, metavar=("JSON", "README"),
-                        help="only write the README block from saved results, and exit")
+    output_options(parser)
     args = parser.parse_args(argv)
     if args.readme:
         return write_readme_block(*args.readme, BLOCK, readme_block, "bench_engine")
@@ -209,9 +206,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{w['ms_per_trial']:.3f} ms each, all included; SRAH planning "
               f"{w['srah_plan_ms_per_trial']:.3f} ms per trial (wall), the paper's {paper_ms} ms")
     result["paper_srah_plan_ms"] = paper_ms
-    if args.save:
-        Path(args.save).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
-        print(f"wrote {args.save}")
+    save_report(args.save, result)
     return 0
 
 
