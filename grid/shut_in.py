@@ -166,6 +166,33 @@ _TABLES = (_RING_DR, _RING_DC, _OUT_RING, _OUT_DIR, _OUT_OF, _OUT_SLOT, _LOOP_DR
            EDGE_DR, EDGE_DC, _RING_BIT, _LOOP_BIT)
 
 
+def _row_table(cells) -> np.ndarray:
+    """``table[i, row]``: the OR of ``bit`` over the ``(dr, dc, bit)`` of ``cells`` with
+    ``dr = i - 2`` whose cell is free in ``row``, the 5 free bits of row ``i`` of a 5 x 5
+    pattern (bit ``2 - dc``)."""
+    table = np.zeros((5, 32), dtype=np.int64)
+    for dr, dc, bit in cells:
+        for row in range(32):
+            if (row >> (2 - dc)) & 1:
+                table[dr + 2, row] |= bit
+    return table
+
+
+# Per row of a 5 x 5 pattern: its free ring cells (bit k), the ring cells it gives a free
+# outer cell (bit k), its free loop cells (bit t).
+_ROW_RING = _row_table([(_RING_DR[k], _RING_DC[k], 1 << k) for k in range(8)])
+_ROW_OUTER = _row_table([(_RING_DR[_OUT_RING[j]] + EDGE_DR[_OUT_DIR[j]],
+                          _RING_DC[_OUT_RING[j]] + EDGE_DC[_OUT_DIR[j]], 1 << _OUT_RING[j])
+                         for j in range(12)])
+_ROW_LOOP = _row_table([(_LOOP_DR[t], _LOOP_DC[t], 1 << t) for t in range(16)])
+# _TRIT[m]: sum of 3**k over the bits k of m. A ring with the free cells ``open`` of which
+# ``joined`` (a subset) have a free outer cell is numbered _TRIT[open] + _TRIT[joined], below
+# 3**8 (one ternary digit per ring cell: blocked, free, free and joined to the outside).
+_TRIT = np.array([sum(3 ** k for k in range(8) if (m >> k) & 1) for m in range(256)],
+                 dtype=np.int64)
+_RINGS = 3 ** 8
+
+
 @numba.njit(cache=True, inline="always")
 def _find(parent, j):
     while parent[j] != j:
@@ -402,17 +429,6 @@ def _one_class(pat, tables):
     return ((loop >> lo) & span) == span
 
 
-@numba.njit(cache=True, inline="always")
-def _pattern_slot(keys, key):
-    mask = keys.shape[0] - 1
-    x = key * -7046029254386353131
-    x ^= x >> 31
-    i = x & mask
-    while keys[i] >= 0 and keys[i] != key:
-        i = (i + 1) & mask
-    return i
-
-
 @numba.njit(cache=True)
 def _obstacle_labels(blocked):
     """The 8-connected components of the blocked cells, the outside of the map one obstacle:
@@ -491,15 +507,15 @@ def _pattern(blocked, r, c):
 
 
 @numba.njit(cache=True)
-def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                  pattern_count, cells, out, depth, label):
+def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, depth, label):
     """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), given
     the goal's BFS depths and the obstacle components ``label``; the face walks are built
     (where needed) in the same call.
 
-    Where the outer cells of a box lie in one outside component, P depends on the 5 x 5
-    pattern of free cells, the goal's place in the box and whether the cell reaches the goal
-    alone: such P are kept by that key. They do when the free loop cells join them
+    Where the outer cells of a box lie in one outside component and the goal is outside the
+    box, P depends only on the free ring cells, those of them with a free outer cell and
+    whether the cell reaches the goal: it is looked up in ``rings`` by that ring's number
+    (computed the first time). They do when the free loop cells join them
     (:func:`_one_class`) or when no obstacle component touches the loop twice
     (:func:`_stretches_apart`); the other cells consult the face walks."""
     h, w = blocked.shape
@@ -547,20 +563,32 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
         else:
             key = (window[r, c] | (window[r + 1, c] << 5) | (window[r + 2, c] << 10)
                    | (window[r + 3, c] << 15) | (window[r + 4, c] << 20))
-        goal_at = 9
-        if abs(gr - r) <= 1 and abs(gc - c) <= 1:
-            goal_at = (gr - r + 1) * 3 + (gc - c + 1)
-        key |= goal_at << 25
-        if depth[r, c] >= 0:
-            key |= 1 << 29
-        loop = 0
-        for i in range(16):
-            loop |= (((key >> loop_bit[i]) & 1) ^ 1) << i  # the blocked loop cells
+        row0 = key & 31
+        row1 = (key >> 5) & 31
+        row2 = (key >> 10) & 31
+        row3 = (key >> 15) & 31
+        row4 = key >> 20
+        loop = ~(_ROW_LOOP[0, row0] | _ROW_LOOP[1, row1] | _ROW_LOOP[2, row2]
+                 | _ROW_LOOP[3, row3] | _ROW_LOOP[4, row4]) & 0xFFFF  # the blocked loop cells
         one = (_stretches_apart(label, (r + 2) * (w + 4) + c + 2, loop_off, loop, seen)
                or _one_class(key, tables))
-        i = _pattern_slot(pattern_keys, key) if one else -1
-        if one and pattern_keys[i] >= 0:
-            out[r, c] = pattern_values[i]
+        if one and (abs(gr - r) > 1 or abs(gc - c) > 1):
+            # one outside component, the goal outside the box: P is a function of the free
+            # ring cells, those with a free outer cell and whether the cell reaches the goal
+            open_mask = _ROW_RING[1, row1] | _ROW_RING[2, row2] | _ROW_RING[3, row3]
+            joined = open_mask & (_ROW_OUTER[0, row0] | _ROW_OUTER[1, row1]
+                                  | _ROW_OUTER[2, row2] | _ROW_OUTER[3, row3]
+                                  | _ROW_OUTER[4, row4])
+            reaches = depth[r, c] >= 0
+            i = _TRIT[open_mask] + _TRIT[joined] + (_RINGS if reaches else 0)
+            p = rings[i]
+            if p != p:  # not computed yet (NaN)
+                for k in range(8):
+                    via[k] = joined if (joined >> k) & 1 else 0
+                p = _ring_cut_probability(open_mask, open_mask, joined if reaches else 0, via,
+                                          q, orth_mask)
+                rings[i] = p
+            out[r, c] = p
             continue
         if not one and walk.shape[0] == 0:
             walk = np.full(4 * h * w, -1, dtype=np.int64)
@@ -570,10 +598,6 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
                                  depth, keys, values, count, tables, orth_mask, present,
                                  ent_walk, ent_pos, parent, root, comp_ring, via, one)
         out[r, c] = p
-        if one and 2 * pattern_count[0] < pattern_keys.shape[0]:
-            pattern_keys[i] = key
-            pattern_values[i] = p
-            pattern_count[0] += 1
 
 
 @numba.njit(cache=True)
@@ -986,8 +1010,7 @@ def _base_kernel(blocked, gr, gc):
 
 
 @numba.njit(cache=True)
-def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, count,
-                   pattern_keys, pattern_values, pattern_count):
+def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, count, rings):
     """Bring the kept map ``old``, its goal distances ``depth`` and obstacle forest
     ``label`` to ``blocked`` (repaired where ``old`` differs only at ``rc``, else rebuilt),
     then find the cells to recompute (:func:`_affected_cells`, flat indices) and their P."""
@@ -1028,8 +1051,7 @@ def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, coun
     todo = marked[:n].copy()
     p = np.empty((h, w), dtype=np.float64)
     if n > 0:  # (an empty list would mean every cell)
-        _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                      pattern_count, todo, p, depth, label)
+        _field_kernel(blocked, gr, gc, q, keys, values, count, rings, todo, p, depth, label)
     out = np.empty(n, dtype=np.float64)
     for k in range(n):
         out[k] = p[todo[k] // w, todo[k] % w]
@@ -1115,47 +1137,41 @@ def shut_in_probability(blocked: np.ndarray, goal, q: float = DEFAULT_Q) -> np.n
 
 _NO_CELLS = np.zeros(0, dtype=np.int64)
 # P of a ring depends only on its pattern (free, blockable and goal-reaching cells, shared
-# outside components) and q, and P of a cell whose loop joins all its outer cells on its
-# 5 x 5 pattern: both are kept per q across maps, in open-addressing tables that stop taking
-# entries when half full and are doubled between calls when a quarter full (small tables
-# stay in the cache).
+# outside components) and q: kept per q across maps. The rings of the cells with one outside
+# component and the goal outside the box (most cells) in a table indexed directly by the
+# ring's number (_TRIT; NaN where not computed yet: 2 x 3**8 entries, 105 kB); the others in
+# an open-addressing table that stops taking entries when half full and is doubled between
+# calls when a quarter full (small tables stay in the cache).
 _MEMO_SLOTS = 1 << 12
 _MEMOS: dict[float, list[np.ndarray]] = {}
 
 
 @numba.njit(cache=True)
-def _grow(keys, values, pattern_keys, pattern_values, new_keys, new_values, new_pattern_keys,
-          new_pattern_values):
+def _grow(keys, values, new_keys, new_values):
     for i in range(keys.shape[0]):
         if keys[i, 0] >= 0:
             j = _memo_slot(new_keys, keys[i, 0], keys[i, 1])
             new_keys[j, 0] = keys[i, 0]
             new_keys[j, 1] = keys[i, 1]
             new_values[j] = values[i]
-    for i in range(pattern_keys.shape[0]):
-        if pattern_keys[i] >= 0:
-            j = _pattern_slot(new_pattern_keys, pattern_keys[i])
-            new_pattern_keys[j] = pattern_keys[i]
-            new_pattern_values[j] = pattern_values[i]
 
 
 def _tables(slots: int) -> list[np.ndarray]:
     return [np.full((slots, 2), -1, dtype=np.int64), np.zeros(slots),
-            np.zeros(1, dtype=np.int64), np.full(slots, -1, dtype=np.int64),
-            np.zeros(slots), np.zeros(1, dtype=np.int64)]
+            np.zeros(1, dtype=np.int64)]
 
 
 def _memo(q: float) -> list[np.ndarray]:
+    """The kept ring values for ``q``: [keys, values, count, rings]."""
     memo = _MEMOS.get(q)
     if memo is None:
-        memo = _MEMOS[q] = _tables(_MEMO_SLOTS)
+        memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), np.full(2 * _RINGS, np.nan)]
     slots = memo[0].shape[0]
-    if 4 * max(int(memo[2][0]), int(memo[5][0])) >= slots:
+    if 4 * int(memo[2][0]) >= slots:
         bigger = _tables(2 * slots)
-        _grow(memo[0], memo[1], memo[3], memo[4], bigger[0], bigger[1], bigger[3], bigger[4])
+        _grow(memo[0], memo[1], bigger[0], bigger[1])
         bigger[2][0] = memo[2][0]
-        bigger[5][0] = memo[5][0]
-        memo = _MEMOS[q] = bigger
+        memo = _MEMOS[q] = [*bigger, memo[3]]
     return memo
 
 
@@ -1164,13 +1180,11 @@ def _evaluate(blocked, gr, gc, q, cells, out) -> None:
 
 
 @numba.njit(cache=True)
-def _probability_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                        pattern_count, cells, out):
+def _probability_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out):
     """:func:`_field_kernel` with the goal's BFS and the obstacle forest computed in the
     same call."""
     depth, label = _base_kernel(blocked, gr, gc)
-    _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                  pattern_count, cells, out, depth, label)
+    _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, depth, label)
 
 
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:
