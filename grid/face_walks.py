@@ -36,59 +36,65 @@ EDGE_DR = np.array([-1, 0, 1, 0], dtype=np.int64)
 EDGE_DC = np.array([0, 1, 0, -1], dtype=np.int64)
 
 
+# _TURN[d * 16 + exits]: the direction in which a walk that arrives at a cell heading ``d``
+# leaves it, the cell's free 4-neighbours being ``exits`` (bit d' for direction d'): the
+# first of left, straight on, right, back.
+_TURN = np.array([next(((d + t) & 3 for t in (3, 0, 1, 2) if (exits >> ((d + t) & 3)) & 1), 0)
+                  for d in range(4) for exits in range(16)], dtype=np.int64)
+
+
 @numba.njit(cache=True)
-def _has_edge(blocked, r, c, d, dr, dc):
+def _exits(blocked):
+    """The free 4-neighbours of every cell, bit d for direction d (flat, row-major)."""
     h, w = blocked.shape
-    rr = r + dr[d]
-    cc = c + dc[d]
-    return 0 <= rr < h and 0 <= cc < w and not blocked[rr, cc]
+    out = np.empty(h * w, dtype=np.int64)
+    for r in range(h):
+        for c in range(w):
+            m = 0
+            if r > 0 and not blocked[r - 1, c]:
+                m |= 1
+            if c + 1 < w and not blocked[r, c + 1]:
+                m |= 2
+            if r + 1 < h and not blocked[r + 1, c]:
+                m |= 4
+            if c > 0 and not blocked[r, c - 1]:
+                m |= 8
+            out[r * w + c] = m
+    return out
 
 
 @numba.njit(cache=True)
-def _successor(blocked, e, dr, dc):
-    """The edge after ``e`` on its face walk: the first turn from the left at its head."""
-    w = blocked.shape[1]
-    cell = e >> 2
-    d = e & 3
-    r = cell // w + dr[d]
-    c = cell % w + dc[d]
-    for t in (3, 0, 1, 2):
-        nd = (d + t) & 3
-        if _has_edge(blocked, r, c, nd, dr, dc):
-            return (r * w + c) * 4 + nd
-    return -1  # unreachable: the reverse edge always exists
-
-
-@numba.njit(cache=True)
-def _trace_walk(blocked, e0, f, walk, pos, dr, dc):
+def _trace_walk(exits, w, e0, f, walk, pos):
     """Follow the walk of edge ``e0`` around its cycle, recording walk ``f`` and the place of
-    each edge on it; return its length."""
+    each edge on it; return its length. ``exits``: :func:`_exits` of the map, ``w`` its
+    width. The edge after ``u -> v`` leaves ``v`` by the first turn from the left."""
+    step = (-w, 1, w, -1)
     e = e0
     k = 0
     while True:
         walk[e] = f
         pos[e] = k
         k += 1
-        e = _successor(blocked, e, dr, dc)
+        d = e & 3
+        v = (e >> 2) + step[d]
+        e = v * 4 + _TURN[d * 16 + exits[v]]
         if e == e0:
             break
     return k
 
 
 @numba.njit(cache=True)
-def _face_walks_kernel(blocked, walk, pos, length, dr, dc):
+def _face_walks_kernel(blocked, walk, pos, length):
     h, w = blocked.shape
+    exits = _exits(blocked)
     n_walks = 0
-    for r in range(h):
-        for c in range(w):
-            if blocked[r, c]:
+    for v in range(h * w):
+        for d in range(4):
+            e0 = v * 4 + d
+            if walk[e0] >= 0 or not (exits[v] >> d) & 1 or blocked[v // w, v % w]:
                 continue
-            for d in range(4):
-                e0 = (r * w + c) * 4 + d
-                if walk[e0] >= 0 or not _has_edge(blocked, r, c, d, dr, dc):
-                    continue
-                length[n_walks] = _trace_walk(blocked, e0, n_walks, walk, pos, dr, dc)
-                n_walks += 1
+            length[n_walks] = _trace_walk(exits, w, e0, n_walks, walk, pos)
+            n_walks += 1
     return n_walks
 
 
@@ -124,5 +130,5 @@ def face_walks(blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     walk = np.full(n, -1, dtype=np.int64)
     pos = np.full(n, -1, dtype=np.int64)
     length = np.zeros(n, dtype=np.int64)
-    _face_walks_kernel(blocked, walk, pos, length, EDGE_DR, EDGE_DC)
+    _face_walks_kernel(blocked, walk, pos, length)
     return walk, pos, length

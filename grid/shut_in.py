@@ -61,7 +61,7 @@ import numpy as np
 
 from grid._checks import _cells, _int, _map
 from grid.clairvoyant import _goal_distance
-from grid.face_walks import EDGE_DC, EDGE_DR, _trace_walk
+from grid.face_walks import EDGE_DC, EDGE_DR, _exits, _trace_walk
 
 __all__ = [
     "DEFAULT_P_MAX",
@@ -231,17 +231,17 @@ def _memo_slot(keys, key1, key2):
 
 
 @numba.njit(cache=True)
-def _trace(blocked, e, walk, pos, length, n_walks, dr, dc):
+def _trace(exits, w, e, walk, pos, length, n_walks):
     """Trace the face walk of directed edge ``e``, not yet traced (:mod:`grid.face_walks`):
     each walk is traced the first time one of its edges is asked for (O(H W) in all)."""
     f = n_walks[0]
     n_walks[0] += 1
-    length[f] = _trace_walk(blocked, e, f, walk, pos, dr, dc)
+    length[f] = _trace_walk(exits, w, e, f, walk, pos)
     return f
 
 
 @numba.njit(cache=True, inline="always")
-def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, depth, keys,
+def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, exits, depth, keys,
                       values, count, tables, orth_mask, present, ent_walk, ent_pos, parent, root,
                       comp_ring, via, one_known):
     """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity, traced
@@ -306,7 +306,7 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
                 + ((d + 2) & 3)
             f = walk[e_in]
             if f < 0:
-                f = _trace(blocked, e_in, walk, pos, length, n_walks, edge_dr, edge_dc)
+                f = _trace(exits, w, e_in, walk, pos, length, n_walks)
             ent_walk[t] = f
             ent_pos[t] = pos[e_in]
         for t in range(m):
@@ -315,7 +315,7 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
             e_out = ((r + ring_dr[k]) * w + (c + ring_dc[k])) * 4 + out_dir[j]
             f = walk[e_out]
             if f < 0:
-                f = _trace(blocked, e_out, walk, pos, length, n_walks, edge_dr, edge_dc)
+                f = _trace(exits, w, e_out, walk, pos, length, n_walks)
             n_f = length[f]
             if n_f == 4:
                 continue  # a unit square: it joins cells adjacent on the loop, joined already
@@ -538,6 +538,7 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, de
     walk = np.empty(0, dtype=np.int64)  # the face walks, allocated when first consulted
     pos = walk
     length = walk
+    exits = walk
     n_walks = np.zeros(1, dtype=np.int64)
     # window[r + 2, c]: the free cells of columns c - 2 .. c + 2 of row r, 5 bits
     listed = cells.shape[0] > 0
@@ -594,8 +595,9 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, de
             walk = np.full(4 * h * w, -1, dtype=np.int64)
             pos = np.empty(4 * h * w, dtype=np.int64)
             length = np.empty(4 * h * w, dtype=np.int64)
+            exits = _exits(blocked)
         p, _ = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, n_walks,
-                                 depth, keys, values, count, tables, orth_mask, present,
+                                 exits, depth, keys, values, count, tables, orth_mask, present,
                                  ent_walk, ent_pos, parent, root, comp_ring, via, one)
         out[r, c] = p
 
@@ -1187,6 +1189,20 @@ def _probability_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, o
     _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, depth, label)
 
 
+@numba.njit(cache=True)
+def _risk_kernel(blocked, gr, gc, q, keys, values, count, rings, p_max, out):
+    """:func:`_probability_kernel` over the whole map, then ``-min(P, p_max)`` in ``out``
+    (the argument of the risk's ``log1p``, which numpy applies: its ``log1p`` may differ
+    from the C library's in the last bit)."""
+    depth, label = _base_kernel(blocked, gr, gc)
+    _field_kernel(blocked, gr, gc, q, keys, values, count, rings, np.empty(0, dtype=np.int64),
+                  out, depth, label)
+    h, w = blocked.shape
+    for r in range(h):
+        for c in range(w):
+            out[r, c] = -min(out[r, c], p_max)
+
+
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:
     if not 0.0 <= q <= 1.0:
         raise ValueError(f"q must be in [0, 1], got {q}")
@@ -1231,8 +1247,15 @@ def shut_in_risk(
     True
     """
     _check_risk_parameters(q, scale, p_max)
-    p = shut_in_probability(blocked, goal, q)
-    return scale * -np.log1p(-np.minimum(p, p_max))
+    blocked, gr, gc = _check(blocked, goal)
+    if blocked[gr, gc]:
+        p = shut_in_probability(blocked, (gr, gc), q)
+        return scale * -np.log1p(-np.minimum(p, p_max))
+    out = np.empty(blocked.shape, dtype=np.float64)
+    _risk_kernel(blocked, gr, gc, float(q), *_memo(float(q)), float(p_max), out)
+    np.log1p(out, out=out)  # scale * -log1p(x) == log1p(x) * -scale, bit for bit
+    np.multiply(out, -float(scale), out=out)
+    return out
 
 
 class ShutInRisk:

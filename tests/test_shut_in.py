@@ -254,6 +254,7 @@ def test_one_component_shortcuts_agree_with_the_face_walks():
     component there too."""
     import grid.shut_in as s
     from grid.clairvoyant import _goal_distance
+    from grid.face_walks import _exits
 
     rng = np.random.default_rng(3)
     work = [np.empty(n, np.int64) for n in (12, 12, 12, 16, 12, 16, 8)]
@@ -266,6 +267,7 @@ def test_one_component_shortcuts_agree_with_the_face_walks():
         b[goal] = False
         walk = np.full(4 * h * w, -1, np.int64)
         pos, length, n_walks = np.empty_like(walk), np.empty_like(walk), np.zeros(1, np.int64)
+        exits = _exits(b)
         depth = np.empty((h, w), np.int64)
         _goal_distance(b, *goal, depth)
         label = s._obstacle_labels(b)
@@ -279,7 +281,7 @@ def test_one_component_shortcuts_agree_with_the_face_walks():
             loop = sum(int(pad[r + 2 + dr, c + 2 + dc]) << t
                        for t, (dr, dc) in enumerate(zip(s._LOOP_DR, s._LOOP_DC)))
             _, one = s._cell_probability(b, r, c, pat, *goal, 0.2, walk, pos, length, n_walks,
-                                         depth, *memo[:3], s._TABLES, s._ORTH_MASK, *work,
+                                         exits, depth, *memo[:3], s._TABLES, s._ORTH_MASK, *work,
                                          False)
             if s._one_class(pat, s._TABLES) or s._stretches_apart(
                     label, (r + 2) * (w + 4) + c + 2, loop_off, loop, np.empty(8, np.int64)):
