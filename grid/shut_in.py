@@ -58,6 +58,7 @@ import threading
 
 import numba
 import numpy as np
+from numba.cpython.unsafe.numbers import trailing_zeros
 
 from grid._checks import _cells, _int, _map
 from grid.clairvoyant import _goal_distance
@@ -188,6 +189,9 @@ _ROW_LOOP = _row_table([(_LOOP_DR[t], _LOOP_DC[t], 1 << t) for t in range(16)])
 # _TRIT[m]: sum of 3**k over the bits k of m. A ring with the free cells ``open`` of which
 # ``joined`` (a subset) have a free outer cell is numbered _TRIT[open] + _TRIT[joined], below
 # 3**8 (one ternary digit per ring cell: blocked, free, free and joined to the outside).
+# _HELD_BY[open]: the loop slots of the outer cells of the free ring cells ``open``.
+_HELD_BY = np.array([sum({1 << int(_OUT_SLOT[j]) for j in range(12) if (m >> _OUT_RING[j]) & 1})
+                     for m in range(256)], dtype=np.int64)
 _TRIT = np.array([sum(3 ** k for k in range(8) if (m >> k) & 1) for m in range(256)],
                  dtype=np.int64)
 _RINGS = 3 ** 8
@@ -241,9 +245,9 @@ def _trace(exits, w, e, walk, pos, length, n_walks):
 
 
 @numba.njit(cache=True, inline="always")
-def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, exits, depth, keys,
-                      values, count, tables, orth_mask, present, ent_walk, ent_pos, parent, root,
-                      comp_ring, via, one_known):
+def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, exits, depth,
+                      keys, values, count, tables, orth_mask, present, ent_walk, ent_pos, parent,
+                      root, comp_ring, via, one_known):
     """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity, traced
     when first needed) and the goal's BFS depths; and whether its outer cells lie in one
     outside component. ``one_known``: they are known to (the walks are not consulted)."""
@@ -393,42 +397,6 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
     return p, one_class
 
 
-@numba.njit(cache=True, inline="always")
-def _one_class(pat, tables):
-    """Whether the free loop cells of the 5 x 5 pattern ``pat`` join all its outer cells
-    that have an edge to the box (they lie in one run around the loop)."""
-    ring_bit = tables[10]
-    loop_bit = tables[11]
-    out_ring = tables[2]
-    out_slot = tables[5]
-    loop = 0
-    for t in range(16):
-        loop |= ((pat >> loop_bit[t]) & 1) << t
-    if loop == 0xFFFF:
-        return True
-    held = 0
-    for j in range(12):
-        t = out_slot[j]
-        held |= ((pat >> ring_bit[out_ring[j]]) & (loop >> t) & 1) << t
-    if held == 0:
-        return True
-    z = 0
-    while (loop >> z) & 1:
-        z += 1
-    # rotate so that the blocked slot z is the top bit: runs no longer wrap around
-    shift = (z + 1) & 15
-    loop = ((loop >> shift) | (loop << (16 - shift))) & 0xFFFF
-    held = ((held >> shift) | (held << (16 - shift))) & 0xFFFF
-    lo = 0
-    while not (held >> lo) & 1:
-        lo += 1
-    hi = 15
-    while not (held >> hi) & 1:
-        hi -= 1
-    span = (1 << (hi - lo + 1)) - 1
-    return ((loop >> lo) & span) == span
-
-
 @numba.njit(cache=True)
 def _obstacle_labels(blocked):
     """The 8-connected components of the blocked cells, the outside of the map one obstacle:
@@ -474,24 +442,49 @@ def _join(label, a, b):
 
 
 @numba.njit(cache=True, inline="always")
-def _stretches_apart(label, v, loop_off, loop, pad):
-    """Whether the runs of blocked cells around the loop of distance-2 cells (``loop``: bit t
-    set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to
-    distinct obstacle components: then no obstacle closes a curve with the box, and every
-    outer cell lies in one outside component (docs/design.md). ``label``: a union-find
-    forest of the components (:func:`_obstacle_labels`, joined further by :func:`_block`)."""
-    starts = loop & ~((loop << 1) | (loop >> 15))  # a stretch begins at bit t
+def _one_outside(label, v, loop_off, loop, held, runs):
+    """Whether the obstacle components show that the outer cells with an edge to the box of
+    centre ``v`` (of the padded grid; ``held``: their loop slots) lie in one outside
+    component (False: not known). ``loop``: bit t set where loop cell t is blocked;
+    ``label``: a union-find forest of the 8-connected obstacle components
+    (:func:`_obstacle_labels`, joined further by :func:`_block`). Two outer cells lie in
+    different components only if a closed curve of obstacles and the box separates them; it
+    meets the loop in runs of blocked cells of one component, and the two cells lie on
+    different arcs of the loop between two of those runs (docs/design.md). So True when no
+    two runs with one label have held cells on both of their arcs: in particular when there
+    is at most one run, or the runs carry distinct labels, or the held cells lie in one gap
+    between runs."""
+    if held & (held - 1) == 0:
+        return True
+    starts = loop & ~((loop << 1) | (loop >> 15)) & 0xFFFF  # a run begins at bit t
+    if starts & (starts - 1) == 0:
+        return True  # the free loop cells form one arc
+    # gap i: the slots from the start of run i to the start of run i + 1 (cyclically)
+    first = trailing_zeros(starts)
     n = 0
-    for t in range(16):
-        if (starts >> t) & 1:
-            lab = label[v + loop_off[t]]
-            if label[lab] != lab:  # (a root already where the forest is flat)
-                lab = _find(label, v + loop_off[t])
-            for k in range(n):
-                if pad[k] == lab:
+    gaps = 0
+    s = starts
+    while s:
+        t = trailing_zeros(s)
+        lab = label[v + loop_off[t]]
+        if label[lab] != lab:  # (a root already where the forest is flat)
+            lab = _find(label, v + loop_off[t])
+        runs[n] = lab
+        s &= s - 1
+        end = trailing_zeros(s) if s else 16
+        if held & ((1 << end) - (1 << t)):
+            gaps |= 1 << n
+        n += 1
+    if held & ((1 << first) - 1):
+        gaps |= 1 << (n - 1)
+    if gaps & (gaps - 1) == 0:
+        return True
+    for i in range(n):
+        for j in range(i + 1, n):
+            if runs[i] == runs[j]:
+                inside = (1 << j) - (1 << i)  # gaps i .. j - 1: one arc between runs i, j
+                if gaps & inside and gaps & ~inside:
                     return False
-            pad[n] = lab
-            n += 1
     return True
 
 
@@ -515,9 +508,8 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, de
     Where the outer cells of a box lie in one outside component and the goal is outside the
     box, P depends only on the free ring cells, those of them with a free outer cell and
     whether the cell reaches the goal: it is looked up in ``rings`` by that ring's number
-    (computed the first time). They do when the free loop cells join them
-    (:func:`_one_class`) or when no obstacle component touches the loop twice
-    (:func:`_stretches_apart`); the other cells consult the face walks."""
+    (computed the first time). They do when the obstacle components show it
+    (:func:`_one_outside`); the other cells consult the face walks."""
     h, w = blocked.shape
     tables = _TABLES  # compile-time constants: nothing to unbox per call
     orth_mask = _ORTH_MASK
@@ -531,7 +523,6 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, de
     seen = np.empty(8, dtype=np.int64)
     loop_dr = tables[6]
     loop_dc = tables[7]
-    loop_bit = tables[11]
     loop_off = np.empty(16, dtype=np.int64)
     for t in range(16):
         loop_off[t] = loop_dr[t] * (w + 4) + loop_dc[t]
@@ -569,14 +560,14 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, de
         row2 = (key >> 10) & 31
         row3 = (key >> 15) & 31
         row4 = key >> 20
-        loop = ~(_ROW_LOOP[0, row0] | _ROW_LOOP[1, row1] | _ROW_LOOP[2, row2]
-                 | _ROW_LOOP[3, row3] | _ROW_LOOP[4, row4]) & 0xFFFF  # the blocked loop cells
-        one = (_stretches_apart(label, (r + 2) * (w + 4) + c + 2, loop_off, loop, seen)
-               or _one_class(key, tables))
+        free_loop = (_ROW_LOOP[0, row0] | _ROW_LOOP[1, row1] | _ROW_LOOP[2, row2]
+                     | _ROW_LOOP[3, row3] | _ROW_LOOP[4, row4])
+        open_mask = _ROW_RING[1, row1] | _ROW_RING[2, row2] | _ROW_RING[3, row3]
+        one = _one_outside(label, (r + 2) * (w + 4) + c + 2, loop_off, ~free_loop & 0xFFFF,
+                           free_loop & _HELD_BY[open_mask], seen)
         if one and (abs(gr - r) > 1 or abs(gc - c) > 1):
             # one outside component, the goal outside the box: P is a function of the free
             # ring cells, those with a free outer cell and whether the cell reaches the goal
-            open_mask = _ROW_RING[1, row1] | _ROW_RING[2, row2] | _ROW_RING[3, row3]
             joined = open_mask & (_ROW_OUTER[0, row0] | _ROW_OUTER[1, row1]
                                   | _ROW_OUTER[2, row2] | _ROW_OUTER[3, row3]
                                   | _ROW_OUTER[4, row4])

@@ -249,9 +249,9 @@ def test_update_rejects_a_raster_of_another_shape():
 
 
 def test_one_component_shortcuts_agree_with_the_face_walks():
-    """Cells whose 5 x 5 pattern shows one outside component, or whose loop no obstacle
-    component touches twice, are looked up by pattern: the face walks must find one
-    component there too."""
+    """Cells whose obstacle components show one outside component (no two runs of blocked
+    loop cells with one label have outer cells on both of their arcs) are looked up by ring:
+    the face walks must find one component there too."""
     import grid.shut_in as s
     from grid.clairvoyant import _goal_distance
     from grid.face_walks import _exits
@@ -283,8 +283,13 @@ def test_one_component_shortcuts_agree_with_the_face_walks():
             _, one = s._cell_probability(b, r, c, pat, *goal, 0.2, walk, pos, length, n_walks,
                                          exits, depth, *memo[:3], s._TABLES, s._ORTH_MASK, *work,
                                          False)
-            if s._one_class(pat, s._TABLES) or s._stretches_apart(
-                    label, (r + 2) * (w + 4) + c + 2, loop_off, loop, np.empty(8, np.int64)):
+            held = 0  # the loop slots of the free outer cells of free ring cells
+            for k, t in zip(s._OUT_RING, s._OUT_SLOT):
+                if not (pad[r + 2 + s._RING_DR[k], c + 2 + s._RING_DC[k]]
+                        or pad[r + 2 + s._LOOP_DR[t], c + 2 + s._LOOP_DC[t]]):
+                    held |= 1 << int(t)
+            if s._one_outside(label, (r + 2) * (w + 4) + c + 2, loop_off, loop, held,
+                              np.empty(8, np.int64)):
                 shortcut += 1
                 assert one
     assert shortcut > 1000
