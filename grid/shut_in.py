@@ -189,12 +189,77 @@ _ROW_LOOP = _row_table([(_LOOP_DR[t], _LOOP_DC[t], 1 << t) for t in range(16)])
 # _TRIT[m]: sum of 3**k over the bits k of m. A ring with the free cells ``open`` of which
 # ``joined`` (a subset) have a free outer cell is numbered _TRIT[open] + _TRIT[joined], below
 # 3**8 (one ternary digit per ring cell: blocked, free, free and joined to the outside).
+# Per row of a 5 x 5 pattern, its free outer cells (bit j); _OUTER_BY[open]: the outer cells
+# of the free ring cells ``open`` (bit j); _RING_AT[dr + 1, dc + 1]: the bit of ring cell
+# (dr, dc) (0 at the centre).
+_ROW_OUTER_J = _row_table([(_RING_DR[_OUT_RING[j]] + EDGE_DR[_OUT_DIR[j]],
+                            _RING_DC[_OUT_RING[j]] + EDGE_DC[_OUT_DIR[j]], 1 << j)
+                           for j in range(12)])
+_OUTER_BY = np.array([sum(1 << j for j in range(12) if (m >> _OUT_RING[j]) & 1)
+                      for m in range(256)], dtype=np.int64)
+_RING_AT = np.zeros((3, 3), dtype=np.int64)
+_RING_AT[_RING_DR + 1, _RING_DC + 1] = 1 << np.arange(8)
 # _HELD_BY[open]: the loop slots of the outer cells of the free ring cells ``open``.
 _HELD_BY = np.array([sum({1 << int(_OUT_SLOT[j]) for j in range(12) if (m >> _OUT_RING[j]) & 1})
                      for m in range(256)], dtype=np.int64)
 _TRIT = np.array([sum(3 ** k for k in range(8) if (m >> k) & 1) for m in range(256)],
                  dtype=np.int64)
 _RINGS = 3 ** 8
+
+
+def _along_ring(free: int) -> int:
+    """The ring cells of ``free`` joined to the centre along the ring: the runs of free cells
+    that hold an orthogonal one."""
+    reach = free & _ORTH_MASK
+    while True:
+        nxt = reach | (((reach << 1) | (reach >> 7) | (reach >> 1) | (reach << 7)) & 0xFF & free)
+        if nxt == reach:
+            return reach
+        reach = nxt
+
+
+_ALONG_RING = np.array([_along_ring(m) for m in range(256)], dtype=np.int64)
+_POPCOUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
+
+
+@numba.njit(cache=True)
+def _one_component_rings(q, rings):
+    """Fill ``rings`` with P of every ring whose outer cells lie in one outside component and
+    whose goal is outside the box, at ``rings[_TRIT[open] + _TRIT[joined] + reaches * 3**8]``
+    (``open``: the free ring cells; ``joined``: those with a free outer cell; ``reaches``:
+    whether that component holds the goal). The centre then escapes iff a run of free ring
+    cells with an orthogonal cell holds a joined cell (or none, when it does not reach): the
+    same cut subsets as :func:`_ring_cut_probability` finds, summed in the same order with
+    the same weights, so the same values to the bit. 5**8 subsets in all."""
+    weight = np.empty((9, 9))
+    for nb in range(9):
+        for kb in range(nb + 1):
+            weight[nb, kb] = q ** kb * (1.0 - q) ** (nb - kb)
+    for open_mask in range(256):
+        nb = _POPCOUNT[open_mask]
+        p_all = 0.0  # nothing joined to the goal: every subset cuts the centre off
+        sub = open_mask
+        while True:
+            p_all += weight[nb, _POPCOUNT[sub]]
+            if sub == 0:
+                break
+            sub = (sub - 1) & open_mask
+        joined = open_mask
+        while True:
+            i = _TRIT[open_mask] + _TRIT[joined]
+            rings[i] = min(p_all, 1.0)
+            p = 0.0
+            sub = open_mask
+            while True:
+                if _ALONG_RING[open_mask & ~sub] & joined == 0:
+                    p += weight[nb, _POPCOUNT[sub]]
+                if sub == 0:
+                    break
+                sub = (sub - 1) & open_mask
+            rings[_RINGS + i] = min(p, 1.0)
+            if joined == 0:
+                break
+            joined = (joined - 1) & open_mask
 
 
 @numba.njit(cache=True, inline="always")
@@ -254,49 +319,47 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
     (ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc,
      ring_bit, loop_bit) = tables
     w = blocked.shape[1]
-    open_mask = 0
-    blockable = 0
-    goal_ring = 0
-    for k in range(8):
-        if (pat >> ring_bit[k]) & 1:
-            open_mask |= 1 << k
-            if r + ring_dr[k] == gr and c + ring_dc[k] == gc:
-                goal_ring |= 1 << k
-            else:
-                blockable |= 1 << k
+    row0 = pat & 31
+    row1 = (pat >> 5) & 31
+    row2 = (pat >> 10) & 31
+    row3 = (pat >> 15) & 31
+    row4 = (pat >> 20) & 31
+    open_mask = _ROW_RING[1, row1] | _ROW_RING[2, row2] | _ROW_RING[3, row3]
+    free_loop = (_ROW_LOOP[0, row0] | _ROW_LOOP[1, row1] | _ROW_LOOP[2, row2]
+                 | _ROW_LOOP[3, row3] | _ROW_LOOP[4, row4])
+    goal_in_box = abs(gr - r) <= 1 and abs(gc - c) <= 1
+    goal_ring = _RING_AT[gr - r + 1, gc - c + 1] & open_mask if goal_in_box else 0
+    blockable = open_mask & ~goal_ring
     # The outer cells joined to D (the free cells of the box) by an edge, and the outside
     # connectivity among them: first along the loop of cells at distance 2 (each run of
     # free loop cells one set, its first cell the root) ...
-    start = -1
-    for t in range(16):
-        parent[t] = t
-        if not (pat >> loop_bit[t]) & 1:
-            start = t
-    if start < 0:
+    if free_loop == 0xFFFF or one_known:
         for t in range(16):
             parent[t] = 0
     else:
+        start = trailing_zeros(~free_loop & 0xFFFF)  # a blocked loop cell
         run_root = -1
-        for i in range(1, 16):
+        for i in range(1, 17):
             t = (start + i) & 15
-            if (pat >> loop_bit[t]) & 1:
+            parent[t] = t
+            if (free_loop >> t) & 1:
                 if run_root < 0:
                     run_root = t
                 parent[t] = run_root
             else:
                 run_root = -1
-    if one_known:
-        for t in range(16):
-            parent[t] = 0
     m = 0
     one_class = True
-    for j in range(12):
-        if (open_mask >> out_ring[j]) & 1 and (pat >> loop_bit[out_slot[j]]) & 1:
-            present[m] = j
-            if parent[out_slot[j]] != parent[out_slot[present[0]]]:
-                one_class = False
-            m += 1
-    goal_in_box = abs(gr - r) <= 1 and abs(gc - c) <= 1
+    held = _OUTER_BY[open_mask] & (_ROW_OUTER_J[0, row0] | _ROW_OUTER_J[1, row1]
+                                   | _ROW_OUTER_J[2, row2] | _ROW_OUTER_J[3, row3]
+                                   | _ROW_OUTER_J[4, row4])
+    while held:
+        j = trailing_zeros(held)
+        held &= held - 1
+        present[m] = j
+        if parent[out_slot[j]] != parent[out_slot[present[0]]]:
+            one_class = False
+        m += 1
     goal_slot = -1
     if not one_class:
         # ... then along the face walks: a walk that leaves D to outer cell j next enters D
@@ -508,7 +571,7 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, de
     Where the outer cells of a box lie in one outside component and the goal is outside the
     box, P depends only on the free ring cells, those of them with a free outer cell and
     whether the cell reaches the goal: it is looked up in ``rings`` by that ring's number
-    (computed the first time). They do when the obstacle components show it
+    (:func:`_one_component_rings`). They do when the obstacle components show it
     (:func:`_one_outside`); the other cells consult the face walks."""
     h, w = blocked.shape
     tables = _TABLES  # compile-time constants: nothing to unbox per call
@@ -573,14 +636,7 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, de
                                   | _ROW_OUTER[4, row4])
             reaches = depth[r, c] >= 0
             i = _TRIT[open_mask] + _TRIT[joined] + (_RINGS if reaches else 0)
-            p = rings[i]
-            if p != p:  # not computed yet (NaN)
-                for k in range(8):
-                    via[k] = joined if (joined >> k) & 1 else 0
-                p = _ring_cut_probability(open_mask, open_mask, joined if reaches else 0, via,
-                                          q, orth_mask)
-                rings[i] = p
-            out[r, c] = p
+            out[r, c] = rings[i]
             continue
         if not one and walk.shape[0] == 0:
             walk = np.full(4 * h * w, -1, dtype=np.int64)
@@ -1132,7 +1188,8 @@ _NO_CELLS = np.zeros(0, dtype=np.int64)
 # P of a ring depends only on its pattern (free, blockable and goal-reaching cells, shared
 # outside components) and q: kept per q across maps. The rings of the cells with one outside
 # component and the goal outside the box (most cells) in a table indexed directly by the
-# ring's number (_TRIT; NaN where not computed yet: 2 x 3**8 entries, 105 kB); the others in
+# ring's number (_TRIT; 2 x 3**8 entries, 105 kB, computed at the first use of q in about a
+# millisecond: :func:`_one_component_rings`); the others in
 # an open-addressing table that stops taking entries when half full and is doubled between
 # calls when a quarter full (small tables stay in the cache).
 _MEMO_SLOTS = 1 << 12
@@ -1158,7 +1215,9 @@ def _memo(q: float) -> list[np.ndarray]:
     """The kept ring values for ``q``: [keys, values, count, rings]."""
     memo = _MEMOS.get(q)
     if memo is None:
-        memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), np.full(2 * _RINGS, np.nan)]
+        rings = np.empty(2 * _RINGS)
+        _one_component_rings(q, rings)
+        memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), rings]
     slots = memo[0].shape[0]
     if 4 * int(memo[2][0]) >= slots:
         bigger = _tables(2 * slots)
