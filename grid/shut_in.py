@@ -101,6 +101,7 @@ _OUT_RING = np.array([k for k in range(8) for d in range(4)
 _OUT_DIR = np.array([d for k in range(8) for d in range(4)
                      if max(abs(_RING_DR[k] + EDGE_DR[d]), abs(_RING_DC[k] + EDGE_DC[d])) == 2],
                     dtype=np.int64)
+_POPCOUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
 # _OUT_OF[dr + 2, dc + 2]: the outer cell at offset (dr, dc) from the centre, -1 elsewhere.
 _OUT_OF = np.full((5, 5), -1, dtype=np.int64)
 for _j in range(12):
@@ -113,20 +114,18 @@ def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
     """P(cut off) of a ring: sum over the blocked subsets of ``blockable`` of their probability
     when the fixpoint from the centre over free ring cells (cyclic neighbours and ``via``,
     the ring cells that share an outside component) meets no cell of ``goal_ring``."""
-    nb = 0
-    for k in range(8):
-        if (blockable >> k) & 1:
-            nb += 1
+    nb = _POPCOUNT[blockable]
     weight = np.empty(9)
     for kb in range(nb + 1):
         weight[kb] = q ** kb * (1.0 - q) ** (nb - kb)
-    via_of = np.zeros(256, dtype=np.int64)  # via_of[m]: the union of via[k] over k in m
-    for m in range(1, 256):
+    # via_of[m]: the union of via[k] over k in m, for the subsets m of open_mask (ascending)
+    via_of = np.empty(256, dtype=np.int64)
+    via_of[0] = 0
+    m = (0 - open_mask) & open_mask
+    while m:
         low = m & -m
-        k = 0
-        while (low >> k) != 1:
-            k += 1
-        via_of[m] = via_of[m ^ low] | via[k]
+        via_of[m] = via_of[m ^ low] | via[trailing_zeros(low)]
+        m = (m - open_mask) & open_mask
     p_cut = 0.0
     sub = blockable
     while True:
@@ -140,12 +139,7 @@ def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
                 break
             reach = nxt
         if (reach & goal_ring) == 0:
-            kb = 0
-            s = sub
-            while s:
-                s &= s - 1
-                kb += 1
-            p_cut += weight[kb]
+            p_cut += weight[_POPCOUNT[sub]]
         if sub == 0:
             break
         sub = (sub - 1) & blockable
@@ -219,7 +213,6 @@ def _along_ring(free: int) -> int:
 
 
 _ALONG_RING = np.array([_along_ring(m) for m in range(256)], dtype=np.int64)
-_POPCOUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
 
 
 @numba.njit(cache=True)
