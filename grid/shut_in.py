@@ -102,6 +102,9 @@ _OUT_DIR = np.array([d for k in range(8) for d in range(4)
                      if max(abs(_RING_DR[k] + EDGE_DR[d]), abs(_RING_DC[k] + EDGE_DC[d])) == 2],
                     dtype=np.int64)
 _POPCOUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
+# The offset of outer cell j from the centre.
+_OUT_CELL_DR = _RING_DR[_OUT_RING] + EDGE_DR[_OUT_DIR]
+_OUT_CELL_DC = _RING_DC[_OUT_RING] + EDGE_DC[_OUT_DIR]
 # _OUT_OF[dr + 2, dc + 2]: the outer cell at offset (dr, dc) from the centre, -1 elsewhere.
 _OUT_OF = np.full((5, 5), -1, dtype=np.int64)
 for _j in range(12):
@@ -358,12 +361,10 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
         # ... then along the face walks: a walk that leaves D to outer cell j next enters D
         # from some outer cell i, and j and i are joined outside D. These links generate the
         # components of the outside (the argument is in docs/design.md).
+        v = r * w + c
         for t in range(m):
             j = present[t]
-            k = out_ring[j]
-            d = out_dir[j]
-            e_in = ((r + ring_dr[k] + edge_dr[d]) * w + (c + ring_dc[k] + edge_dc[d])) * 4 \
-                + ((d + 2) & 3)
+            e_in = (v + _OUT_CELL_DR[j] * w + _OUT_CELL_DC[j]) * 4 + ((out_dir[j] + 2) & 3)
             f = walk[e_in]
             if f < 0:
                 f = _trace(exits, w, e_in, walk, pos, length, n_walks)
@@ -372,7 +373,7 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
         for t in range(m):
             j = present[t]
             k = out_ring[j]
-            e_out = ((r + ring_dr[k]) * w + (c + ring_dc[k])) * 4 + out_dir[j]
+            e_out = (v + ring_dr[k] * w + ring_dc[k]) * 4 + out_dir[j]
             f = walk[e_out]
             if f < 0:
                 f = _trace(exits, w, e_out, walk, pos, length, n_walks)
