@@ -1131,7 +1131,8 @@ def _check(blocked: np.ndarray, goal) -> tuple[np.ndarray, int, int]:
     # in the map is checked.
     blocked = _map(blocked, "shut_in")
     try:
-        gr, gc = (_int(v, "shut_in", "goal") for v in goal)
+        gr, gc = goal
+        gr, gc = _int(gr, "shut_in", "goal"), _int(gc, "shut_in", "goal")
     except (TypeError, ValueError):
         raise ValueError(f"shut_in: goal must be a (row, col) pair of ints, got {goal!r}") from None
     h, w = blocked.shape
