@@ -444,12 +444,12 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
     key1 = open_mask | (blockable << 8) | (goal_ring << 16)
     i = _memo_slot(keys, key1, key2)
     if keys[i, 0] >= 0:
-        return values[i], one_class
+        return values[i, 2], one_class
     p = _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask)
-    if 2 * count[0] < keys.shape[0]:
+    if 4 * count[0] < 3 * keys.shape[0]:
         keys[i, 0] = key1
         keys[i, 1] = key2
-        values[i] = p
+        values[i, 2] = p
         count[0] += 1
     return p, one_class
 
@@ -1184,9 +1184,9 @@ _NO_CELLS = np.zeros(0, dtype=np.int64)
 # outside components) and q: kept per q across maps. The rings of the cells with one outside
 # component and the goal outside the box (most cells) in a table indexed directly by the
 # ring's number (_TRIT; 2 x 3**8 entries, 105 kB, computed at the first use of q in about a
-# millisecond: :func:`_one_component_rings`); the others in
-# an open-addressing table that stops taking entries when half full and is doubled between
-# calls when a quarter full (small tables stay in the cache).
+# millisecond: :func:`_one_component_rings`); the others in an open-addressing table that
+# stops taking entries when three quarters full and is doubled between calls when half full
+# (small tables stay in the cache).
 _MEMO_SLOTS = 1 << 12
 _MEMOS: dict[float, list[np.ndarray]] = {}
 
@@ -1198,12 +1198,14 @@ def _grow(keys, values, new_keys, new_values):
             j = _memo_slot(new_keys, keys[i, 0], keys[i, 1])
             new_keys[j, 0] = keys[i, 0]
             new_keys[j, 1] = keys[i, 1]
-            new_values[j] = values[i]
+            new_values[j, 2] = values[i, 2]
 
 
 def _tables(slots: int) -> list[np.ndarray]:
-    return [np.full((slots, 2), -1, dtype=np.int64), np.zeros(slots),
-            np.zeros(1, dtype=np.int64)]
+    # [keys, values, count]: a slot's two keys and its value share one row of 24 bytes
+    # (values is a view of keys; the value in column 2), so a probe reads one cache line
+    keys = np.full((slots, 3), -1, dtype=np.int64)
+    return [keys, keys.view(np.float64), np.zeros(1, dtype=np.int64)]
 
 
 def _memo(q: float) -> list[np.ndarray]:
@@ -1214,7 +1216,7 @@ def _memo(q: float) -> list[np.ndarray]:
         _one_component_rings(q, rings)
         memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), rings]
     slots = memo[0].shape[0]
-    if 4 * int(memo[2][0]) >= slots:
+    if 2 * int(memo[2][0]) >= slots:
         bigger = _tables(2 * slots)
         _grow(memo[0], memo[1], bigger[0], bigger[1])
         bigger[2][0] = memo[2][0]
