@@ -393,26 +393,16 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
                         best = i
             if best >= 0:
                 _union(parent, out_slot[j], out_slot[present[best]])
-        # the goal's component: the one of the parent (towards the goal) of D's cell
-        # nearest the goal, which is an outer cell
+        # the goal's component: the one of the outer cell nearest the goal (its shortest
+        # path to the goal cannot pass D: it would leave D through an outer cell nearer still)
         if not goal_in_box:
-            best_depth = depth[r, c]
-            br = r
-            bc = c
-            for k in range(8):
-                if (open_mask >> k) & 1:
-                    dk = depth[r + ring_dr[k], c + ring_dc[k]]
-                    if dk >= 0 and (best_depth < 0 or dk < best_depth):
-                        best_depth = dk
-                        br = r + ring_dr[k]
-                        bc = c + ring_dc[k]
-            if best_depth > 0:
-                for d in range(4):
-                    pr = br + edge_dr[d]
-                    pc = bc + edge_dc[d]
-                    if _free(blocked, pr, pc) and depth[pr, pc] == best_depth - 1:
-                        goal_slot = out_slot[out_of[pr - r + 2, pc - c + 2]]
-                        break
+            best_depth = -1
+            for t in range(m):
+                j = present[t]
+                dj = depth[r + _OUT_CELL_DR[j], c + _OUT_CELL_DC[j]]
+                if dj >= 0 and (best_depth < 0 or dj < best_depth):
+                    best_depth = dj
+                    goal_slot = out_slot[j]
         one_class = True
         for t in range(1, m):
             if _find(parent, out_slot[present[t]]) != _find(parent, out_slot[present[0]]):
