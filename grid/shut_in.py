@@ -105,6 +105,24 @@ _POPCOUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
 # The offset of outer cell j from the centre.
 _OUT_CELL_DR = _RING_DR[_OUT_RING] + EDGE_DR[_OUT_DIR]
 _OUT_CELL_DC = _RING_DC[_OUT_RING] + EDGE_DC[_OUT_DIR]
+
+
+def _left_square(r0: int, c0: int, d: int) -> int:
+    """The 5 x 5 pattern bits of the 2 x 2 block to the left of the edge from the cell at
+    offset (r0, c0) in direction d: when all four are free, the edge's face walk is that
+    unit square."""
+    left = (d + 3) & 3
+    cells = [(r0, c0), (r0 + EDGE_DR[d], c0 + EDGE_DC[d])]
+    cells += [(rr + EDGE_DR[left], cc + EDGE_DC[left]) for rr, cc in cells]
+    assert all(max(abs(rr), abs(cc)) <= 2 for rr, cc in cells)
+    return sum(1 << int((rr + 2) * 5 + 2 - cc) for rr, cc in cells)
+
+
+# The left squares of the edge out of the box into outer cell j, and of the edge back.
+_EXIT_SQUARE = np.array([_left_square(_RING_DR[_OUT_RING[j]], _RING_DC[_OUT_RING[j]],
+                                      _OUT_DIR[j]) for j in range(12)], dtype=np.int64)
+_ENTRY_SQUARE = np.array([_left_square(_OUT_CELL_DR[j], _OUT_CELL_DC[j], (_OUT_DIR[j] + 2) & 3)
+                          for j in range(12)], dtype=np.int64)
 # _OUT_OF[dr + 2, dc + 2]: the outer cell at offset (dr, dc) from the centre, -1 elsewhere.
 _OUT_OF = np.full((5, 5), -1, dtype=np.int64)
 for _j in range(12):
@@ -361,9 +379,14 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
         # ... then along the face walks: a walk that leaves D to outer cell j next enters D
         # from some outer cell i, and j and i are joined outside D. These links generate the
         # components of the outside (the argument is in docs/design.md).
+        # A walk that is a unit square (the 2 x 2 block to the left of its edge free, seen in
+        # the pattern) only joins cells adjacent on the loop: its edges are skipped.
         v = r * w + c
         for t in range(m):
             j = present[t]
+            if pat & _ENTRY_SQUARE[j] == _ENTRY_SQUARE[j]:
+                ent_walk[t] = -1
+                continue
             e_in = (v + _OUT_CELL_DR[j] * w + _OUT_CELL_DC[j]) * 4 + ((out_dir[j] + 2) & 3)
             f = walk[e_in]
             if f < 0:
@@ -372,6 +395,8 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
             ent_pos[t] = pos[e_in]
         for t in range(m):
             j = present[t]
+            if pat & _EXIT_SQUARE[j] == _EXIT_SQUARE[j]:
+                continue
             k = out_ring[j]
             e_out = (v + ring_dr[k] * w + ring_dc[k]) * 4 + out_dir[j]
             f = walk[e_out]
