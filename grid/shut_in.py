@@ -17,12 +17,13 @@ Computation (the argument is in docs/design.md, "The shut-in hazard in linear ti
     enumerated with their probability ``q**k (1 - q)**(n - k)`` (once per ring pattern: the
     values are kept). The outside connectivity comes from structures built in the same
     compiled call, once per map: the 8-connected obstacle components (when no component
-    touches the loop of distance-2 cells twice, every outer cell lies in one outside
-    component, and ``P`` is looked up by the 5 x 5 pattern), the boundary walks of the faces
-    of the free grid for the other cells (:mod:`grid.face_walks`, traced when first needed;
-    outer cells are joined outside the box iff linked by the pieces of walks between visits
-    to the box) and the breadth-first tree from the goal (the parent of the box's cell
-    nearest the goal is an outer cell in the goal's component). O(H W) for the map, with
+    touches the loop of distance-2 cells twice with outer cells on both sides between, every
+    outer cell lies in one outside component, and ``P`` is looked up by the ring's number
+    in a table built at the first use of ``q``), the boundary walks of the faces of the free
+    grid for the other cells (:mod:`grid.face_walks`, traced when first needed; outer cells
+    are joined outside the box iff linked by the pieces of walks between visits to the box)
+    and the breadth-first distances from the goal (the outer cell nearest the goal lies in
+    the goal's component). O(H W) for the map, with
     O(1) work per cell. :func:`update_shut_in_risk` recomputes after a change only the
     cells whose hazard can change, with the goal's distances and the obstacle components
     kept from the last update and repaired locally.
@@ -102,6 +103,9 @@ _OUT_DIR = np.array([d for k in range(8) for d in range(4)
                      if max(abs(_RING_DR[k] + EDGE_DR[d]), abs(_RING_DC[k] + EDGE_DC[d])) == 2],
                     dtype=np.int64)
 _POPCOUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
+# Where the ring-memo key holds via[k] >> k (via is symmetric: its upper triangle, 36 bits,
+# above the 24 bits of the free, blockable and goal-reaching masks).
+_VIA_SHIFT = 24 + np.array([sum(8 - i for i in range(k)) for k in range(8)], dtype=np.int64)
 # The offset of outer cell j from the centre.
 _OUT_CELL_DR = _RING_DR[_OUT_RING] + EDGE_DR[_OUT_DIR]
 _OUT_CELL_DC = _RING_DC[_OUT_RING] + EDGE_DC[_OUT_DIR]
@@ -299,16 +303,16 @@ def _free(blocked, r, c):
 
 
 @numba.njit(cache=True, inline="always")
-def _memo_slot(keys, key1, key2):
-    """The slot of (key1, key2) in the open-addressing table ``keys``, or of the empty slot
-    where it would go."""
+def _memo_slot(keys, key):
+    """The slot of ``key`` (>= 0) in the open-addressing table ``keys`` (column 0), or of
+    the empty slot where it would go."""
     mask = keys.shape[0] - 1
-    x = key2 * -7046029254386353131 + key1  # a 64-bit mix (splitmix64's constants)
+    x = key * -7046029254386353131  # a 64-bit mix (splitmix64's constants)
     x ^= x >> 31
     x *= -4658895280553007687
     x ^= x >> 29
     i = x & mask
-    while keys[i, 0] >= 0 and (keys[i, 0] != key1 or keys[i, 1] != key2):
+    while keys[i, 0] >= 0 and keys[i, 0] != key:
         i = (i + 1) & mask
     return i
 
@@ -453,18 +457,17 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
         via[k] = 0
     for t in range(m):
         via[out_ring[present[t]]] |= comp_ring[root[t]]
-    key2 = 0
+    # the key: the three masks, then via as the upper triangle of a symmetric relation
+    key = open_mask | (blockable << 8) | (goal_ring << 16)
     for k in range(8):
-        key2 |= via[k] << (8 * k)
-    key1 = open_mask | (blockable << 8) | (goal_ring << 16)
-    i = _memo_slot(keys, key1, key2)
+        key |= (via[k] >> k) << _VIA_SHIFT[k]
+    i = _memo_slot(keys, key)
     if keys[i, 0] >= 0:
-        return values[i, 2], one_class
+        return values[i, 1], one_class
     p = _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask)
     if 4 * count[0] < 3 * keys.shape[0]:
-        keys[i, 0] = key1
-        keys[i, 1] = key2
-        values[i, 2] = p
+        keys[i, 0] = key
+        values[i, 1] = p
         count[0] += 1
     return p, one_class
 
@@ -1210,16 +1213,15 @@ _MEMOS: dict[float, list[np.ndarray]] = {}
 def _grow(keys, values, new_keys, new_values):
     for i in range(keys.shape[0]):
         if keys[i, 0] >= 0:
-            j = _memo_slot(new_keys, keys[i, 0], keys[i, 1])
+            j = _memo_slot(new_keys, keys[i, 0])
             new_keys[j, 0] = keys[i, 0]
-            new_keys[j, 1] = keys[i, 1]
-            new_values[j, 2] = values[i, 2]
+            new_values[j, 1] = values[i, 1]
 
 
 def _tables(slots: int) -> list[np.ndarray]:
-    # [keys, values, count]: a slot's two keys and its value share one row of 24 bytes
-    # (values is a view of keys; the value in column 2), so a probe reads one cache line
-    keys = np.full((slots, 3), -1, dtype=np.int64)
+    # [keys, values, count]: a slot's key and its value share one row of 16 bytes (values
+    # is a view of keys; the value in column 1), so a probe reads one cache line
+    keys = np.full((slots, 2), -1, dtype=np.int64)
     return [keys, keys.view(np.float64), np.zeros(1, dtype=np.int64)]
 
 
