@@ -575,14 +575,15 @@ def _pattern(blocked, r, c):
 
 
 @numba.njit(cache=True)
-def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, depth, label):
+def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, cells, out, depth,
+                  label):
     """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), given
     the goal's BFS depths and the obstacle components ``label``; the face walks are built
     (where needed) in the same call.
 
     Where the outer cells of a box lie in one outside component and the goal is outside the
     box, P depends only on the free ring cells, those of them with a free outer cell and
-    whether the cell reaches the goal: it is looked up in ``rings`` by that ring's number
+    whether the cell reaches the goal: it is ``rings[ring_of[i]]`` for that ring's number i
     (:func:`_one_component_rings`). They do when the obstacle components show it
     (:func:`_one_outside`); the other cells consult the face walks."""
     h, w = blocked.shape
@@ -648,7 +649,7 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, de
                                   | _ROW_OUTER[4, row4])
             reaches = depth[r, c] >= 0
             i = _TRIT[open_mask] + _TRIT[joined] + (_RINGS if reaches else 0)
-            out[r, c] = rings[i]
+            out[r, c] = rings[ring_of[i]]
             continue
         if not one and walk.shape[0] == 0:
             walk = np.full(4 * h * w, -1, dtype=np.int64)
@@ -1071,7 +1072,8 @@ def _base_kernel(blocked, gr, gc):
 
 
 @numba.njit(cache=True)
-def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, count, rings):
+def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, count, rings,
+                   ring_of):
     """Bring the kept map ``old``, its goal distances ``depth`` and obstacle forest
     ``label`` to ``blocked`` (repaired where ``old`` differs only at ``rc``, else rebuilt),
     then find the cells to recompute (:func:`_affected_cells`, flat indices) and their P."""
@@ -1112,7 +1114,8 @@ def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, coun
     todo = marked[:n].copy()
     p = np.empty((h, w), dtype=np.float64)
     if n > 0:  # (an empty list would mean every cell)
-        _field_kernel(blocked, gr, gc, q, keys, values, count, rings, todo, p, depth, label)
+        _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, todo, p, depth,
+                      label)
     out = np.empty(n, dtype=np.float64)
     for k in range(n):
         out[k] = p[todo[k] // w, todo[k] % w]
@@ -1201,8 +1204,9 @@ _NO_CELLS = np.zeros(0, dtype=np.int64)
 # P of a ring depends only on its pattern (free, blockable and goal-reaching cells, shared
 # outside components) and q: kept per q across maps. The rings of the cells with one outside
 # component and the goal outside the box (most cells) in a table indexed directly by the
-# ring's number (_TRIT; 2 x 3**8 entries, 105 kB, computed at the first use of q in about a
-# millisecond: :func:`_one_component_rings`); the others in an open-addressing table that
+# ring's number (_TRIT; 2 x 3**8 rings, computed at the first use of q in about a millisecond:
+# :func:`_one_component_rings`, kept as 2 bytes per ring indexing their few hundred distinct
+# values); the others in an open-addressing table that
 # stops taking entries when three quarters full and is doubled between calls when half full
 # (small tables stay in the cache).
 _MEMO_SLOTS = 1 << 12
@@ -1226,18 +1230,21 @@ def _tables(slots: int) -> list[np.ndarray]:
 
 
 def _memo(q: float) -> list[np.ndarray]:
-    """The kept ring values for ``q``: [keys, values, count, rings]."""
+    """The kept ring values for ``q``: [keys, values, count, rings, ring_of] (the values of
+    the one-component rings, and the index into them of each ring's number: a few hundred
+    distinct values, so the table the cells read is 26 kB and stays in the cache)."""
     memo = _MEMOS.get(q)
     if memo is None:
         rings = np.empty(2 * _RINGS)
         _one_component_rings(q, rings)
-        memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), rings]
+        rings, ring_of = np.unique(rings, return_inverse=True)
+        memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), rings, ring_of.astype(np.uint16)]
     slots = memo[0].shape[0]
     if 2 * int(memo[2][0]) >= slots:
         bigger = _tables(2 * slots)
         _grow(memo[0], memo[1], bigger[0], bigger[1])
         bigger[2][0] = memo[2][0]
-        memo = _MEMOS[q] = [*bigger, memo[3]]
+        memo = _MEMOS[q] = [*bigger, *memo[3:]]
     return memo
 
 
@@ -1246,21 +1253,22 @@ def _evaluate(blocked, gr, gc, q, cells, out) -> None:
 
 
 @numba.njit(cache=True)
-def _probability_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out):
+def _probability_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, cells, out):
     """:func:`_field_kernel` with the goal's BFS and the obstacle forest computed in the
     same call."""
     depth, label = _base_kernel(blocked, gr, gc)
-    _field_kernel(blocked, gr, gc, q, keys, values, count, rings, cells, out, depth, label)
+    _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, cells, out, depth,
+                  label)
 
 
 @numba.njit(cache=True)
-def _risk_kernel(blocked, gr, gc, q, keys, values, count, rings, p_max, out):
+def _risk_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, p_max, out):
     """:func:`_probability_kernel` over the whole map, then ``-min(P, p_max)`` in ``out``
     (the argument of the risk's ``log1p``, which numpy applies: its ``log1p`` may differ
     from the C library's in the last bit)."""
     depth, label = _base_kernel(blocked, gr, gc)
-    _field_kernel(blocked, gr, gc, q, keys, values, count, rings, np.empty(0, dtype=np.int64),
-                  out, depth, label)
+    _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of,
+                  np.empty(0, dtype=np.int64), out, depth, label)
     h, w = blocked.shape
     for r in range(h):
         for c in range(w):
