@@ -1239,6 +1239,7 @@ def _memo(q: float) -> list[np.ndarray]:
         _one_component_rings(q, rings)
         rings, ring_of = np.unique(rings, return_inverse=True)
         memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), rings, ring_of.astype(np.uint16)]
+        _grow(*_tables(1)[:2], *_tables(2)[:2])  # loaded now, not in the call that first grows
     slots = memo[0].shape[0]
     if 2 * int(memo[2][0]) >= slots:
         bigger = _tables(2 * slots)
