@@ -59,7 +59,7 @@ import threading
 
 import numba
 import numpy as np
-from numba.cpython.unsafe.numbers import trailing_zeros
+from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 from grid._checks import _cells, _int, _map
 from grid.clairvoyant import _goal_distance
@@ -351,21 +351,10 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
     # The outer cells joined to D (the free cells of the box) by an edge, and the outside
     # connectivity among them: first along the loop of cells at distance 2 (each run of
     # free loop cells one set, its first cell the root) ...
-    if free_loop == 0xFFFF or one_known:
-        for t in range(16):
-            parent[t] = 0
-    else:
-        start = trailing_zeros(~free_loop & 0xFFFF)  # a blocked loop cell
-        run_root = -1
-        for i in range(1, 17):
-            t = (start + i) & 15
-            parent[t] = t
-            if (free_loop >> t) & 1:
-                if run_root < 0:
-                    run_root = t
-                parent[t] = run_root
-            else:
-                run_root = -1
+    # (the slots of the present outer cells and their runs' first slots are set: no other
+    # slot is read)
+    blocked_loop = ~free_loop & 0xFFFF
+    top = 63 - leading_zeros(blocked_loop) if blocked_loop else 0  # the last blocked slot
     m = 0
     one_class = True
     held = _OUTER_BY[open_mask] & (_ROW_OUTER_J[0, row0] | _ROW_OUTER_J[1, row1]
@@ -375,7 +364,15 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
         j = trailing_zeros(held)
         held &= held - 1
         present[m] = j
-        if parent[out_slot[j]] != parent[out_slot[present[0]]]:
+        t = out_slot[j]
+        if blocked_loop == 0 or one_known:
+            first = 0
+        else:  # the slot after the last blocked slot before t (cyclically)
+            below = blocked_loop & ((1 << t) - 1)
+            first = (64 - leading_zeros(below) if below else top + 1) & 15
+        parent[t] = first
+        parent[first] = first
+        if first != parent[out_slot[present[0]]]:
             one_class = False
         m += 1
     goal_slot = -1
@@ -432,10 +429,6 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
                 if dj >= 0 and (best_depth < 0 or dj < best_depth):
                     best_depth = dj
                     goal_slot = out_slot[j]
-        one_class = True
-        for t in range(1, m):
-            if _find(parent, out_slot[present[t]]) != _find(parent, out_slot[present[0]]):
-                one_class = False
     elif not goal_in_box and m > 0:
         # one component: it holds the goal iff D is connected to the goal at all
         j = present[0]
@@ -445,11 +438,13 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
             goal_slot = out_slot[j]
     goal_root = _find(parent, goal_slot) if goal_slot >= 0 else -1
     # via[k]: the ring cells that share an outside component with ring cell k
-    for t in range(16):
-        comp_ring[t] = 0
+    one_class = True
+    for t in range(m):
+        root[t] = _find(parent, out_slot[present[t]])
+        comp_ring[root[t]] = 0
+        one_class = one_class and root[t] == root[0]
     for t in range(m):
         j = present[t]
-        root[t] = _find(parent, out_slot[j])
         comp_ring[root[t]] |= 1 << out_ring[j]
         if root[t] == goal_root:
             goal_ring |= 1 << out_ring[j]
