@@ -469,9 +469,11 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
 
 @numba.njit(cache=True)
 def _obstacle_labels(blocked):
-    """The 8-connected components of the blocked cells, the outside of the map one obstacle:
-    ``label[r + 2, c + 2]`` on a grid padded by two cells (the padding is the outside, label
-    0), -1 on free cells. One union-find pass."""
+    """The 8-connected components of the blocked cells, the outside of the map one obstacle,
+    as a union-find forest: ``label[(r + 2) * (W + 4) + c + 2]`` on a grid padded by two
+    cells leads (:func:`_find`) to the component's root (the padding is the outside, root
+    0), -1 on free cells. One union-find pass; the forest is left as it is (the readers
+    find the roots, compressing paths on the way)."""
     h, w = blocked.shape
     w4 = w + 4
     label = np.zeros((h + 4) * w4, dtype=np.int64)
@@ -492,11 +494,6 @@ def _obstacle_labels(blocked):
                 _join(label, v, v - w4)
             if label[v - w4 + 1] >= 0:
                 _join(label, v, v - w4 + 1)
-    for r in range(h):
-        base = (r + 2) * w4 + 2
-        for c in range(w):
-            if label[base + c] > 0:
-                label[base + c] = _find(label, base + c)
     return label
 
 
@@ -537,7 +534,7 @@ def _one_outside(label, v, loop_off, loop, held, runs):
     while s:
         t = trailing_zeros(s)
         lab = label[v + loop_off[t]]
-        if label[lab] != lab:  # (a root already where the forest is flat)
+        if label[lab] != lab:  # (often a root already)
             lab = _find(label, v + loop_off[t])
         runs[n] = lab
         s &= s - 1
