@@ -17,12 +17,13 @@ Computation (the argument is in docs/design.md, "The shut-in hazard in linear ti
     enumerated with their probability ``q**k (1 - q)**(n - k)`` (once per ring pattern: the
     values are kept). The outside connectivity comes from structures built in the same
     compiled call, once per map: the 8-connected obstacle components (when no component
-    touches the loop of distance-2 cells twice, every outer cell lies in one outside
-    component, and ``P`` is looked up by the 5 x 5 pattern), the boundary walks of the faces
-    of the free grid for the other cells (:mod:`grid.face_walks`, traced when first needed;
-    outer cells are joined outside the box iff linked by the pieces of walks between visits
-    to the box) and the breadth-first tree from the goal (the parent of the box's cell
-    nearest the goal is an outer cell in the goal's component). O(H W) for the map, with
+    touches the loop of distance-2 cells twice with outer cells on both sides between, every
+    outer cell lies in one outside component, and ``P`` is looked up by the ring's number
+    in a table built at the first use of ``q``), the boundary walks of the faces of the free
+    grid for the other cells (:mod:`grid.face_walks`, traced when first needed; outer cells
+    are joined outside the box iff linked by the pieces of walks between visits to the box)
+    and the breadth-first distances from the goal (the outer cell nearest the goal lies in
+    the goal's component). O(H W) for the map, with
     O(1) work per cell. :func:`update_shut_in_risk` recomputes after a change only the
     cells whose hazard can change, with the goal's distances and the obstacle components
     kept from the last update and repaired locally.
@@ -58,10 +59,11 @@ import threading
 
 import numba
 import numpy as np
+from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 from grid._checks import _cells, _int, _map
 from grid.clairvoyant import _goal_distance
-from grid.face_walks import EDGE_DC, EDGE_DR, _trace_walk
+from grid.face_walks import EDGE_DC, EDGE_DR, _exits, _trace_walk
 
 __all__ = [
     "DEFAULT_P_MAX",
@@ -100,6 +102,31 @@ _OUT_RING = np.array([k for k in range(8) for d in range(4)
 _OUT_DIR = np.array([d for k in range(8) for d in range(4)
                      if max(abs(_RING_DR[k] + EDGE_DR[d]), abs(_RING_DC[k] + EDGE_DC[d])) == 2],
                     dtype=np.int64)
+_POPCOUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
+# Where the ring-memo key holds via[k] >> k (via is symmetric: its upper triangle, 36 bits,
+# above the 24 bits of the free, blockable and goal-reaching masks).
+_VIA_SHIFT = 24 + np.array([sum(8 - i for i in range(k)) for k in range(8)], dtype=np.int64)
+# The offset of outer cell j from the centre.
+_OUT_CELL_DR = _RING_DR[_OUT_RING] + EDGE_DR[_OUT_DIR]
+_OUT_CELL_DC = _RING_DC[_OUT_RING] + EDGE_DC[_OUT_DIR]
+
+
+def _left_square(r0: int, c0: int, d: int) -> int:
+    """The 5 x 5 pattern bits of the 2 x 2 block to the left of the edge from the cell at
+    offset (r0, c0) in direction d: when all four are free, the edge's face walk is that
+    unit square."""
+    left = (d + 3) & 3
+    cells = [(r0, c0), (r0 + EDGE_DR[d], c0 + EDGE_DC[d])]
+    cells += [(rr + EDGE_DR[left], cc + EDGE_DC[left]) for rr, cc in cells]
+    assert all(max(abs(rr), abs(cc)) <= 2 for rr, cc in cells)
+    return sum(1 << int((rr + 2) * 5 + 2 - cc) for rr, cc in cells)
+
+
+# The left squares of the edge out of the box into outer cell j, and of the edge back.
+_EXIT_SQUARE = np.array([_left_square(_RING_DR[_OUT_RING[j]], _RING_DC[_OUT_RING[j]],
+                                      _OUT_DIR[j]) for j in range(12)], dtype=np.int64)
+_ENTRY_SQUARE = np.array([_left_square(_OUT_CELL_DR[j], _OUT_CELL_DC[j], (_OUT_DIR[j] + 2) & 3)
+                          for j in range(12)], dtype=np.int64)
 # _OUT_OF[dr + 2, dc + 2]: the outer cell at offset (dr, dc) from the centre, -1 elsewhere.
 _OUT_OF = np.full((5, 5), -1, dtype=np.int64)
 for _j in range(12):
@@ -112,20 +139,18 @@ def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
     """P(cut off) of a ring: sum over the blocked subsets of ``blockable`` of their probability
     when the fixpoint from the centre over free ring cells (cyclic neighbours and ``via``,
     the ring cells that share an outside component) meets no cell of ``goal_ring``."""
-    nb = 0
-    for k in range(8):
-        if (blockable >> k) & 1:
-            nb += 1
+    nb = _POPCOUNT[blockable]
     weight = np.empty(9)
     for kb in range(nb + 1):
         weight[kb] = q ** kb * (1.0 - q) ** (nb - kb)
-    via_of = np.zeros(256, dtype=np.int64)  # via_of[m]: the union of via[k] over k in m
-    for m in range(1, 256):
+    # via_of[m]: the union of via[k] over k in m, for the subsets m of open_mask (ascending)
+    via_of = np.empty(256, dtype=np.int64)
+    via_of[0] = 0
+    m = (0 - open_mask) & open_mask
+    while m:
         low = m & -m
-        k = 0
-        while (low >> k) != 1:
-            k += 1
-        via_of[m] = via_of[m ^ low] | via[k]
+        via_of[m] = via_of[m ^ low] | via[trailing_zeros(low)]
+        m = (m - open_mask) & open_mask
     p_cut = 0.0
     sub = blockable
     while True:
@@ -139,12 +164,7 @@ def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
                 break
             reach = nxt
         if (reach & goal_ring) == 0:
-            kb = 0
-            s = sub
-            while s:
-                s &= s - 1
-                kb += 1
-            p_cut += weight[kb]
+            p_cut += weight[_POPCOUNT[sub]]
         if sub == 0:
             break
         sub = (sub - 1) & blockable
@@ -164,6 +184,100 @@ _RING_BIT = (_RING_DR + 2) * 5 + 2 - _RING_DC
 _LOOP_BIT = (_LOOP_DR + 2) * 5 + 2 - _LOOP_DC
 _TABLES = (_RING_DR, _RING_DC, _OUT_RING, _OUT_DIR, _OUT_OF, _OUT_SLOT, _LOOP_DR, _LOOP_DC,
            EDGE_DR, EDGE_DC, _RING_BIT, _LOOP_BIT)
+
+
+def _row_table(cells) -> np.ndarray:
+    """``table[i, row]``: the OR of ``bit`` over the ``(dr, dc, bit)`` of ``cells`` with
+    ``dr = i - 2`` whose cell is free in ``row``, the 5 free bits of row ``i`` of a 5 x 5
+    pattern (bit ``2 - dc``)."""
+    table = np.zeros((5, 32), dtype=np.int64)
+    for dr, dc, bit in cells:
+        for row in range(32):
+            if (row >> (2 - dc)) & 1:
+                table[dr + 2, row] |= bit
+    return table
+
+
+# Per row of a 5 x 5 pattern: its free ring cells (bit k), the ring cells it gives a free
+# outer cell (bit k), its free loop cells (bit t).
+_ROW_RING = _row_table([(_RING_DR[k], _RING_DC[k], 1 << k) for k in range(8)])
+_ROW_OUTER = _row_table([(_RING_DR[_OUT_RING[j]] + EDGE_DR[_OUT_DIR[j]],
+                          _RING_DC[_OUT_RING[j]] + EDGE_DC[_OUT_DIR[j]], 1 << _OUT_RING[j])
+                         for j in range(12)])
+_ROW_LOOP = _row_table([(_LOOP_DR[t], _LOOP_DC[t], 1 << t) for t in range(16)])
+# _TRIT[m]: sum of 3**k over the bits k of m. A ring with the free cells ``open`` of which
+# ``joined`` (a subset) have a free outer cell is numbered _TRIT[open] + _TRIT[joined], below
+# 3**8 (one ternary digit per ring cell: blocked, free, free and joined to the outside).
+# Per row of a 5 x 5 pattern, its free outer cells (bit j); _OUTER_BY[open]: the outer cells
+# of the free ring cells ``open`` (bit j); _RING_AT[dr + 1, dc + 1]: the bit of ring cell
+# (dr, dc) (0 at the centre).
+_ROW_OUTER_J = _row_table([(_RING_DR[_OUT_RING[j]] + EDGE_DR[_OUT_DIR[j]],
+                            _RING_DC[_OUT_RING[j]] + EDGE_DC[_OUT_DIR[j]], 1 << j)
+                           for j in range(12)])
+_OUTER_BY = np.array([sum(1 << j for j in range(12) if (m >> _OUT_RING[j]) & 1)
+                      for m in range(256)], dtype=np.int64)
+_RING_AT = np.zeros((3, 3), dtype=np.int64)
+_RING_AT[_RING_DR + 1, _RING_DC + 1] = 1 << np.arange(8)
+# _HELD_BY[open]: the loop slots of the outer cells of the free ring cells ``open``.
+_HELD_BY = np.array([sum({1 << int(_OUT_SLOT[j]) for j in range(12) if (m >> _OUT_RING[j]) & 1})
+                     for m in range(256)], dtype=np.int64)
+_TRIT = np.array([sum(3 ** k for k in range(8) if (m >> k) & 1) for m in range(256)],
+                 dtype=np.int64)
+_RINGS = 3 ** 8
+
+
+def _along_ring(free: int) -> int:
+    """The ring cells of ``free`` joined to the centre along the ring: the runs of free cells
+    that hold an orthogonal one."""
+    reach = free & _ORTH_MASK
+    while True:
+        nxt = reach | (((reach << 1) | (reach >> 7) | (reach >> 1) | (reach << 7)) & 0xFF & free)
+        if nxt == reach:
+            return reach
+        reach = nxt
+
+
+_ALONG_RING = np.array([_along_ring(m) for m in range(256)], dtype=np.int64)
+
+
+@numba.njit(cache=True)
+def _one_component_rings(q, rings):
+    """Fill ``rings`` with P of every ring whose outer cells lie in one outside component and
+    whose goal is outside the box, at ``rings[_TRIT[open] + _TRIT[joined] + reaches * 3**8]``
+    (``open``: the free ring cells; ``joined``: those with a free outer cell; ``reaches``:
+    whether that component holds the goal). The centre then escapes iff a run of free ring
+    cells with an orthogonal cell holds a joined cell (or none, when it does not reach): the
+    same cut subsets as :func:`_ring_cut_probability` finds, summed in the same order with
+    the same weights, so the same values to the bit. 5**8 subsets in all."""
+    weight = np.empty((9, 9))
+    for nb in range(9):
+        for kb in range(nb + 1):
+            weight[nb, kb] = q ** kb * (1.0 - q) ** (nb - kb)
+    for open_mask in range(256):
+        nb = _POPCOUNT[open_mask]
+        p_all = 0.0  # nothing joined to the goal: every subset cuts the centre off
+        sub = open_mask
+        while True:
+            p_all += weight[nb, _POPCOUNT[sub]]
+            if sub == 0:
+                break
+            sub = (sub - 1) & open_mask
+        joined = open_mask
+        while True:
+            i = _TRIT[open_mask] + _TRIT[joined]
+            rings[i] = min(p_all, 1.0)
+            p = 0.0
+            sub = open_mask
+            while True:
+                if _ALONG_RING[open_mask & ~sub] & joined == 0:
+                    p += weight[nb, _POPCOUNT[sub]]
+                if sub == 0:
+                    break
+                sub = (sub - 1) & open_mask
+            rings[_RINGS + i] = min(p, 1.0)
+            if joined == 0:
+                break
+            joined = (joined - 1) & open_mask
 
 
 @numba.njit(cache=True, inline="always")
@@ -189,106 +303,106 @@ def _free(blocked, r, c):
 
 
 @numba.njit(cache=True, inline="always")
-def _memo_slot(keys, key1, key2):
-    """The slot of (key1, key2) in the open-addressing table ``keys``, or of the empty slot
-    where it would go."""
+def _memo_slot(keys, key):
+    """The slot of ``key`` (>= 0) in the open-addressing table ``keys`` (column 0), or of
+    the empty slot where it would go."""
     mask = keys.shape[0] - 1
-    x = key2 * -7046029254386353131 + key1  # a 64-bit mix (splitmix64's constants)
+    x = key * -7046029254386353131  # a 64-bit mix (splitmix64's constants)
     x ^= x >> 31
     x *= -4658895280553007687
     x ^= x >> 29
     i = x & mask
-    while keys[i, 0] >= 0 and (keys[i, 0] != key1 or keys[i, 1] != key2):
+    while keys[i, 0] >= 0 and keys[i, 0] != key:
         i = (i + 1) & mask
     return i
 
 
 @numba.njit(cache=True)
-def _trace(blocked, e, walk, pos, length, n_walks, dr, dc):
+def _trace(exits, w, e, walk, pos, length, n_walks):
     """Trace the face walk of directed edge ``e``, not yet traced (:mod:`grid.face_walks`):
     each walk is traced the first time one of its edges is asked for (O(H W) in all)."""
     f = n_walks[0]
     n_walks[0] += 1
-    length[f] = _trace_walk(blocked, e, f, walk, pos, dr, dc)
+    length[f] = _trace_walk(exits, w, e, f, walk, pos)
     return f
 
 
 @numba.njit(cache=True, inline="always")
-def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, depth, keys,
-                      values, count, tables, orth_mask, present, ent_walk, ent_pos, parent, root,
-                      comp_ring, via, one_known):
+def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, exits, depth,
+                      keys, values, count, tables, orth_mask, present, ent_walk, ent_pos, parent,
+                      root, comp_ring, via, one_known):
     """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity, traced
     when first needed) and the goal's BFS depths; and whether its outer cells lie in one
     outside component. ``one_known``: they are known to (the walks are not consulted)."""
     (ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc,
      ring_bit, loop_bit) = tables
     w = blocked.shape[1]
-    open_mask = 0
-    blockable = 0
-    goal_ring = 0
-    for k in range(8):
-        if (pat >> ring_bit[k]) & 1:
-            open_mask |= 1 << k
-            if r + ring_dr[k] == gr and c + ring_dc[k] == gc:
-                goal_ring |= 1 << k
-            else:
-                blockable |= 1 << k
+    row0 = pat & 31
+    row1 = (pat >> 5) & 31
+    row2 = (pat >> 10) & 31
+    row3 = (pat >> 15) & 31
+    row4 = (pat >> 20) & 31
+    open_mask = _ROW_RING[1, row1] | _ROW_RING[2, row2] | _ROW_RING[3, row3]
+    free_loop = (_ROW_LOOP[0, row0] | _ROW_LOOP[1, row1] | _ROW_LOOP[2, row2]
+                 | _ROW_LOOP[3, row3] | _ROW_LOOP[4, row4])
+    goal_in_box = abs(gr - r) <= 1 and abs(gc - c) <= 1
+    goal_ring = _RING_AT[gr - r + 1, gc - c + 1] & open_mask if goal_in_box else 0
+    blockable = open_mask & ~goal_ring
     # The outer cells joined to D (the free cells of the box) by an edge, and the outside
     # connectivity among them: first along the loop of cells at distance 2 (each run of
     # free loop cells one set, its first cell the root) ...
-    start = -1
-    for t in range(16):
-        parent[t] = t
-        if not (pat >> loop_bit[t]) & 1:
-            start = t
-    if start < 0:
-        for t in range(16):
-            parent[t] = 0
-    else:
-        run_root = -1
-        for i in range(1, 16):
-            t = (start + i) & 15
-            if (pat >> loop_bit[t]) & 1:
-                if run_root < 0:
-                    run_root = t
-                parent[t] = run_root
-            else:
-                run_root = -1
-    if one_known:
-        for t in range(16):
-            parent[t] = 0
+    # (the slots of the present outer cells and their runs' first slots are set: no other
+    # slot is read)
+    blocked_loop = ~free_loop & 0xFFFF
+    top = 63 - leading_zeros(blocked_loop) if blocked_loop else 0  # the last blocked slot
     m = 0
     one_class = True
-    for j in range(12):
-        if (open_mask >> out_ring[j]) & 1 and (pat >> loop_bit[out_slot[j]]) & 1:
-            present[m] = j
-            if parent[out_slot[j]] != parent[out_slot[present[0]]]:
-                one_class = False
-            m += 1
-    goal_in_box = abs(gr - r) <= 1 and abs(gc - c) <= 1
+    held = _OUTER_BY[open_mask] & (_ROW_OUTER_J[0, row0] | _ROW_OUTER_J[1, row1]
+                                   | _ROW_OUTER_J[2, row2] | _ROW_OUTER_J[3, row3]
+                                   | _ROW_OUTER_J[4, row4])
+    while held:
+        j = trailing_zeros(held)
+        held &= held - 1
+        present[m] = j
+        t = out_slot[j]
+        if blocked_loop == 0 or one_known:
+            first = 0
+        else:  # the slot after the last blocked slot before t (cyclically)
+            below = blocked_loop & ((1 << t) - 1)
+            first = (64 - leading_zeros(below) if below else top + 1) & 15
+        parent[t] = first
+        parent[first] = first
+        if first != parent[out_slot[present[0]]]:
+            one_class = False
+        m += 1
     goal_slot = -1
     if not one_class:
         # ... then along the face walks: a walk that leaves D to outer cell j next enters D
         # from some outer cell i, and j and i are joined outside D. These links generate the
         # components of the outside (the argument is in docs/design.md).
+        # A walk that is a unit square (the 2 x 2 block to the left of its edge free, seen in
+        # the pattern) only joins cells adjacent on the loop: its edges are skipped.
+        v = r * w + c
         for t in range(m):
             j = present[t]
-            k = out_ring[j]
-            d = out_dir[j]
-            e_in = ((r + ring_dr[k] + edge_dr[d]) * w + (c + ring_dc[k] + edge_dc[d])) * 4 \
-                + ((d + 2) & 3)
+            if pat & _ENTRY_SQUARE[j] == _ENTRY_SQUARE[j]:
+                ent_walk[t] = -1
+                continue
+            e_in = (v + _OUT_CELL_DR[j] * w + _OUT_CELL_DC[j]) * 4 + ((out_dir[j] + 2) & 3)
             f = walk[e_in]
             if f < 0:
-                f = _trace(blocked, e_in, walk, pos, length, n_walks, edge_dr, edge_dc)
+                f = _trace(exits, w, e_in, walk, pos, length, n_walks)
             ent_walk[t] = f
             ent_pos[t] = pos[e_in]
         for t in range(m):
             j = present[t]
+            if pat & _EXIT_SQUARE[j] == _EXIT_SQUARE[j]:
+                continue
             k = out_ring[j]
-            e_out = ((r + ring_dr[k]) * w + (c + ring_dc[k])) * 4 + out_dir[j]
+            e_out = (v + ring_dr[k] * w + ring_dc[k]) * 4 + out_dir[j]
             f = walk[e_out]
             if f < 0:
-                f = _trace(blocked, e_out, walk, pos, length, n_walks, edge_dr, edge_dc)
+                f = _trace(exits, w, e_out, walk, pos, length, n_walks)
             n_f = length[f]
             if n_f == 4:
                 continue  # a unit square: it joins cells adjacent on the loop, joined already
@@ -305,30 +419,16 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
                         best = i
             if best >= 0:
                 _union(parent, out_slot[j], out_slot[present[best]])
-        # the goal's component: the one of the parent (towards the goal) of D's cell
-        # nearest the goal, which is an outer cell
+        # the goal's component: the one of the outer cell nearest the goal (its shortest
+        # path to the goal cannot pass D: it would leave D through an outer cell nearer still)
         if not goal_in_box:
-            best_depth = depth[r, c]
-            br = r
-            bc = c
-            for k in range(8):
-                if (open_mask >> k) & 1:
-                    dk = depth[r + ring_dr[k], c + ring_dc[k]]
-                    if dk >= 0 and (best_depth < 0 or dk < best_depth):
-                        best_depth = dk
-                        br = r + ring_dr[k]
-                        bc = c + ring_dc[k]
-            if best_depth > 0:
-                for d in range(4):
-                    pr = br + edge_dr[d]
-                    pc = bc + edge_dc[d]
-                    if _free(blocked, pr, pc) and depth[pr, pc] == best_depth - 1:
-                        goal_slot = out_slot[out_of[pr - r + 2, pc - c + 2]]
-                        break
-        one_class = True
-        for t in range(1, m):
-            if _find(parent, out_slot[present[t]]) != _find(parent, out_slot[present[0]]):
-                one_class = False
+            best_depth = -1
+            for t in range(m):
+                j = present[t]
+                dj = depth[r + _OUT_CELL_DR[j], c + _OUT_CELL_DC[j]]
+                if dj >= 0 and (best_depth < 0 or dj < best_depth):
+                    best_depth = dj
+                    goal_slot = out_slot[j]
     elif not goal_in_box and m > 0:
         # one component: it holds the goal iff D is connected to the goal at all
         j = present[0]
@@ -338,11 +438,13 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
             goal_slot = out_slot[j]
     goal_root = _find(parent, goal_slot) if goal_slot >= 0 else -1
     # via[k]: the ring cells that share an outside component with ring cell k
-    for t in range(16):
-        comp_ring[t] = 0
+    one_class = True
+    for t in range(m):
+        root[t] = _find(parent, out_slot[present[t]])
+        comp_ring[root[t]] = 0
+        one_class = one_class and root[t] == root[0]
     for t in range(m):
         j = present[t]
-        root[t] = _find(parent, out_slot[j])
         comp_ring[root[t]] |= 1 << out_ring[j]
         if root[t] == goal_root:
             goal_ring |= 1 << out_ring[j]
@@ -350,74 +452,28 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
         via[k] = 0
     for t in range(m):
         via[out_ring[present[t]]] |= comp_ring[root[t]]
-    key2 = 0
+    # the key: the three masks, then via as the upper triangle of a symmetric relation
+    key = open_mask | (blockable << 8) | (goal_ring << 16)
     for k in range(8):
-        key2 |= via[k] << (8 * k)
-    key1 = open_mask | (blockable << 8) | (goal_ring << 16)
-    i = _memo_slot(keys, key1, key2)
+        key |= (via[k] >> k) << _VIA_SHIFT[k]
+    i = _memo_slot(keys, key)
     if keys[i, 0] >= 0:
-        return values[i], one_class
+        return values[i, 1], one_class
     p = _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask)
-    if 2 * count[0] < keys.shape[0]:
-        keys[i, 0] = key1
-        keys[i, 1] = key2
-        values[i] = p
+    if 4 * count[0] < 3 * keys.shape[0]:
+        keys[i, 0] = key
+        values[i, 1] = p
         count[0] += 1
     return p, one_class
 
 
-@numba.njit(cache=True, inline="always")
-def _one_class(pat, tables):
-    """Whether the free loop cells of the 5 x 5 pattern ``pat`` join all its outer cells
-    that have an edge to the box (they lie in one run around the loop)."""
-    ring_bit = tables[10]
-    loop_bit = tables[11]
-    out_ring = tables[2]
-    out_slot = tables[5]
-    loop = 0
-    for t in range(16):
-        loop |= ((pat >> loop_bit[t]) & 1) << t
-    if loop == 0xFFFF:
-        return True
-    held = 0
-    for j in range(12):
-        t = out_slot[j]
-        held |= ((pat >> ring_bit[out_ring[j]]) & (loop >> t) & 1) << t
-    if held == 0:
-        return True
-    z = 0
-    while (loop >> z) & 1:
-        z += 1
-    # rotate so that the blocked slot z is the top bit: runs no longer wrap around
-    shift = (z + 1) & 15
-    loop = ((loop >> shift) | (loop << (16 - shift))) & 0xFFFF
-    held = ((held >> shift) | (held << (16 - shift))) & 0xFFFF
-    lo = 0
-    while not (held >> lo) & 1:
-        lo += 1
-    hi = 15
-    while not (held >> hi) & 1:
-        hi -= 1
-    span = (1 << (hi - lo + 1)) - 1
-    return ((loop >> lo) & span) == span
-
-
-@numba.njit(cache=True, inline="always")
-def _pattern_slot(keys, key):
-    mask = keys.shape[0] - 1
-    x = key * -7046029254386353131
-    x ^= x >> 31
-    i = x & mask
-    while keys[i] >= 0 and keys[i] != key:
-        i = (i + 1) & mask
-    return i
-
-
 @numba.njit(cache=True)
 def _obstacle_labels(blocked):
-    """The 8-connected components of the blocked cells, the outside of the map one obstacle:
-    ``label[r + 2, c + 2]`` on a grid padded by two cells (the padding is the outside, label
-    0), -1 on free cells. One union-find pass."""
+    """The 8-connected components of the blocked cells, the outside of the map one obstacle,
+    as a union-find forest: ``label[(r + 2) * (W + 4) + c + 2]`` on a grid padded by two
+    cells leads (:func:`_find`) to the component's root (the padding is the outside, root
+    0), -1 on free cells. One union-find pass; the forest is left as it is (the readers
+    find the roots, compressing paths on the way)."""
     h, w = blocked.shape
     w4 = w + 4
     label = np.zeros((h + 4) * w4, dtype=np.int64)
@@ -438,11 +494,6 @@ def _obstacle_labels(blocked):
                 _join(label, v, v - w4)
             if label[v - w4 + 1] >= 0:
                 _join(label, v, v - w4 + 1)
-    for r in range(h):
-        base = (r + 2) * w4 + 2
-        for c in range(w):
-            if label[base + c] > 0:
-                label[base + c] = _find(label, base + c)
     return label
 
 
@@ -458,24 +509,49 @@ def _join(label, a, b):
 
 
 @numba.njit(cache=True, inline="always")
-def _stretches_apart(label, v, loop_off, loop, pad):
-    """Whether the runs of blocked cells around the loop of distance-2 cells (``loop``: bit t
-    set where loop cell t is blocked; the centre at ``v`` of the padded grid) belong to
-    distinct obstacle components: then no obstacle closes a curve with the box, and every
-    outer cell lies in one outside component (docs/design.md). ``label``: a union-find
-    forest of the components (:func:`_obstacle_labels`, joined further by :func:`_block`)."""
-    starts = loop & ~((loop << 1) | (loop >> 15))  # a stretch begins at bit t
+def _one_outside(label, v, loop_off, loop, held, runs):
+    """Whether the obstacle components show that the outer cells with an edge to the box of
+    centre ``v`` (of the padded grid; ``held``: their loop slots) lie in one outside
+    component (False: not known). ``loop``: bit t set where loop cell t is blocked;
+    ``label``: a union-find forest of the 8-connected obstacle components
+    (:func:`_obstacle_labels`, joined further by :func:`_block`). Two outer cells lie in
+    different components only if a closed curve of obstacles and the box separates them; it
+    meets the loop in runs of blocked cells of one component, and the two cells lie on
+    different arcs of the loop between two of those runs (docs/design.md). So True when no
+    two runs with one label have held cells on both of their arcs: in particular when there
+    is at most one run, or the runs carry distinct labels, or the held cells lie in one gap
+    between runs."""
+    if held & (held - 1) == 0:
+        return True
+    starts = loop & ~((loop << 1) | (loop >> 15)) & 0xFFFF  # a run begins at bit t
+    if starts & (starts - 1) == 0:
+        return True  # the free loop cells form one arc
+    # gap i: the slots from the start of run i to the start of run i + 1 (cyclically)
+    first = trailing_zeros(starts)
     n = 0
-    for t in range(16):
-        if (starts >> t) & 1:
-            lab = label[v + loop_off[t]]
-            if label[lab] != lab:  # (a root already where the forest is flat)
-                lab = _find(label, v + loop_off[t])
-            for k in range(n):
-                if pad[k] == lab:
+    gaps = 0
+    s = starts
+    while s:
+        t = trailing_zeros(s)
+        lab = label[v + loop_off[t]]
+        if label[lab] != lab:  # (often a root already)
+            lab = _find(label, v + loop_off[t])
+        runs[n] = lab
+        s &= s - 1
+        end = trailing_zeros(s) if s else 16
+        if held & ((1 << end) - (1 << t)):
+            gaps |= 1 << n
+        n += 1
+    if held & ((1 << first) - 1):
+        gaps |= 1 << (n - 1)
+    if gaps & (gaps - 1) == 0:
+        return True
+    for i in range(n):
+        for j in range(i + 1, n):
+            if runs[i] == runs[j]:
+                inside = (1 << j) - (1 << i)  # gaps i .. j - 1: one arc between runs i, j
+                if gaps & inside and gaps & ~inside:
                     return False
-            pad[n] = lab
-            n += 1
     return True
 
 
@@ -491,17 +567,17 @@ def _pattern(blocked, r, c):
 
 
 @numba.njit(cache=True)
-def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                  pattern_count, cells, out, depth, label):
+def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, cells, out, depth,
+                  label):
     """P of the cells ``cells`` (flat indices, or every cell when ``cells`` is empty), given
     the goal's BFS depths and the obstacle components ``label``; the face walks are built
     (where needed) in the same call.
 
-    Where the outer cells of a box lie in one outside component, P depends on the 5 x 5
-    pattern of free cells, the goal's place in the box and whether the cell reaches the goal
-    alone: such P are kept by that key. They do when the free loop cells join them
-    (:func:`_one_class`) or when no obstacle component touches the loop twice
-    (:func:`_stretches_apart`); the other cells consult the face walks."""
+    Where the outer cells of a box lie in one outside component and the goal is outside the
+    box, P depends only on the free ring cells, those of them with a free outer cell and
+    whether the cell reaches the goal: it is ``rings[ring_of[i]]`` for that ring's number i
+    (:func:`_one_component_rings`). They do when the obstacle components show it
+    (:func:`_one_outside`); the other cells consult the face walks."""
     h, w = blocked.shape
     tables = _TABLES  # compile-time constants: nothing to unbox per call
     orth_mask = _ORTH_MASK
@@ -515,13 +591,13 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
     seen = np.empty(8, dtype=np.int64)
     loop_dr = tables[6]
     loop_dc = tables[7]
-    loop_bit = tables[11]
     loop_off = np.empty(16, dtype=np.int64)
     for t in range(16):
         loop_off[t] = loop_dr[t] * (w + 4) + loop_dc[t]
     walk = np.empty(0, dtype=np.int64)  # the face walks, allocated when first consulted
     pos = walk
     length = walk
+    exits = walk
     n_walks = np.zeros(1, dtype=np.int64)
     # window[r + 2, c]: the free cells of columns c - 2 .. c + 2 of row r, 5 bits
     listed = cells.shape[0] > 0
@@ -547,33 +623,35 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern
         else:
             key = (window[r, c] | (window[r + 1, c] << 5) | (window[r + 2, c] << 10)
                    | (window[r + 3, c] << 15) | (window[r + 4, c] << 20))
-        goal_at = 9
-        if abs(gr - r) <= 1 and abs(gc - c) <= 1:
-            goal_at = (gr - r + 1) * 3 + (gc - c + 1)
-        key |= goal_at << 25
-        if depth[r, c] >= 0:
-            key |= 1 << 29
-        loop = 0
-        for i in range(16):
-            loop |= (((key >> loop_bit[i]) & 1) ^ 1) << i  # the blocked loop cells
-        one = (_stretches_apart(label, (r + 2) * (w + 4) + c + 2, loop_off, loop, seen)
-               or _one_class(key, tables))
-        i = _pattern_slot(pattern_keys, key) if one else -1
-        if one and pattern_keys[i] >= 0:
-            out[r, c] = pattern_values[i]
+        row0 = key & 31
+        row1 = (key >> 5) & 31
+        row2 = (key >> 10) & 31
+        row3 = (key >> 15) & 31
+        row4 = key >> 20
+        free_loop = (_ROW_LOOP[0, row0] | _ROW_LOOP[1, row1] | _ROW_LOOP[2, row2]
+                     | _ROW_LOOP[3, row3] | _ROW_LOOP[4, row4])
+        open_mask = _ROW_RING[1, row1] | _ROW_RING[2, row2] | _ROW_RING[3, row3]
+        one = _one_outside(label, (r + 2) * (w + 4) + c + 2, loop_off, ~free_loop & 0xFFFF,
+                           free_loop & _HELD_BY[open_mask], seen)
+        if one and (abs(gr - r) > 1 or abs(gc - c) > 1):
+            # one outside component, the goal outside the box: P is a function of the free
+            # ring cells, those with a free outer cell and whether the cell reaches the goal
+            joined = open_mask & (_ROW_OUTER[0, row0] | _ROW_OUTER[1, row1]
+                                  | _ROW_OUTER[2, row2] | _ROW_OUTER[3, row3]
+                                  | _ROW_OUTER[4, row4])
+            reaches = depth[r, c] >= 0
+            i = _TRIT[open_mask] + _TRIT[joined] + (_RINGS if reaches else 0)
+            out[r, c] = rings[ring_of[i]]
             continue
         if not one and walk.shape[0] == 0:
             walk = np.full(4 * h * w, -1, dtype=np.int64)
             pos = np.empty(4 * h * w, dtype=np.int64)
             length = np.empty(4 * h * w, dtype=np.int64)
+            exits = _exits(blocked)
         p, _ = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, n_walks,
-                                 depth, keys, values, count, tables, orth_mask, present,
+                                 exits, depth, keys, values, count, tables, orth_mask, present,
                                  ent_walk, ent_pos, parent, root, comp_ring, via, one)
         out[r, c] = p
-        if one and 2 * pattern_count[0] < pattern_keys.shape[0]:
-            pattern_keys[i] = key
-            pattern_values[i] = p
-            pattern_count[0] += 1
 
 
 @numba.njit(cache=True)
@@ -986,8 +1064,8 @@ def _base_kernel(blocked, gr, gc):
 
 
 @numba.njit(cache=True)
-def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, count,
-                   pattern_keys, pattern_values, pattern_count):
+def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, count, rings,
+                   ring_of):
     """Bring the kept map ``old``, its goal distances ``depth`` and obstacle forest
     ``label`` to ``blocked`` (repaired where ``old`` differs only at ``rc``, else rebuilt),
     then find the cells to recompute (:func:`_affected_cells`, flat indices) and their P."""
@@ -1028,8 +1106,8 @@ def _update_kernel(old, depth, label, blocked, rc, gr, gc, q, keys, values, coun
     todo = marked[:n].copy()
     p = np.empty((h, w), dtype=np.float64)
     if n > 0:  # (an empty list would mean every cell)
-        _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                      pattern_count, todo, p, depth, label)
+        _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, todo, p, depth,
+                      label)
     out = np.empty(n, dtype=np.float64)
     for k in range(n):
         out[k] = p[todo[k] // w, todo[k] % w]
@@ -1066,7 +1144,8 @@ def _check(blocked: np.ndarray, goal) -> tuple[np.ndarray, int, int]:
     # in the map is checked.
     blocked = _map(blocked, "shut_in")
     try:
-        gr, gc = (_int(v, "shut_in", "goal") for v in goal)
+        gr, gc = goal
+        gr, gc = _int(gr, "shut_in", "goal"), _int(gc, "shut_in", "goal")
     except (TypeError, ValueError):
         raise ValueError(f"shut_in: goal must be a (row, col) pair of ints, got {goal!r}") from None
     h, w = blocked.shape
@@ -1115,47 +1194,50 @@ def shut_in_probability(blocked: np.ndarray, goal, q: float = DEFAULT_Q) -> np.n
 
 _NO_CELLS = np.zeros(0, dtype=np.int64)
 # P of a ring depends only on its pattern (free, blockable and goal-reaching cells, shared
-# outside components) and q, and P of a cell whose loop joins all its outer cells on its
-# 5 x 5 pattern: both are kept per q across maps, in open-addressing tables that stop taking
-# entries when half full and are doubled between calls when a quarter full (small tables
-# stay in the cache).
+# outside components) and q: kept per q across maps. The rings of the cells with one outside
+# component and the goal outside the box (most cells) in a table indexed directly by the
+# ring's number (_TRIT; 2 x 3**8 rings, computed at the first use of q in about a millisecond:
+# :func:`_one_component_rings`, kept as 2 bytes per ring indexing their few hundred distinct
+# values); the others in an open-addressing table that
+# stops taking entries when three quarters full and is doubled between calls when half full
+# (small tables stay in the cache).
 _MEMO_SLOTS = 1 << 12
 _MEMOS: dict[float, list[np.ndarray]] = {}
 
 
 @numba.njit(cache=True)
-def _grow(keys, values, pattern_keys, pattern_values, new_keys, new_values, new_pattern_keys,
-          new_pattern_values):
+def _grow(keys, values, new_keys, new_values):
     for i in range(keys.shape[0]):
         if keys[i, 0] >= 0:
-            j = _memo_slot(new_keys, keys[i, 0], keys[i, 1])
+            j = _memo_slot(new_keys, keys[i, 0])
             new_keys[j, 0] = keys[i, 0]
-            new_keys[j, 1] = keys[i, 1]
-            new_values[j] = values[i]
-    for i in range(pattern_keys.shape[0]):
-        if pattern_keys[i] >= 0:
-            j = _pattern_slot(new_pattern_keys, pattern_keys[i])
-            new_pattern_keys[j] = pattern_keys[i]
-            new_pattern_values[j] = pattern_values[i]
+            new_values[j, 1] = values[i, 1]
 
 
 def _tables(slots: int) -> list[np.ndarray]:
-    return [np.full((slots, 2), -1, dtype=np.int64), np.zeros(slots),
-            np.zeros(1, dtype=np.int64), np.full(slots, -1, dtype=np.int64),
-            np.zeros(slots), np.zeros(1, dtype=np.int64)]
+    # [keys, values, count]: a slot's key and its value share one row of 16 bytes (values
+    # is a view of keys; the value in column 1), so a probe reads one cache line
+    keys = np.full((slots, 2), -1, dtype=np.int64)
+    return [keys, keys.view(np.float64), np.zeros(1, dtype=np.int64)]
 
 
 def _memo(q: float) -> list[np.ndarray]:
+    """The kept ring values for ``q``: [keys, values, count, rings, ring_of] (the values of
+    the one-component rings, and the index into them of each ring's number: a few hundred
+    distinct values, so the table the cells read is 26 kB and stays in the cache)."""
     memo = _MEMOS.get(q)
     if memo is None:
-        memo = _MEMOS[q] = _tables(_MEMO_SLOTS)
+        rings = np.empty(2 * _RINGS)
+        _one_component_rings(q, rings)
+        rings, ring_of = np.unique(rings, return_inverse=True)
+        memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), rings, ring_of.astype(np.uint16)]
+        _grow(*_tables(1)[:2], *_tables(2)[:2])  # loaded now, not in the call that first grows
     slots = memo[0].shape[0]
-    if 4 * max(int(memo[2][0]), int(memo[5][0])) >= slots:
+    if 2 * int(memo[2][0]) >= slots:
         bigger = _tables(2 * slots)
-        _grow(memo[0], memo[1], memo[3], memo[4], bigger[0], bigger[1], bigger[3], bigger[4])
+        _grow(memo[0], memo[1], bigger[0], bigger[1])
         bigger[2][0] = memo[2][0]
-        bigger[5][0] = memo[5][0]
-        memo = _MEMOS[q] = bigger
+        memo = _MEMOS[q] = [*bigger, *memo[3:]]
     return memo
 
 
@@ -1164,13 +1246,26 @@ def _evaluate(blocked, gr, gc, q, cells, out) -> None:
 
 
 @numba.njit(cache=True)
-def _probability_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                        pattern_count, cells, out):
+def _probability_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, cells, out):
     """:func:`_field_kernel` with the goal's BFS and the obstacle forest computed in the
     same call."""
     depth, label = _base_kernel(blocked, gr, gc)
-    _field_kernel(blocked, gr, gc, q, keys, values, count, pattern_keys, pattern_values,
-                  pattern_count, cells, out, depth, label)
+    _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, cells, out, depth,
+                  label)
+
+
+@numba.njit(cache=True)
+def _risk_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, p_max, out):
+    """:func:`_probability_kernel` over the whole map, then ``-min(P, p_max)`` in ``out``
+    (the argument of the risk's ``log1p``, which numpy applies: its ``log1p`` may differ
+    from the C library's in the last bit)."""
+    depth, label = _base_kernel(blocked, gr, gc)
+    _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of,
+                  np.empty(0, dtype=np.int64), out, depth, label)
+    h, w = blocked.shape
+    for r in range(h):
+        for c in range(w):
+            out[r, c] = -min(out[r, c], p_max)
 
 
 def _check_risk_parameters(q: float, scale: float, p_max: float) -> None:
@@ -1217,8 +1312,15 @@ def shut_in_risk(
     True
     """
     _check_risk_parameters(q, scale, p_max)
-    p = shut_in_probability(blocked, goal, q)
-    return scale * -np.log1p(-np.minimum(p, p_max))
+    blocked, gr, gc = _check(blocked, goal)
+    if blocked[gr, gc]:
+        p = shut_in_probability(blocked, (gr, gc), q)
+        return scale * -np.log1p(-np.minimum(p, p_max))
+    out = np.empty(blocked.shape, dtype=np.float64)
+    _risk_kernel(blocked, gr, gc, float(q), *_memo(float(q)), float(p_max), out)
+    np.log1p(out, out=out)  # scale * -log1p(x) == log1p(x) * -scale, bit for bit
+    np.multiply(out, -float(scale), out=out)
+    return out
 
 
 class ShutInRisk:
