@@ -205,7 +205,8 @@ def markdown(report: dict) -> str:
             f"| {row['maps']} x {row['map']} | {fmt(row['srah_first_s'])} / {fmt(row['srah_s'])} "
             f"| {fmt(row['shut_in_first_s'])} / {fmt(row['shut_in_s'])} "
             f"| {row['ratio_first']:.1f}x / {row['ratio']:.1f}x "
-            f"| <= {TARGETS[key]:g}x: {met(row['ratio'], TARGETS[key])} |")
+            f"| <= {TARGETS[key]:g}x: {met(row['ratio_first'], TARGETS[key])} / "
+            f"{met(row['ratio'], TARGETS[key])} |")
     g = report["growth"]
     lines += ["", "The full field against the map size (median of repeated calls; first call "
               "in brackets):", "",
