@@ -337,6 +337,19 @@ def test_replay_frames_show_the_agent_and_the_obstacles_present(store, point):
         assert replans.tolist() == [row["path"][s] for s in row["replan_steps"] if s <= k]
 
 
+def test_load_trial_reads_that_trial_and_names_what_is_missing(store):
+    stored = rows(store, "sensitivity", "srah", 1, with_paths=True)
+    stream0 = [r for r in stored if r.get("stream", 0) == 0]
+    for r in stream0[:3]:
+        assert load_trial(store, "sensitivity", "srah", r["trial"], 1).row == r
+    trials = sorted(r["trial"] for r in stream0)
+    with pytest.raises(ValueError, match=rf"no trial 999 of 'srah' .* stored trials: "
+                                         rf"{trials[0]}\.\.{trials[-1]} \({len(trials)} trials\)"):
+        load_trial(store, "sensitivity", "srah", 999, 1)
+    with pytest.raises(ValueError, match="no planner labelled 'nope' .* valid labels: .*srah"):
+        load_trial(store, "sensitivity", "nope", 0, 1)
+
+
 def test_replay_strip_and_gif_are_written(store, tmp_path):
     row = min((r for r in rows(store, "paper-table1", "srah", with_paths=True)
                if r["replans"] and r["success"]), key=lambda r: r["steps"])

@@ -286,6 +286,66 @@ def test_bootstrap_rejects_invalid(values: list, kwargs: dict, name: str) -> Non
         bootstrap_mean_ci(values, **kwargs)
 
 
+def _scipy_bootstrap(values, confidence=0.95, resamples=2000, seed=0):
+    """scipy.stats.bootstrap's percentile interval and resampled means (the oracle)."""
+    import warnings
+
+    from scipy.stats import bootstrap
+
+    sample = np.asarray(values, dtype=float)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = bootstrap((sample,), np.mean, n_resamples=resamples,
+                        batch=max(1, 1_000_000 // len(sample)), vectorized=True,
+                        confidence_level=confidence, method="percentile",
+                        rng=np.random.default_rng(seed))
+    ci = res.confidence_interval
+    return (float(ci.low), float(ci.high)), res.bootstrap_distribution
+
+
+@pytest.mark.parametrize("n,kind,confidence,resamples,seed", [
+    (2, "normal", 0.95, 2000, 0), (7, "integers", 0.9, 7, 3), (129, "exponential", 0.5, 999, 0),
+    (501, "bernoulli", 0.95, 2000, 12345), (1999, "normal", 0.99, 2000, 0),
+    (2000, "integers", 0.95, 3001, 1), (2000, "normal", 0.95, 2000, 1),
+])
+def test_bootstrap_is_scipys_bit_for_bit(n, kind, confidence, resamples, seed) -> None:
+    rng = np.random.default_rng(n)
+    values = {"normal": lambda: rng.normal(5.0, 100.0, n),
+              "integers": lambda: rng.integers(0, 300, n).astype(float),
+              "exponential": lambda: rng.exponential(2.0, n),
+              "bernoulli": lambda: (rng.random(n) < 0.3).astype(float)}[kind]()
+    expected, distribution = _scipy_bootstrap(values, confidence, resamples, seed)
+    means = stats.resampled_means(values, resamples, seed)
+    assert means.tobytes() == distribution.tobytes()
+    assert bootstrap_mean_ci(values, confidence=confidence, resamples=resamples,
+                             seed=seed) == expected
+    # the kept indices serve another sample of the same size
+    other = values[::-1] * 0.5 + 1.0
+    assert bootstrap_mean_ci(other, confidence=confidence, resamples=resamples,
+                             seed=seed) == _scipy_bootstrap(other, confidence, resamples, seed)[0]
+
+
+def test_bootstrap_of_a_sample_too_large_to_keep_its_indices(monkeypatch) -> None:
+    monkeypatch.setattr(stats, "_INDICES_KEPT_BYTES", 1000)
+    values = np.random.default_rng(9).normal(size=1500)
+    assert stats._kept_indices(1500, 2000, 0) is None
+    assert bootstrap_mean_ci(values, seed=4) == _scipy_bootstrap(values, seed=4)[0]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 700), st.integers(1, 40), st.integers(0, 2**32 - 1))
+def test_row_means_are_numpys_means(n: int, rows: int, seed: int) -> None:
+    from srah_ompl.analysis.resample_kernel import agrees_with_numpy, row_means
+
+    rng = np.random.default_rng(seed)
+    sample = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4)
+    indices = rng.integers(0, n, (rows, n))
+    expected = np.mean(sample[indices], axis=-1)
+    assert agrees_with_numpy()
+    assert row_means(sample, indices).tobytes() == expected.tobytes()
+    assert row_means(sample, indices.astype(np.uint16)).tobytes() == expected.tobytes()
+
+
 # --- mean and standard deviation -------------------------------------------------------
 
 

@@ -1,28 +1,31 @@
 """Small-sample statistics for comparing planners: binomial intervals, paired tests, bootstrap.
 
 The computations are scipy's (:func:`scipy.stats.binomtest` for the Wilson interval and the
-exact McNemar test, :func:`scipy.stats.bootstrap` for percentile intervals); this module
-fixes the conventions the reports rely on (edge cases, argument checks, seeding) and gives
-them the names the rest of the package uses.
+exact McNemar test, the percentile intervals of :func:`scipy.stats.bootstrap`, whose
+resamples are drawn here the same way but once per sample size); this module fixes the
+conventions the reports rely on (edge cases, argument checks, seeding) and gives them the
+names the rest of the package uses.
 """
 
 from __future__ import annotations
 
-import inspect
 import math
 import operator
-import warnings
+from collections import OrderedDict
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy import stats as _scipy_stats
 
+from srah_ompl.analysis.resample_kernel import agrees_with_numpy, row_means
+
 __all__ = [
     "wilson_interval",
     "mcnemar_exact",
     "paired_counts",
     "bootstrap_mean_ci",
+    "resampled_means",
     "median_ci",
     "mean_std",
     "paired_difference_ci",
@@ -34,11 +37,6 @@ __all__ = [
 # Upper bound on bootstrap index-matrix elements held at once (8 MB of int64).
 _BOOTSTRAP_CHUNK_ELEMENTS = 1_000_000
 
-# scipy.stats.bootstrap takes the generator as ``rng`` from scipy 1.15 and as
-# ``random_state`` before; both draw the same resamples from a numpy Generator.
-_BOOTSTRAP_RNG_KEYWORD = (
-    "rng" if "rng" in inspect.signature(_scipy_stats.bootstrap).parameters else "random_state"
-)
 
 
 def _as_count(value: object, name: str) -> int:
@@ -229,9 +227,11 @@ def bootstrap_mean_ci(
 ) -> tuple[float, float]:
     """Return a percentile bootstrap confidence interval for the mean.
 
-    :func:`scipy.stats.bootstrap` with ``method="percentile"`` draws resamples of
-    ``len(values)`` values with replacement, in batches so memory stays bounded for large
-    inputs. The result depends only on the data, ``confidence``, ``resamples`` and ``seed``.
+    The interval of :func:`scipy.stats.bootstrap` with ``method="percentile"``, bit for bit:
+    the same resamples of ``len(values)`` values with replacement
+    (:func:`resampled_means`), the same quantiles of their means. The result depends only
+    on the data, ``confidence``, ``resamples`` and ``seed``; for an integer seed it is kept
+    and the resample indices are kept for the next sample of the same size.
 
     Parameters
     ----------
@@ -281,21 +281,75 @@ def bootstrap_mean_ci(
         v = float(sample[0])
         return v, v
 
-    with warnings.catch_warnings():
-        # scipy also computes the resampled means' standard deviation, which warns for a
-        # single resample; the percentile interval itself is well defined then.
-        warnings.simplefilter("ignore", RuntimeWarning)
-        result = _scipy_stats.bootstrap(
-            (sample,),
-            np.mean,
-            n_resamples=resamples,
-            batch=max(1, _BOOTSTRAP_CHUNK_ELEMENTS // n),
-            vectorized=True,
-            confidence_level=confidence,
-            method="percentile",
-            **{_BOOTSTRAP_RNG_KEYWORD: np.random.default_rng(seed)},
-        )
-    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+    key = (sample.tobytes(), confidence, resamples, seed)
+    if isinstance(seed, int) and key in _INTERVALS:
+        return _INTERVALS[key]
+    means = resampled_means(sample, resamples, seed)
+    alpha = np.asarray((1 - confidence) / 2, dtype=means.dtype)
+    ci = _scipy_stats.quantile(means, np.stack((alpha, 1 - alpha), axis=-1), axis=-1)
+    interval = float(ci[..., 0]), float(ci[..., 1])
+    if isinstance(seed, int):
+        if len(_INTERVALS) >= _INTERVALS_KEPT:
+            _INTERVALS.clear()
+        _INTERVALS[key] = interval
+    return interval
+
+
+def resampled_means(sample: np.ndarray, resamples: int, seed: int | None) -> np.ndarray:
+    """The means of ``resamples`` bootstrap resamples of ``sample``, those that
+    :func:`scipy.stats.bootstrap` draws from ``numpy.random.default_rng(seed)`` (its
+    batches of ``integers(0, n, (rows, n))`` indices, one after the other), each the
+    ``numpy.mean`` of its values: its ``bootstrap_distribution``, bit for bit. The indices
+    depend only on ``n``, ``resamples`` and ``seed``, so for an integer seed they are kept
+    for the next sample of the same size (within :data:`_INDICES_KEPT_BYTES`)."""
+    n = sample.shape[0]
+    kept = _kept_indices(n, resamples, seed)
+    batches = [kept] if kept is not None else _index_batches(n, resamples, seed)
+    return np.concatenate([_means(sample, indices) for indices in batches])
+
+
+def _means(sample: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """``numpy.mean(sample[indices], axis=-1)``, by :func:`row_means` where it is numpy's."""
+    if agrees_with_numpy():  # the same means, without gathering the resamples
+        return row_means(sample, indices)
+    rows = max(1, _BOOTSTRAP_CHUNK_ELEMENTS // indices.shape[1])
+    return np.concatenate([np.mean(sample[indices[k:k + rows]], axis=-1)
+                           for k in range(0, indices.shape[0], rows)])
+
+
+def _index_batches(n: int, resamples: int, seed: int | None):
+    """scipy's batches of bootstrap indices drawn from ``default_rng(seed)``, in order."""
+    rng = np.random.default_rng(seed)
+    rows = max(1, _BOOTSTRAP_CHUNK_ELEMENTS // n)
+    for k in range(0, resamples, rows):
+        yield rng.integers(0, n, (min(rows, resamples - k), n))
+
+
+def _kept_indices(n: int, resamples: int, seed: int | None) -> np.ndarray | None:
+    """The (resamples, n) indices of :func:`_index_batches` in the smallest unsigned type
+    that holds them, kept (least recently used out first); None for a seed that is not an
+    integer or a matrix too large to keep."""
+    key = (n, resamples, seed)
+    if key in _INDICES:
+        _INDICES.move_to_end(key)
+        return _INDICES[key]
+    dtype = np.min_scalar_type(max(n - 1, 0))
+    if not isinstance(seed, int) or resamples * n * dtype.itemsize > _INDICES_KEPT_BYTES:
+        return None
+    indices = np.concatenate([b.astype(dtype) for b in _index_batches(n, resamples, seed)])
+    _INDICES[key] = indices
+    while sum(a.nbytes for a in _INDICES.values()) > _INDICES_KEPT_BYTES:
+        _INDICES.popitem(last=False)
+    return indices
+
+
+#: Bootstrap index matrices kept for the next sample of the same size, and their bound.
+_INDICES: OrderedDict[tuple[int, int, int | None], np.ndarray] = OrderedDict()
+_INDICES_KEPT_BYTES = 192 * 2**20
+#: Intervals already computed, by sample and arguments (the figures and the report ask for
+#: some of the same ones), and how many are kept.
+_INTERVALS: dict[tuple, tuple[float, float]] = {}
+_INTERVALS_KEPT = 4096
 
 
 def median_ci(values: ArrayLike, confidence: float = 0.95) -> tuple[float, float, float]:

@@ -485,9 +485,10 @@ class ResultStore:
                     (scenario, point))}
 
     def trials(self, scenario: str, point: int | None = None, label: str | None = None,
-               *, with_paths: bool = False, stream: int | None = None) -> Iterator[dict[str, Any]]:
+               *, with_paths: bool = False, stream: int | None = None,
+               trial: int | None = None) -> Iterator[dict[str, Any]]:
         """Trial rows as dicts, ordered by point, label, stream and trial index; ``stream``
-        keeps one replication stream only."""
+        keeps one replication stream only, ``trial`` one trial index."""
         cols = [c for c in TRIAL_COLUMNS if with_paths or c not in _JSON_COLUMNS]
         sql = f"SELECT {', '.join(cols)} FROM trials WHERE scenario=?"
         args: list[Any] = [scenario]
@@ -500,6 +501,9 @@ class ResultStore:
         if stream is not None:
             sql += " AND stream=?"
             args.append(stream)
+        if trial is not None:
+            sql += " AND trial=?"
+            args.append(trial)
         try:
             cursor = self._db.execute(sql + " ORDER BY point, label, stream, trial", args)
             for values in cursor:

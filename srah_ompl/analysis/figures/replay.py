@@ -110,14 +110,14 @@ def load_trial(store: ResultStore, scenario: str, label: str, trial: int,
     if point not in specs:
         raise ValueError(f"scenario {scenario!r} has no point {point}; points: "
                          f"{', '.join(map(str, specs))}")
-    rows = list(store.trials(scenario, point, label, with_paths=True, stream=0))  # its map: seed
-    if not rows:
-        valid = sorted({r["label"] for r in store.trials(scenario, point)})
-        raise ValueError(f"no planner labelled {label!r} in scenario {scenario!r}; valid "
-                         f"labels: {', '.join(valid) or 'none'}")
-    row = next((r for r in rows if r["trial"] == trial), None)
+    row = next(store.trials(scenario, point, label, with_paths=True, stream=0, trial=trial),
+               None)  # its map: seed
     if row is None:
-        idx = [r["trial"] for r in rows]
+        idx = [r["trial"] for r in store.trials(scenario, point, label, stream=0)]
+        if not idx:
+            valid = sorted({r["label"] for r in store.trials(scenario, point)})
+            raise ValueError(f"no planner labelled {label!r} in scenario {scenario!r}; valid "
+                             f"labels: {', '.join(valid) or 'none'}")
         raise ValueError(f"no trial {trial} of {label!r} in scenario {scenario!r}; stored "
                          f"trials: {min(idx)}..{max(idx)} ({len(idx)} trials)")
     spec = specs[point]
