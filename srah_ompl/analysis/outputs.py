@@ -1,14 +1,15 @@
 """The figures and the report of a results folder, drawn and written side by side.
 
 `srah reproduce` ends with both: the figures (:func:`figures_command`) and REPRODUCTION.md
-(:func:`write_report`), which lists the figures and rests on every point's summary (most
+(:func:`write_report`), which lists the figures and rests on every point's summary (much
 of their time: the bootstrap intervals). Drawn and computed one after the other they take
-most of a minute of one core, so with two cores or more the work is shared by two
-processes: a second one draws the figures of :data:`SECOND`, which need no summary, then
-computes the summaries of :data:`SECOND_SUMMARIES` and hands them over; this one computes
-the other summaries (kept for the report and the figures that show them), draws the other
+half a minute of one core, so with two cores or more the work is shared by two processes:
+a second one first computes the summaries of :data:`SECOND_SUMMARIES` and hands them over,
+then draws the figures of :data:`SECOND`, which need no summary; this one computes the
+other summaries (kept for the report and the figures that show them), draws the other
 figures, those of :data:`LAST` once the second process's summaries are in, and writes the
-report. The files are those the two commands write one after the other.
+report once the second process's figures are drawn. The shares are about equal in CPU
+time. The files are those the two commands write one after the other.
 """
 
 from __future__ import annotations
@@ -25,9 +26,9 @@ from srah_ompl.experiments.store import ResultStore
 __all__ = ["write_outputs", "SECOND", "SECOND_SUMMARIES", "LAST"]
 
 #: The figures (stem groups of :func:`srah_ompl.analysis.figures.draw_all`) the second
-#: process draws: those that need no summary.
-SECOND = frozenset({"fig1", "fig2", "fig4", "fig4b", "fig7", "fig8"})
-#: The scenarios whose summaries the second process computes after its figures.
+#: process draws: some of those that need no summary.
+SECOND = frozenset({"fig1", "fig4", "fig4b", "fig7", "fig8"})
+#: The scenarios whose summaries the second process computes before its figures.
 SECOND_SUMMARIES = ("sensitivity", "paper-density-transient")
 #: The figures drawn last, on the second process's summaries.
 LAST = frozenset({"fig5b", "fig9"})
@@ -50,9 +51,8 @@ def _summaries(out_dir: str | Path, names) -> None:
                 summarise_scenario(store, name)
 
 
-def _second(out_dir: str) -> dict[tuple, Any]:
-    """The second process's share: its figures, then its summaries, which it returns."""
-    _figures(out_dir, only=SECOND)
+def _second_summaries(out_dir: str) -> dict[tuple, Any]:
+    """The second process's first share: its summaries, which it returns."""
     _summaries(out_dir, SECOND_SUMMARIES)
     return kept_summaries()
 
@@ -67,15 +67,17 @@ def write_outputs(out_dir: str | Path, *, quick: bool = False,
         _figures(str(out_dir))
         return write_report(out_dir, quick=quick)
     with WorkerPool(1) as pool:
-        second = pool.submit(_second, str(out_dir))
+        theirs = pool.submit(_second_summaries, str(out_dir))
+        drawn = pool.submit(_figures, str(out_dir), only=SECOND)  # after the summaries
         try:
             with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
                 mine = [n for n in store.scenario_names() if n not in SECOND_SUMMARIES]
             _summaries(out_dir, mine)
             _figures(str(out_dir), skip=SECOND | LAST)
-            keep_summaries(second.result())
+            keep_summaries(theirs.result())
+            _figures(str(out_dir), only=LAST)
+            drawn.result()
         except BaseException:  # Ctrl-C or a failure here: the second process ends now
             pool.stop()
             raise
-    _figures(str(out_dir), only=LAST)
     return write_report(out_dir, quick=quick)
