@@ -336,7 +336,11 @@ def _kept_indices(n: int, resamples: int, seed: int | None) -> np.ndarray | None
     dtype = np.min_scalar_type(max(n - 1, 0))
     if not isinstance(seed, int) or resamples * n * dtype.itemsize > _INDICES_KEPT_BYTES:
         return None
-    indices = np.concatenate([b.astype(dtype) for b in _index_batches(n, resamples, seed)])
+    indices = np.empty((resamples, n), dtype=dtype)
+    k = 0
+    for batch in _index_batches(n, resamples, seed):
+        indices[k:k + batch.shape[0]] = batch
+        k += batch.shape[0]
     _INDICES[key] = indices
     while sum(a.nbytes for a in _INDICES.values()) > _INDICES_KEPT_BYTES:
         _INDICES.popitem(last=False)
@@ -345,7 +349,7 @@ def _kept_indices(n: int, resamples: int, seed: int | None) -> np.ndarray | None
 
 #: Bootstrap index matrices kept for the next sample of the same size, and their bound.
 _INDICES: OrderedDict[tuple[int, int, int | None], np.ndarray] = OrderedDict()
-_INDICES_KEPT_BYTES = 192 * 2**20
+_INDICES_KEPT_BYTES = 128 * 2**20
 #: Intervals already computed, by sample and arguments (the figures and the report ask for
 #: some of the same ones), and how many are kept.
 _INTERVALS: dict[tuple, tuple[float, float]] = {}
