@@ -1,6 +1,9 @@
 """Wall time, CPU time and peak memory of `srah reproduce` (full trial counts, grid planners).
 
-Usage: python benchmarks/bench_reproduce.py [--out DIR] [--workers K]
+Usage: python benchmarks/bench_reproduce.py [--out DIR] [--workers K] [--reuse]
+
+With ``--reuse`` and a DIR that holds a full run, the stored trials are kept (no
+``--force``), so what is timed is the figures and the report alone.
 """
 
 from __future__ import annotations
@@ -21,9 +24,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", help="results folder (default: a fresh temporary folder)")
     parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--reuse", action="store_true",
+                        help="keep the trials stored in --out DIR: time the figures and report")
     args = parser.parse_args()
+    if args.reuse and not args.out:
+        parser.error("--reuse needs --out DIR, a folder that holds a run")
     out = args.out or tempfile.mkdtemp(prefix="srah-reproduce-")
-    cmd = [sys.executable, "-m", "srah_ompl", "reproduce", "--out", out, "--quiet", "--force"]
+    cmd = [sys.executable, "-m", "srah_ompl", "reproduce", "--out", out, "--quiet"]
+    cmd += [] if args.reuse else ["--force"]
     if args.workers:
         cmd += ["--workers", str(args.workers)]
     print(f"machine: {describe()}")
