@@ -7,9 +7,10 @@ half a minute of one core, so with two cores or more the work is shared by two p
 a second one first computes the summaries of :data:`SECOND_SUMMARIES` and hands them over,
 then draws the figures of :data:`SECOND`, which need no summary; this one computes the
 other summaries (kept for the report and the figures that show them), draws the other
-figures, those of :data:`LAST` once the second process's summaries are in, and writes the
-report once the second process's figures are drawn. The shares are about equal in CPU
-time. The files are those the two commands write one after the other.
+figures and, once the second process's summaries are in, renders the report, draws those
+of :data:`LAST`, and writes the report with its list of figures once the second process's
+figures are drawn. The shares are about equal in CPU time. The files are those the two
+commands write one after the other.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from srah_ompl.analysis.report import write_report
+from srah_ompl.analysis.report import report_body, write_report
 from srah_ompl.analysis.summary import keep_summaries, kept_summaries, summarise_scenario
 from srah_ompl.experiments.pool import WorkerPool
 from srah_ompl.experiments.store import ResultStore
@@ -75,9 +76,11 @@ def write_outputs(out_dir: str | Path, *, quick: bool = False,
             _summaries(out_dir, mine)
             _figures(str(out_dir), skip=SECOND | LAST)
             keep_summaries(theirs.result())
+            with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
+                body = report_body(store, quick=quick)  # all but its list of the figures
             _figures(str(out_dir), only=LAST)
             drawn.result()
         except BaseException:  # Ctrl-C or a failure here: the second process ends now
             pool.stop()
             raise
-    return write_report(out_dir, quick=quick)
+    return write_report(out_dir, quick=quick, body=body)

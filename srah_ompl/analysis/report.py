@@ -46,7 +46,7 @@ from srah_ompl.analysis.tables import (
 from srah_ompl.base.files import write_replacing
 from srah_ompl.experiments.store import ResultStore
 
-__all__ = ["write_report", "render_report", "claims", "machine_description", "main_run",
+__all__ = ["write_report", "render_report", "report_body", "figures_section", "claims", "machine_description", "main_run",
            "density_wording", "paired_time_ratio", "VERDICT_RULES", "PLAN_TIME_BAND",
            "SKIPPED_META", "skipped_scenarios"]
 
@@ -579,6 +579,11 @@ def skipped_scenarios(store: ResultStore) -> dict[str, str]:
 def render_report(store: ResultStore, *, quick: bool = False, trials_note: str = "",
                   out_dir: str | Path | None = None) -> str:
     """The Markdown text of REPRODUCTION.md from a results database."""
+    return report_body(store, quick=quick, trials_note=trials_note) + figures_section(out_dir)
+
+
+def report_body(store: ResultStore, *, quick: bool = False, trials_note: str = "") -> str:
+    """REPRODUCTION.md up to its figures (:func:`figures_section` follows it)."""
     names = store.scenario_names()
     summaries = {name: summarise_scenario(store, name) for name in names}
     parts = [
@@ -655,8 +660,13 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
     for name in skipped:
         if name not in names:
             parts += ["", f"## Scenario `{name}`", "", f"Skipped: {skipped[name]}."]
+    return "\n".join(parts) + "\n"
+
+
+def figures_section(out_dir: str | Path | None) -> str:
+    """REPRODUCTION.md's last section: the figures in DIR/figures (none without ``out_dir``)."""
     figs = sorted((Path(out_dir) / "figures").glob("fig*.*")) if out_dir else []
-    parts += ["", "## Figures", ""]
+    parts = ["", "## Figures", ""]
     if figs:
         from srah_ompl.analysis.figures import (
             figures_markdown,  # matplotlib: only when drawn
@@ -668,11 +678,15 @@ def render_report(store: ResultStore, *, quick: bool = False, trials_note: str =
     return "\n".join(parts) + "\n"
 
 
-def write_report(out_dir: str | Path, *, quick: bool = False, trials_note: str = "") -> Path:
-    """Render DIR/REPRODUCTION.md from DIR/results.sqlite; return its path."""
+def write_report(out_dir: str | Path, *, quick: bool = False, trials_note: str = "",
+                 body: str | None = None) -> Path:
+    """Render DIR/REPRODUCTION.md from DIR/results.sqlite; return its path. ``body``, the
+    :func:`report_body` of that database rendered before, is used as it is."""
     out_dir = Path(out_dir)
-    with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
-        text = render_report(store, quick=quick, trials_note=trials_note, out_dir=out_dir)
+    if body is None:
+        with ResultStore(out_dir / "results.sqlite", readonly=True) as store:
+            body = report_body(store, quick=quick, trials_note=trials_note)
+    text = body + figures_section(out_dir)
     path = out_dir / "REPRODUCTION.md"
     write_replacing(path, text)
     return path
