@@ -341,6 +341,7 @@ def _kept_indices(n: int, resamples: int, seed: int | None) -> np.ndarray | None
     for batch in _index_batches(n, resamples, seed):
         indices[k:k + batch.shape[0]] = batch
         k += batch.shape[0]
+    indices.flags.writeable = False  # shared by every sample of this size
     _INDICES[key] = indices
     while sum(a.nbytes for a in _INDICES.values()) > _INDICES_KEPT_BYTES:
         _INDICES.popitem(last=False)

@@ -116,16 +116,15 @@ def _paired(by_label: dict[str, list[dict[str, Any]]]) -> list[dict[str, Any]]:
     of the difference over streams.
     """
     out = []
+    keyed = {label: {trial_key(r): r for r in rows} for label, rows in by_label.items()}
     for a, b in itertools.combinations(by_label, 2):
-        ra = {trial_key(r): r for r in by_label[a]}
-        rb = {trial_key(r): r for r in by_label[b]}
-        common = sorted(set(ra) & set(rb))
+        ra, rb = keyed[a], keyed[b]
+        common = sorted(ra.keys() & rb.keys())
         entry = {"a": a, "b": b, **_pair_table(ra, rb, common)}
-        streams = sorted({k[0] for k in common})
-        entry["streams"] = len(streams)
-        if len(streams) > 1:
-            per = [{"stream": st, **_pair_table(ra, rb, [k for k in common if k[0] == st])}
-                   for st in streams]
+        by_stream = {st: list(ks) for st, ks in itertools.groupby(common, key=lambda k: k[0])}
+        entry["streams"] = len(by_stream)
+        if len(by_stream) > 1:
+            per = [{"stream": st, **_pair_table(ra, rb, ks)} for st, ks in by_stream.items()]
             spread = stream_spread(per)
             entry["per_stream"] = per
             entry["spread"] = {k: (_clean(v) if isinstance(v, float) else v)
