@@ -404,3 +404,10 @@ def test_median_ci_edges():
     assert stats.median_ci([2.0]) == (2.0, 2.0, 2.0)
     with pytest.raises(ValueError, match="finite"):
         stats.median_ci([1.0, math.nan])
+
+
+def test_bootstrap_without_scipy_quantile_is_scipys_own(monkeypatch) -> None:
+    values = np.random.default_rng(11).exponential(3.0, 333)
+    expected = _scipy_bootstrap(values, 0.9, 500, 2)[0]
+    monkeypatch.setattr(stats, "_HAS_QUANTILE", False)  # scipy before 1.15
+    assert bootstrap_mean_ci(values, confidence=0.9, resamples=500, seed=2) == expected

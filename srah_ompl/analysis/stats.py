@@ -9,8 +9,11 @@ names the rest of the package uses.
 
 from __future__ import annotations
 
+import hashlib
+import inspect
 import math
 import operator
+import warnings
 from collections import OrderedDict
 from collections.abc import Sequence
 
@@ -37,6 +40,14 @@ __all__ = [
 # Upper bound on bootstrap index-matrix elements held at once (8 MB of int64).
 _BOOTSTRAP_CHUNK_ELEMENTS = 1_000_000
 
+# scipy.stats.bootstrap takes the generator as ``rng`` from scipy 1.15 and as
+# ``random_state`` before; both draw the same resamples from a numpy Generator. Its
+# percentiles are those of scipy.stats.quantile from scipy 1.15; before, the interval is
+# scipy.stats.bootstrap's own.
+_BOOTSTRAP_RNG_KEYWORD = (
+    "rng" if "rng" in inspect.signature(_scipy_stats.bootstrap).parameters else "random_state"
+)
+_HAS_QUANTILE = hasattr(_scipy_stats, "quantile")
 
 
 def _as_count(value: object, name: str) -> int:
@@ -281,7 +292,10 @@ def bootstrap_mean_ci(
         v = float(sample[0])
         return v, v
 
-    key = (sample.tobytes(), confidence, resamples, seed)
+    if not _HAS_QUANTILE:
+        return _scipy_bootstrap_ci(sample, confidence, resamples, seed)
+    key = (n, hashlib.blake2b(sample.tobytes(), digest_size=20).digest(), confidence,
+           resamples, seed)
     if isinstance(seed, int) and key in _INTERVALS:
         return _INTERVALS[key]
     means = resampled_means(sample, resamples, seed)
@@ -293,6 +307,22 @@ def bootstrap_mean_ci(
             _INTERVALS.clear()
         _INTERVALS[key] = interval
     return interval
+
+
+def _scipy_bootstrap_ci(sample: np.ndarray, confidence: float, resamples: int,
+                        seed: int | None) -> tuple[float, float]:
+    """The percentile interval of :func:`scipy.stats.bootstrap` itself."""
+    with warnings.catch_warnings():
+        # scipy also computes the resampled means' standard deviation, which warns for a
+        # single resample; the percentile interval itself is well defined then.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        result = _scipy_stats.bootstrap(
+            (sample,), np.mean, n_resamples=resamples,
+            batch=max(1, _BOOTSTRAP_CHUNK_ELEMENTS // sample.shape[0]), vectorized=True,
+            confidence_level=confidence, method="percentile",
+            **{_BOOTSTRAP_RNG_KEYWORD: np.random.default_rng(seed)},
+        )
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
 def resampled_means(sample: np.ndarray, resamples: int, seed: int | None) -> np.ndarray:
@@ -351,8 +381,8 @@ def _kept_indices(n: int, resamples: int, seed: int | None) -> np.ndarray | None
 #: Bootstrap index matrices kept for the next sample of the same size, and their bound.
 _INDICES: OrderedDict[tuple[int, int, int | None], np.ndarray] = OrderedDict()
 _INDICES_KEPT_BYTES = 128 * 2**20
-#: Intervals already computed, by sample and arguments (the figures and the report ask for
-#: some of the same ones), and how many are kept.
+#: Intervals already computed, by the sample's size and digest and the arguments (the
+#: figures and the report ask for some of the same ones), and how many are kept.
 _INTERVALS: dict[tuple, tuple[float, float]] = {}
 _INTERVALS_KEPT = 4096
 
