@@ -134,6 +134,21 @@ for _j in range(12):
             _RING_DC[_OUT_RING[_j]] + EDGE_DC[_OUT_DIR[_j]] + 2] = _j
 
 
+def _runs_of(free, seeds):
+    """The ring cells of ``free`` in runs (cyclically consecutive cells of ``free``) that
+    hold a cell of ``seeds`` (ints, or int arrays elementwise)."""
+    reach = free & seeds
+    while True:
+        nxt = reach | (((reach << 1) | (reach >> 7) | (reach >> 1) | (reach << 7)) & 0xFF & free)
+        if np.array_equal(nxt, reach):
+            return reach
+        reach = nxt
+
+
+# _RUNS_OF[free << 8 | seeds]: :func:`_runs_of` (64 kB).
+_RUNS_OF = _runs_of(np.arange(1 << 16) >> 8, np.arange(1 << 16) & 0xFF).astype(np.uint8)
+
+
 @numba.njit(cache=True)
 def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
     """P(cut off) of a ring: sum over the blocked subsets of ``blockable`` of their probability
@@ -155,16 +170,18 @@ def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
     sub = blockable
     while True:
         free_now = open_mask & ~sub
-        reach = free_now & orth_mask
-        while True:
-            nxt = reach | ((((reach << 1) | (reach >> 7)) & 0xFF) & free_now)
-            nxt |= (((reach >> 1) | (reach << 7)) & 0xFF) & free_now
-            nxt |= via_of[reach] & free_now
-            if nxt == reach:
-                break
-            reach = nxt
+        # the runs of free ring cells that hold an orthogonal one, then the runs that the
+        # outside components of the cells reached so far lead to, a whole run per look-up
+        base = free_now << 8
+        reach = np.int64(_RUNS_OF[base | (free_now & orth_mask)])
         if (reach & goal_ring) == 0:
-            p_cut += weight[_POPCOUNT[sub]]
+            while True:
+                add = via_of[reach] & free_now & ~reach
+                if add == 0:
+                    break
+                reach |= _RUNS_OF[base | add]
+            if (reach & goal_ring) == 0:
+                p_cut += weight[_POPCOUNT[sub]]
         if sub == 0:
             break
         sub = (sub - 1) & blockable
@@ -226,18 +243,9 @@ _TRIT = np.array([sum(3 ** k for k in range(8) if (m >> k) & 1) for m in range(2
 _RINGS = 3 ** 8
 
 
-def _along_ring(free: int) -> int:
-    """The ring cells of ``free`` joined to the centre along the ring: the runs of free cells
-    that hold an orthogonal one."""
-    reach = free & _ORTH_MASK
-    while True:
-        nxt = reach | (((reach << 1) | (reach >> 7) | (reach >> 1) | (reach << 7)) & 0xFF & free)
-        if nxt == reach:
-            return reach
-        reach = nxt
-
-
-_ALONG_RING = np.array([_along_ring(m) for m in range(256)], dtype=np.int64)
+# _ALONG_RING[free]: the ring cells of ``free`` joined to the centre along the ring (the
+# runs of free cells that hold an orthogonal one).
+_ALONG_RING = _runs_of(np.arange(256), np.arange(256) & _ORTH_MASK)
 
 
 @numba.njit(cache=True)
