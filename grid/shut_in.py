@@ -158,14 +158,22 @@ def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
     weight = np.empty(9)
     for kb in range(nb + 1):
         weight[kb] = q ** kb * (1.0 - q) ** (nb - kb)
-    # via_of[m]: the union of via[k] over k in m, for the subsets m of open_mask (ascending)
+    # linked: the free ring cells that share an outside component with another free one,
+    # the goal's cells excepted (once one is reached the centre escapes: what it leads to
+    # does not matter); via_of[m]: the union of via[k] over k in m, for the subsets m of
+    # linked (ascending)
+    linked = 0
+    for k in range(8):
+        if (open_mask >> k) & 1 and via[k] & open_mask & ~(1 << k):
+            linked |= 1 << k
+    linked &= ~goal_ring
     via_of = np.empty(256, dtype=np.int64)
     via_of[0] = 0
-    m = (0 - open_mask) & open_mask
+    m = (0 - linked) & linked
     while m:
         low = m & -m
         via_of[m] = via_of[m ^ low] | via[trailing_zeros(low)]
-        m = (m - open_mask) & open_mask
+        m = (m - linked) & linked
     p_cut = 0.0
     sub = blockable
     while True:
@@ -176,7 +184,7 @@ def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
         reach = np.int64(_RUNS_OF[base | (free_now & orth_mask)])
         if (reach & goal_ring) == 0:
             while True:
-                add = via_of[reach] & free_now & ~reach
+                add = via_of[reach & linked] & free_now & ~reach
                 if add == 0:
                     break
                 reach |= _RUNS_OF[base | add]
