@@ -346,10 +346,13 @@ def _trace(exits, w, e, walk, pos, length, n_walks):
 @numba.njit(cache=True, inline="always")
 def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, exits, depth,
                       keys, values, count, tables, orth_mask, present, ent_walk, ent_pos, parent,
-                      root, comp_ring, via, one_known):
+                      root, comp_ring, via, one_known, rings, ring_of):
     """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity, traced
     when first needed) and the goal's BFS depths; and whether its outer cells lie in one
-    outside component. ``one_known``: they are known to (the walks are not consulted)."""
+    outside component. ``one_known``: they are known to (the walks are not consulted).
+    ``rings``, ``ring_of``: the one-component rings (:func:`_one_component_rings`), which
+    also answer the rings whose components other than the goal's hold one free ring cell
+    each."""
     (ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc,
      ring_bit, loop_bit) = tables
     w = blocked.shape[1]
@@ -468,6 +471,17 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
         via[k] = 0
     for t in range(m):
         via[out_ring[present[t]]] |= comp_ring[root[t]]
+    if not goal_in_box:
+        # no free ring cell outside the goal's component shares a component with another:
+        # the centre escapes iff a run of free ring cells with an orthogonal one holds a
+        # cell of the goal's component, as with one component whose joined cells are those
+        # (the same cut subsets summed in the same order: the same value to the bit)
+        linked = False
+        for k in range(8):
+            if (blockable >> k) & 1 and not (goal_ring >> k) & 1 and via[k] & ~(1 << k):
+                linked = True
+        if not linked:
+            return rings[ring_of[_TRIT[open_mask] + _TRIT[goal_ring] + _RINGS]], one_class
     # the key: the three masks, then via as the upper triangle of a symmetric relation
     key = open_mask | (blockable << 8) | (goal_ring << 16)
     for k in range(8):
@@ -666,7 +680,8 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, cells
             exits = _exits(blocked)
         p, _ = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, n_walks,
                                  exits, depth, keys, values, count, tables, orth_mask, present,
-                                 ent_walk, ent_pos, parent, root, comp_ring, via, one)
+                                 ent_walk, ent_pos, parent, root, comp_ring, via, one,
+                                 rings, ring_of)
         out[r, c] = p
 
 

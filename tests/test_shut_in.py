@@ -282,7 +282,7 @@ def test_one_component_shortcuts_agree_with_the_face_walks():
                        for t, (dr, dc) in enumerate(zip(s._LOOP_DR, s._LOOP_DC)))
             _, one = s._cell_probability(b, r, c, pat, *goal, 0.2, walk, pos, length, n_walks,
                                          exits, depth, *memo[:3], s._TABLES, s._ORTH_MASK, *work,
-                                         False)
+                                         False, *memo[3:])
             held = 0  # the loop slots of the free outer cells of free ring cells
             for k, t in zip(s._OUT_RING, s._OUT_SLOT):
                 if not (pad[r + 2 + s._RING_DR[k], c + 2 + s._RING_DC[k]]
