@@ -1226,7 +1226,8 @@ def shut_in_probability(blocked: np.ndarray, goal, q: float = DEFAULT_Q) -> np.n
 _NO_CELLS = np.zeros(0, dtype=np.int64)
 # P of a ring depends only on its pattern (free, blockable and goal-reaching cells, shared
 # outside components) and q: kept per q across maps. The rings of the cells with one outside
-# component and the goal outside the box (most cells) in a table indexed directly by the
+# component and the goal outside the box (most cells; also those whose components other than
+# the goal's touch the ring at one cell each) in a table indexed directly by the
 # ring's number (_TRIT; 2 x 3**8 rings, computed at the first use of q in about a millisecond:
 # :func:`_one_component_rings`, kept as 2 bytes per ring indexing their few hundred distinct
 # values); the others in an open-addressing table that
