@@ -369,3 +369,28 @@ def test_the_kept_maps_are_bounded(monkeypatch):
             update_shut_in_risk(risks[shape], b, [cell], (0, 0))
             np.testing.assert_array_equal(risks[shape], shut_in_risk(b, (0, 0)))
             assert list(s._KEPT) == [(*shape, 0, 0)]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 255), st.integers(0, 255), st.lists(st.integers(0, 255), min_size=8,
+                                                           max_size=8),
+       st.sampled_from([0.2, 0.1, 0.35]))
+def test_rings_without_linked_cells_outside_the_goals_component_use_the_table(
+        open_mask, goal_bits, singles, q):
+    """A ring whose components other than the goal's touch it at one cell each (the goal
+    outside the box) has, by the general enumeration, the value of the one-component ring
+    whose joined cells are the goal's: to the bit."""
+    import grid.shut_in as s
+
+    goal_ring = open_mask & goal_bits
+    via = np.zeros(8, np.int64)
+    for k in range(8):
+        if (goal_ring >> k) & 1:
+            via[k] = goal_ring
+        elif (open_mask >> k) & 1 and singles[k] & 1:
+            via[k] = 1 << k  # a component of its own
+    memo = s._memo(q)
+    rings, ring_of = memo[3], memo[4]
+    table = rings[ring_of[s._TRIT[open_mask] + s._TRIT[goal_ring] + s._RINGS]]
+    general = s._ring_cut_probability(open_mask, open_mask, goal_ring, via, q, s._ORTH_MASK)
+    assert np.float64(table).tobytes() == np.float64(general).tobytes()
