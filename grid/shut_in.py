@@ -134,6 +134,21 @@ for _j in range(12):
             _RING_DC[_OUT_RING[_j]] + EDGE_DC[_OUT_DIR[_j]] + 2] = _j
 
 
+def _runs_of(free, seeds):
+    """The ring cells of ``free`` in runs (cyclically consecutive cells of ``free``) that
+    hold a cell of ``seeds`` (ints, or int arrays elementwise)."""
+    reach = free & seeds
+    while True:
+        nxt = reach | (((reach << 1) | (reach >> 7) | (reach >> 1) | (reach << 7)) & 0xFF & free)
+        if np.array_equal(nxt, reach):
+            return reach
+        reach = nxt
+
+
+# _RUNS_OF[free << 8 | seeds]: :func:`_runs_of` (64 kB).
+_RUNS_OF = _runs_of(np.arange(1 << 16) >> 8, np.arange(1 << 16) & 0xFF).astype(np.uint8)
+
+
 @numba.njit(cache=True)
 def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
     """P(cut off) of a ring: sum over the blocked subsets of ``blockable`` of their probability
@@ -143,28 +158,38 @@ def _ring_cut_probability(open_mask, blockable, goal_ring, via, q, orth_mask):
     weight = np.empty(9)
     for kb in range(nb + 1):
         weight[kb] = q ** kb * (1.0 - q) ** (nb - kb)
-    # via_of[m]: the union of via[k] over k in m, for the subsets m of open_mask (ascending)
+    # linked: the free ring cells that share an outside component with another free one,
+    # the goal's cells excepted (once one is reached the centre escapes: what it leads to
+    # does not matter); via_of[m]: the union of via[k] over k in m, for the subsets m of
+    # linked (ascending)
+    linked = 0
+    for k in range(8):
+        if (open_mask >> k) & 1 and via[k] & open_mask & ~(1 << k):
+            linked |= 1 << k
+    linked &= ~goal_ring
     via_of = np.empty(256, dtype=np.int64)
     via_of[0] = 0
-    m = (0 - open_mask) & open_mask
+    m = (0 - linked) & linked
     while m:
         low = m & -m
         via_of[m] = via_of[m ^ low] | via[trailing_zeros(low)]
-        m = (m - open_mask) & open_mask
+        m = (m - linked) & linked
     p_cut = 0.0
     sub = blockable
     while True:
         free_now = open_mask & ~sub
-        reach = free_now & orth_mask
-        while True:
-            nxt = reach | ((((reach << 1) | (reach >> 7)) & 0xFF) & free_now)
-            nxt |= (((reach >> 1) | (reach << 7)) & 0xFF) & free_now
-            nxt |= via_of[reach] & free_now
-            if nxt == reach:
-                break
-            reach = nxt
+        # the runs of free ring cells that hold an orthogonal one, then the runs that the
+        # outside components of the cells reached so far lead to, a whole run per look-up
+        base = free_now << 8
+        reach = np.int64(_RUNS_OF[base | (free_now & orth_mask)])
         if (reach & goal_ring) == 0:
-            p_cut += weight[_POPCOUNT[sub]]
+            while True:
+                add = via_of[reach & linked] & free_now & ~reach
+                if add == 0:
+                    break
+                reach |= _RUNS_OF[base | add]
+            if (reach & goal_ring) == 0:
+                p_cut += weight[_POPCOUNT[sub]]
         if sub == 0:
             break
         sub = (sub - 1) & blockable
@@ -226,18 +251,9 @@ _TRIT = np.array([sum(3 ** k for k in range(8) if (m >> k) & 1) for m in range(2
 _RINGS = 3 ** 8
 
 
-def _along_ring(free: int) -> int:
-    """The ring cells of ``free`` joined to the centre along the ring: the runs of free cells
-    that hold an orthogonal one."""
-    reach = free & _ORTH_MASK
-    while True:
-        nxt = reach | (((reach << 1) | (reach >> 7) | (reach >> 1) | (reach << 7)) & 0xFF & free)
-        if nxt == reach:
-            return reach
-        reach = nxt
-
-
-_ALONG_RING = np.array([_along_ring(m) for m in range(256)], dtype=np.int64)
+# _ALONG_RING[free]: the ring cells of ``free`` joined to the centre along the ring (the
+# runs of free cells that hold an orthogonal one).
+_ALONG_RING = _runs_of(np.arange(256), np.arange(256) & _ORTH_MASK)
 
 
 @numba.njit(cache=True)
@@ -330,10 +346,13 @@ def _trace(exits, w, e, walk, pos, length, n_walks):
 @numba.njit(cache=True, inline="always")
 def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks, exits, depth,
                       keys, values, count, tables, orth_mask, present, ent_walk, ent_pos, parent,
-                      root, comp_ring, via, one_known):
+                      root, comp_ring, via, one_known, rings, ring_of):
     """P(r, c) from its 5 x 5 pattern ``pat``, the face walks (outside connectivity, traced
     when first needed) and the goal's BFS depths; and whether its outer cells lie in one
-    outside component. ``one_known``: they are known to (the walks are not consulted)."""
+    outside component. ``one_known``: they are known to (the walks are not consulted).
+    ``rings``, ``ring_of``: the one-component rings (:func:`_one_component_rings`), which
+    also answer the rings whose components other than the goal's hold one free ring cell
+    each."""
     (ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc,
      ring_bit, loop_bit) = tables
     w = blocked.shape[1]
@@ -452,6 +471,17 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
         via[k] = 0
     for t in range(m):
         via[out_ring[present[t]]] |= comp_ring[root[t]]
+    if not goal_in_box:
+        # no free ring cell outside the goal's component shares a component with another:
+        # the centre escapes iff a run of free ring cells with an orthogonal one holds a
+        # cell of the goal's component, as with one component whose joined cells are those
+        # (the same cut subsets summed in the same order: the same value to the bit)
+        linked = False
+        for k in range(8):
+            if (blockable >> k) & 1 and not (goal_ring >> k) & 1 and via[k] & ~(1 << k):
+                linked = True
+        if not linked:
+            return rings[ring_of[_TRIT[open_mask] + _TRIT[goal_ring] + _RINGS]], one_class
     # the key: the three masks, then via as the upper triangle of a symmetric relation
     key = open_mask | (blockable << 8) | (goal_ring << 16)
     for k in range(8):
@@ -650,7 +680,8 @@ def _field_kernel(blocked, gr, gc, q, keys, values, count, rings, ring_of, cells
             exits = _exits(blocked)
         p, _ = _cell_probability(blocked, r, c, key, gr, gc, q, walk, pos, length, n_walks,
                                  exits, depth, keys, values, count, tables, orth_mask, present,
-                                 ent_walk, ent_pos, parent, root, comp_ring, via, one)
+                                 ent_walk, ent_pos, parent, root, comp_ring, via, one,
+                                 rings, ring_of)
         out[r, c] = p
 
 
@@ -1195,7 +1226,8 @@ def shut_in_probability(blocked: np.ndarray, goal, q: float = DEFAULT_Q) -> np.n
 _NO_CELLS = np.zeros(0, dtype=np.int64)
 # P of a ring depends only on its pattern (free, blockable and goal-reaching cells, shared
 # outside components) and q: kept per q across maps. The rings of the cells with one outside
-# component and the goal outside the box (most cells) in a table indexed directly by the
+# component and the goal outside the box (most cells; also those whose components other than
+# the goal's touch the ring at one cell each) in a table indexed directly by the
 # ring's number (_TRIT; 2 x 3**8 rings, computed at the first use of q in about a millisecond:
 # :func:`_one_component_rings`, kept as 2 bytes per ring indexing their few hundred distinct
 # values); the others in an open-addressing table that
