@@ -16,8 +16,9 @@ that alternate, so that a burst of load on the machine falls on both):
    in every call ("first plan, field included"). On the paper's 15 x 15 maps (density 0.2,
    start (0, 0), goal (14, 14), seeds 0..N-1) and on random 64 x 64 maps (density 0.2,
    corners free), times summed over the maps. The hazard of a ring with one outside
-   component is in a table built at the first use of q (in the warm-up call, about 0.4 ms);
-   that of a ring with several is kept once computed (per q, in the process): "first sight"
+   component, or one besides the goal's that links ring cells, is in tables built at the
+   first use of q (in the warm-up call, about 50 ms); that of the other rings is kept once
+   computed (per q, in the process): "first sight"
    is the first sweep over maps the process has not seen (the rings of earlier maps already
    kept), "median" the median of later sweeps. Targets: shut-in / SRAH <= 3 on 15 x 15,
    <= 10 on 64 x 64.

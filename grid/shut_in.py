@@ -296,6 +296,64 @@ def _one_component_rings(q, rings):
             joined = (joined - 1) & open_mask
 
 
+# A ring (goal outside the box) with the free cells ``open``, of which ``goal_ring`` share an
+# outside component with the goal and ``linked`` share one other component, is numbered
+# _LINK_WEIGHT[open] + _LINK_WEIGHT[goal_ring] + 2 * _LINK_WEIGHT[linked], below
+# 4**4 * 5**4: one digit per ring cell (blocked, free, free in the goal's component, free in
+# the other one, free in both: a corner cell, with two outer cells), in base 4 at the
+# orthogonal cells and base 5 at the corners.
+_LINK_RADIX = np.array([5 if k % 2 == 0 else 4 for k in range(8)], dtype=np.int64)
+_LINK_PLACE = np.array([int(np.prod(_LINK_RADIX[:k])) for k in range(8)], dtype=np.int64)
+_LINK_WEIGHT = np.array([sum(int(_LINK_PLACE[k]) for k in range(8) if (m >> k) & 1)
+                         for m in range(256)], dtype=np.int64)
+_LINKED_RINGS = int(np.prod(_LINK_RADIX))
+
+
+@numba.njit(cache=True)
+def _one_linked_rings(q, rings):
+    """Fill ``rings`` with P of every ring whose goal is outside the box and whose free ring
+    cells outside the goal's component share one other outside component (those with one
+    free ring cell each aside), at ``rings[_LINK_WEIGHT[open] + _LINK_WEIGHT[goal_ring] +
+    2 * _LINK_WEIGHT[linked]]`` (:data:`_LINK_WEIGHT`; ``linked``: that component's ring
+    cells, which meet ``goal_ring`` only at corners). The centre escapes iff the runs of
+    free ring cells with an orthogonal one, and when they hold a cell of ``linked`` outside
+    ``goal_ring`` the runs of its free cells too, hold a cell of ``goal_ring``: the cut
+    subsets that :func:`_ring_cut_probability` finds, summed in the same order with the same
+    weights, so the same values to the bit. 7**4 * 9**4 subsets in all."""
+    weight = np.empty((9, 9))
+    for nb in range(9):
+        for kb in range(nb + 1):
+            weight[nb, kb] = q ** kb * (1.0 - q) ** (nb - kb)
+    for open_mask in range(256):
+        nb = _POPCOUNT[open_mask]
+        goal_ring = open_mask
+        while True:
+            rest = open_mask & ~(goal_ring & _ORTH_MASK)
+            linked = rest
+            while True:
+                seeds = linked & ~goal_ring
+                p = 0.0
+                sub = open_mask
+                while True:
+                    free_now = open_mask & ~sub
+                    reach = _ALONG_RING[free_now]
+                    if reach & goal_ring == 0 and reach & seeds:
+                        reach |= _RUNS_OF[(free_now << 8) | (linked & free_now)]
+                    if reach & goal_ring == 0:
+                        p += weight[nb, _POPCOUNT[sub]]
+                    if sub == 0:
+                        break
+                    sub = (sub - 1) & open_mask
+                i = _LINK_WEIGHT[open_mask] + _LINK_WEIGHT[goal_ring] + 2 * _LINK_WEIGHT[linked]
+                rings[i] = min(p, 1.0)
+                if linked == 0:
+                    break
+                linked = (linked - 1) & rest
+            if goal_ring == 0:
+                break
+            goal_ring = (goal_ring - 1) & open_mask
+
+
 @numba.njit(cache=True, inline="always")
 def _find(parent, j):
     while parent[j] != j:
@@ -352,7 +410,7 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
     outside component. ``one_known``: they are known to (the walks are not consulted).
     ``rings``, ``ring_of``: the one-component rings (:func:`_one_component_rings`), which
     also answer the rings whose components other than the goal's hold one free ring cell
-    each."""
+    each, and the one-linked rings (:func:`_one_linked_rings`)."""
     (ring_dr, ring_dc, out_ring, out_dir, out_of, out_slot, loop_dr, loop_dc, edge_dr, edge_dc,
      ring_bit, loop_bit) = tables
     w = blocked.shape[1]
@@ -482,6 +540,20 @@ def _cell_probability(blocked, r, c, pat, gr, gc, q, walk, pos, length, n_walks,
                 linked = True
         if not linked:
             return rings[ring_of[_TRIT[open_mask] + _TRIT[goal_ring] + _RINGS]], one_class
+        # one other component links free ring cells outside the goal's (the others hold
+        # one each): _one_linked_rings has P (the same value to the bit)
+        comp = 0
+        one_linked = True
+        for k in range(8):
+            if (blockable >> k) & 1 and not (goal_ring >> k) & 1 and via[k] & ~(1 << k):
+                if comp == 0:
+                    comp = via[k]
+                elif via[k] != comp:
+                    one_linked = False
+        if one_linked:
+            i = (2 * _RINGS + _LINK_WEIGHT[open_mask] + _LINK_WEIGHT[goal_ring]
+                 + 2 * _LINK_WEIGHT[comp])
+            return rings[ring_of[i]], one_class
     # the key: the three masks, then via as the upper triangle of a symmetric relation
     key = open_mask | (blockable << 8) | (goal_ring << 16)
     for k in range(8):
@@ -1229,8 +1301,10 @@ _NO_CELLS = np.zeros(0, dtype=np.int64)
 # component and the goal outside the box (most cells; also those whose components other than
 # the goal's touch the ring at one cell each) in a table indexed directly by the
 # ring's number (_TRIT; 2 x 3**8 rings, computed at the first use of q in about a millisecond:
-# :func:`_one_component_rings`, kept as 2 bytes per ring indexing their few hundred distinct
-# values); the others in an open-addressing table that
+# :func:`_one_component_rings`), and those where one other component links ring cells
+# outside the goal's (4**4 x 5**4 rings, :func:`_one_linked_rings`, about 50 ms), after them
+# in the same table (2 bytes per ring indexing their few hundred distinct values); the
+# others in an open-addressing table that
 # stops taking entries when three quarters full and is doubled between calls when half full
 # (small tables stay in the cache).
 _MEMO_SLOTS = 1 << 12
@@ -1255,17 +1329,19 @@ def _tables(slots: int) -> list[np.ndarray]:
 
 def _memo(q: float) -> list[np.ndarray]:
     """The kept ring values for ``q``: [keys, values, count, rings, ring_of] (the values of
-    the one-component rings, and the index into them of each ring's number: a few hundred
-    distinct values, so the table the cells read is 26 kB and stays in the cache)."""
+    the one-component and one-linked rings, and the index into them of each ring's number:
+    a few hundred distinct values, 2 bytes a ring)."""
     memo = _MEMOS.get(q)
     if memo is None:
-        rings = np.empty(2 * _RINGS)
+        rings = np.empty(2 * _RINGS + _LINKED_RINGS)
         _one_component_rings(q, rings)
+        _one_linked_rings(q, rings[2 * _RINGS:])
         rings, ring_of = np.unique(rings, return_inverse=True)
-        memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), rings, ring_of.astype(np.uint16)]
+        index = np.uint8 if rings.shape[0] <= 1 << 8 else np.uint16
+        memo = _MEMOS[q] = [*_tables(_MEMO_SLOTS), rings, ring_of.astype(index)]
         _grow(*_tables(1)[:2], *_tables(2)[:2])  # loaded now, not in the call that first grows
-    slots = memo[0].shape[0]
-    if 2 * int(memo[2][0]) >= slots:
+    slots = len(memo[0])
+    if 2 * memo[2].item() >= slots:
         bigger = _tables(2 * slots)
         _grow(memo[0], memo[1], bigger[0], bigger[1])
         bigger[2][0] = memo[2][0]
@@ -1348,10 +1424,11 @@ def shut_in_risk(
     if blocked[gr, gc]:
         p = shut_in_probability(blocked, (gr, gc), q)
         return scale * -np.log1p(-np.minimum(p, p_max))
-    out = np.empty(blocked.shape, dtype=np.float64)
-    _risk_kernel(blocked, gr, gc, float(q), *_memo(float(q)), float(p_max), out)
-    np.log1p(out, out=out)  # scale * -log1p(x) == log1p(x) * -scale, bit for bit
-    np.multiply(out, -float(scale), out=out)
+    q = float(q)
+    out = np.empty(blocked.shape)
+    _risk_kernel(blocked, gr, gc, q, *_memo(q), float(p_max), out)
+    np.log1p(out, out)  # scale * -log1p(x) == log1p(x) * -scale, bit for bit
+    np.multiply(out, -float(scale), out)
     return out
 
 

@@ -394,3 +394,31 @@ def test_rings_without_linked_cells_outside_the_goals_component_use_the_table(
     table = rings[ring_of[s._TRIT[open_mask] + s._TRIT[goal_ring] + s._RINGS]]
     general = s._ring_cut_probability(open_mask, open_mask, goal_ring, via, q, s._ORTH_MASK)
     assert np.float64(table).tobytes() == np.float64(general).tobytes()
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 255), st.integers(0, 255), st.integers(0, 255),
+       st.lists(st.integers(0, 255), min_size=8, max_size=8), st.sampled_from([0.2, 0.1, 0.35]))
+def test_rings_with_one_linking_component_besides_the_goals_use_the_table(
+        open_mask, goal_bits, linked_bits, singles, q):
+    """A ring whose free cells outside the goal's component share one other component (or
+    one of their own each; the goal outside the box; the two components may share corner
+    cells, which have two outer cells) has, by the general enumeration, the value of the
+    one-linked table (_one_linked_rings): to the bit."""
+    import grid.shut_in as s
+
+    goal_ring = open_mask & goal_bits
+    linked = open_mask & ~(goal_ring & s._ORTH_MASK) & linked_bits
+    via = np.zeros(8, np.int64)
+    for k in range(8):
+        if (goal_ring >> k) & 1:
+            via[k] = goal_ring | (linked if (linked >> k) & 1 else 0)
+        elif (linked >> k) & 1:
+            via[k] = linked
+        elif (open_mask >> k) & 1 and singles[k] & 1:
+            via[k] = 1 << k  # a component of its own
+    memo = s._memo(q)
+    rings, ring_of = memo[3], memo[4]
+    i = 2 * s._RINGS + s._LINK_WEIGHT[open_mask] + s._LINK_WEIGHT[goal_ring] + 2 * s._LINK_WEIGHT[linked]
+    general = s._ring_cut_probability(open_mask, open_mask, goal_ring, via, q, s._ORTH_MASK)
+    assert np.float64(rings[ring_of[i]]).tobytes() == np.float64(general).tobytes()
