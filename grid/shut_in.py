@@ -257,6 +257,17 @@ _ALONG_RING = _runs_of(np.arange(256), np.arange(256) & _ORTH_MASK)
 
 
 @numba.njit(cache=True)
+def _subset_weights(q):
+    """``weight[nb, kb]``: the probability that a given kb of nb free ring cells are blocked
+    and the others not, q^kb (1 - q)^(nb - kb)."""
+    weight = np.empty((9, 9))
+    for nb in range(9):
+        for kb in range(nb + 1):
+            weight[nb, kb] = q ** kb * (1.0 - q) ** (nb - kb)
+    return weight
+
+
+@numba.njit(cache=True)
 def _one_component_rings(q, rings):
     """Fill ``rings`` with P of every ring whose outer cells lie in one outside component and
     whose goal is outside the box, at ``rings[_TRIT[open] + _TRIT[joined] + reaches * 3**8]``
@@ -265,10 +276,7 @@ def _one_component_rings(q, rings):
     cells with an orthogonal cell holds a joined cell (or none, when it does not reach): the
     same cut subsets as :func:`_ring_cut_probability` finds, summed in the same order with
     the same weights, so the same values to the bit. 5**8 subsets in all."""
-    weight = np.empty((9, 9))
-    for nb in range(9):
-        for kb in range(nb + 1):
-            weight[nb, kb] = q ** kb * (1.0 - q) ** (nb - kb)
+    weight = _subset_weights(q)
     for open_mask in range(256):
         nb = _POPCOUNT[open_mask]
         p_all = 0.0  # nothing joined to the goal: every subset cuts the centre off
@@ -320,10 +328,7 @@ def _one_linked_rings(q, rings):
     ``goal_ring`` the runs of its free cells too, hold a cell of ``goal_ring``: the cut
     subsets that :func:`_ring_cut_probability` finds, summed in the same order with the same
     weights, so the same values to the bit. 7**4 * 9**4 subsets in all."""
-    weight = np.empty((9, 9))
-    for nb in range(9):
-        for kb in range(nb + 1):
-            weight[nb, kb] = q ** kb * (1.0 - q) ** (nb - kb)
+    weight = _subset_weights(q)
     for open_mask in range(256):
         nb = _POPCOUNT[open_mask]
         goal_ring = open_mask

@@ -70,6 +70,21 @@ def bench_module(name: str):
     return module
 
 
+def committed_run(bench) -> tuple[dict, str]:
+    """A benchmark module's saved run (``bench.RESULTS``) and the README block it renders
+    into (``bench.BLOCK``), whose markers must be there."""
+    import json
+    from pathlib import Path
+
+    from srah_ompl.analysis.readme import readme_block
+
+    readme = Path(__file__).resolve().parents[1] / "README.md"
+    report = json.loads(Path(bench.RESULTS).read_text(encoding="utf-8"))
+    found = readme_block(readme.read_text(encoding="utf-8"), bench.BLOCK)
+    assert found is not None, f"README.md lacks the <!-- results:{bench.BLOCK} --> markers"
+    return report, found
+
+
 def brute_force_phi(blocked, thresholds=(2, 3), values=(0.8, 2.0), outside_blocked=False,
                     step=1):
     """phi by counting each free cell's blocked neighbours one by one: the 8 cells ``step``

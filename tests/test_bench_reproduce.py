@@ -2,16 +2,10 @@
 
 from __future__ import annotations
 
-import json
 import statistics
-from pathlib import Path
 
 import pytest
-from conftest import bench_module
-
-from srah_ompl.analysis.readme import readme_block
-
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import bench_module, committed_run
 
 
 @pytest.fixture(scope="module")
@@ -20,9 +14,7 @@ def bench():
 
 
 def test_readme_block_is_the_committed_run(bench):
-    report = json.loads(bench.RESULTS.read_text(encoding="utf-8"))
-    found = readme_block((ROOT / "README.md").read_text(encoding="utf-8"), bench.BLOCK)
-    assert found is not None, "README.md lacks the <!-- results:reproduce --> markers"
+    report, found = committed_run(bench)
     assert found == bench.readme_block(report), (
         "stale: python benchmarks/bench_reproduce.py --readme benchmarks/results/reproduce.json "
         "README.md")

@@ -3,12 +3,8 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
-from conftest import bench_module
-from srah_ompl.analysis.readme import readme_block
-
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import bench_module, committed_run
 
 
 def _bench():
@@ -17,9 +13,7 @@ def _bench():
 
 def test_readme_block_is_the_committed_run():
     bench = _bench()
-    report = json.loads(bench.RESULTS.read_text(encoding="utf-8"))
-    found = readme_block((ROOT / "README.md").read_text(encoding="utf-8"), bench.BLOCK)
-    assert found is not None, "README.md lacks the <!-- results:robot_scale --> markers"
+    report, found = committed_run(bench)
     assert found == bench.readme_block(report).rstrip("\n"), (
         "the README's robot-scale block differs from benchmarks/results/robot_scale.json: run "
         "`python benchmarks/bench_robot_scale.py --readme benchmarks/results/robot_scale.json "

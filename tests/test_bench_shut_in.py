@@ -3,14 +3,10 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
-from conftest import bench_module
-from srah_ompl.analysis.readme import readme_block
-
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import bench_module, committed_run
 
 
 @pytest.fixture(scope="module")
@@ -19,9 +15,7 @@ def bench():
 
 
 def test_readme_block_is_the_committed_run(bench):
-    report = json.loads(bench.RESULTS.read_text(encoding="utf-8"))
-    found = readme_block((ROOT / "README.md").read_text(encoding="utf-8"), bench.BLOCK)
-    assert found is not None, "README.md lacks the <!-- results:shut-in-bench --> markers"
+    report, found = committed_run(bench)
     assert found == bench.markdown(report).rstrip("\n"), (
         "the README's shut-in benchmark differs from benchmarks/results/shut_in.json: run "
         "`python benchmarks/bench_shut_in.py --readme benchmarks/results/shut_in.json README.md`")

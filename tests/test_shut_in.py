@@ -419,6 +419,7 @@ def test_rings_with_one_linking_component_besides_the_goals_use_the_table(
             via[k] = 1 << k  # a component of its own
     memo = s._memo(q)
     rings, ring_of = memo[3], memo[4]
-    i = 2 * s._RINGS + s._LINK_WEIGHT[open_mask] + s._LINK_WEIGHT[goal_ring] + 2 * s._LINK_WEIGHT[linked]
+    i = (2 * s._RINGS + s._LINK_WEIGHT[open_mask] + s._LINK_WEIGHT[goal_ring]
+         + 2 * s._LINK_WEIGHT[linked])
     general = s._ring_cut_probability(open_mask, open_mask, goal_ring, via, q, s._ORTH_MASK)
     assert np.float64(rings[ring_of[i]]).tobytes() == np.float64(general).tobytes()
